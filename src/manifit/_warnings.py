@@ -1,0 +1,21 @@
+"""Warning classes raised by manifit.
+
+All warnings derive from :class:`ManifitWarning`, so that a user can silence or
+escalate every manifit warning with one filter::
+
+    import warnings, manifit
+    warnings.simplefilter("error", manifit.ManifitWarning)
+"""
+
+__all__ = ["ManifitWarning", "CutLocusWarning"]
+
+
+class ManifitWarning(UserWarning):
+    """Base class of the warnings issued by manifit."""
+
+
+class CutLocusWarning(ManifitWarning):
+    """Data lie at or near a cut locus: a logarithm was taken between points whose
+    distance reaches the injectivity radius, so the result depends on a documented
+    but arbitrary choice of minimizing geodesic and may change abruptly under a small
+    perturbation of the data."""

@@ -1,0 +1,253 @@
+"""The manifold interface shared by every manifold of manifit.
+
+A manifold is a small immutable object; points and tangent vectors are plain
+NumPy arrays.  Points have shape ``(*batch, *point_shape)`` and tangent vectors
+are stored in ambient coordinates with the point's shape.  Every operation
+broadcasts along the leading (batch) axes.  The base point always comes first:
+``exp(p, v)``, ``log(p, q)``, ``inner(p, u, v)``.
+
+Only :meth:`Manifold.exp`, :meth:`Manifold.log` and ``point_shape`` are
+required; everything else has a default built from them (``dist = norm(log)``,
+``geodesic = exp(t log)``, ...).  There are no checks inside ``exp`` and
+``log`` (they are the hot path): the fitting functions validate their input once,
+at the API boundary, with :meth:`Manifold.check_point`.
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+
+import numpy as np
+
+__all__ = ["Manifold", "as_manifold"]
+
+
+class Manifold(abc.ABC):
+    """Abstract Riemannian manifold with exponential and logarithm maps.
+
+    Subclasses must define ``point_shape`` (a tuple) and implement :meth:`exp`
+    and :meth:`log`.  Optional methods that a subclass does not provide raise a
+    :class:`NotImplementedError` naming the class and the method.
+
+    Notes
+    -----
+    The default metric is the Euclidean inner product of the ambient
+    coordinates, ``inner(p, u, v) = sum(u * v)`` over the point axes; a
+    subclass with another metric overrides :meth:`inner`.
+    """
+
+    #: Shape of one point (and of one tangent vector, in ambient coordinates).
+    point_shape: tuple = ()
+
+    # ------------------------------------------------------------------ required
+    @abc.abstractmethod
+    def exp(self, p, v):
+        """Riemannian exponential ``exp_p(v)``.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Base points.
+        v : array_like, shape=[..., *point_shape]
+            Tangent vectors at `p` (broadcast against `p`).
+
+        Returns
+        -------
+        q : ndarray, shape=[..., *point_shape]
+        """
+
+    @abc.abstractmethod
+    def log(self, p, q):
+        """Riemannian logarithm ``log_p(q)``: the initial velocity of the
+        minimizing geodesic from `p` to `q`.
+
+        ``log(p, p)`` is exactly zero.  At the cut locus of `p` the result is a
+        documented deterministic choice (see the subclass).
+
+        Parameters
+        ----------
+        p, q : array_like, shape=[..., *point_shape]
+
+        Returns
+        -------
+        v : ndarray, shape=[..., *point_shape]
+        """
+
+    # ---------------------------------------------------------------- defaults
+    @property
+    def point_ndim(self) -> int:
+        """Number of trailing axes of one point."""
+        return len(self.point_shape)
+
+    @property
+    def dim(self) -> int:
+        """Intrinsic dimension of the manifold."""
+        raise NotImplementedError(f"{type(self).__name__}.dim is not implemented.")
+
+    def _point_axes(self):
+        return tuple(range(-self.point_ndim, 0))
+
+    def inner(self, p, u, v):
+        """Riemannian inner product ``<u, v>_p``; shape ``[...]``."""
+        u = np.asarray(u, dtype=float)
+        v = np.asarray(v, dtype=float)
+        return np.sum(u * v, axis=self._point_axes())
+
+    def norm(self, p, v):
+        """Riemannian norm ``||v||_p = sqrt(max(<v, v>_p, 0))``; shape ``[...]``."""
+        return np.sqrt(np.maximum(self.inner(p, v, v), 0.0))
+
+    def dist(self, p, q):
+        """Riemannian distance, ``norm(p, log(p, q))``; shape ``[...]``."""
+        return self.norm(p, self.log(p, q))
+
+    def geodesic(self, p, q, t):
+        """Point at time `t` on the minimizing geodesic from `p` (t=0) to `q` (t=1).
+
+        Parameters
+        ----------
+        p, q : array_like, shape=[..., *point_shape]
+        t : array_like, shape=[...]
+            Times, broadcast against the batch axes of `p` and `q`.
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            ``exp(p, t * log(p, q))``.
+        """
+        t = np.asarray(t, dtype=float)
+        v = self.log(p, q)
+        return self.exp(p, t.reshape(t.shape + (1,) * self.point_ndim) * v)
+
+    def check_point(self, p, atol=1e-8):
+        """Which of the points `p` lie on the manifold, to within `atol`.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+        atol : float
+
+        Returns
+        -------
+        ndarray of bool, shape=[...]
+            True where the point is finite and on the manifold.  The default
+            checks finiteness only; subclasses add their own constraint.
+        """
+        p = np.asarray(p, dtype=float)
+        return np.all(np.isfinite(p), axis=self._point_axes())
+
+    def projection(self, x):
+        """Closest point of the manifold to the ambient array `x`."""
+        raise NotImplementedError(f"{type(self).__name__}.projection is not implemented.")
+
+    def random_point(self, rng=None, size=()):
+        """Random points of shape ``(*size, *point_shape)``."""
+        raise NotImplementedError(f"{type(self).__name__}.random_point is not implemented.")
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        """Random tangent vectors at `p`: an isotropic Gaussian whose coordinates
+        in an orthonormal basis of the tangent space have standard deviation
+        `scale`."""
+        raise NotImplementedError(f"{type(self).__name__}.random_tangent is not implemented.")
+
+    def injectivity_radius(self, p):
+        """Injectivity radius at `p`; shape ``[...]`` (``inf`` by default)."""
+        p = np.asarray(p, dtype=float)
+        return np.full(p.shape[: p.ndim - self.point_ndim], np.inf)
+
+    # ------------------------------------------------------------- conveniences
+    def __eq__(self, other):
+        return type(self) is type(other) and self.__dict__ == other.__dict__
+
+    def __hash__(self):
+        return hash((type(self).__name__, tuple(sorted(self.__dict__.items()))))
+
+    def __repr__(self):
+        args = ", ".join(repr(v) for k, v in self.__dict__.items() if k != "point_shape")
+        return f"{type(self).__name__}({args})"
+
+
+class _UserManifold(Manifold):
+    """Adapter for a user object that provides ``exp``, ``log`` and ``point_shape``.
+
+    Optional methods the object provides (``inner``, ``dist``, ``check_point``,
+    ``injectivity_radius``, ...) are used; the others fall back to the defaults
+    of :class:`Manifold` (Euclidean ambient inner product, infinite injectivity
+    radius, finiteness check only).
+    """
+
+    _OPTIONAL = ("inner", "norm", "dist", "geodesic", "check_point", "projection",
+                 "random_point", "random_tangent", "injectivity_radius")
+
+    def __init__(self, obj):
+        self.obj = obj
+        self.point_shape = tuple(int(s) for s in obj.point_shape)
+        for name in self._OPTIONAL:
+            if callable(getattr(obj, name, None)):
+                setattr(self, "_user_" + name, getattr(obj, name))
+
+    def exp(self, p, v):
+        return np.asarray(self.obj.exp(p, v), dtype=float)
+
+    def log(self, p, q):
+        return np.asarray(self.obj.log(p, q), dtype=float)
+
+    @property
+    def dim(self):
+        if hasattr(self.obj, "dim"):
+            return int(self.obj.dim)
+        return math.prod(self.point_shape)
+
+    def __getattribute__(self, name):
+        if name in _UserManifold._OPTIONAL:
+            d = object.__getattribute__(self, "__dict__")
+            if "_user_" + name in d:
+                return d["_user_" + name]
+        return object.__getattribute__(self, name)
+
+    def __eq__(self, other):
+        return isinstance(other, _UserManifold) and other.obj is self.obj
+
+    def __hash__(self):
+        return id(self.obj)
+
+    def __repr__(self):
+        return f"as_manifold({self.obj!r})"
+
+
+def as_manifold(obj):
+    """Return `obj` as a :class:`Manifold`.
+
+    A :class:`Manifold` is returned unchanged; any other object with ``exp``,
+    ``log`` and ``point_shape`` is wrapped so that every fitting method accepts it.
+
+    Raises
+    ------
+    TypeError
+        If `obj` lacks ``exp``, ``log`` or ``point_shape``.
+    """
+    if isinstance(obj, Manifold):
+        return obj
+    missing = [a for a in ("exp", "log", "point_shape") if not hasattr(obj, a)]
+    if missing:
+        raise TypeError(
+            f"`M` must be a manifit Manifold or provide exp, log and point_shape; "
+            f"{type(obj).__name__!r} lacks {', '.join(missing)}."
+        )
+    return _UserManifold(obj)
+
+
+def _expand(a, ndim):
+    """Append `ndim` singleton axes to `a` (for broadcasting scalars per point)."""
+    a = np.asarray(a)
+    return a.reshape(a.shape + (1,) * ndim)
+
+
+def _size_tuple(size):
+    """Normalise a NumPy-style `size` (None, int or tuple of ints) to a tuple."""
+    if size is None:
+        return ()
+    if np.ndim(size) == 0:
+        return (int(size),)
+    return tuple(int(s) for s in size)

@@ -1,0 +1,70 @@
+"""Euclidean space R^shape: exp(p, v) = p + v, log(p, q) = q - p."""
+
+from __future__ import annotations
+
+import math
+import operator
+
+import numpy as np
+
+from ._base import Manifold, _size_tuple
+
+__all__ = ["Euclidean"]
+
+
+class Euclidean(Manifold):
+    """Euclidean space of arrays of a given shape.
+
+    Parameters
+    ----------
+    *shape : int
+        Shape of one point, e.g. ``Euclidean(3)`` for R^3 or ``Euclidean(2, 2)``
+        for 2x2 matrices with the Frobenius metric.
+
+    Examples
+    --------
+    >>> from manifit.manifolds import Euclidean
+    >>> M = Euclidean(3)
+    >>> M.log([0., 0., 0.], [1., 2., 2.]), M.dist([0., 0., 0.], [1., 2., 2.])
+    (array([1., 2., 2.]), np.float64(3.0))
+    """
+
+    def __init__(self, *shape):
+        if len(shape) == 0:
+            raise ValueError("`shape` must have at least one dimension, e.g. Euclidean(3).")
+        try:
+            shape = tuple(operator.index(s) for s in shape)
+        except TypeError:
+            raise TypeError(f"`shape` must be integers; got {shape!r}.") from None
+        if any(s < 1 for s in shape):
+            raise ValueError(f"`shape` must be positive; got {shape!r}.")
+        self.point_shape = shape
+
+    def __repr__(self):
+        return f"Euclidean({', '.join(map(str, self.point_shape))})"
+
+    @property
+    def dim(self):
+        return math.prod(self.point_shape)
+
+    def exp(self, p, v):
+        return np.asarray(p, dtype=float) + np.asarray(v, dtype=float)
+
+    def log(self, p, q):
+        return np.asarray(q, dtype=float) - np.asarray(p, dtype=float)
+
+    def dist(self, p, q):
+        d = np.asarray(q, dtype=float) - np.asarray(p, dtype=float)
+        return np.sqrt(np.sum(d * d, axis=self._point_axes()))
+
+    def projection(self, x):
+        return np.asarray(x, dtype=float)
+
+    def random_point(self, rng=None, size=()):
+        rng = np.random.default_rng(rng)
+        return rng.standard_normal(_size_tuple(size) + self.point_shape)
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        rng = np.random.default_rng(rng)
+        p = np.asarray(p, dtype=float)
+        return scale * rng.standard_normal(p.shape)

@@ -1,0 +1,222 @@
+"""The special orthogonal group SO(n) with the bi-invariant Frobenius metric."""
+
+from __future__ import annotations
+
+import operator
+
+import numpy as np
+import scipy.linalg
+
+from ._base import Manifold, _size_tuple
+
+__all__ = ["SO"]
+
+
+def _skew(a):
+    return 0.5 * (a - np.swapaxes(a, -1, -2))
+
+
+def _hat3(w):
+    z = np.zeros(w.shape[:-1])
+    x, y, t = w[..., 0], w[..., 1], w[..., 2]
+    return np.stack([np.stack([z, -t, y], -1),
+                     np.stack([t, z, -x], -1),
+                     np.stack([-y, x, z], -1)], -2)
+
+
+def _vee3(a):
+    return np.stack([a[..., 2, 1], a[..., 0, 2], a[..., 1, 0]], axis=-1)
+
+
+def _expm_so3(omega_hat):
+    """Rodrigues' formula, R = I + sinc(th) W + (1 - cos th)/th^2 W^2, with
+    (1 - cos th)/th^2 = sinc(th/2)^2 / 2 so that no branch is needed near 0."""
+    w = _vee3(omega_hat)
+    th = np.sqrt(np.sum(w * w, axis=-1))[..., None, None]
+    a = np.sinc(th / np.pi)
+    b = 0.5 * np.sinc(th / (2.0 * np.pi)) ** 2
+    return np.eye(3) + a * omega_hat + b * (omega_hat @ omega_hat)
+
+
+def _quat_from_matrix(r):
+    """Unit quaternions (x, y, z, w), w >= 0, of rotation matrices (Shepperd's
+    method: build the quaternion from the largest of trace and diagonal, which
+    keeps it accurate for every angle, including angles near pi)."""
+    r = np.asarray(r, dtype=float)
+    shape = r.shape[:-2]
+    r = r.reshape(-1, 3, 3)
+    tr = np.trace(r, axis1=1, axis2=2)
+    dec = np.concatenate([np.diagonal(r, axis1=1, axis2=2), tr[:, None]], axis=1)
+    choice = np.argmax(dec, axis=1)
+    q = np.empty((len(r), 4))
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        m = choice == i
+        rm = r[m]
+        q[m, i] = 1.0 - tr[m] + 2.0 * rm[:, i, i]
+        q[m, j] = rm[:, j, i] + rm[:, i, j]
+        q[m, k] = rm[:, k, i] + rm[:, i, k]
+        q[m, 3] = rm[:, k, j] - rm[:, j, k]
+    m = choice == 3
+    rm = r[m]
+    q[m, 0] = rm[:, 2, 1] - rm[:, 1, 2]
+    q[m, 1] = rm[:, 0, 2] - rm[:, 2, 0]
+    q[m, 2] = rm[:, 1, 0] - rm[:, 0, 1]
+    q[m, 3] = 1.0 + tr[m]
+    q /= np.sqrt(np.sum(q * q, axis=1, keepdims=True))
+    # Canonical sign: w >= 0; at w == 0 (angle exactly pi) the first nonzero
+    # component of the vector part is made positive.
+    first = np.take_along_axis(q[:, :3], np.argmax(q[:, :3] != 0, axis=1)[:, None], 1)[:, 0]
+    flip = (q[:, 3] < 0) | ((q[:, 3] == 0) & (first < 0))
+    q[flip] *= -1.0
+    return q.reshape(shape + (4,))
+
+
+def _logm_so3(r):
+    """Principal logarithm of rotation matrices as skew matrices (angle in [0, pi])."""
+    q = _quat_from_matrix(r)
+    vec, w = q[..., :3], q[..., 3]
+    half = np.arctan2(np.sqrt(np.sum(vec * vec, axis=-1)), w)  # theta / 2 in [0, pi/2]
+    # omega = vec * theta / sin(theta / 2) = 2 vec / sinc(half / pi)
+    return _hat3(vec * (2.0 / np.sinc(half / np.pi))[..., None])
+
+
+class SO(Manifold):
+    r"""The rotation group :math:`SO(n)` of n x n orthogonal matrices with det 1.
+
+    Points are ``(n, n)`` arrays.  Tangent vectors at ``X`` are stored in ambient
+    coordinates, ``H = X Omega`` with ``Omega`` skew-symmetric.  The metric is the
+    Frobenius inner product ``<H1, H2> = trace(H1^T H2)`` (the paper's Table 5),
+    so that ``dist(X, Y) = ||log(X^T Y)||_F``; for n = 3 this is sqrt(2) times
+    the rotation angle, and the injectivity radius is ``sqrt(2) pi``.
+
+    Parameters
+    ----------
+    n : int
+        Matrix size (n >= 2).
+
+    Notes
+    -----
+    * ``exp_X(H) = X expm(X^T H)`` and ``log_X(Y) = X logm(X^T Y)``.
+    * n = 2: closed form by the rotation angle ``atan2``; a rotation by exactly
+      pi has log angle +pi.
+    * n = 3: Rodrigues' formula with ``np.sinc`` (no branch near zero) and a
+      logarithm through the unit quaternion (Shepperd's method), accurate up to
+      and including the angle pi.  At exactly pi (the cut locus) the axis sign is
+      chosen so that the first nonzero axis component is positive.
+    * n >= 4: ``scipy.linalg.expm`` (batched) and ``scipy.linalg.logm`` (one
+      matrix at a time; this is the slow path).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import SO
+    >>> M = SO(3)
+    >>> X = np.eye(3)
+    >>> H = np.array([[0., -1., 0.], [1., 0., 0.], [0., 0., 0.]]) * np.pi / 2
+    >>> Y = M.exp(X, H)              # rotation by 90 degrees about z
+    >>> np.round(Y, 12) + 0.0
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    >>> bool(np.isclose(M.dist(X, Y), np.sqrt(2) * np.pi / 2))
+    True
+    """
+
+    def __init__(self, n):
+        try:
+            n = operator.index(n)
+        except TypeError:
+            raise TypeError(f"`n` must be an integer; got {n!r}.") from None
+        if n < 2:
+            raise ValueError(f"`n` must be >= 2; got n = {n}.")
+        self.n = n
+        self.point_shape = (n, n)
+
+    @property
+    def dim(self):
+        return self.n * (self.n - 1) // 2
+
+    # Lie-algebra maps ---------------------------------------------------------
+    def _expm(self, omega):
+        if self.n == 3:
+            return _expm_so3(omega)
+        if self.n == 2:
+            a = omega[..., 1, 0]
+            c, s = np.cos(a), np.sin(a)
+            return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+        return scipy.linalg.expm(omega)
+
+    def _logm(self, r):
+        if self.n == 3:
+            return _logm_so3(r)
+        if self.n == 2:
+            a = np.arctan2(r[..., 1, 0] - r[..., 0, 1], r[..., 0, 0] + r[..., 1, 1])
+            a = np.where(a == -np.pi, np.pi, a)
+            z = np.zeros_like(a)
+            return np.stack([np.stack([z, -a], -1), np.stack([a, z], -1)], -2)
+        flat = r.reshape((-1,) + self.point_shape)
+        out = np.empty_like(flat)
+        for i, m in enumerate(flat):
+            out[i] = np.real(scipy.linalg.logm(m))
+        return _skew(out).reshape(r.shape)
+
+    # Manifold interface ---------------------------------------------------------
+    def exp(self, p, v):
+        p = np.asarray(p, dtype=float)
+        v = np.asarray(v, dtype=float)
+        omega = _skew(np.swapaxes(p, -1, -2) @ v)
+        return p @ self._expm(omega)
+
+    def log(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        v = p @ self._logm(np.swapaxes(p, -1, -2) @ q)
+        if self.n > 3:  # logm leaves rounding noise at the identity: log(p, p) = 0 exactly
+            v = np.where(np.all(p == q, axis=(-2, -1))[..., None, None], 0.0, v)
+        return v
+
+    def dist(self, p, q):
+        if self.n > 3:
+            return super().dist(p, q)
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        w = self._logm(np.swapaxes(p, -1, -2) @ q)
+        return np.sqrt(np.sum(w * w, axis=(-2, -1)))
+
+    def check_point(self, p, atol=1e-8):
+        p = np.asarray(p, dtype=float)
+        finite = np.all(np.isfinite(p), axis=(-2, -1))
+        ps = np.where(finite[..., None, None], p, 0.0)
+        err = np.max(np.abs(np.swapaxes(ps, -1, -2) @ ps - np.eye(self.n)), axis=(-2, -1))
+        return finite & (err <= atol) & (np.linalg.det(ps) > 0)
+
+    def projection(self, x):
+        """Closest rotation in the Frobenius norm (polar factor with det fixed to +1)."""
+        x = np.asarray(x, dtype=float)
+        u, _, vt = np.linalg.svd(x)
+        d = np.sign(np.linalg.det(u @ vt))
+        d = np.where(d == 0, 1.0, d)
+        u = np.concatenate([u[..., :-1], u[..., -1:] * d[..., None, None]], axis=-1)
+        return u @ vt
+
+    def random_point(self, rng=None, size=()):
+        """Haar-uniform random rotations (QR of a Gaussian matrix, signs fixed)."""
+        rng = np.random.default_rng(rng)
+        g = rng.standard_normal(_size_tuple(size) + self.point_shape)
+        q, r = np.linalg.qr(g)
+        q = q * np.sign(np.diagonal(r, axis1=-2, axis2=-1))[..., None, :]
+        d = np.linalg.det(q)
+        q[..., :, 0] *= d[..., None]
+        return q
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        rng = np.random.default_rng(rng)
+        p = np.asarray(p, dtype=float)
+        a = rng.standard_normal(p.shape)
+        # (A - A^T)/2 has coordinate std 1 in the orthonormal basis (e_i e_j^T - e_j e_i^T)/sqrt(2).
+        return scale * (p @ _skew(a))
+
+    def injectivity_radius(self, p):
+        p = np.asarray(p, dtype=float)
+        return np.full(p.shape[:-2], np.sqrt(2.0) * np.pi)

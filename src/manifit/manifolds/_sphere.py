@@ -1,0 +1,132 @@
+"""The unit sphere S^n embedded in R^(n+1), with the round metric."""
+
+from __future__ import annotations
+
+import operator
+
+import numpy as np
+
+from ._base import Manifold, _size_tuple
+
+__all__ = ["Sphere"]
+
+
+def _norm(x, keepdims=True):
+    return np.sqrt(np.sum(x * x, axis=-1, keepdims=keepdims))
+
+
+class Sphere(Manifold):
+    r"""The unit sphere :math:`S^n = \{x \in \mathbb{R}^{n+1} : \|x\| = 1\}`.
+
+    ``Sphere(1)`` is the unit circle (points ``(cos a, sin a)``), ``Sphere(2)``
+    the usual 2-sphere.  Tangent vectors at `p` are the vectors orthogonal to `p`.
+
+    Parameters
+    ----------
+    n : int
+        Intrinsic dimension (n >= 1).
+
+    Notes
+    -----
+    * ``exp_p(v) = cos(|v|) p + sinc(|v|) v`` with ``np.sinc``, so there is no
+      division by ``|v|`` near zero; the result is renormalised to unit norm.
+    * The distance is computed as ``2 atan2(|p - q|, |p + q|)``, accurate both
+      for nearby and for nearly antipodal points (``arccos(p.q)`` is not).
+    * ``log_p(q) = theta u / |u|`` with ``u = (q - p) - <p, q - p> p`` the
+      component of ``q - p`` orthogonal to `p`; ``log(p, p)`` is exactly 0.
+    * At the cut locus (``q = -p`` to rounding, ``|u| <= 16 eps``) every direction is
+      a minimizing geodesic; the deterministic choice is ``pi e``, where ``e`` is
+      the coordinate axis on which `p` has its smallest absolute component
+      (lowest index on ties), made orthogonal to `p` and normalised.  The fitting
+      functions issue a :class:`manifit.CutLocusWarning` when data reach it.
+    * The injectivity radius is pi everywhere.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import Sphere
+    >>> S2 = Sphere(2)
+    >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+    >>> S2.dist(p, q) / np.pi
+    np.float64(0.5)
+    >>> np.allclose(S2.exp(p, S2.log(p, q)), q)
+    True
+    """
+
+    def __init__(self, n):
+        try:
+            n = operator.index(n)
+        except TypeError:
+            raise TypeError(f"`n` must be an integer; got {n!r}.") from None
+        if n < 1:
+            raise ValueError(f"`n` must be >= 1; got n = {n}.")
+        self.n = n
+        self.point_shape = (n + 1,)
+
+    @property
+    def dim(self):
+        return self.n
+
+    def exp(self, p, v):
+        p = np.asarray(p, dtype=float)
+        v = np.asarray(v, dtype=float)
+        nv = _norm(v)
+        q = np.cos(nv) * p + np.sinc(nv / np.pi) * v
+        return q / _norm(q)
+
+    def log(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        d = q - p
+        theta = 2.0 * np.arctan2(_norm(d), _norm(q + p))
+        u = d - np.sum(p * d, axis=-1, keepdims=True) * p
+        nu = _norm(u)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            v = np.where(nu > 0.0, u * (theta / np.where(nu > 0.0, nu, 1.0)), 0.0)
+        # Antipodal points (to rounding): u is zero or pure rounding noise while
+        # theta = pi.  Deterministic choice instead of a noise direction.
+        cut = (nu[..., 0] <= 16 * np.finfo(float).eps) & (theta[..., 0] > 0.5 * np.pi)
+        if np.any(cut):
+            pb = np.broadcast_to(p, v.shape)[cut]
+            e = np.zeros_like(pb)
+            e[np.arange(len(pb)), np.argmin(np.abs(pb), axis=-1)] = 1.0
+            e = e - np.sum(pb * e, axis=-1, keepdims=True) * pb
+            v = np.array(v, copy=True)
+            v[cut] = np.pi * e / _norm(e)
+        return v
+
+    def inner(self, p, u, v):
+        return np.sum(np.asarray(u, dtype=float) * np.asarray(v, dtype=float), axis=-1)
+
+    def dist(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        return 2.0 * np.arctan2(_norm(q - p, False), _norm(q + p, False))
+
+    def check_point(self, p, atol=1e-8):
+        p = np.asarray(p, dtype=float)
+        with np.errstate(invalid="ignore"):
+            return np.all(np.isfinite(p), axis=-1) & (np.abs(_norm(p, False) - 1.0) <= atol)
+
+    def projection(self, x):
+        """Normalise `x` to unit length (a zero vector maps to the first axis)."""
+        x = np.asarray(x, dtype=float)
+        nx = _norm(x)
+        e0 = np.zeros(self.point_shape)
+        e0[0] = 1.0
+        return np.where(nx > 0, x / np.where(nx > 0, nx, 1.0), e0)
+
+    def random_point(self, rng=None, size=()):
+        rng = np.random.default_rng(rng)
+        x = rng.standard_normal(_size_tuple(size) + self.point_shape)
+        return x / _norm(x)
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        rng = np.random.default_rng(rng)
+        p = np.asarray(p, dtype=float)
+        g = rng.standard_normal(p.shape)
+        return scale * (g - np.sum(p * g, axis=-1, keepdims=True) * p)
+
+    def injectivity_radius(self, p):
+        p = np.asarray(p, dtype=float)
+        return np.full(p.shape[:-1], np.pi)
