@@ -1,0 +1,260 @@
+r"""The Euclidean engine: cubic smoothing splines as composite cubic Bézier curves.
+
+Every method of manifit reduces, in each tangent space it works in, to one
+Euclidean problem: for strictly increasing times :math:`t_0 < \dots < t_n`
+(spacings :math:`h_i = t_{i+1} - t_i`), weights :math:`w_i > 0` and
+:math:`\mathrm{lam} \ge 0`, find the curve :math:`f \in H^2(t_0, t_n)` that minimises
+
+.. math::
+
+    \sum_{i=0}^n w_i \|y_i - f(t_i)\|^2 + \mathrm{lam} \int_{t_0}^{t_n} \|f''(t)\|^2\,dt ,
+
+exactly the problem of :func:`scipy.interpolate.make_smoothing_spline`.  The
+paper's problem (1) with unit-spaced times puts its λ on the data term instead:
+``lam = 1/λ`` (``lam = h**3/λ`` for a uniform spacing ``h``).
+
+Derivation (Reinsch form, Green & Silverman 1994, §2.3)
+--------------------------------------------------------
+The minimiser is a natural cubic spline with knots :math:`t_i`.  Write
+:math:`g_i = f(t_i)` and :math:`\gamma_i = f''(t_i)`, :math:`\gamma_0 = \gamma_n = 0`.
+A piecewise cubic with these values is :math:`C^2` iff :math:`Q^T g = R \gamma`,
+where :math:`Q \in \mathbb{R}^{(n+1)\times(n-1)}` has, in column :math:`j`
+(:math:`1 \le j \le n-1`), the entries :math:`1/h_{j-1}`,
+:math:`-1/h_{j-1} - 1/h_j`, :math:`1/h_j` in rows :math:`j-1, j, j+1`, and
+:math:`R` is tridiagonal with :math:`R_{jj} = (h_{j-1} + h_j)/3`,
+:math:`R_{j,j+1} = h_j/6`.  Then :math:`\int f''^2 = \gamma^T R \gamma` and the
+objective becomes :math:`(y - g)^T W (y - g) + \mathrm{lam}\, \gamma^T R \gamma`
+with :math:`W = \mathrm{diag}(w)`.  Its stationarity conditions give
+
+.. math::
+
+    (R + \mathrm{lam}\, Q^T W^{-1} Q)\,\gamma = Q^T y, \qquad
+    g = y - \mathrm{lam}\, W^{-1} Q \gamma ,
+
+a symmetric positive definite pentadiagonal system, solved by a banded
+Cholesky factorisation (:func:`scipy.linalg.solveh_banded`) in O(n) per
+right-hand side, followed by two steps of iterative refinement on the
+original normal equations.  For large ``lam`` we solve for :math:`\eta = \mathrm{lam}\,\gamma`,
+:math:`(R/\mathrm{lam} + Q^T W^{-1} Q)\eta = Q^T y`, which stays well scaled and
+has the limit ``lam = inf`` (weighted least-squares straight line).  ``lam = 0``
+is the interpolating natural spline :math:`R\gamma = Q^T y`, :math:`g = y`,
+solved exactly.
+
+Bézier form.  On :math:`[t_i, t_{i+1}]` the spline is the cubic Bézier curve with
+control points :math:`(g_i, b_i^+, b_{i+1}^-, g_{i+1})`, where, with the knot
+slopes :math:`f'(t_i)` obtained from :math:`g` and :math:`\gamma`,
+
+.. math::
+
+    b_i^+ = g_i + \tfrac{h_i}{3} f'(t_i), \qquad b_{i+1}^- = g_{i+1} - \tfrac{h_i}{3} f'(t_{i+1}).
+
+At an inner knot the junction point is the :math:`C^1` combination
+:math:`g_i = (h_i b_i^- + h_{i-1} b_i^+)/(h_{i-1} + h_i)` (the paper's (17) and
+(38) for :math:`h_{i-1} = h_i`).  The unknowns are stored in the paper's order
+:math:`X = (p_0, b_0^+, b_1^-, b_1^+, \dots, b_{n-1}^-, b_{n-1}^+, b_n^-, p_n)`
+(:math:`2n+2` rows; row :math:`2i` is :math:`b_i^-` and row :math:`2i+1` is
+:math:`b_i^+` for :math:`1 \le i \le n-1`).  Since every row is a linear function
+of the data that reproduces constants, ``X = weights @ y`` with rows of
+``weights`` summing to one: the paper's (28) and the basis of the manifold methods.
+(The paper's Appendix A.2 prints these matrices with typos; this derivation
+replaces it and is checked against SciPy in the test suite.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import cho_solve_banded, cholesky_banded
+
+__all__ = []
+
+
+def _q_bands(h):
+    """Nonzeros of column j of Q (rows j-1, j, j+1), for j = 1..n-1."""
+    a = 1.0 / h[:-1]
+    c = 1.0 / h[1:]
+    return a, -(a + c), c
+
+
+def _apply_qt(h, y):
+    """Q^T y for y of shape (n+1, k)."""
+    s = np.diff(y, axis=0) / h[:, None]
+    return s[1:] - s[:-1]
+
+
+def _apply_q(h, x, n):
+    """Q x for x of shape (n-1, k) -> (n+1, k)."""
+    a, b, c = _q_bands(h)
+    out = np.zeros((n + 1, x.shape[1]))
+    out[:-2] += a[:, None] * x
+    out[1:-1] += b[:, None] * x
+    out[2:] += c[:, None] * x
+    return out
+
+
+def _system_bands(h, d, alpha, beta):
+    """Upper banded form (u = 2) of alpha * R + beta * Q^T diag(d) Q."""
+    a, b, c = _q_bands(h)
+    m = len(a)
+    ab = np.zeros((3, m))
+    ab[2] = alpha * (h[:-1] + h[1:]) / 3.0 + beta * (a * a * d[:-2] + b * b * d[1:-1] + c * c * d[2:])
+    ab[1, 1:] = alpha * h[1:-1] / 6.0 + beta * (b[:-1] * a[1:] * d[1:-2] + c[:-1] * b[1:] * d[2:-1])
+    ab[0, 2:] = beta * c[:-2] * a[2:] * d[2:-2]
+    return ab
+
+
+def _line_fit(t, y, w):
+    """Weighted least-squares straight line (the ``lam = inf`` limit): values and slope."""
+    tc = t - np.average(t, weights=w)
+    slope = (w * tc) @ y / np.sum(w * tc * tc)
+    mean = w @ y / np.sum(w)
+    return mean + tc[:, None] * slope, np.broadcast_to(slope, y.shape).copy()
+
+
+class _Smoother:
+    """Factorised Reinsch system for fixed (t, w, lam), applied to any data."""
+
+    def __init__(self, t, w, lam):
+        h = np.diff(t)
+        self.h, self.n, self.w, self.d, self.lam = h, len(h), w, 1.0 / w, lam
+        rb = _system_bands(h, self.d, 1.0, 0.0)[1:]   # R, tridiagonal (u = 1)
+        self.r_chol = cholesky_banded(rb, check_finite=False)
+        if 0.0 < lam < np.inf:
+            # Scale at which roughness and fidelity balance: lam * mean(d) / mean(h)^3.
+            self.eta_form = lam * np.mean(self.d) / np.mean(h) ** 3 > 1.0
+            ab = (_system_bands(h, self.d, 1.0 / lam, 1.0) if self.eta_form
+                  else _system_bands(h, self.d, 1.0, lam))
+            self.a_chol = cholesky_banded(ab, check_finite=False)
+
+    def second_derivatives(self, g):
+        """Inner second derivatives of the natural interpolating spline of g: R^-1 Q^T g."""
+        return cho_solve_banded((self.r_chol, False), _apply_qt(self.h, g), check_finite=False)
+
+    def _solve_once(self, y):
+        eta = cho_solve_banded((self.a_chol, False), _apply_qt(self.h, y), check_finite=False)
+        if not self.eta_form:
+            eta = eta * self.lam
+        return y - self.d[:, None] * _apply_q(self.h, eta, self.n)
+
+    def values(self, y, refine=2):
+        """Knot values g of the smoothing spline of y (shape (n+1, k)).
+
+        The pentadiagonal system is ill-conditioned for very uneven spacings
+        (its condition number grows like (h_max/h_min)^4), while the smoothing
+        problem itself is not.  Two steps of iterative refinement on the
+        original normal equations ``(W + lam K) g = W y``, ``K = Q R^-1 Q^T``
+        (R is well conditioned), bring g to near machine precision; they are
+        checked against an extended-precision reference in the tests.
+        """
+        lam = self.lam
+        if lam == 0.0:
+            return y.copy()
+        if np.isinf(lam):
+            return _line_fit(np.concatenate([[0.0], np.cumsum(self.h)]), y, self.w)[0]
+        g = self._solve_once(y)
+        for _ in range(refine):
+            kg = _apply_q(self.h, self.second_derivatives(g), self.n)
+            r = self.w[:, None] * (y - g) - lam * kg
+            g = g + self._solve_once(self.d[:, None] * r)
+        return g
+
+
+def knot_values_and_slopes(t, y, w, lam):
+    """Values and first derivatives at the knots of the natural cubic smoothing spline.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n+1,)
+        Strictly increasing times (validated by the caller).
+    y : ndarray, shape (n+1, k)
+        Data, one column per independent scalar problem.
+    w : ndarray, shape (n+1,)
+        Positive weights.
+    lam : float
+        Roughness weight (SciPy's convention), ``0 <= lam <= inf``.
+
+    Returns
+    -------
+    g, dg : ndarray, shape (n+1, k)
+        ``f(t_i)`` and ``f'(t_i)``.
+    """
+    h = np.diff(t)
+    n = len(h)
+    y = np.asarray(y, dtype=float)
+    if n == 1:  # two points: the minimiser is the straight line through them
+        g = y.copy()
+        dg = np.repeat(np.diff(y, axis=0) / h[0], 2, axis=0)
+        return g, dg
+    if np.isinf(lam):
+        return _line_fit(t, y, w)
+    sm = _Smoother(t, w, lam)
+    g = sm.values(y)
+    gam = np.zeros((n + 1, y.shape[1]))
+    gam[1:-1] = sm.second_derivatives(g)
+    slope = np.diff(g, axis=0) / h[:, None]
+    dg = np.empty_like(g)
+    dg[:-1] = slope - h[:, None] * (2.0 * gam[:-1] + gam[1:]) / 6.0
+    dg[-1] = slope[-1] + h[-1] * (gam[-2] + 2.0 * gam[-1]) / 6.0
+    return g, dg
+
+
+def bezier_controls(t, g, dg):
+    """Control points ``X = (p_0, b_0^+, b_1^-, b_1^+, ..., b_n^-, p_n)`` from
+    knot values and slopes; shape (2n+2, k)."""
+    h = np.diff(t)[:, None]
+    n = len(h)
+    x = np.empty((2 * n + 2, g.shape[1]))
+    x[0] = g[0]
+    x[-1] = g[-1]
+    x[1:-1:2] = g[:-1] + h * dg[:-1] / 3.0   # b_i^+, i = 0..n-1 (rows 1, 3, ..., 2n-1)
+    x[2:-1:2] = g[1:] - h * dg[1:] / 3.0     # b_i^-, i = 1..n   (rows 2, 4, ..., 2n)
+    return x
+
+
+def fit_controls(t, y, w, lam):
+    """Bézier control points of the smoothing spline of `y` (shape (n+1, k))."""
+    g, dg = knot_values_and_slopes(t, y, w, lam)
+    return bezier_controls(t, g, dg)
+
+
+def weight_matrix(t, w, lam):
+    """The weights ``W`` with ``X = W @ y`` for every data `y`; shape (2n+2, n+1).
+
+    Each row sums to one (to rounding; the rounding is removed by adding it to
+    the largest entry of the row, so that constants are reproduced exactly).
+    O(n^2) time and memory: the manifold methods need every entry.
+    """
+    n1 = len(t)
+    W = fit_controls(t, np.eye(n1), w, lam)
+    rows = np.arange(W.shape[0])
+    W[rows, np.argmax(np.abs(W), axis=1)] += 1.0 - W.sum(axis=1)
+    return W
+
+
+def junction(t, bm, bp, i):
+    """C^1 junction point at inner knot i from b_i^- and b_i^+:
+    ``(h_i b^- + h_{i-1} b^+) / (h_{i-1} + h_i)``; `i` may be an index array."""
+    h = np.diff(t)
+    hl, hr = h[np.asarray(i) - 1], h[np.asarray(i)]
+    s = (hl + hr)
+    shape = np.shape(hl) + (1,) * (np.ndim(bm) - np.ndim(hl))
+    return (hr / s).reshape(shape) * bm + (hl / s).reshape(shape) * bp
+
+
+def bernstein3(tau):
+    """Cubic Bernstein basis at local times `tau`; shape tau.shape + (4,)."""
+    tau = np.asarray(tau, dtype=float)
+    s = 1.0 - tau
+    return np.stack([s ** 3, 3.0 * s * s * tau, 3.0 * s * tau * tau, tau ** 3], axis=-1)
+
+
+def segment_controls(t, x):
+    """Per-segment Bézier controls ``(P_k, b_k^+, b_{k+1}^-, P_{k+1})`` from X;
+    x has shape (2n+2, ...), result (n, 4, ...)."""
+    n = len(t) - 1
+    p = np.empty((n + 1,) + x.shape[1:])
+    p[0], p[n] = x[0], x[-1]
+    if n > 1:
+        inner = np.arange(1, n)
+        p[1:n] = junction(t, x[2 * inner], x[2 * inner + 1], inner)
+    k = np.arange(n)
+    return np.stack([p[:-1], x[2 * k + 1], x[2 * k + 2], p[1:]], axis=1)

@@ -1,0 +1,108 @@
+"""Input checking shared by every factory of manifit (one helper per argument).
+
+Messages follow one template: the argument in backticks, "must", and the
+offending value or index.  Bad values raise ``ValueError``, wrong types
+``TypeError``; no ``assert`` on user input.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+__all__ = []
+
+#: Tolerance of the on-manifold check applied to data at the API boundary.
+ON_MANIFOLD_ATOL = 1e-6
+
+
+def _as_float_array(x, name):
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"`{name}` must be array_like of real numbers; got {type(x).__name__}.")
+    try:
+        a = np.asarray(x)
+    except Exception as exc:  # ragged nested lists, ...
+        raise ValueError(f"`{name}` must be array_like of real numbers: {exc}") from None
+    if a.dtype == object or not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
+        raise TypeError(f"`{name}` must be array_like of real numbers; got dtype {a.dtype}.")
+    if np.iscomplexobj(a):
+        raise TypeError(f"`{name}` must be real; got dtype {a.dtype}.")
+    return a.astype(float, copy=False)
+
+
+def _first_bad(mask):
+    """Multi-index (as a tuple) of the first True entry of `mask`."""
+    return tuple(int(i) for i in np.unravel_index(int(np.argmax(mask)), mask.shape))
+
+
+def _fmt_index(idx):
+    return "[" + ", ".join(map(str, idx)) + "]"
+
+
+def check_times(t, name="t", min_size=2):
+    """1-D, finite, strictly increasing times with at least `min_size` entries."""
+    t = _as_float_array(t, name)
+    if t.ndim != 1:
+        raise ValueError(f"`{name}` must be 1-D; got {name}.shape = {t.shape}.")
+    if t.size < min_size:
+        raise ValueError(f"`{name}` must have at least {min_size} entries; got {t.size}.")
+    bad = ~np.isfinite(t)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"`{name}` must be finite; {name}[{i}] = {t[i]}.")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.argmax(dt <= 0))
+        raise ValueError(f"`{name}` must be strictly increasing; "
+                         f"{name}[{i}] = {t[i]} >= {name}[{i + 1}] = {t[i + 1]}.")
+    return t
+
+
+def check_data(M, y, n, name="y"):
+    """Data of shape ``(n, *batch, *M.point_shape)``, finite and on the manifold."""
+    y = _as_float_array(y, name)
+    ps = tuple(M.point_shape)
+    k = len(ps)
+    if y.ndim < 1 + k or y.shape[0] != n or tuple(y.shape[y.ndim - k:]) != ps:
+        raise ValueError(
+            f"`{name}` must have shape (n, *batch, *point_shape) = ({n}, ..., "
+            f"{', '.join(map(str, ps))}) to match `t` and the manifold; got {name}.shape = {y.shape}.")
+    finite = np.all(np.isfinite(y), axis=tuple(range(y.ndim - k, y.ndim))) if k else np.isfinite(y)
+    if not finite.all():
+        idx = _first_bad(~finite)
+        raise ValueError(f"`{name}` must be finite; {name}{_fmt_index(idx)} contains NaN or inf.")
+    on = np.asarray(M.check_point(y, atol=ON_MANIFOLD_ATOL))
+    if not on.all():
+        idx = _first_bad(~on)
+        raise ValueError(f"`{name}` must lie on {M!r} (to within {ON_MANIFOLD_ATOL:g}); "
+                         f"{name}{_fmt_index(idx)} does not.")
+    return y
+
+
+def check_weights(w, n, name="w"):
+    """Positive finite weights of shape (n,); ``None`` means all ones."""
+    if w is None:
+        return np.ones(n)
+    w = _as_float_array(w, name)
+    if w.shape != (n,):
+        raise ValueError(f"`{name}` must have shape ({n},) to match `t`; got {name}.shape = {w.shape}.")
+    bad = ~np.isfinite(w) | (w <= 0)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"`{name}` must be finite and > 0; {name}[{i}] = {w[i]}.")
+    return w
+
+
+def check_lam(lam, name="lam"):
+    """Smoothing parameter: a real scalar >= 0 (``np.inf`` allowed)."""
+    if lam is None:
+        raise ValueError(f"`{name}` must be given (a float >= 0; 0 interpolates).")
+    if isinstance(lam, (bool, np.bool_)) or not isinstance(lam, (numbers.Real, np.ndarray)):
+        raise TypeError(f"`{name}` must be a real number; got {type(lam).__name__}.")
+    if np.ndim(lam) != 0:
+        raise TypeError(f"`{name}` must be a scalar; got an array of shape {np.shape(lam)}.")
+    lam = float(lam)
+    if np.isnan(lam) or lam < 0:
+        raise ValueError(f"`{name}` must be >= 0; got {name} = {lam}.")
+    return lam
