@@ -1,8 +1,28 @@
-"""manifit: smooth curves through time-labelled data on Riemannian manifolds."""
+"""manifit: smooth curves through time-labelled data on Riemannian manifolds.
+
+Fitting functions feel like :mod:`scipy.interpolate`: :func:`make_smoothing_spline`
+and :func:`make_interp_spline` return a callable curve; ``lam`` is SciPy's
+smoothing parameter (the paper's λ with unit-spaced times is ``lam = 1/λ``).
+"""
 
 from . import manifolds
+from ._curves import (BezierLikeCurve, BlendedCubicSpline, CircleSpline,
+                      CompositeBezierCurve, ManifoldCurve, TangentSpaceSpline)
+from ._diagnostics import (CountingManifold, acceleration_norm,
+                           finite_difference_acceleration, mean_squared_acceleration,
+                           objective)
+from ._fit import METHODS, make_interp_spline, make_smoothing_spline
 from ._warnings import CutLocusWarning, ManifitWarning
 
 __version__ = "0.1.0"
 
-__all__ = ["manifolds", "CutLocusWarning", "ManifitWarning", "__version__"]
+__all__ = [
+    "manifolds",
+    "make_smoothing_spline", "make_interp_spline", "METHODS",
+    "ManifoldCurve", "BlendedCubicSpline", "CompositeBezierCurve", "BezierLikeCurve",
+    "TangentSpaceSpline", "CircleSpline",
+    "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
+    "objective", "CountingManifold",
+    "CutLocusWarning", "ManifitWarning",
+    "__version__",
+]

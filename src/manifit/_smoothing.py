@@ -247,14 +247,42 @@ def bernstein3(tau):
     return np.stack([s ** 3, 3.0 * s * s * tau, 3.0 * s * tau * tau, tau ** 3], axis=-1)
 
 
+def controls_from_rows(t, r4, k):
+    """Bézier controls ``(P_k, b_k^+, b_{k+1}^-, P_{k+1})`` of segments `k`.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n+1,)
+    r4 : ndarray, shape (m, 4, ...)
+        Rows ``2k, 2k+1, 2k+2, 2k+3`` of X for each segment (in one vector space):
+        ``(b_k^- or p_0, b_k^+, b_{k+1}^-, b_{k+1}^+ or p_n)``.
+    k : ndarray of int, shape (m,)
+
+    Returns
+    -------
+    ndarray, shape (m, 4, ...)
+        The junction points are the C^1 combinations at inner knots and the
+        end points ``p_0``, ``p_n`` themselves at the two ends.
+    """
+    n = len(t) - 1
+    k = np.asarray(k)
+    ki = np.clip(k, 1, n - 1) if n > 1 else np.ones_like(k)
+    kj = np.clip(k + 1, 1, n - 1) if n > 1 else np.ones_like(k)
+    first = r4[:, 0] if n == 1 else np.where(
+        _expand_like(k == 0, r4[:, 0]), r4[:, 0], junction(t, r4[:, 0], r4[:, 1], ki))
+    last = r4[:, 3] if n == 1 else np.where(
+        _expand_like(k + 1 == n, r4[:, 3]), r4[:, 3], junction(t, r4[:, 2], r4[:, 3], kj))
+    return np.stack([first, r4[:, 1], r4[:, 2], last], axis=1)
+
+
+def _expand_like(mask, arr):
+    return mask.reshape(mask.shape + (1,) * (arr.ndim - mask.ndim))
+
+
 def segment_controls(t, x):
     """Per-segment Bézier controls ``(P_k, b_k^+, b_{k+1}^-, P_{k+1})`` from X;
     x has shape (2n+2, ...), result (n, 4, ...)."""
     n = len(t) - 1
-    p = np.empty((n + 1,) + x.shape[1:])
-    p[0], p[n] = x[0], x[-1]
-    if n > 1:
-        inner = np.arange(1, n)
-        p[1:n] = junction(t, x[2 * inner], x[2 * inner + 1], inner)
     k = np.arange(n)
-    return np.stack([p[:-1], x[2 * k + 1], x[2 * k + 2], p[1:]], axis=1)
+    r4 = np.stack([x[2 * k], x[2 * k + 1], x[2 * k + 2], x[2 * k + 3]], axis=1)
+    return controls_from_rows(t, r4, k)

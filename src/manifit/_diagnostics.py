@@ -1,0 +1,169 @@
+"""Diagnostics: accelerations, the objective, and an exp/log counting manifold."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._curves import ManifoldCurve
+from ._validation import check_data, check_lam, check_times, check_weights
+from .manifolds import Manifold, as_manifold
+
+__all__ = ["finite_difference_acceleration", "mean_squared_acceleration",
+           "acceleration_norm", "objective", "CountingManifold"]
+
+
+def _check_curve(curve):
+    if not isinstance(curve, ManifoldCurve):
+        raise TypeError(f"`curve` must be a manifit curve; got {type(curve).__name__}.")
+
+
+def _check_num(num):
+    if isinstance(num, (bool, np.bool_)) or not isinstance(num, (int, np.integer)):
+        raise TypeError(f"`num` must be an integer; got {type(num).__name__}.")
+    if num < 3:
+        raise ValueError(f"`num` must be >= 3; got num = {num}.")
+    return int(num)
+
+
+def finite_difference_acceleration(curve, num=1000):
+    r"""Second-order manifold finite differences of Section 7.3 (Boumal & Absil 2011).
+
+    On the grid ``s = linspace(t[0], t[-1], num)``, at the interior points,
+
+    .. math::
+
+        \ddot B(s_i) \approx \frac{\log_{B(s_i)} B(s_{i+1}) + \log_{B(s_i)} B(s_{i-1})}{\Delta s^2}.
+
+    Returns
+    -------
+    s : ndarray, shape (num - 2,)
+        The interior grid points.
+    acc : ndarray, shape (num - 2, *batch_shape, *point_shape)
+        The accelerations, tangent vectors at ``B(s)``.
+    """
+    _check_curve(curve)
+    num = _check_num(num)
+    s = np.linspace(*curve.domain, num)
+    b = curve(s)
+    M = curve.manifold
+    ds = s[1] - s[0]
+    acc = (M.log(b[1:-1], b[2:]) + M.log(b[1:-1], b[:-2])) / ds ** 2
+    return s[1:-1], acc
+
+
+def mean_squared_acceleration(curve, num=1000):
+    r"""Estimate of :math:`\int_{t_0}^{t_n} \|D^2 B/dt^2\|^2\,dt`.
+
+    The finite-difference accelerations of :func:`finite_difference_acceleration`
+    on ``num`` points are squared (Riemannian norm) and summed times the step
+    ``Δs``.  The error is O(Δs) because the acceleration jumps at the knots of a
+    C^1 curve.  Returns an array of shape ``batch_shape``.
+    """
+    s, acc = finite_difference_acceleration(curve, num)
+    M = curve.manifold
+    b = curve(s)
+    return np.sum(M.norm(b, acc) ** 2, axis=0) * (s[1] - s[0])
+
+
+def acceleration_norm(curve, num=100):
+    r"""The acceleration metric of the paper's Section 7.1:
+    :math:`\sqrt{\sum_i \|\ddot B(s_i)\|^2}` over the interior points of
+    ``linspace(t[0], t[-1], num)`` (neither an integral nor a mean; with
+    ``num = 100`` it reproduces the paper's numbers).  Shape ``batch_shape``."""
+    s, acc = finite_difference_acceleration(curve, num)
+    M = curve.manifold
+    return np.sqrt(np.sum(M.norm(curve(s), acc) ** 2, axis=0))
+
+
+def objective(curve, t, y, w=None, lam=None, num=2000):
+    r"""Value of the smoothing objective for `curve` and the data (SciPy convention):
+
+    .. math::
+
+        \sum_i w_i\, d^2(B(t_i), y_i) + \mathrm{lam} \int \|D^2 B/dt^2\|^2 dt,
+
+    with the integral estimated by :func:`mean_squared_acceleration` on `num`
+    points.  `lam` defaults to ``curve.lam``.  Returns shape ``batch_shape``.
+    """
+    _check_curve(curve)
+    M = curve.manifold
+    t = check_times(t)
+    y = check_data(M, y, len(t))
+    w = check_weights(w, len(t))
+    lam = curve.lam if lam is None else check_lam(lam)
+    d2 = M.dist(curve(t), y) ** 2
+    fit = np.tensordot(w, d2, axes=(0, 0))
+    if lam == 0:
+        return fit
+    return fit + lam * mean_squared_acceleration(curve, num)
+
+
+class CountingManifold(Manifold):
+    """Wrap a manifold and count the points passed through ``exp`` and ``log``.
+
+    Each call adds the number of points it processes (the broadcast batch size),
+    so that ``counts / number_of_times`` is the cost per evaluation time (the
+    paper's Table 2).  Every other method is delegated.
+
+    Examples
+    --------
+    >>> import numpy as np, manifit
+    >>> from manifit.manifolds import Sphere
+    >>> M = CountingManifold(Sphere(2))
+    >>> _ = M.exp(np.array([[1., 0, 0]] * 4), np.zeros((4, 3)))
+    >>> M.counts
+    {'exp': 4, 'log': 0}
+    """
+
+    def __init__(self, base):
+        self.base = as_manifold(base)
+        self.point_shape = tuple(self.base.point_shape)
+        self.counts = {"exp": 0, "log": 0}
+
+    def reset(self):
+        """Set both counts to zero."""
+        self.counts = {"exp": 0, "log": 0}
+
+    def _count(self, key, a, b):
+        k = self.base.point_ndim
+        shp = np.broadcast_shapes(np.shape(a)[:np.ndim(a) - k], np.shape(b)[:np.ndim(b) - k])
+        self.counts[key] += int(np.prod(shp))
+
+    def exp(self, p, v):
+        self._count("exp", p, v)
+        return self.base.exp(p, v)
+
+    def log(self, p, q):
+        self._count("log", p, q)
+        return self.base.log(p, q)
+
+    @property
+    def dim(self):
+        return self.base.dim
+
+    def inner(self, p, u, v):
+        return self.base.inner(p, u, v)
+
+    def check_point(self, p, atol=1e-8):
+        return self.base.check_point(p, atol)
+
+    def injectivity_radius(self, p):
+        return self.base.injectivity_radius(p)
+
+    def projection(self, x):
+        return self.base.projection(x)
+
+    def random_point(self, rng=None, size=()):
+        return self.base.random_point(rng, size)
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        return self.base.random_tangent(p, rng, scale)
+
+    def __eq__(self, other):
+        return self is other
+
+    def __hash__(self):
+        return id(self)
+
+    def __repr__(self):
+        return f"CountingManifold({self.base!r})"
