@@ -6,7 +6,7 @@ contract tests in ``test_manifold_contract.py`` run over all of them.
 
 import pytest
 
-from manifit.manifolds import SO, Euclidean, Sphere
+from manifit.manifolds import SO, SPD, Euclidean, Sphere
 
 CASES = [
     pytest.param(Euclidean(3), id="Euclidean(3)"),
@@ -17,4 +17,9 @@ CASES = [
     pytest.param(SO(2), id="SO(2)"),
     pytest.param(SO(3), id="SO(3)"),
     pytest.param(SO(4), id="SO(4)"),
+    pytest.param(SPD(1), id="SPD(1)"),
+    pytest.param(SPD(2), id="SPD(2)"),
+    pytest.param(SPD(3), id="SPD(3)"),
+    pytest.param(SPD(2, metric="log-euclidean"), id="SPD(2,log-euclidean)"),
+    pytest.param(SPD(3, metric="log-euclidean"), id="SPD(3,log-euclidean)"),
 ]

@@ -185,6 +185,35 @@ class ManifoldCurve:
             return (u[:, 0] - 8.0 * u[:, 1] + 8.0 * u[:, 2] - u[:, 3]) / (12.0 * delta * h)
         return (-u[:, 0] + 16.0 * u[:, 1] + 16.0 * u[:, 2] - u[:, 3]) / (12.0 * (delta * h) ** 2)
 
+    # ------------------------------------------------------------ serialisation
+    def _state(self):
+        """The curve's full state as plain values: arrays and scalars by attribute
+        name (the manifold excluded).  ``type(curve)._from_state(M, state)``
+        rebuilds an identical curve (used by the curve files)."""
+        state = {}
+        for key, val in self.__dict__.items():
+            if key == "_manifold":
+                continue
+            if isinstance(val, np.ndarray):
+                state[key] = np.array(val)
+            elif isinstance(val, (bool, int, float, str, tuple)):
+                state[key] = val
+            else:  # pragma: no cover - a new attribute type must be handled explicitly
+                raise TypeError(f"cannot serialise attribute {key!r} of type {type(val).__name__}")
+        return state
+
+    @classmethod
+    def _from_state(cls, manifold, state):
+        obj = cls.__new__(cls)
+        obj._manifold = manifold
+        for key, val in state.items():
+            if isinstance(val, np.ndarray):
+                val = np.array(val)
+                if key in ("_t", "_tv", "_tv_ref", "_angles"):
+                    val.setflags(write=False)
+            obj.__dict__[key] = tuple(val) if key == "_batch_shape" else val
+        return obj
+
     # ------------------------------------------------------------ representation
     @property
     def tangent_vectors(self):

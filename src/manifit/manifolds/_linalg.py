@@ -1,0 +1,112 @@
+"""Batched small-matrix helpers shared by the matrix manifolds.
+
+Everything here acts on the last two axes and broadcasts along the leading
+ones.  Nothing is public: the manifolds import what they need.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__: list[str] = []
+
+
+def _mT(a):
+    """Transpose of the last two axes."""
+    return np.swapaxes(a, -1, -2)
+
+
+def _sym(a):
+    """Symmetric part; the result is exactly symmetric in floating point."""
+    return 0.5 * (a + _mT(a))
+
+
+def _skew(a):
+    """Skew-symmetric part; the result is exactly skew in floating point."""
+    return 0.5 * (a - _mT(a))
+
+
+def _require_point_shape(p, point_shape, name="p"):
+    """`p` as a float array whose trailing axes are `point_shape` (else ValueError)."""
+    p = np.asarray(p, dtype=float)
+    k = len(point_shape)
+    if p.ndim < k or p.shape[p.ndim - k:] != tuple(point_shape):
+        raise ValueError(
+            f"`{name}` must have shape (..., {', '.join(map(str, point_shape))}) "
+            f"(point_shape = {tuple(point_shape)}); got {name}.shape = {p.shape}."
+        )
+    return p
+
+
+def _finite_or_zero(p, ndim):
+    """(mask of finite points, `p` with non-finite points replaced by zeros)."""
+    axes = tuple(range(-ndim, 0))
+    finite = np.all(np.isfinite(p), axis=axes)
+    return finite, np.where(finite.reshape(finite.shape + (1,) * ndim), p, 0.0)
+
+
+def _sylvester_sym(d, w, c):
+    """Solve ``P X + X P = C`` for P = w diag(d) w^T symmetric (eigh already done).
+
+    Entries whose coefficient ``d_i + d_j`` vanishes (to rounding, relative to
+    ``max |d|``) are set to zero: that is the minimum-norm solution when P is
+    singular with two zero eigenvalues.
+    """
+    den = d[..., :, None] + d[..., None, :]
+    scale = np.max(np.abs(d), axis=-1)[..., None, None]
+    ok = np.abs(den) > 64 * np.finfo(float).eps * scale
+    ct = _mT(w) @ c @ w
+    xt = np.where(ok, ct / np.where(ok, den, 1.0), 0.0)
+    return w @ xt @ _mT(w)
+
+
+def _procrustes(h, e, special=False):
+    """Orthogonal factor ``Q`` maximising ``trace(Q^T M)`` for ``M = h + e``.
+
+    Parameters
+    ----------
+    h : ndarray, shape=[..., m, m]
+        Exactly symmetric part of ``M`` known in advance (e.g. ``Y^T Y``).
+    e : ndarray, shape=[..., m, m]
+        The rest of ``M`` (small when the two points are close).
+    special : bool
+        Restrict ``Q`` to SO(m) (the smallest singular direction is flipped
+        when ``det(U V^T) < 0``) instead of O(m).
+
+    Notes
+    -----
+    The SVD ``M = U S V^T`` gives ``Q = U V^T`` to an absolute accuracy of
+    about ``eps * cond(M)``, which is too coarse when ``M`` is nearly symmetric
+    positive definite and ``Q`` nearly the identity (then the logarithms built
+    from ``Q`` would carry errors large against a tiny distance).  One Newton
+    step on the stationarity condition ``skew(Q^T M) = 0`` fixes this: the
+    residual is evaluated as ``skew((Q - I)^T h + Q^T e)``, which never forms
+    the large symmetric product ``Q^T h`` whose rounding would swamp it; the
+    correction ``X`` (skew) solves ``X P + P X = 2 skew(Q^T M)`` with
+    ``P = sym(Q^T M)`` and is applied as the Cayley transform
+    ``Q (I - X/2)^{-1} (I + X/2)``, which stays orthogonal.
+    """
+    m = h + e
+    u, _, vt = np.linalg.svd(m)
+    if special:
+        d = np.sign(np.linalg.det(u @ vt))
+        d = np.where(d == 0, 1.0, d)
+        u = np.concatenate([u[..., :-1], u[..., -1:] * d[..., None, None]], axis=-1)
+    q = u @ vt
+    eye = np.eye(m.shape[-1])
+    s = _skew(_mT(q - eye) @ h + _mT(q) @ e)
+    dp, wp = np.linalg.eigh(_sym(_mT(q) @ m))
+    x = _skew(_sylvester_sym(dp, wp, 2.0 * s))
+    return q @ np.linalg.solve(eye - 0.5 * x, eye + 0.5 * x)
+
+
+def _horizontal(y, g):
+    """Orthogonal projection of `g` onto ``{xi : y^T xi symmetric}``.
+
+    The vertical space of the right action of O(m) at `y` is ``{y W : W skew}``;
+    the projection is ``g - y W`` with ``y^T y W + W y^T y = y^T g - g^T y``.
+    """
+    d, w = np.linalg.eigh(_sym(_mT(y) @ y))
+    c = _mT(y) @ g
+    om = _skew(_sylvester_sym(d, w, c - _mT(c)))
+    return g - y @ om

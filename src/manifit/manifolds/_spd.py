@@ -1,0 +1,254 @@
+"""Symmetric positive definite matrices with the affine-invariant or the
+log-Euclidean metric."""
+
+from __future__ import annotations
+
+import operator
+
+import numpy as np
+
+from ._base import Manifold, _size_tuple
+from ._linalg import _finite_or_zero, _mT, _require_point_shape, _sym
+
+__all__ = ["SPD"]
+
+_METRICS = ("affine", "log-euclidean")
+
+
+def _x_over_sinh(x):
+    """``x / sinh(x)``, 1 at 0, without overflow for large ``|x|``."""
+    x = np.minimum(np.abs(x), 700.0)
+    with np.errstate(invalid="ignore"):
+        return np.where(x == 0, 1.0, x / np.sinh(np.where(x == 0, 1.0, x)))
+
+
+def _log_divided_difference(lam):
+    """``F_ij = (log l_i - log l_j) / (l_i - l_j)`` (``1 / l_i`` on the diagonal).
+
+    Written as ``F_ij = (x / sinh x) / sqrt(l_i l_j)`` with
+    ``x = (log l_i - log l_j) / 2``, which needs no branch for close
+    eigenvalues and keeps full relative accuracy.
+    """
+    ll = np.log(lam)
+    x = 0.5 * (ll[..., :, None] - ll[..., None, :])
+    return _x_over_sinh(x) * np.exp(-0.5 * (ll[..., :, None] + ll[..., None, :]))
+
+
+def _positive(lam):
+    # Eigenvalues of SPD input are positive; rounding of a numerically singular
+    # matrix may not be.  Clamp so that no NaN (or warning) appears.
+    return np.maximum(lam, np.finfo(float).tiny)
+
+
+class SPD(Manifold):
+    r"""Symmetric positive definite n x n matrices.
+
+    Points are ``(n, n)`` SPD arrays; tangent vectors are symmetric ``(n, n)``
+    arrays.
+
+    Parameters
+    ----------
+    n : int
+        Matrix size (n >= 1).
+    metric : {"affine", "log-euclidean"}
+        The Riemannian metric.
+
+        * ``"affine"`` (affine-invariant, Fisher--Rao of centred Gaussians):
+          :math:`\langle U, V\rangle_P = \operatorname{tr}(P^{-1} U P^{-1} V)`,
+          :math:`\exp_P(V) = P^{1/2} \operatorname{expm}(P^{-1/2} V P^{-1/2}) P^{1/2}`,
+          :math:`\log_P(Q) = P^{1/2} \operatorname{logm}(P^{-1/2} Q P^{-1/2}) P^{1/2}`,
+          :math:`d(P, Q) = (\sum_i \log^2 \mu_i)^{1/2}` with :math:`\mu_i`
+          the eigenvalues of :math:`P^{-1} Q`.
+        * ``"log-euclidean"``: the pullback of the Frobenius metric through
+          the matrix logarithm,
+          :math:`\langle U, V\rangle_P = \langle D\log_P[U], D\log_P[V]\rangle_F`,
+          :math:`\exp_P(V) = \operatorname{expm}(\log P + D\log_P[V])`,
+          :math:`\log_P(Q) = D\exp_{\log P}[\log Q - \log P]`,
+          :math:`d(P, Q) = \|\log Q - \log P\|_F`, so that
+          ``norm(P, log(P, Q)) == dist(P, Q)``.
+
+    Notes
+    -----
+    * Both metrics make SPD(n) a complete, simply connected manifold of
+      non-positive curvature (Hadamard; flat for log-Euclidean): ``log`` is
+      defined everywhere, there is no cut locus, and the injectivity radius is
+      ``inf``.
+    * Affine: with ``P = U diag(l) U^T`` (``eigh``) and ``G = U diag(sqrt l)``,
+      so that ``P = G G^T``, the whitened matrix ``W = G^{-1} Q G^{-T}`` (which is
+      ``P^{-1/2} Q P^{-1/2}`` up to the orthogonal similarity ``U``) is
+      diagonalised by ``eigh`` and ``log_P(Q) = (G V) diag(log mu) (G V)^T``.
+      ``exp`` returns ``F F^T`` with ``F = G V diag(exp(s/2))``, hence a symmetric
+      positive semidefinite matrix by construction.  Only ``eigh`` of symmetric
+      matrices is used (no inverse, no Cholesky of a near-singular matrix), and
+      every output is symmetrised exactly.  For condition numbers of `P` up to
+      about 1e8 the round trips hold to about ``eps * cond(P)``.
+    * Log-Euclidean: the differential of the matrix logarithm is the
+      Daleckii--Krein formula ``D log_P[V] = U (F o (U^T V U)) U^T`` with the
+      divided differences ``F_ij = (log l_i - log l_j) / (l_i - l_j)``,
+      evaluated as ``(x / sinh x) / sqrt(l_i l_j)``, ``x = (log l_i - log l_j)/2``,
+      so that equal or close eigenvalues need no special branch; ``D exp`` at
+      ``log P`` is the inverse, a division by the same ``F``.
+    * ``log(P, P)`` and ``dist(P, P)`` are exactly zero.
+    * Storing a point as a floating-point matrix limits what any algorithm can
+      recover: a geodesic of length ``L`` can reach matrices whose eigenvalues
+      relative to ``P`` span ``exp(L)``; their smallest eigenvalue, hence the
+      logarithm, is known only to about ``eps * exp(spread)``.
+
+    References
+    ----------
+    .. [1] X. Pennec, P. Fillard, N. Ayache, "A Riemannian framework for tensor
+       computing", Int. J. Comput. Vis. 66 (2006), Section 3.
+    .. [2] V. Arsigny, P. Fillard, X. Pennec, N. Ayache, "Geometric means in a
+       novel vector space structure on symmetric positive-definite matrices",
+       SIAM J. Matrix Anal. Appl. 29 (2007), Section 3.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import SPD
+    >>> M = SPD(2)
+    >>> P, Q = np.eye(2), np.diag([np.e, 1 / np.e])
+    >>> M.log(P, Q)
+    array([[ 1.,  0.],
+           [ 0., -1.]])
+    >>> bool(np.isclose(M.dist(P, Q), np.sqrt(2)))
+    True
+    >>> L = SPD(2, metric="log-euclidean")
+    >>> bool(np.isclose(L.dist(2 * P, 2 * Q), np.sqrt(2)))
+    True
+    """
+
+    def __init__(self, n, metric="affine"):
+        try:
+            n = operator.index(n)
+        except TypeError:
+            raise TypeError(f"`n` must be an integer; got {n!r}.") from None
+        if n < 1:
+            raise ValueError(f"`n` must be >= 1; got n = {n}.")
+        if metric not in _METRICS:
+            raise ValueError(f"`metric` must be one of {_METRICS}; got metric = {metric!r}.")
+        self.n = n
+        self.metric = metric
+        self.point_shape = (n, n)
+
+    def __repr__(self):
+        return f"SPD({self.n}, metric={self.metric!r})"
+
+    @property
+    def dim(self):
+        return self.n * (self.n + 1) // 2
+
+    # -------------------------------------------------------------- helpers
+    @staticmethod
+    def _eig(p):
+        lam, u = np.linalg.eigh(_sym(p))
+        return _positive(lam), u
+
+    @staticmethod
+    def _fun(lam, u, f):
+        """``U diag(f(lam)) U^T``, exactly symmetric."""
+        return _sym((u * f(lam)[..., None, :]) @ _mT(u))
+
+    # ------------------------------------------------------------ interface
+    def exp(self, p, v):
+        p = np.asarray(p, dtype=float)
+        v = np.asarray(v, dtype=float)
+        lam, u = self._eig(p)
+        if self.metric == "affine":
+            g = u * np.sqrt(lam)[..., None, :]              # P = G G^T
+            gi = _mT(u) / np.sqrt(lam)[..., :, None]         # G^{-1}
+            s, w = np.linalg.eigh(_sym(gi @ v @ _mT(gi)))
+            f = (g @ w) * np.exp(0.5 * s)[..., None, :]
+            return _sym(f @ _mT(f))
+        dlog = _log_divided_difference(lam) * (_mT(u) @ v @ u)
+        s, w = np.linalg.eigh(_sym(u @ (np.log(lam)[..., None] * _mT(u)) + u @ dlog @ _mT(u)))
+        return self._fun(s, w, np.exp)
+
+    def log(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        lam, u = self._eig(p)
+        if self.metric == "affine":
+            g = u * np.sqrt(lam)[..., None, :]
+            gi = _mT(u) / np.sqrt(lam)[..., :, None]
+            mu, w = np.linalg.eigh(_sym(gi @ q @ _mT(gi)))
+            gw = g @ w
+            v = _sym((gw * np.log(_positive(mu))[..., None, :]) @ _mT(gw))
+        else:
+            d = self._fun(*self._eig(q), np.log) - self._fun(lam, u, np.log)
+            v = _sym(u @ ((_mT(u) @ d @ u) / _log_divided_difference(lam)) @ _mT(u))
+        same = np.all(p == q, axis=(-2, -1))
+        return np.where(same[..., None, None], 0.0, v)
+
+    def inner(self, p, u, v):
+        p = np.asarray(p, dtype=float)
+        u = np.asarray(u, dtype=float)
+        v = np.asarray(v, dtype=float)
+        lam, w = self._eig(p)
+        if self.metric == "affine":
+            gi = _mT(w) / np.sqrt(lam)[..., :, None]
+            a, b = gi @ u @ _mT(gi), gi @ v @ _mT(gi)
+        else:
+            f = _log_divided_difference(lam)
+            a, b = f * (_mT(w) @ u @ w), f * (_mT(w) @ v @ w)
+        return np.sum(a * b, axis=(-2, -1))
+
+    def dist(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        if self.metric == "affine":
+            lam, u = self._eig(p)
+            gi = _mT(u) / np.sqrt(lam)[..., :, None]
+            mu = np.linalg.eigvalsh(_sym(gi @ q @ _mT(gi)))
+            d = np.sqrt(np.sum(np.log(_positive(mu)) ** 2, axis=-1))
+        else:
+            e = self._fun(*self._eig(q), np.log) - self._fun(*self._eig(p), np.log)
+            d = np.sqrt(np.sum(e * e, axis=(-2, -1)))
+        return np.where(np.all(p == q, axis=(-2, -1)), 0.0, d)
+
+    def check_point(self, p, atol=1e-8):
+        """True where `p` is finite, symmetric to within ``atol * max(1, max|p|)``
+        and positive definite (smallest eigenvalue > 0).
+
+        Raises
+        ------
+        ValueError
+            If the trailing axes of `p` are not ``point_shape``.
+        """
+        p = _require_point_shape(p, self.point_shape)
+        finite, p = _finite_or_zero(p, 2)
+        scale = np.maximum(1.0, np.max(np.abs(p), axis=(-2, -1)))
+        sym = np.max(np.abs(p - _mT(p)), axis=(-2, -1)) <= atol * scale
+        return finite & sym & (np.linalg.eigvalsh(_sym(p))[..., 0] > 0)
+
+    def projection(self, x):
+        """Nearest SPD matrix in the Frobenius norm, to a floor: the symmetric
+        part with its eigenvalues raised to at least ``n * eps * max|eigenvalue|``
+        (the closest symmetric positive *semi*definite matrix would be singular)."""
+        x = _sym(np.asarray(x, dtype=float))
+        lam, u = np.linalg.eigh(x)
+        floor = self.n * np.finfo(float).eps * np.max(np.abs(lam), axis=-1, keepdims=True)
+        floor = np.maximum(floor, np.finfo(float).tiny)
+        lam_c = np.maximum(lam, floor)
+        return np.where(np.all(lam == lam_c, axis=-1)[..., None, None], x,
+                        self._fun(lam_c, u, lambda a: a))
+
+    def random_point(self, rng=None, size=()):
+        """``expm(S)`` with ``S`` a symmetric Gaussian matrix (entries of
+        standard deviation 1 in an orthonormal basis of the symmetric matrices)."""
+        rng = np.random.default_rng(rng)
+        a = rng.standard_normal(_size_tuple(size) + self.point_shape)
+        s, w = np.linalg.eigh(_sym(a))
+        return self._fun(s, w, np.exp)
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        rng = np.random.default_rng(rng)
+        p = np.asarray(p, dtype=float)
+        s = _sym(rng.standard_normal(p.shape))   # Frobenius-isotropic symmetric
+        lam, u = self._eig(p)
+        if self.metric == "affine":
+            g = u * np.sqrt(lam)[..., None, :]
+            v = g @ s @ _mT(g)
+        else:
+            v = u @ ((_mT(u) @ s @ u) / _log_divided_difference(lam)) @ _mT(u)
+        return scale * _sym(v)
