@@ -81,6 +81,15 @@ class ManifoldCurve:
     batch_shape = property(lambda self: self._batch_shape, doc="Shape of the batch of curves.")
 
     @property
+    def lam_search(self):
+        """How ``lam`` was chosen when it was selected automatically (``lam=None``):
+        ``(lams, scores, criterion)``; ``None`` when ``lam`` was given."""
+        grid = self.__dict__.get("_lam_grid")
+        if grid is None:
+            return None
+        return grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"]
+
+    @property
     def domain(self):
         """``(t[0], t[-1])``."""
         return float(self._t[0]), float(self._t[-1])
