@@ -102,6 +102,10 @@ def _system_bands(h, d, alpha, beta):
     return ab
 
 
+# Above this relative smoothing, iterative refinement is skipped (see _Smoother.values).
+_REFINE_MAX_REL = 1e8
+
+
 def _line_fit(t, y, w):
     """Weighted least-squares straight line (the ``lam = inf`` limit): values and slope."""
     tc = t - np.average(t, weights=w)
@@ -118,9 +122,10 @@ class _Smoother:
         self.h, self.n, self.w, self.d, self.lam = h, len(h), w, 1.0 / w, lam
         rb = _system_bands(h, self.d, 1.0, 0.0)[1:]   # R, tridiagonal (u = 1)
         self.r_chol = cholesky_banded(rb, check_finite=False)
+        # Relative size of roughness to fidelity: lam * mean(d) / mean(h)^3.
+        self.rel = lam * np.mean(self.d) / np.mean(h) ** 3
         if 0.0 < lam < np.inf:
-            # Scale at which roughness and fidelity balance: lam * mean(d) / mean(h)^3.
-            self.eta_form = lam * np.mean(self.d) / np.mean(h) ** 3 > 1.0
+            self.eta_form = self.rel > 1.0
             ab = (_system_bands(h, self.d, 1.0 / lam, 1.0) if self.eta_form
                   else _system_bands(h, self.d, 1.0, lam))
             self.a_chol = cholesky_banded(ab, check_finite=False)
@@ -140,10 +145,13 @@ class _Smoother:
 
         The pentadiagonal system is ill-conditioned for very uneven spacings
         (its condition number grows like (h_max/h_min)^4), while the smoothing
-        problem itself is not.  Two steps of iterative refinement on the
+        problem itself is not.  Up to two steps of iterative refinement on the
         original normal equations ``(W + lam K) g = W y``, ``K = Q R^-1 Q^T``
         (R is well conditioned), bring g to near machine precision; they are
-        checked against an extended-precision reference in the tests.
+        checked against an extended-precision reference in the tests.  For
+        extreme smoothing (``lam mean(1/w) / mean(h)^3 > 1e8``) the residual
+        ``lam K g`` can no longer be formed accurately and refinement is skipped
+        (the curve is then within about 1e-9 of the straight-line limit anyway).
         """
         lam = self.lam
         if lam == 0.0:
@@ -151,10 +159,17 @@ class _Smoother:
         if np.isinf(lam):
             return _line_fit(np.concatenate([[0.0], np.cumsum(self.h)]), y, self.w)[0]
         g = self._solve_once(y)
+        if self.rel > _REFINE_MAX_REL:
+            return g
+        prev = np.inf
         for _ in range(refine):
             kg = _apply_q(self.h, self.second_derivatives(g), self.n)
             r = self.w[:, None] * (y - g) - lam * kg
-            g = g + self._solve_once(self.d[:, None] * r)
+            step = self._solve_once(self.d[:, None] * r)
+            size = np.max(np.abs(step))
+            if size >= prev:  # not contracting: the residual is at rounding level
+                break
+            g, prev = g + step, size
         return g
 
 

@@ -22,16 +22,18 @@ def _x_over_sinh(x):
         return np.where(x == 0, 1.0, x / np.sinh(np.where(x == 0, 1.0, x)))
 
 
-def _log_divided_difference(lam):
-    """``F_ij = (log l_i - log l_j) / (l_i - l_j)`` (``1 / l_i`` on the diagonal).
+def _log_divided_difference(lam, mu=None):
+    """``F_ij = (log a_i - log b_j) / (a_i - b_j)`` for ``a = lam``, ``b = mu``
+    (default ``mu = lam``; ``1 / a_i`` where ``a_i == b_j``).
 
-    Written as ``F_ij = (x / sinh x) / sqrt(l_i l_j)`` with
-    ``x = (log l_i - log l_j) / 2``, which needs no branch for close
+    Written as ``F_ij = (x / sinh x) / sqrt(a_i b_j)`` with
+    ``x = (log a_i - log b_j) / 2``, which needs no branch for close
     eigenvalues and keeps full relative accuracy.
     """
-    ll = np.log(lam)
-    x = 0.5 * (ll[..., :, None] - ll[..., None, :])
-    return _x_over_sinh(x) * np.exp(-0.5 * (ll[..., :, None] + ll[..., None, :]))
+    la = np.log(lam)
+    lb = la if mu is None else np.log(mu)
+    x = 0.5 * (la[..., :, None] - lb[..., None, :])
+    return _x_over_sinh(x) * np.exp(-0.5 * (la[..., :, None] + lb[..., None, :]))
 
 
 def _positive(lam):
@@ -149,6 +151,16 @@ class SPD(Manifold):
         """``U diag(f(lam)) U^T``, exactly symmetric."""
         return _sym((u * f(lam)[..., None, :]) @ _mT(u))
 
+    def _log_difference(self, q, p, lam, u):
+        """``U^T (log q - log p) U`` for ``p = U diag(lam) U^T``, from the exact
+        identity ``log q - log p = V (F(mu, lam) o (V^T (q - p) U)) U^T`` with
+        ``q = V diag(mu) V^T`` (the integral ``int_0^inf (q + s)^{-1} (q - p)
+        (p + s)^{-1} ds`` in the two eigenbases).  It works from ``q - p``, so
+        nearby points lose no accuracy to the cancellation of two logarithms."""
+        mu, w = self._eig(q)
+        k = _log_divided_difference(mu, lam) * (_mT(w) @ (q - p) @ u)
+        return (_mT(u) @ w) @ k
+
     # ------------------------------------------------------------ interface
     def exp(self, p, v):
         p = np.asarray(p, dtype=float)
@@ -175,8 +187,8 @@ class SPD(Manifold):
             gw = g @ w
             v = _sym((gw * np.log(_positive(mu))[..., None, :]) @ _mT(gw))
         else:
-            d = self._fun(*self._eig(q), np.log) - self._fun(lam, u, np.log)
-            v = _sym(u @ ((_mT(u) @ d @ u) / _log_divided_difference(lam)) @ _mT(u))
+            ud = self._log_difference(q, p, lam, u)       # U^T (log q - log p) U
+            v = _sym(u @ (ud / _log_divided_difference(lam)) @ _mT(u))
         same = np.all(p == q, axis=(-2, -1))
         return np.where(same[..., None, None], 0.0, v)
 
@@ -202,7 +214,7 @@ class SPD(Manifold):
             mu = np.linalg.eigvalsh(_sym(gi @ q @ _mT(gi)))
             d = np.sqrt(np.sum(np.log(_positive(mu)) ** 2, axis=-1))
         else:
-            e = self._fun(*self._eig(q), np.log) - self._fun(*self._eig(p), np.log)
+            e = self._log_difference(q, p, *self._eig(p))
             d = np.sqrt(np.sum(e * e, axis=(-2, -1)))
         return np.where(np.all(p == q, axis=(-2, -1)), 0.0, d)
 

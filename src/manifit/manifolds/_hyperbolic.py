@@ -1,0 +1,170 @@
+"""Hyperbolic space H^n in the hyperboloid model."""
+
+from __future__ import annotations
+
+import operator
+
+import numpy as np
+
+from ._base import Manifold, _size_tuple
+from ._linalg import _finite_or_zero, _require_point_shape
+
+__all__ = ["Hyperbolic"]
+
+
+def _minkowski(x, y):
+    """``-x0 y0 + sum_i xi yi`` over the last axis."""
+    return np.sum(x[..., 1:] * y[..., 1:], axis=-1) - x[..., 0] * y[..., 0]
+
+
+def _sinhc(r):
+    """``sinh(r) / r`` (1 at 0): Taylor polynomial below 1e-3, where its
+    truncation error ``r^6 / 5040`` is below 1e-22."""
+    small = r < 1e-3
+    rs = np.where(small, 1.0, r)
+    r2 = r * r
+    return np.where(small, 1.0 + r2 / 6.0 * (1.0 + r2 / 20.0), np.sinh(rs) / rs)
+
+
+class Hyperbolic(Manifold):
+    r"""Hyperbolic space :math:`H^n` as the upper sheet of the hyperboloid.
+
+    Points are ``(n + 1,)`` arrays ``x`` with :math:`\langle x, x\rangle_L = -1`
+    and ``x0 > 0``, where
+    :math:`\langle x, y\rangle_L = -x_0 y_0 + \sum_{i \ge 1} x_i y_i` is the
+    Minkowski product; tangent vectors at ``p`` are the ``v`` with
+    :math:`\langle p, v\rangle_L = 0`, and the metric is the Minkowski product
+    restricted to them (positive definite there).
+
+    Parameters
+    ----------
+    n : int
+        Dimension (n >= 1).
+
+    Notes
+    -----
+    * ``exp_p(v) = cosh(r) p + (sinh(r) / r) v`` with ``r = |v|_L``; ``sinh(r)/r``
+      uses a Taylor branch below ``r = 1e-3``.  The result is put back on the
+      hyperboloid by recomputing ``x0 = sqrt(1 + |x_{1:}|^2)`` from the spatial
+      part, which is exact to rounding even far from the origin (where the
+      residual ``<x, x>_L + 1`` itself cannot be evaluated accurately).
+    * The distance ``arccosh(-<x, y>_L)`` is evaluated as
+      ``2 asinh(|x - y|_L / 2)`` when ``-<x, y>_L < 2`` (nearby points: ``arccosh``
+      near 1 loses half the digits) and as ``arccosh(-<x, y>_L)`` beyond; both
+      forms are symmetric in ``x, y``.
+    * ``log_p(q) = d u / |u|_L`` with ``u = (q - p) + <p, q - p>_L p`` the
+      projection of ``q - p`` onto the tangent space (written with ``q - p`` so
+      that nearby points lose nothing to cancellation) and ``d`` the distance
+      above, so that ``norm(p, log(p, q)) == dist(p, q)`` to rounding;
+      ``log(p, p)`` is exactly zero.
+    * Hadamard manifold: no cut locus, injectivity radius ``inf``.  Coordinates
+      grow like ``exp(d)`` with the distance ``d`` from the origin; at
+      ``d = 20`` they are about ``2.4e8`` and the round trips still hold to about
+      1e-15 relative, but points much farther than ``d ~ 700`` overflow.
+
+    References
+    ----------
+    .. [1] J. W. Cannon, W. J. Floyd, R. Kenyon, W. R. Parry, "Hyperbolic
+       geometry", in *Flavors of Geometry*, MSRI Publ. 31 (1997), Section 7.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import Hyperbolic
+    >>> M = Hyperbolic(2)
+    >>> o = np.array([1., 0., 0.])                       # the origin
+    >>> x = M.exp(o, np.array([0., 2., 0.]))
+    >>> bool(np.isclose(x[0], np.cosh(2.))), bool(np.isclose(M.dist(o, x), 2.))
+    (True, True)
+    """
+
+    def __init__(self, n):
+        try:
+            n = operator.index(n)
+        except TypeError:
+            raise TypeError(f"`n` must be an integer; got {n!r}.") from None
+        if n < 1:
+            raise ValueError(f"`n` must be >= 1; got n = {n}.")
+        self.n = n
+        self.point_shape = (n + 1,)
+
+    @property
+    def dim(self):
+        return self.n
+
+    @staticmethod
+    def _lift(xs):
+        """The point of the hyperboloid with spatial part `xs`."""
+        x0 = np.sqrt(1.0 + np.sum(xs * xs, axis=-1, keepdims=True))
+        return np.concatenate([x0, xs], axis=-1)
+
+    def exp(self, p, v):
+        p = np.asarray(p, dtype=float)
+        v = np.asarray(v, dtype=float)
+        r = np.sqrt(np.maximum(_minkowski(v, v), 0.0))[..., None]
+        x = np.cosh(r) * p + _sinhc(r) * v
+        return self._lift(x[..., 1:])
+
+    def log(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        dq = q - p
+        u = dq + _minkowski(p, dq)[..., None] * p
+        nu = np.sqrt(np.maximum(_minkowski(u, u), 0.0))[..., None]
+        d = self.dist(p, q)[..., None]
+        ok = nu > 0
+        return np.where(ok, u * (d / np.where(ok, nu, 1.0)), 0.0)
+
+    def inner(self, p, u, v):
+        return _minkowski(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
+
+    def dist(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        c = -_minkowski(p, q)
+        near = c < 2.0
+        dq = q - p
+        chord = np.sqrt(np.maximum(_minkowski(dq, dq), 0.0))
+        return np.where(near, 2.0 * np.arcsinh(0.5 * chord), np.arccosh(np.maximum(c, 1.0)))
+
+    def check_point(self, p, atol=1e-8):
+        """True where `p` is finite with ``x0 > 0`` and
+        ``|x0 - sqrt(1 + |x_{1:}|^2)| <= atol * x0`` (a relative form of
+        ``<x, x>_L = -1`` that stays meaningful far from the origin).
+
+        Raises
+        ------
+        ValueError
+            If the last axis of `p` does not have length ``n + 1``.
+        """
+        p = _require_point_shape(p, self.point_shape)
+        finite, p = _finite_or_zero(p, 1)
+        x0 = p[..., 0]
+        err = np.abs(x0 - self._lift(p[..., 1:])[..., 0])
+        return finite & (x0 > 0) & (err <= atol * x0)
+
+    def projection(self, x):
+        """The point of the hyperboloid with the same spatial coordinates
+        ``x[..., 1:]`` (``x0`` recomputed)."""
+        return self._lift(np.asarray(x, dtype=float)[..., 1:])
+
+    def random_point(self, rng=None, size=()):
+        """``exp`` at the origin ``(1, 0, ..., 0)`` of a standard Gaussian tangent
+        vector."""
+        rng = np.random.default_rng(rng)
+        g = rng.standard_normal(_size_tuple(size) + (self.n,))
+        v = np.concatenate([np.zeros(g.shape[:-1] + (1,)), g], axis=-1)
+        o = np.zeros(self.point_shape)
+        o[0] = 1.0
+        return self.exp(o, v)
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        """A standard Gaussian vector at the origin carried to `p` by the boost
+        (Lorentz transformation) that maps the origin to `p`; isotropic because
+        the boost is an isometry."""
+        rng = np.random.default_rng(rng)
+        p = np.asarray(p, dtype=float)
+        g = rng.standard_normal(p.shape[:-1] + (self.n,))
+        ps, p0 = p[..., 1:], p[..., :1]
+        a = np.sum(ps * g, axis=-1, keepdims=True)
+        return scale * np.concatenate([a, g + ps * (a / (1.0 + p0))], axis=-1)

@@ -1,0 +1,257 @@
+"""Unit quaternions as rotations of R^3 (q and -q identified), and conversions."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._base import Manifold
+from ._linalg import _finite_or_zero, _require_point_shape
+from ._so import _quat_from_matrix
+from ._sphere import Sphere
+
+__all__ = [
+    "Quaternions",
+    "quaternion_from_matrix",
+    "matrix_from_quaternion",
+    "from_rotation",
+    "to_rotation",
+]
+
+
+def quaternion_from_matrix(r):
+    """Unit quaternions ``(x, y, z, w)`` of rotation matrices.
+
+    Parameters
+    ----------
+    r : array_like, shape=[..., 3, 3]
+        Rotation matrices.
+
+    Returns
+    -------
+    q : ndarray, shape=[..., 4]
+        Scalar-last quaternions (SciPy's convention) with ``w >= 0`` (at
+        ``w == 0``, rotation angle pi, the first nonzero vector component is
+        positive).  Shepperd's method: accurate for every angle.
+
+    See Also
+    --------
+    matrix_from_quaternion, to_rotation
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import quaternion_from_matrix
+    >>> quaternion_from_matrix(np.diag([1., -1., -1.]))   # pi about x
+    array([1., 0., 0., 0.])
+    """
+    r = np.asarray(r, dtype=float)
+    if r.ndim < 2 or r.shape[-2:] != (3, 3):
+        raise ValueError(f"`r` must have shape (..., 3, 3); got r.shape = {r.shape}.")
+    return _quat_from_matrix(r)
+
+
+def matrix_from_quaternion(q):
+    """Rotation matrices of quaternions ``(x, y, z, w)`` (normalised first).
+
+    Parameters
+    ----------
+    q : array_like, shape=[..., 4]
+        Nonzero scalar-last quaternions; ``q`` and ``-q`` give the same matrix.
+
+    Returns
+    -------
+    r : ndarray, shape=[..., 3, 3]
+
+    See Also
+    --------
+    quaternion_from_matrix
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import matrix_from_quaternion
+    >>> s = np.sqrt(0.5)
+    >>> np.round(matrix_from_quaternion([0., 0., s, s]), 12) + 0.0   # 90 deg about z
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    """
+    q = np.asarray(q, dtype=float)
+    if q.ndim < 1 or q.shape[-1] != 4:
+        raise ValueError(f"`q` must have shape (..., 4); got q.shape = {q.shape}.")
+    q = q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
+    x, y, z, w = (q[..., i] for i in range(4))
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
+    return np.stack([
+        np.stack([1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)], -1),
+        np.stack([2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)], -1),
+        np.stack([2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)], -1),
+    ], -2)
+
+
+def from_rotation(rot, *, representation="quaternion"):
+    """Points of :class:`Quaternions` (or of ``SO(3)``) from a SciPy ``Rotation``.
+
+    Parameters
+    ----------
+    rot : scipy.spatial.transform.Rotation
+        One rotation or a stack of rotations.
+    representation : {"quaternion", "matrix"}
+        ``"quaternion"``: scalar-last unit quaternions, shape ``rot.shape + (4,)``,
+        for :class:`Quaternions`; ``"matrix"``: rotation matrices, shape
+        ``rot.shape + (3, 3)``, for ``SO(3)``.
+
+    Returns
+    -------
+    ndarray
+
+    See Also
+    --------
+    to_rotation
+
+    Examples
+    --------
+    >>> from scipy.spatial.transform import Rotation
+    >>> from manifit.manifolds import from_rotation
+    >>> from_rotation(Rotation.from_rotvec([0., 0., 0.]))
+    array([0., 0., 0., 1.])
+    """
+    if representation == "quaternion":
+        return np.asarray(rot.as_quat(), dtype=float)
+    if representation == "matrix":
+        return np.asarray(rot.as_matrix(), dtype=float)
+    raise ValueError(
+        f'`representation` must be "quaternion" or "matrix"; got representation = {representation!r}.'
+    )
+
+
+def to_rotation(x):
+    """A SciPy ``Rotation`` from quaternions (``[..., 4]``, scalar-last) or from
+    rotation matrices (``[..., 3, 3]``).
+
+    Stacks with more than one batch axis need a SciPy version whose
+    ``Rotation`` supports N-d batches (1.17 does).
+
+    See Also
+    --------
+    from_rotation
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import to_rotation
+    >>> float(to_rotation(np.eye(3)).magnitude())
+    0.0
+    """
+    from scipy.spatial.transform import Rotation
+
+    x = np.asarray(x, dtype=float)
+    if x.ndim >= 2 and x.shape[-2:] == (3, 3):
+        return Rotation.from_matrix(x)
+    if x.ndim >= 1 and x.shape[-1] == 4:
+        return Rotation.from_quat(x)
+    raise ValueError(f"`x` must have shape (..., 4) or (..., 3, 3); got x.shape = {x.shape}.")
+
+
+def _nearest(p, q):
+    """The representative of `q` (``q`` or ``-q``) nearest to `p`: flipped where
+    ``<p, q> < 0``, kept at ``<p, q> = 0`` (the cut locus)."""
+    s = np.sum(p * q, axis=-1, keepdims=True)
+    return np.where(s < 0, -q, q)
+
+
+class Quaternions(Manifold):
+    r"""Rotations of R^3 as unit quaternions ``(x, y, z, w)``, ``q ~ -q``.
+
+    Points are ``(4,)`` unit vectors in SciPy's scalar-last convention; ``q``
+    and ``-q`` are the same rotation.  The metric is that of the unit sphere
+    :math:`S^3` (tangent vectors at ``p`` are 4-vectors orthogonal to ``p``), so
+    the manifold is the real projective space :math:`\mathbb{RP}^3 = S^3/\pm 1`:
+    the distance is half the angle of the relative rotation
+    :math:`R_1^{-1} R_2` (and ``1 / (2 sqrt(2))`` times SO(3)'s Frobenius
+    distance).
+
+    Notes
+    -----
+    * ``log_p(q)`` first replaces `q` by its representative nearest `p`
+      (``-q`` where ``<p, q> < 0``) and then applies :class:`Sphere` (n = 3):
+      ``log(p, q) == log(p, -q)``; ``dist`` likewise uses
+      ``2 atan2(|q - p|, |q + p|)`` after the flip.
+    * ``exp`` is the sphere exponential; it returns the representative reached
+      by the geodesic (no sign normalisation), so that curves are continuous.
+    * The injectivity radius is pi/2 (rotation angle pi).  At the cut locus,
+      ``<p, q> = 0`` exactly, both representatives are equally near; `q` is kept
+      as given, and the log is the sphere log towards it.
+    * ``log(p, p)`` is exactly zero; so is ``log(p, -p)``.
+
+    See Also
+    --------
+    quaternion_from_matrix, matrix_from_quaternion, from_rotation, to_rotation
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import Quaternions
+    >>> M = Quaternions()
+    >>> p = np.array([0., 0., 0., 1.])                        # identity
+    >>> q = np.array([0., 0., np.sin(0.5), np.cos(0.5)])      # 1 rad about z
+    >>> bool(np.isclose(M.dist(p, q), 0.5)), bool(np.isclose(M.dist(p, -q), 0.5))
+    (True, True)
+    >>> np.allclose(M.log(p, q), M.log(p, -q))
+    True
+    """
+
+    _sphere = Sphere(3)
+
+    def __init__(self):
+        self.point_shape = (4,)
+
+    def __repr__(self):
+        return "Quaternions()"
+
+    @property
+    def dim(self):
+        return 3
+
+    def exp(self, p, v):
+        return self._sphere.exp(p, v)
+
+    def log(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = _nearest(p, np.asarray(q, dtype=float))
+        return self._sphere.log(p, q)
+
+    def inner(self, p, u, v):
+        return self._sphere.inner(p, u, v)
+
+    def dist(self, p, q):
+        p = np.asarray(p, dtype=float)
+        return self._sphere.dist(p, _nearest(p, np.asarray(q, dtype=float)))
+
+    def check_point(self, p, atol=1e-8):
+        """True where `p` is a finite unit 4-vector to within `atol`.
+
+        Raises
+        ------
+        ValueError
+            If the last axis of `p` does not have length 4.
+        """
+        p = _require_point_shape(p, self.point_shape)
+        finite, p = _finite_or_zero(p, 1)
+        return finite & self._sphere.check_point(p, atol)
+
+    def projection(self, x):
+        """Normalise `x` (the sign is kept)."""
+        return self._sphere.projection(x)
+
+    def random_point(self, rng=None, size=()):
+        """Uniform on S^3, i.e. Haar-uniform rotations."""
+        return self._sphere.random_point(rng, size)
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        return self._sphere.random_tangent(p, rng, scale)
+
+    def injectivity_radius(self, p):
+        p = np.asarray(p, dtype=float)
+        return np.full(p.shape[:-1], 0.5 * np.pi)

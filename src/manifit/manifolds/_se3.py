@@ -1,0 +1,143 @@
+"""Rigid motions SE(3) as 4 x 4 homogeneous matrices, with the product metric of
+SO(3) and R^3."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._base import Manifold, _size_tuple
+from ._linalg import _finite_or_zero, _require_point_shape
+from ._so import SO
+
+__all__ = ["SE3"]
+
+_SO3 = SO(3)
+
+
+def _assemble(r, t):
+    """Homogeneous matrices ``[[R, t], [0, 1]]`` from blocks."""
+    shape = np.broadcast_shapes(r.shape[:-2], t.shape[:-1])
+    out = np.zeros(shape + (4, 4))
+    out[..., :3, :3] = r
+    out[..., :3, 3] = t
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def _tangent(w, u):
+    """Ambient tangent ``[[W, u], [0, 0]]`` from blocks."""
+    shape = np.broadcast_shapes(w.shape[:-2], u.shape[:-1])
+    out = np.zeros(shape + (4, 4))
+    out[..., :3, :3] = w
+    out[..., :3, 3] = u
+    return out
+
+
+class SE3(Manifold):
+    r"""Rigid motions of R^3 as homogeneous matrices ``[[R, t], [0, 1]]``.
+
+    Points are ``(4, 4)`` arrays with ``R`` in SO(3) and ``t`` in R^3.  A tangent
+    vector is stored as ``[[R Omega, u], [0, 0]]`` (``Omega`` skew, ``u`` in R^3).
+
+    Notes
+    -----
+    * The metric is the **product metric** of SO(3) with the Frobenius metric of
+      :class:`manifit.manifolds.SO` and of the Euclidean R^3, not the
+      left-invariant metric of the group SE(3):
+      :math:`\langle (W_1, u_1), (W_2, u_2)\rangle = \operatorname{tr}(W_1^T W_2) + u_1 \cdot u_2`,
+      i.e. the Frobenius inner product of the 4 x 4 tangent arrays.  Its
+      geodesics move the rotation along an SO(3) geodesic and the translation
+      along a straight line, independently; ``exp`` and ``log`` act blockwise
+      (``SO(3).exp`` on ``R``, ``t + u`` on the translation) and
+      ``dist^2 = dist_SO3(R1, R2)^2 + |t2 - t1|^2``.
+    * The rotation block uses SO(3)'s Rodrigues formula and quaternion-based
+      logarithm, including its cut-locus choice at rotation angle pi.
+    * The injectivity radius is that of SO(3), ``sqrt(2) pi``.
+    * The bottom row of every output is exactly ``(0, 0, 0, 1)`` for points and
+      ``0`` for tangent vectors; ``log(P, P)`` is exactly zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import SE3
+    >>> M = SE3()
+    >>> P = np.eye(4)
+    >>> Q = np.eye(4); Q[:3, 3] = [3., 0., 4.]     # a pure translation
+    >>> M.dist(P, Q)
+    np.float64(5.0)
+    >>> np.allclose(M.exp(P, M.log(P, Q)), Q)
+    True
+    """
+
+    def __init__(self):
+        self.point_shape = (4, 4)
+
+    def __repr__(self):
+        return "SE3()"
+
+    @property
+    def dim(self):
+        return 6
+
+    def exp(self, p, v):
+        p = np.asarray(p, dtype=float)
+        v = np.asarray(v, dtype=float)
+        r = _SO3.exp(p[..., :3, :3], v[..., :3, :3])
+        return _assemble(r, p[..., :3, 3] + v[..., :3, 3])
+
+    def log(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        w = _SO3.log(p[..., :3, :3], q[..., :3, :3])
+        v = _tangent(w, q[..., :3, 3] - p[..., :3, 3])
+        return np.where(np.all(p == q, axis=(-2, -1))[..., None, None], 0.0, v)
+
+    def inner(self, p, u, v):
+        u = np.asarray(u, dtype=float)[..., :3, :]
+        v = np.asarray(v, dtype=float)[..., :3, :]
+        return np.sum(u * v, axis=(-2, -1))
+
+    def dist(self, p, q):
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        dr = _SO3.dist(p[..., :3, :3], q[..., :3, :3])
+        dt = q[..., :3, 3] - p[..., :3, 3]
+        d = np.sqrt(dr * dr + np.sum(dt * dt, axis=-1))
+        return np.where(np.all(p == q, axis=(-2, -1)), 0.0, d)
+
+    def check_point(self, p, atol=1e-8):
+        """True where `p` is finite, its rotation block is in SO(3) to within
+        `atol` and its bottom row is ``(0, 0, 0, 1)`` to within `atol`.
+
+        Raises
+        ------
+        ValueError
+            If the trailing axes of `p` are not ``(4, 4)``.
+        """
+        p = _require_point_shape(p, self.point_shape)
+        finite, p = _finite_or_zero(p, 2)
+        row = np.max(np.abs(p[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])), axis=-1)
+        return finite & _SO3.check_point(p[..., :3, :3], atol) & (row <= atol)
+
+    def projection(self, x):
+        """Nearest rotation for the rotation block (SO(3) projection), the
+        translation kept, the bottom row reset to ``(0, 0, 0, 1)``."""
+        x = np.asarray(x, dtype=float)
+        return _assemble(_SO3.projection(x[..., :3, :3]), x[..., :3, 3])
+
+    def random_point(self, rng=None, size=()):
+        """Haar-uniform rotation and standard Gaussian translation."""
+        rng = np.random.default_rng(rng)
+        size = _size_tuple(size)
+        r = _SO3.random_point(rng, size)
+        return _assemble(r, rng.standard_normal(size + (3,)))
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        rng = np.random.default_rng(rng)
+        p = np.asarray(p, dtype=float)
+        w = _SO3.random_tangent(p[..., :3, :3], rng, scale)
+        return _tangent(w, scale * rng.standard_normal(p.shape[:-2] + (3,)))
+
+    def injectivity_radius(self, p):
+        p = np.asarray(p, dtype=float)
+        return np.full(p.shape[:-2], np.sqrt(2.0) * np.pi)
