@@ -121,8 +121,8 @@ class ManifoldCurve:
             if out.any():
                 i = int(np.argmax(out))
                 raise ValueError(
-                    f"`s` must lie in the domain [{t[0]!r}, {t[-1]!r}] of the curve "
-                    f"(or pass extrapolate=True); s.flat[{i}] = {flat[i]!r}.")
+                    f"`s` must lie in the domain [{float(t[0])!r}, {float(t[-1])!r}] of the "
+                    f"curve (or pass extrapolate=True); s.flat[{i}] = {float(flat[i])!r}.")
             flat = np.clip(flat, t[0], t[-1])
         k = np.clip(np.searchsorted(t, flat, side="right") - 1, 0, len(t) - 2)
         tau = (flat - t[k]) / self._h[k]

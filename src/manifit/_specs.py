@@ -121,10 +121,12 @@ def _split_top(s, sep):
     return parts
 
 
-def _bad(spec, why):
-    return ValueError(f"`spec` must name a manifold ({why}); got spec = {spec!r}. "
-                      f"Known: {', '.join(e[0].split()[0] for e in _ENTRIES.values())}, "
-                      "product(SPEC; SPEC).")
+def _bad(spec, why, known=True):
+    msg = f"`spec` must name a manifold ({why}); got spec = {spec!r}."
+    if known:
+        msg += (f" Known: {', '.join(e[0].split()[0] for e in _ENTRIES.values())}, "
+                "product(SPEC; SPEC).")
+    return ValueError(msg)
 
 
 def manifold_from_spec(spec):
@@ -156,8 +158,8 @@ def manifold_from_spec(spec):
     >>> from manifit._specs import manifold_from_spec, spec_of
     >>> manifold_from_spec("sphere:2")
     Sphere(2)
-    >>> spec_of(manifold_from_spec("SO3"))
-    'so:3'
+    >>> spec_of(manifold_from_spec("so:3"))
+    'so3'
     """
     if isinstance(spec, _manifolds.Manifold):
         return spec
@@ -214,7 +216,8 @@ def manifold_from_spec(spec):
     if nargs is not None and len(args) != nargs:
         raise _bad(spec, f"{name} takes {nargs} integer argument(s), as in {entry[0]}")
     if not _available(entry):
-        raise _bad(spec, f"manifit.manifolds has no {'/'.join(entry[4])} in this installation")
+        raise _bad(spec, f"manifit.manifolds has no {'/'.join(entry[4])} in this installation",
+                   known=False)
     try:
         return entry[3](args, kw)
     except (TypeError, ValueError) as exc:
@@ -236,7 +239,8 @@ def _candidate(M):
     if name == "Sphere":
         return f"sphere:{getattr(M, 'n', ps[0] - 1)}"
     if name == "SO":
-        return f"so:{getattr(M, 'n', ps[0])}"
+        n = getattr(M, "n", ps[0])
+        return "so3" if n == 3 else f"so:{n}"
     if name == "SPD":
         base = f"spd:{getattr(M, 'n', ps[0])}"
         return base if metric in (None, "affine") else f"{base},metric={metric}"

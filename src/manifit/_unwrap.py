@@ -19,25 +19,28 @@ Search (deterministic):
 1. candidate lifts: the nearest-neighbour unwrapping, and second-order
    continuations (each angle taken as the representative nearest the linear
    extrapolation of the two before) started with every choice of ``k_1`` among
-   the three nearest the first step;
-2. for ``n + 1 <= 8`` points, the exhaustive search of every ``k`` within ±2 of the
-   nearest-neighbour unwrapping (``5^n`` lifts);
-3. a local descent from every candidate over the moves "one ``k_j`` ± 1" and
-   "all ``k_j, k_{j+1}, ...`` ± 1" until none improves ``J``.
+   the three nearest the first step, each improved by a local descent over the
+   moves "one ``k_j`` ± 1" and "all ``k_j, k_{j+1}, ...`` ± 1";
+2. for 3 to 25 points, an exact depth-first branch and bound seeded with the best
+   candidate: the optimal objective of the first ``j+1`` data is a lower bound of
+   the objective of all of them and a convex quadratic in ``k_j`` once the earlier
+   turns are fixed, so only finitely many ``k_j`` need trying.  Two points carry no
+   curvature, so ``k_1`` is not bounded by this argument: it is searched within ±5
+   turns of the nearest-neighbour unwrapping (the one assumption of the search);
+3. beyond 25 points (where pure-noise angles would make the exact search slow:
+   seconds at 40 points), the candidates of step 1 only: exact whenever the optimal
+   lift is reachable by continuation and single or suffix moves, which covers data
+   sampled finely enough to be unwrapped, but not guaranteed in general (the
+   problem is a closest-vector problem).
 
 The lift with the smallest ``J`` wins; ties (within 1e-9 relative) go to the lift
 with the smallest :math:`\sum_i |k_i|` relative to the principal angles in
 :math:`(-\pi, \pi]`, after scanning the linear family for uniform times, so that
 data are moved by as few turns as possible; a remaining tie goes to the
-lexicographically largest ``k`` (the counter-clockwise lift).  Beyond 8 points the search is not
-guaranteed to find the global optimum (the problem is a closest-vector problem),
-but it is exact whenever the optimal lift is reachable by continuation and
-single or suffix moves, which covers data sampled finely enough to be unwrapped.
+lexicographically largest ``k`` (the counter-clockwise lift).
 """
 
 from __future__ import annotations
-
-import itertools
 
 import numpy as np
 
@@ -47,7 +50,10 @@ from ._smoothing import _apply_q, _apply_qt, _system_bands, fit_controls
 __all__ = []
 
 _TWO_PI = 2.0 * np.pi
-_EXHAUSTIVE_MAX_POINTS = 8
+# Exact branch and bound up to this many points; the turns between the first two
+# data are searched within +-_K1_WINDOW of the nearest-neighbour unwrapping.
+_EXACT_MAX_POINTS = 25
+_K1_WINDOW = 5
 
 
 def _quadratic_form(t, w, lam):
@@ -122,21 +128,66 @@ def _descend(G, theta, k, max_iter=1000):
     return k, cur
 
 
+def _branch_and_bound(theta, t, w, lam, k1_choices, incumbent):
+    """Exact minimisation of J over k (k_0 = 0, k_1 among `k1_choices`) by depth-first
+    branch and bound.  The optimal objective of a prefix of the data is a lower
+    bound of the objective of the whole (fewer fidelity terms, roughness on a
+    sub-interval), and, for fixed earlier turns, a convex quadratic in the next
+    ``k_j``: the integers around its minimiser are tried outward until the bound
+    exceeds the incumbent."""
+    n1 = len(theta)
+    forms = [None, None] + [_quadratic_form(t[:j + 1], w[:j + 1], lam) for j in range(2, n1)]
+    best = [incumbent[1]]
+    tol = lambda: 1e-9 * max(abs(best[0]), 1e-300) + 1e-12  # noqa: E731
+    leaves = [incumbent]
+
+    def dfs(j, k, z):
+        if j == n1:
+            e = _energy(forms[-1], z) if n1 > 2 else 0.0
+            if e <= best[0] + tol():
+                best[0] = min(best[0], e)
+                leaves.append((k.copy(), e))
+            return
+        if j == 1:
+            for k1 in k1_choices:
+                k[1], z[1] = k1, theta[1] + _TWO_PI * k1
+                dfs(2, k, z)
+            return
+        G = forms[j]
+        a = G[j, j]
+        b = G[j, :j] @ z[:j]
+        c = z[:j] @ G[:j, :j] @ z[:j]
+        centre = (-b / a - theta[j]) / _TWO_PI
+        base = int(np.floor(centre))
+        for direction, start in ((1, base + 1), (-1, base)):
+            kj = start
+            while True:
+                zj = theta[j] + _TWO_PI * kj
+                e = a * zj * zj + 2.0 * b * zj + c
+                if e > best[0] + tol():
+                    break
+                k[j], z[j] = kj, zj
+                dfs(j + 1, k, z)
+                kj += direction
+
+    k = np.zeros(n1, dtype=int)
+    z = np.array(theta, dtype=float)
+    dfs(1, k, z)
+    return leaves, best[0]
+
+
 def best_lift(theta, t, w, lam):
     """Integer turns k (shape (n+1,)) of the optimal lift of the angles `theta`."""
     G = _quadratic_form(t, w, lam)
     n1 = len(theta)
     base, cands = _continuations(theta, t)
-    found = []
-    if n1 <= _EXHAUSTIVE_MAX_POINTS and n1 > 1:
-        offs = np.array(list(itertools.product(range(-2, 3), repeat=n1 - 1)), dtype=int)
-        ks = base + np.concatenate([np.zeros((len(offs), 1), dtype=int), offs], axis=1)
-        e = _energy(G, theta + _TWO_PI * ks)
-        order = np.argsort(e, kind="stable")[:16]
-        found.extend((ks[i], e[i]) for i in order)
-    for k in cands:
-        found.append(_descend(G, theta, np.asarray(k)))
+    found = [_descend(G, theta, np.asarray(k)) for k in cands]
     best = min(e for _, e in found)
+    if 2 < n1 <= _EXACT_MAX_POINTS:
+        incumbent = min(found, key=lambda ke: ke[1])
+        k1 = range(base[1] - _K1_WINDOW, base[1] + _K1_WINDOW + 1)
+        leaves, best = _branch_and_bound(theta, t, w, lam, k1, incumbent)
+        found.extend(leaves)
     tol = 1e-9 * max(abs(best), 1e-300) + 1e-12
     ties = [np.asarray(k) for k, e in found if e <= best + tol]
     h = np.diff(t)

@@ -6,8 +6,43 @@ every operation broadcasts along the leading axes, base point first.
 
 from ._base import Manifold, as_manifold
 from ._euclidean import Euclidean
+from ._fixed_rank import FixedRankPSD, covariance_from_factor, factor_from_covariance
+from ._geomstats import from_geomstats
+from ._grassmann import Grassmann
+from ._hyperbolic import Hyperbolic
+from ._kendall import Kendall
+from ._product import Product
+from ._quaternion import (
+    Quaternions,
+    from_rotation,
+    matrix_from_quaternion,
+    quaternion_from_matrix,
+    to_rotation,
+)
+from ._se3 import SE3
 from ._so import SO
 from ._spd import SPD
 from ._sphere import Sphere
 
-__all__ = ["Manifold", "as_manifold", "Euclidean", "Sphere", "SO", "SPD"]
+__all__ = [
+    "Manifold",
+    "as_manifold",
+    "Euclidean",
+    "Sphere",
+    "SO",
+    "SPD",
+    "Grassmann",
+    "FixedRankPSD",
+    "factor_from_covariance",
+    "covariance_from_factor",
+    "SE3",
+    "Quaternions",
+    "quaternion_from_matrix",
+    "matrix_from_quaternion",
+    "from_rotation",
+    "to_rotation",
+    "Hyperbolic",
+    "Kendall",
+    "Product",
+    "from_geomstats",
+]

@@ -17,6 +17,24 @@ def _minkowski(x, y):
     return np.sum(x[..., 1:] * y[..., 1:], axis=-1) - x[..., 0] * y[..., 0]
 
 
+def _tangent_norm(p, u):
+    """``|u|_L`` for `u` tangent at `p`, from the spatial parts only.
+
+    With ``u0 = ps.us / p0`` (tangency) and ``|ps|^2 = p0^2 - 1``,
+    ``<u, u>_L = |us - (a / |ps|^2) ps|^2 + a^2 / (|ps|^2 p0^2)``, ``a = ps.us``:
+    a sum of squares, free of the cancellation in ``|us|^2 - u0^2`` that costs
+    ``eps * p0^2`` far from the origin.
+    """
+    ps, p0, us = p[..., 1:], p[..., 0], u[..., 1:]
+    n2 = np.sum(ps * ps, axis=-1)
+    a = np.sum(ps * us, axis=-1)
+    ok = n2 > 0
+    n2s = np.where(ok, n2, 1.0)
+    perp = us - np.where(ok, a / n2s, 0.0)[..., None] * ps
+    sq = np.sum(perp * perp, axis=-1) + np.where(ok, (a / p0) ** 2 / n2s, 0.0)
+    return np.sqrt(sq)
+
+
 def _sinhc(r):
     """``sinh(r) / r`` (1 at 0): Taylor polynomial below 1e-3, where its
     truncation error ``r^6 / 5040`` is below 1e-22."""
@@ -44,19 +62,22 @@ class Hyperbolic(Manifold):
     Notes
     -----
     * ``exp_p(v) = cosh(r) p + (sinh(r) / r) v`` with ``r = |v|_L``; ``sinh(r)/r``
-      uses a Taylor branch below ``r = 1e-3``.  The result is put back on the
+      uses a Taylor branch below ``r = 1e-3``; ``r`` is evaluated stably as in
+      ``log`` (below).  The result is put back on the
       hyperboloid by recomputing ``x0 = sqrt(1 + |x_{1:}|^2)`` from the spatial
       part, which is exact to rounding even far from the origin (where the
       residual ``<x, x>_L + 1`` itself cannot be evaluated accurately).
-    * The distance ``arccosh(-<x, y>_L)`` is evaluated as
-      ``2 asinh(|x - y|_L / 2)`` when ``-<x, y>_L < 2`` (nearby points: ``arccosh``
-      near 1 loses half the digits) and as ``arccosh(-<x, y>_L)`` beyond; both
-      forms are symmetric in ``x, y``.
     * ``log_p(q) = d u / |u|_L`` with ``u = (q - p) + <p, q - p>_L p`` the
-      projection of ``q - p`` onto the tangent space (written with ``q - p`` so
-      that nearby points lose nothing to cancellation) and ``d`` the distance
-      above, so that ``norm(p, log(p, q)) == dist(p, q)`` to rounding;
-      ``log(p, p)`` is exactly zero.
+      projection of ``q - p`` onto the tangent space at `p` and
+      ``d = asinh(|u|_L)``, since ``|u|_L = sinh(d)``.  This equals
+      ``arccosh(-<p, q>_L)`` but keeps full relative accuracy for nearby points
+      (``arccosh`` near 1 loses half the digits) as well as for far ones.  It is
+      written with ``q - p`` (its time component recomputed from the spatial
+      parts, consistently with the constraint) and ``|u|_L`` is evaluated as a
+      sum of squares, so the rounding of coordinates of size ``p0`` costs
+      ``eps * p0`` rather than ``eps * p0^2``.  ``dist`` is the same ``d``, so
+      ``norm(p, log(p, q)) == dist(p, q)`` to rounding; ``log(p, p)`` and
+      ``dist(p, p)`` are exactly zero.
     * Hadamard manifold: no cut locus, injectivity radius ``inf``.  Coordinates
       grow like ``exp(d)`` with the distance ``d`` from the origin; at
       ``d = 20`` they are about ``2.4e8`` and the round trips still hold to about
@@ -101,31 +122,38 @@ class Hyperbolic(Manifold):
     def exp(self, p, v):
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
-        r = np.sqrt(np.maximum(_minkowski(v, v), 0.0))[..., None]
-        x = np.cosh(r) * p + _sinhc(r) * v
-        return self._lift(x[..., 1:])
+        r = _tangent_norm(p, v)[..., None]
+        xs = np.cosh(r) * p[..., 1:] + _sinhc(r) * v[..., 1:]
+        return self._lift(xs)
 
     def log(self, p, q):
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
-        dq = q - p
-        u = dq + _minkowski(p, dq)[..., None] * p
-        nu = np.sqrt(np.maximum(_minkowski(u, u), 0.0))[..., None]
-        d = self.dist(p, q)[..., None]
+        u = self._tangent_part(p, q)
+        nu = _tangent_norm(p, u)[..., None]
         ok = nu > 0
-        return np.where(ok, u * (d / np.where(ok, nu, 1.0)), 0.0)
+        return np.where(ok, u * (np.arcsinh(nu) / np.where(ok, nu, 1.0)), 0.0)
 
     def inner(self, p, u, v):
         return _minkowski(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
 
+    @staticmethod
+    def _tangent_part(p, q):
+        """``u = dq + <p, dq>_L p``, the projection of ``dq = q - p`` onto the
+        tangent space at `p` (``|u|_L = sinh(dist)``).  ``dq0`` is recomputed from
+        the spatial parts as ``(dqs . (qs + ps)) / (q0 + p0)``, consistent with the
+        constraint, so that the rounding of the stored coordinates cancels in
+        ``<p, dq>_L`` instead of being amplified by ``p0^2``."""
+        ps, qs = p[..., 1:], q[..., 1:]
+        dqs = qs - ps
+        dq0 = np.sum(dqs * (qs + ps), axis=-1, keepdims=True) / (q[..., :1] + p[..., :1])
+        dq = np.concatenate([np.broadcast_to(dq0, dqs.shape[:-1] + (1,)), dqs], axis=-1)
+        return dq + _minkowski(p, dq)[..., None] * p
+
     def dist(self, p, q):
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
-        c = -_minkowski(p, q)
-        near = c < 2.0
-        dq = q - p
-        chord = np.sqrt(np.maximum(_minkowski(dq, dq), 0.0))
-        return np.where(near, 2.0 * np.arcsinh(0.5 * chord), np.arccosh(np.maximum(c, 1.0)))
+        return np.arcsinh(_tangent_norm(p, self._tangent_part(p, q)))
 
     def check_point(self, p, atol=1e-8):
         """True where `p` is finite with ``x0 > 0`` and

@@ -1,0 +1,176 @@
+"""Products of manifolds, with points stored as flat concatenated arrays."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._base import Manifold, _size_tuple
+
+__all__ = ["Product"]
+
+
+class Product(Manifold):
+    r"""The Riemannian product :math:`M_1 \times M_2 \times \cdots`.
+
+    Parameters
+    ----------
+    *factors : Manifold
+        The factor manifolds (at least one).
+
+    Notes
+    -----
+    * Layout: a point (and a tangent vector) is a flat array of shape
+      ``(N,)``, ``N = sum(prod(M_i.point_shape))``, concatenating the points
+      of the factors, each ravelled in C order:
+      ``x = concatenate([x_1.ravel(), x_2.ravel(), ...])`` per batch entry.
+      :meth:`split` returns the factor arrays with their own shapes,
+      :meth:`join` builds a product array from them.
+    * Every operation acts factorwise: ``exp``, ``log``, ``projection``, random
+      sampling; ``inner = sum_i inner_i``, ``dist = sqrt(sum_i dist_i^2)``;
+      ``check_point`` is the conjunction and ``injectivity_radius`` the minimum
+      over the factors.  Cut-locus choices are those of the factors.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import Product, Sphere, Euclidean
+    >>> M = Product(Sphere(2), Euclidean(2))
+    >>> M.point_shape
+    (5,)
+    >>> x = M.join([np.array([1., 0., 0.]), np.array([3., 4.])])
+    >>> x
+    array([1., 0., 0., 3., 4.])
+    >>> [a.shape for a in M.split(np.stack([x, x]))]
+    [(2, 3), (2, 2)]
+    >>> y = M.join([np.array([0., 1., 0.]), np.array([0., 0.])])
+    >>> bool(np.isclose(M.dist(x, y), np.hypot(np.pi / 2, 5.)))
+    True
+    """
+
+    def __init__(self, *factors):
+        if len(factors) == 0:
+            raise ValueError("`factors` must contain at least one manifold, e.g. Product(Sphere(2), SO(3)).")
+        for i, f in enumerate(factors):
+            if not isinstance(f, Manifold):
+                raise TypeError(
+                    f"`factors` must be manifit Manifolds; factors[{i}] is {type(f).__name__!r}."
+                )
+        self.factors = tuple(factors)
+        sizes = [math.prod(f.point_shape) for f in self.factors]
+        self._offsets = tuple(int(o) for o in np.cumsum([0] + sizes))
+        self.point_shape = (self._offsets[-1],)
+
+    def __repr__(self):
+        return f"Product({', '.join(map(repr, self.factors))})"
+
+    def __eq__(self, other):
+        return type(self) is type(other) and self.factors == other.factors
+
+    def __hash__(self):
+        return hash(("Product", self.factors))
+
+    @property
+    def dim(self):
+        return sum(f.dim for f in self.factors)
+
+    # ------------------------------------------------------------ layout
+    def split(self, x):
+        """The factor arrays of `x`.
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., N]
+
+        Returns
+        -------
+        list of ndarray
+            The i-th has shape ``(..., *factors[i].point_shape)`` (views of `x`
+            where possible).
+        """
+        x = np.asarray(x, dtype=float)
+        if x.ndim < 1 or x.shape[-1] != self.point_shape[0]:
+            raise ValueError(
+                f"`x` must have shape (..., {self.point_shape[0]}) (point_shape = "
+                f"{self.point_shape}); got x.shape = {x.shape}."
+            )
+        o = self._offsets
+        return [x[..., o[i]:o[i + 1]].reshape(x.shape[:-1] + f.point_shape)
+                for i, f in enumerate(self.factors)]
+
+    def join(self, parts):
+        """The product array of the factor arrays `parts` (batch axes broadcast).
+
+        Parameters
+        ----------
+        parts : sequence of array_like
+            ``parts[i]`` of shape ``(..., *factors[i].point_shape)``.
+
+        Returns
+        -------
+        ndarray, shape=[..., N]
+        """
+        if len(parts) != len(self.factors):
+            raise ValueError(
+                f"`parts` must have one array per factor ({len(self.factors)}); got {len(parts)}."
+            )
+        parts = [np.asarray(a, dtype=float) for a in parts]
+        batch = []
+        for i, (a, f) in enumerate(zip(parts, self.factors)):
+            k = len(f.point_shape)
+            if a.ndim < k or a.shape[a.ndim - k:] != f.point_shape:
+                raise ValueError(
+                    f"`parts[{i}]` must have shape (..., {', '.join(map(str, f.point_shape))}); "
+                    f"got parts[{i}].shape = {a.shape}."
+                )
+            batch.append(a.shape[:a.ndim - k])
+        shape = np.broadcast_shapes(*batch)
+        return np.concatenate(
+            [np.broadcast_to(a, shape + f.point_shape).reshape(shape + (-1,))
+             for a, f in zip(parts, self.factors)], axis=-1)
+
+    def _map(self, fun, *arrays):
+        split = [self.split(a) for a in arrays]
+        return [fun(f, *(s[i] for s in split)) for i, f in enumerate(self.factors)]
+
+    # --------------------------------------------------------- interface
+    def exp(self, p, v):
+        return self.join(self._map(lambda f, a, b: f.exp(a, b), p, v))
+
+    def log(self, p, q):
+        return self.join(self._map(lambda f, a, b: f.log(a, b), p, q))
+
+    def inner(self, p, u, v):
+        return sum(self._map(lambda f, a, b, c: f.inner(a, b, c), p, u, v))
+
+    def dist(self, p, q):
+        d = self._map(lambda f, a, b: f.dist(a, b), p, q)
+        return np.sqrt(sum(di * di for di in d))
+
+    def check_point(self, p, atol=1e-8):
+        """Conjunction of the factors' checks.
+
+        Raises
+        ------
+        ValueError
+            If the last axis of `p` does not have length ``N``.
+        """
+        ok = self._map(lambda f, a: f.check_point(a, atol), p)
+        return np.logical_and.reduce(ok) if len(ok) > 1 else ok[0]
+
+    def projection(self, x):
+        return self.join(self._map(lambda f, a: f.projection(a), x))
+
+    def random_point(self, rng=None, size=()):
+        rng = np.random.default_rng(rng)
+        size = _size_tuple(size)
+        return self.join([f.random_point(rng, size) for f in self.factors])
+
+    def random_tangent(self, p, rng=None, scale=1.0):
+        rng = np.random.default_rng(rng)
+        return self.join(self._map(lambda f, a: f.random_tangent(a, rng, scale), p))
+
+    def injectivity_radius(self, p):
+        r = self._map(lambda f, a: np.asarray(f.injectivity_radius(a), dtype=float), p)
+        return np.minimum.reduce(r) if len(r) > 1 else r[0]
