@@ -143,8 +143,9 @@ def sphere(curve, data=None, ax=None, *, num=400, control_points=True, wireframe
         centre = centre / np.linalg.norm(centre)
         ax.view_init(elev=float(np.degrees(np.arcsin(np.clip(centre[2], -1, 1)))),
                      azim=float(np.degrees(np.arctan2(centre[1], centre[0]))))
-    ax.set_box_aspect((1, 1, 1))
-    ax.set(xlim=(-1, 1), ylim=(-1, 1), zlim=(-1, 1), xlabel="x", ylabel="y", zlabel="z")
+    ax.set_box_aspect((1, 1, 1), zoom=1.25)
+    ax.set(xlim=(-1, 1), ylim=(-1, 1), zlim=(-1, 1))
+    ax.set_axis_off()
     return ax
 
 
@@ -223,7 +224,7 @@ def _rotations(M, p):
     return None, None
 
 
-def frames(curve, data=None, ax=None, *, num=15, scale=None, path=True):
+def frames(curve, data=None, ax=None, *, num=9, scale=None, path=True):
     """Draw rotations or poses as moving body frames (x red, y green, z blue).
 
     For ``SO(3)`` (and unit quaternions) the frame at time ``s`` is drawn with
@@ -251,45 +252,55 @@ def frames(curve, data=None, ax=None, *, num=15, scale=None, path=True):
     """
     _check_curve(curve)
     M = _base(curve.manifold)
-    s = np.linspace(*curve.domain, int(num))
+    num = int(num)
+    s = np.linspace(*curve.domain, num)
     R, o = _rotations(M, curve(s).reshape((num, -1) + tuple(M.point_shape))[:, 0])
     _require(curve, R is not None, "SO(3), SE(3) or the unit quaternions", "frames")
-    ax = _axes(ax, "3d")
-    span = s[-1] - s[0]
     along_t = o is None
+    if ax is None:
+        ax = _axes(None, "3d")
+        ax.figure.set_size_inches(10.0, 4.0) if along_t else None
+    step = (s[-1] - s[0]) / max(num - 1, 1)
     if along_t:
         o = np.stack([s - s[0], np.zeros(num), np.zeros(num)], -1)
-        step = span / max(num - 1, 1)
+        ax.plot([o[0, 0], o[-1, 0]], [0, 0], [0, 0], color="0.6", linewidth=0.8)
+        default = 0.8 * step
     else:
-        ext = np.ptp(o, axis=0).max() if num > 1 else 1.0
-        step = (ext if ext > 0 else 1.0) / max(num - 1, 1) * 1.5
+        ext = float(np.ptp(o, axis=0).max()) if num > 1 else 1.0
+        default = 0.6 * (ext if ext > 0 else 1.0) / max(num - 1, 1)
         if path:
             _, b = _samples(curve, 400)
             _, oo = _rotations(M, b[:, 0])
             ax.plot(*oo.T, color="0.5", linewidth=1)
-    scale = 0.45 * step if scale is None else float(scale)
+    scale = default if scale is None else float(scale)
     cols = ("#d62728", "#2ca02c", "#1f77b4")
     for k in range(num):
         for a in range(3):
-            ax.quiver(*o[k], *(scale * R[k][:, a]), color=cols[a], linewidth=1.6,
-                      arrow_length_ratio=0.15)
+            ax.quiver(*o[k], *(scale * R[k][:, a]), color=cols[a], linewidth=1.8,
+                      arrow_length_ratio=0.2)
     td, y = _data(curve, data)
+    od = np.empty((0, 3))
     if y is not None:
         Rd, od = _rotations(M, y[:, 0])
         if od is None:
             od = np.stack([td - s[0], np.zeros(len(td)), np.zeros(len(td))], -1)
         for k in range(len(td)):
             for a in range(3):
-                ax.quiver(*od[k], *(scale * Rd[k][:, a]), color=cols[a], linewidth=0.8,
-                          linestyle="--", alpha=0.6, arrow_length_ratio=0.1)
-    allp = o if y is None else np.concatenate([o, od])
+                ax.quiver(*od[k], *(scale * Rd[k][:, a]), color=cols[a], linewidth=0.9,
+                          linestyle="--", alpha=0.5, arrow_length_ratio=0.1)
+    allp = np.concatenate([o, od])
     lo, hi = allp.min(0) - scale, allp.max(0) + scale
-    half = 0.5 * (hi - lo).max()
-    mid = 0.5 * (hi + lo)
-    ax.set(xlim=(mid[0] - half, mid[0] + half), ylim=(mid[1] - half, mid[1] + half),
-           zlim=(mid[2] - half, mid[2] + half))
-    ax.set_box_aspect((1, 1, 1))
-    ax.set(xlabel="t" if along_t else "x", ylabel="y", zlabel="z")
+    if along_t:
+        ax.set(xlim=(lo[0], hi[0]), ylim=(-scale, scale), zlim=(-scale, scale),
+               xlabel="t", yticks=[], zticks=[])
+        ax.set_box_aspect((hi[0] - lo[0], 2 * scale, 2 * scale), zoom=1.9)
+        ax.view_init(elev=25, azim=-75)
+    else:
+        half = 0.5 * (hi - lo).max()
+        mid = 0.5 * (hi + lo)
+        ax.set(xlim=(mid[0] - half, mid[0] + half), ylim=(mid[1] - half, mid[1] + half),
+               zlim=(mid[2] - half, mid[2] + half), xlabel="x", ylabel="y", zlabel="z")
+        ax.set_box_aspect((1, 1, 1))
     return ax
 
 
