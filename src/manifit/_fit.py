@@ -10,16 +10,15 @@ segment is evaluated (see the curve classes in :mod:`manifit._curves`).
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from ._curves import (BezierLikeCurve, BlendedCubicSpline, CompositeBezierCurve,
                       TangentSpaceSpline)
-from ._smoothing import weight_matrix
+from ._smoothing import fit_controls, weight_matrix
 from ._validation import check_data, check_lam, check_times, check_weights
 from ._warnings import CutLocusWarning
-from .manifolds import as_manifold
+from ._warnings import warn as _warn
+from .manifolds import Euclidean, as_manifold
 
 __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
 
@@ -59,96 +58,168 @@ def _coerce_data(M, y):
     return y
 
 
-def _lift(M, refs, y, wsel, ref_index=None):
-    """Weighted tangent-space sums ``T[a] = wsel[a] @ log_{refs[a]}(y)``.
+class _CutLocusCheck:
+    """Collects (reference, datum, batch...) index tuples whose logarithm reaches
+    the injectivity radius, and warns once."""
 
-    Parameters
-    ----------
-    refs : ndarray, shape (R, *batch, *ps)
-    y : ndarray, shape (n+1, *batch, *ps)
-    wsel : ndarray, shape (R, r, n+1)
-    ref_index : ndarray of int, shape (R,), optional
-        Data index of each reference (for warnings); -1 for a non-data point.
+    def __init__(self, M):
+        self.M = M
+        self.offenders = []
+        self.count = 0
 
-    Returns
-    -------
-    ndarray, shape (R, r, *batch, *ps)
-    """
-    R, r, n1 = wsel.shape
+    def add(self, ref, logs, ref_ids, data_ids, relevant=None):
+        """ref (P, ...), logs (P, ...) for pairs (ref_ids[P], data_ids[P]); pairs
+        whose weights are all negligible (``relevant`` False) do not count."""
+        M = self.M
+        radius = np.asarray(M.injectivity_radius(ref))
+        if not np.any(np.isfinite(radius)):
+            return
+        bad = np.asarray(M.norm(ref, logs)) / radius >= _CUT_MARGIN
+        if relevant is not None:
+            bad &= relevant.reshape(relevant.shape + (1,) * (bad.ndim - 1))
+        self.count += int(np.count_nonzero(bad))
+        for b in np.argwhere(bad)[:max(0, 5 - len(self.offenders))]:
+            self.offenders.append((int(ref_ids[b[0]]), int(data_ids[b[0]]))
+                                  + tuple(int(x) for x in b[1:]))
+
+    def warn(self):
+        if self.offenders:
+            _warn_cut_locus(self.offenders, self.count)
+
+
+def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
+    """Dense weights: T[a, k] = W[rows[a, k]] @ log_{refs[a]}(y) (O(n^2))."""
+    R, r = rows.shape
+    n1 = len(y)
     tail = y.shape[1:]
     F = int(np.prod(tail))
+    wsel = W[np.clip(rows, 0, None)] * valid[..., None]
     out = np.empty((R, r, F))
     step = max(1, _BLOCK // max(1, n1 * F))
-    offenders = []
     for a in range(0, R, step):
         sl = slice(a, a + step)
-        ref = refs[sl][:, None]
-        logs = M.log(ref, y[None])                      # (c, n+1, *batch, *ps)
-        radius = np.asarray(M.injectivity_radius(refs[sl]))
-        if np.any(np.isfinite(radius)):
-            ratio = np.asarray(M.norm(ref, logs)) / radius[:, None]
-            bad = np.argwhere(ratio >= _CUT_MARGIN)
-            offenders.extend((a + int(b[0]),) + tuple(int(x) for x in b[1:]) for b in bad[:20])
-        out[sl] = wsel[sl] @ logs.reshape(logs.shape[0], n1, F)
-    if offenders:
-        _warn_cut_locus(offenders, ref_index)
+        c = len(range(R)[sl])
+        ref = np.broadcast_to(refs[sl][:, None], (c, n1) + tail)
+        logs = M.log(ref, np.broadcast_to(y[None], (c, n1) + tail))
+        relevant = np.abs(wsel[sl]).max(axis=1) > 1e-15     # (c, n1): weights that matter
+        check.add(ref.reshape((c * n1,) + tail), logs.reshape((c * n1,) + tail),
+                  np.repeat(ref_ids[sl], n1), np.tile(np.arange(n1), c), relevant.ravel())
+        out[sl] = wsel[sl] @ logs.reshape(c, n1, F)
     return out.reshape((R, r) + tail)
 
 
-def _warn_cut_locus(offenders, ref_index):
+def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
+    """Windowed weights: only the data each reference's rows weigh (O(n window))."""
+    from ._windowed import reference_blocks
+
+    R, r = rows.shape
+    tail = y.shape[1:]
+    F = int(np.prod(tail))
+    out = np.empty((R, r, F))
+    step = max(1, _BLOCK // max(1, 4 * ww.width * F))
+    for a in range(0, R, step):
+        sl = slice(a, min(R, a + step))
+        lo, wts = reference_blocks(ww, rows[sl])              # (c,), (c, r, U)
+        c, _, U = wts.shape
+        j = np.minimum(lo[:, None] + np.arange(U), len(y) - 1)  # padding: zero weights
+        ref = np.broadcast_to(refs[sl][:, None], (c, U) + tail)
+        logs = M.log(ref, y[j])
+        relevant = np.abs(wts).max(axis=1) > 0
+        check.add(ref.reshape((c * U,) + tail), logs.reshape((c * U,) + tail),
+                  np.repeat(ref_ids[sl], U), j.ravel(), relevant.ravel())
+        out[sl] = wts @ logs.reshape(c, U, F)
+    return out.reshape((R, r) + tail)
+
+
+def _tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
+    """Tangent control vectors ``T[a, k] = sum_j W[rows[a, k], j] log_{refs[a]}(y_j)``.
+
+    Three exact-or-controlled paths: Euclidean manifolds use the banded solve
+    directly (``log`` is a difference and the rows of W sum to one); otherwise the
+    windowed weights of :mod:`manifit._windowed` (linear in n, truncated at `tol`),
+    or the dense weight matrix when the weights do not decay (``tol = 0``,
+    ``lam = inf``, heavy smoothing or few data).
+    """
+    rows = np.asarray(rows)
+    valid = rows >= 0
+    n1 = len(t)
+    if isinstance(M, Euclidean):
+        x = fit_controls(t, y.reshape(n1, -1), w, lam).reshape((2 * n1,) + y.shape[1:])
+        T = x[np.clip(rows, 0, None)] - refs[:, None]
+        return np.where(valid.reshape(valid.shape + (1,) * (T.ndim - 2)), T, 0.0)
+    check = _CutLocusCheck(M)
+    ww = None
+    if tol > 0 and np.isfinite(lam):
+        from ._windowed import WindowedWeights
+
+        ww = WindowedWeights(t, w, lam, tol)
+        if not ww.worthwhile:
+            ww = None
+    if ww is not None:
+        T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids)
+    else:
+        T = _lift_full(M, refs, y, weight_matrix(t, w, lam), rows, valid, check, ref_ids)
+    check.warn()
+    return T
+
+
+def _warn_cut_locus(offenders, count):
     pairs = []
     for o in offenders[:5]:
-        i = o[0] if ref_index is None else int(ref_index[o[0]])
+        i = o[0]
         src = f"y[{i}]" if i >= 0 else "the reference point"
         batch = "" if len(o) <= 2 else f" (batch index {tuple(o[2:])})"
         pairs.append(f"log_{src}(y[{o[1]}]){batch}")
-    more = f" and {len(offenders) - 5} more" if len(offenders) > 5 else ""
-    warnings.warn(
+    more = f" and {count - len(pairs)} more" if count > len(pairs) else ""
+    _warn(
         f"data at or near a cut locus: {', '.join(pairs)}{more} reach "
         f"{_CUT_MARGIN:g} of the injectivity radius; the minimizing geodesic is (nearly) "
         "not unique there, so the fitted curve depends on an arbitrary choice and may change "
-        "abruptly under small perturbations of the data.",
-        CutLocusWarning, stacklevel=4)
+        "abruptly under small perturbations of the data.", CutLocusWarning)
 
 
-def _fit_blend(M, t, y, w, lam):
+def _fit_blend(M, t, y, w, lam, tol):
     n = len(t) - 1
-    W = weight_matrix(t, w, lam)
     rows = 2 * np.arange(n + 1)[:, None] - 2 + np.arange(6)       # rows 2i-2 .. 2i+3
     valid = (rows >= 0) & (rows <= 2 * n + 1)
-    wsel = W[np.clip(rows, 0, 2 * n + 1)] * valid[..., None]
-    tv = _lift(M, y, y, wsel, np.arange(n + 1))
+    rows = np.where(valid, rows, -1)
+    tv = _tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol)
     return BlendedCubicSpline(M, t, lam, y, rows, tv, valid)
 
 
-def _fit_pairs(M, t, y, w, lam):
+def _fit_pairs(M, t, y, w, lam, tol):
     """Rows 2i, 2i+1 of W lifted at d_i: the 2(n+1) tangent vectors of Defs. 4.x, 6.x."""
     n = len(t) - 1
-    W = weight_matrix(t, w, lam)
     rows = 2 * np.arange(n + 1)[:, None] + np.arange(2)
-    return _lift(M, y, y, W[rows], np.arange(n + 1))
+    return _tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol)
 
 
-def _fit_bezier(M, t, y, w, lam, method):
-    return CompositeBezierCurve(M, t, lam, y, _fit_pairs(M, t, y, w, lam), method)
+def _fit_bezier(M, t, y, w, lam, tol, method):
+    return CompositeBezierCurve(M, t, lam, y, _fit_pairs(M, t, y, w, lam, tol), method)
 
 
-def _fit_bezier_like(M, t, y, w, lam, method):
-    return BezierLikeCurve(M, t, lam, y, _fit_pairs(M, t, y, w, lam), method)
+def _fit_bezier_like(M, t, y, w, lam, tol, method):
+    return BezierLikeCurve(M, t, lam, y, _fit_pairs(M, t, y, w, lam, tol), method)
 
 
-def _fit_tangent(M, t, y, w, lam):
+def _fit_tangent(M, t, y, w, lam, tol):
+    """One tangent space: the control vectors are the Euclidean smoothing spline of
+    the lifted data, solved directly by the banded engine (O(n))."""
     n = len(t) - 1
     if n % 2 == 0:
         ref = y[n // 2]
     else:
         ref = M.geodesic(y[(n - 1) // 2], y[(n + 1) // 2], 0.5)
-    W = weight_matrix(t, w, lam)
-    x = _lift(M, ref[None], y, W[None], np.array([n // 2 if n % 2 == 0 else -1]))[0]
+    refs = np.broadcast_to(ref, y.shape)
+    logs = M.log(refs, y)
+    check = _CutLocusCheck(M)
+    check.add(refs, logs, np.full(n + 1, n // 2 if n % 2 == 0 else -1), np.arange(n + 1))
+    check.warn()
+    x = fit_controls(t, logs.reshape(n + 1, -1), w, lam).reshape((2 * n + 2,) + y.shape[1:])
     return TangentSpaceSpline(M, t, lam, ref, x)
 
 
-def _fit_unwrap(M, t, y, w, lam):
+def _fit_unwrap(M, t, y, w, lam, tol):
     from ._unwrap import fit_circle
 
     return fit_circle(M, t, y, w, lam)
@@ -156,10 +227,11 @@ def _fit_unwrap(M, t, y, w, lam):
 
 _FITTERS = {
     "blend": _fit_blend,
-    "bezier": lambda M, t, y, w, lam: _fit_bezier(M, t, y, w, lam, "bezier"),
-    "bezier-midpoint": lambda M, t, y, w, lam: _fit_bezier(M, t, y, w, lam, "bezier-midpoint"),
-    "bl1": lambda M, t, y, w, lam: _fit_bezier_like(M, t, y, w, lam, "bl1"),
-    "bl2": lambda M, t, y, w, lam: _fit_bezier_like(M, t, y, w, lam, "bl2"),
+    "bezier": lambda M, t, y, w, lam, tol: _fit_bezier(M, t, y, w, lam, tol, "bezier"),
+    "bezier-midpoint": lambda M, t, y, w, lam, tol: _fit_bezier(M, t, y, w, lam, tol,
+                                                                 "bezier-midpoint"),
+    "bl1": lambda M, t, y, w, lam, tol: _fit_bezier_like(M, t, y, w, lam, tol, "bl1"),
+    "bl2": lambda M, t, y, w, lam, tol: _fit_bezier_like(M, t, y, w, lam, tol, "bl2"),
     "tangent": _fit_tangent,
     "unwrap": _fit_unwrap,
 }
@@ -174,7 +246,7 @@ def _check_method(method):
     return method
 
 
-def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend"):
+def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-15):
     r"""Fit a smooth curve on a manifold to time-labelled data.
 
     Parameters
@@ -198,6 +270,13 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend"):
     method : str, optional
         One of ``"blend"`` (default), ``"bezier"``, ``"bezier-midpoint"``,
         ``"bl1"``, ``"bl2"``, ``"tangent"``, ``"unwrap"`` (see Notes).
+    tol : float, optional
+        Truncation of the Euclidean weights, relative to the largest weight of
+        each row (default 1e-15): each tangent space only receives the data whose
+        weights exceed it, which makes fitting linear in n (the weights decay
+        exponentially away from the diagonal).  The curve then agrees with the
+        full construction to about 1e-13 relative; ``tol=0`` uses every datum
+        in every tangent space (the paper's n(n+1) logarithms, O(n^2) memory).
 
     Returns
     -------
@@ -251,8 +330,14 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend"):
     ============= ==================================================== =========
 
     (exp/log per evaluation time; control points are computed at fit time.)
-    Construction costs ``n(n+1)`` logarithms (one per data point per reference
-    point) and O(n^2) memory for the weights.
+    The paper's construction costs ``n(n+1)`` logarithms (every datum in every
+    tangent space).  With ``tol > 0`` only the data whose weights exceed ``tol``
+    are lifted: a window of about 50 data at ``lam = 0``, growing like
+    ``(lam/mean(w))^(1/4)/mean(h)``, chosen per reference from the weights
+    themselves (see :mod:`manifit._windowed`), so time and memory are
+    O(n x window).  When the weights do not decay within the data (heavy smoothing,
+    ``lam = inf``, few points) the full weights are used.  Euclidean manifolds and
+    ``"tangent"`` go through the banded solve directly, O(n).
 
     References
     ----------
@@ -281,10 +366,19 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend"):
     y = check_data(M, _coerce_data(M, y), len(t))
     w = check_weights(w, len(t))
     lam = check_lam(lam)
-    return _FITTERS[method](M, t, y, w, lam)
+    tol = _check_tol(tol)
+    return _FITTERS[method](M, t, y, w, lam, tol)
 
 
-def make_interp_spline(M, t, y, *, method="blend"):
+def _check_tol(tol):
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.floating, np.integer)):
+        raise TypeError(f"`tol` must be a real number; got {type(tol).__name__}.")
+    if not (0.0 <= tol < 1.0):
+        raise ValueError(f"`tol` must be in [0, 1); got tol = {tol}.")
+    return float(tol)
+
+
+def make_interp_spline(M, t, y, *, method="blend", tol=1e-15):
     """The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
 
     With ``lam = 0`` the Euclidean weights are those of the natural cubic
@@ -303,4 +397,4 @@ def make_interp_spline(M, t, y, *, method="blend"):
     >>> bool(np.allclose(curve([0.0, 1.0, 3.0]), y))
     True
     """
-    return make_smoothing_spline(M, t, y, lam=0.0, method=method)
+    return make_smoothing_spline(M, t, y, lam=0.0, method=method, tol=tol)

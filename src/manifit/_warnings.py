@@ -19,3 +19,15 @@ class CutLocusWarning(ManifitWarning):
     distance reaches the injectivity radius, so the result depends on a documented
     but arbitrary choice of minimizing geodesic and may change abruptly under a small
     perturbation of the data."""
+
+
+def warn(message, category=ManifitWarning):
+    """Issue `message` attributed to the first caller outside manifit."""
+    import sys
+    import warnings
+
+    level, frame = 1, sys._getframe(1)
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("manifit"):
+        frame = frame.f_back
+        level += 1
+    warnings.warn(message, category, stacklevel=level)

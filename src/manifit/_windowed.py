@@ -1,0 +1,270 @@
+r"""Linear-time weights: only the entries of the weight matrix that matter.
+
+The manifold methods need, for each reference point, a few rows of the weight
+matrix ``W`` (rows ``2i-2 .. 2i+3`` for the blend) and the logarithms of the data
+that these rows weigh.  The weights of a smoothing spline decay exponentially
+away from the diagonal (for interpolation on uniform knots by ``2 - sqrt(3)`` per
+knot), so each row is negligible outside a window whose width depends on ``lam``
+and the spacing.  This module computes those rows directly, without ever
+forming ``W``, in O(n * window) time and memory.
+
+Derivation.  With the notation of :mod:`manifit._smoothing`, a row of
+``X = W y`` is a combination of two knot values and two second derivatives,
+e.g. :math:`b_i^+ = \tfrac23 g_i + \tfrac13 g_{i+1} - h_i^2 (2\gamma_i + \gamma_{i+1})/18`.
+Writing the Reinsch solution as :math:`\nu = A^{-1} Q^T y`,
+:math:`g = y - \kappa_g W^{-1} Q \nu` and :math:`\gamma = \kappa_\gamma \nu`
+(``A = R + lam Q^T W^{-1} Q``, ``κ_g = lam``, ``κ_γ = 1``; or, for heavy
+smoothing, ``A = R/lam + Q^T W^{-1} Q``, ``κ_g = 1``, ``κ_γ = 1/lam``), every
+row becomes
+
+.. math::
+
+    X_r = c_r^T y + f_r^T \nu = \big(c_r + Q A^{-1} f_r\big)^T y ,
+
+with sparse :math:`c_r` and :math:`f_r` (a handful of entries near the row's
+knot).  So row ``r`` of ``W`` is ``c_r + Q z_r`` with ``A z_r = f_r``.  ``A`` is
+factored once (banded Cholesky, ``A = L L^T``); each ``z_r`` is obtained by
+forward and backward substitution restricted to a window around the support of
+``f_r``: the forward solution is exactly zero before the support, and both
+substitutions decay geometrically away from it, so truncating where the values
+fall below ``tol`` changes the weights by about ``tol``.  The window half-width
+starts from an estimate (the larger of 27 knots and 47 equivalent-kernel
+lengths ``(lam/mean(w))^(1/4) / mean(h)``, plus 15 %) and is doubled wherever
+the values at the window's ends are not negligible.  All rows are processed at once, vectorised
+(a Python loop over window positions only).  Each reference finally keeps the
+data range where any of its rows exceeds ``tol`` times its largest weight
+(adaptive, per reference).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import cholesky_banded
+
+from ._smoothing import _system_bands
+
+__all__ = []
+
+#: Default truncation tolerance, relative to the largest weight of a row.
+DEFAULT_TOL = 1e-15
+
+
+def _row_terms(h, r):
+    """Sparse c (on knots) and e (on second derivatives) of rows `r` of X:
+    ``X_r = sum c_coef * g[c_idx] + sum e_coef * gamma[e_idx]``; shapes (N, 2)."""
+    n = len(h)
+    N = len(r)
+    c_idx = np.zeros((N, 2), dtype=int)
+    c_coef = np.zeros((N, 2))
+    e_idx = np.zeros((N, 2), dtype=int)
+    e_coef = np.zeros((N, 2))
+    first, last = r == 0, r == 2 * n + 1
+    plus = (r % 2 == 1) & ~last                 # b_i^+, i = (r - 1) / 2
+    minus = (r % 2 == 0) & ~first               # b_i^-, i = r / 2
+    c_idx[last] = n
+    c_coef[first | last, 0] = 1.0
+    i = (r[plus] - 1) // 2
+    c_idx[plus] = np.stack([i, i + 1], -1)
+    c_coef[plus] = (2.0 / 3.0, 1.0 / 3.0)
+    e_idx[plus] = np.stack([i, i + 1], -1)
+    e_coef[plus] = -np.stack([2.0 * h[i] ** 2, h[i] ** 2], -1) / 18.0
+    i = r[minus] // 2
+    c_idx[minus] = np.stack([i, i - 1], -1)
+    c_coef[minus] = (2.0 / 3.0, 1.0 / 3.0)
+    e_idx[minus] = np.stack([i, i - 1], -1)
+    e_coef[minus] = -np.stack([2.0 * h[i - 1] ** 2, h[i - 1] ** 2], -1) / 18.0
+    e_coef[(e_idx == 0) | (e_idx == n)] = 0.0   # natural spline: gamma_0 = gamma_n = 0
+    return c_idx, c_coef, e_idx, e_coef
+
+
+class WindowedWeights:
+    """Rows of the weight matrix, each on the window of data it weighs.
+
+    Parameters
+    ----------
+    t, w : ndarray
+        Times and weights (validated).
+    lam : float
+        Finite smoothing parameter ``>= 0``.
+    tol : float
+        Relative truncation tolerance.
+    """
+
+    def __init__(self, t, w, lam, tol=DEFAULT_TOL):
+        self.t, self.w, self.lam, self.tol = t, w, lam, tol
+        h = np.diff(t)
+        self.h, self.n = h, len(h)
+        d = 1.0 / w
+        self.d = d
+        rel = lam * np.mean(d) / np.mean(h) ** 3
+        if lam == 0.0:
+            ab, self.kg, self.kgam = _system_bands(h, d, 1.0, 0.0), 0.0, 1.0
+        elif rel <= 1.0:
+            ab, self.kg, self.kgam = _system_bands(h, d, 1.0, lam), lam, 1.0
+        else:
+            ab, self.kg, self.kgam = _system_bands(h, d, 1.0 / lam, 1.0), 1.0, 1.0 / lam
+        self._u = cholesky_banded(ab, lower=False)
+        # Half-width needed for tol = 1e-15: about 27 knots for interpolation (decay
+        # 2 - sqrt 3 per knot) and about 47 equivalent-kernel lengths
+        # (lam / mean(w))^(1/4) for smoothing; 15 % margin, doubled where too small.
+        scale = (lam / np.mean(w)) ** 0.25 / np.mean(h) if lam > 0 else 0.0
+        self.width = int(1.15 * max(27.0, 47.0 * scale)) + 4
+        self._pad = None
+
+    @property
+    def worthwhile(self):
+        """False when the windows would cover (nearly) all the data."""
+        return self.n >= 16 and 4 * self.width + 16 < self.n
+
+    def _padded_factor(self, pad):
+        if self._pad != pad:
+            u, m = self._u, self._u.shape[1]
+            self._l0 = np.ones(m + 2 * pad)
+            self._l1 = np.zeros(m + 2 * pad)
+            self._l2 = np.zeros(m + 2 * pad)
+            self._l0[pad:pad + m] = u[2]
+            self._l1[pad + 1:pad + m] = u[1, 1:]
+            self._l2[pad + 2:pad + m] = u[0, 2:]
+            self._pad = pad
+        return self._l0, self._l1, self._l2
+
+    def _rhs(self, c_idx, c_coef, e_idx, e_coef, s_knot):
+        """f_r on the 6 knots s_knot .. s_knot + 5 (inner knots only)."""
+        n, h, d = self.n, self.h, self.d
+        N = len(s_knot)
+        f = np.zeros((N, 6))
+        ar = np.arange(N)
+        for a in range(2):  # -kg * c * d_j * Q[j, :]
+            j = c_idx[:, a]
+            coef = -self.kg * c_coef[:, a] * d[j]
+            inv_l = np.where(j >= 1, 1.0 / h[np.clip(j - 1, 0, n - 1)], 0.0)
+            inv_r = np.where(j <= n - 1, 1.0 / h[np.clip(j, 0, n - 1)], 0.0)
+            for off, q in ((-1, inv_l), (0, -(inv_l + inv_r)), (1, inv_r)):
+                knot = j + off
+                ok = (knot >= 1) & (knot <= n - 1)
+                f[ar[ok], (knot - s_knot)[ok]] += (coef * q)[ok]
+        for a in range(2):  # + kgam * e
+            knot = e_idx[:, a]
+            ok = (knot >= 1) & (knot <= n - 1)
+            f[ar[ok], (knot - s_knot)[ok]] += (self.kgam * e_coef[:, a])[ok]
+        return f
+
+    def _solve(self, f, s_knot, width):
+        """Windowed A z = f; window of inner knots s_knot - width .. s_knot + 5 + width."""
+        N = len(f)
+        L = 2 * width + 6
+        l0, l1, l2 = self._padded_factor(width + 8)
+        # padded position of knot k is (k - 1) + pad; arrays are (position, rhs).
+        pos = (s_knot - 1 + self._pad - width)[None, :] + np.arange(L + 2)[:, None]
+        a0, a1, a2 = l0[pos], l1[pos], l2[pos]
+        u = np.zeros((L, N))
+        u[width:width + 6] = f.T
+        for k in range(width, L):       # forward: exactly zero before the support
+            u[k] -= a1[k] * u[k - 1] + a2[k] * u[k - 2]
+            u[k] /= a0[k]
+        z = np.zeros((L + 2, N))        # zero beyond the window: the truncation
+        for k in range(L - 1, -1, -1):  # backward substitution with L^T
+            z[k] = (u[k] - a1[k + 1] * z[k + 1] - a2[k + 2] * z[k + 2]) / a0[k]
+        return z[:L].T
+
+    def rows(self, r):
+        """Rows `r` of W: ``(lo, band)`` with ``W[r[k], lo[k] + p] = band[k, p]``
+        (band of width ``2 * width + 8``, zero outside the data)."""
+        r = np.asarray(r)
+        n, h = self.n, self.h
+        c_idx, c_coef, e_idx, e_coef = _row_terms(h, r)
+        s_knot = c_idx[:, 0] - 2
+        N = len(r)
+        todo = np.arange(N)
+        width = self.width
+        lo = np.zeros(N, dtype=int)
+        bands = {}
+        while len(todo):
+            f = self._rhs(c_idx[todo], c_coef[todo], e_idx[todo], e_coef[todo], s_knot[todo])
+            z = self._solve(f, s_knot[todo], width)
+            knots = s_knot[todo, None] - width + np.arange(z.shape[1])
+            z = np.where((knots >= 1) & (knots <= n - 1), z, 0.0)
+            edge = np.maximum(np.abs(z[:, :2]).max(1), np.abs(z[:, -2:]).max(1))
+            ok = edge <= 0.01 * self.tol * np.maximum(np.abs(z).max(1), 1e-300)
+            if 2 * width + 8 >= n:
+                ok[:] = True
+            idx = todo[ok]
+            if len(idx):
+                bands[width] = (idx, self._to_weights(z[ok], knots[ok], c_idx[idx], c_coef[idx]))
+                lo[idx] = knots[ok, 0] - 1
+            todo = todo[~ok]
+            width *= 2
+        L = max(b.shape[1] for _, b in bands.values())
+        band = np.zeros((N, L))
+        for idx, b in bands.values():
+            band[idx, :b.shape[1]] = b
+        return lo, band
+
+    def _to_weights(self, z, knots, c_idx, c_coef):
+        """W row = c + Q z on the knots knots[0]-1 .. knots[-1]+1."""
+        n = self.n
+        hh = np.concatenate([[np.inf], self.h, [np.inf]])   # hh[k + 1] = h_k, inf outside
+        N, L = z.shape
+        kn = knots[:, 0:1] - 1 + np.arange(L + 2)          # output knots
+        zp = np.zeros((N, L + 4))
+        zp[:, 2:-2] = z                                     # zp[:, p + 1] at knot kn[:, p]
+        hl = hh[np.clip(kn - 1, -1, n) + 1]                 # h_{k-1}
+        hr = hh[np.clip(kn, -1, n) + 1]                     # h_k
+        wrow = zp[:, :-2] / hl - zp[:, 1:-1] * (1.0 / hl + 1.0 / hr) + zp[:, 2:] / hr
+        ar = np.arange(N)
+        for a in range(2):
+            wrow[ar, c_idx[:, a] - kn[:, 0]] += c_coef[:, a]
+        wrow[(kn < 0) | (kn > n)] = 0.0
+        return wrow
+
+
+def reference_blocks(ww, rows):
+    """Per reference, the union of its rows' windows, trimmed adaptively.
+
+    Parameters
+    ----------
+    ww : WindowedWeights
+    rows : ndarray of int, shape (R, r)
+        Rows of W per reference, -1 for an unused slot.
+
+    Returns
+    -------
+    lo : ndarray of int, shape (R,)
+        First data index of each reference's block.
+    weights : ndarray, shape (R, r, U)
+        ``weights[a, k, p]`` is ``W[rows[a, k], lo[a] + p]`` (zero where the row
+        is below ``tol`` times its largest entry, beyond the data, or unused).
+        Each reference's block starts at its first entry above tolerance; ``U``
+        is the widest block of the call.
+    """
+    rows = np.asarray(rows)
+    R, r = rows.shape
+    valid = rows >= 0
+    uniq, inv = np.unique(np.where(valid, rows, 0), return_inverse=True)
+    inv = inv.reshape(R, r)
+    lo_u, band_u = ww.rows(uniq)
+    B = band_u.shape[1]
+    # Trim each row to its entries above tol, then take the union per reference.
+    big = np.abs(band_u) > ww.tol * np.maximum(np.abs(band_u).max(1, keepdims=True), 1e-300)
+    band_u = np.where(big, band_u, 0.0)
+    first_u = lo_u + np.argmax(big, axis=1)
+    last_u = lo_u + B - 1 - np.argmax(big[:, ::-1], axis=1)
+    lo = np.where(valid, first_u[inv], np.iinfo(int).max).min(axis=1)
+    hi = np.where(valid, last_u[inv], -1).max(axis=1)
+    U = int((hi - lo).max()) + 1
+    shift = lo_u[inv] - lo[:, None]                  # where each row's band starts
+    out = np.zeros((R, r, max(U, B + int(shift.max()))))
+    for k in range(r):
+        for s in np.unique(shift[:, k]):
+            m = (shift[:, k] == s) & valid[:, k]
+            if s >= 0:
+                out[m, k, s:s + B] = band_u[inv[m, k]]
+            else:
+                out[m, k, :B + s] = band_u[inv[m, k], -s:]
+    out = out[:, :, :U]
+    # The truncated mass (about tol) goes back on the row's own knot: rows sum to one.
+    own = np.clip(np.where(valid, uniq[inv], 0) // 2, 0, ww.n) - lo[:, None]
+    own = np.clip(own, 0, U - 1)
+    ar = np.arange(R)[:, None]
+    out[ar, np.arange(r), own] += (1.0 - out.sum(axis=2)) * valid
+    return lo, out
