@@ -28,14 +28,33 @@ def _vee3(a):
     return np.stack([a[..., 2, 1], a[..., 0, 2], a[..., 1, 0]], axis=-1)
 
 
-def _expm_so3(omega_hat):
-    """Rodrigues' formula, R = I + sinc(th) W + (1 - cos th)/th^2 W^2, with
+def _rodrigues(w):
+    """Rotation matrices exp(hat(w)) for rotation vectors w (..., 3), written entry by
+    entry: R = cos(th) I + sinc(th) hat(w) + (1 - cos th)/th^2 w w^T, with
     (1 - cos th)/th^2 = sinc(th/2)^2 / 2 so that no branch is needed near 0."""
-    w = _vee3(omega_hat)
-    th = np.sqrt(np.sum(w * w, axis=-1))[..., None, None]
+    th = np.sqrt(np.sum(w * w, axis=-1))
     a = np.sinc(th / np.pi)
     b = 0.5 * np.sinc(th / (2.0 * np.pi)) ** 2
-    return np.eye(3) + a * omega_hat + b * (omega_hat @ omega_hat)
+    c = np.cos(th)
+    x, y, z = w[..., 0], w[..., 1], w[..., 2]
+    r = np.empty(w.shape[:-1] + (3, 3))
+    bx, by, bz = b * x, b * y, b * z
+    ax, ay, az = a * x, a * y, a * z
+    r[..., 0, 0] = c + bx * x
+    r[..., 1, 1] = c + by * y
+    r[..., 2, 2] = c + bz * z
+    r[..., 0, 1] = bx * y - az
+    r[..., 1, 0] = bx * y + az
+    r[..., 0, 2] = bx * z + ay
+    r[..., 2, 0] = bx * z - ay
+    r[..., 1, 2] = by * z - ax
+    r[..., 2, 1] = by * z + ax
+    return r
+
+
+def _expm_so3(omega_hat):
+    """Matrix exponential of skew matrices (Rodrigues)."""
+    return _rodrigues(_vee3(omega_hat))
 
 
 def _quat_from_matrix(r):
@@ -43,42 +62,44 @@ def _quat_from_matrix(r):
     method: build the quaternion from the largest of trace and diagonal, which
     keeps it accurate for every angle, including angles near pi)."""
     r = np.asarray(r, dtype=float)
-    shape = r.shape[:-2]
-    r = r.reshape(-1, 3, 3)
-    tr = np.trace(r, axis1=1, axis2=2)
-    dec = np.concatenate([np.diagonal(r, axis1=1, axis2=2), tr[:, None]], axis=1)
-    choice = np.argmax(dec, axis=1)
-    q = np.empty((len(r), 4))
-    for i in range(3):
-        j, k = (i + 1) % 3, (i + 2) % 3
-        m = choice == i
-        rm = r[m]
-        q[m, i] = 1.0 - tr[m] + 2.0 * rm[:, i, i]
-        q[m, j] = rm[:, j, i] + rm[:, i, j]
-        q[m, k] = rm[:, k, i] + rm[:, i, k]
-        q[m, 3] = rm[:, k, j] - rm[:, j, k]
-    m = choice == 3
-    rm = r[m]
-    q[m, 0] = rm[:, 2, 1] - rm[:, 1, 2]
-    q[m, 1] = rm[:, 0, 2] - rm[:, 2, 0]
-    q[m, 2] = rm[:, 1, 0] - rm[:, 0, 1]
-    q[m, 3] = 1.0 + tr[m]
-    q /= np.sqrt(np.sum(q * q, axis=1, keepdims=True))
+    r00, r11, r22 = r[..., 0, 0], r[..., 1, 1], r[..., 2, 2]
+    tr = r00 + r11 + r22
+    s21, s12 = r[..., 2, 1], r[..., 1, 2]
+    s02, s20 = r[..., 0, 2], r[..., 2, 0]
+    s10, s01 = r[..., 1, 0], r[..., 0, 1]
+    choice = np.argmax(np.stack([r00, r11, r22, tr]), axis=0)
+    c0, c1, c2 = choice == 0, choice == 1, choice == 2
+    d01, d02, d12 = s01 + s10, s02 + s20, s12 + s21        # 4xy, 4xz, 4yz
+    e0, e1, e2 = s21 - s12, s02 - s20, s10 - s01           # 4wx, 4wy, 4wz
+
+    def pick(a0, a1, a2, a3):
+        return np.where(c0, a0, np.where(c1, a1, np.where(c2, a2, a3)))
+
+    q = np.stack([pick(1 - tr + 2 * r00, d01, d02, e0),
+                  pick(d01, 1 - tr + 2 * r11, d12, e1),
+                  pick(d02, d12, 1 - tr + 2 * r22, e2),
+                  pick(e0, e1, e2, 1 + tr)], axis=-1)
+    q = q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
     # Canonical sign: w >= 0; at w == 0 (angle exactly pi) the first nonzero
     # component of the vector part is made positive.
-    first = np.take_along_axis(q[:, :3], np.argmax(q[:, :3] != 0, axis=1)[:, None], 1)[:, 0]
-    flip = (q[:, 3] < 0) | ((q[:, 3] == 0) & (first < 0))
-    q[flip] *= -1.0
-    return q.reshape(shape + (4,))
+    vec = q[..., :3]
+    first = np.take_along_axis(vec, np.argmax(vec != 0, axis=-1)[..., None], -1)[..., 0]
+    flip = (q[..., 3] < 0) | ((q[..., 3] == 0) & (first < 0))
+    return np.where(flip[..., None], -q, q)
 
 
-def _logm_so3(r):
-    """Principal logarithm of rotation matrices as skew matrices (angle in [0, pi])."""
+def _rotvec_from_matrix(r):
+    """Principal rotation vectors (angle in [0, pi]) of rotation matrices."""
     q = _quat_from_matrix(r)
     vec, w = q[..., :3], q[..., 3]
     half = np.arctan2(np.sqrt(np.sum(vec * vec, axis=-1)), w)  # theta / 2 in [0, pi/2]
     # omega = vec * theta / sin(theta / 2) = 2 vec / sinc(half / pi)
-    return _hat3(vec * (2.0 / np.sinc(half / np.pi))[..., None])
+    return vec * (2.0 / np.sinc(half / np.pi))[..., None]
+
+
+def _logm_so3(r):
+    """Principal logarithm of rotation matrices as skew matrices (angle in [0, pi])."""
+    return _hat3(_rotvec_from_matrix(r))
 
 
 class SO(Manifold):
@@ -165,12 +186,19 @@ class SO(Manifold):
     def exp(self, p, v):
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
-        omega = _skew(np.swapaxes(p, -1, -2) @ v)
-        return p @ self._expm(omega)
+        m = np.swapaxes(p, -1, -2) @ v
+        if self.n == 3:  # skew part of p^T v as a rotation vector, then Rodrigues
+            w = 0.5 * np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
+                                m[..., 1, 0] - m[..., 0, 1]], axis=-1)
+            return p @ _rodrigues(w)
+        return p @ self._expm(_skew(m))
 
     def log(self, p, q):
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
+        if self.n == 3:  # p hat(w) has rows p_i x w
+            w = _rotvec_from_matrix(np.swapaxes(p, -1, -2) @ q)
+            return np.cross(p, w[..., None, :])
         v = p @ self._logm(np.swapaxes(p, -1, -2) @ q)
         if self.n > 3:  # logm leaves rounding noise at the identity: log(p, p) = 0 exactly
             v = np.where(np.all(p == q, axis=(-2, -1))[..., None, None], 0.0, v)

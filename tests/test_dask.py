@@ -1,0 +1,64 @@
+"""manifit.dask on a LocalCluster with two worker processes: equal to the in-memory path."""
+
+import numpy as np
+import pytest
+
+import manifit
+from manifit.manifolds import SO, Sphere
+
+da = pytest.importorskip("dask.array")
+distributed = pytest.importorskip("dask.distributed")
+import manifit.dask as mdask  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, silence_logs=40)
+    with distributed.Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+def _data(M, n, B, seed):
+    rng = np.random.default_rng(seed)
+    p = M.random_point(rng, (B,))
+    v = M.random_tangent(p, rng, 0.3)
+    tt = np.linspace(0, 1, n)[:, None] * np.ones(B)[None]
+    return M.exp(np.broadcast_to(p, (n,) + p.shape),
+                 tt.reshape(tt.shape + (1,) * M.point_ndim) * v[None])
+
+
+@pytest.mark.parametrize("M", [SO(3), Sphere(2)], ids=["SO3", "S2"])
+def test_resample_equals_in_memory(client, M):
+    t = np.array([0.0, 0.7, 1.5, 2.0, 3.1, 4.0])
+    y = _data(M, 6, 40, 1)
+    s = np.linspace(0, 4, 33)
+    dy = da.from_array(y, chunks=(6, 15) + M.point_shape)
+    out = mdask.resample(M, t, dy, s, lam=0.05)
+    assert out.shape == (33, 40) + M.point_shape
+    got = out.compute()
+    ref = manifit.make_smoothing_spline(M, t, y, lam=0.05)(s)
+    np.testing.assert_array_equal(got, ref)
+
+
+def test_fit_returns_lazy_curves_and_representation(client):
+    M = SO(3)
+    t = np.arange(5.0)
+    y = _data(M, 5, 12, 2)
+    curves = mdask.fit(M, t, da.from_array(y, chunks=(5, 5, 3, 3)), lam=0.1, method="bl2")
+    assert curves.chunks == (5, 5, 2)
+    ref = manifit.make_smoothing_spline(M, t, y, lam=0.1, method="bl2")
+    s = np.array([[0.5, 1.5], [2.5, 3.5]])
+    np.testing.assert_array_equal(curves(s).compute(), ref(s))
+    np.testing.assert_array_equal(curves.tangent_vectors.compute(), ref.tangent_vectors)
+    assert len(curves.compute_curves()) == 3
+
+
+def test_bad_input_fails_eagerly():
+    M = Sphere(2)
+    y = _data(M, 4, 6, 3)
+    with pytest.raises(ValueError, match="`lam` must be >= 0"):
+        mdask.resample(M, np.arange(4.0), da.from_array(y), [0.5], lam=-1.0)
+    with pytest.raises(ValueError, match="exactly one batch axis"):
+        mdask.fit(M, np.arange(4.0), da.from_array(y[:, :, None]), lam=0.1)
