@@ -67,20 +67,25 @@ class _CutLocusCheck:
         self.offenders = []
         self.count = 0
 
-    def add(self, ref, logs, ref_ids, data_ids, relevant=None):
-        """ref (P, ...), logs (P, ...) for pairs (ref_ids[P], data_ids[P]); pairs
-        whose weights are all negligible (``relevant`` False) do not count."""
-        M = self.M
-        radius = np.asarray(M.injectivity_radius(ref))
+    def ratio(self, refs, logs):
+        """Lengths of `logs` relative to the injectivity radius at `refs`, or None
+        when the radius is infinite.  refs (c, *batch, *ps), logs (c, m, *batch, *ps)."""
+        radius = np.asarray(self.M.injectivity_radius(refs))
         if not np.any(np.isfinite(radius)):
+            return None
+        return np.asarray(self.M.norm(refs[:, None], logs)) / radius[:, None]
+
+    def add(self, ratio, relevant, ref_ids, data_ids):
+        """ratio (c, m, *batch); relevant (c, m): pairs whose weights matter;
+        ref_ids (c,) and data_ids (c, m) name the pairs."""
+        if ratio is None:
             return
-        bad = np.asarray(M.norm(ref, logs)) / radius >= _CUT_MARGIN
-        if relevant is not None:
-            bad &= relevant.reshape(relevant.shape + (1,) * (bad.ndim - 1))
+        bad = ratio >= _CUT_MARGIN
+        bad &= relevant.reshape(relevant.shape + (1,) * (bad.ndim - 2))
         self.count += int(np.count_nonzero(bad))
         for b in np.argwhere(bad)[:max(0, 5 - len(self.offenders))]:
-            self.offenders.append((int(ref_ids[b[0]]), int(data_ids[b[0]]))
-                                  + tuple(int(x) for x in b[1:]))
+            self.offenders.append((int(ref_ids[b[0]]), int(data_ids[b[0], b[1]]))
+                                  + tuple(int(x) for x in b[2:]))
 
     def warn(self):
         if self.offenders:
@@ -99,11 +104,10 @@ def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
     for a in range(0, R, step):
         sl = slice(a, a + step)
         c = len(range(R)[sl])
-        ref = np.broadcast_to(refs[sl][:, None], (c, n1) + tail)
-        logs = M.log(ref, np.broadcast_to(y[None], (c, n1) + tail))
-        relevant = np.abs(wsel[sl]).max(axis=1) > 1e-15     # (c, n1): weights that matter
-        check.add(ref.reshape((c * n1,) + tail), logs.reshape((c * n1,) + tail),
-                  np.repeat(ref_ids[sl], n1), np.tile(np.arange(n1), c), relevant.ravel())
+        logs = M.log(refs[sl][:, None], y[None])            # (c, n+1, *batch, *ps)
+        relevant = np.abs(wsel[sl]).max(axis=1) > 1e-15     # (c, n+1): weights that matter
+        check.add(check.ratio(refs[sl], logs), relevant, ref_ids[sl],
+                  np.broadcast_to(np.arange(n1), (c, n1)))
         out[sl] = wsel[sl] @ logs.reshape(c, n1, F)
     return out.reshape((R, r) + tail)
 
@@ -122,11 +126,8 @@ def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
         lo, wts = reference_blocks(ww, rows[sl])              # (c,), (c, r, U)
         c, _, U = wts.shape
         j = np.minimum(lo[:, None] + np.arange(U), len(y) - 1)  # padding: zero weights
-        ref = np.broadcast_to(refs[sl][:, None], (c, U) + tail)
-        logs = M.log(ref, y[j])
-        relevant = np.abs(wts).max(axis=1) > 0
-        check.add(ref.reshape((c * U,) + tail), logs.reshape((c * U,) + tail),
-                  np.repeat(ref_ids[sl], U), j.ravel(), relevant.ravel())
+        logs = M.log(refs[sl][:, None], y[j])                  # (c, U, *batch, *ps)
+        check.add(check.ratio(refs[sl], logs), np.abs(wts).max(axis=1) > 0, ref_ids[sl], j)
         out[sl] = wts @ logs.reshape(c, U, F)
     return out.reshape((R, r) + tail)
 
@@ -210,11 +211,12 @@ def _fit_tangent(M, t, y, w, lam, tol):
         ref = y[n // 2]
     else:
         ref = M.geodesic(y[(n - 1) // 2], y[(n + 1) // 2], 0.5)
-    refs = np.broadcast_to(ref, y.shape)
-    logs = M.log(refs, y)
+    logs = M.log(ref[None], y)[None]                       # (1, n+1, *batch, *ps)
     check = _CutLocusCheck(M)
-    check.add(refs, logs, np.full(n + 1, n // 2 if n % 2 == 0 else -1), np.arange(n + 1))
+    check.add(check.ratio(ref[None], logs), np.ones((1, n + 1), dtype=bool),
+              np.array([n // 2 if n % 2 == 0 else -1]), np.arange(n + 1)[None])
     check.warn()
+    logs = logs[0]
     x = fit_controls(t, logs.reshape(n + 1, -1), w, lam).reshape((2 * n + 2,) + y.shape[1:])
     return TangentSpaceSpline(M, t, lam, ref, x)
 

@@ -52,6 +52,17 @@ def _rodrigues(w):
     return r
 
 
+def _rotation_matrices(w):
+    """exp(hat(w)) through scipy's compiled Rodrigues formula (about twice as fast
+    as the NumPy one for large batches); same values to rounding."""
+    w = np.asarray(w, dtype=float)
+    if w.size < 3 * 64:
+        return _rodrigues(w)
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_rotvec(w.reshape(-1, 3)).as_matrix().reshape(w.shape[:-1] + (3, 3))
+
+
 def _expm_so3(omega_hat):
     """Matrix exponential of skew matrices (Rodrigues)."""
     return _rodrigues(_vee3(omega_hat))
@@ -190,7 +201,7 @@ class SO(Manifold):
         if self.n == 3:  # skew part of p^T v as a rotation vector, then Rodrigues
             w = 0.5 * np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
                                 m[..., 1, 0] - m[..., 0, 1]], axis=-1)
-            return p @ _rodrigues(w)
+            return p @ _rotation_matrices(w)
         return p @ self._expm(_skew(m))
 
     def log(self, p, q):

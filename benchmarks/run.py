@@ -1,0 +1,193 @@
+"""manifit benchmarks: one table of medians and ratios, measured side by side.
+
+Run ``make bench`` (or ``python benchmarks/run.py [--quick]``).  Every row times
+manifit and, where one exists, a peer (SciPy) in the same process, and reports
+the median of several repeats and the ratio peer / manifit (> 1: manifit faster).
+Peak memory is the largest traced allocation during the timed call (tracemalloc,
+which sees NumPy's buffers).
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import statistics
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+
+import manifit  # noqa: E402
+from manifit.manifolds import SO, Euclidean, Sphere  # noqa: E402
+
+ROWS = []
+
+
+def timeit(fn, repeat=3, memory=False):
+    """Median wall time of `fn()` over `repeat` runs (and the peak memory of one)."""
+    times = []
+    for _ in range(repeat):
+        gc.collect()
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    peak = None
+    if memory:
+        gc.collect()
+        tracemalloc.start()
+        fn()
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    return statistics.median(times), peak
+
+
+def row(name, ours, peer=None, peer_name="", extra="", memory=None):
+    ratio = f"{peer / ours:8.2f}" if peer else "        "
+    mem = f"{memory / 2**20:9.1f}" if memory is not None else "         "
+    line = (f"{name:<52}{ours * 1e3:12.1f}{(peer or 0) * 1e3:12.1f}  {ratio}  {mem}  "
+            f"{peer_name:<24}{extra}")
+    ROWS.append(line)
+    print(line, flush=True)
+
+
+def _walk(M, n, rng, step=0.02):
+    """A smooth-ish random path of n points (random walk in rotation/direction)."""
+    if isinstance(M, Sphere):
+        a = np.cumsum(rng.normal(0, step, (n, 2)), axis=0)
+        return np.stack([np.cos(a[:, 0]) * np.cos(a[:, 1]), np.cos(a[:, 0]) * np.sin(a[:, 1]),
+                         np.sin(a[:, 0])], -1)
+    from scipy.spatial.transform import Rotation
+    return Rotation.from_rotvec(np.cumsum(rng.normal(0, step, (n, 3)), axis=0)).as_matrix()
+
+
+def bench_euclidean(sizes, repeat):
+    from scipy.interpolate import CubicSpline, make_smoothing_spline
+
+    rng = np.random.default_rng(0)
+    for n in sizes:
+        t = np.cumsum(rng.uniform(0.5, 1.5, n))
+        y = rng.standard_normal((n, 3))
+        ours, mem = timeit(lambda: manifit.make_smoothing_spline(Euclidean(3), t, y, lam=1.0),
+                           repeat, memory=True)
+        peer, _ = timeit(lambda: make_smoothing_spline(t, y, lam=1.0), repeat)
+        row(f"R^3 smoothing fit, n={n:.0e}, lam=1", ours, peer, "make_smoothing_spline", memory=mem)
+        ours, _ = timeit(lambda: manifit.make_interp_spline(Euclidean(3), t, y), repeat)
+        peer, _ = timeit(lambda: CubicSpline(t, y, bc_type="natural"), repeat)
+        row(f"R^3 interpolation fit, n={n:.0e}", ours, peer, "CubicSpline(natural)")
+
+
+def bench_so3(keys, m_eval, repeat):
+    from scipy.spatial.transform import Rotation, RotationSpline
+
+    rng = np.random.default_rng(1)
+    for n in keys:
+        r = Rotation.from_rotvec(np.cumsum(rng.normal(0, 0.15, (n, 3)), axis=0))
+        t = np.arange(float(n))
+        s = np.linspace(0, n - 1, m_eval)
+        ours, _ = timeit(lambda: manifit.make_interp_spline(SO(3), t, r), repeat)
+        peer, _ = timeit(lambda: RotationSpline(t, r), repeat)
+        row(f"SO(3) interpolation fit, {n} keys", ours, peer, "RotationSpline")
+        c = manifit.make_interp_spline(SO(3), t, r)
+        rs = RotationSpline(t, r)
+        ours, mem = timeit(lambda: c(s), repeat, memory=True)
+        peer, _ = timeit(lambda: rs(s), repeat)
+        row(f"SO(3) blend eval, {n} keys, {m_eval:.0e} times", ours, peer, "RotationSpline",
+            memory=mem)
+
+
+def bench_sphere_fit(sizes, repeat):
+    rng = np.random.default_rng(2)
+    M = Sphere(2)
+    for lam in (0.0, 1.0):
+        times = []
+        for n in sizes:
+            y = _walk(M, n, rng)
+            t = np.arange(float(n))
+            ours, mem = timeit(lambda: manifit.make_smoothing_spline(M, t, y, lam=lam), repeat,
+                               memory=n == sizes[-1])
+            times.append(ours)
+            row(f"S^2 blend fit, n={n:.0e}, lam={lam:g}", ours, memory=mem)
+        if len(sizes) > 1:
+            slope = np.polyfit(np.log(sizes), np.log(times), 1)[0]
+            ROWS.append(f"    fitted exponent of time against n (lam={lam:g}): {slope:.2f}")
+            print(ROWS[-1], flush=True)
+
+
+def bench_eval_floor(m_eval, repeat):
+    """Evaluation throughput per method, and its ratio to the exp/log calls alone."""
+    rng = np.random.default_rng(3)
+    for M in (Sphere(2), SO(3)):
+        n = 50
+        y = _walk(M, n, rng, 0.1)
+        t = np.arange(float(n))
+        s = np.linspace(0, n - 1, m_eval)
+        ref = y[np.minimum(s.astype(int), n - 1)]
+        v = M.log(ref, y[np.minimum(s.astype(int) + 1, n - 1)]) * 0.3
+        q = M.exp(ref, v)
+        t_exp, _ = timeit(lambda: M.exp(ref, v), repeat)
+        t_log, _ = timeit(lambda: M.log(ref, q), repeat)
+        for method, (ne, nl) in {"blend": (3, 1), "bezier": (6, 6), "bl1": (6, 4), "bl2": (3, 1),
+                                 "tangent": (1, 0)}.items():
+            c = manifit.make_smoothing_spline(M, t, y, lam=0.1, method=method)
+            ours, _ = timeit(lambda: c(s), repeat)
+            floor = ne * t_exp + nl * t_log
+            row(f"{M!r} eval {method}, {m_eval:.0e} times", ours,
+                extra=f"{m_eval / ours / 1e6:.2f} M points/s; {ours / floor:.2f} x exp/log floor")
+
+
+def bench_batch(B, repeat):
+    rng = np.random.default_rng(4)
+    M = SO(3)
+    n = 20
+    from scipy.spatial.transform import Rotation
+    base = Rotation.random(B, random_state=5)
+    steps = Rotation.from_rotvec(rng.normal(0, 0.1, (n, B, 3)).reshape(-1, 3))
+    y = np.empty((n, B, 3, 3))
+    cur = base
+    for i in range(n):
+        cur = cur * Rotation.from_rotvec(rng.normal(0, 0.1, (B, 3)))
+        y[i] = cur.as_matrix()
+    del steps
+    t = np.arange(float(n))
+    ours, mem = timeit(lambda: manifit.make_smoothing_spline(M, t, y, lam=0.1), repeat,
+                       memory=True)
+    row(f"SO(3) batch fit, {B:.0e} curves of {n} points", ours, memory=mem,
+        extra=f"{B / ours:.0f} curves/s")
+
+
+def bench_gcv(quick):
+    path = Path(__file__).with_name("bench_gcv.py")
+    if not path.exists():
+        return
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("bench_gcv", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    if hasattr(mod, "run"):
+        for line in mod.run(quick=quick):
+            ROWS.append(str(line))
+            print(line, flush=True)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
+    args = ap.parse_args(argv)
+    q = args.quick
+    repeat = 1 if q else 3
+    print(f"{'case':<52}{'manifit ms':>12}{'peer ms':>12}  {'ratio':>8}  {'peak MiB':>9}  peer")
+    bench_euclidean([1000, 3000] if q else [1000, 10000, 100000], repeat)
+    bench_so3([100] if q else [100, 10000], 10**4 if q else 10**6, repeat)
+    bench_sphere_fit([500, 1000] if q else [1000, 10000, 100000], repeat)
+    bench_eval_floor(10**4 if q else 10**6, repeat)
+    bench_batch(10**3 if q else 10**5, 1)
+    bench_gcv(q)
+    return ROWS
+
+
+if __name__ == "__main__":
+    main()
