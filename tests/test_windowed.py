@@ -107,3 +107,25 @@ def test_euclidean_path_is_direct_and_exact():
     c = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.5)
     s = np.linspace(t[0], t[-1], 1001)
     np.testing.assert_allclose(c(s), make_smoothing_spline(t, y, lam=0.5)(s), atol=1e-9)
+
+
+@pytest.mark.parametrize("lam, tol, rtol", [(np.inf, 1e-15, 1e-13), (1e7, 1e-15, 1e-8),
+                                            (0.3, 0.0, 1e-13)])
+def test_windowed_rows_spanning_all_data_equal_dense(monkeypatch, lam, tol, rtol):
+    """Beyond the dense limit, weights that do not decay (lam = inf, heavy smoothing,
+    tol = 0) still go through the windowed rows: same result, bounded memory.  For
+    heavy smoothing the windowed rows carry no iterative refinement (the dense path
+    does), so they agree to about 1e-9 only."""
+    from manifit import _fit
+
+    M = Sphere(2)
+    rng = np.random.default_rng(4)
+    n = 300
+    y = _random_walk(M, rng, n, 0.03)
+    t = np.cumsum(rng.uniform(0.5, 1.5, n))
+    dense = manifit.make_smoothing_spline(M, t, y, lam=lam, tol=tol)
+    monkeypatch.setattr(_fit, "_DENSE_MAX", 50)
+    windowed = manifit.make_smoothing_spline(M, t, y, lam=lam, tol=tol)
+    scale = np.abs(dense.tangent_vectors).max()
+    np.testing.assert_allclose(windowed.tangent_vectors, dense.tangent_vectors, rtol=0,
+                               atol=rtol * scale)

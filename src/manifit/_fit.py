@@ -38,6 +38,9 @@ METHODS = {
 
 # Data closer than this fraction of the injectivity radius to a cut locus warn.
 _CUT_MARGIN = 0.999
+# Up to this many data the dense weight matrix may be used (<= 36 MB); beyond,
+# the windowed rows always (with windows spanning all data when they must).
+_DENSE_MAX = 1500
 # Lifting is done in blocks of about this many scalar entries.
 _BLOCK = 1 << 22
 
@@ -138,8 +141,10 @@ def _tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
     Three exact-or-controlled paths: Euclidean manifolds use the banded solve
     directly (``log`` is a difference and the rows of W sum to one); otherwise the
     windowed weights of :mod:`manifit._windowed` (linear in n, truncated at `tol`),
-    or the dense weight matrix when the weights do not decay (``tol = 0``,
-    ``lam = inf``, heavy smoothing or few data).
+    or, for at most 1500 data whose weights do not decay (``tol = 0``,
+    ``lam = inf``, heavy smoothing, few data), the dense weight matrix.  Beyond
+    1500 data the windowed rows are always used, spanning all data if they must,
+    so memory stays bounded by the lifting blocks.
     """
     rows = np.asarray(rows)
     valid = rows >= 0
@@ -150,12 +155,12 @@ def _tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
         return np.where(valid.reshape(valid.shape + (1,) * (T.ndim - 2)), T, 0.0)
     check = _CutLocusCheck(M)
     ww = None
-    if tol > 0 and np.isfinite(lam):
+    if n1 > _DENSE_MAX or tol > 0:
         from ._windowed import WindowedWeights
 
         ww = WindowedWeights(t, w, lam, tol)
-        if not ww.worthwhile:
-            ww = None
+        if n1 <= _DENSE_MAX and not (ww.worthwhile and np.isfinite(lam)):
+            ww = None   # few data, or weights that do not decay: the dense matrix is cheaper
     if ww is not None:
         T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids)
     else:

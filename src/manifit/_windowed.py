@@ -85,9 +85,11 @@ class WindowedWeights:
     t, w : ndarray
         Times and weights (validated).
     lam : float
-        Finite smoothing parameter ``>= 0``.
+        Smoothing parameter ``>= 0``; with ``lam = inf`` (or ``tol = 0``) the rows
+        cover all the data: O(n^2) time, but still memory bounded by the caller's
+        blocks.
     tol : float
-        Relative truncation tolerance.
+        Relative truncation tolerance (0: no truncation).
     """
 
     def __init__(self, t, w, lam, tol=DEFAULT_TOL):
@@ -97,7 +99,9 @@ class WindowedWeights:
         d = 1.0 / w
         self.d = d
         rel = lam * np.mean(d) / np.mean(h) ** 3
-        if lam == 0.0:
+        if np.isinf(lam):   # straight-line limit: no decay, the rows span all data
+            ab, self.kg, self.kgam = _system_bands(h, d, 0.0, 1.0), 1.0, 0.0
+        elif lam == 0.0:
             ab, self.kg, self.kgam = _system_bands(h, d, 1.0, 0.0), 0.0, 1.0
         elif rel <= 1.0:
             ab, self.kg, self.kgam = _system_bands(h, d, 1.0, lam), lam, 1.0
@@ -108,7 +112,7 @@ class WindowedWeights:
         # 2 - sqrt 3 per knot) and about 47 equivalent-kernel lengths
         # (lam / mean(w))^(1/4) for smoothing; 15 % margin, doubled where too small.
         scale = (lam / np.mean(w)) ** 0.25 / np.mean(h) if lam > 0 else 0.0
-        self.width = int(1.15 * max(27.0, 47.0 * scale)) + 4
+        self.width = min(int(1.15 * max(27.0, 47.0 * min(scale, 1e9))) + 4, self.n + 8)
         self._pad = None
 
     @property
@@ -167,10 +171,27 @@ class WindowedWeights:
             z[k] = (u[k] - a1[k + 1] * z[k + 1] - a2[k + 2] * z[k + 2]) / a0[k]
         return z[:L].T
 
+    def _line_rows(self, r):
+        """Closed form for lam = inf: the weighted least-squares line has control
+        points at the Bezier abscissae (t_i, t_i + h_i/3, t_{i+1} - h_i/3, t_{i+1}),
+        so row r weighs y_j by w_j / sum(w) + (tau_r - tbar)(t_j - tbar) w_j / S."""
+        t, w, h, n = self.t, self.w, self.h, self.n
+        tbar = np.sum(w * t) / np.sum(w)
+        tc = t - tbar
+        S = np.sum(w * tc * tc)
+        i = r // 2
+        tau = np.where(r == 0, t[0], np.where(r == 2 * n + 1, t[-1], np.where(
+            r % 2 == 1, t[np.clip(i, 0, n)] + h[np.clip(i, 0, n - 1)] / 3.0,
+            t[np.clip(i, 0, n)] - h[np.clip(i - 1, 0, n - 1)] / 3.0)))
+        band = w / np.sum(w) + (tau - tbar)[:, None] * (tc * w / S)
+        return np.zeros(len(r), dtype=int), band
+
     def rows(self, r):
         """Rows `r` of W: ``(lo, band)`` with ``W[r[k], lo[k] + p] = band[k, p]``
         (band of width ``2 * width + 8``, zero outside the data)."""
         r = np.asarray(r)
+        if np.isinf(self.lam):
+            return self._line_rows(r)
         n, h = self.n, self.h
         c_idx, c_coef, e_idx, e_coef = _row_terms(h, r)
         s_knot = c_idx[:, 0] - 2
@@ -255,7 +276,7 @@ def reference_blocks(ww, rows):
     shift = lo_u[inv] - lo[:, None]                  # where each row's band starts
     out = np.zeros((R, r, max(U, B + int(shift.max()))))
     for k in range(r):
-        for s in np.unique(shift[:, k]):
+        for s in np.unique(shift[valid[:, k], k]):
             m = (shift[:, k] == s) & valid[:, k]
             if s >= 0:
                 out[m, k, s:s + B] = band_u[inv[m, k]]
