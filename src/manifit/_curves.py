@@ -39,7 +39,8 @@ def _bezier_tangent(ctrl, k, tau):
     """Euclidean cubic Bézier curves in tangent spaces: ctrl (n, 4, ...) at (k, tau)."""
     b = bernstein3(tau)
     c = ctrl[k]
-    return np.einsum("mj,mj...->m...", b, c)
+    m = len(k)
+    return (b[:, None, :] @ c.reshape(m, 4, -1))[:, 0].reshape((m,) + ctrl.shape[2:])
 
 
 def _readonly(a):
