@@ -39,7 +39,8 @@ def test_resample_equals_in_memory(client, M):
     assert out.shape == (33, 40) + M.point_shape
     got = out.compute()
     ref = manifit.make_smoothing_spline(M, t, y, lam=0.05)(s)
-    np.testing.assert_array_equal(got, ref)
+    # Equal to rounding: BLAS may sum a chunk's columns in another order.
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-15)
 
 
 def test_fit_returns_lazy_curves_and_representation(client):
@@ -50,8 +51,9 @@ def test_fit_returns_lazy_curves_and_representation(client):
     assert curves.chunks == (5, 5, 2)
     ref = manifit.make_smoothing_spline(M, t, y, lam=0.1, method="bl2")
     s = np.array([[0.5, 1.5], [2.5, 3.5]])
-    np.testing.assert_array_equal(curves(s).compute(), ref(s))
-    np.testing.assert_array_equal(curves.tangent_vectors.compute(), ref.tangent_vectors)
+    np.testing.assert_allclose(curves(s).compute(), ref(s), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(curves.tangent_vectors.compute(), ref.tangent_vectors,
+                               rtol=0, atol=1e-15)
     assert len(curves.compute_curves()) == 3
 
 

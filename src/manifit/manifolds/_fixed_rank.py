@@ -61,11 +61,20 @@ def factor_from_covariance(C, rank):
 
 
 def covariance_from_factor(Y):
-    """The PSD matrices ``Y Y^T`` of factors `Y` of shape ``[..., p, q]``.
+    """The PSD matrices ``Y Y^T`` of factors `Y` of shape ``[..., p, q]``
+    (exactly symmetric).
 
     See Also
     --------
     factor_from_covariance
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import covariance_from_factor
+    >>> covariance_from_factor(np.array([[1.], [2.]]))
+    array([[1., 2.],
+           [2., 4.]])
     """
     Y = np.asarray(Y, dtype=float)
     return _sym(Y @ _mT(Y))
@@ -166,8 +175,8 @@ class FixedRankPSD(Manifold):
         z = np.asarray(q, dtype=float)
         y, z = np.broadcast_arrays(y, z)
         d = z - y
-        qm = _procrustes(_sym(_mT(y) @ y), _mT(d) @ y)        # polar factor of Z^T Y
-        v = d + z @ (qm - np.eye(self.q))
+        dq = _procrustes(_sym(_mT(y) @ y), _mT(d) @ y)   # Q - I, Q polar factor of Z^T Y
+        v = d + z @ dq
         return np.where(np.all(y == z, axis=(-2, -1))[..., None, None], 0.0, v)
 
     def dist(self, p, q):

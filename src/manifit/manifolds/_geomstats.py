@@ -88,7 +88,7 @@ class _GeomstatsManifold(Manifold):
         batch, (p, q) = self._broadcast(p, q)
         d = self._out(batch, self._metric.dist(p, q), ())
         same = np.all((p == q).reshape(batch + self.point_shape), axis=self._point_axes())
-        return np.where(same, 0.0, d)
+        return np.where(same, 0.0, d)[()]
 
     def check_point(self, p, atol=1e-8):
         p = np.asarray(p, dtype=float)

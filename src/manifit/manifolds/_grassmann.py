@@ -41,7 +41,9 @@ class Grassmann(Manifold):
       Procrustes, ``Z* = Z R Q^T`` with ``Y^T Z = Q C R^T`` (SVD), which makes
       ``Y^T Z*`` symmetric positive semidefinite and removes the dependence on
       the basis of ``span(Z)`` [2]_.  The columns of
-      ``L = (Z* - Y Y^T Z*) Q`` are orthogonal with norms ``sin(theta_i)``, where
+      ``L = (I - Y Y^T) Z* Q = (I - Y Y^T)(Z - Y) R`` (the last form loses
+      nothing to cancellation for nearby subspaces) are orthogonal with norms
+      ``sin(theta_i)``, where
       ``cos(theta_i) = C_i``, so ``theta_i = atan2(|L_i|, C_i)`` (accurate for
       every angle, unlike ``arccos``/``arcsin``) and
       ``log_Y(Z) = L diag(theta_i / |L_i|) Q^T``.  This equals the classical
@@ -109,8 +111,8 @@ class Grassmann(Manifold):
     def _angles(self, y, z):
         """(L, theta, Q) of the Notes: principal angles after Procrustes alignment."""
         q, c, rt = np.linalg.svd(_mT(y) @ z)
-        zs = z @ (_mT(rt) @ _mT(q))                      # Z R Q^T
-        ell = (zs - y @ (_mT(y) @ zs)) @ q
+        d = z - y                                        # (I - Y Y^T) Z = (I - Y Y^T) D
+        ell = (d - y @ (_mT(y) @ d)) @ _mT(rt)           # (I - Y Y^T) Z* Q = (I - Y Y^T) Z R
         s = np.sqrt(np.sum(ell * ell, axis=-2))
         return ell, np.arctan2(s, c), s, q
 
@@ -128,7 +130,7 @@ class Grassmann(Manifold):
         z = np.asarray(q, dtype=float)
         theta = self._angles(y, z)[1]
         d = np.sqrt(np.sum(theta * theta, axis=-1))
-        return np.where(np.all(y == z, axis=(-2, -1)), 0.0, d)
+        return np.where(np.all(y == z, axis=(-2, -1)), 0.0, d)[()]
 
     def check_point(self, p, atol=1e-8):
         """True where `p` is finite with orthonormal columns,

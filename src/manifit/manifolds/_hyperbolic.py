@@ -177,10 +177,12 @@ class Hyperbolic(Manifold):
         return self._lift(np.asarray(x, dtype=float)[..., 1:])
 
     def random_point(self, rng=None, size=()):
-        """``exp`` at the origin ``(1, 0, ..., 0)`` of a standard Gaussian tangent
-        vector."""
+        """``exp`` at the origin ``(1, 0, ..., 0)`` of a Gaussian tangent vector
+        with coordinates of standard deviation ``1 / sqrt(n)``: the expected
+        squared distance from the origin is 1 in every dimension, which keeps the
+        coordinates (and their rounding) moderate."""
         rng = np.random.default_rng(rng)
-        g = rng.standard_normal(_size_tuple(size) + (self.n,))
+        g = rng.standard_normal(_size_tuple(size) + (self.n,)) / np.sqrt(self.n)
         v = np.concatenate([np.zeros(g.shape[:-1] + (1,)), g], axis=-1)
         o = np.zeros(self.point_shape)
         o[0] = 1.0

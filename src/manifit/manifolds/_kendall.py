@@ -54,7 +54,9 @@ class Kendall(Manifold):
       ``X^T exp_X(t v)`` keeps every sum of two eigenvalues >= 0 (the
       optimality condition of ``R = I``).  By Ky Fan's inequality this holds for
       ``tan t < (mu_1 + mu_2) / (c sqrt(mu_m))``, with ``mu_1 <= mu_2 <= ... <= mu_m``
-      the eigenvalues of ``X^T X``, ``c = 1`` for m = 3 and ``c = 2`` for m >= 4;
+      the eigenvalues of ``X^T X`` and ``c = sqrt(2 (m - 2) / m)`` (the sum of the
+      two smallest eigenvalues of the traceless symmetric ``X^T v`` is at least
+      ``-c ||X^T v||_F >= -c sqrt(mu_m)`` for unit `v`);
       `injectivity_radius` returns this guaranteed lower bound (it tends to
       zero at degenerate, e.g. collinear, shapes).
     * At the cut locus (ties in the optimal rotation) the rotation is the one
@@ -118,8 +120,8 @@ class Kendall(Manifold):
     def _align(self, x, y):
         """`y` rotated by the optimal R in SO(m): maximises <x, y R>."""
         x, y = np.broadcast_arrays(x, y)
-        r = _procrustes(_sym(_mT(x) @ x), _mT(y - x) @ x, special=True)
-        return y @ r, x
+        dr = _procrustes(_sym(_mT(x) @ x), _mT(y - x) @ x, special=True)   # R - I
+        return y + y @ dr, x
 
     # ---------------------------------------------------------- interface
     def exp(self, p, v):
@@ -140,7 +142,7 @@ class Kendall(Manifold):
         q = np.asarray(q, dtype=float)
         ys, x = self._align(p, q)
         d = self._sphere.dist(self._flat(x), self._flat(ys))
-        return np.where(np.all(x == q, axis=(-2, -1)), 0.0, d)
+        return np.where(np.all(x == q, axis=(-2, -1)), 0.0, d)[()]
 
     def check_point(self, p, atol=1e-8):
         """True where `p` is finite, centred (``max |column sum| <= atol``) and
@@ -188,5 +190,5 @@ class Kendall(Manifold):
         if self.m == 2:
             return np.full(p.shape[:-2], 0.5 * np.pi)
         mu = np.maximum(np.linalg.eigvalsh(_sym(_mT(p) @ p)), 0.0)
-        c = 1.0 if self.m == 3 else 2.0
+        c = np.sqrt(2.0 * (self.m - 2) / self.m)
         return np.arctan2(mu[..., 0] + mu[..., 1], c * np.sqrt(mu[..., -1]))

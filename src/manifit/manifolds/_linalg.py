@@ -61,7 +61,7 @@ def _sylvester_sym(d, w, c):
 
 
 def _procrustes(h, e, special=False):
-    """Orthogonal factor ``Q`` maximising ``trace(Q^T M)`` for ``M = h + e``.
+    """``Q - I`` for the orthogonal ``Q`` maximising ``trace(Q^T M)``, ``M = h + e``.
 
     Parameters
     ----------
@@ -73,18 +73,27 @@ def _procrustes(h, e, special=False):
         Restrict ``Q`` to SO(m) (the smallest singular direction is flipped
         when ``det(U V^T) < 0``) instead of O(m).
 
+    Returns
+    -------
+    ndarray, shape=[..., m, m]
+        ``Q - I``, returned as such because callers apply ``Q`` as
+        ``Z + Z (Q - I)``: a ``Q`` stored as a matrix near the identity carries a
+        rounding of ``eps`` per entry, large against the log of nearby points.
+
     Notes
     -----
     The SVD ``M = U S V^T`` gives ``Q = U V^T`` to an absolute accuracy of
-    about ``eps * cond(M)``, which is too coarse when ``M`` is nearly symmetric
-    positive definite and ``Q`` nearly the identity (then the logarithms built
-    from ``Q`` would carry errors large against a tiny distance).  One Newton
-    step on the stationarity condition ``skew(Q^T M) = 0`` fixes this: the
-    residual is evaluated as ``skew((Q - I)^T h + Q^T e)``, which never forms
-    the large symmetric product ``Q^T h`` whose rounding would swamp it; the
-    correction ``X`` (skew) solves ``X P + P X = 2 skew(Q^T M)`` with
-    ``P = sym(Q^T M)`` and is applied as the Cayley transform
-    ``Q (I - X/2)^{-1} (I + X/2)``, which stays orthogonal.
+    about ``eps * cond(M)``, too coarse when ``M`` is nearly symmetric positive
+    definite and ``Q`` nearly the identity.  One Newton step on the stationarity
+    condition ``skew(Q^T M) = 0`` fixes this: the residual is evaluated as
+    ``skew((Q - I)^T h + Q^T e)``, which never forms the large product
+    ``Q^T h`` whose rounding would swamp it; the correction ``X`` (skew) solves
+    ``X P + P X = 2 skew(Q^T M)`` with ``P = sym(Q^T M)`` and is applied as the
+    Cayley transform ``Q (I - X/2)^{-1} (I + X/2)``, which stays orthogonal, in
+    the form ``Q - I + Q (I - X/2)^{-1} X``.  Near the identity the SVD's ``Q``
+    is first replaced by the exactly orthogonal Cayley transform of the skew
+    part of ``2 (Q - I)(Q + I)^{-1}``, because its own orthogonality defect
+    (about ``eps``) is as large as the quantities sought.
     """
     m = h + e
     u, _, vt = np.linalg.svd(m)
@@ -92,12 +101,21 @@ def _procrustes(h, e, special=False):
         d = np.sign(np.linalg.det(u @ vt))
         d = np.where(d == 0, 1.0, d)
         u = np.concatenate([u[..., :-1], u[..., -1:] * d[..., None, None]], axis=-1)
-    q = u @ vt
     eye = np.eye(m.shape[-1])
-    s = _skew(_mT(q - eye) @ h + _mT(q) @ e)
+    e0 = u @ vt - eye
+    # Near the identity, re-express Q exactly orthogonally as a Cayley transform:
+    # the SVD's Q is orthogonal only to ~eps, a defect as large as the log of
+    # nearby points.  K = 2 (Q - I)(Q + I)^{-1} is skew for orthogonal Q.
+    near = np.linalg.norm(e0, ord=2, axis=(-2, -1)) < 1.0
+    if np.any(near):
+        a = np.where(near[..., None, None], 2.0 * eye + _mT(e0), eye)   # invertible
+        k = _skew(2.0 * _mT(np.linalg.solve(a, _mT(e0))))
+        e0 = np.where(near[..., None, None], np.linalg.solve(eye - 0.5 * k, k), e0)
+    q = eye + e0
+    s = _skew(_mT(e0) @ h + e + _mT(e0) @ e)
     dp, wp = np.linalg.eigh(_sym(_mT(q) @ m))
     x = _skew(_sylvester_sym(dp, wp, 2.0 * s))
-    return q @ np.linalg.solve(eye - 0.5 * x, eye + 0.5 * x)
+    return e0 + q @ np.linalg.solve(eye - 0.5 * x, x)
 
 
 def _horizontal(y, g):

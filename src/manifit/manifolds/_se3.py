@@ -103,7 +103,7 @@ class SE3(Manifold):
         dr = _SO3.dist(p[..., :3, :3], q[..., :3, :3])
         dt = q[..., :3, 3] - p[..., :3, 3]
         d = np.sqrt(dr * dr + np.sum(dt * dt, axis=-1))
-        return np.where(np.all(p == q, axis=(-2, -1)), 0.0, d)
+        return np.where(np.all(p == q, axis=(-2, -1)), 0.0, d)[()]
 
     def check_point(self, p, atol=1e-8):
         """True where `p` is finite, its rotation block is in SO(3) to within

@@ -54,10 +54,9 @@ def _rodrigues(w):
 
 def _rotation_matrices(w):
     """exp(hat(w)) through scipy's compiled Rodrigues formula (about twice as fast
-    as the NumPy one for large batches); same values to rounding."""
+    as the NumPy one for large batches); elementwise, so a batch gives bit for bit
+    the values of its members computed one by one."""
     w = np.asarray(w, dtype=float)
-    if w.size < 3 * 64:
-        return _rodrigues(w)
     from scipy.spatial.transform import Rotation
 
     return Rotation.from_rotvec(w.reshape(-1, 3)).as_matrix().reshape(w.shape[:-1] + (3, 3))

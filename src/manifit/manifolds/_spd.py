@@ -216,7 +216,7 @@ class SPD(Manifold):
         else:
             e = self._log_difference(q, p, *self._eig(p))
             d = np.sqrt(np.sum(e * e, axis=(-2, -1)))
-        return np.where(np.all(p == q, axis=(-2, -1)), 0.0, d)
+        return np.where(np.all(p == q, axis=(-2, -1)), 0.0, d)[()]
 
     def check_point(self, p, atol=1e-8):
         """True where `p` is finite, symmetric to within ``atol * max(1, max|p|)``
