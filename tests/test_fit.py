@@ -412,3 +412,20 @@ def test_scipy_rotation_input():
     r = Rotation.from_rotvec(np.random.default_rng(1).normal(size=(5, 3)) * 0.4)
     c = manifit.make_interp_spline(SO(3), np.arange(5.0), r)
     np.testing.assert_allclose(c(np.arange(5.0)), r.as_matrix(), atol=1e-12)
+
+
+def test_rotation_input_on_quaternions_and_back():
+    """Sign-flipped quaternion data and rotation matrices give the same rotations."""
+    from scipy.spatial.transform import Rotation
+
+    from manifit.manifolds import Quaternions, to_rotation
+
+    r = Rotation.from_rotvec(np.random.default_rng(2).normal(size=(6, 3)) * 0.5)
+    t = np.arange(6.0)
+    s = np.linspace(0, 5, 31)
+    cq = manifit.make_smoothing_spline(Quaternions(), t, r, lam=0.1)
+    cm = manifit.make_smoothing_spline(SO(3), t, r, lam=0.1)
+    np.testing.assert_allclose(to_rotation(cq(s)).as_matrix(), cm(s), atol=1e-14)
+    flipped = r.as_quat() * np.array([1, -1, 1, -1, -1, 1])[:, None]
+    cf = manifit.make_smoothing_spline(Quaternions(), t, flipped, lam=0.1)
+    np.testing.assert_allclose(to_rotation(cf(s)).as_matrix(), cm(s), atol=1e-14)

@@ -52,12 +52,14 @@ def _coerce_data(M, y):
     except ImportError:  # pragma: no cover
         return y
     if isinstance(y, Rotation):
-        conv = getattr(M, "from_rotation", None)
-        if callable(conv):
-            return conv(y)
+        from .manifolds import Quaternions, from_rotation
+
+        if isinstance(M, Quaternions):
+            return from_rotation(y)
         if tuple(M.point_shape) == (3, 3):
             return y.as_matrix()
-        raise TypeError(f"`y` is a scipy Rotation, which {M!r} cannot take; use SO(3).")
+        raise TypeError(f"`y` is a scipy Rotation, which {M!r} cannot take; use SO(3) or "
+                        "Quaternions().")
     return y
 
 
@@ -265,7 +267,8 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     y : array_like, shape (n+1, *batch, *M.point_shape)
         Data points; several curves sharing the same times are fitted at once
         along the batch axes.  A :class:`scipy.spatial.transform.Rotation` is
-        accepted on ``SO(3)``.
+        accepted on ``SO(3)`` and ``Quaternions()``
+        (:func:`manifit.manifolds.to_rotation` turns the curve's values back).
     w : array_like, shape (n+1,), optional
         Positive weights of the data (default all ones).
     lam : float
