@@ -12,6 +12,8 @@ from ._diagnostics import (CountingManifold, acceleration_norm,
                            finite_difference_acceleration, mean_squared_acceleration,
                            objective)
 from ._fit import METHODS, make_interp_spline, make_smoothing_spline
+from ._regression import GeodesicCurve, geodesic_regression
+from ._unrolled import UnrolledBlendedSpline, UnrollingConvergenceWarning, fit_unrolled
 from ._warnings import CutLocusWarning, ManifitWarning
 
 __version__ = "0.1.0"
@@ -20,7 +22,8 @@ __all__ = [
     "manifolds",
     "make_smoothing_spline", "make_interp_spline", "METHODS",
     "ManifoldCurve", "BlendedCubicSpline", "CompositeBezierCurve", "BezierLikeCurve",
-    "TangentSpaceSpline", "CircleSpline",
+    "TangentSpaceSpline", "CircleSpline", "UnrolledBlendedSpline", "GeodesicCurve",
+    "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",
     "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
     "objective", "CountingManifold",
     "CutLocusWarning", "ManifitWarning",

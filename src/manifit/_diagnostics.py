@@ -119,6 +119,8 @@ class CountingManifold(Manifold):
         self.base = as_manifold(base)
         self.point_shape = tuple(self.base.point_shape)
         self.counts = {"exp": 0, "log": 0}
+        if callable(getattr(self.base, "transport", None)):
+            self.transport = self.base.transport   # passed through, not counted
 
     def reset(self):
         """Set both counts to zero."""

@@ -34,6 +34,8 @@ METHODS = {
     "tangent": "single tangent space at the middle data point (TS, Section 7)",
     "unwrap": "exact minimiser on the circle Sphere(1) by optimal angle lifting "
               "(Opt, Section 7.1)",
+    "unrolled": "blended cubic spline with data unrolled along the chain of reference "
+                "points, which move onto the curve (beyond the paper, Section 8)",
 }
 
 # Data closer than this fraction of the injectivity radius to a cut locus warn.
@@ -234,6 +236,12 @@ def _fit_unwrap(M, t, y, w, lam, tol):
     return fit_circle(M, t, y, w, lam)
 
 
+def _fit_unrolled(M, t, y, w, lam, tol):
+    from ._unrolled import fit_unrolled
+
+    return fit_unrolled(M, t, y, w, lam)
+
+
 _FITTERS = {
     "blend": _fit_blend,
     "bezier": lambda M, t, y, w, lam, tol: _fit_bezier(M, t, y, w, lam, tol, "bezier"),
@@ -243,6 +251,7 @@ _FITTERS = {
     "bl2": lambda M, t, y, w, lam, tol: _fit_bezier_like(M, t, y, w, lam, tol, "bl2"),
     "tangent": _fit_tangent,
     "unwrap": _fit_unwrap,
+    "unrolled": _fit_unrolled,
 }
 
 
@@ -279,7 +288,7 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
         unit-spaced times is ``lam = 1/λ`` (``lam = h**3/λ`` for spacing ``h``).
     method : str, optional
         One of ``"blend"`` (default), ``"bezier"``, ``"bezier-midpoint"``,
-        ``"bl1"``, ``"bl2"``, ``"tangent"``, ``"unwrap"`` (see Notes).
+        ``"bl1"``, ``"bl2"``, ``"tangent"``, ``"unwrap"``, ``"unrolled"`` (see Notes).
     tol : float, optional
         Truncation of the Euclidean weights, relative to the largest weight of
         each row (default 1e-15): each tangent space only receives the data whose
@@ -337,9 +346,15 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     bl2           Def. 6.11 with the transfers of Remark 6.15          3 / 1
     tangent       TS of Section 7, one tangent space at the middle     1 / 0
     unwrap        Sphere(1) only: exact minimiser (Opt, Section 7.1)   closed form
+    unrolled      blend with unrolled lifts and moving references      3 / 1
     ============= ==================================================== =========
 
     (exp/log per evaluation time; control points are computed at fit time.)
+    ``"unrolled"`` (:func:`manifit.fit_unrolled` for its options) carries each
+    datum to every tangent space along the chain of reference points by parallel
+    transport and moves the references onto the curve: it keeps the blend's
+    properties and removes its reference-point artefact (the circle example of
+    Section 7.1 reaches the exact optimum); it costs O(n^2) exp/log per pass.
     The paper's construction costs ``n(n+1)`` logarithms (every datum in every
     tangent space).  With ``tol > 0`` only the data whose weights exceed ``tol``
     are lifted: a window of about 50 data at ``lam = 0``, growing like

@@ -178,7 +178,7 @@ class _UserManifold(Manifold):
     """
 
     _OPTIONAL = ("inner", "norm", "dist", "geodesic", "check_point", "projection",
-                 "random_point", "random_tangent", "injectivity_radius")
+                 "random_point", "random_tangent", "injectivity_radius", "transport")
 
     def __init__(self, obj):
         self.obj = obj

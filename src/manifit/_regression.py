@@ -1,0 +1,517 @@
+r"""Least-squares geodesic regression (Fletcher 2013), the ``lam = inf`` reference.
+
+For data :math:`d_0, \dots, d_n` at times :math:`t_i` with weights :math:`w_i`,
+find the geodesic :math:`\gamma(s) = \exp_p((s - \bar t)\,v)` that minimises
+
+.. math::
+
+    F(p, v) = \sum_{i=0}^n w_i\, d^2\big(\exp_p(\tau_i v), d_i\big), \qquad
+    \tau_i = t_i - \bar t, \quad \bar t = \frac{\sum_i w_i t_i}{\sum_i w_i} .
+
+Centring the times at their weighted mean makes the base point and velocity
+nearly uncorrelated (in the Euclidean case exactly: ``p`` is the weighted mean
+and ``v`` the slope).  The minimisation is a Riemannian Levenberg–Marquardt
+iteration on the tangent bundle (Gauss–Newton with a damping that is adapted
+after every step).
+"""
+
+from __future__ import annotations
+
+import numbers
+import warnings
+
+import numpy as np
+
+from ._curves import ManifoldCurve, _readonly
+from ._validation import check_data, check_times, check_weights
+from .manifolds import SO, Euclidean, Sphere, as_manifold
+from .manifolds._so import _hat3 as _hat
+from .manifolds._so import _rodrigues
+
+__all__ = ["geodesic_regression", "GeodesicCurve"]
+
+# Finite-difference step for the differential of exp on other manifolds.
+_FD_EPS = 1e-6
+# Levenberg damping mu (H + mu I): initial value and limit relative to the largest
+# diagonal entry of the Gauss-Newton matrix H, factors on success and failure;
+# beyond the limit no decrease is possible any more (rounding floor).
+_MU0, _MU_DOWN, _MU_UP, _MU_MAX = 1e-3, 1.0 / 3.0, 4.0, 1e10
+# Relative size of a decrease of F that rounding can hide.
+_FLOOR = 1e-12
+
+
+def _expand(a, ndim):
+    a = np.asarray(a)
+    return a.reshape(a.shape + (1,) * ndim)
+
+
+# ---------------------------------------------------------------- geometry models
+class _Model:
+    """Differential of ``(p, v) -> exp_p(tau v)`` and the update on the tangent
+    bundle, parametrised by ``p' = exp_p(xi)``, ``v' = PT_{p -> p'}(v + eta)``.
+
+    ``columns`` returns, for every data time, the images of the ``2d`` basis
+    directions ``(E_j, 0)`` and ``(0, E_j)`` as ambient tangent vectors at
+    ``gamma(tau_i)``; at ``(xi, eta) = 0`` they are the Jacobi fields with
+    ``J(0) = E_j, J'(0) = 0`` and ``J(0) = 0, J'(0) = E_j``.  Generic version:
+    central finite differences along the tangent space, transport by the pole
+    ladder (or ``M.transport``).
+    """
+
+    def __init__(self, M):
+        self.M = M
+        try:
+            self.d = int(M.dim)
+        except (NotImplementedError, AttributeError):
+            self.d = None
+
+    # basis of T_p ---------------------------------------------------------------
+    def basis(self, p):
+        r"""Orthonormal basis of :math:`T_p`, shape ``(d, B, *ps)``.
+
+        Generic: ``K`` random tangent vectors (``M.random_tangent`` with a fixed
+        seed, ``K = d + 2``, or the ambient size + 2 when ``M.dim`` is unknown)
+        are orthonormalised with ``M.inner`` through the eigen-decomposition of
+        their Gram matrix; eigenvalues below 1e-10 of the largest are dropped, so
+        the rank (the dimension) is found numerically when it is not known.
+        """
+        M = self.M
+        K = (self.d if self.d is not None else int(np.prod(M.point_shape))) + 2
+        rng = np.random.default_rng(12345)
+        try:
+            c = np.stack([np.asarray(M.random_tangent(p, rng), dtype=float) for _ in range(K)])
+        except NotImplementedError:
+            raise TypeError(
+                f"`M` must provide random_tangent (or be a manifold with a closed-form "
+                f"differential) for geodesic_regression; {M!r} does not.") from None
+        G = np.asarray(M.inner(p, c[:, None], c[None]))             # (K, K, B)
+        G = np.moveaxis(G, (0, 1), (-2, -1))
+        lam, U = np.linalg.eigh(0.5 * (G + np.swapaxes(G, -1, -2)))
+        d = self.d
+        if d is None:
+            d = int(np.min(np.sum(lam > 1e-10 * lam[..., -1:], axis=-1)))
+            self.d = d
+        lam, U = lam[..., -d:], U[..., -d:]                          # (B, K, d)
+        coef = U / np.sqrt(lam)[..., None, :]
+        return np.einsum("kb...,bkj->jb...", c, coef)
+
+    def transport(self, p, xi, v):
+        """Parallel transport of `v` along ``s -> exp_p(s xi)``, s in [0, 1]."""
+        from ._unrolled import _transport
+
+        M = self.M
+        p1 = M.exp(p, xi)
+        m = M.exp(p, 0.5 * xi)
+        return p1, _transport(M, p, p1, m, v, np.zeros(np.shape(M.norm(p, xi)), dtype=bool))
+
+    def columns(self, p, v, tau, E, gam):
+        M = self.M
+        tt = _expand(tau, p.ndim)
+        cols = []
+        eps = _FD_EPS
+        for j in range(len(E)):
+            plus = []
+            for sgn in (1.0, -1.0):
+                p1, v1 = self.transport(p, sgn * eps * E[j], v)
+                plus.append(M.exp(p1[None], tt * v1[None]))
+            cols.append((M.log(gam, plus[0]) - M.log(gam, plus[1])) / (2 * eps))
+        for j in range(len(E)):
+            g = [M.exp(p[None], tt * (v + sgn * eps * E[j])[None]) for sgn in (1.0, -1.0)]
+            cols.append((M.log(gam, g[0]) - M.log(gam, g[1])) / (2 * eps))
+        return np.stack(cols, axis=1)                                 # (n+1, 2d, B, *ps)
+
+    def update(self, p, v, xi, eta):
+        return self.transport(p, xi, v + eta)
+
+
+class _EuclideanModel(_Model):
+    def basis(self, p):
+        ps = self.M.point_shape
+        d = int(np.prod(ps))
+        self.d = d
+        E = np.eye(d).reshape((d,) + (1,) * (p.ndim - len(ps)) + tuple(ps))
+        return np.broadcast_to(E, (d,) + p.shape).copy()
+
+    def columns(self, p, v, tau, E, gam):
+        tt = _expand(tau, p.ndim + 1)
+        a = np.broadcast_to(E[None], (len(tau),) + E.shape)
+        return np.concatenate([a, tt * E[None]], axis=1)
+
+    def update(self, p, v, xi, eta):
+        return p + xi, v + eta
+
+
+def _sphere_pt(p, v, s, x):
+    """Transport of x along s' -> exp_p(s' v), s' in [0, s] (s per data time)."""
+    nv = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))
+    u = np.where(nv > 0, v / np.where(nv > 0, nv, 1.0), 0.0)
+    th = s * nv
+    ux = np.sum(u * x, axis=-1, keepdims=True)
+    return x + ux * ((np.cos(th) - 1.0) * u - np.sin(th) * p)
+
+
+class _SphereModel(_Model):
+    r"""Unit sphere: Jacobi fields in closed form (curvature 1).  With
+    :math:`u = v/|v|`, the components of a direction along :math:`u` move
+    rigidly (:math:`J = \xi_\parallel + \tau \eta_\parallel`), the normal ones as
+    :math:`\cos(\tau|v|)\,\xi_\perp + \sin(\tau|v|)/|v|\,\eta_\perp`, all
+    transported along the geodesic."""
+
+    def basis(self, p):
+        n1 = p.shape[-1]
+        proj = np.eye(n1) - p[..., :, None] * p[..., None, :]
+        _, U = np.linalg.eigh(proj)                                  # eigenvalues 0, 1, ..., 1
+        self.d = n1 - 1
+        return np.moveaxis(U[..., :, 1:], -1, 0)                     # (d, B, n+1)
+
+    def columns(self, p, v, tau, E, gam):
+        nv = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))         # (B, 1)
+        u = np.where(nv > 0, v / np.where(nv > 0, nv, 1.0), 0.0)
+        ue = np.sum(u[None] * E, axis=-1, keepdims=True)            # (d, B, 1)
+        par = ue * u[None]
+        perp = E - par
+        s = tau.reshape(-1, 1, 1, 1)                                 # (n+1, 1, 1, 1)
+        th = s * nv[None, None]
+        c, sn = np.cos(th), s * np.sinc(th / np.pi)                 # sin(s|v|)/|v|
+        ja = par[None] + c * perp[None]                              # (n+1, d, B, m)
+        jb = s * par[None] + sn * perp[None]
+        cols = np.concatenate([ja, jb], axis=1)
+        return _sphere_pt(p[None, None], v[None, None], s, cols)
+
+    def update(self, p, v, xi, eta):
+        return self.M.exp(p, xi), _sphere_pt(p, xi, 1.0, v + eta)
+
+
+def _vee(a):
+    """Rotation vector of the skew part of 3x3 matrices."""
+    return 0.5 * np.stack([a[..., 2, 1] - a[..., 1, 2], a[..., 0, 2] - a[..., 2, 0],
+                           a[..., 1, 0] - a[..., 0, 1]], axis=-1)
+
+
+def _right_jacobian(x):
+    r"""Right Jacobian of SO(3), :math:`\sum_k (-\mathrm{ad}_x)^k/(k+1)!`:
+    ``I - (1 - cos th)/th^2 [x] + (th - sin th)/th^3 [x]^2`` (series below 1e-3)."""
+    th = np.sqrt(np.sum(x * x, axis=-1))[..., None, None]
+    X = _hat(x)
+    a = 0.5 * np.sinc(th / (2 * np.pi)) ** 2
+    small = th < 1e-3
+    ths = np.where(small, 1.0, th)
+    b = np.where(small, 1.0 / 6.0 - th * th / 120.0, (ths - np.sin(ths)) / ths ** 3)
+    return np.eye(3) - a * X + b * (X @ X)
+
+
+class _SO3Model(_Model):
+    r"""SO(3) with the Frobenius metric (bi-invariant): with :math:`\Omega = p^T v`,
+    :math:`\gamma(\tau) = p \exp(\tau\Omega)`, and in the body frame at
+    :math:`\gamma(\tau)` the direction :math:`(p\hat a, p\hat b)` maps to
+    :math:`R(\tau\omega)^T a + \tau J_r(\tau\omega)(b - \tfrac12 a \times \omega)`,
+    where :math:`J_r` is the right Jacobian and the term :math:`-\tfrac12 a\times\omega`
+    comes from transporting `v` (:math:`\mathrm{PT}(p\Omega) = p'\,\mathrm{Ad}_{\exp(-A/2)}\Omega`)."""
+
+    def basis(self, p):
+        self.d = 3
+        E = _hat(np.eye(3)) / np.sqrt(2.0)                           # (3, 3, 3)
+        return np.stack([p @ E[j] for j in range(3)])
+
+    def columns(self, p, v, tau, E, gam):
+        om = _vee(np.swapaxes(p, -1, -2) @ v)                         # (B, 3)
+        a = _vee(np.swapaxes(p, -1, -2)[None] @ E)                    # (d, B, 3)
+        x = tau.reshape(-1, 1, 1) * om[None]                          # (n+1, B, 3)
+        Rt = np.swapaxes(_rodrigues(x), -1, -2)[:, None]              # (n+1, 1, B, 3, 3)
+        Jr = _right_jacobian(x)[:, None]
+        s = tau.reshape(-1, 1, 1, 1)
+        da = (Rt @ a[None, ..., None])[..., 0] - 0.5 * s * (Jr @ np.cross(a, om[None])[None, ..., None])[..., 0]
+        db = s * (Jr @ a[None, ..., None])[..., 0]
+        body = np.concatenate([da, db], axis=1)                       # (n+1, 2d, B, 3)
+        return gam[:, None] @ _hat(body)
+
+    def update(self, p, v, xi, eta):
+        A = _vee(np.swapaxes(p, -1, -2) @ xi)
+        W = np.swapaxes(p, -1, -2) @ (v + eta)
+        p1 = p @ _rodrigues(A)
+        half = _rodrigues(-0.5 * A)
+        return p1, p1 @ (half @ W @ np.swapaxes(half, -1, -2))
+
+
+def _model(M):
+    if type(M) is Euclidean:
+        return _EuclideanModel(M)
+    if type(M) is Sphere:
+        return _SphereModel(M)
+    if type(M) is SO and M.n == 3:
+        return _SO3Model(M)
+    return _Model(M)
+
+
+# ------------------------------------------------------------------------ solver
+def _residuals(M, p, v, tau, y):
+    gam = M.exp(p[None], _expand(tau, p.ndim) * v[None])
+    r = M.log(gam, y)
+    return gam, r
+
+
+def _cost(M, w, gam, r):
+    return np.tensordot(w, np.asarray(M.norm(gam, r)) ** 2, axes=(0, 0))
+
+
+def _normal_equations(M, model, p, v, tau, w, y):
+    gam, r = _residuals(M, p, v, tau, y)
+    E = model.basis(p)
+    J = model.columns(p, v, tau, E, gam)                             # (n+1, 2d, B, *ps)
+    gi = gam[:, None]
+    H = np.einsum("i,iab...->ab...", w, np.asarray(M.inner(gi[:, :, None], J[:, :, None], J[:, None])))
+    g = np.einsum("i,ia...->a...", w, np.asarray(M.inner(gi, J, r[:, None])))
+    return gam, r, E, H, g
+
+
+def _gradient(M, p, v, t_ref, t, y, w):
+    """Riemannian gradient of F in the orthonormal basis of T_p x T_p (shape (2d, B)):
+    ``-2 sum_i w_i (d exp)_i^*(log_{gamma(t_i)} d_i)``."""
+    model = _model(M)
+    _, _, _, _, g = _normal_equations(M, model, p, v, t - t_ref, w, y)
+    return -2.0 * g
+
+
+def _lm(M, model, p, v, tau, w, y, max_iter, tol):
+    """Levenberg-Marquardt on every batch element at once; p, v of shape (B, *ps)."""
+    k = M.point_ndim
+    B = p.shape[0]
+    gam, r, E, H, g = _normal_equations(M, model, p, v, tau, w, y)
+    F = _cost(M, w, gam, r)
+    hmax = np.maximum(np.max(np.einsum("aa...->a...", H), axis=0), np.finfo(float).tiny)
+    mu = _MU0 * hmax
+    active = np.ones(B, dtype=bool)
+    for _ in range(max_iter):
+        if not active.any():
+            break
+        Hm = np.moveaxis(H, (0, 1), (-2, -1))                        # (B, 2d, 2d)
+        A = Hm + mu[:, None, None] * np.eye(Hm.shape[-1])
+        delta = np.linalg.solve(A, np.moveaxis(g, 0, -1)[..., None])[..., 0]   # (B, 2d)
+        d = E.shape[0]
+        xi = np.einsum("ba,ab...->b...", delta[:, :d], E)
+        eta = np.einsum("ba,ab...->b...", delta[:, d:], E)
+        xi = xi * _expand(active, k)
+        eta = eta * _expand(active, k)
+        p1, v1 = model.update(p, v, xi, eta)
+        gam1, r1 = _residuals(M, p1, v1, tau, y)
+        F1 = _cost(M, w, gam1, r1)
+        # Predicted decrease g.delta (Gauss-Newton model; F = |r|^2, grad = -2g).
+        pred = 2.0 * np.einsum("ba,ab->b", delta, g)
+        # Below the rounding of F the comparison F1 < F is blind: accept a step
+        # whose predicted decrease is that small unless it increases F visibly.
+        tiny = (pred <= _FLOOR * F) & (F1 <= F * (1.0 + _FLOOR))
+        ok = active & np.isfinite(F1) & ((F1 < F) | tiny)
+        step = np.sqrt(np.sum(delta * delta, axis=-1))
+        scale = 1.0 + np.asarray(M.norm(p, v)) * np.max(np.abs(tau))
+        if ok.any():
+            p = np.where(_expand(ok, k), p1, p)
+            v = np.where(_expand(ok, k), v1, v)
+            F = np.where(ok, F1, F)
+            gam_n, r_n, E_n, H_n, g_n = _normal_equations(M, model, p, v, tau, w, y)
+            sel = _expand(ok, k)
+            E = np.where(sel[None], E_n, E)
+            H = np.where(ok, H_n, H)
+            g = np.where(ok, g_n, g)
+        mu = np.where(ok, mu * _MU_DOWN, mu * _MU_UP)
+        done = (ok & (step <= tol * scale)) | (~ok & (mu > _MU_MAX * hmax))
+        active &= ~done
+    return p, v, F
+
+
+class GeodesicCurve(ManifoldCurve):
+    r"""A geodesic :math:`\gamma(s) = \exp_p((s - t_{ref})\,v)` on the knots' domain.
+
+    Returned by :func:`geodesic_regression`; evaluated with 1 exp per time
+    (``curve(s, nu=0, extrapolate=None)`` as every manifit curve; the acceleration
+    ``nu=2`` is exactly zero).
+
+    Attributes
+    ----------
+    base_point : ndarray, shape ``(*batch_shape, *point_shape)``
+        ``p = gamma(t_ref)``.
+    velocity : ndarray, shape ``(*batch_shape, *point_shape)``
+        ``v``, a tangent vector at `p`.
+    t_ref : float
+        The reference time (the weighted mean of the data times).
+    cost : ndarray, shape ``batch_shape``
+        The least-squares objective at the solution.
+    """
+
+    method = "geodesic"
+
+    def __init__(self, manifold, t, p, v, t_ref, cost):
+        k = manifold.point_ndim
+        super().__init__(manifold, t, np.inf, p.shape[:p.ndim - k])
+        self._p = _readonly(p)
+        self._v = _readonly(v)
+        self._t_ref = float(t_ref)
+        self._cost = _readonly(cost)
+        self._tv = _readonly(v[None])
+        self._tv_ref = np.array([-1])
+        self._tv_ref.setflags(write=False)
+
+    base_point = property(lambda self: self._p, doc="The point ``gamma(t_ref)``.")
+    velocity = property(lambda self: self._v, doc="The velocity ``v`` at the base point.")
+    t_ref = property(lambda self: self._t_ref, doc="The reference time.")
+    cost = property(lambda self: self._cost, doc="The least-squares objective at the solution.")
+
+    def _at(self, s):
+        M = self._manifold
+        p = self._p
+        return M.exp(p[None], _expand(np.asarray(s) - self._t_ref, p.ndim) * self._v[None])
+
+    def _eval(self, k, tau):
+        return self._at(self._t[k] + tau * self._h[k])
+
+    def _eval_derivative(self, k, tau, nu):
+        if nu == 2:
+            return np.zeros((len(k),) + self._p.shape)
+        return super()._eval_derivative(k, tau, nu)
+
+    def _control_points(self, i):
+        return self._at(self._t[i] + self._h[i] * np.arange(4) / 3.0)
+
+
+def _starts(M, t, y, w, t_ref):
+    """Initial (p, v) for each start, shape (S, B, *ps)."""
+    from ._fit import make_smoothing_spline
+    from ._unrolled import fit_unrolled
+
+    ps, vs = [], []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for make in (lambda: fit_unrolled(M, t, y, w, np.inf, passes=None),
+                     lambda: make_smoothing_spline(M, t, y, w, lam=np.inf)):
+            try:
+                c = make()
+                ps.append(c(t_ref))
+                vs.append(c(t_ref, nu=1))
+            except (ValueError, FloatingPointError, np.linalg.LinAlgError):  # pragma: no cover
+                pass
+    span = t[-1] - t[0]
+    p = M.geodesic(y[0], y[-1], (t_ref - t[0]) / span)
+    ps.append(p)
+    vs.append((M.log(p, y[-1]) - M.log(p, y[0])) / span)
+    return np.stack(ps), np.stack(vs)
+
+
+def geodesic_regression(M, t, y, w=None, *, max_iter=100, tol=1e-12):
+    r"""Least-squares geodesic regression: the geodesic closest to the data.
+
+    Parameters
+    ----------
+    M : Manifold
+        The manifold (or any object with ``exp``, ``log`` and ``point_shape``;
+        a manifold without a closed-form differential must provide
+        ``random_tangent``).
+    t : array_like, shape (n+1,)
+        Strictly increasing times, at least two.
+    y : array_like, shape (n+1, *batch, *M.point_shape)
+        Data points; the batch axes are fitted independently, at once.
+    w : array_like, shape (n+1,), optional
+        Positive weights (default all ones).
+    max_iter : int, optional
+        Most Levenberg–Marquardt iterations per start (default 100).
+    tol : float, optional
+        Stop when an accepted step is shorter than ``tol * (1 + |v| max|tau|)``
+        in the orthonormal coordinates of :math:`T_p \times T_p` (default 1e-12).
+
+    Returns
+    -------
+    GeodesicCurve
+        The fitted geodesic, a callable ``curve(s, nu=0, extrapolate=None)`` with
+        attributes ``base_point``, ``velocity``, ``t_ref`` and ``cost``.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For invalid input (as :func:`manifit.make_smoothing_spline`).
+
+    See Also
+    --------
+    manifit.fit_unrolled : with ``lam=np.inf``, a geodesic close to this one.
+
+    Notes
+    -----
+    The objective is
+
+    .. math::
+
+        F(p, v) = \sum_{i=0}^n w_i\, d^2\big(\exp_p((t_i - \bar t)\, v), d_i\big),
+        \qquad \bar t = \sum_i w_i t_i / \sum_i w_i ,
+
+    with gradient :math:`-2 \sum_i w_i (d\exp)_i^*\big(\log_{\gamma(t_i)} d_i\big)`
+    (the adjoint of the differential of :math:`(p, v) \mapsto \exp_p((t_i - \bar t)v)`).
+    It is minimised by Levenberg–Marquardt on the tangent bundle with the update
+    :math:`p' = \exp_p(\xi)`, :math:`v' = \mathrm{PT}_{p \to p'}(v + \eta)`: the
+    residuals are the logarithms, their Jacobian the Jacobi fields along the
+    geodesic, in closed form on ``Euclidean``, ``Sphere(n)`` (constant curvature)
+    and ``SO(3)`` (right Jacobian of the exponential), by central finite
+    differences (step 1e-6) on other manifolds, whose tangent basis is built by
+    orthonormalising ``M.random_tangent`` vectors with ``M.inner``.  The Gauss–Newton
+    matrix omits the curvature term of the Hessian of :math:`d^2`, which only
+    changes the convergence rate, not the stationary point.
+
+    Three starts are run and the lowest objective kept: the unrolled spline at
+    ``lam = inf`` (converged, an exact geodesic and usually within a few 1e-3 of
+    the solution), the blended spline at ``lam = inf`` (each evaluated with its
+    velocity at :math:`\bar t`), and the geodesic through the end points.  The
+    problem may have several local minima on spread-out data; the result is the
+    best one these starts find.
+
+    References
+    ----------
+    P. T. Fletcher, "Geodesic regression and the theory of least squares on
+    Riemannian manifolds", Int. J. Comput. Vis. 105 (2013), 171–185.
+    Q. Rentmeesters, "A gradient method for geodesic data fitting on some
+    symmetric Riemannian manifolds", IEEE CDC-ECC (2011).
+    P.-Y. Gousenbourger, E. Massart, P.-A. Absil (2018), Section 8: no method with
+    the paper's six properties tends to it as the smoothing grows.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import Sphere
+    >>> a = np.linspace(0.0, 1.0, 5)
+    >>> y = np.stack([np.cos(a), np.sin(a), np.zeros(5)], axis=-1)  # on a great circle
+    >>> curve = geodesic_regression(Sphere(2), np.arange(5.0), y)
+    >>> curve.t_ref, round(float(np.linalg.norm(curve.velocity)), 12)   # 1/4 rad per unit
+    (2.0, 0.25)
+    >>> bool(np.allclose(curve(np.arange(5.0)), y))
+    True
+    """
+    from ._fit import _coerce_data
+
+    M = as_manifold(M)
+    t = check_times(t)
+    y = check_data(M, _coerce_data(M, y), len(t))
+    w = check_weights(w, len(t))
+    if isinstance(max_iter, (bool, np.bool_)) or not isinstance(max_iter, numbers.Integral):
+        raise TypeError(f"`max_iter` must be an integer; got {type(max_iter).__name__}.")
+    if max_iter < 0:
+        raise ValueError(f"`max_iter` must be >= 0; got max_iter = {max_iter}.")
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real) or not tol >= 0:
+        raise ValueError(f"`tol` must be a real number >= 0; got tol = {tol!r}.")
+
+    k = M.point_ndim
+    n1 = len(t)
+    batch = y.shape[1:y.ndim - k]
+    B = int(np.prod(batch))
+    yb = y.reshape((n1, B) + tuple(M.point_shape))
+    t_ref = float(np.sum(w * t) / np.sum(w))
+    tau = t - t_ref
+    p0, v0 = _starts(M, t, yb, w, t_ref)                              # (S, B, *ps)
+    S = len(p0)
+    ps = tuple(M.point_shape)
+    P = p0.reshape((S * B,) + ps)
+    V = v0.reshape((S * B,) + ps)
+    Y = np.broadcast_to(yb[:, None], (n1, S, B) + ps).reshape((n1, S * B) + ps)
+    model = _model(M)
+    P, V, F = _lm(M, model, P, V, tau, w, Y, int(max_iter), float(tol))
+    F = np.where(np.isfinite(F), F, np.inf).reshape(S, B)
+    best = np.argmin(F, axis=0)
+    sel = best * B + np.arange(B)
+    p = P[sel].reshape(batch + ps)
+    v = V[sel].reshape(batch + ps)
+    cost = F[best, np.arange(B)].reshape(batch)
+    return GeodesicCurve(M, t, p, v, t_ref, cost)

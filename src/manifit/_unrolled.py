@@ -1,0 +1,549 @@
+r"""The unrolled blended cubic spline (``method="unrolled"``).
+
+The blended cubic spline of the paper (Definition 5.5) lifts every datum into the
+tangent space of every data point :math:`d_i` by one logarithm,
+:math:`\log_{d_i}(d_k)`.  On spread-out data that lift is a poor picture of the
+data (a long logarithm distorts distances, and on the circle it even picks the
+wrong turn), and the two tangent-space splines blended on a segment disagree:
+the artefact of the paper's Section 7.1 (blend 66.7 against the optimum 17.8).
+The paper leaves it open (Sections 7.1 and 8).
+
+This module keeps the blend's evaluation (Algorithm 4, 3 exp + 1 log per time) and
+its Euclidean weights, and changes two things:
+
+1. *Unrolling.*  The data are carried into :math:`T_{q_i}\mathcal M` along the
+   chain of reference points :math:`q_0, \dots, q_n` by parallel transport, as
+   if the manifold were rolled without slipping along the chain (the discrete
+   development of Cartan).  On a flat manifold this is exact; on the circle it
+   is phase unwrapping.
+2. *Moving references.*  The reference points start at the data and are moved
+   onto the fitted curve, :math:`q_i \leftarrow \exp_{q_i}(P_{ii})`, where
+   :math:`P_{ii}` is the tangent smoothing-spline value at :math:`t_i` in
+   :math:`T_{q_i}\mathcal M`.
+
+The fitting function is :func:`fit_unrolled`; the curve is an
+:class:`UnrolledBlendedSpline`, a :class:`~manifit.BlendedCubicSpline` whose
+references are the points :math:`q_i` instead of the data.
+"""
+
+from __future__ import annotations
+
+import numbers
+import warnings
+
+import numpy as np
+
+from ._curves import BlendedCubicSpline, _readonly
+from ._smoothing import junction, weight_matrix
+from ._validation import check_data, check_lam, check_times, check_weights
+from ._warnings import CutLocusWarning, ManifitWarning
+from .manifolds import as_manifold
+
+__all__ = ["fit_unrolled", "UnrolledBlendedSpline", "UnrollingConvergenceWarning"]
+
+#: Most reference updates when ``passes=None`` ("iterate until converged").
+MAX_PASSES = 20
+#: A continued edge branch is accepted only if it ends within this fraction of
+#: its length from the next reference point ("a few percent").
+REACH_RTOL = 0.02
+#: Vectors are rescaled to this length (at most a quarter of the injectivity
+#: radius) before a rung of the pole ladder, and scaled back after it.
+LADDER_RADIUS = 0.5
+#: Depth of the Anderson acceleration of the reference updates.
+ANDERSON_DEPTH = 3
+#: An accelerated step longer than this multiple of the plain one is not taken.
+ANDERSON_MAX_RATIO = 10.0
+# Logarithms reaching this fraction of the injectivity radius warn.
+_CUT_MARGIN = 0.999
+
+
+class UnrollingConvergenceWarning(ManifitWarning):
+    """The reference points of :func:`fit_unrolled` did not settle (the last
+    step was not below `tol`) within the allowed number of passes."""
+
+
+# --------------------------------------------------------------------- transport
+def _expand(a, ndim):
+    a = np.asarray(a)
+    return a.reshape(a.shape + (1,) * ndim)
+
+
+def _pole_ladder(M, a, b, m, x):
+    r"""Parallel transport of `x` from :math:`T_a\mathcal M` to :math:`T_b\mathcal M`
+    by one rung of the pole ladder through the midpoint `m` of the geodesic from
+    `a` to `b` (Lorenzi & Pennec 2014; Pennec 2018).
+
+    With :math:`s_m(z) = \exp_m(-\log_m z)` the geodesic symmetry at `m`,
+
+    .. math::
+
+        \mathrm{PT}_{a \to b}(x) = -\frac1s \log_b\big(s_m(\exp_a(s x))\big),
+
+    where :math:`s` rescales `x` to length ``min(LADDER_RADIUS, r/4)`` (``r``
+    the injectivity radius at `a`) and is divided out again (transport is
+    linear).  The formula is exact on symmetric spaces (spheres, SO(n), SPD with
+    the affine-invariant metric, Grassmann, hyperbolic spaces), where the
+    symmetry :math:`s_m` is an isometry whose differential maps :math:`T_a` to
+    :math:`T_b` as minus the parallel transport along the geodesic through `m`;
+    any preimage :math:`\log_m z` gives the same :math:`s_m(z)`, so `m` may be the
+    midpoint of a non-minimizing branch, and the transport is then along that
+    branch.  On other manifolds its error is :math:`O(|x|\,|ab|^2)` times the
+    derivative of the curvature (third order overall).  Costs 2 exp and 2 log.
+
+    Parameters
+    ----------
+    M : Manifold
+    a, b, m : ndarray, shape=[*batch, *point_shape]
+    x : ndarray, shape=[..., *batch, *point_shape]
+        Tangent vectors at `a` (leading axes broadcast).
+
+    Returns
+    -------
+    ndarray, shape of `x`
+    """
+    k = M.point_ndim
+    nx = np.asarray(M.norm(a, x))
+    radius = np.minimum(LADDER_RADIUS, 0.25 * np.asarray(M.injectivity_radius(a)))
+    pos = nx > 0
+    s = np.where(pos, radius / np.where(pos, nx, 1.0), 1.0)
+    z = M.exp(a, _expand(s, k) * x)
+    z = M.exp(m, -M.log(m, z))
+    out = -M.log(b, z) / _expand(s, k)
+    return np.where(_expand(pos, k), out, 0.0)
+
+
+def _manifold_transport(M):
+    """``M.transport`` if the manifold (or the user object it wraps) has one."""
+    tr = getattr(M, "transport", None)
+    if not callable(tr):
+        tr = getattr(getattr(M, "obj", None), "transport", None)   # as_manifold wrapper
+    return tr if callable(tr) else None
+
+
+def _transport(M, a, b, m, x, continued):
+    """Transport along the chain edge from `a` to `b` (midpoint `m`).
+
+    ``M.transport(a, b, x)`` (along the minimizing geodesic) is used when the
+    manifold provides it and the edge is the principal one; a continued
+    (non-minimizing) branch, or a manifold without ``transport``, uses the pole
+    ladder through the branch's own midpoint.
+    """
+    tr = _manifold_transport(M)
+    if tr is None:
+        return _pole_ladder(M, a, b, m, x)
+    out = np.asarray(tr(a, b, x), dtype=float)
+    if np.any(continued):
+        lad = _pole_ladder(M, a, b, m, x)
+        out = np.where(_expand(continued, M.point_ndim), lad, out)
+    return out
+
+
+# ------------------------------------------------------------------------- chain
+def _chain(M, q, t):
+    """Edges of the chain of references, with branch continuation.
+
+    Returns ``e`` (edges in T_{q_i}), ``m`` (midpoints), ``ebar`` (reverse edges in
+    T_{q_{i+1}}), ``cont`` (where a continued branch was chosen) and the
+    principal edge norms relative to the injectivity radius (for warnings).
+    """
+    k = M.point_ndim
+    n = len(q) - 1
+    h = np.diff(t)
+    e = np.array(M.log(q[:-1], q[1:]), dtype=float)          # principal logs
+    inj = np.asarray(M.injectivity_radius(q[:-1]), dtype=float)
+    ne = np.asarray(M.norm(q[:-1], e))
+    ratio = ne / inj
+    m = M.exp(q[:-1], 0.5 * e)
+    cont = np.zeros(e.shape[: e.ndim - k], dtype=bool)
+    no = np.zeros(cont.shape[1:], dtype=bool)
+    ebar = np.empty_like(e)
+    ebar[0] = -_transport(M, q[0], q[1], m[0], e[0], no)
+    finite = np.isfinite(inj)
+    for i in range(1, n):
+        if np.any(finite[i]):
+            # The other way round the closed geodesic through the principal
+            # direction (period 2 r on spheres and SO(n): exact there).
+            ok = finite[i] & (ne[i] > 0)
+            per = np.where(ok, 2.0 * inj[i], 0.0)
+            scale = 1.0 - per / np.where(ok, ne[i], 1.0)
+            alt = _expand(scale, k) * e[i]
+            na = np.abs(per - ne[i])
+            reach = np.asarray(M.dist(M.exp(q[i], alt), q[i + 1]))
+            prev = -ebar[i - 1] / h[i - 1]                     # velocity of the last edge
+            acc_p = np.asarray(M.norm(q[i], e[i] / h[i] - prev))
+            acc_a = np.asarray(M.norm(q[i], alt / h[i] - prev))
+            use = ok & (reach <= REACH_RTOL * na) & (acc_a < acc_p)
+            if np.any(use):
+                cont[i] = use
+                ue = _expand(use, k)
+                e[i] = np.where(ue, alt, e[i])
+                m[i] = np.where(ue, M.exp(q[i], 0.5 * e[i]), m[i])
+        ebar[i] = -_transport(M, q[i], q[i + 1], m[i], e[i], cont[i])
+    return e, m, ebar, cont, ratio
+
+
+def _lift_unrolled(M, t, q, y, wsel):
+    """One pass: tangent control vectors ``T[i] = wsel[i] @ V[i]`` of the data
+    developed into T_{q_i} along the chain; shape (n+1, 6, *batch, *ps)."""
+    n = len(q) - 1
+    e, m, ebar, cont, ratio = _chain(M, q, t)
+    diag = M.log(q, y)                                         # V[k, k]
+    inj = np.asarray(M.injectivity_radius(q), dtype=float)
+    dratio = np.asarray(M.norm(q, diag)) / inj
+    T = np.einsum("ir,i...->ir...", wsel[np.arange(n + 1), :, np.arange(n + 1)], diag)
+    # Backward sweep: V[i, k] = e_i + PT_{i+1 -> i}(V[i+1, k]) for k > i.
+    V = None
+    for i in range(n - 1, -1, -1):
+        src = diag[i + 1][None] if V is None else np.concatenate([diag[i + 1][None], V])
+        V = e[i] + _transport(M, q[i + 1], q[i], m[i], src, cont[i])
+        T[i] += np.tensordot(wsel[i][:, i + 1:], V, axes=(1, 0))
+    # Forward sweep: V[i, k] = ebar_{i-1} + PT_{i-1 -> i}(V[i-1, k]) for k < i.
+    V = None
+    for i in range(1, n + 1):
+        src = diag[i - 1][None] if V is None else np.concatenate([V, diag[i - 1][None]])
+        V = ebar[i - 1] + _transport(M, q[i - 1], q[i], m[i - 1], src, cont[i - 1])
+        T[i] += np.tensordot(wsel[i][:, :i], V, axes=(1, 0))
+    return T, cont, ratio, dratio
+
+
+def _knot_values(t, T):
+    """P[i, i]: the tangent spline's value at t_i in T_{q_i} (junction (38))."""
+    n = len(t) - 1
+    P = np.empty((n + 1,) + T.shape[2:])
+    P[0] = T[0, 2]
+    P[n] = T[n, 3]
+    if n > 1:
+        inner = np.arange(1, n)
+        P[1:n] = junction(t, T[1:n, 2], T[1:n, 3], inner)
+    return P
+
+
+def _anderson(M, q, P, history):
+    r"""Anderson-accelerated reference update (type II, in the chart
+    :math:`\log_{q}` at the current references).
+
+    The plain update is the fixed-point map :math:`F(q) = \exp_q(P(q))`.  With
+    :math:`x_j = \log_q q^{(j)}`, :math:`f_j = \log_q F(q^{(j)})` for the last
+    iterates and :math:`r_j = f_j - x_j` (so :math:`x = 0`, :math:`f = r = P` now),
+    the step is :math:`f - \sum_a \gamma_a (f - f_a)` with :math:`\gamma`
+    minimising :math:`\|r - \sum_a \gamma_a (r - r_a)\|` in the metric
+    (per batch element).  It falls back to the plain step :math:`P` without
+    history or when the accelerated step is more than ``ANDERSON_MAX_RATIO``
+    times longer.  Returns the tangent vectors at `q` to take.
+    """
+    if not history:
+        return P
+    k = M.point_ndim
+    D, E = [], []
+    for qj, fj in history:
+        xj = M.log(q, qj)
+        fj = M.log(q, fj)
+        D.append(P - (fj - xj))
+        E.append(P - fj)
+    D = np.stack(D)                                               # (m, n+1, *b, *ps)
+    E = np.stack(E)
+    G = np.sum(np.asarray(M.inner(q, D[:, None], D[None])), axis=2)   # (m, m, *b)
+    c = np.sum(np.asarray(M.inner(q, D, P)), axis=1)                  # (m, *b)
+    G = np.moveaxis(G, (0, 1), (-2, -1))
+    c = np.moveaxis(c, 0, -1)
+    gamma = np.einsum("...ab,...b->...a", np.linalg.pinv(G, rcond=1e-10), c)
+    gamma = np.moveaxis(gamma, -1, 0)                                 # (m, *b)
+    x = P - np.einsum("a...,a...->...", _expand(gamma[:, None], k), E)
+    ratio = np.sum(np.asarray(M.norm(q, x)) ** 2, axis=0) / np.maximum(
+        np.sum(np.asarray(M.norm(q, P)) ** 2, axis=0), np.finfo(float).tiny)
+    bad = ~np.isfinite(ratio) | (ratio > ANDERSON_MAX_RATIO ** 2)
+    return np.where(_expand(bad, k), P, x)
+
+
+
+def _warn_cut(ratio, dratio):
+    bad_e = np.argwhere(np.asarray(ratio) >= _CUT_MARGIN)
+    bad_d = np.argwhere(np.asarray(dratio) >= _CUT_MARGIN)
+    if len(bad_e) == 0 and len(bad_d) == 0:
+        return
+    parts = [f"log_q[{int(b[0])}](q[{int(b[0]) + 1}])" for b in bad_e[:3]]
+    parts += [f"log_q[{int(b[0])}](y[{int(b[0])}])" for b in bad_d[:3]]
+    warnings.warn(
+        f"data or reference points at or near a cut locus: {', '.join(parts)} reach "
+        f"{_CUT_MARGIN:g} of the injectivity radius; the minimizing geodesic is (nearly) "
+        "not unique there, so the unrolled curve depends on an arbitrary choice of branch.",
+        CutLocusWarning, stacklevel=3)
+
+
+class UnrolledBlendedSpline(BlendedCubicSpline):
+    r"""Unrolled blended cubic spline (``method="unrolled"``), see :func:`fit_unrolled`.
+
+    Evaluated exactly as the blended cubic spline (Algorithm 4): on segment
+    ``k``, ``L = exp_{q_k}(x~(tau))``, ``R = exp_{q_{k+1}}(y^(tau))`` and the
+    geodesic average with weight ``w(tau) = 3 tau^2 - 2 tau^3``: 3 exp and 1 log
+    per time.  The references are the :attr:`reference_points` ``q_i`` (points on
+    the curve) instead of the data, and :attr:`reference_index` ``i`` means the
+    tangent space at ``q_i``.  Stored: ``6(n-1) + 8`` tangent vectors and the
+    ``n + 1`` reference points.
+    """
+
+    method = "unrolled"
+
+    def __init__(self, manifold, t, lam, q, rows, tv, valid, steps, continued):
+        super().__init__(manifold, t, lam, q, rows, tv, valid)
+        self._steps = _readonly(steps)
+        cont = np.array(continued, dtype=bool, copy=True)
+        cont.setflags(write=False)
+        self._continued = cont
+
+    @property
+    def reference_points(self):
+        """The reference points ``q_i``, shape ``(n+1, *batch_shape, *point_shape)``:
+        the curve's values at the knots at convergence."""
+        return self._d
+
+    @property
+    def reference_steps(self):
+        """``max_i d(q_i_new, q_i)`` of every reference update, in order (its
+        length is the number of updates; the last entry is below `tol` when the
+        iteration converged)."""
+        return self._steps
+
+    @property
+    def continued_edges(self):
+        """Where the chain edge from ``q_i`` to ``q_{i+1}`` is a continued
+        (non-minimizing) geodesic branch; shape ``(n, *batch_shape)``."""
+        return self._continued
+
+
+def _check_passes(passes):
+    if passes is None:
+        return None
+    if isinstance(passes, (bool, np.bool_)) or not isinstance(passes, numbers.Integral):
+        raise TypeError(f"`passes` must be an integer or None; got {type(passes).__name__}.")
+    if passes < 0:
+        raise ValueError(f"`passes` must be >= 0; got passes = {passes}.")
+    return int(passes)
+
+
+def _check_tol(tol):
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real):
+        raise TypeError(f"`tol` must be a real number; got {type(tol).__name__}.")
+    tol = float(tol)
+    if not tol >= 0:
+        raise ValueError(f"`tol` must be >= 0; got tol = {tol}.")
+    return tol
+
+
+def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=True):
+    r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
+
+    Parameters
+    ----------
+    M : Manifold
+        The manifold (or any object with ``exp``, ``log`` and ``point_shape``).
+    t : array_like, shape (n+1,)
+        Strictly increasing times, at least two.
+    y : array_like, shape (n+1, *batch, *M.point_shape)
+        Data points (several curves at once along the batch axes).
+    w : array_like, shape (n+1,), optional
+        Positive weights (default all ones).
+    lam : float
+        Smoothing parameter ``>= 0`` (SciPy's convention, weight of the roughness
+        term): ``0`` interpolates, ``np.inf`` gives the regression limit.
+    passes : int or None, optional
+        Number ``K`` of reference updates (default 3): the lift is computed at
+        most ``K + 1`` times, fewer if an update moves no reference point by
+        `tol` or more.  ``None`` iterates until that happens, at most
+        ``MAX_PASSES = 20`` updates, and warns if it does not.
+    tol : float, optional
+        Convergence threshold on ``max_i d(q_i_new, q_i)`` (default 1e-10).
+    accelerate : bool, optional
+        If True (default), the reference updates after the first are
+        Anderson-accelerated (depth ``ANDERSON_DEPTH = 3``, see Notes); if False,
+        the plain fixed-point iteration :math:`q_i \leftarrow \exp_{q_i}(P_{ii})`.
+        Both have the same fixed points.
+
+    Returns
+    -------
+    UnrolledBlendedSpline
+        A callable ``curve(s, nu=0, extrapolate=None)``; output shape
+        ``s.shape + y.shape[1:]``.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For invalid input (as :func:`manifit.make_smoothing_spline`), ``passes < 0``
+        or ``tol < 0``.
+
+    Warns
+    -----
+    UnrollingConvergenceWarning
+        With ``passes=None``, if the references have not settled after 20 updates.
+    CutLocusWarning
+        If a principal chain edge or a datum's logarithm reaches 0.999 of the
+        injectivity radius.
+
+    See Also
+    --------
+    manifit.make_smoothing_spline : ``method="blend"``, the paper's blended spline.
+    manifit.geodesic_regression : the ``lam = inf`` reference.
+
+    Notes
+    -----
+    The Euclidean problem solved in every tangent space is the one of
+    :func:`scipy.interpolate.make_smoothing_spline`,
+
+    .. math::
+
+        \min_f \sum_{k=0}^n w_k \|V_{ik} - f(t_k)\|^2 + \mathrm{lam} \int_{t_0}^{t_n}
+        \|f''(t)\|^2 dt ,
+
+    with Bézier controls :math:`X = W V_i` (the weight matrix :math:`W` of the
+    blend, rows summing to one).  The data :math:`V_{ik} \in T_{q_i}\mathcal M`
+    are the developed data.  With edges :math:`e_i` from :math:`q_i` to
+    :math:`q_{i+1}`, midpoints :math:`m_i = \exp_{q_i}(e_i/2)`, reverse edges
+    :math:`\bar e_i = -\mathrm{PT}_{i \to i+1}(e_i)` and
+
+    .. math::
+
+        V_{kk} = \log_{q_k} d_k, \qquad
+        V_{ik} = e_i + \mathrm{PT}_{i+1 \to i}(V_{i+1,k})\ (k > i), \qquad
+        V_{ik} = \bar e_{i-1} + \mathrm{PT}_{i-1 \to i}(V_{i-1,k})\ (k < i),
+
+    each datum is carried to :math:`T_{q_i}` along the chain.  The control vectors
+    at :math:`q_i` are rows :math:`2i-2, \dots, 2i+3` of :math:`W V_i` (as the
+    blend's), and, except on the last pass, :math:`q_i \leftarrow \exp_{q_i}(P_{ii})`
+    with :math:`P_{ii}` the junction (38) of rows :math:`2i, 2i+1` (the spline's
+    value at :math:`t_i`).  The references start at the data.
+
+    *Properties.*  On a flat manifold the development is exact and every tangent
+    space holds the same spline: the Euclidean smoothing spline in
+    :math:`\mathbb R^m`.  At ``lam = 0`` the tangent spline interpolates
+    :math:`V_{ii} = \log_{q_i} d_i`, so the references stay at the data and the
+    curve interpolates.  The curve is :math:`C^1` at the knots (both sides are the
+    spline in :math:`T_{q_k}`) and costs 3 exp + 1 log per evaluation.  At a fixed
+    point (:math:`P_{ii} = 0`) the developments at neighbouring references are
+    related by :math:`V_{i+1,\cdot} = \mathrm{PT}(V_{i\cdot} - e_i)`, so the
+    tangent spline at :math:`q_i` reaches :math:`e_i` at :math:`t_{i+1}`; with
+    ``lam = inf`` (a straight line in each tangent space) this makes the chain
+    one geodesic and :math:`L = R` on it: the curve is an exact geodesic.
+
+    *Why it cannot be geodesic regression.*  At that geodesic
+    :math:`\gamma` the line fit makes the transported residuals
+    :math:`\mathrm{PT}_{\gamma(t_k) \to \gamma(t_i)} \log_{\gamma(t_k)} d_k` sum to
+    zero with the weights :math:`w_k` and :math:`w_k t_k`.  Least-squares geodesic
+    regression (Fletcher 2013) instead makes :math:`\sum_k w_k (d\exp)_k^*
+    \log_{\gamma(t_k)} d_k` vanish, where the adjoint differentials of
+    :math:`(p, v) \mapsto \exp_p((t_k - \bar t) v)` are Jacobi fields: on the unit
+    sphere the residual component normal to :math:`\gamma` is weighted by
+    :math:`\cos((t_k - \bar t)|v|)` and :math:`\sin((t_k - \bar t)|v|)/|v|`
+    instead of :math:`1` and :math:`t_k - \bar t`.  Any per-datum lift with
+    Euclidean weights (weights that depend on ``t``, ``w``, ``lam`` only) applies
+    the same weights to every residual whatever its direction, so the two sets of
+    equations coincide only when the residuals vanish or the manifold is flat.
+    With three or more data points (``n >= 2`` here; two points are always fitted
+    exactly) the residuals are generically nonzero, and the curves differ, by
+    an amount of order curvature x residual x length^2 (small: see the tests).
+
+    *Branch continuation* (on the circle this is phase unwrapping).  For
+    ``i >= 1`` and a finite injectivity radius ``r`` at :math:`q_i`, the principal
+    edge :math:`e = \log_{q_i} q_{i+1}` is replaced by the other way round the
+    closed geodesic through it, :math:`e' = e - 2r\,e/|e|` (exact on spheres and
+    SO(n) one-parameter subgroups), when (a) :math:`e'` reaches :math:`q_{i+1}`,
+    :math:`d(\exp_{q_i} e', q_{i+1}) \le` ``REACH_RTOL`` :math:`|e'|` (2 %), and
+    (b) it lowers the discrete acceleration of the development,
+    :math:`\|e'/h_i - v_{i-1}\| < \|e/h_i - v_{i-1}\|` with :math:`v_{i-1}` the
+    previous edge's velocity at :math:`q_i`.  Otherwise the principal logarithm
+    is kept (always for ``i = 0`` and on manifolds with infinite injectivity
+    radius).  Transport along a continued edge uses the pole ladder through that
+    branch's midpoint.
+
+    *Convergence.*  The plain update :math:`q \leftarrow F(q) = \exp_q(P(q))` is
+    exact in one step on a flat manifold and contracts linearly otherwise, at a
+    rate that grows with the curvature times the squared length of the data
+    (about 0.25 per pass for geodesics of length 3 on the unit sphere at
+    ``lam = inf``, which then needs up to 20+ passes to reach 1e-10).  With
+    ``accelerate=True`` every update after the first is Anderson's type-II
+    mixing of the last ``ANDERSON_DEPTH = 3`` iterates in the chart
+    :math:`\log_q` (see :func:`_anderson`); it has the same fixed points and in
+    the tests reaches 1e-10 within 11 passes.  ``reference_steps`` records the
+    steps.
+
+    *Transport.*  ``M.transport(p, q, v)`` if the manifold provides it (along the
+    minimizing geodesic), else :func:`_pole_ladder` (2 exp + 2 log, exact on
+    symmetric spaces).
+
+    *Cost.*  Each pass carries every datum to every reference: ``n (n + 1)``
+    transports (about ``2 n^2`` exp and ``2 n^2`` log with the pole ladder) plus
+    ``O(n)`` exp/log for the chain, O(n^2) in all, vectorised over the batch and
+    over the data at each of the ``2n`` sequential chain steps; memory O(n) per
+    batch element plus the O(n^2) weight matrix.  The default (3 updates, 4
+    passes) costs about 4 times that.
+
+    References
+    ----------
+    P.-Y. Gousenbourger, E. Massart, P.-A. Absil, "Data fitting on manifolds with
+    composite Bézier-like curves and blended cubic splines", preprint 2018:
+    Section 5 (Definition 5.5, the blend reused here), Section 7.1 (the circle
+    example and the reference-point artefact), Section 8 (the open problems).
+    P. T. Fletcher, "Geodesic regression and the theory of least squares on
+    Riemannian manifolds", IJCV 105 (2013).  M. Lorenzi, X. Pennec, "Efficient
+    parallel transport of deformations in time series of images: from Schild's to
+    pole ladder", JMIV 50 (2014).
+
+    Examples
+    --------
+    The circle example of Section 7.1, where the blend's references distort the
+    data: the unrolled spline is the exact optimum there (17.74 in the paper's
+    metric, against 66.7 for the blend).
+
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> a = np.deg2rad([-120.0, 179.0, 0.0, 181.0, 120.0])
+    >>> y = np.stack([np.cos(a), np.sin(a)], axis=-1)
+    >>> curve = fit_unrolled(Sphere(1), np.arange(5.0), y, lam=1e-8)
+    >>> round(float(manifit.acceleration_norm(curve, 100)), 2)
+    17.74
+    >>> bool(np.allclose(curve(np.arange(5.0)), y, atol=1e-6))
+    True
+    """
+    from ._fit import _coerce_data
+
+    M = as_manifold(M)
+    t = check_times(t)
+    y = check_data(M, _coerce_data(M, y), len(t))
+    w = check_weights(w, len(t))
+    lam = check_lam(lam)
+    passes = _check_passes(passes)
+    tol = _check_tol(tol)
+    if not isinstance(accelerate, (bool, np.bool_)):
+        raise TypeError(f"`accelerate` must be a bool; got {type(accelerate).__name__}.")
+    converge = passes is None
+    max_updates = MAX_PASSES if converge else passes
+
+    n = len(t) - 1
+    W = weight_matrix(t, w, lam)
+    rows = 2 * np.arange(n + 1)[:, None] - 2 + np.arange(6)       # rows 2i-2 .. 2i+3
+    valid = (rows >= 0) & (rows <= 2 * n + 1)
+    wsel = W[np.clip(rows, 0, 2 * n + 1)] * valid[..., None]      # (n+1, 6, n+1)
+
+    q = np.array(y, dtype=float, copy=True)
+    steps = []
+    history = []                     # (q^j, F(q^j)) of the last updates
+    while True:
+        T, cont, ratio, dratio = _lift_unrolled(M, t, q, y, wsel)
+        if len(steps) == max_updates or (steps and steps[-1] < tol):
+            break
+        P = _knot_values(t, T)
+        x = _anderson(M, q, P, history) if accelerate else P
+        q_new = M.exp(q, x)
+        steps.append(float(np.max(M.dist(q_new, q))))
+        if accelerate:
+            history = (history + [(q, M.exp(q, P))])[-ANDERSON_DEPTH:]
+        q = q_new
+    _warn_cut(ratio, dratio)
+    if converge and not (steps and steps[-1] < tol):
+        warnings.warn(
+            f"the reference points of the unrolled spline did not settle within "
+            f"{MAX_PASSES} passes: the last step was {steps[-1]:.3g} >= tol = {tol:g}; "
+            "the curve is still C^1 and well defined but depends on the number of passes.",
+            UnrollingConvergenceWarning, stacklevel=2)
+    T = T * valid.reshape(valid.shape + (1,) * (T.ndim - 2))
+    return UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont)
