@@ -67,12 +67,11 @@ def _mp_reference(t, y, w, lam):
 
 
 @pytest.mark.parametrize("lam, atol", [(1e-6, 1e-13), (1.0, 1e-13), (1e3, 1e-13), (1e6, 1e-13),
-                                       (1e9, 1e-8), (1e12, 1e-8)])
+                                       (1e9, 1e-13), (1e12, 1e-13)])
 def test_machine_precision_against_extended_precision(lam, atol):
     """Very uneven spacings (h_max/h_min ~ 600) and heavy smoothing: SciPy's own
     B-spline solve loses digits there (we measured 2e-7 at lam = 1e6 and O(1) errors
-    at lam = 1e12); ours is at rounding level up to lam = 1e6 and within 1e-8 of
-    the exact solution beyond."""
+    at lam = 1e12); ours stays at rounding level."""
     rng = np.random.default_rng(0)
     n = 40
     t = np.sort(rng.uniform(0, 10, n))
@@ -136,3 +135,19 @@ def test_two_points_is_the_segment():
         g, dg = E.knot_values_and_slopes(t, y, np.ones(2), lam)
         np.testing.assert_array_equal(g, y)
         np.testing.assert_allclose(dg, [[1.0, -1.0]] * 2)
+
+
+@pytest.mark.parametrize("lam", [1e-4, 1e-2, 1.0, 100.0, 1e4])
+def test_nearly_coincident_times(lam):
+    """Two pairs of times 1e-7 apart (h_min/h_max ~ 3e-8): the Reinsch normal equations
+    lose every digit here (0.25 at lam = 100); the saddle-point solve does not."""
+    rng = np.random.default_rng(0)
+    n = 120
+    t = np.sort(rng.uniform(0, n, n))
+    t[50] = t[49] + 1e-6 * (t[51] - t[49])
+    t[80] = t[79] + 1e-7
+    y = rng.standard_normal(n)
+    w = rng.uniform(0.5, 2, n)
+    ref = _mp_reference(t, y, w, lam)
+    g, _ = E.knot_values_and_slopes(t, y[:, None], w, lam)
+    np.testing.assert_allclose(g[:, 0], ref, rtol=0, atol=1e-8)

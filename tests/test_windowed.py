@@ -129,3 +129,17 @@ def test_windowed_rows_spanning_all_data_equal_dense(monkeypatch, lam, tol, rtol
     scale = np.abs(dense.tangent_vectors).max()
     np.testing.assert_allclose(windowed.tangent_vectors, dense.tangent_vectors, rtol=0,
                                atol=rtol * scale)
+
+
+def test_very_uneven_times_warn_on_the_linear_time_path():
+    M = Sphere(2)
+    rng = np.random.default_rng(5)
+    n = 3100
+    t = np.cumsum(rng.uniform(0.5, 1.5, n))
+    t[1000] = t[999] + 1e-7
+    y = _random_walk(M, rng, n, 0.02)
+    with pytest.warns(manifit.AccuracyWarning, match=r"`t` is very unevenly spaced"):
+        manifit.make_smoothing_spline(M, t, y, lam=1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", manifit.AccuracyWarning)
+        manifit.make_smoothing_spline(M, t, y, lam=0.0)      # interpolation: exact rows

@@ -14,7 +14,7 @@ from ._diagnostics import (CountingManifold, acceleration_norm,
 from ._fit import METHODS, make_interp_spline, make_smoothing_spline
 from ._regression import GeodesicCurve, geodesic_regression
 from ._unrolled import UnrolledBlendedSpline, UnrollingConvergenceWarning, fit_unrolled
-from ._warnings import CutLocusWarning, ManifitWarning
+from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
 
 __version__ = "0.1.0"
 
@@ -26,6 +26,6 @@ __all__ = [
     "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",
     "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
     "objective", "CountingManifold",
-    "CutLocusWarning", "ManifitWarning",
+    "CutLocusWarning", "ManifitWarning", "AccuracyWarning",
     "__version__",
 ]

@@ -16,7 +16,7 @@ from ._curves import (BezierLikeCurve, BlendedCubicSpline, CompositeBezierCurve,
                       TangentSpaceSpline)
 from ._smoothing import fit_controls, weight_matrix
 from ._validation import check_data, check_lam, check_times, check_weights
-from ._warnings import CutLocusWarning
+from ._warnings import AccuracyWarning, CutLocusWarning
 from ._warnings import warn as _warn
 from .manifolds import Euclidean, as_manifold
 
@@ -158,13 +158,23 @@ def _tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
         T = x[np.clip(rows, 0, None)] - refs[:, None]
         return np.where(valid.reshape(valid.shape + (1,) * (T.ndim - 2)), T, 0.0)
     check = _CutLocusCheck(M)
+    h = np.diff(t)
+    uneven = h.max() / h.min() if len(h) else 1.0
+    dense_max = _DENSE_MAX if uneven <= 1e3 or lam == 0 else 2 * _DENSE_MAX
     ww = None
-    if n1 > _DENSE_MAX or tol > 0:
+    if n1 > dense_max or tol > 0:
         from ._windowed import WindowedWeights
 
         ww = WindowedWeights(t, w, lam, tol)
-        if n1 <= _DENSE_MAX and not (ww.worthwhile and np.isfinite(lam)):
-            ww = None   # few data, or weights that do not decay: the dense matrix is cheaper
+        good = ww.worthwhile and np.isfinite(lam) and (uneven <= 1e3 or lam == 0)
+        if n1 <= dense_max and not good:
+            ww = None   # few data, weights that do not decay, or very uneven times: dense
+        elif uneven > 1e5 and 0 < lam < np.inf:
+            _warn(f"`t` is very unevenly spaced (largest / smallest spacing = {uneven:.1e}); "
+                  "the linear-time weights come from the Reinsch normal equations, which lose "
+                  "accuracy there (about 1e-5 relative at 2.5e7).  Merge nearly coincident "
+                  "times or fit fewer than 3000 points at once for full accuracy.",
+                  AccuracyWarning)
     if ww is not None:
         T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids)
     else:

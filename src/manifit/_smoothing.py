@@ -31,22 +31,35 @@ with :math:`W = \mathrm{diag}(w)`.  Its stationarity conditions give
     (R + \mathrm{lam}\, Q^T W^{-1} Q)\,\gamma = Q^T y, \qquad
     g = y - \mathrm{lam}\, W^{-1} Q \gamma ,
 
-a symmetric positive definite pentadiagonal system, solved by a banded
-Cholesky factorisation (:func:`scipy.linalg.solveh_banded`) in O(n) per
-right-hand side, followed by two steps of iterative refinement on the
-original normal equations.  For large ``lam`` we solve for :math:`\eta = \mathrm{lam}\,\gamma`,
-:math:`(R/\mathrm{lam} + Q^T W^{-1} Q)\eta = Q^T y`, which stays well scaled and
-has the limit ``lam = inf`` (weighted least-squares straight line).  ``lam = 0``
-is the interpolating natural spline :math:`R\gamma = Q^T y`, :math:`g = y`,
-solved exactly.
-
-Bézier form.  On :math:`[t_i, t_{i+1}]` the spline is the cubic Bézier curve with
-control points :math:`(g_i, b_i^+, b_{i+1}^-, g_{i+1})`, where, with the knot
-slopes :math:`f'(t_i)` obtained from :math:`g` and :math:`\gamma`,
+the Reinsch normal equations.  They square the conditioning of ``Q`` (entries
+``1/h``) and lose every digit when two times nearly coincide, so manifit solves
+the equivalent saddle-point system in :math:`(g, \eta = \mathrm{lam}\,\gamma)`,
 
 .. math::
 
-    b_i^+ = g_i + \tfrac{h_i}{3} f'(t_i), \qquad b_{i+1}^- = g_{i+1} - \tfrac{h_i}{3} f'(t_{i+1}).
+    W g + Q \eta = W y, \qquad Q^T g - R\eta/\mathrm{lam} = 0 ,
+
+with the unknowns interleaved so that it is banded (3 sub- and super-diagonals),
+by banded LU with partial pivoting and one step of iterative refinement: O(n) per
+right-hand side, at rounding level against a 40-digit reference for ordinary
+spacings and for ``lam`` up to 1e12, where SciPy's B-spline solve loses digits.
+``lam = inf`` (:math:`R\eta/\mathrm{lam} = 0`) is the weighted least-squares
+straight line, solved in closed form; ``lam = 0`` is the interpolating natural
+spline :math:`R\gamma = Q^T y`, :math:`g = y`, solved exactly.
+
+Bézier form.  On :math:`[t_i, t_{i+1}]` the spline is the cubic Bézier curve with
+control points :math:`(g_i, b_i^+, b_{i+1}^-, g_{i+1})`, where, with the knot
+slopes :math:`f'(t_i)`,
+
+.. math::
+
+    b_i^+ = g_i + \tfrac{h_i}{3} f'(t_i)
+          = \tfrac{2 g_i + g_{i+1}}{3} - \tfrac{h_i^2}{18}(2\gamma_i + \gamma_{i+1}),
+    \qquad
+    b_{i+1}^- = g_{i+1} - \tfrac{h_i}{3} f'(t_{i+1})
+              = \tfrac{g_i + 2 g_{i+1}}{3} - \tfrac{h_i^2}{18}(\gamma_i + 2\gamma_{i+1})
+
+(the second forms, used in the code, need no division by :math:`h_i`).
 
 At an inner knot the junction point is the :math:`C^1` combination
 :math:`g_i = (h_i b_i^- + h_{i-1} b_i^+)/(h_{i-1} + h_i)` (the paper's (17) and
@@ -63,7 +76,7 @@ replaces it and is checked against SciPy in the test suite.)
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded
+from scipy.linalg import cho_solve_banded, cholesky_banded, solve_banded
 
 __all__ = []
 
@@ -102,10 +115,6 @@ def _system_bands(h, d, alpha, beta):
     return ab
 
 
-# Above this relative smoothing, iterative refinement is skipped (see _Smoother.values).
-_REFINE_MAX_REL = 1e8
-
-
 def _line_fit(t, y, w):
     """Weighted least-squares straight line (the ``lam = inf`` limit): values and slope."""
     tc = t - np.average(t, weights=w)
@@ -114,63 +123,108 @@ def _line_fit(t, y, w):
     return mean + tc[:, None] * slope, np.broadcast_to(slope, y.shape).copy()
 
 
+def _kkt_bands(h, w, alpha):
+    """The saddle-point system [[W, Q], [Q^T, -alpha R]] in (3, 3)-banded form.
+
+    Unknowns interleaved as (g_0, g_1, eta_1, g_2, eta_2, ..., eta_{n-1}, g_n),
+    with ``g_i`` at position ``2i - 1`` (``g_0`` at 0) and ``eta_j = lam gamma_j``
+    at ``2j``; ``alpha = 1/lam``.  Returns the bands and the positions of g.
+    """
+    n = len(h)
+    N = 2 * n
+    ab = np.zeros((7, N))
+    pg = np.concatenate([[0], 2 * np.arange(1, n + 1) - 1])
+    pc = 2 * np.arange(1, n)
+    ab[3, pg] = w
+    a, b, c = _q_bands(h)
+    for off, val in ((-1, a), (0, b), (1, c)):
+        rows = pg[np.arange(1, n) + off]
+        ab[3 + rows - pc, pc] += val
+        ab[3 + pc - rows, rows] += val
+    ab[3, pc] = -alpha * (h[:-1] + h[1:]) / 3.0
+    if n > 2:
+        ab[3 + pc[:-1] - pc[1:], pc[1:]] = -alpha * h[1:-1] / 6.0
+        ab[3 + pc[1:] - pc[:-1], pc[:-1]] = -alpha * h[1:-1] / 6.0
+    return ab, pg, pc
+
+
+def _band_matvec(ab, x, u=3):
+    """A @ x for A in LAPACK band storage ``ab[u + i - j, j] = A[i, j]``."""
+    N = ab.shape[1]
+    out = np.zeros_like(x)
+    for k in range(-(ab.shape[0] - 1 - u), u + 1):       # diagonal j - i = k
+        d = ab[u - k]
+        if k >= 0:
+            out[:N - k] += d[k:, None] * x[k:]
+        else:
+            out[-k:] += d[:N + k, None] * x[:N + k]
+    return out
+
+
 class _Smoother:
-    """Factorised Reinsch system for fixed (t, w, lam), applied to any data."""
+    r"""The smoothing spline for fixed (t, w, lam), applied to any data.
+
+    ``0 < lam < inf`` is solved in saddle-point form: the normal equations of
+    Reinsch, ``(R + lam Q^T W^{-1} Q) gamma = Q^T y``, square the conditioning of
+    ``Q`` (whose entries are ``1/h``) and fail for nearly coincident times, where
+    the smoothing problem itself is harmless.  The equivalent system
+
+    .. math::
+
+        \begin{pmatrix} W & Q \\ Q^T & -R/\mathrm{lam} \end{pmatrix}
+        \begin{pmatrix} g \\ \eta \end{pmatrix} =
+        \begin{pmatrix} W y \\ 0 \end{pmatrix}, \qquad \eta = \mathrm{lam}\,\gamma,
+
+    interleaved, is banded (3 sub- and super-diagonals) and solved by banded LU
+    with partial pivoting (LAPACK ``gbsv``), plus one step of iterative
+    refinement.  Against a 40-digit reference it is at rounding level for
+    ordinary spacings and within a few 1e-9 when two times nearly coincide
+    (``h_min / h_max = 1e-8``), where the normal equations lose every digit.
+    ``lam = 0`` (interpolation, ``R gamma = Q^T y``) and ``lam = inf`` (straight
+    line) are solved directly.
+    """
 
     def __init__(self, t, w, lam):
         h = np.diff(t)
-        self.h, self.n, self.w, self.d, self.lam = h, len(h), w, 1.0 / w, lam
+        self.t, self.h, self.n, self.w, self.d, self.lam = t, h, len(h), w, 1.0 / w, lam
         rb = _system_bands(h, self.d, 1.0, 0.0)[1:]   # R, tridiagonal (u = 1)
         self.r_chol = cholesky_banded(rb, check_finite=False)
-        # Relative size of roughness to fidelity: lam * mean(d) / mean(h)^3.
-        self.rel = lam * np.mean(self.d) / np.mean(h) ** 3
         if 0.0 < lam < np.inf:
-            self.eta_form = self.rel > 1.0
-            ab = (_system_bands(h, self.d, 1.0 / lam, 1.0) if self.eta_form
-                  else _system_bands(h, self.d, 1.0, lam))
-            self.a_chol = cholesky_banded(ab, check_finite=False)
+            self.kkt, self.pg, self.pc = _kkt_bands(h, w, 1.0 / lam)
 
     def second_derivatives(self, g):
         """Inner second derivatives of the natural interpolating spline of g: R^-1 Q^T g."""
         return cho_solve_banded((self.r_chol, False), _apply_qt(self.h, g), check_finite=False)
 
-    def _solve_once(self, y):
-        eta = cho_solve_banded((self.a_chol, False), _apply_qt(self.h, y), check_finite=False)
-        if not self.eta_form:
-            eta = eta * self.lam
-        return y - self.d[:, None] * _apply_q(self.h, eta, self.n)
-
-    def values(self, y, refine=2):
-        """Knot values g of the smoothing spline of y (shape (n+1, k)).
-
-        The pentadiagonal system is ill-conditioned for very uneven spacings
-        (its condition number grows like (h_max/h_min)^4), while the smoothing
-        problem itself is not.  Up to two steps of iterative refinement on the
-        original normal equations ``(W + lam K) g = W y``, ``K = Q R^-1 Q^T``
-        (R is well conditioned), bring g to near machine precision; they are
-        checked against an extended-precision reference in the tests.  For
-        extreme smoothing (``lam mean(1/w) / mean(h)^3 > 1e8``) the residual
-        ``lam K g`` can no longer be formed accurately and refinement is skipped
-        (the curve is then within about 1e-9 of the straight-line limit anyway).
-        """
+    def solve(self, y):
+        """Knot values g and inner second derivatives gamma of the spline of y (n+1, k)."""
         lam = self.lam
         if lam == 0.0:
-            return y.copy()
+            return y.copy(), self.second_derivatives(y)
         if np.isinf(lam):
-            return _line_fit(np.concatenate([[0.0], np.cumsum(self.h)]), y, self.w)[0]
-        g = self._solve_once(y)
-        if self.rel > _REFINE_MAX_REL:
-            return g
-        prev = np.inf
-        for _ in range(refine):
-            kg = _apply_q(self.h, self.second_derivatives(g), self.n)
-            r = self.w[:, None] * (y - g) - lam * kg
-            step = self._solve_once(self.d[:, None] * r)
-            size = np.max(np.abs(step))
-            if size >= prev:  # not contracting: the residual is at rounding level
-                break
-            g, prev = g + step, size
-        return g
+            return _line_fit(self.t, y, self.w)[0], np.zeros((self.n - 1, y.shape[1]))
+        rhs = np.zeros((2 * self.n, y.shape[1]))
+        rhs[self.pg] = self.w[:, None] * y
+        x = solve_banded((3, 3), self.kkt, rhs, check_finite=False)
+        x = x + solve_banded((3, 3), self.kkt, rhs - _band_matvec(self.kkt, x),
+                             check_finite=False)
+        return x[self.pg], x[self.pc] / lam
+
+    def values(self, y):
+        """Knot values g = S y of the smoothing spline of y (shape (n+1, k))."""
+        return self.solve(y)[0]
+
+
+def knot_values_and_second(t, y, w, lam):
+    """Knot values g and second derivatives gamma (zero at both ends), (n+1, k) each."""
+    n = len(t) - 1
+    y = np.asarray(y, dtype=float)
+    if n == 1:  # two points: the minimiser is the straight line through them
+        return y.copy(), np.zeros_like(y)
+    g, gam_in = _Smoother(t, w, lam).solve(y)
+    gam = np.zeros((n + 1, y.shape[1]))
+    gam[1:-1] = gam_in
+    return g, gam
 
 
 def knot_values_and_slopes(t, y, w, lam):
@@ -193,23 +247,27 @@ def knot_values_and_slopes(t, y, w, lam):
         ``f(t_i)`` and ``f'(t_i)``.
     """
     h = np.diff(t)
-    n = len(h)
-    y = np.asarray(y, dtype=float)
-    if n == 1:  # two points: the minimiser is the straight line through them
-        g = y.copy()
-        dg = np.repeat(np.diff(y, axis=0) / h[0], 2, axis=0)
-        return g, dg
-    if np.isinf(lam):
-        return _line_fit(t, y, w)
-    sm = _Smoother(t, w, lam)
-    g = sm.values(y)
-    gam = np.zeros((n + 1, y.shape[1]))
-    gam[1:-1] = sm.second_derivatives(g)
+    g, gam = knot_values_and_second(t, y, w, lam)
     slope = np.diff(g, axis=0) / h[:, None]
     dg = np.empty_like(g)
     dg[:-1] = slope - h[:, None] * (2.0 * gam[:-1] + gam[1:]) / 6.0
     dg[-1] = slope[-1] + h[-1] * (gam[-2] + 2.0 * gam[-1]) / 6.0
     return g, dg
+
+
+def controls_from_knots(t, g, gam):
+    """Control points ``X = (p_0, b_0^+, b_1^-, b_1^+, ..., b_n^-, p_n)`` from knot
+    values and second derivatives, without dividing by the spacings:
+    ``b_i^+ = (2 g_i + g_{i+1})/3 - h_i^2 (2 gamma_i + gamma_{i+1})/18`` and
+    ``b_i^- = (2 g_i + g_{i-1})/3 - h_{i-1}^2 (gamma_{i-1} + 2 gamma_i)/18``."""
+    h2 = (np.diff(t) ** 2)[:, None]
+    n = len(h2)
+    x = np.empty((2 * n + 2, g.shape[1]))
+    x[0] = g[0]
+    x[-1] = g[-1]
+    x[1:-1:2] = (2.0 * g[:-1] + g[1:]) / 3.0 - h2 * (2.0 * gam[:-1] + gam[1:]) / 18.0
+    x[2:-1:2] = (2.0 * g[1:] + g[:-1]) / 3.0 - h2 * (gam[:-1] + 2.0 * gam[1:]) / 18.0
+    return x
 
 
 def bezier_controls(t, g, dg):
@@ -227,8 +285,8 @@ def bezier_controls(t, g, dg):
 
 def fit_controls(t, y, w, lam):
     """Bézier control points of the smoothing spline of `y` (shape (n+1, k))."""
-    g, dg = knot_values_and_slopes(t, y, w, lam)
-    return bezier_controls(t, g, dg)
+    g, gam = knot_values_and_second(t, y, w, lam)
+    return controls_from_knots(t, g, gam)
 
 
 def weight_matrix(t, w, lam):

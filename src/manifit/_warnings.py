@@ -7,7 +7,7 @@ escalate every manifit warning with one filter::
     warnings.simplefilter("error", manifit.ManifitWarning)
 """
 
-__all__ = ["ManifitWarning", "CutLocusWarning"]
+__all__ = ["ManifitWarning", "CutLocusWarning", "AccuracyWarning"]
 
 
 class ManifitWarning(UserWarning):
@@ -19,6 +19,11 @@ class CutLocusWarning(ManifitWarning):
     distance reaches the injectivity radius, so the result depends on a documented
     but arbitrary choice of minimizing geodesic and may change abruptly under a small
     perturbation of the data."""
+
+
+class AccuracyWarning(ManifitWarning):
+    """The result is defined but computed with reduced accuracy (for example,
+    linear-time weights for times whose spacings differ by more than 1e5)."""
 
 
 def warn(message, category=ManifitWarning):
