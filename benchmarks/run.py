@@ -168,8 +168,10 @@ def bench_gcv(quick):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     if hasattr(mod, "run"):
-        for line in mod.run(quick=quick):
-            ROWS.append(str(line))
+        for r in mod.run(quick=quick):
+            line = ("  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                              for k, v in r.items()) if isinstance(r, dict) else str(r))
+            ROWS.append(line)
             print(line, flush=True)
 
 

@@ -96,8 +96,8 @@ def test_bad_lam(lam, err, match):
         fit(lam=lam)
 
 
-def test_lam_is_required_for_now():
-    with pytest.raises(ValueError, match=r"`lam` must be given"):
+def test_lam_none_needs_five_points():
+    with pytest.raises(ValueError, match=r"`t` must have at least 5 entries to choose `lam`"):
         fit(lam=None)
 
 

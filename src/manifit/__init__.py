@@ -12,6 +12,7 @@ from ._diagnostics import (CountingManifold, acceleration_norm,
                            finite_difference_acceleration, mean_squared_acceleration,
                            objective)
 from ._fit import METHODS, make_interp_spline, make_smoothing_spline
+from ._gcv import cross_validate, hat_diagonal, select_lam
 from ._regression import GeodesicCurve, geodesic_regression
 from ._unrolled import UnrolledBlendedSpline, UnrollingConvergenceWarning, fit_unrolled
 from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
@@ -21,6 +22,7 @@ __version__ = "0.1.0"
 __all__ = [
     "manifolds",
     "make_smoothing_spline", "make_interp_spline", "METHODS",
+    "cross_validate", "select_lam", "hat_diagonal",
     "ManifoldCurve", "BlendedCubicSpline", "CompositeBezierCurve", "BezierLikeCurve",
     "TangentSpaceSpline", "CircleSpline", "UnrolledBlendedSpline", "GeodesicCurve",
     "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",

@@ -274,7 +274,8 @@ def _check_method(method):
     return method
 
 
-def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-15):
+def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-15,
+                          criterion="gcv", k=5):
     r"""Fit a smooth curve on a manifold to time-labelled data.
 
     Parameters
@@ -290,9 +291,11 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
         (:func:`manifit.manifolds.to_rotation` turns the curve's values back).
     w : array_like, shape (n+1,), optional
         Positive weights of the data (default all ones).
-    lam : float
+    lam : float or None
         Smoothing parameter ``>= 0``: the weight of the roughness term, exactly as
-        in :func:`scipy.interpolate.make_smoothing_spline`.  ``lam = 0``
+        in :func:`scipy.interpolate.make_smoothing_spline`.  ``None`` (default)
+        chooses it by cross-validation (`criterion`); the choice and the scores
+        are then in ``curve.lam`` and ``curve.lam_search``.  ``lam = 0``
         interpolates (solved exactly); ``lam = inf`` gives the weighted
         least-squares straight line in each tangent space.  The paper's λ with
         unit-spaced times is ``lam = 1/λ`` (``lam = h**3/λ`` for spacing ``h``).
@@ -305,7 +308,13 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
         weights exceed it, which makes fitting linear in n (the weights decay
         exponentially away from the diagonal).  The curve then agrees with the
         full construction to about 1e-13 relative; ``tol=0`` uses every datum
-        in every tangent space (the paper's n(n+1) logarithms, O(n^2) memory).
+        in every tangent space (the paper's n(n+1) logarithms).
+    criterion : {"gcv", "loo", "kfold"}, optional
+        How ``lam=None`` chooses ``lam`` (see :func:`manifit.select_lam`):
+        generalized cross-validation (default, SciPy's criterion with manifold
+        residuals ``dist(B(t_i), y_i)``), leave-one-out, or k-fold.
+    k : int, optional
+        Number of folds for ``criterion="kfold"`` (default 5).
 
     Returns
     -------
@@ -400,8 +409,21 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     t = check_times(t)
     y = check_data(M, _coerce_data(M, y), len(t))
     w = check_weights(w, len(t))
-    lam = check_lam(lam)
     tol = _check_tol(tol)
+    if lam is None:
+        from ._gcv import MIN_POINTS, _check_criterion, _check_k, _select_lam
+
+        criterion = _check_criterion(criterion)
+        if len(t) < MIN_POINTS:
+            raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
+                             f"cross-validation (`lam=None`); got {len(t)}.  Pass `lam`.")
+        k = _check_k(k, len(t)) if criterion == "kfold" else k
+        chosen, grid, scores = _select_lam(M, t, y, w, method, criterion, k)
+        curve = _FITTERS[method](M, t, y, w, float(chosen), tol)
+        curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
+        curve._lam_criterion = criterion
+        return curve
+    lam = check_lam(lam)
     return _FITTERS[method](M, t, y, w, lam, tol)
 
 
