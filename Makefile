@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: demo test bench clean
+.PHONY: demo test test-slow bench reproduce clean
 
 $(VENV)/.base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -21,8 +21,14 @@ demo: $(VENV)/.base
 test: $(VENV)/.test
 	$(BIN)/python -m pytest src tests
 
+test-slow: $(VENV)/.test
+	$(BIN)/python -m pytest src tests -m slow
+
 bench: $(VENV)/.base
 	$(BIN)/python benchmarks/run.py
 
+reproduce: $(VENV)/.base
+	$(BIN)/manifit reproduce --section all
+
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache manifit-demo
+	rm -rf $(VENV) build src/*.egg-info .pytest_cache manifit-demo manifit-reproduce

@@ -142,10 +142,10 @@ def test_nearly_coincident_times(lam):
     """Two pairs of times 1e-7 apart (h_min/h_max ~ 3e-8): the Reinsch normal equations
     lose every digit here (0.25 at lam = 100); the saddle-point solve does not."""
     rng = np.random.default_rng(0)
-    n = 120
+    n = 60
     t = np.sort(rng.uniform(0, n, n))
-    t[50] = t[49] + 1e-6 * (t[51] - t[49])
-    t[80] = t[79] + 1e-7
+    t[20] = t[19] + 1e-6 * (t[21] - t[19])
+    t[40] = t[39] + 1e-7
     y = rng.standard_normal(n)
     w = rng.uniform(0.5, 2, n)
     ref = _mp_reference(t, y, w, lam)

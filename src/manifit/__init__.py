@@ -5,7 +5,7 @@ and :func:`make_interp_spline` return a callable curve; ``lam`` is SciPy's
 smoothing parameter (the paper's λ with unit-spaced times is ``lam = 1/λ``).
 """
 
-from . import manifolds
+from . import manifolds, plot
 from ._curves import (BezierLikeCurve, BlendedCubicSpline, CircleSpline,
                       CompositeBezierCurve, ManifoldCurve, TangentSpaceSpline)
 from ._diagnostics import (CountingManifold, acceleration_norm,
@@ -13,14 +13,24 @@ from ._diagnostics import (CountingManifold, acceleration_norm,
                            objective)
 from ._fit import METHODS, make_interp_spline, make_smoothing_spline
 from ._gcv import cross_validate, hat_diagonal, select_lam
+from ._io import load, save
 from ._regression import GeodesicCurve, geodesic_regression
 from ._unrolled import UnrolledBlendedSpline, UnrollingConvergenceWarning, fit_unrolled
 from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
 
 __version__ = "0.1.0"
 
+
+def _save_method(self, path):
+    """Write the curve to a versioned ``.npz`` file (see :func:`manifit.save`);
+    ``manifit.load(path)`` reads it back exactly."""
+    return save(self, path)
+
+
+ManifoldCurve.save = _save_method
+
 __all__ = [
-    "manifolds",
+    "manifolds", "plot", "load", "save",
     "make_smoothing_spline", "make_interp_spline", "METHODS",
     "cross_validate", "select_lam", "hat_diagonal",
     "ManifoldCurve", "BlendedCubicSpline", "CompositeBezierCurve", "BezierLikeCurve",

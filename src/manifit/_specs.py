@@ -60,7 +60,7 @@ _ENTRIES = {
                      2, lambda a, k: _cls("FixedRankPSD")(*a, **k), ("FixedRankPSD",)),
     "se3": ("se3", "rigid motions SE(3) as 4x4 homogeneous matrices",
             0, _se3_factory, ("SE3", "SE")),
-    "quaternions": ("quaternions", "unit quaternions (w, x, y, z) as rotations, q ~ -q",
+    "quaternions": ("quaternions", "unit quaternions (x, y, z, w) as rotations, q ~ -q",
                     0, lambda a, k: _cls("Quaternions", "UnitQuaternions")(**k),
                     ("Quaternions", "UnitQuaternions")),
     "hyperbolic": ("hyperbolic:N", "hyperbolic space H^N, hyperboloid model in R^(N+1)",

@@ -120,7 +120,9 @@ def sphere(curve, data=None, ax=None, *, num=400, control_points=True, wireframe
     _check_curve(curve)
     M = _base(curve.manifold)
     _require(curve, tuple(M.point_shape) == (3,), "Sphere(2)", "sphere")
-    ax = _axes(ax, "3d")
+    if ax is None:
+        ax = _axes(None, "3d")
+        ax.figure.subplots_adjust(left=0, right=1, bottom=0, top=1)
     if wireframe and not getattr(ax, "_manifit_sphere", False):
         u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 37), np.linspace(0, np.pi, 19))
         ax.plot_wireframe(np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v),
@@ -143,7 +145,7 @@ def sphere(curve, data=None, ax=None, *, num=400, control_points=True, wireframe
         centre = centre / np.linalg.norm(centre)
         ax.view_init(elev=float(np.degrees(np.arcsin(np.clip(centre[2], -1, 1)))),
                      azim=float(np.degrees(np.arctan2(centre[1], centre[0]))))
-    ax.set_box_aspect((1, 1, 1), zoom=1.25)
+    ax.set_box_aspect((1, 1, 1))
     ax.set(xlim=(-1, 1), ylim=(-1, 1), zlim=(-1, 1))
     ax.set_axis_off()
     return ax
@@ -219,18 +221,19 @@ def _rotations(M, p):
     if ps == (4,) and "quat" in name.lower():
         from scipy.spatial.transform import Rotation
 
-        q = p.reshape(-1, 4)                                     # (w, x, y, z)
-        return Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix(), None
+        q = p.reshape(-1, 4)                     # (x, y, z, w), SciPy's scalar-last order
+        return Rotation.from_quat(q).as_matrix(), None
     return None, None
 
 
-def frames(curve, data=None, ax=None, *, num=9, scale=None, path=True):
+def frames(curve, data=None, ax=None, *, num=None, scale=None, path=True):
     """Draw rotations or poses as moving body frames (x red, y green, z blue).
 
-    For ``SO(3)`` (and unit quaternions) the frame at time ``s`` is drawn with
-    its origin at ``(s, 0, 0)``: the rotation is read off the orientation of the
-    three arrows.  For ``SE(3)`` the origin is the pose's translation and the
-    path of the origin is drawn.
+    For ``SO(3)`` (and unit quaternions) the frame at time ``s`` is drawn in a
+    2-D Axes with its origin at ``(s, 0)``, its three axes seen from a fixed
+    oblique camera (elevation 20, azimuth -60 degrees): the rotation is read off
+    the orientation of the arrows.  For ``SE(3)`` the frames are drawn in a
+    3-D Axes at the poses' translations, with the path of the origin.
 
     Parameters
     ----------
@@ -238,9 +241,10 @@ def frames(curve, data=None, ax=None, *, num=9, scale=None, path=True):
         A curve on ``SO(3)``, ``SE(3)`` or the unit quaternions (batch: first curve).
     data : array_like or (t, y), optional
         Data frames, drawn thin and dashed at their times.
-    ax : Axes3D, optional
-    num : int
-        Number of frames along the curve.
+    ax : Axes (SO(3), quaternions) or Axes3D (SE(3)), optional
+    num : int, optional
+        Number of frames along the curve, equally spaced in time (default: one
+        at every knot when there are at most 20, else 12).
     scale : float, optional
         Length of the arrows (default: a fraction of the spacing of the frames).
     path : bool
@@ -248,32 +252,29 @@ def frames(curve, data=None, ax=None, *, num=9, scale=None, path=True):
 
     Returns
     -------
-    Axes3D
+    Axes or Axes3D
     """
     _check_curve(curve)
     M = _base(curve.manifold)
-    num = int(num)
-    s = np.linspace(*curve.domain, num)
+    if num is None:
+        s = np.asarray(curve.t, dtype=float) if len(curve.t) <= 20 else \
+            np.linspace(*curve.domain, 12)
+    else:
+        s = np.linspace(*curve.domain, int(num))
+    num = len(s)
     R, o = _rotations(M, curve(s).reshape((num, -1) + tuple(M.point_shape))[:, 0])
     _require(curve, R is not None, "SO(3), SE(3) or the unit quaternions", "frames")
     along_t = o is None
-    if ax is None:
-        ax = _axes(None, "3d")
-        ax.figure.set_size_inches(10.0, 4.0) if along_t else None
-    step = (s[-1] - s[0]) / max(num - 1, 1)
-    if along_t:
-        o = np.stack([s - s[0], np.zeros(num), np.zeros(num)], -1)
-        ax.plot([o[0, 0], o[-1, 0]], [0, 0], [0, 0], color="0.6", linewidth=0.8)
-        default = 0.8 * step
-    else:
-        ext = float(np.ptp(o, axis=0).max()) if num > 1 else 1.0
-        default = 0.6 * (ext if ext > 0 else 1.0) / max(num - 1, 1)
-        if path:
-            _, b = _samples(curve, 400)
-            _, oo = _rotations(M, b[:, 0])
-            ax.plot(*oo.T, color="0.5", linewidth=1)
-    scale = default if scale is None else float(scale)
     cols = ("#d62728", "#2ca02c", "#1f77b4")
+    if along_t:
+        return _frames_along_t(ax, s, R, curve, data, M, scale, cols)
+    ax = _axes(ax, "3d")
+    ext = float(np.ptp(o, axis=0).max()) if num > 1 else 1.0
+    scale = 0.6 * (ext if ext > 0 else 1.0) / max(num - 1, 1) if scale is None else float(scale)
+    if path:
+        _, b = _samples(curve, 400)
+        _, oo = _rotations(M, b[:, 0])
+        ax.plot(*oo.T, color="0.5", linewidth=1)
     for k in range(num):
         for a in range(3):
             ax.quiver(*o[k], *(scale * R[k][:, a]), color=cols[a], linewidth=1.8,
@@ -290,17 +291,61 @@ def frames(curve, data=None, ax=None, *, num=9, scale=None, path=True):
                           linestyle="--", alpha=0.5, arrow_length_ratio=0.1)
     allp = np.concatenate([o, od])
     lo, hi = allp.min(0) - scale, allp.max(0) + scale
-    if along_t:
-        ax.set(xlim=(lo[0], hi[0]), ylim=(-scale, scale), zlim=(-scale, scale),
-               xlabel="t", yticks=[], zticks=[])
-        ax.set_box_aspect((hi[0] - lo[0], 2 * scale, 2 * scale), zoom=1.9)
-        ax.view_init(elev=25, azim=-75)
-    else:
-        half = 0.5 * (hi - lo).max()
-        mid = 0.5 * (hi + lo)
-        ax.set(xlim=(mid[0] - half, mid[0] + half), ylim=(mid[1] - half, mid[1] + half),
-               zlim=(mid[2] - half, mid[2] + half), xlabel="x", ylabel="y", zlabel="z")
-        ax.set_box_aspect((1, 1, 1))
+    half = 0.5 * (hi - lo).max()
+    mid = 0.5 * (hi + lo)
+    ax.set(xlim=(mid[0] - half, mid[0] + half), ylim=(mid[1] - half, mid[1] + half),
+           zlim=(mid[2] - half, mid[2] + half), xlabel="x", ylabel="y", zlabel="z")
+    ax.set_box_aspect((1, 1, 1))
+    return ax
+
+
+def _screen(elev=20.0, azim=-60.0):
+    """Rows: screen x and y directions of a camera at (elev, azim) degrees."""
+    e, a = np.radians(elev), np.radians(azim)
+    right = np.array([-np.sin(a), np.cos(a), 0.0])
+    view = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    up = np.cross(view, right)
+    return np.stack([right, up])
+
+
+def _frames_along_t(ax, s, R, curve, data, M, scale, cols):
+    """Rotations as frames at (s, 0) in a 2-D Axes, in a fixed oblique view."""
+    if ax is None:
+        ax = _axes(None)
+        ax.figure.set_size_inches(10.0, 3.2)
+    num = len(s)
+    step = float(np.min(np.diff(s))) if num > 1 else 1.0
+    scale = 0.42 * step if scale is None else float(scale)
+    V = _screen()
+    names = ("x", "y", "z")
+    ax.axhline(0.0, color="0.85", linewidth=0.8, zorder=0)
+    for k in range(num):
+        ends = scale * (V @ R[k])                      # (2, 3): screen coords of the axes
+        depth = np.cross(V[0], V[1]) @ R[k]            # towards the viewer: drawn last
+        for a in np.argsort(depth):
+            ax.annotate("", xy=(s[k] + ends[0, a], ends[1, a]), xytext=(s[k], 0.0),
+                        arrowprops=dict(arrowstyle="-|>", color=cols[a], lw=2.0,
+                                        shrinkA=0, shrinkB=0))
+    td, y = _data(curve, data)
+    if y is not None:
+        Rd, _ = _rotations(M, y[:, 0])
+        for k in range(len(td)):
+            ends = scale * (V @ Rd[k])
+            for a in range(3):
+                ax.plot([td[k], td[k] + ends[0, a]], [0.0, ends[1, a]], "--", color="k",
+                        linewidth=1.0, alpha=0.8, zorder=4)
+            ax.plot(td[k], 0.0, "o", color=_DATA, markersize=4, zorder=5)
+    for a in range(3):
+        ax.plot([], [], color=cols[a], label=f"body {names[a]} axis")
+    if y is not None:
+        ax.plot([], [], "--", color="k", label="data frames")
+    ax.legend(loc="upper center", fontsize="small", ncol=4, frameon=False,
+              bbox_to_anchor=(0.5, -0.32))
+    ax.set_aspect("equal")
+    ax.set(xlim=(s[0] - 1.3 * scale, s[-1] + 1.3 * scale), ylim=(-1.3 * scale, 1.3 * scale),
+           xlabel="t", yticks=[])
+    for side in ("left", "right", "top"):
+        ax.spines[side].set_visible(False)
     return ax
 
 
@@ -351,7 +396,9 @@ def ellipses(curve, data=None, ax=None, *, num=None, size=0.8):
     step = (s[-1] - s[0]) / max(num - 1, 1)
     f = 0.5 * size * step / rmax
     if k == 2:
-        ax = _axes(ax)
+        if ax is None:
+            ax = _axes(None)
+            ax.figure.set_size_inches(10.0, 2.8)
         cmap = _mpl().colormaps["viridis"]
         for i in range(num):
             e = f * _ellipse_xy(P[i])
@@ -362,9 +409,13 @@ def ellipses(curve, data=None, ax=None, *, num=None, size=0.8):
                 e = f * _ellipse_xy(Y[i])
                 ax.plot(td[i] + e[0], e[1], "--", color=_DATA, linewidth=1.2)
         ax.set_aspect("equal")
-        ax.set(xlabel="t", yticks=[])
+        ax.set(xlim=(s[0] - step, s[-1] + step), ylim=(-0.6 * step, 0.6 * step), xlabel="t",
+               yticks=[])
         return ax
-    ax = _axes(ax, "3d")
+    if ax is None:
+        ax = _axes(None, "3d")
+        ax.figure.set_size_inches(10.0, 3.6)
+        ax.figure.subplots_adjust(left=0, right=1, bottom=0, top=1)
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
     sph = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)])
     cmap = _mpl().colormaps["viridis"]
@@ -378,10 +429,11 @@ def ellipses(curve, data=None, ax=None, *, num=None, size=0.8):
             lam, U = np.linalg.eigh(Y[i])
             e = f * np.einsum("ij,jkl->ikl", U * np.sqrt(np.maximum(lam, 0)), sph)
             ax.plot_wireframe(td[i] + e[0], e[1], e[2], color=_DATA, linewidth=0.4)
-    half = 0.5 * (s[-1] - s[0]) + step
-    mid = 0.5 * (s[0] + s[-1])
-    ax.set(xlim=(mid - half, mid + half), ylim=(-half, half), zlim=(-half, half), xlabel="t")
-    ax.set_box_aspect((1, 1, 1))
+    lo, hi, r = s[0] - 0.6 * step, s[-1] + 0.6 * step, 0.6 * step
+    ax.set(xlim=(lo, hi), ylim=(-r, r), zlim=(-r, r), xlabel="t", yticks=[], zticks=[])
+    ax.set_box_aspect((hi - lo, 2 * r, 2 * r))
+    ax.set_proj_type("ortho")
+    ax.view_init(elev=20, azim=-75)
     return ax
 
 
