@@ -234,13 +234,7 @@ def _cmd_fit(args):
         raise InputError(f"--manifold {args.manifold!r}: {exc}") from None
     spec = spec_of(M)
     t, y, where = read_data(args.data, M, spec, project=args.project)
-    try:
-        curve = make_smoothing_spline(M, t, y, lam=args.lam, method=args.method)
-    except ValueError as exc:
-        if "`lam` must be given" in str(exc):
-            raise InputError("--lam is required: a float >= 0 (0 interpolates; larger is "
-                             "smoother)") from None
-        raise
+    curve = make_smoothing_spline(M, t, y, lam=args.lam, method=args.method)
     out = args.output or os.path.splitext(args.data)[0] + ".npz"
     if os.path.abspath(out) == os.path.abspath(args.data):
         raise InputError(f"-o {out}: would overwrite the data file")
@@ -360,7 +354,8 @@ def _parser():
     f.add_argument("--manifold", "-m", required=True, metavar="SPEC",
                    help="the manifold, e.g. so3, sphere:2, spd:3 (list below)")
     f.add_argument("--lam", type=float, default=None,
-                   help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates)")
+                   help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates; "
+                        "default: chosen by generalized cross-validation)")
     f.add_argument("--method", default="blend", choices=list(METHODS))
     f.add_argument("--project", action="store_true",
                    help="project the points onto the manifold first (rounded CSV values)")
