@@ -76,7 +76,8 @@ replaces it and is checked against SciPy in the test suite.)
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded, solve_banded
+from scipy.linalg import cho_solve_banded, cholesky_banded
+from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 __all__ = []
 
@@ -191,6 +192,16 @@ class _Smoother:
         self.r_chol = cholesky_banded(rb, check_finite=False)
         if 0.0 < lam < np.inf:
             self.kkt, self.pg, self.pc = _kkt_bands(h, w, 1.0 / lam)
+            # LU with partial pivoting, once (LAPACK gbtrf needs 3 extra rows for fill-in).
+            ab = np.zeros((10, self.kkt.shape[1]))
+            ab[3:] = self.kkt
+            self._lu, self._piv, info = dgbtrf(ab, 3, 3)
+            if info != 0:  # pragma: no cover - the saddle-point matrix is nonsingular
+                raise np.linalg.LinAlgError(f"banded LU failed (info = {info})")
+
+    def _lu_solve(self, b):
+        x, info = dgbtrs(self._lu, 3, 3, b, self._piv)
+        return x
 
     def second_derivatives(self, g):
         """Inner second derivatives of the natural interpolating spline of g: R^-1 Q^T g."""
@@ -205,9 +216,8 @@ class _Smoother:
             return _line_fit(self.t, y, self.w)[0], np.zeros((self.n - 1, y.shape[1]))
         rhs = np.zeros((2 * self.n, y.shape[1]))
         rhs[self.pg] = self.w[:, None] * y
-        x = solve_banded((3, 3), self.kkt, rhs, check_finite=False)
-        x = x + solve_banded((3, 3), self.kkt, rhs - _band_matvec(self.kkt, x),
-                             check_finite=False)
+        x = self._lu_solve(rhs)
+        x = x + self._lu_solve(rhs - _band_matvec(self.kkt, x))
         return x[self.pg], x[self.pc] / lam
 
     def values(self, y):
