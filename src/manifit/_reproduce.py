@@ -225,7 +225,7 @@ def section_72(out_dir=None, figures=True, n_sets=100):
     sec.tables.append(Table(
         f"Distance to scipy.interpolate.make_smoothing_spline (lam = {lam}, {n_sets} data sets)",
         ["paper name", "method", "paper: is B*", "max |B - B*| (seed 0)",
-         f"max |B - B*| (all)", "max ||B'| - |B*'||", "max |B - B*| at t = k/2", "verdict"],
+         "max |B - B*| (all)", "max ||B'| - |B*'||", "max |B - B*| at t = k/2", "verdict"],
         rows,
         note="Data: six points of R² with N(0, 1) coordinates at t = 0..5 "
              "(np.random.default_rng(seed), seeds 0..{}); distances on 1001 points. "
@@ -716,12 +716,6 @@ def section_tables(out_dir=None, rng=0):
     props = ["(i) interpolation as lam -> 0", "(ii) C¹ (differentiable)",
              "(iii) natural spline when M = R^m", "(iv) only exp and log",
              "(v) O(n) tangent vectors", "(vi) O(1) exp/log per evaluation"]
-    how = [lambda d: f"err S² {d['interp_s2']:.0e}, circle {d['interp_circle']:.0e}",
-           lambda d: f"jump {d['c1_jump']:.0e}",
-           lambda d: f"|B - SciPy| {d['scipy']:.0e}",
-           lambda d: "exp/log only",
-           lambda d: "counts " + "/".join(map(str, d["tangent_counts"])),
-           lambda d: "per eval " + "/".join(f"{a:g}+{b:g}" for a, b in d["eval_counts"])]
     rows = []
     for k, prop in enumerate(props):
         row = [prop]

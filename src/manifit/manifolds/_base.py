@@ -251,3 +251,16 @@ def _size_tuple(size):
     if np.ndim(size) == 0:
         return (int(size),)
     return tuple(int(s) for s in size)
+
+
+def _check_int(value, name, minimum):
+    """An integer argument of a manifold constructor, at least `minimum`."""
+    import operator
+
+    try:
+        value = operator.index(value)
+    except TypeError:
+        raise TypeError(f"`{name}` must be an integer; got {value!r}.") from None
+    if value < minimum:
+        raise ValueError(f"`{name}` must be >= {minimum}; got {name} = {value}.")
+    return value

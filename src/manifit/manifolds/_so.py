@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import operator
-
 import numpy as np
 import scipy.linalg
 
-from ._base import Manifold, _size_tuple
+from ._base import Manifold, _check_int, _size_tuple
 
 __all__ = ["SO"]
 
@@ -155,13 +153,7 @@ class SO(Manifold):
     """
 
     def __init__(self, n):
-        try:
-            n = operator.index(n)
-        except TypeError:
-            raise TypeError(f"`n` must be an integer; got {n!r}.") from None
-        if n < 2:
-            raise ValueError(f"`n` must be >= 2; got n = {n}.")
-        self.n = n
+        self.n = n = _check_int(n, "n", 2)
         self.point_shape = (n, n)
 
     @property

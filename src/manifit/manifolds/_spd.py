@@ -3,11 +3,10 @@ log-Euclidean metric."""
 
 from __future__ import annotations
 
-import operator
 
 import numpy as np
 
-from ._base import Manifold, _size_tuple
+from ._base import Manifold, _check_int, _size_tuple
 from ._linalg import _finite_or_zero, _mT, _require_point_shape, _sym
 
 __all__ = ["SPD"]
@@ -121,12 +120,7 @@ class SPD(Manifold):
     """
 
     def __init__(self, n, metric="affine"):
-        try:
-            n = operator.index(n)
-        except TypeError:
-            raise TypeError(f"`n` must be an integer; got {n!r}.") from None
-        if n < 1:
-            raise ValueError(f"`n` must be >= 1; got n = {n}.")
+        n = _check_int(n, "n", 1)
         if metric not in _METRICS:
             raise ValueError(f"`metric` must be one of {_METRICS}; got metric = {metric!r}.")
         self.n = n

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import operator
-
 import numpy as np
 
-from ._base import Manifold, _size_tuple
+from ._base import Manifold, _check_int, _size_tuple
 
 __all__ = ["Sphere"]
 
@@ -54,13 +52,7 @@ class Sphere(Manifold):
     """
 
     def __init__(self, n):
-        try:
-            n = operator.index(n)
-        except TypeError:
-            raise TypeError(f"`n` must be an integer; got {n!r}.") from None
-        if n < 1:
-            raise ValueError(f"`n` must be >= 1; got n = {n}.")
-        self.n = n
+        self.n = n = _check_int(n, "n", 1)
         self.point_shape = (n + 1,)
 
     @property
