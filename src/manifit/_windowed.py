@@ -224,14 +224,15 @@ class WindowedWeights:
     def _to_weights(self, z, knots, c_idx, c_coef):
         """W row = c + Q z on the knots knots[0]-1 .. knots[-1]+1."""
         n = self.n
-        hh = np.concatenate([[np.inf], self.h, [np.inf]])   # hh[k + 1] = h_k, inf outside
         N, L = z.shape
         kn = knots[:, 0:1] - 1 + np.arange(L + 2)          # output knots
         zp = np.zeros((N, L + 4))
         zp[:, 2:-2] = z                                     # zp[:, p + 1] at knot kn[:, p]
-        hl = hh[np.clip(kn - 1, -1, n) + 1]                 # h_{k-1}
-        hr = hh[np.clip(kn, -1, n) + 1]                     # h_k
-        wrow = zp[:, :-2] / hl - zp[:, 1:-1] * (1.0 / hl + 1.0 / hr) + zp[:, 2:] / hr
+        # ih[k + 1] = 1 / h_k (0 outside the data); one gather serves both sides.
+        ih = np.concatenate([[0.0], 1.0 / self.h, [0.0]])
+        inv = ih[np.clip(kn[:, 0:1] + np.arange(L + 3), 0, n + 1)]   # 1/h_{k-1} at column p
+        il, ir = inv[:, :-1], inv[:, 1:]
+        wrow = zp[:, :-2] * il - zp[:, 1:-1] * (il + ir) + zp[:, 2:] * ir
         ar = np.arange(N)
         for a in range(2):
             wrow[ar, c_idx[:, a] - kn[:, 0]] += c_coef[:, a]

@@ -10,7 +10,9 @@ __all__ = ["Sphere"]
 
 
 def _norm(x, keepdims=True):
-    return np.sqrt(np.sum(x * x, axis=-1, keepdims=keepdims))
+    # einsum is 2-3 times faster than sum(x * x) over a short last axis
+    r = np.sqrt(np.einsum("...i,...i->...", x, x))
+    return r[..., None] if keepdims else r
 
 
 class Sphere(Manifold):
@@ -71,7 +73,7 @@ class Sphere(Manifold):
         q = np.asarray(q, dtype=float)
         d = q - p
         theta = 2.0 * np.arctan2(_norm(d), _norm(q + p))
-        u = d - np.sum(p * d, axis=-1, keepdims=True) * p
+        u = d - np.einsum("...i,...i->...", p, d)[..., None] * p
         nu = _norm(u)
         with np.errstate(invalid="ignore", divide="ignore"):
             v = np.where(nu > 0.0, u * (theta / np.where(nu > 0.0, nu, 1.0)), 0.0)
@@ -88,7 +90,8 @@ class Sphere(Manifold):
         return v
 
     def inner(self, p, u, v):
-        return np.sum(np.asarray(u, dtype=float) * np.asarray(v, dtype=float), axis=-1)
+        u, v = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
+        return np.einsum("...i,...i->...", u, v)
 
     def dist(self, p, q):
         p = np.asarray(p, dtype=float)
