@@ -119,3 +119,16 @@ def test_progress_counter(capsys):
     bar.update()
     bar.close()
     R._Progress(3, "y", enabled=False).update()
+
+
+def test_section_8_unrolled_quick():
+    from manifit._reproduce import section_unrolled
+
+    sec = section_unrolled(None, n_sets=30)
+    circle = sec.numbers["circle"]
+    assert abs(circle[("circle S^1", "unrolled")] - 17.74) < 0.01
+    assert abs(circle[("equator of S^2", "unrolled")] - 17.74) < 0.01
+    assert abs(circle[("circle S^1", "blend")] - 66.7) < 0.05
+    for ratio, acc in sec.numbers["regression"]:
+        assert ratio < 1.0 and acc < 1e-9
+    assert sec.numbers["ratio_73"] < 1.0 and sec.numbers["lower_73"] >= 0.9

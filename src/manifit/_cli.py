@@ -333,7 +333,8 @@ def _parser():
 
     r = sub.add_parser("reproduce", help="the paper's Section 7 and Tables 1-3 beside ours")
     r.add_argument("--section", default="all",
-                   choices=["7.1", "7.2", "7.3", "7.4", "tables", "all"])
+                   choices=["7.1", "7.2", "7.3", "7.4", "tables", "8", "all"],
+                   help="8: beyond the paper, the unrolled blended spline")
     r.add_argument("--quick", action="store_true", help="fewer data sets (under 2 minutes)")
     r.add_argument("--out", default="manifit-reproduce",
                    help="output folder (default manifit-reproduce)")
