@@ -473,8 +473,12 @@ def test_kendall_validation():
     np.testing.assert_array_equal(M.check_point(np.stack([x, x + 0.1, 2 * x])), [True, False, False])
     with pytest.raises(ValueError, match=r"point_shape = \(3, 2\)"):
         M.check_point(np.ones((2, 3)))
-    with pytest.raises(ValueError, match="`k` and `m`"):
+    with pytest.raises(ValueError, match="`k` must be >= 3; got k = 2"):
         Kendall(2, 2)
+    with pytest.raises(ValueError, match="`m` must be >= 2; got m = 1"):
+        Kendall(4, 1)
+    with pytest.raises(TypeError, match="`k` must be an integer"):
+        Kendall(4.5, 2)
 
 
 # ---------------------------------------------------------------------- Product

@@ -6,8 +6,15 @@ import operator
 
 import numpy as np
 
-from ._base import Manifold, _size_tuple
-from ._linalg import _finite_or_zero, _horizontal, _mT, _procrustes, _require_point_shape, _sym
+from ._base import Manifold, _check_int, _size_tuple
+from ._linalg import (
+    _finite_or_zero,
+    _horizontal,
+    _mT,
+    _procrustes,
+    _require_point_shape,
+    _sym,
+)
 
 __all__ = ["FixedRankPSD", "factor_from_covariance", "covariance_from_factor"]
 
@@ -150,11 +157,8 @@ class FixedRankPSD(Manifold):
     """
 
     def __init__(self, p, q):
-        try:
-            p, q = operator.index(p), operator.index(q)
-        except TypeError:
-            raise TypeError(f"`p` and `q` must be integers; got p = {p!r}, q = {q!r}.") from None
-        if not 1 <= q <= p:
+        p, q = _check_int(p, "p", 1), _check_int(q, "q", 1)
+        if not q <= p:
             raise ValueError(f"`q` must satisfy 1 <= q <= p; got p = {p}, q = {q}.")
         self.p = p
         self.q = q

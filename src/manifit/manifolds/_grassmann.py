@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import operator
-
 import numpy as np
 
-from ._base import Manifold, _size_tuple
+from ._base import Manifold, _check_int, _size_tuple
 from ._linalg import _finite_or_zero, _mT, _require_point_shape
 
 __all__ = ["Grassmann"]
@@ -83,11 +81,8 @@ class Grassmann(Manifold):
     """
 
     def __init__(self, n, p):
-        try:
-            n, p = operator.index(n), operator.index(p)
-        except TypeError:
-            raise TypeError(f"`n` and `p` must be integers; got n = {n!r}, p = {p!r}.") from None
-        if not 1 <= p < n:
+        n, p = _check_int(n, "n", 2), _check_int(p, "p", 1)
+        if not p < n:
             raise ValueError(f"`p` must satisfy 1 <= p < n; got n = {n}, p = {p}.")
         self.n = n
         self.p = p

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
-import operator
-
 import numpy as np
 
-from ._base import Manifold, _size_tuple
-from ._linalg import _finite_or_zero, _horizontal, _mT, _procrustes, _require_point_shape, _sym
+from ._base import Manifold, _check_int, _size_tuple
+from ._linalg import (
+    _finite_or_zero,
+    _horizontal,
+    _mT,
+    _procrustes,
+    _require_point_shape,
+    _sym,
+)
 from ._sphere import Sphere
 
 __all__ = ["Kendall"]
@@ -85,12 +90,7 @@ class Kendall(Manifold):
     """
 
     def __init__(self, k, m):
-        try:
-            k, m = operator.index(k), operator.index(m)
-        except TypeError:
-            raise TypeError(f"`k` and `m` must be integers; got k = {k!r}, m = {m!r}.") from None
-        if m < 2 or k < 3:
-            raise ValueError(f"`k` and `m` must satisfy k >= 3 and m >= 2; got k = {k}, m = {m}.")
+        k, m = _check_int(k, "k", 3), _check_int(m, "m", 2)
         self.k = k
         self.m = m
         self.point_shape = (k, m)

@@ -3,7 +3,6 @@ log-Euclidean metric."""
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from ._base import Manifold, _check_int, _size_tuple
