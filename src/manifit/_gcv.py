@@ -718,8 +718,9 @@ def select_lam(M, t, y, w=None, method="blend", criterion="gcv", k=5, lams=None)
     the best is refined by bounded Brent minimisation in :math:`\log\mathrm{lam}`
     between its neighbours.  If every score is zero to rounding (constant data),
     the largest value searched is returned.  On Euclidean data the scores cost
-    O(n) each; on other manifolds each costs a fit (O(n^2)), and ``"loo"`` costs
-    ``n`` fits up to 40 points.  The derivation is in :mod:`manifit._gcv`.
+    O(n) each; on other manifolds each costs a fit (linear in n with the
+    windowed weights, but with a large constant: about 2 s at n = 1e5 on S^2),
+    and ``"loo"`` costs ``n`` fits up to 40 points.  The derivation is in :mod:`manifit._gcv`.
 
     References
     ----------

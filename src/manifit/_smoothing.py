@@ -304,7 +304,8 @@ def weight_matrix(t, w, lam):
 
     Each row sums to one (to rounding; the rounding is removed by adding it to
     the largest entry of the row, so that constants are reproduced exactly).
-    O(n^2) time and memory: the manifold methods need every entry.
+    O(n^2) time and memory: used for at most a few thousand data (beyond, the
+    rows that matter come from :mod:`manifit._windowed`).
     """
     n1 = len(t)
     W = fit_controls(t, np.eye(n1), w, lam)
