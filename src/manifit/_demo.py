@@ -314,6 +314,16 @@ _FIGURES = [
 ]
 
 
+def matplotlib_available(out=print):
+    """True when matplotlib imports; otherwise say that figures are skipped."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        out("matplotlib is not installed: figures skipped (pip install 'manifit[plot]').")
+        return False
+    return True
+
+
 def run_demo(out_dir="manifit-demo", out=print, figures=True):
     """Fit the paper's examples, print one table per example, write figures and report.md.
 
@@ -343,12 +353,7 @@ def run_demo(out_dir="manifit-demo", out=print, figures=True):
     files, fig_lines = [], []
     if out_dir is not None:
         os.makedirs(out_dir, exist_ok=True)
-        if figures:
-            try:
-                import matplotlib  # noqa: F401
-            except ImportError:
-                figures = False
-                out("matplotlib is not installed: figures skipped (pip install 'manifit[plot]').")
+        figures = figures and matplotlib_available(out)
         have_spd = "spd" in tables
         for name, func, what in _FIGURES if figures else []:
             if name == "spd_ellipses.png" and not have_spd:

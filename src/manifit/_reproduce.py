@@ -25,7 +25,8 @@ import warnings
 import numpy as np
 
 from ._data import circle_example, geodesic_datasets, plane_example, wind_field_factors
-from ._demo import PAPER_NAMES, Table, _COLORS, _STYLES, eval_counts, rel_diff
+from ._demo import (PAPER_NAMES, Table, _COLORS, _STYLES, eval_counts, matplotlib_available,
+                    rel_diff)
 from ._diagnostics import (CountingManifold, acceleration_norm,
                            finite_difference_acceleration, mean_squared_acceleration,
                            objective)
@@ -889,12 +890,7 @@ def run_reproduce(section="all", quick=False, out_dir="manifit-reproduce", out=p
     start = time.perf_counter()
     if out_dir is not None:
         os.makedirs(out_dir, exist_ok=True)
-    if figures:
-        try:
-            import matplotlib  # noqa: F401
-        except ImportError:
-            figures = False
-            out("matplotlib is not installed: figures skipped (pip install 'manifit[plot]').")
+    figures = figures and matplotlib_available(out)
     todo = SECTIONS if section == "all" else (section,)
     results = {}
     for key in todo:
