@@ -1,4 +1,4 @@
-"""Benchmark: choosing lam by GCV (manifit._gcv.select_lam) against SciPy's
+"""Benchmark: choosing lam by GCV (manifit.select_lam) against SciPy's
 make_smoothing_spline(lam=None).
 
 Rows (medians of a few repeats, wall-clock seconds):
@@ -27,7 +27,7 @@ import time
 import numpy as np
 from scipy.interpolate import make_smoothing_spline as scipy_spline
 
-from manifit._gcv import select_lam
+from manifit import select_lam
 from manifit.manifolds import Euclidean, Sphere
 
 SCIPY_LIMIT_S = 60.0

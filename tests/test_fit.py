@@ -127,7 +127,7 @@ def test_unwrap_optimal_lift_and_energy():
 
 
 def test_unwrap_is_global_optimum_by_brute_force():
-    from manifit._unwrap import _quadratic_form, best_lift
+    from manifit.methods.circle import _quadratic_form, best_lift
 
     rng = np.random.default_rng(4)
     for _ in range(5):

@@ -9,9 +9,10 @@ from scipy.spatial.transform import Rotation
 
 import manifit
 from _util import uneven_times
-from manifit import _gcv
-from manifit._gcv import cross_validate, hat_diagonal, select_lam
-from manifit._smoothing import _Smoother
+from manifit import selection as _gcv
+from manifit.engine import SplineFactor as _Smoother
+from manifit.selection import _criteria
+from manifit.selection import cross_validate, hat_diagonal, select_lam
 from manifit.manifolds import SO, Euclidean, Sphere
 
 
@@ -55,7 +56,7 @@ def test_hat_diagonal_equals_dense(n, c):
     S = _dense_hat(t, w, lam)
     s = hat_diagonal(t, w, lam)
     np.testing.assert_allclose(s, np.diag(S), rtol=0, atol=1e-12)
-    c_ = _gcv._Reinsch(t, w).complement(lam)            # the criteria use 1 - S_ii directly
+    c_ = _Smoother(t, w, lam).complement()            # the criteria use 1 - S_ii directly
     np.testing.assert_allclose(c_, 1 - np.diag(S), rtol=1e-9, atol=1e-15)
 
 
@@ -136,7 +137,7 @@ def test_gcv_default_search_refines_scipy(monkeypatch, seed):
     t, y, w = _noisy_sine(rng, n)
     lam_ref, spl = _scipy_lam(monkeypatch, t, y[:, 0], w)
     lam, lams, scores = select_lam(Euclidean(1), t, y, w)
-    score = _gcv._Criterion(Euclidean(1), t, y, w, "blend", "gcv", 5)
+    score = _criteria._Criterion(Euclidean(1), t, y, w, "blend", "gcv", 5)
     assert score(lam) <= score(lam_ref) * (1 + 1e-12)
     assert abs(lam - lam_ref) <= 2e-5                  # SciPy's xatol, with margin
     s = np.linspace(t[0], t[-1], 501)
@@ -303,14 +304,14 @@ def test_manifold_loo_is_kfold_with_n_folds():
 
 
 def test_manifold_large_n_loo_uses_the_identity(monkeypatch):
-    monkeypatch.setattr(_gcv, "_LOO_EXACT_MAX", 5)
+    monkeypatch.setattr(_criteria, "_LOO_EXACT_MAX", 5)
     rng = np.random.default_rng(10)
     M = Sphere(2)
     t = np.linspace(0, 3, 12)
     truth = _small_circle(t)
     y = M.exp(truth, M.random_tangent(truth, rng, 0.05))
     approx = cross_validate(M, t, y, lams=[0.01, 0.1], criterion="loo")
-    monkeypatch.setattr(_gcv, "_LOO_EXACT_MAX", 40)
+    monkeypatch.setattr(_criteria, "_LOO_EXACT_MAX", 40)
     exact = cross_validate(M, t, y, lams=[0.01, 0.1], criterion="loo")
     np.testing.assert_allclose(approx, exact, rtol=0.2)             # first order
 

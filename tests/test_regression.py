@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import manifit
-from manifit._regression import (GeodesicCurve, _gradient, _model, _Model,
+from manifit.methods.geodesic_regression import (GeodesicCurve, _gradient, _model, _Model,
                                  geodesic_regression)
-from manifit._unrolled import _pole_ladder
+from manifit.methods.blended._chain import _pole_ladder
 from manifit.manifolds import SO, SPD, Euclidean, Hyperbolic, Sphere
 
 S1, S2, S5, SO3 = Sphere(1), Sphere(2), Sphere(5), SO(3)

@@ -7,7 +7,7 @@ import pytest
 from scipy.interpolate import CubicSpline, make_smoothing_spline
 
 from _util import uneven_times
-from manifit import _smoothing as E
+from manifit import engine as E
 
 
 def _eval_controls(t, x, s):

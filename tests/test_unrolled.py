@@ -21,9 +21,10 @@ import pytest
 from scipy.interpolate import make_smoothing_spline as scipy_smoothing_spline
 
 import manifit
-from manifit._regression import _sphere_pt, _SO3Model, geodesic_regression
-from manifit._unrolled import (MAX_PASSES, UnrolledBlendedSpline,
-                               UnrollingConvergenceWarning, fit_unrolled, _pole_ladder)
+from manifit.methods.geodesic_regression import _sphere_pt, _SO3Model, geodesic_regression
+from manifit.methods.blended._chain import _pole_ladder
+from manifit.methods.blended.unrolled import (MAX_PASSES, UnrolledBlendedSpline,
+                               UnrollingConvergenceWarning, fit_unrolled)
 from manifit.manifolds import SO, SPD, Euclidean, Sphere
 
 S1, S2, SO3 = Sphere(1), Sphere(2), SO(3)

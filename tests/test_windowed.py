@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import manifit
-from manifit import _smoothing as E
-from manifit import _windowed as Wd
+from manifit import engine as E
+from manifit import engine as Wd
 from manifit.manifolds import SO, Sphere
 
 
@@ -25,7 +25,7 @@ def test_rows_equal_the_dense_weight_matrix(lam):
     n1 = 1500
     t = np.cumsum(rng.uniform(0.5, 1.5, n1))
     w = rng.uniform(0.5, 2.0, n1)
-    ww = Wd.WindowedWeights(t, w, lam)
+    ww = E.SplineFactor(t, w, lam).windowed(1e-15)
     assert ww.worthwhile
     W = E.weight_matrix(t, w, lam)
     rows = np.arange(0, 2 * n1, 7)
@@ -57,7 +57,7 @@ def test_windowed_equals_full_at_n_2000(M, lam):
     s = np.linspace(t[0], t[-1], 3001)
     assert np.max(M.dist(fast(s), full(s))) <= 1e-13
     # The windows used: about 50 data per tangent space at lam = 0, more with smoothing.
-    ww = Wd.WindowedWeights(t, np.ones(n), lam)
+    ww = E.SplineFactor(t, np.ones(n), lam).windowed(1e-15)
     rows = 2 * np.arange(100, 110)[:, None] - 2 + np.arange(6)
     _, blocks = Wd.reference_blocks(ww, rows)
     width = blocks.shape[2]
@@ -79,7 +79,7 @@ def test_far_data_with_negligible_weights_do_not_warn():
 
 def test_heavy_smoothing_falls_back_to_full_weights():
     t = np.arange(100.0)
-    assert not Wd.WindowedWeights(t, np.ones(100), 1e6).worthwhile
+    assert not E.SplineFactor(t, np.ones(100), 1e6).windowed(1e-15).worthwhile
     M = Sphere(2)
     y = _random_walk(M, np.random.default_rng(2), 100, 0.05)
     c1 = manifit.make_smoothing_spline(M, t, y, lam=1e6)
@@ -116,7 +116,7 @@ def test_windowed_rows_spanning_all_data_equal_dense(monkeypatch, lam, tol, rtol
     tol = 0) still go through the windowed rows: same result, bounded memory.  For
     heavy smoothing the windowed rows carry no iterative refinement (the dense path
     does), so they agree to about 1e-9 only."""
-    from manifit import _fit
+    from manifit.methods import _lift as _fit
 
     M = Sphere(2)
     rng = np.random.default_rng(4)

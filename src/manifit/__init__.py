@@ -6,19 +6,23 @@ smoothing parameter (the paper's λ with unit-spaced times is ``lam = 1/λ``).
 """
 
 from . import manifolds, plot
-from ._curves import (BezierLikeCurve, BlendedCubicSpline, CircleSpline,
-                      CompositeBezierCurve, ManifoldCurve, TangentSpaceSpline)
+from ._api import METHODS, make_interp_spline, make_smoothing_spline
 from ._diagnostics import (CountingManifold, acceleration_norm,
                            finite_difference_acceleration, mean_squared_acceleration,
                            objective)
-from ._fit import METHODS, make_interp_spline, make_smoothing_spline
-from ._gcv import cross_validate, hat_diagonal, select_lam
 from ._io import load, save
-from ._regression import GeodesicCurve, geodesic_regression
-from ._unrolled import UnrolledBlendedSpline, UnrollingConvergenceWarning, fit_unrolled
 from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
+from .methods._curve import ManifoldCurve
+from .methods.bezier_like import BezierLikeCurve
+from .methods.blended import (BlendedCubicSpline, UnrolledBlendedSpline,
+                              UnrollingConvergenceWarning, fit_unrolled)
+from .methods.circle import CircleSpline
+from .methods.composite_bezier import CompositeBezierCurve
+from .methods.geodesic_regression import GeodesicCurve, geodesic_regression
+from .methods.tangent_space import TangentSpaceSpline
+from .selection import cross_validate, hat_diagonal, select_lam
 
-__version__ = "0.1.0"
+from ._version import __version__  # noqa: E402
 
 
 def _save_method(self, path):

@@ -224,7 +224,7 @@ def _cmd_reproduce(args):
 def _cmd_fit(args):
     import numpy as np
 
-    from ._fit import make_smoothing_spline
+    from ._api import make_smoothing_spline
     from ._io import save
     from ._specs import manifold_from_spec, spec_of
 
@@ -306,7 +306,7 @@ def _cmd_plot(args):
 
 # -------------------------------------------------------------------- parser
 def _parser():
-    from ._fit import METHODS
+    from ._api import METHODS
     from ._specs import spec_help
 
     specs = "manifolds (--manifold):\n" + spec_help()
@@ -320,7 +320,7 @@ def _parser():
                "  manifit fit data.csv --manifold so3 --lam 1e-3 --method blend -o curve.npz\n"
                "  manifit eval curve.npz --at 0:10:0.01 -o resampled.csv\n"
                "  manifit plot curve.npz --data data.csv -o fig.png\n\n" + specs)
-    from . import __version__
+    from ._version import __version__
 
     p.add_argument("--version", action="version", version=f"manifit {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")

@@ -15,7 +15,7 @@ import numpy as np
 from ._data import (circle_example, plane_example, rotation_example, sphere_example,
                     spd_example)
 from ._diagnostics import CountingManifold, acceleration_norm, mean_squared_acceleration
-from ._fit import make_smoothing_spline
+from ._api import make_smoothing_spline
 from .manifolds import SO, Euclidean, Sphere
 
 __all__ = []
@@ -155,7 +155,7 @@ def figure_sphere_lams(path, lams=(1e-4, 1e-2, 1.0)):
 
 def blend_halves(curve, s):
     """The two curves L(s), R(s) whose geodesic average is the blended spline (Fig. 11b)."""
-    from ._curves import _bezier_tangent
+    from .engine import bezier_eval as _bezier_tangent
 
     M = curve.manifold
     _, k, tau = curve._locate(s, False)

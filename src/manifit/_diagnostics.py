@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._curves import ManifoldCurve
 from ._validation import check_data, check_lam, check_times, check_weights
 from .manifolds import Manifold, as_manifold
+from .methods._curve import ManifoldCurve
 
 __all__ = ["finite_difference_acceleration", "mean_squared_acceleration",
            "acceleration_norm", "objective", "CountingManifold"]

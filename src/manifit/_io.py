@@ -28,7 +28,7 @@ import zipfile
 
 import numpy as np
 
-from ._curves import ManifoldCurve
+from .methods._curve import ManifoldCurve
 from ._specs import manifold_from_spec, spec_of
 
 __all__ = ["save", "load", "FORMAT_VERSION"]
@@ -111,7 +111,7 @@ def save(curve, path):
             scalars[key] = ["float", val]
         else:
             scalars[key] = ["str", str(val)]
-    from . import __version__
+    from ._version import __version__
 
     manifest = {
         "format": _FORMAT, "version": FORMAT_VERSION, "manifold": spec,

@@ -30,7 +30,7 @@ from ._demo import (PAPER_NAMES, Table, _COLORS, _STYLES, eval_counts, matplotli
 from ._diagnostics import (CountingManifold, acceleration_norm,
                            finite_difference_acceleration, mean_squared_acceleration,
                            objective)
-from ._fit import make_interp_spline, make_smoothing_spline
+from ._api import make_interp_spline, make_smoothing_spline
 from ._warnings import CutLocusWarning
 from .manifolds import SO, Euclidean, Sphere
 
@@ -790,8 +790,8 @@ def section_tables(out_dir=None, rng=0):
 # ------------------------------------------------------------------ beyond the paper
 def section_unrolled(out_dir=None, n_sets=200, seed=73):
     """Section 8's open problems: the unrolled blended spline against the blend."""
-    from ._regression import geodesic_regression
-    from ._unrolled import fit_unrolled
+    from .methods.geodesic_regression import geodesic_regression
+    from .methods.blended import fit_unrolled
 
     sec = Section("8", "Beyond the paper (Section 8): the unrolled blended spline")
     t, y = circle_example()

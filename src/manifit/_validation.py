@@ -106,3 +106,21 @@ def check_lam(lam, name="lam"):
     if np.isnan(lam) or lam < 0:
         raise ValueError(f"`{name}` must be >= 0; got {name} = {lam}.")
     return lam
+def coerce_data(M, y):
+    """Accept scipy Rotation objects as data on SO(3) (or manifolds that convert them)."""
+    try:
+        from scipy.spatial.transform import Rotation
+    except ImportError:  # pragma: no cover
+        return y
+    if isinstance(y, Rotation):
+        from .manifolds import Quaternions, from_rotation
+
+        if isinstance(M, Quaternions):
+            return from_rotation(y)
+        if tuple(M.point_shape) == (3, 3):
+            return y.as_matrix()
+        raise TypeError(f"`y` is a scipy Rotation, which {M!r} cannot take; use SO(3) or "
+                        "Quaternions().")
+    return y
+
+

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._fit import make_smoothing_spline
+from ._api import make_smoothing_spline
 from .manifolds import as_manifold
 
 __all__ = ["fit", "resample", "DaskCurves"]

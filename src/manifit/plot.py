@@ -49,7 +49,7 @@ def _axes(ax, projection=None):
 
 
 def _check_curve(curve):
-    from ._curves import ManifoldCurve
+    from .methods._curve import ManifoldCurve
 
     if not isinstance(curve, ManifoldCurve):
         raise TypeError(f"`curve` must be a manifit curve; got {type(curve).__name__}.")

@@ -22,11 +22,11 @@ import warnings
 
 import numpy as np
 
-from ._curves import ManifoldCurve, _readonly
-from ._validation import check_data, check_times, check_weights
-from .manifolds import SO, Euclidean, Sphere, as_manifold
-from .manifolds._so import _hat3 as _hat
-from .manifolds._so import _rodrigues
+from .._validation import check_data, check_times, check_weights, coerce_data
+from ..manifolds import SO, Euclidean, Sphere, as_manifold
+from ..manifolds._so import _hat3 as _hat
+from ..manifolds._so import _rodrigues
+from ._curve import ManifoldCurve, _readonly
 
 __all__ = ["geodesic_regression", "GeodesicCurve"]
 
@@ -97,7 +97,7 @@ class _Model:
 
     def transport(self, p, xi, v):
         """Parallel transport of `v` along ``s -> exp_p(s xi)``, s in [0, 1]."""
-        from ._unrolled import _transport
+        from .blended._chain import _transport
 
         M = self.M
         p1 = M.exp(p, xi)
@@ -374,14 +374,13 @@ class GeodesicCurve(ManifoldCurve):
 
 def _starts(M, t, y, w, t_ref):
     """Initial (p, v) for each start, shape (S, B, *ps)."""
-    from ._fit import make_smoothing_spline
-    from ._unrolled import fit_unrolled
+    from .blended import fit_blend, fit_unrolled
 
     ps, vs = [], []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for make in (lambda: fit_unrolled(M, t, y, w, np.inf, passes=None),
-                     lambda: make_smoothing_spline(M, t, y, w, lam=np.inf)):
+                     lambda: fit_blend(M, t, y, w, np.inf, 1e-15)):
             try:
                 c = make()
                 ps.append(c(t_ref))
@@ -480,11 +479,9 @@ def geodesic_regression(M, t, y, w=None, *, max_iter=100, tol=1e-12):
     >>> bool(np.allclose(curve(np.arange(5.0)), y))
     True
     """
-    from ._fit import _coerce_data
-
     M = as_manifold(M)
     t = check_times(t)
-    y = check_data(M, _coerce_data(M, y), len(t))
+    y = check_data(M, coerce_data(M, y), len(t))
     w = check_weights(w, len(t))
     if isinstance(max_iter, (bool, np.bool_)) or not isinstance(max_iter, numbers.Integral):
         raise TypeError(f"`max_iter` must be an integer; got {type(max_iter).__name__}.")

@@ -9,7 +9,7 @@ and the only hard part is the integer vector :math:`k`.
 
 For a lift ``z`` the optimal objective is the quadratic form
 :math:`J(z) = \mathrm{lam}\; z^T Q (R + \mathrm{lam}\, Q^T W^{-1} Q)^{-1} Q^T z`
-(the Reinsch matrices of :mod:`manifit._smoothing`; for ``lam = 0`` it is the
+(the Reinsch matrices of :mod:`manifit.engine`; for ``lam = 0`` it is the
 interpolation energy :math:`z^T Q R^{-1} Q^T z`, for ``lam = inf`` the residual of
 the weighted straight-line fit).  ``J`` does not change when ``k`` is shifted by a
 constant, nor, for uniform times, by a multiple of the index (a linear function).
@@ -44,10 +44,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._curves import CircleSpline
-from ._smoothing import _apply_q, _apply_qt, _system_bands, fit_controls
+from ..engine import SplineFactor, bezier_eval, segment_controls
+from ._curve import ManifoldCurve, _readonly
 
-__all__ = []
+__all__ = ["CircleSpline", "fit_circle"]
 
 _TWO_PI = 2.0 * np.pi
 # Exact branch and bound up to this many points; the turns between the first two
@@ -57,24 +57,9 @@ _K1_WINDOW = 5
 
 
 def _quadratic_form(t, w, lam):
-    """Dense G with J(z) proportional to z^T G z (see the module docstring)."""
-    h = np.diff(t)
-    n = len(h)
-    n1 = n + 1
-    if n == 1:
-        return np.zeros((2, 2))
-    d = 1.0 / w
-    ab = (_system_bands(h, d, 0.0, 1.0) if np.isinf(lam)
-          else _system_bands(h, d, 1.0, lam))
-    # Dense solve is fine: this method is combinatorial and meant for small n.
-    m = n - 1
-    A = np.zeros((m, m))
-    for off in range(3):
-        idx = np.arange(off, m)
-        A[idx - off, idx] = ab[2 - off, off:]
-        A[idx, idx - off] = ab[2 - off, off:]
-    qt = _apply_qt(h, np.eye(n1))
-    return _apply_q(h, np.linalg.solve(A, qt), n)
+    """Dense G with J(z) proportional to z^T G z (see the module docstring): the
+    engine's :meth:`~manifit.engine.SplineFactor.energy_matrix`."""
+    return SplineFactor(t, w, lam).energy_matrix()
 
 
 def _energy(G, z):
@@ -201,7 +186,7 @@ def best_lift(theta, t, w, lam):
 
 def fit_circle(M, t, y, w, lam):
     """Fit ``method="unwrap"`` on ``Sphere(1)``; y has shape (n+1, *batch, 2)."""
-    from .manifolds import Sphere
+    from ..manifolds import Sphere
 
     if not (isinstance(M, Sphere) and M.n == 1):
         raise ValueError(f"`method` 'unwrap' is the exact minimiser on the circle and "
@@ -211,6 +196,67 @@ def fit_circle(M, t, y, w, lam):
     z = np.empty_like(flat)
     for b in range(flat.shape[1]):  # combinatorial search per curve
         z[:, b] = flat[:, b] + _TWO_PI * best_lift(flat[:, b], t, w, lam)
-    x = fit_controls(t, z, w, lam)
+    x = SplineFactor(t, w, lam).controls(z)
     angles = z.reshape(theta.shape)
     return CircleSpline(M, t, lam, angles, x.reshape((len(x),) + theta.shape[1:]))
+
+
+class CircleSpline(ManifoldCurve):
+    """The exact minimiser of the smoothing problem on the circle ``Sphere(1)``
+    (Section 7.1, "Opt"): the Euclidean smoothing spline of the optimal lift of
+    the data angles to the real line, mapped back by ``(cos, sin)``.
+
+    Attributes
+    ----------
+    angles : ndarray, shape (n+1, *batch_shape)
+        The chosen lift (radians): the data angles plus multiples of 2 pi.
+    """
+
+    method = "unwrap"
+
+    def __init__(self, manifold, t, lam, angles, x):
+        super().__init__(manifold, t, lam, angles.shape[1:])
+        self._angles = _readonly(angles)
+        self._tv = _readonly(x)
+        self._tv_ref = np.full(len(x), -1)
+        self._tv_ref.setflags(write=False)
+        self._ctrl = segment_controls(self._t, x)
+
+    angles = property(lambda self: self._angles)
+
+    def _eval(self, k, tau):
+        a = bezier_eval(self._ctrl, k, tau)
+        return np.stack([np.cos(a), np.sin(a)], axis=-1)
+
+    def _eval_derivative(self, k, tau, nu):
+        if nu == 0:
+            return self._eval(k, tau)
+        # Exact: the curve is (cos a(s), sin a(s)) with a a cubic on each segment.
+        c = self._ctrl[k]
+        h = self._h[k].reshape((len(k),) + (1,) * (c.ndim - 2))
+        s = 1.0 - tau
+        db = np.stack([-3 * s * s, 3 * s * s - 6 * s * tau, 6 * s * tau - 3 * tau * tau,
+                       3 * tau * tau], axis=-1)
+        a = bezier_eval(self._ctrl, k, tau)
+        da = np.einsum("mj,mj...->m...", db, c) / h
+        tangent = np.stack([-np.sin(a), np.cos(a)], axis=-1)
+        if nu == 1:
+            return da[..., None] * tangent
+        d2b = np.stack([6 * s, -12 * s + 6 * tau, 6 * s - 12 * tau, 6 * tau], axis=-1)
+        dda = np.einsum("mj,mj...->m...", d2b, c) / h ** 2
+        return dda[..., None] * tangent
+
+    def _control_points(self, i):
+        a = self._ctrl[i]
+        return np.stack([np.cos(a), np.sin(a)], axis=-1)
+
+
+METHODS = {"unwrap": "exact minimiser on the circle Sphere(1) by optimal angle lifting "
+                     "(Opt, Section 7.1)"}
+
+
+def _fit_unwrap(M, t, y, w, lam, tol):
+    return fit_circle(M, t, y, w, lam)
+
+
+FITTERS = {"unwrap": _fit_unwrap}

@@ -33,22 +33,18 @@ import warnings
 
 import numpy as np
 
-from ._curves import BlendedCubicSpline, _readonly
-from ._smoothing import junction, weight_matrix
-from ._validation import check_data, check_lam, check_times, check_weights
-from ._warnings import CutLocusWarning, ManifitWarning
-from .manifolds import as_manifold
+from ..._validation import check_data, check_lam, check_times, check_weights, coerce_data
+from ..._warnings import CutLocusWarning, ManifitWarning
+from ...engine import SplineFactor, junction
+from ...manifolds import as_manifold
+from .._curve import _readonly
+from ._chain import REACH_RTOL, _chain, _expand, _transport  # noqa: F401  (REACH_RTOL: docs)
+from .blend import BlendedCubicSpline, blend_rows
 
 __all__ = ["fit_unrolled", "UnrolledBlendedSpline", "UnrollingConvergenceWarning"]
 
 #: Most reference updates when ``passes=None`` ("iterate until converged").
 MAX_PASSES = 20
-#: A continued edge branch is accepted only if it ends within this fraction of
-#: its length from the next reference point ("a few percent").
-REACH_RTOL = 0.02
-#: Vectors are rescaled to this length (at most a quarter of the injectivity
-#: radius) before a rung of the pole ladder, and scaled back after it.
-LADDER_RADIUS = 0.5
 #: Depth of the Anderson acceleration of the reference updates.
 ANDERSON_DEPTH = 3
 #: An accelerated step longer than this multiple of the plain one is not taken.
@@ -60,126 +56,6 @@ _CUT_MARGIN = 0.999
 class UnrollingConvergenceWarning(ManifitWarning):
     """The reference points of :func:`fit_unrolled` did not settle (the last
     step was not below `tol`) within the allowed number of passes."""
-
-
-# --------------------------------------------------------------------- transport
-def _expand(a, ndim):
-    a = np.asarray(a)
-    return a.reshape(a.shape + (1,) * ndim)
-
-
-def _pole_ladder(M, a, b, m, x):
-    r"""Parallel transport of `x` from :math:`T_a\mathcal M` to :math:`T_b\mathcal M`
-    by one rung of the pole ladder through the midpoint `m` of the geodesic from
-    `a` to `b` (Lorenzi & Pennec 2014; Pennec 2018).
-
-    With :math:`s_m(z) = \exp_m(-\log_m z)` the geodesic symmetry at `m`,
-
-    .. math::
-
-        \mathrm{PT}_{a \to b}(x) = -\frac1s \log_b\big(s_m(\exp_a(s x))\big),
-
-    where :math:`s` rescales `x` to length ``min(LADDER_RADIUS, r/4)`` (``r``
-    the injectivity radius at `a`) and is divided out again (transport is
-    linear).  The formula is exact on symmetric spaces (spheres, SO(n), SPD with
-    the affine-invariant metric, Grassmann, hyperbolic spaces), where the
-    symmetry :math:`s_m` is an isometry whose differential maps :math:`T_a` to
-    :math:`T_b` as minus the parallel transport along the geodesic through `m`;
-    any preimage :math:`\log_m z` gives the same :math:`s_m(z)`, so `m` may be the
-    midpoint of a non-minimizing branch, and the transport is then along that
-    branch.  On other manifolds its error is :math:`O(|x|\,|ab|^2)` times the
-    derivative of the curvature (third order overall).  Costs 2 exp and 2 log.
-
-    Parameters
-    ----------
-    M : Manifold
-    a, b, m : ndarray, shape=[*batch, *point_shape]
-    x : ndarray, shape=[..., *batch, *point_shape]
-        Tangent vectors at `a` (leading axes broadcast).
-
-    Returns
-    -------
-    ndarray, shape of `x`
-    """
-    k = M.point_ndim
-    nx = np.asarray(M.norm(a, x))
-    radius = np.minimum(LADDER_RADIUS, 0.25 * np.asarray(M.injectivity_radius(a)))
-    pos = nx > 0
-    s = np.where(pos, radius / np.where(pos, nx, 1.0), 1.0)
-    z = M.exp(a, _expand(s, k) * x)
-    z = M.exp(m, -M.log(m, z))
-    out = -M.log(b, z) / _expand(s, k)
-    return np.where(_expand(pos, k), out, 0.0)
-
-
-def _manifold_transport(M):
-    """``M.transport`` if the manifold (or the user object it wraps) has one."""
-    tr = getattr(M, "transport", None)
-    if not callable(tr):
-        tr = getattr(getattr(M, "obj", None), "transport", None)   # as_manifold wrapper
-    return tr if callable(tr) else None
-
-
-def _transport(M, a, b, m, x, continued):
-    """Transport along the chain edge from `a` to `b` (midpoint `m`).
-
-    ``M.transport(a, b, x)`` (along the minimizing geodesic) is used when the
-    manifold provides it and the edge is the principal one; a continued
-    (non-minimizing) branch, or a manifold without ``transport``, uses the pole
-    ladder through the branch's own midpoint.
-    """
-    tr = _manifold_transport(M)
-    if tr is None:
-        return _pole_ladder(M, a, b, m, x)
-    out = np.asarray(tr(a, b, x), dtype=float)
-    if np.any(continued):
-        lad = _pole_ladder(M, a, b, m, x)
-        out = np.where(_expand(continued, M.point_ndim), lad, out)
-    return out
-
-
-# ------------------------------------------------------------------------- chain
-def _chain(M, q, t):
-    """Edges of the chain of references, with branch continuation.
-
-    Returns ``e`` (edges in T_{q_i}), ``m`` (midpoints), ``ebar`` (reverse edges in
-    T_{q_{i+1}}), ``cont`` (where a continued branch was chosen) and the
-    principal edge norms relative to the injectivity radius (for warnings).
-    """
-    k = M.point_ndim
-    n = len(q) - 1
-    h = np.diff(t)
-    e = np.array(M.log(q[:-1], q[1:]), dtype=float)          # principal logs
-    inj = np.asarray(M.injectivity_radius(q[:-1]), dtype=float)
-    ne = np.asarray(M.norm(q[:-1], e))
-    ratio = ne / inj
-    m = M.exp(q[:-1], 0.5 * e)
-    cont = np.zeros(e.shape[: e.ndim - k], dtype=bool)
-    no = np.zeros(cont.shape[1:], dtype=bool)
-    ebar = np.empty_like(e)
-    ebar[0] = -_transport(M, q[0], q[1], m[0], e[0], no)
-    finite = np.isfinite(inj)
-    for i in range(1, n):
-        if np.any(finite[i]):
-            # The other way round the closed geodesic through the principal
-            # direction (period 2 r on spheres and SO(n): exact there).
-            ok = finite[i] & (ne[i] > 0)
-            per = np.where(ok, 2.0 * inj[i], 0.0)
-            scale = 1.0 - per / np.where(ok, ne[i], 1.0)
-            alt = _expand(scale, k) * e[i]
-            na = np.abs(per - ne[i])
-            reach = np.asarray(M.dist(M.exp(q[i], alt), q[i + 1]))
-            prev = -ebar[i - 1] / h[i - 1]                     # velocity of the last edge
-            acc_p = np.asarray(M.norm(q[i], e[i] / h[i] - prev))
-            acc_a = np.asarray(M.norm(q[i], alt / h[i] - prev))
-            use = ok & (reach <= REACH_RTOL * na) & (acc_a < acc_p)
-            if np.any(use):
-                cont[i] = use
-                ue = _expand(use, k)
-                e[i] = np.where(ue, alt, e[i])
-                m[i] = np.where(ue, M.exp(q[i], 0.5 * e[i]), m[i])
-        ebar[i] = -_transport(M, q[i], q[i + 1], m[i], e[i], cont[i])
-    return e, m, ebar, cont, ratio
 
 
 def _lift_unrolled(M, t, q, y, wsel):
@@ -253,7 +129,6 @@ def _anderson(M, q, P, history):
         np.sum(np.asarray(M.norm(q, P)) ** 2, axis=0), np.finfo(float).tiny)
     bad = ~np.isfinite(ratio) | (ratio > ANDERSON_MAX_RATIO ** 2)
     return np.where(_expand(bad, k), P, x)
-
 
 
 def _warn_cut(ratio, dratio):
@@ -330,7 +205,8 @@ def _check_tol(tol):
     return tol
 
 
-def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=True):
+def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=True,
+                 _validated=False):
     r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
 
     Parameters
@@ -504,13 +380,12 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
     >>> bool(np.allclose(curve(np.arange(5.0)), y, atol=1e-6))
     True
     """
-    from ._fit import _coerce_data
-
-    M = as_manifold(M)
-    t = check_times(t)
-    y = check_data(M, _coerce_data(M, y), len(t))
-    w = check_weights(w, len(t))
-    lam = check_lam(lam)
+    if not _validated:
+        M = as_manifold(M)
+        t = check_times(t)
+        y = check_data(M, coerce_data(M, y), len(t))
+        w = check_weights(w, len(t))
+        lam = check_lam(lam)
     passes = _check_passes(passes)
     tol = _check_tol(tol)
     if not isinstance(accelerate, (bool, np.bool_)):
@@ -519,9 +394,8 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
     max_updates = MAX_PASSES if converge else passes
 
     n = len(t) - 1
-    W = weight_matrix(t, w, lam)
-    rows = 2 * np.arange(n + 1)[:, None] - 2 + np.arange(6)       # rows 2i-2 .. 2i+3
-    valid = (rows >= 0) & (rows <= 2 * n + 1)
+    W = SplineFactor(t, w, lam).weights()
+    rows, valid = blend_rows(n)
     wsel = W[np.clip(rows, 0, 2 * n + 1)] * valid[..., None]      # (n+1, 6, n+1)
 
     q = np.array(y, dtype=float, copy=True)

@@ -8,7 +8,7 @@ knot), so each row is negligible outside a window whose width depends on ``lam``
 and the spacing.  This module computes those rows directly, without ever
 forming ``W``, in O(n * window) time and memory.
 
-Derivation.  With the notation of :mod:`manifit._smoothing`, a row of
+Derivation.  With the notation of :mod:`manifit.engine`, a row of
 ``X = W y`` is a combination of two knot values and two second derivatives,
 e.g. :math:`b_i^+ = \tfrac23 g_i + \tfrac13 g_{i+1} - h_i^2 (2\gamma_i + \gamma_{i+1})/18`.
 Writing the Reinsch solution as :math:`\nu = A^{-1} Q^T y`,
@@ -23,7 +23,7 @@ row becomes
 
 with sparse :math:`c_r` and :math:`f_r` (a handful of entries near the row's
 knot).  So row ``r`` of ``W`` is ``c_r + Q z_r`` with ``A z_r = f_r``.  ``A`` is
-factored once (banded Cholesky, ``A = L L^T``); each ``z_r`` is obtained by
+factored once by the engine (:meth:`SplineFactor.reinsch_factor`, ``A = L L^T``); each ``z_r`` is obtained by
 forward and backward substitution restricted to a window around the support of
 ``f_r``: the forward solution is exactly zero before the support, and both
 substitutions decay geometrically away from it, so truncating where the values
@@ -39,9 +39,6 @@ data range where any of its rows exceeds ``tol`` times its largest weight
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import cholesky_banded
-
-from ._smoothing import _system_bands
 
 __all__ = []
 
@@ -82,32 +79,21 @@ class WindowedWeights:
 
     Parameters
     ----------
-    t, w : ndarray
-        Times and weights (validated).
-    lam : float
-        Smoothing parameter ``>= 0``; with ``lam = inf`` (or ``tol = 0``) the rows
-        cover all the data: O(n^2) time, but still memory bounded by the caller's
-        blocks.
+    factor : SplineFactor
+        The engine's factorisation for (t, w, lam); with ``lam = inf`` (or
+        ``tol = 0``) the rows cover all the data: O(n^2) time, but still memory
+        bounded by the caller's blocks.
     tol : float
         Relative truncation tolerance (0: no truncation).
     """
 
-    def __init__(self, t, w, lam, tol=DEFAULT_TOL):
+    def __init__(self, factor, tol=DEFAULT_TOL):
+        t, w, lam = factor.t, factor.w, factor.lam
         self.t, self.w, self.lam, self.tol = t, w, lam, tol
-        h = np.diff(t)
+        h = factor.h
         self.h, self.n = h, len(h)
-        d = 1.0 / w
-        self.d = d
-        rel = lam * np.mean(d) / np.mean(h) ** 3
-        if np.isinf(lam):   # straight-line limit: no decay, the rows span all data
-            ab, self.kg, self.kgam = _system_bands(h, d, 0.0, 1.0), 1.0, 0.0
-        elif lam == 0.0:
-            ab, self.kg, self.kgam = _system_bands(h, d, 1.0, 0.0), 0.0, 1.0
-        elif rel <= 1.0:
-            ab, self.kg, self.kgam = _system_bands(h, d, 1.0, lam), lam, 1.0
-        else:
-            ab, self.kg, self.kgam = _system_bands(h, d, 1.0 / lam, 1.0), 1.0, 1.0 / lam
-        self._u = cholesky_banded(ab, lower=False)
+        self.d = factor.d
+        self._u, self.kg, self.kgam = factor.reinsch_factor()
         # Half-width needed for tol = 1e-15: about 27 knots for interpolation (decay
         # 2 - sqrt 3 per knot) and about 47 equivalent-kernel lengths
         # (lam / mean(w))^(1/4) for smoothing; 15 % margin, doubled where too small.

@@ -1,0 +1,203 @@
+r"""Fitting functions: ``make_smoothing_spline`` and ``make_interp_spline``.
+
+All methods of the paper follow one recipe (its equations (23), (29)): compute
+the Euclidean weights ``W`` once (they depend only on ``t``, ``w`` and ``lam``),
+lift the data into the tangent space of a reference point with the logarithm,
+take the weighted sums there, and map back with the exponential.  The methods
+differ in which control vectors they keep in which tangent space and in how a
+segment is evaluated: each family of :mod:`manifit.methods` owns its fit
+function and its curve class; this module validates the input and dispatches.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._validation import check_data, check_lam, check_times, check_weights, coerce_data
+from .manifolds import as_manifold
+from .methods import METHODS, check_method, get_fitter
+
+__all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
+
+
+def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-15,
+                          criterion="gcv", k=5):
+    r"""Fit a smooth curve on a manifold to time-labelled data.
+
+    Parameters
+    ----------
+    M : Manifold
+        The manifold (or any object with ``exp``, ``log`` and ``point_shape``).
+    t : array_like, shape (n+1,)
+        Strictly increasing times, at least two.
+    y : array_like, shape (n+1, *batch, *M.point_shape)
+        Data points; several curves sharing the same times are fitted at once
+        along the batch axes.  A :class:`scipy.spatial.transform.Rotation` is
+        accepted on ``SO(3)`` and ``Quaternions()``
+        (:func:`manifit.manifolds.to_rotation` turns the curve's values back).
+    w : array_like, shape (n+1,), optional
+        Positive weights of the data (default all ones).
+    lam : float or None
+        Smoothing parameter ``>= 0``: the weight of the roughness term, exactly as
+        in :func:`scipy.interpolate.make_smoothing_spline`.  ``None`` (default)
+        chooses it by cross-validation (`criterion`); the choice and the scores
+        are then in ``curve.lam`` and ``curve.lam_search``.  ``lam = 0``
+        interpolates (solved exactly); ``lam = inf`` gives the weighted
+        least-squares straight line in each tangent space.  The paper's λ with
+        unit-spaced times is ``lam = 1/λ`` (``lam = h**3/λ`` for spacing ``h``).
+    method : str, optional
+        One of ``"blend"`` (default), ``"bezier"``, ``"bezier-midpoint"``,
+        ``"bl1"``, ``"bl2"``, ``"tangent"``, ``"unwrap"``, ``"unrolled"`` (see Notes).
+    tol : float, optional
+        Truncation of the Euclidean weights, relative to the largest weight of
+        each row (default 1e-15): each tangent space only receives the data whose
+        weights exceed it, which makes fitting linear in n (the weights decay
+        exponentially away from the diagonal).  The curve then agrees with the
+        full construction to about 1e-13 relative; ``tol=0`` uses every datum
+        in every tangent space (the paper's n(n+1) logarithms).
+    criterion : {"gcv", "loo", "kfold"}, optional
+        How ``lam=None`` chooses ``lam`` (see :func:`manifit.select_lam`):
+        generalized cross-validation (default, SciPy's criterion with manifold
+        residuals ``dist(B(t_i), y_i)``), leave-one-out, or k-fold.
+    k : int, optional
+        Number of folds for ``criterion="kfold"`` (default 5).
+
+    Returns
+    -------
+    ManifoldCurve
+        A callable ``curve(s, nu=0, extrapolate=None)`` with output shape
+        ``s.shape + y.shape[1:]``.
+
+    Raises
+    ------
+    ValueError
+        For non-increasing, duplicate or non-finite times, data of the wrong shape,
+        non-finite or off the manifold, non-positive weights, ``lam < 0``, an
+        unknown method or ``"unwrap"`` on another manifold than ``Sphere(1)``.
+    TypeError
+        For arguments of the wrong type.
+
+    Warns
+    -----
+    CutLocusWarning
+        If a logarithm between data points reaches 0.999 of the injectivity
+        radius (antipodal points on a sphere, rotations by pi, ...).
+
+    See Also
+    --------
+    make_interp_spline : the interpolating curve (``lam = 0``).
+    scipy.interpolate.make_smoothing_spline : the Euclidean counterpart.
+
+    Notes
+    -----
+    In the Euclidean case every method but ``"bl1"`` and ``"bl2"`` returns the
+    cubic smoothing spline, the minimiser over :math:`H^2(t_0, t_n)` of
+
+    .. math::
+
+        \sum_{i=0}^n w_i\, d^2(B(t_i), y_i) + \mathrm{lam} \int_{t_0}^{t_n}
+        \Big\| \frac{D^2 B}{dt^2} \Big\|^2 dt .
+
+    On a manifold each method generalises its optimality conditions with exp and
+    log, as in the paper:
+
+    ============= ==================================================== =========
+    method        definition                                           exp/log
+    ============= ==================================================== =========
+    blend         Def. 5.5 (Algorithms 3-4 corrected)                  3 / 1
+    bezier        Def. 4.7 (Def. 3.1 at lam = 0); not C^1 in general   6 / 6
+    bezier-midpoint Def. 4.1, Alg. 2; may fail to interpolate          6 / 6
+    bl1           Def. 6.4                                             6 / 4
+    bl2           Def. 6.11 with the transfers of Remark 6.15          3 / 1
+    tangent       TS of Section 7, one tangent space at the middle     1 / 0
+    unwrap        Sphere(1) only: exact minimiser (Opt, Section 7.1)   closed form
+    unrolled      blend with unrolled lifts and moving references      3 / 1
+    ============= ==================================================== =========
+
+    (exp/log per evaluation time; control points are computed at fit time.)
+    ``"unrolled"`` (:func:`manifit.fit_unrolled` for its options) carries each
+    datum to every tangent space along the chain of reference points by parallel
+    transport and moves the references onto the curve: it keeps the blend's
+    properties and removes its reference-point artefact (the circle example of
+    Section 7.1 reaches the exact optimum); it costs O(n^2) exp/log per pass.
+    The paper's construction costs ``n(n+1)`` logarithms (every datum in every
+    tangent space).  With ``tol > 0`` only the data whose weights exceed ``tol``
+    are lifted: a window of about 50 data at ``lam = 0``, growing like
+    ``(lam/mean(w))^(1/4)/mean(h)``, chosen per reference from the weights
+    themselves (see :class:`manifit.engine.WindowedWeights`), so time and memory are
+    O(n x window).  When the weights do not decay within the data (heavy smoothing,
+    ``lam = inf``, few points) the full weights are used.  Euclidean manifolds and
+    ``"tangent"`` go through the banded solve directly, O(n).
+
+    References
+    ----------
+    P.-Y. Gousenbourger, E. Massart, P.-A. Absil, "Data fitting on manifolds with
+    composite Bézier-like curves and blended cubic splines", J. Math. Imaging
+    Vis. (2019); preprint 2018, Sections 3-7.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> S2 = Sphere(2)
+    >>> t = np.arange(5.0)
+    >>> a = 0.4 * t
+    >>> y = np.stack([np.cos(a), np.sin(a), np.zeros(5)], axis=-1)   # a great circle
+    >>> curve = manifit.make_smoothing_spline(S2, t, y, lam=0.1)
+    >>> curve(np.array([0.5, 2.5])).shape
+    (2, 3)
+    >>> bool(np.allclose(curve(1.7), [np.cos(0.68), np.sin(0.68), 0]))   # geodesic data
+    True
+    """
+    M = as_manifold(M)
+    method = check_method(method)
+    t = check_times(t)
+    y = check_data(M, coerce_data(M, y), len(t))
+    w = check_weights(w, len(t))
+    tol = _check_tol(tol)
+    if lam is None:
+        from .selection import MIN_POINTS, _check_criterion, _check_k, _select_lam
+
+        criterion = _check_criterion(criterion)
+        if len(t) < MIN_POINTS:
+            raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
+                             f"cross-validation (`lam=None`); got {len(t)}.  Pass `lam`.")
+        k = _check_k(k, len(t)) if criterion == "kfold" else k
+        chosen, grid, scores = _select_lam(M, t, y, w, method, criterion, k)
+        curve = get_fitter(method)(M, t, y, w, float(chosen), tol)
+        curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
+        curve._lam_criterion = criterion
+        return curve
+    lam = check_lam(lam)
+    return get_fitter(method)(M, t, y, w, lam, tol)
+
+
+def _check_tol(tol):
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.floating, np.integer)):
+        raise TypeError(f"`tol` must be a real number; got {type(tol).__name__}.")
+    if not (0.0 <= tol < 1.0):
+        raise ValueError(f"`tol` must be in [0, 1); got tol = {tol}.")
+    return float(tol)
+
+
+def make_interp_spline(M, t, y, *, method="blend", tol=1e-15):
+    """The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
+
+    With ``lam = 0`` the Euclidean weights are those of the natural cubic
+    interpolating spline (solved exactly, not as a limit).  Every method but
+    ``"bezier-midpoint"`` passes through the data; ``"bezier"`` is then the curve
+    of Definition 3.1 (Algorithm 1).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import SO
+    >>> from scipy.spatial.transform import Rotation
+    >>> y = Rotation.from_rotvec([[0, 0, 0], [0, 0, 0.5], [0.3, 0, 0.9]]).as_matrix()
+    >>> curve = manifit.make_interp_spline(SO(3), [0.0, 1.0, 3.0], y)
+    >>> bool(np.allclose(curve([0.0, 1.0, 3.0]), y))
+    True
+    """
+    return make_smoothing_spline(M, t, y, lam=0.0, method=method, tol=tol)

@@ -1,0 +1,4 @@
+"""The version of manifit."""
+
+__version__ = "0.1.0"
+

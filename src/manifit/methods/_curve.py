@@ -1,0 +1,240 @@
+"""The base class of every fitted curve, :class:`ManifoldCurve`.
+
+Every curve is piecewise: segment ``k`` covers ``[t_k, t_{k+1}]`` with local time
+``tau = (s - t_k) / h_k``.  Each subclass implements one vectorised method,
+``_eval(k, tau)``, that evaluates its segment formula for arrays of segment
+indices and local times; the base class handles the domain, extrapolation, the
+output shape and derivatives.  All evaluation is vectorised over times (grouped
+by segment through fancy indexing): there is no Python loop per time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import _as_float_array
+
+__all__ = ["ManifoldCurve"]
+
+# Finite-difference steps in local time (see ManifoldCurve.__call__).
+_FD_STEP = {1: 1e-3, 2: 5e-3}
+# Evaluation is done in blocks of this many scalar entries to bound memory.
+_BLOCK = 1 << 21
+
+
+def _smoothstep(tau):
+    """Blending weight w(tau) = 3 tau^2 - 2 tau^3 (the paper's Remark 5.2)."""
+    return tau * tau * (3.0 - 2.0 * tau)
+
+
+def _readonly(a):
+    a = np.array(a, dtype=float, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+class ManifoldCurve:
+    """Base class of the fitted curves: a callable ``curve(s, nu=0, extrapolate=None)``.
+
+    Attributes
+    ----------
+    manifold : Manifold
+        The manifold the curve lies on.
+    t : ndarray, shape (n+1,)
+        The knots (data times).
+    lam : float
+        The smoothing parameter (SciPy's convention: weight of the roughness term).
+    method : str
+        The fitting method.
+    batch_shape : tuple
+        Shape of the batch of curves fitted at once (``y.shape[1:-point_ndim]``).
+    """
+
+    method = None
+
+    def __init__(self, manifold, t, lam, batch_shape):
+        self._manifold = manifold
+        self._t = _readonly(t)
+        self._h = np.diff(self._t)
+        self._lam = float(lam)
+        self._batch_shape = tuple(batch_shape)
+
+    # ---------------------------------------------------------------- attributes
+    manifold = property(lambda self: self._manifold, doc="The manifold of the curve.")
+    t = property(lambda self: self._t, doc="The knots, shape (n+1,).")
+    lam = property(lambda self: self._lam, doc="Smoothing parameter (SciPy convention).")
+    batch_shape = property(lambda self: self._batch_shape, doc="Shape of the batch of curves.")
+
+    @property
+    def lam_search(self):
+        """How ``lam`` was chosen when it was selected automatically (``lam=None``):
+        ``(lams, scores, criterion)``; ``None`` when ``lam`` was given."""
+        grid = self.__dict__.get("_lam_grid")
+        if grid is None:
+            return None
+        return grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"]
+
+    @property
+    def domain(self):
+        """``(t[0], t[-1])``."""
+        return float(self._t[0]), float(self._t[-1])
+
+    @property
+    def n_segments(self):
+        return len(self._t) - 1
+
+    def __repr__(self):
+        return (f"<{type(self).__name__} method={self.method!r} on {self._manifold!r}, "
+                f"{len(self._t)} knots on [{self._t[0]:g}, {self._t[-1]:g}], lam={self._lam:g}, "
+                f"batch_shape={self._batch_shape}>")
+
+    # ---------------------------------------------------------------- evaluation
+    def _eval(self, k, tau):  # pragma: no cover - abstract
+        raise NotImplementedError(f"{type(self).__name__}._eval is not implemented.")
+
+    def _locate(self, s, extrapolate):
+        t = self._t
+        s = _as_float_array(s, "s")
+        flat = s.ravel()
+        bad = ~np.isfinite(flat)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"`s` must be finite; s.flat[{i}] = {flat[i]}.")
+        if not extrapolate:
+            fuzz = 1e-12 * (t[-1] - t[0])
+            out = (flat < t[0] - fuzz) | (flat > t[-1] + fuzz)
+            if out.any():
+                i = int(np.argmax(out))
+                raise ValueError(
+                    f"`s` must lie in the domain [{float(t[0])!r}, {float(t[-1])!r}] of the "
+                    f"curve (or pass extrapolate=True); s.flat[{i}] = {float(flat[i])!r}.")
+            flat = np.clip(flat, t[0], t[-1])
+        k = np.clip(np.searchsorted(t, flat, side="right") - 1, 0, len(t) - 2)
+        tau = (flat - t[k]) / self._h[k]
+        return s.shape, k, tau
+
+    def __call__(self, s, nu=0, extrapolate=None):
+        """Evaluate the curve, its velocity or its acceleration.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times, any shape.
+        nu : {0, 1, 2}, optional
+            0: points on the manifold; 1: the velocity ``dB/ds`` as a tangent
+            vector at ``B(s)``; 2: the covariant acceleration ``D^2 B/ds^2`` at
+            ``B(s)``.
+        extrapolate : bool, optional
+            If True, times outside ``[t[0], t[-1]]`` are evaluated by extending the
+            first or last segment's formula.  If False or None (default), they
+            raise a ``ValueError``.
+
+        Returns
+        -------
+        ndarray, shape ``s.shape + batch_shape + manifold.point_shape``
+
+        Notes
+        -----
+        Derivatives are computed within the segment that contains ``s`` (its
+        formula is smooth, so the stencil never straddles a knot), in normal
+        coordinates at ``B(s)``: with ``u_j = log_{B(s)}(B(s + j delta))``, the
+        velocity is the fourth-order central difference
+        ``(u_{-2} - 8 u_{-1} + 8 u_1 - u_2) / (12 delta)`` and the covariant
+        acceleration ``(-u_{-2} + 16 u_{-1} + 16 u_1 - u_2) / (12 delta^2)`` (the
+        Christoffel symbols vanish at the origin of normal coordinates).  With
+        ``delta`` = 1e-3 and 5e-3 of the segment length the relative error is
+        about 1e-11 and 1e-8.  At a knot, the right-hand segment is used.
+        """
+        if isinstance(nu, (bool, np.bool_)) or nu not in (0, 1, 2):
+            raise ValueError(f"`nu` must be 0, 1 or 2; got nu = {nu!r}.")
+        if extrapolate is not None and not isinstance(extrapolate, (bool, np.bool_)):
+            raise TypeError(f"`extrapolate` must be a bool or None; got {type(extrapolate).__name__}.")
+        shape, k, tau = self._locate(s, bool(extrapolate))
+        m = k.size
+        per = max(1, int(np.prod(self._batch_shape + tuple(self._manifold.point_shape))))
+        block = max(1, _BLOCK // (per * (1 if nu == 0 else 5)))
+        out = np.empty((m,) + self._batch_shape + tuple(self._manifold.point_shape))
+        for a in range(0, m, block):
+            sl = slice(a, a + block)
+            out[sl] = self._eval_derivative(k[sl], tau[sl], nu)
+        return out.reshape(shape + out.shape[1:])
+
+    def _eval_derivative(self, k, tau, nu):
+        if nu == 0:
+            return self._eval(k, tau)
+        return self._fd_derivative(k, tau, nu)
+
+    def _fd_derivative(self, k, tau, nu):
+        M = self._manifold
+        delta = _FD_STEP[nu]
+        m = len(k)
+        offs = np.array([-2.0, -1.0, 1.0, 2.0]) * delta
+        kk = np.concatenate([k, np.repeat(k, 4)])
+        tt = np.concatenate([tau, (tau[:, None] + offs).ravel()])
+        pts = self._eval(kk, tt)
+        base, nb = pts[:m], pts[m:].reshape((m, 4) + pts.shape[1:])
+        u = M.log(base[:, None], nb)
+        h = self._h[k].reshape((m,) + (1,) * (u.ndim - 2))
+        if nu == 1:
+            return (u[:, 0] - 8.0 * u[:, 1] + 8.0 * u[:, 2] - u[:, 3]) / (12.0 * delta * h)
+        return (-u[:, 0] + 16.0 * u[:, 1] + 16.0 * u[:, 2] - u[:, 3]) / (12.0 * (delta * h) ** 2)
+
+    # ------------------------------------------------------------ serialisation
+    def _state(self):
+        """The curve's full state as plain values: arrays and scalars by attribute
+        name (the manifold excluded).  ``type(curve)._from_state(M, state)``
+        rebuilds an identical curve (used by the curve files)."""
+        state = {}
+        for key, val in self.__dict__.items():
+            if key == "_manifold":
+                continue
+            if isinstance(val, np.ndarray):
+                state[key] = np.array(val)
+            elif isinstance(val, (bool, int, float, str, tuple)):
+                state[key] = val
+            else:  # pragma: no cover - a new attribute type must be handled explicitly
+                raise TypeError(f"cannot serialise attribute {key!r} of type {type(val).__name__}")
+        return state
+
+    @classmethod
+    def _from_state(cls, manifold, state):
+        obj = cls.__new__(cls)
+        obj._manifold = manifold
+        for key, val in state.items():
+            if isinstance(val, np.ndarray):
+                val = np.array(val)
+                if key in ("_t", "_tv", "_tv_ref", "_angles"):
+                    val.setflags(write=False)
+            obj.__dict__[key] = tuple(val) if key == "_batch_shape" else val
+        return obj
+
+    # ------------------------------------------------------------ representation
+    @property
+    def tangent_vectors(self):
+        """The stored representation: tangent vectors of shape
+        ``(count, *batch_shape, *point_shape)`` (see :attr:`reference_index` for
+        the tangent space of each)."""
+        return self._tv
+
+    @property
+    def reference_index(self):
+        """For each of :attr:`tangent_vectors`, the index of the data point whose
+        tangent space it lies in (``-1`` for a reference point that is not a
+        data point, such as the mid point of the ``"tangent"`` method)."""
+        return self._tv_ref
+
+    def control_points(self, i):
+        """Control points of segment `i` as points of the manifold, shape
+        ``(4, *batch_shape, *point_shape)``."""
+        i = self._check_segment(i)
+        return self._control_points(i)
+
+    def _check_segment(self, i):
+        n = self.n_segments
+        if isinstance(i, (bool, np.bool_)) or not isinstance(i, (int, np.integer)):
+            raise TypeError(f"`i` must be an integer segment index; got {type(i).__name__}.")
+        if not -n <= i < n:
+            raise ValueError(f"`i` must be a segment index in [0, {n - 1}]; got i = {i}.")
+        return int(i) % n
+
+

@@ -1,0 +1,177 @@
+r"""Lifting data into tangent spaces with the Euclidean weights (the paper's (23), (29)).
+
+Every direct-log method of the paper computes, for reference points ``refs[a]``
+(data points, or the midpoint of ``"tangent"``), tangent control vectors
+
+.. math::
+
+    T[a, k] = \sum_j W[\mathrm{rows}[a, k], j] \, \log_{\mathrm{refs}[a]}(y_j),
+
+with the Euclidean weight matrix ``W`` of :class:`manifit.engine.SplineFactor`.
+:func:`tangent_controls` picks the path: Euclidean manifolds go through the
+banded solve directly (``log`` is a difference and the rows of ``W`` sum to one);
+otherwise the windowed rows (linear in n, truncated at ``tol``), or, for at most
+1500 data whose weights do not decay, the dense weight matrix.  Logarithms that
+reach the cut locus are reported by one :class:`~manifit.CutLocusWarning`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._warnings import AccuracyWarning, CutLocusWarning
+from .._warnings import warn as _warn
+from ..engine import SplineFactor, reference_blocks
+from ..manifolds import Euclidean
+
+__all__ = []
+
+# Data closer than this fraction of the injectivity radius to a cut locus warn.
+_CUT_MARGIN = 0.999
+
+
+# Up to this many data the dense weight matrix may be used (<= 36 MB); beyond,
+# the windowed rows always (with windows spanning all data when they must).
+_DENSE_MAX = 1500
+
+
+# Lifting is done in blocks of about this many scalar entries.
+_BLOCK = 1 << 22
+
+
+class CutLocusCheck:
+    """Collects (reference, datum, batch...) index tuples whose logarithm reaches
+    the injectivity radius, and warns once."""
+
+    def __init__(self, M):
+        self.M = M
+        self.offenders = []
+        self.count = 0
+
+    def ratio(self, refs, logs):
+        """Lengths of `logs` relative to the injectivity radius at `refs`, or None
+        when the radius is infinite.  refs (c, *batch, *ps), logs (c, m, *batch, *ps)."""
+        radius = np.asarray(self.M.injectivity_radius(refs))
+        if not np.any(np.isfinite(radius)):
+            return None
+        return np.asarray(self.M.norm(refs[:, None], logs)) / radius[:, None]
+
+    def add(self, ratio, relevant, ref_ids, data_ids):
+        """ratio (c, m, *batch); relevant (c, m): pairs whose weights matter;
+        ref_ids (c,) and data_ids (c, m) name the pairs."""
+        if ratio is None:
+            return
+        bad = ratio >= _CUT_MARGIN
+        bad &= relevant.reshape(relevant.shape + (1,) * (bad.ndim - 2))
+        self.count += int(np.count_nonzero(bad))
+        for b in np.argwhere(bad)[:max(0, 5 - len(self.offenders))]:
+            self.offenders.append((int(ref_ids[b[0]]), int(data_ids[b[0], b[1]]))
+                                  + tuple(int(x) for x in b[2:]))
+
+    def warn(self):
+        if self.offenders:
+            _warn_cut_locus(self.offenders, self.count)
+
+
+def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
+    """Dense weights: T[a, k] = W[rows[a, k]] @ log_{refs[a]}(y) (O(n^2))."""
+    R, r = rows.shape
+    n1 = len(y)
+    tail = y.shape[1:]
+    F = int(np.prod(tail))
+    wsel = W[np.clip(rows, 0, None)] * valid[..., None]
+    out = np.empty((R, r, F))
+    step = max(1, _BLOCK // max(1, n1 * F))
+    for a in range(0, R, step):
+        sl = slice(a, a + step)
+        c = len(range(R)[sl])
+        logs = M.log(refs[sl][:, None], y[None])            # (c, n+1, *batch, *ps)
+        relevant = np.abs(wsel[sl]).max(axis=1) > 1e-15     # (c, n+1): weights that matter
+        check.add(check.ratio(refs[sl], logs), relevant, ref_ids[sl],
+                  np.broadcast_to(np.arange(n1), (c, n1)))
+        out[sl] = wsel[sl] @ logs.reshape(c, n1, F)
+    return out.reshape((R, r) + tail)
+
+
+def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
+    """Windowed weights: only the data each reference's rows weigh (O(n window))."""
+    R, r = rows.shape
+    tail = y.shape[1:]
+    F = int(np.prod(tail))
+    out = np.empty((R, r, F))
+    step = max(1, _BLOCK // max(1, 4 * ww.width * F))
+    for a in range(0, R, step):
+        sl = slice(a, min(R, a + step))
+        lo, wts = reference_blocks(ww, rows[sl])              # (c,), (c, r, U)
+        c, _, U = wts.shape
+        j = np.minimum(lo[:, None] + np.arange(U), len(y) - 1)  # padding: zero weights
+        logs = M.log(refs[sl][:, None], y[j])                  # (c, U, *batch, *ps)
+        check.add(check.ratio(refs[sl], logs), np.abs(wts).max(axis=1) > 0, ref_ids[sl], j)
+        out[sl] = wts @ logs.reshape(c, U, F)
+    return out.reshape((R, r) + tail)
+
+
+def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
+    """Tangent control vectors ``T[a, k] = sum_j W[rows[a, k], j] log_{refs[a]}(y_j)``.
+
+    Three exact-or-controlled paths: Euclidean manifolds use the banded solve
+    directly (``log`` is a difference and the rows of W sum to one); otherwise the
+    windowed weights of :class:`manifit.engine.WindowedWeights` (linear in n, truncated at `tol`),
+    or, for at most 1500 data whose weights do not decay (``tol = 0``,
+    ``lam = inf``, heavy smoothing, few data), the dense weight matrix.  Beyond
+    1500 data the windowed rows are always used, spanning all data if they must,
+    so memory stays bounded by the lifting blocks.
+    """
+    rows = np.asarray(rows)
+    valid = rows >= 0
+    n1 = len(t)
+    factor = SplineFactor(t, w, lam)
+    if isinstance(M, Euclidean):
+        x = factor.controls(y.reshape(n1, -1)).reshape((2 * n1,) + y.shape[1:])
+        T = x[np.clip(rows, 0, None)] - refs[:, None]
+        return np.where(valid.reshape(valid.shape + (1,) * (T.ndim - 2)), T, 0.0)
+    check = CutLocusCheck(M)
+    h = np.diff(t)
+    uneven = h.max() / h.min() if len(h) else 1.0
+    dense_max = _DENSE_MAX if uneven <= 1e3 or lam == 0 else 2 * _DENSE_MAX
+    ww = None
+    if n1 > dense_max or tol > 0:
+        ww = factor.windowed(tol)
+        good = ww.worthwhile and np.isfinite(lam) and (uneven <= 1e3 or lam == 0)
+        if n1 <= dense_max and not good:
+            ww = None   # few data, weights that do not decay, or very uneven times: dense
+        elif uneven > 1e5 and 0 < lam < np.inf:
+            _warn(f"`t` is very unevenly spaced (largest / smallest spacing = {uneven:.1e}); "
+                  "the linear-time weights come from the Reinsch normal equations, which lose "
+                  "accuracy there (about 1e-5 relative at 2.5e7).  Merge nearly coincident "
+                  "times or fit fewer than 3000 points at once for full accuracy.",
+                  AccuracyWarning)
+    if ww is not None:
+        T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids)
+    else:
+        T = _lift_full(M, refs, y, factor.weights(), rows, valid, check, ref_ids)
+    check.warn()
+    return T
+
+
+def _warn_cut_locus(offenders, count):
+    pairs = []
+    for o in offenders[:5]:
+        i = o[0]
+        src = f"y[{i}]" if i >= 0 else "the reference point"
+        batch = "" if len(o) <= 2 else f" (batch index {tuple(o[2:])})"
+        pairs.append(f"log_{src}(y[{o[1]}]){batch}")
+    more = f" and {count - len(pairs)} more" if count > len(pairs) else ""
+    _warn(
+        f"data at or near a cut locus: {', '.join(pairs)}{more} reach "
+        f"{_CUT_MARGIN:g} of the injectivity radius; the minimizing geodesic is (nearly) "
+        "not unique there, so the fitted curve depends on an arbitrary choice and may change "
+        "abruptly under small perturbations of the data.", CutLocusWarning)
+
+
+def pair_controls(M, t, y, w, lam, tol):
+    """Rows ``2i, 2i+1`` of the weight matrix lifted at ``d_i``: the ``2(n+1)``
+    tangent vectors of Definitions 4.x and 6.x; shape (n+1, 2, *batch, *ps)."""
+    n = len(t) - 1
+    rows = 2 * np.arange(n + 1)[:, None] + np.arange(2)
+    return tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol)

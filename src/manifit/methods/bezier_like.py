@@ -1,0 +1,111 @@
+r"""Bézier-like curves built on blossoms (Section 6 of the paper): ``"bl1"``
+(Definition 6.4) and ``"bl2"`` (Definition 6.11 with the transfers of Remark 6.15,
+the reading that the paper's Section 7 numbers use; see the errata page)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..engine import junction
+from ._curve import ManifoldCurve, _readonly, _smoothstep
+from ._lift import pair_controls
+
+__all__ = ["BezierLikeCurve", "fit_bezier_like"]
+
+#: Method names of this family and what they are.
+METHODS = {
+    "bl1": "Bezier-like curve of type I (Definition 6.4)",
+    "bl2": "Bezier-like curve of type II (Definition 6.11, transfers of Remark 6.15)",
+}
+
+
+def fit_bezier_like(M, t, y, w, lam, tol, method="bl1"):
+    """``method="bl1"`` or ``"bl2"`` for validated arguments."""
+    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol), method)
+
+
+FITTERS = {
+    "bl1": lambda M, t, y, w, lam, tol: fit_bezier_like(M, t, y, w, lam, tol, "bl1"),
+    "bl2": lambda M, t, y, w, lam, tol: fit_bezier_like(M, t, y, w, lam, tol, "bl2"),
+}
+
+
+class BezierLikeCurve(ManifoldCurve):
+    r"""Bézier-like curves built on blossoms (Section 6).
+
+    ``method="bl1"`` (Definition 6.4): first De Casteljau level made of the
+    tangent-space straight lines ``exp_{d_k}(p~_k + tau (b~_k^+ - p~_k))`` and
+    ``exp_{d_{k+1}}(b~_{k+1}^- + tau (p~_{k+1} - b~_{k+1}^-))`` around the
+    geodesic from ``b_k^+`` to ``b_{k+1}^-``; the next two levels are weighted
+    geodesic averages with weight ``w(tau) = 3 tau^2 - 2 tau^3``.  At the two ends
+    the same straight line is used (the paper leaves gamma_0, gamma_n undefined).
+    6 exp and 4 log per time (Table 2: 8 and 4, with 2 exp of control points that
+    are precomputed here).
+
+    ``method="bl2"`` (Definition 6.11 with the transfers of Remark 6.15): quadratic
+    Bézier curves in ``T_{d_k}`` on ``(p~_k, b~_k^+, b~_{k+1}^-)`` and in
+    ``T_{d_{k+1}}`` on ``(b^_k^+, b^_{k+1}^-, p^_{k+1})``, mapped by exp and
+    blended with ``w(tau)``, where ``b~_{k+1}^- = log_{d_k}(exp_{d_{k+1}}(.))`` and
+    ``b^_k^+ = log_{d_{k+1}}(exp_{d_k}(.))`` are transferred once at fit time.
+    3 exp and 1 log per time (Table 2: 5 and 3 with the transfers).
+
+    Both are C^1 and interpolate as ``lam -> 0``, but are not the natural
+    smoothing spline in R^m (Remark 6.17).  With non-uniform times the junction
+    points are ``(h_k b~^- + h_{k-1} b~^+)/(h_{k-1} + h_k)`` so that the
+    tangent-space lines keep one velocity across each knot.
+    """
+
+    def __init__(self, manifold, t, lam, y, tv, method):
+        super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
+        M = manifold
+        self.method = method
+        n = len(t) - 1
+        self._d = y
+        self._tv = _readonly(tv.reshape((2 * (n + 1),) + tv.shape[2:]))
+        self._tv_ref = np.repeat(np.arange(n + 1), 2)
+        self._tv_ref.setflags(write=False)
+        # Native vectors at d_i: junction p~_i, b~_i^- (row 2i), b~_i^+ (row 2i+1).
+        pt = np.empty((n + 1,) + y.shape[1:])
+        pt[0], pt[n] = tv[0, 0], tv[n, 1]
+        if n > 1:
+            inner = np.arange(1, n)
+            pt[1:n] = junction(self._t, tv[1:n, 0], tv[1:n, 1], inner)
+        k = np.arange(n)
+        self._p = pt
+        self._bplus = tv[k, 1]             # b~_k^+ in T_{d_k}
+        self._bminus = tv[k + 1, 0]        # b~_{k+1}^- in T_{d_{k+1}}
+        if method == "bl1":
+            self._bplus_pt = M.exp(y[k], self._bplus)
+            self._bminus_pt = M.exp(y[k + 1], self._bminus)
+        else:
+            # Transfers of Remark 6.15 (the ERRATA's reading of Definition 6.11).
+            self._bminus_tr = M.log(y[k], M.exp(y[k + 1], self._bminus))   # in T_{d_k}
+            self._bplus_tr = M.log(y[k + 1], M.exp(y[k], self._bplus))     # in T_{d_{k+1}}
+
+    def _eval(self, k, tau):
+        M = self._manifold
+        m = len(k)
+        tt = tau.reshape((m,) + (1,) * (self._d.ndim - 1))        # for tangent vectors
+        wb = _smoothstep(tau).reshape((m,) + (1,) * len(self._batch_shape))  # for geodesics
+        d0, d1 = self._d[k], self._d[k + 1]
+        if self.method == "bl1":
+            p0, bp, bm, p1 = self._p[k], self._bplus[k], self._bminus[k], self._p[k + 1]
+            x0 = M.exp(d0, p0 + tt * (bp - p0))
+            x1 = M.geodesic(self._bplus_pt[k], self._bminus_pt[k],
+                            tau.reshape((m,) + (1,) * len(self._batch_shape)))
+            x2 = M.exp(d1, bm + tt * (p1 - bm))
+            y0 = M.geodesic(x0, x1, wb)
+            y1 = M.geodesic(x1, x2, wb)
+            return M.geodesic(y0, y1, wb)
+        s = 1.0 - tt
+        xl = s * s * self._p[k] + 2 * s * tt * self._bplus[k] + tt * tt * self._bminus_tr[k]
+        xr = s * s * self._bplus_tr[k] + 2 * s * tt * self._bminus[k] + tt * tt * self._p[k + 1]
+        return M.geodesic(M.exp(d0, xl), M.exp(d1, xr), wb)
+
+    def _control_points(self, i):
+        M = self._manifold
+        d0, d1 = self._d[i], self._d[i + 1]
+        return np.stack([M.exp(d0, self._p[i]), M.exp(d0, self._bplus[i]),
+                         M.exp(d1, self._bminus[i]), M.exp(d1, self._p[i + 1])])
+
+

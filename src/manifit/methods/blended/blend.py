@@ -1,0 +1,85 @@
+r"""The blended cubic spline of the paper (Section 5, Definition 5.5, Algorithms 3-4).
+
+For every data point :math:`d_i` the data are lifted into :math:`T_{d_i}\mathcal M`
+by the logarithm and the Euclidean smoothing spline is taken there (rows
+``2i-2 .. 2i+3`` of the weight matrix, Proposition 5.9); on segment ``k`` the
+curve blends the splines of :math:`T_{d_k}` and :math:`T_{d_{k+1}}`.  Algorithm 3
+as printed overwrites the vectors of one tangent space with those of the next,
+and Algorithm 4 forgets to map the two Bézier values back to the manifold and
+uses the global time for the local one; this module keeps each data point's own
+vectors and evaluates :math:`\exp` of both (see the errata page).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...engine import bezier_eval, controls_from_rows
+from .._curve import ManifoldCurve, _readonly, _smoothstep
+from .._lift import tangent_controls
+
+__all__ = ["BlendedCubicSpline", "fit_blend", "blend_rows"]
+
+
+def blend_rows(n):
+    """Rows ``2i-2 .. 2i+3`` of the weight matrix kept at each of the ``n+1``
+    reference points, ``-1`` where they fall outside ``0 .. 2n+1``, and the mask."""
+    rows = 2 * np.arange(n + 1)[:, None] - 2 + np.arange(6)
+    valid = (rows >= 0) & (rows <= 2 * n + 1)
+    return np.where(valid, rows, -1), valid
+
+
+def fit_blend(M, t, y, w, lam, tol):
+    """``method="blend"`` for validated arguments."""
+    n = len(t) - 1
+    rows, valid = blend_rows(n)
+    tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol)
+    return BlendedCubicSpline(M, t, lam, y, rows, tv, valid)
+
+
+class BlendedCubicSpline(ManifoldCurve):
+    r"""Blended cubic spline (Definition 5.5; Algorithms 3 and 4, corrected).
+
+    On segment ``k`` the curve is the weighted geodesic average
+
+    .. math::
+
+        B(t) = \mathrm{av}[(L(\tau), R(\tau)), (1 - w(\tau), w(\tau))],\quad
+        w(\tau) = 3\tau^2 - 2\tau^3,
+
+    of ``L = exp_{d_k}(x~(tau))`` and ``R = exp_{d_{k+1}}(y^(tau))``, the
+    smoothing splines of the data lifted to the tangent spaces at ``d_k`` and
+    ``d_{k+1}``.  Evaluation costs 3 exp and 1 log per time.
+
+    The representation (Proposition 5.9) keeps, for every data point ``d_i``, its
+    own control vectors: rows ``2i-2 .. 2i+3`` of the weight matrix applied to
+    ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6(n-1) + 8`` in all).
+    """
+
+    method = "blend"
+
+    def __init__(self, manifold, t, lam, y, rows, tv, valid):
+        super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
+        n = len(t) - 1
+        self._d = y
+        self._tv = _readonly(tv[valid])
+        self._tv_ref = np.repeat(np.arange(n + 1), valid.sum(axis=1))
+        self._tv_ref.setflags(write=False)
+        k = np.arange(n)
+        # Left controls of segment k: rows 2k..2k+3 at d_k (slots 2..5);
+        # right controls: the same rows at d_{k+1} (slots 0..3).
+        self._left = controls_from_rows(self._t, tv[k, 2:6], k)
+        self._right = controls_from_rows(self._t, tv[k + 1, 0:4], k)
+
+    def _eval(self, k, tau):
+        M = self._manifold
+        L = M.exp(self._d[k], bezier_eval(self._left, k, tau))
+        R = M.exp(self._d[k + 1], bezier_eval(self._right, k, tau))
+        w = _smoothstep(tau).reshape((len(k),) + (1,) * (L.ndim - 1))
+        return M.exp(L, w * M.log(L, R))
+
+    def _control_points(self, i):
+        """Control points of the left Bézier curve, exp at d_i of its control vectors."""
+        return self._manifold.exp(self._d[i], self._left[i])
+
+

@@ -1,0 +1,202 @@
+"""The cross-validation criteria as functions of ``lam`` (see :mod:`manifit.selection`)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import check_lam, check_times, check_weights
+from ..engine import SplineFactor, line_leverages
+from ..manifolds import Euclidean
+from ..methods import get_fitter
+
+__all__ = ["hat_diagonal"]
+
+#: The criteria, for the messages.
+CRITERIA = ("gcv", "loo", "kfold")
+#: Fewest points for which ``lam`` is chosen by cross-validation (as SciPy).
+MIN_POINTS = 5
+# Default range, in units of lam_u = mean(h)^3 / mean(1/w), and its density.
+_LAM_LO = 1e-4
+_LAM_HI_CAP = 1e12
+_PER_DECADE = 2
+# Tolerance of the refinement in log(lam).
+_XATOL = 1e-4
+# Leave-one-out by exact refits on manifolds up to this many points.
+_LOO_EXACT_MAX = 40
+# Methods that are exactly the cubic smoothing spline on Euclidean data.
+_SPLINE_METHODS = ("blend", "bezier", "bezier-midpoint", "tangent")
+# Scores below (this * eps)^2 times the data's squared size count as zero.
+_ZERO_FACTOR = 1e3
+
+
+def hat_diagonal(t, w, lam):
+    r"""Diagonal of the smoother (hat) matrix of the cubic smoothing spline, in O(n).
+
+    The hat matrix :math:`S` maps data to the knot values of the smoothing spline
+    (SciPy's ``lam`` convention), :math:`g = S y`; it depends only on the times,
+    the weights and ``lam``, and it is shared by every method of manifit.
+
+    Parameters
+    ----------
+    t : array_like, shape (n+1,)
+        Strictly increasing times, at least two.
+    w : array_like, shape (n+1,) or None
+        Positive weights (None: all ones).
+    lam : float
+        Smoothing parameter, ``0 <= lam <= inf``.
+
+    Returns
+    -------
+    ndarray, shape (n+1,)
+        :math:`S_{ii}`.  ``lam = 0`` gives ones; ``lam = inf`` the leverages of
+        the weighted least-squares line (they sum to 2).
+
+    See Also
+    --------
+    select_lam, cross_validate
+
+    Notes
+    -----
+    :math:`S = I - \mathrm{lam}\, W^{-1} Q A^{-1} Q^T` with the pentadiagonal
+    :math:`A = R + \mathrm{lam}\, Q^T W^{-1} Q`; the entries of :math:`A^{-1}`
+    within bandwidth 2 come from its banded Cholesky factor by the recurrence of
+    Hutchinson and de Hoog (1985), solved as one banded triangular system.  No
+    n x n matrix is formed.  The error grows with ``lam`` as the conditioning of
+    :math:`A` does (about 1e-10 absolute at ``lam = 1e8`` times
+    :math:`\bar h^3 / \overline{w^{-1}}`, see :mod:`manifit.engine._hat`).
+
+    References
+    ----------
+    M. F. Hutchinson, F. R. de Hoog, Numer. Math. 47 (1985) 99-106.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit import hat_diagonal
+    >>> t = np.array([0.0, 0.5, 1.5, 2.0, 3.5, 4.0])
+    >>> s = hat_diagonal(t, None, 0.3)
+    >>> bool(np.all((0 < s) & (s < 1))), round(float(s.sum()), 6)   # trace: effective dof
+    (True, 3.146394)
+    >>> round(float(hat_diagonal(t, None, np.inf).sum()), 12), float(hat_diagonal(t, None, 0).sum())
+    (2.0, 6.0)
+    """
+    t = check_times(t)
+    w = check_weights(w, len(t))
+    lam = check_lam(lam)
+    if len(t) == 2 or lam == 0.0:
+        return np.ones(len(t))
+    if np.isinf(lam):
+        return line_leverages(t, w)
+    return SplineFactor(t, w, lam).hat_diagonal()
+
+
+# ------------------------------------------------------------------------ predictions
+def _spline_predict(t, y, w, lam, s):
+    """Euclidean smoothing spline of (t, y) at s, continued linearly outside [t0, tn]."""
+    g, dg = SplineFactor(t, w, lam).slopes(y)
+    k = np.clip(np.searchsorted(t, s, side="right") - 1, 0, len(t) - 2)
+    h = (t[k + 1] - t[k])[:, None]
+    tau = ((s - t[k]) / h[:, 0])[:, None]
+    t2, t3 = tau * tau, tau * tau * tau
+    out = ((2 * t3 - 3 * t2 + 1) * g[k] + (t3 - 2 * t2 + tau) * h * dg[k]
+           + (3 * t2 - 2 * t3) * g[k + 1] + (t3 - t2) * h * dg[k + 1])
+    lo, hi = s < t[0], s > t[-1]
+    out[lo] = g[0] + (s[lo] - t[0])[:, None] * dg[0]
+    out[hi] = g[-1] + (s[hi] - t[-1])[:, None] * dg[-1]
+    return out
+
+
+def _curve_predict(M, curve, s):
+    """curve(s) inside its domain; outside, the geodesic with the end velocity."""
+    t0, t1 = curve.domain
+    inside = (s >= t0) & (s <= t1)
+    out = np.empty((len(s),) + curve.batch_shape + tuple(M.point_shape))
+    if inside.any():
+        out[inside] = curve(s[inside])
+    for end, mask in ((t0, s < t0), (t1, s > t1)):
+        if mask.any():
+            p, v = curve(end), curve(end, nu=1)
+            ds = (s[mask] - end).reshape((-1,) + (1,) * p.ndim)
+            out[mask] = M.exp(np.broadcast_to(p, (int(mask.sum()),) + p.shape), ds * v)
+    return out
+
+
+# ------------------------------------------------------------------------- criteria
+class _Criterion:
+    """Score of one criterion as a function of lam, for validated data."""
+
+    def __init__(self, M, t, y, w, method, criterion, k):
+        self.M, self.t, self.y, self.w = M, t, y, w
+        self.method, self.criterion, self.k = method, criterion, k
+        self.N = len(t)
+        self.euclid = isinstance(M, Euclidean) and method != "unwrap"
+        self.spline = self.euclid and method in _SPLINE_METHODS
+        if self.euclid:
+            self.yf = y.reshape(self.N, -1)
+        flat = y.reshape(self.N, -1)
+        self.zero = (_ZERO_FACTOR * np.finfo(float).eps) ** 2 * float(
+            np.max(np.sum(flat * flat, axis=1)))
+
+    def __call__(self, lam):
+        try:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return float(self._score(float(lam)))
+        except np.linalg.LinAlgError:
+            return np.nan
+
+    # -- pieces
+    def _fit(self, idx, lam):
+        return get_fitter(self.method)(self.M, self.t[idx], self.y[idx], self.w[idx], lam,
+                                       1e-15)
+
+    def _sq_dist(self, p, q):
+        """Squared distances summed over the batch, one per time; shape (m,)."""
+        d2 = np.asarray(self.M.dist(p, q)) ** 2
+        return d2.reshape(len(d2), -1).sum(axis=1)
+
+    def _fit_residuals(self, lam):
+        curve = self._fit(slice(None), lam)
+        return self._sq_dist(curve(self.t), self.y)
+
+    def _heldout(self, lam, folds):
+        """Mean squared distance of held-out points to fits without them."""
+        total = 0.0
+        all_idx = np.arange(self.N)
+        for f in folds:
+            train = np.setdiff1d(all_idx, f)
+            if self.spline:
+                pred = _spline_predict(self.t[train], self.yf[train], self.w[train], lam,
+                                       self.t[f])
+                total += float(np.sum((pred - self.yf[f]) ** 2))
+            else:
+                curve = self._fit(train, lam)
+                total += float(np.sum(self._sq_dist(_curve_predict(self.M, curve, self.t[f]),
+                                                    self.y[f])))
+        return total / self.N
+
+    def _score(self, lam):
+        N = self.N
+        if self.criterion == "gcv":
+            if self.euclid:
+                r, c = SplineFactor(self.t, self.w, lam).residual_parts(self.yf)
+                num = float(np.sum(r * r))
+            else:
+                if lam == 0.0:
+                    return np.nan
+                c = SplineFactor(self.t, self.w, lam).complement()
+                num = float(np.sum(self._fit_residuals(lam)))
+            den = float(np.sum(c))
+            return N * num / den ** 2 if den > 0 else np.nan
+        if self.criterion == "loo":
+            if self.spline:
+                r, c = SplineFactor(self.t, self.w, lam).residual_parts(self.yf)
+                return float(np.mean(np.sum(r * r, axis=1) / c ** 2)) if np.all(c > 0) else np.nan
+            if N <= _LOO_EXACT_MAX:
+                return self._heldout(lam, [np.array([i]) for i in range(N)])
+            if lam == 0.0:
+                return np.nan
+            c = SplineFactor(self.t, self.w, lam).complement()
+            return float(np.mean(self._fit_residuals(lam) / c ** 2)) if np.all(c > 0) else np.nan
+        return self._heldout(lam, [np.arange(j, N, self.k) for j in range(self.k)])
+
+

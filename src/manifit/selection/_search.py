@@ -1,0 +1,290 @@
+"""The search over ``lam`` and the public functions :func:`select_lam` and
+:func:`cross_validate` (see :mod:`manifit.selection`)."""
+
+from __future__ import annotations
+
+import operator
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from .._validation import _as_float_array, check_data, check_lam, check_times, check_weights
+from .._validation import coerce_data
+from ..manifolds import as_manifold
+from ..methods import check_method
+from ._criteria import _LAM_HI_CAP, _LAM_LO, _PER_DECADE, _XATOL, CRITERIA, MIN_POINTS, _Criterion
+
+__all__ = ["cross_validate", "select_lam"]
+
+
+# --------------------------------------------------------------------------- search
+def _default_grid(t, w):
+    """Log-spaced lams from 1e-4 lam_u to lam_u min((N-1)^4, 1e12), 2 per decade."""
+    N = len(t)
+    unit = np.mean(np.diff(t)) ** 3 / np.mean(1.0 / w)
+    lo = _LAM_LO
+    hi = min(float(N - 1) ** 4, _LAM_HI_CAP)
+    num = int(np.ceil(_PER_DECADE * np.log10(hi / lo))) + 1
+    return unit * np.logspace(np.log10(lo), np.log10(hi), num)
+
+
+def _best_index(scores):
+    """Index of the chosen grid value (see the module notes, "The search").
+
+    The smallest of the local minima of the scores, where the lower end of the
+    grid only counts if there is no other local minimum; ties go to the larger lam.
+    """
+    s = np.where(np.isfinite(scores), scores, np.inf)
+    left = np.concatenate([[np.inf], s[:-1]])
+    right = np.concatenate([s[1:], [np.inf]])
+    cand = np.flatnonzero(np.isfinite(s) & (s <= left) & (s <= right))
+    if len(cand) > 1 and cand[0] == 0:
+        cand = cand[1:]
+    best = s[cand].min()
+    return int(cand[s[cand] == best][-1])
+
+
+def _search(score, grid):
+    grid = np.sort(np.asarray(grid, dtype=float))
+    scores = np.array([score(lam) for lam in grid])
+    finite = np.isfinite(scores)
+    if not finite.any():
+        raise ValueError("`lams` must contain a value with a finite score; every lam gave nan "
+                         "(lam = 0 has no GCV on a manifold, or the fits failed).")
+    if np.max(scores[finite]) <= score.zero:
+        return float(grid[finite][-1]), grid, scores      # every lam fits to rounding
+    i = _best_index(scores)
+    lam = float(grid[i])
+    if 0 < i < len(grid) - 1 and grid[i - 1] > 0 and np.isfinite(grid[i + 1]):
+        def f(x):
+            v = score(lam * np.exp(x))
+            return v if np.isfinite(v) else np.inf
+
+        res = minimize_scalar(f, bounds=(np.log(grid[i - 1] / lam), np.log(grid[i + 1] / lam)),
+                              method="bounded", options={"xatol": _XATOL})
+        if np.isfinite(res.fun) and res.fun <= scores[i]:
+            lam = float(lam * np.exp(res.x))
+    return lam, grid, scores
+
+
+def _search_scipy(score):
+    """SciPy's search: bounded Brent on lam in (0, N) with its default tolerance."""
+    seen = {}
+
+    def f(lam):
+        v = score(lam)
+        seen[float(lam)] = v
+        return v if np.isfinite(v) else np.inf
+
+    res = minimize_scalar(f, bounds=(0, score.N), method="bounded")
+    if not res.success:  # pragma: no cover - SciPy raises the same way
+        raise ValueError(f"Unable to find minimum of the {score.criterion} function: {res.message}")
+    grid = np.array(sorted(seen))
+    return float(res.x), grid, np.array([seen[g] for g in grid])
+
+
+# ----------------------------------------------------------------------- validation
+def _check_criterion(criterion):
+    if not isinstance(criterion, str):
+        raise TypeError(f"`criterion` must be a string; got {type(criterion).__name__}.")
+    if criterion not in CRITERIA:
+        raise ValueError(f"`criterion` must be one of {', '.join(map(repr, CRITERIA))}; "
+                         f"got criterion = {criterion!r}.")
+    return criterion
+
+
+def _check_k(k, n):
+    if isinstance(k, (bool, np.bool_)):
+        raise TypeError("`k` must be an integer; got bool.")
+    try:
+        k = operator.index(k)
+    except TypeError:
+        raise TypeError(f"`k` must be an integer; got {type(k).__name__}.") from None
+    if not 2 <= k <= n:
+        raise ValueError(f"`k` must satisfy 2 <= k <= n = {n} (the number of points); got k = {k}.")
+    return k
+
+
+def _check_lams(lams, allow_scipy=False):
+    if lams is None:
+        return None
+    if isinstance(lams, str):
+        if allow_scipy and lams == "scipy":
+            return lams
+        extra = ", None or 'scipy'" if allow_scipy else " or None"
+        raise ValueError(f"`lams` must be an array of values >= 0{extra}; got lams = {lams!r}.")
+    a = _as_float_array(lams, "lams")
+    if a.ndim != 1 or a.size == 0:
+        raise ValueError(f"`lams` must be a non-empty 1-D array; got lams.shape = {a.shape}.")
+    return np.array([check_lam(x, name=f"lams[{i}]") for i, x in enumerate(a)])
+
+
+def _prepare(M, t, y, w, method, criterion, k):
+    M = as_manifold(M)
+    method = check_method(method)
+    criterion = _check_criterion(criterion)
+    t = check_times(t)
+    if len(t) < MIN_POINTS:
+        raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
+                         f"cross-validation (`lam=None`); got {len(t)}.")
+    y = check_data(M, coerce_data(M, y), len(t))
+    w = check_weights(w, len(t))
+    k = _check_k(k, len(t)) if criterion == "kfold" else k
+    return M, t, y, w, method, criterion, k
+
+
+# ------------------------------------------------------------------------ public API
+def select_lam(M, t, y, w=None, method="blend", criterion="gcv", k=5, lams=None):
+    r"""Choose the smoothing parameter by cross-validation.
+
+    Parameters
+    ----------
+    M : Manifold
+        The manifold of the data.
+    t : array_like, shape (n+1,)
+        Strictly increasing times, at least 5.
+    y : array_like, shape (n+1, *batch, *M.point_shape)
+        Data; one ``lam`` is chosen for the whole batch (the scores sum over it).
+    w : array_like, shape (n+1,), optional
+        Positive weights (default all ones); zero weights are not allowed.
+    method : str, optional
+        Fitting method of :func:`manifit.make_smoothing_spline` (default
+        ``"blend"``).
+    criterion : {"gcv", "loo", "kfold"}, optional
+        Generalized cross-validation (default, SciPy's definition), leave-one-out,
+        or k-fold cross-validation with interleaved folds.
+    k : int, optional
+        Number of folds for ``criterion="kfold"``, ``2 <= k <= n+1`` (default 5).
+    lams : array_like or "scipy", optional
+        Values to search.  Default: a log-spaced range derived from the times and
+        weights (see Notes), then a bounded refinement.  An array is searched the
+        same way (sorted; refined between the neighbours of its best value).
+        ``"scipy"`` replays :func:`scipy.interpolate.make_smoothing_spline`'s
+        search: bounded Brent on ``lam`` in ``(0, n+1)``, default tolerance.
+
+    Returns
+    -------
+    lam : float
+        The chosen smoothing parameter.
+    lams : ndarray
+        The searched values (sorted; for ``"scipy"``, the values Brent evaluated).
+    scores : ndarray
+        The criterion at ``lams`` (``nan`` where undefined).
+
+    Raises
+    ------
+    ValueError
+        For fewer than 5 points, an unknown criterion, ``k`` out of range, bad
+        ``lams`` and the errors of :func:`manifit.make_smoothing_spline`.
+
+    See Also
+    --------
+    cross_validate : the scores alone, for plotting.
+    hat_diagonal : the diagonal of the smoother matrix.
+    scipy.interpolate.make_smoothing_spline : GCV on Euclidean data.
+
+    Notes
+    -----
+    The GCV score is SciPy's, with manifold residuals
+    :math:`\operatorname{dist}(B(t_i), d_i)` and the trace of the Euclidean hat
+    matrix :math:`S(t, w, \mathrm{lam})`:
+
+    .. math::
+
+        V(\mathrm{lam}) = \frac{N \sum_i \sum_b \operatorname{dist}^2(B_b(t_i), d_{ib})}
+                               {\big(N - \operatorname{tr} S\big)^2} ,
+
+    unweighted residuals as in SciPy.  The default range runs from
+    :math:`10^{-4}\,\mathrm{lam}_u` to :math:`\mathrm{lam}_u \min(n^4, 10^{12})`,
+    :math:`\mathrm{lam}_u = \bar h^3 / \overline{w^{-1}}`, two values per decade;
+    the best is refined by bounded Brent minimisation in :math:`\log\mathrm{lam}`
+    between its neighbours.  If every score is zero to rounding (constant data),
+    the largest value searched is returned.  On Euclidean data the scores cost
+    O(n) each; on other manifolds each costs a fit (linear in n with the
+    windowed weights, but with a large constant: about 2 s at n = 1e5 on S^2),
+    and ``"loo"`` costs ``n`` fits up to 40 points.  The derivation is in :mod:`manifit.selection`.
+
+    References
+    ----------
+    P. Craven, G. Wahba, Numer. Math. 31 (1979) 377-403; G. Wahba, *Spline Models
+    for Observational Data*, SIAM (1990), Chapter 4.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit import select_lam
+    >>> from manifit.manifolds import Euclidean
+    >>> rng = np.random.default_rng(0)
+    >>> t = np.sort(rng.uniform(0, 4, 60))
+    >>> y = np.sin(2 * t)[:, None] + 0.1 * rng.standard_normal((60, 1))
+    >>> lam, lams, scores = select_lam(Euclidean(1), t, y)
+    >>> bool(lams[0] < lam < lams[-1]), lams.shape == scores.shape
+    (True, True)
+    """
+    M, t, y, w, method, criterion, k = _prepare(M, t, y, w, method, criterion, k)
+    lams = _check_lams(lams, allow_scipy=True)
+    return _select_lam(M, t, y, w, method, criterion, k, lams)
+
+
+def _select_lam(M, t, y, w, method, criterion="gcv", k=5, lams=None):
+    """:func:`select_lam` for validated arguments."""
+    score = _Criterion(M, t, y, w, method, criterion, k)
+    if isinstance(lams, str):
+        return _search_scipy(score)
+    return _search(score, _default_grid(t, w) if lams is None else lams)
+
+
+def cross_validate(M, t, y, w=None, lams=None, method="blend", criterion="gcv", k=5):
+    r"""Cross-validation scores of the smoothing parameter, for plotting.
+
+    Parameters
+    ----------
+    M : Manifold
+        The manifold of the data.
+    t : array_like, shape (n+1,)
+        Strictly increasing times, at least 5.
+    y : array_like, shape (n+1, *batch, *M.point_shape)
+        Data; the scores sum over the batch.
+    w : array_like, shape (n+1,), optional
+        Positive weights (default all ones).
+    lams : array_like, optional
+        Values of ``lam >= 0`` to score (``inf`` allowed).  Default: the range
+        that :func:`select_lam` searches (its second return value).
+    method : str, optional
+        Fitting method (default ``"blend"``).
+    criterion : {"gcv", "loo", "kfold"}, optional
+        See :func:`select_lam`.
+    k : int, optional
+        Number of interleaved folds for ``"kfold"`` (default 5).
+
+    Returns
+    -------
+    ndarray, shape (len(lams),)
+        The score of each ``lam`` (mean squared distance for ``"loo"`` and
+        ``"kfold"``), in the order given; ``nan`` where undefined (GCV at
+        ``lam = 0`` on a manifold other than Euclidean space).
+
+    See Also
+    --------
+    select_lam : the minimiser of these scores.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> rng = np.random.default_rng(1)
+    >>> t = np.linspace(0, 3, 12)
+    >>> p = np.stack([np.cos(t), np.sin(t), 0.3 + 0 * t], axis=-1)
+    >>> y = p / np.linalg.norm(p, axis=-1, keepdims=True)
+    >>> y = Sphere(2).exp(y, Sphere(2).random_tangent(y, rng, 0.05))
+    >>> scores = manifit.cross_validate(Sphere(2), t, y, lams=[1e-4, 1e-2, 1.0, 1e2])
+    >>> scores.shape, bool(np.argmin(scores) in (1, 2))
+    ((4,), True)
+    """
+    M, t, y, w, method, criterion, k = _prepare(M, t, y, w, method, criterion, k)
+    lams = _check_lams(lams)
+    if lams is None:
+        lams = _default_grid(t, w)
+    score = _Criterion(M, t, y, w, method, criterion, k)
+    return np.array([score(lam) for lam in lams])

@@ -1,0 +1,144 @@
+"""The package's shape: no import circle, modules of bounded size, one Euclidean
+engine, the applications apart from the core, every public name importable."""
+
+import ast
+import importlib
+import pathlib
+
+import pytest
+
+import manifit
+import manifit.manifolds
+
+SRC = pathlib.Path(manifit.__file__).parent
+# Modules allowed beyond the size limit, with the reason.
+LONG = {"manifit._reproduce": "being split by section of the paper"}
+MAX_LINES = 560
+# The applications: the core never imports them.
+APPS = ("manifit.apps", "manifit._cli", "manifit._demo", "manifit._reproduce", "manifit._io",
+        "manifit._data", "manifit._specs", "manifit.plot", "manifit.dask")
+CORE = ("manifit.engine", "manifit.methods", "manifit.selection", "manifit.manifolds",
+        "manifit._api", "manifit._validation", "manifit._warnings", "manifit._diagnostics")
+
+
+def _modules():
+    out = {}
+    for path in SRC.rglob("*.py"):
+        rel = path.relative_to(SRC.parent).with_suffix("")
+        parts = list(rel.parts)
+        is_pkg = parts[-1] == "__init__"
+        if is_pkg:
+            parts = parts[:-1]
+        out[".".join(parts)] = (path, is_pkg)
+    return out
+
+
+MODULES = _modules()
+
+
+def _imports(name):
+    """Modules of manifit imported by `name` anywhere in its source (lazy ones too)."""
+    path, is_pkg = MODULES[name]
+    tree = ast.parse(path.read_text())
+    package = name if is_pkg else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.startswith("manifit"):
+                    found.add(a.name)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if not mod.startswith("manifit"):
+                continue
+            for a in node.names:
+                sub = f"{mod}.{a.name}"
+                found.add(sub if sub in MODULES else mod)
+    return {m for m in found if m in MODULES and m != name}
+
+
+GRAPH = {name: _imports(name) for name in MODULES}
+
+
+def _cycle():
+    colour, stack = {}, []
+
+    def visit(u):
+        colour[u] = 1
+        stack.append(u)
+        for v in sorted(GRAPH[u]):
+            if colour.get(v) == 1:
+                return stack[stack.index(v):] + [v]
+            if v not in colour:
+                found = visit(v)
+                if found:
+                    return found
+        colour[u] = 2
+        stack.pop()
+        return None
+
+    for u in sorted(GRAPH):
+        if u not in colour:
+            found = visit(u)
+            if found:
+                return found
+    return None
+
+
+def test_no_import_circle():
+    cycle = _cycle()
+    assert cycle is None, "import circle: " + " -> ".join(cycle)
+
+
+def test_cycle_detection_can_fail():
+    GRAPH["manifit._warnings"].add("manifit._api")
+    try:
+        assert _cycle() is not None
+    finally:
+        GRAPH["manifit._warnings"].discard("manifit._api")
+
+
+def test_modules_are_short():
+    long = {name: len(path.read_text().splitlines()) for name, (path, _) in MODULES.items()}
+    too_long = {k: v for k, v in long.items() if v > MAX_LINES and k not in LONG}
+    assert not too_long, too_long
+
+
+def test_core_never_imports_the_applications():
+    bad = [(m, d) for m in GRAPH if m.startswith(CORE) for d in GRAPH[m] if d.startswith(APPS)]
+    assert not bad, bad
+
+
+def test_only_the_engine_factors_banded_matrices():
+    names = ("cholesky_banded", "cho_solve_banded", "solve_banded", "dgbtrf", "dgbtrs",
+             "dpbtrf", "solveh_banded", "dtbtrs")
+    def used(path):
+        tree = ast.parse(path.read_text())
+        ids = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
+        ids |= {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
+        ids |= {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names}
+        return ids
+
+    bad = [name for name, (path, _) in MODULES.items()
+           if not name.startswith("manifit.engine") and used(path) & set(names)]
+    assert not bad, bad
+
+
+@pytest.mark.parametrize("module", ["manifit", "manifit.manifolds"])
+def test_every_public_name_imports(module):
+    mod = importlib.import_module(module)
+    for name in mod.__all__:
+        assert getattr(mod, name) is not None, name
+
+
+def test_every_method_has_a_family():
+    from manifit.methods import FAMILIES, REGISTRY
+
+    assert set(REGISTRY) == set(manifit.METHODS)
+    for name, fam in REGISTRY.items():
+        assert fam in FAMILIES and name in fam.FITTERS and name in fam.METHODS
