@@ -15,6 +15,8 @@ from ._fit import METHODS, make_interp_spline, make_smoothing_spline
 from ._gcv import cross_validate, hat_diagonal, select_lam
 from ._io import load, save
 from ._regression import GeodesicCurve, geodesic_regression
+from ._rigid import angular_acceleration, angular_velocity, rotation, translation
+from ._trajectory import Trajectory, read_kitti, read_tum, write_kitti, write_tum
 from ._unrolled import UnrolledBlendedSpline, UnrollingConvergenceWarning, fit_unrolled
 from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
 
@@ -39,5 +41,7 @@ __all__ = [
     "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
     "objective", "CountingManifold",
     "CutLocusWarning", "ManifitWarning", "AccuracyWarning",
+    "angular_velocity", "angular_acceleration", "rotation", "translation",
+    "Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti",
     "__version__",
 ]

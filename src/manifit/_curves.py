@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validation import _as_float_array
+from ._validation import _as_float_array, _eval_times_to_seconds, _time_origin
 
 __all__ = [
     "ManifoldCurve",
@@ -100,6 +100,13 @@ class ManifoldCurve:
         return grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"]
 
     @property
+    def time_origin(self):
+        """The ``datetime64`` of time 0 when the curve was fitted to ``datetime64``
+        times (the knots are then seconds from it, and evaluation also takes
+        ``datetime64``); ``None`` for float times."""
+        return _time_origin(self)
+
+    @property
     def domain(self):
         """``(t[0], t[-1])``."""
         return float(self._t[0]), float(self._t[-1])
@@ -119,7 +126,7 @@ class ManifoldCurve:
 
     def _locate(self, s, extrapolate):
         t = self._t
-        s = _as_float_array(s, "s")
+        s = _as_float_array(_eval_times_to_seconds(s, self.time_origin), "s")
         flat = s.ravel()
         bad = ~np.isfinite(flat)
         if bad.any():
@@ -203,6 +210,29 @@ class ManifoldCurve:
         if nu == 1:
             return (u[:, 0] - 8.0 * u[:, 1] + 8.0 * u[:, 2] - u[:, 3]) / (12.0 * delta * h)
         return (-u[:, 0] + 16.0 * u[:, 1] + 16.0 * u[:, 2] - u[:, 3]) / (12.0 * (delta * h) ** 2)
+
+    # ------------------------------------------------------- rotations and poses
+    def angular_velocity(self, s, frame="body", extrapolate=None):
+        """Angular velocity in rad/s on SO(3), Quaternions() or SE3(); see
+        :func:`manifit.angular_velocity`."""
+        from ._rigid import angular_velocity
+        return angular_velocity(self, s, frame, extrapolate)
+
+    def angular_acceleration(self, s, frame="body", extrapolate=None):
+        """Angular acceleration in rad/s^2 on SO(3), Quaternions() or SE3(); see
+        :func:`manifit.angular_acceleration`."""
+        from ._rigid import angular_acceleration
+        return angular_acceleration(self, s, frame, extrapolate)
+
+    def rotation(self, s, extrapolate=None):
+        """A scipy ``Rotation`` on SO(3), Quaternions() or SE3(); see :func:`manifit.rotation`."""
+        from ._rigid import rotation
+        return rotation(self, s, extrapolate)
+
+    def translation(self, s, nu=0, extrapolate=None):
+        """Translations (or their derivatives) on SE3(); see :func:`manifit.translation`."""
+        from ._rigid import translation
+        return translation(self, s, nu, extrapolate)
 
     # ------------------------------------------------------------ serialisation
     def _state(self):

@@ -15,7 +15,8 @@ import numpy as np
 from ._curves import (BezierLikeCurve, BlendedCubicSpline, CompositeBezierCurve,
                       TangentSpaceSpline)
 from ._smoothing import fit_controls, weight_matrix
-from ._validation import check_data, check_lam, check_times, check_weights
+from ._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
+                          check_times, check_weights)
 from ._warnings import AccuracyWarning, CutLocusWarning
 from ._warnings import warn as _warn
 from .manifolds import Euclidean, as_manifold
@@ -62,6 +63,10 @@ def _coerce_data(M, y):
             return y.as_matrix()
         raise TypeError(f"`y` is a scipy Rotation, which {M!r} cannot take; use SO(3) or "
                         "Quaternions().")
+    if isinstance(y, tuple):                      # (rotations, translations) on SE3()
+        from ._rigid import _coerce_pose_data
+
+        return _coerce_pose_data(M, y)
     return y
 
 
@@ -406,6 +411,7 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     """
     M = as_manifold(M)
     method = _check_method(method)
+    t, origin = _times_to_seconds(t)
     t = check_times(t)
     y = check_data(M, _coerce_data(M, y), len(t))
     w = check_weights(w, len(t))
@@ -422,9 +428,9 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
         curve = _FITTERS[method](M, t, y, w, float(chosen), tol)
         curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
         curve._lam_criterion = criterion
-        return curve
+        return _stamp_time_origin(curve, origin)
     lam = check_lam(lam)
-    return _FITTERS[method](M, t, y, w, lam, tol)
+    return _stamp_time_origin(_FITTERS[method](M, t, y, w, lam, tol), origin)
 
 
 def _check_tol(tol):

@@ -35,7 +35,8 @@ import numpy as np
 
 from ._curves import BlendedCubicSpline, _readonly
 from ._smoothing import junction, weight_matrix
-from ._validation import check_data, check_lam, check_times, check_weights
+from ._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
+                          check_times, check_weights)
 from ._warnings import CutLocusWarning, ManifitWarning
 from .manifolds import as_manifold
 
@@ -507,6 +508,7 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
     from ._fit import _coerce_data
 
     M = as_manifold(M)
+    t, origin = _times_to_seconds(t)
     t = check_times(t)
     y = check_data(M, _coerce_data(M, y), len(t))
     w = check_weights(w, len(t))
@@ -546,4 +548,5 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
             "the curve is still C^1 and well defined but depends on the number of passes.",
             UnrollingConvergenceWarning, stacklevel=2)
     T = T * valid.reshape(valid.shape + (1,) * (T.ndim - 2))
-    return UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont)
+    return _stamp_time_origin(
+        UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont), origin)

@@ -106,3 +106,64 @@ def check_lam(lam, name="lam"):
     if np.isnan(lam) or lam < 0:
         raise ValueError(f"`{name}` must be >= 0; got {name} = {lam}.")
     return lam
+
+
+def _times_to_seconds(t, name="t"):
+    """``datetime64`` times as float seconds from the first one, and that origin.
+
+    Returns ``(seconds, origin)`` with `origin` the first time as a
+    ``datetime64``; any other input is returned unchanged with ``origin = None``
+    (:func:`check_times` checks it next).
+    """
+    if isinstance(t, (str, bytes)):
+        return t, None
+    try:
+        a = np.asarray(t)
+    except Exception:                     # ragged input: check_times reports it
+        return t, None
+    if a.dtype.kind != "M":
+        return t, None
+    if a.ndim != 1 or a.size == 0:
+        return a, None                    # check_times reports the shape
+    nat = np.isnat(a)
+    if nat.any():
+        i = int(np.argmax(nat))
+        raise ValueError(f"`{name}` must not contain NaT; {name}[{i}] = NaT.")
+    origin = a[0]
+    return (a - origin) / np.timedelta64(1, "s"), origin
+
+
+def _stamp_time_origin(curve, origin):
+    """Record a ``datetime64`` time origin on `curve` (plain scalars, so that
+    curve files keep it: the count since the epoch and the unit)."""
+    if origin is not None:
+        unit = np.datetime_data(origin.dtype)[0]
+        curve._t_origin_count = int(origin.astype(np.int64))
+        curve._t_origin_unit = str(unit)
+    return curve
+
+
+def _time_origin(curve):
+    """The ``datetime64`` origin of a curve's times, or None."""
+    d = curve.__dict__
+    if "_t_origin_count" not in d:
+        return None
+    return np.datetime64(d["_t_origin_count"], d["_t_origin_unit"])
+
+
+def _eval_times_to_seconds(s, origin):
+    """Evaluation times: ``datetime64`` ones become seconds from `origin` (which
+    must exist); others are returned unchanged."""
+    if isinstance(s, (str, bytes)):
+        return s
+    a = np.asarray(s)
+    if a.dtype.kind != "M":
+        return s
+    if origin is None:
+        raise TypeError("`s` must be real numbers for a curve fitted to float times; got "
+                        f"dtype {a.dtype} (fit with datetime64 times to evaluate at them).")
+    nat = np.isnat(a)
+    if nat.any():
+        i = int(np.argmax(nat.ravel()))
+        raise ValueError(f"`s` must not contain NaT; s.flat[{i}] = NaT.")
+    return (a - origin) / np.timedelta64(1, "s")

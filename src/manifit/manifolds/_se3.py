@@ -33,6 +33,16 @@ def _tangent(w, u):
     return out
 
 
+def _float_array(x, name):
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"`{name}` must be array_like of real numbers; got {type(x).__name__}.")
+    a = np.asarray(x)
+    if a.dtype == object or not (np.issubdtype(a.dtype, np.number) or a.dtype == bool) \
+            or np.iscomplexobj(a):
+        raise TypeError(f"`{name}` must be array_like of real numbers; got dtype {a.dtype}.")
+    return a.astype(float, copy=False)
+
+
 class SE3(Manifold):
     r"""Rigid motions of R^3 as homogeneous matrices ``[[R, t], [0, 1]]``.
 
@@ -141,3 +151,106 @@ class SE3(Manifold):
     def injectivity_radius(self, p):
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[:-2], np.sqrt(2.0) * np.pi)
+
+    # ------------------------------------------------------------ conversions
+    @staticmethod
+    def from_rotation_translation(r, p):
+        """Homogeneous matrices ``[[R, p], [0, 1]]`` from rotations and translations.
+
+        Parameters
+        ----------
+        r : scipy.spatial.transform.Rotation or array_like, shape=[..., 3, 3]
+            Rotations (a ``Rotation`` of any shape, or rotation matrices; matrices
+            are taken as given, not orthonormalised).
+        p : array_like, shape=[..., 3]
+            Translations; the batch shapes of `r` and `p` broadcast.
+
+        Returns
+        -------
+        ndarray, shape=[..., 4, 4]
+
+        See Also
+        --------
+        to_rotation_translation
+
+        Notes
+        -----
+        The fitting functions accept the pair ``(r, p)`` directly as data on
+        ``SE3()``: ``make_smoothing_spline(SE3(), t, (r, p))``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from scipy.spatial.transform import Rotation
+        >>> from manifit.manifolds import SE3
+        >>> T = SE3.from_rotation_translation(Rotation.from_rotvec([[0, 0, np.pi / 2]]),
+        ...                                   [[1.0, 2.0, 3.0]])
+        >>> T.shape
+        (1, 4, 4)
+        >>> np.round(T[0], 12) + 0.0
+        array([[ 0., -1.,  0.,  1.],
+               [ 1.,  0.,  0.,  2.],
+               [ 0.,  0.,  1.,  3.],
+               [ 0.,  0.,  0.,  1.]])
+        """
+        from scipy.spatial.transform import Rotation
+
+        if isinstance(r, Rotation):
+            r = np.asarray(r.as_matrix(), dtype=float)
+        else:
+            r = _float_array(r, "r")
+            if r.ndim < 2 or r.shape[-2:] != (3, 3):
+                raise ValueError(f"`r` must be a scipy Rotation or have shape (..., 3, 3); "
+                                 f"got r.shape = {r.shape}.")
+        p = _float_array(p, "p")
+        if p.ndim < 1 or p.shape[-1] != 3:
+            raise ValueError(f"`p` must have shape (..., 3); got p.shape = {p.shape}.")
+        try:
+            np.broadcast_shapes(r.shape[:-2], p.shape[:-1])
+        except ValueError:
+            raise ValueError(f"`r` and `p` must have broadcastable batch shapes; got "
+                             f"r.shape = {r.shape} and p.shape = {p.shape}.") from None
+        return _assemble(r, p)
+
+    @staticmethod
+    def to_rotation_translation(T, *, as_rotation=False):
+        """Rotations and translations of homogeneous matrices.
+
+        Parameters
+        ----------
+        T : array_like, shape=[..., 4, 4]
+            Points of ``SE3()``.
+        as_rotation : bool, optional
+            If True, the rotations are returned as a
+            :class:`scipy.spatial.transform.Rotation` (of shape ``T.shape[:-2]``)
+            instead of matrices.
+
+        Returns
+        -------
+        r : ndarray, shape=[..., 3, 3], or Rotation
+        p : ndarray, shape=[..., 3]
+
+        See Also
+        --------
+        from_rotation_translation
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SE3
+        >>> T = np.eye(4); T[:3, 3] = [1.0, 2.0, 3.0]
+        >>> r, p = SE3.to_rotation_translation(T, as_rotation=True)
+        >>> float(r.magnitude()), p
+        (0.0, array([1., 2., 3.]))
+        """
+        T = _float_array(T, "T")
+        if T.ndim < 2 or T.shape[-2:] != (4, 4):
+            raise ValueError(f"`T` must have shape (..., 4, 4); got T.shape = {T.shape}.")
+        if not isinstance(as_rotation, (bool, np.bool_)):
+            raise TypeError(f"`as_rotation` must be a bool; got {type(as_rotation).__name__}.")
+        r, p = np.array(T[..., :3, :3]), np.array(T[..., :3, 3])
+        if as_rotation:
+            from scipy.spatial.transform import Rotation
+
+            r = Rotation.from_matrix(r)
+        return r, p
