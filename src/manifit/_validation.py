@@ -123,8 +123,10 @@ def _times_to_seconds(t, name="t"):
         return t, None
     if a.dtype.kind != "M":
         return t, None
-    if a.ndim != 1 or a.size == 0:
-        return a, None                    # check_times reports the shape
+    if a.ndim != 1:
+        raise ValueError(f"`{name}` must be 1-D; got {name}.shape = {a.shape}.")
+    if a.size == 0:
+        return np.empty(0), None          # check_times reports the size
     nat = np.isnat(a)
     if nat.any():
         i = int(np.argmax(nat))
