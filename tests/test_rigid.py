@@ -346,3 +346,37 @@ def test_pair_data_errors_and_other_tuples():
     # on SO(3) a tuple of two rotation matrices is two data points
     curve = manifit.make_interp_spline(SO(3), [0.0, 1.0], (np.eye(3), np.eye(3)))
     np.testing.assert_allclose(curve(0.5), np.eye(3))
+
+
+@pytest.mark.parametrize("M", ROT_MANIFOLDS, ids=ROT_IDS)
+@pytest.mark.parametrize("scale", [0.0, 1e-7])
+def test_still_and_near_still_rotations(M, scale):
+    """No NaN at rest or for tiny motions; the rates scale with the motion."""
+    t = np.arange(5.0)
+    r = R0 * Rotation.from_rotvec(np.outer(scale * t, AXIS))
+    curve = manifit.make_interp_spline(M, t, _data(M, r))
+    s = np.linspace(0, 4, 9)
+    w, a = curve.angular_velocity(s, "space"), curve.angular_acceleration(s)
+    assert np.all(np.isfinite(w)) and np.all(np.isfinite(a))
+    # rounding in the difference stencils: an absolute floor of about 1e-13 rad/s
+    np.testing.assert_allclose(w, np.tile(scale * R0.apply(AXIS), (9, 1)), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a, 0.0, rtol=0, atol=1e-9)
+
+
+def test_not_a_curve():
+    spl = RotationSpline([0.0, 1.0], Rotation.identity(2))
+    with pytest.raises(TypeError, match="`curve` must be a manifit curve; got RotationSpline"):
+        manifit.angular_velocity(spl, 0.5)
+    with pytest.raises(TypeError, match="`curve` must be a manifit curve"):
+        manifit.translation(spl, 0.5)
+
+
+@pytest.mark.xfail(strict=True, reason="the cut-locus check compares the whole SE3 log "
+                   "(translation included) with the SO(3) injectivity radius")
+def test_long_translations_do_not_warn():
+    import warnings
+
+    t = np.arange(4.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", manifit.CutLocusWarning)
+        manifit.make_interp_spline(SE3(), t, (Rotation.identity(4), np.outer(t, [2.0, 0, 0])))

@@ -42,6 +42,10 @@ def _rotation_kind(M):
 
 
 def _require_kind(curve, what):
+    from ._curves import ManifoldCurve
+
+    if not isinstance(curve, ManifoldCurve):
+        raise TypeError(f"`curve` must be a manifit curve; got {type(curve).__name__}.")
     kind = _rotation_kind(curve.manifold)
     if kind is None:
         raise TypeError(f"`curve` must lie on SO(3), Quaternions() or SE3() for {what}; "
@@ -130,7 +134,8 @@ def angular_velocity(curve, s, frame="body", extrapolate=None):
     convention) :math:`\omega_b = 2\,\mathrm{vec}(q^* \otimes \dot q)`, which
     holds for both signs of ``q``.  The velocity comes from ``curve(s, nu=1)``,
     whose relative error is about 1e-11 (central differences in normal
-    coordinates, see :class:`ManifoldCurve`).
+    coordinates, see :class:`ManifoldCurve`), with an absolute floor from
+    rounding of about 1e-13 rad per unit of the segment length.
 
     Examples
     --------
@@ -268,13 +273,15 @@ def translation(curve, s, nu=0, extrapolate=None):
     >>> from scipy.spatial.transform import Rotation
     >>> from manifit.manifolds import SE3
     >>> t = np.arange(4.0)
-    >>> p = np.outer(t, [1.0, 2.0, 0.0])
+    >>> p = np.outer(t, [0.5, 1.0, 0.0])
     >>> curve = manifit.make_interp_spline(SE3(), t, (Rotation.identity(4), p))
     >>> np.round(manifit.translation(curve, [0.5, 2.5]), 12) + 0.0
-    array([[0.5, 1. , 0. ],
-           [2.5, 5. , 0. ]])
+    array([[0.25, 0.5 , 0.  ],
+           [1.25, 2.5 , 0.  ]])
+    >>> np.round(manifit.translation(curve, 1.0, nu=1), 9) + 0.0
+    array([0.5, 1. , 0. ])
     """
-    if _rotation_kind(curve.manifold) != "se3":
+    if _require_kind(curve, "a translation") != "se3":
         raise TypeError(f"`curve` must lie on SE3() for a translation; got a curve on "
                         f"{curve.manifold!r}.")
     return curve(s, nu, extrapolate)[..., :3, 3]
