@@ -288,12 +288,14 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     M : Manifold
         The manifold (or any object with ``exp``, ``log`` and ``point_shape``).
     t : array_like, shape (n+1,)
-        Strictly increasing times, at least two.
+        Strictly increasing times, at least two; ``datetime64`` times become
+        seconds from the first one (``curve.time_origin``).
     y : array_like, shape (n+1, *batch, *M.point_shape)
         Data points; several curves sharing the same times are fitted at once
         along the batch axes.  A :class:`scipy.spatial.transform.Rotation` is
         accepted on ``SO(3)`` and ``Quaternions()``
-        (:func:`manifit.manifolds.to_rotation` turns the curve's values back).
+        (:func:`manifit.manifolds.to_rotation` turns the curve's values back),
+        and a pair ``(rotations, translations)`` on ``SE3()``.
     w : array_like, shape (n+1,), optional
         Positive weights of the data (default all ones).
     lam : float or None
