@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validation import check_data, check_lam, check_times, check_weights, coerce_data
+from ._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
+                          check_times, check_weights, coerce_data)
 from .manifolds import as_manifold
 from .methods import METHODS, check_method, get_fitter
 
@@ -29,12 +30,14 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     M : Manifold
         The manifold (or any object with ``exp``, ``log`` and ``point_shape``).
     t : array_like, shape (n+1,)
-        Strictly increasing times, at least two.
+        Strictly increasing times, at least two; ``datetime64`` times become
+        seconds from the first one (``curve.time_origin``).
     y : array_like, shape (n+1, *batch, *M.point_shape)
         Data points; several curves sharing the same times are fitted at once
         along the batch axes.  A :class:`scipy.spatial.transform.Rotation` is
         accepted on ``SO(3)`` and ``Quaternions()``
-        (:func:`manifit.manifolds.to_rotation` turns the curve's values back).
+        (:func:`manifit.manifolds.to_rotation` turns the curve's values back),
+        and a pair ``(rotations, translations)`` on ``SE3()``.
     w : array_like, shape (n+1,), optional
         Positive weights of the data (default all ones).
     lam : float or None
@@ -152,6 +155,7 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     """
     M = as_manifold(M)
     method = check_method(method)
+    t, origin = _times_to_seconds(t)
     t = check_times(t)
     y = check_data(M, coerce_data(M, y), len(t))
     w = check_weights(w, len(t))
@@ -168,9 +172,9 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
         curve = get_fitter(method)(M, t, y, w, float(chosen), tol)
         curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
         curve._lam_criterion = criterion
-        return curve
+        return _stamp_time_origin(curve, origin)
     lam = check_lam(lam)
-    return get_fitter(method)(M, t, y, w, lam, tol)
+    return _stamp_time_origin(get_fitter(method)(M, t, y, w, lam, tol), origin)
 
 
 def _check_tol(tol):

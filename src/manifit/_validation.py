@@ -121,6 +121,85 @@ def coerce_data(M, y):
             return y.as_matrix()
         raise TypeError(f"`y` is a scipy Rotation, which {M!r} cannot take; use SO(3) or "
                         "Quaternions().")
+    if isinstance(y, tuple):                      # (rotations, translations) on SE3()
+        return _coerce_pose_data(M, y)
     return y
 
 
+
+
+def _times_to_seconds(t, name="t"):
+    """``datetime64`` times as float seconds from the first one, and that origin.
+
+    Returns ``(seconds, origin)`` with `origin` the first time as a
+    ``datetime64``; any other input is returned unchanged with ``origin = None``
+    (:func:`check_times` checks it next).
+    """
+    if isinstance(t, (str, bytes)):
+        return t, None
+    try:
+        a = np.asarray(t)
+    except Exception:                     # ragged input: check_times reports it
+        return t, None
+    if a.dtype.kind != "M":
+        return t, None
+    if a.ndim != 1:
+        raise ValueError(f"`{name}` must be 1-D; got {name}.shape = {a.shape}.")
+    if a.size == 0:
+        return np.empty(0), None          # check_times reports the size
+    nat = np.isnat(a)
+    if nat.any():
+        i = int(np.argmax(nat))
+        raise ValueError(f"`{name}` must not contain NaT; {name}[{i}] = NaT.")
+    origin = a[0]
+    return (a - origin) / np.timedelta64(1, "s"), origin
+
+
+def _stamp_time_origin(curve, origin):
+    """Record a ``datetime64`` time origin on `curve` (plain scalars, so that
+    curve files keep it: the count since the epoch and the unit)."""
+    if origin is not None:
+        unit = np.datetime_data(origin.dtype)[0]
+        curve._t_origin_count = int(origin.astype(np.int64))
+        curve._t_origin_unit = str(unit)
+    return curve
+
+
+def _time_origin(curve):
+    """The ``datetime64`` origin of a curve's times, or None."""
+    d = curve.__dict__
+    if "_t_origin_count" not in d:
+        return None
+    return np.datetime64(d["_t_origin_count"], d["_t_origin_unit"])
+
+
+def _eval_times_to_seconds(s, origin):
+    """Evaluation times: ``datetime64`` ones become seconds from `origin` (which
+    must exist); others are returned unchanged."""
+    if isinstance(s, (str, bytes)):
+        return s
+    a = np.asarray(s)
+    if a.dtype.kind != "M":
+        return s
+    if origin is None:
+        raise TypeError("`s` must be real numbers for a curve fitted to float times; got "
+                        f"dtype {a.dtype} (fit with datetime64 times to evaluate at them).")
+    nat = np.isnat(a)
+    if nat.any():
+        i = int(np.argmax(nat.ravel()))
+        raise ValueError(f"`s` must not contain NaT; s.flat[{i}] = NaT.")
+    return (a - origin) / np.timedelta64(1, "s")
+
+
+def _coerce_pose_data(M, y):
+    """``(rotations, translations)`` data for SE3() as (n, ..., 4, 4) matrices
+    (:meth:`SE3.from_rotation_translation`); anything else is returned unchanged."""
+    from scipy.spatial.transform import Rotation
+
+    from .manifolds import SE3
+
+    if not (isinstance(y, tuple) and len(y) == 2 and isinstance(getattr(M, 'base', M), SE3)):
+        return y
+    if isinstance(y[0], Rotation) or np.ndim(y[0]) >= 2 and np.shape(y[0])[-2:] == (3, 3):
+        return SE3.from_rotation_translation(*y)
+    return y

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import _as_float_array
+from .._validation import _as_float_array, _eval_times_to_seconds, _time_origin
+from ._rigid import RigidMotionMixin
 
 __all__ = ["ManifoldCurve"]
 
@@ -33,7 +34,7 @@ def _readonly(a):
     return a
 
 
-class ManifoldCurve:
+class ManifoldCurve(RigidMotionMixin):
     """Base class of the fitted curves: a callable ``curve(s, nu=0, extrapolate=None)``.
 
     Attributes
@@ -75,6 +76,13 @@ class ManifoldCurve:
         return grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"]
 
     @property
+    def time_origin(self):
+        """The ``datetime64`` of time 0 when the curve was fitted to ``datetime64``
+        times (the knots are then seconds from it, and evaluation also takes
+        ``datetime64``); ``None`` for float times."""
+        return _time_origin(self)
+
+    @property
     def domain(self):
         """``(t[0], t[-1])``."""
         return float(self._t[0]), float(self._t[-1])
@@ -94,7 +102,7 @@ class ManifoldCurve:
 
     def _locate(self, s, extrapolate):
         t = self._t
-        s = _as_float_array(s, "s")
+        s = _as_float_array(_eval_times_to_seconds(s, self.time_origin), "s")
         flat = s.ravel()
         bad = ~np.isfinite(flat)
         if bad.any():

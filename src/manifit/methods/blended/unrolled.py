@@ -33,7 +33,8 @@ import warnings
 
 import numpy as np
 
-from ..._validation import check_data, check_lam, check_times, check_weights, coerce_data
+from ..._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
+                             check_times, check_weights, coerce_data)
 from ..._warnings import CutLocusWarning, ManifitWarning
 from ...engine import SplineFactor, junction
 from ...manifolds import as_manifold
@@ -380,8 +381,10 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
     >>> bool(np.allclose(curve(np.arange(5.0)), y, atol=1e-6))
     True
     """
+    origin = None
     if not _validated:
         M = as_manifold(M)
+        t, origin = _times_to_seconds(t)
         t = check_times(t)
         y = check_data(M, coerce_data(M, y), len(t))
         w = check_weights(w, len(t))
@@ -420,4 +423,5 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
             "the curve is still C^1 and well defined but depends on the number of passes.",
             UnrollingConvergenceWarning, stacklevel=2)
     T = T * valid.reshape(valid.shape + (1,) * (T.ndim - 2))
-    return UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont)
+    return _stamp_time_origin(
+        UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont), origin)
