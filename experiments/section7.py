@@ -7,7 +7,7 @@ import argparse
 import os
 import sys
 
-from manifit._reproduce import SECTIONS, run_reproduce
+from manifit.apps.reproduce import SECTIONS, run_reproduce
 
 
 def main(argv=None):

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import manifit
-from manifit._cli import main
-from manifit._data import rotation_example, sphere_example
-from manifit._io import load
+from manifit.apps.cli import main
+from manifit.apps.data import rotation_example, sphere_example
+from manifit.apps.io import load
 from manifit.manifolds import SO, Sphere
 
 
@@ -214,7 +214,7 @@ def test_demo_and_reproduce_commands(tmp_path, capsys):
 
 def test_console_entry_point_no_traceback(tmp_path):
     bad = _bad(tmp_path, "bad.csv", HEADER + "0,1,0,0\n1,0,abc,0\n")
-    proc = subprocess.run([sys.executable, "-m", "manifit._cli", "fit", bad, "-m", "sphere:2",
+    proc = subprocess.run([sys.executable, "-m", "manifit", "fit", bad, "-m", "sphere:2",
                            "--lam", "1"], capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.strip().endswith("bad.csv, row 3, column 3: 'abc' is not a number")

@@ -5,7 +5,7 @@ import time
 
 import pytest
 
-from manifit._demo import Table, _fmt, rel_diff, run_demo
+from manifit.apps.demo import Table, _fmt, rel_diff, run_demo
 
 pytest.importorskip("matplotlib")
 

@@ -9,8 +9,8 @@ import pytest
 
 import manifit
 from manifit import manifolds
-from manifit._io import FORMAT_VERSION, load, save
-from manifit._specs import available_specs, manifold_from_spec, spec_help, spec_of
+from manifit.apps.io import FORMAT_VERSION, load, save
+from manifit.apps.specs import available_specs, manifold_from_spec, spec_help, spec_of
 from manifit.manifolds import SO, Euclidean, Sphere
 
 METHODS = ["blend", "bezier", "bezier-midpoint", "bl1", "bl2", "tangent"]

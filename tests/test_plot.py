@@ -12,8 +12,9 @@ matplotlib.use("Agg")
 
 import manifit  # noqa: E402
 from manifit import manifolds, plot  # noqa: E402
-from manifit._data import (circle_example, rotation_example, sphere_example,  # noqa: E402
-                           spd_example)
+from manifit.apps.data import (circle_example, rotation_example, sphere_example,  # noqa: E402
+                               spd_example)
+from manifit.apps.plot import _PICK  # noqa: E402
 from manifit.manifolds import SO, Euclidean, Sphere  # noqa: E402
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -31,10 +32,18 @@ def _png(fig, path, min_bytes=8000):
 
 
 def test_matplotlib_is_not_imported_with_manifit():
-    code = ("import sys, manifit, manifit.plot, manifit._cli, manifit._demo, manifit._reproduce;"
-            "print('matplotlib' in sys.modules)")
+    code = ("import sys, manifit, manifit.plot, manifit.apps.cli, manifit.apps.demo, "
+            "manifit.apps.reproduce; print('matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_import_manifit_leaves_the_applications_unloaded():
+    code = ("import sys, manifit; print(sorted(m for m in sys.modules if m.startswith("
+            "('manifit.apps', 'manifit.plot', 'matplotlib')))); "
+            "print(manifit.plot.sphere.__module__, manifit.load.__module__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split("\n")[:2] == ["[]", "manifit.apps.plot manifit.apps.io"]
 
 
 def test_sphere(tmp_path):
@@ -136,7 +145,7 @@ def test_auto_picks_by_manifold():
         cases.append((manifolds.SPD(2), ts, ys, plot.ellipses))
     for M, tt, yy, func in cases:
         c = manifit.make_smoothing_spline(M, tt, yy, lam=0.1)
-        assert plot._PICK(c) is func
+        assert _PICK(c) is func
     ax = plot.auto(manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.1), y)
     import matplotlib.pyplot as plt
 

@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from manifit import _reproduce as R
+from manifit.apps import reproduce as R
 from manifit import manifolds
 
 
@@ -122,7 +122,7 @@ def test_progress_counter(capsys):
 
 
 def test_section_8_unrolled_quick():
-    from manifit._reproduce import section_unrolled
+    from manifit.apps.reproduce import section_unrolled
 
     sec = section_unrolled(None, n_sets=30)
     circle = sec.numbers["circle"]

@@ -5,7 +5,7 @@ and :func:`make_interp_spline` return a callable curve; ``lam`` is SciPy's
 smoothing parameter (the paper's λ with unit-spaced times is ``lam = 1/λ``).
 """
 
-from . import manifolds, plot
+from . import manifolds
 from ._curves import (BezierLikeCurve, BlendedCubicSpline, CircleSpline,
                       CompositeBezierCurve, ManifoldCurve, TangentSpaceSpline)
 from ._diagnostics import (CountingManifold, acceleration_norm,
@@ -13,7 +13,6 @@ from ._diagnostics import (CountingManifold, acceleration_norm,
                            objective)
 from ._fit import METHODS, make_interp_spline, make_smoothing_spline
 from ._gcv import cross_validate, hat_diagonal, select_lam
-from ._io import load, save
 from ._regression import GeodesicCurve, geodesic_regression
 from ._unrolled import UnrolledBlendedSpline, UnrollingConvergenceWarning, fit_unrolled
 from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
@@ -24,10 +23,30 @@ __version__ = "0.1.0"
 def _save_method(self, path):
     """Write the curve to a versioned ``.npz`` file (see :func:`manifit.save`);
     ``manifit.load(path)`` reads it back exactly."""
+    from .apps.io import save
+
     return save(self, path)
 
 
 ManifoldCurve.save = _save_method
+
+
+def __getattr__(name):
+    # The applications load on first use: ``import manifit`` imports neither
+    # matplotlib nor the file and command-line code.
+    if name in ("load", "save"):
+        from .apps import io
+
+        return getattr(io, name)
+    if name == "plot":
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | {"load", "save", "plot"})
 
 __all__ = [
     "manifolds", "plot", "load", "save",

@@ -1,6 +1,6 @@
 """``manifit demo``: the paper's examples fitted by every method, as tables and figures.
 
-Everything runs on embedded, seeded data (:mod:`manifit._data`) in a few
+Everything runs on embedded, seeded data (:mod:`manifit.apps.data`) in a few
 seconds.  The figures are drawn with :mod:`manifit.plot` on
 :class:`matplotlib.figure.Figure` objects (no pyplot state, Agg rendering).
 """
@@ -12,11 +12,11 @@ import time
 
 import numpy as np
 
-from ._data import (circle_example, plane_example, rotation_example, sphere_example,
+from .data import (circle_example, plane_example, rotation_example, sphere_example,
                     spd_example)
-from ._diagnostics import CountingManifold, acceleration_norm, mean_squared_acceleration
-from ._fit import make_smoothing_spline
-from .manifolds import SO, Euclidean, Sphere
+from .. import CountingManifold, acceleration_norm, mean_squared_acceleration
+from .. import make_smoothing_spline
+from ..manifolds import SO, Euclidean, Sphere
 
 __all__ = []
 
@@ -155,7 +155,7 @@ def figure_sphere_lams(path, lams=(1e-4, 1e-2, 1.0)):
 
 def blend_halves(curve, s):
     """The two curves L(s), R(s) whose geodesic average is the blended spline (Fig. 11b)."""
-    from ._curves import _bezier_tangent
+    from ._core import _bezier_tangent
 
     M = curve.manifold
     _, k, tau = curve._locate(s, False)
@@ -248,7 +248,7 @@ def figure_frames(path):
 
 def figure_ellipses(path):
     """An SPD(2) series (diffusion-tensor-like) as ellipses, data and fit."""
-    from . import manifolds
+    from .. import manifolds
     from . import plot
 
     SPD = getattr(manifolds, "SPD", None)
@@ -267,7 +267,7 @@ def _examples():
     """(key, title, manifold, t, y, lam, methods, reference) of every demo table."""
     from scipy.interpolate import make_smoothing_spline as scipy_spline
 
-    from . import manifolds
+    from .. import manifolds
 
     ex = []
     t, y = circle_example()

@@ -13,7 +13,7 @@ does not provide (the manifold collection grows) are listed as unavailable.
 
 from __future__ import annotations
 
-from . import manifolds as _manifolds
+from .. import manifolds as _manifolds
 
 __all__ = ["manifold_from_spec", "spec_of", "available_specs", "spec_help"]
 
@@ -155,7 +155,7 @@ def manifold_from_spec(spec):
 
     Examples
     --------
-    >>> from manifit._specs import manifold_from_spec, spec_of
+    >>> from manifit.apps.specs import manifold_from_spec, spec_of
     >>> manifold_from_spec("sphere:2")
     Sphere(2)
     >>> spec_of(manifold_from_spec("so:3"))
@@ -292,7 +292,7 @@ def spec_of(M):
     Examples
     --------
     >>> from manifit.manifolds import Euclidean, SPD
-    >>> from manifit._specs import spec_of
+    >>> from manifit.apps.specs import spec_of
     >>> spec_of(Euclidean(2, 2)), spec_of(SPD(3, metric="log-euclidean"))
     ('euclidean:2,2', 'spd:3,metric=log-euclidean')
     """

@@ -6,7 +6,7 @@ Layout of a curve file (a NumPy ``.npz`` archive, readable with
 ``manifest``
     A JSON document in a 0-d unicode array: ``format`` (``"manifit-curve"``),
     ``version`` (the integer :data:`FORMAT_VERSION`), ``manifold`` (the spec of
-    :mod:`manifit._specs`, e.g. ``"so3"``), ``class`` (the curve class name),
+    :mod:`manifit.apps.specs`, e.g. ``"so3"``), ``class`` (the curve class name),
     ``method``, ``lam``, ``manifit_version``, ``arrays`` (names of the state
     arrays) and ``scalars`` (the non-array state, as ``[type, value]``).
 ``t``
@@ -28,8 +28,8 @@ import zipfile
 
 import numpy as np
 
-from ._curves import ManifoldCurve
-from ._specs import manifold_from_spec, spec_of
+from .. import ManifoldCurve
+from .specs import manifold_from_spec, spec_of
 
 __all__ = ["save", "load", "FORMAT_VERSION"]
 
@@ -78,7 +78,7 @@ def save(curve, path):
     --------
     >>> import os, tempfile
     >>> import numpy as np, manifit
-    >>> from manifit._io import save, load
+    >>> from manifit.apps.io import save, load
     >>> from manifit.manifolds import Sphere
     >>> t = np.arange(4.0)
     >>> y = Sphere(2).projection(np.array([[1, 0, 0], [1, 1, 0], [0, 1, 0.5], [0, 1, 1.]]))
@@ -111,7 +111,7 @@ def save(curve, path):
             scalars[key] = ["float", val]
         else:
             scalars[key] = ["str", str(val)]
-    from . import __version__
+    from .. import __version__
 
     manifest = {
         "format": _FORMAT, "version": FORMAT_VERSION, "manifold": spec,

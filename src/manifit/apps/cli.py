@@ -78,7 +78,7 @@ def read_data(path, M, spec, project=False):
     """
     import numpy as np
 
-    from ._validation import ON_MANIFOLD_ATOL
+    from .._validation import ON_MANIFOLD_ATOL
 
     ps = tuple(M.point_shape)
     k = int(np.prod(ps)) if ps else 1
@@ -207,14 +207,14 @@ def _write_table(path, header, t, values):
 
 # ------------------------------------------------------------------ commands
 def _cmd_demo(args):
-    from ._demo import run_demo
+    from .demo import run_demo
 
     run_demo(args.out, figures=not args.no_figures)
     return 0
 
 
 def _cmd_reproduce(args):
-    from ._reproduce import run_reproduce
+    from .reproduce import run_reproduce
 
     run_reproduce(args.section, quick=args.quick, out_dir=args.out,
                   progress=not args.no_progress, figures=not args.no_figures)
@@ -224,9 +224,9 @@ def _cmd_reproduce(args):
 def _cmd_fit(args):
     import numpy as np
 
-    from ._fit import make_smoothing_spline
-    from ._io import save
-    from ._specs import manifold_from_spec, spec_of
+    from .. import make_smoothing_spline
+    from .io import save
+    from .specs import manifold_from_spec, spec_of
 
     try:
         M = manifold_from_spec(args.manifold)
@@ -248,8 +248,8 @@ def _cmd_fit(args):
 
 
 def _cmd_eval(args):
-    from ._io import load
-    from ._specs import spec_of
+    from .io import load
+    from .specs import spec_of
 
     curve = load(args.curve)
     s = _parse_times(args.at)
@@ -283,8 +283,8 @@ def _cmd_plot(args):
         raise InputError("manifit plot needs matplotlib: pip install 'manifit[plot]'") from None
     matplotlib.use("Agg")
     from . import plot
-    from ._io import load
-    from ._specs import spec_of
+    from .io import load
+    from .specs import spec_of
 
     curve = load(args.curve)
     spec = spec_of(curve.manifold)
@@ -306,8 +306,8 @@ def _cmd_plot(args):
 
 # -------------------------------------------------------------------- parser
 def _parser():
-    from ._fit import METHODS
-    from ._specs import spec_help
+    from .. import METHODS
+    from .specs import spec_help
 
     specs = "manifolds (--manifold):\n" + spec_help()
     p = argparse.ArgumentParser(
@@ -320,7 +320,7 @@ def _parser():
                "  manifit fit data.csv --manifold so3 --lam 1e-3 --method blend -o curve.npz\n"
                "  manifit eval curve.npz --at 0:10:0.01 -o resampled.csv\n"
                "  manifit plot curve.npz --data data.csv -o fig.png\n\n" + specs)
-    from . import __version__
+    from .. import __version__
 
     p.add_argument("--version", action="version", version=f"manifit {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")

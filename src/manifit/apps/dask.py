@@ -1,0 +1,159 @@
+"""Fitting and evaluating many curves with Dask (optional: ``pip install manifit[dask]``).
+
+Data of shape ``(n, B, *point_shape)`` (``n`` times, ``B`` curves, e.g. one per
+voxel) are chunked along ``B``; each chunk is fitted as one batch (one weight
+computation, batched exp/log) on whichever worker holds it.  The same code runs
+on a laptop and on a cluster::
+
+    from dask.distributed import Client
+    client = Client("tcp://scheduler-address:8786")   # or Client() for a local cluster
+    curves = manifit.dask.fit(SO(3), t, y, lam=1e-3)   # y: dask array (n, B, 3, 3)
+    out = curves(s).compute()                            # (len(s), B, 3, 3)
+
+The results are identical to the in-memory path (``make_smoothing_spline`` on the
+whole array), chunk by chunk.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import make_smoothing_spline
+from ..manifolds import as_manifold
+
+__all__ = ["fit", "resample", "DaskCurves"]
+
+
+def _require_dask():
+    try:
+        import dask
+        import dask.array as da
+    except ImportError as exc:  # pragma: no cover - exercised only without dask
+        raise ImportError("manifit.dask needs dask: pip install 'manifit[dask]' "
+                          "(or pip install 'dask[array,distributed]').") from exc
+    return dask, da
+
+
+def _as_dask(M, y, n):
+    dask, da = _require_dask()
+    if not isinstance(y, da.Array):
+        y = da.asarray(np.asarray(y))
+    k = M.point_ndim
+    if y.ndim < 2 + k or y.shape[0] != n:
+        raise ValueError(f"`y` must be a dask array of shape (n, B, *point_shape) with n = {n}; "
+                         f"got y.shape = {y.shape}.")
+    if y.ndim != 2 + k:
+        raise ValueError(f"`y` must have exactly one batch axis (reshape others into it); "
+                         f"got y.shape = {y.shape}.")
+    # One chunk along the time and point axes: each block holds whole curves.
+    return y.rechunk({0: -1, **{i: -1 for i in range(2, y.ndim)}})
+
+
+class DaskCurves:
+    """A batch of fitted curves, one in-memory curve object per chunk of the batch axis.
+
+    Attributes
+    ----------
+    manifold, t, lam, method
+        As for the curve objects.
+    chunks : tuple of int
+        Number of curves per chunk.
+    """
+
+    def __init__(self, M, t, lam, method, delayed_curves, chunks, point_shape, tv_count):
+        self.manifold, self.t, self.lam, self.method = M, t, lam, method
+        self._curves = delayed_curves
+        self.chunks = tuple(chunks)
+        self._point_shape = tuple(point_shape)
+        self._tv_count = tv_count
+
+    def __call__(self, s, nu=0, extrapolate=None):
+        """Dask array of shape ``s.shape + (B, *point_shape)``."""
+        dask, da = _require_dask()
+        s = np.asarray(s, dtype=float)
+        parts = [da.from_delayed(dask.delayed(lambda c, s=s: c(s, nu=nu, extrapolate=extrapolate))(c),
+                                 shape=s.shape + (b,) + self._point_shape, dtype=float)
+                 for c, b in zip(self._curves, self.chunks)]
+        return da.concatenate(parts, axis=s.ndim)
+
+    @property
+    def tangent_vectors(self):
+        """Dask array ``(count, B, *point_shape)`` of the stored representation."""
+        dask, da = _require_dask()
+        parts = [da.from_delayed(dask.delayed(lambda c: c.tangent_vectors)(c),
+                                 shape=(self._tv_count, b) + self._point_shape, dtype=float)
+                 for c, b in zip(self._curves, self.chunks)]
+        return da.concatenate(parts, axis=1)
+
+    def compute_curves(self):
+        """The in-memory curve objects, one per chunk (computed)."""
+        dask, _ = _require_dask()
+        return list(dask.compute(*self._curves))
+
+
+def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
+    """Fit every curve of a dask array ``y`` of shape ``(n, B, *point_shape)``.
+
+    Parameters are those of :func:`manifit.make_smoothing_spline`; the work is
+    lazy and distributed over the chunks of the batch axis ``B``.
+
+    Returns
+    -------
+    DaskCurves
+        Call it with times to get a dask array of the curves at those times.
+
+    Examples
+    --------
+    >>> import numpy as np, dask.array as da, manifit
+    >>> from manifit.manifolds import Sphere
+    >>> y = Sphere(2).random_point(0, (5, 6))            # 5 times, 6 curves
+    >>> curves = manifit.dask.fit(Sphere(2), np.arange(5.0), da.from_array(y, chunks=(5, 3, 3)),
+    ...                           lam=0.1)
+    >>> curves(np.linspace(0, 4, 9)).compute().shape
+    (9, 6, 3)
+    """
+    dask, _ = _require_dask()
+    M = as_manifold(M)
+    t = np.asarray(t, dtype=float)
+    y = _as_dask(M, y, len(t))
+    blocks = y.to_delayed().reshape(-1)
+    fit_one = dask.delayed(make_smoothing_spline, pure=True)
+    curves = [fit_one(M, t, b, w, lam, method=method, **kwargs) for b in blocks]
+    # Validate eagerly on a tiny slice so that bad input fails here, not at compute time.
+    probe = make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam,
+                                  method=method, **kwargs)
+    return DaskCurves(M, t, probe.lam, method, curves, y.chunks[1], M.point_shape,
+                      len(probe.tangent_vectors))
+
+
+def resample(M, t, y, s, w=None, lam=None, *, method="blend", nu=0, **kwargs):
+    """Fit the curves of ``y`` (dask, ``(n, B, *point_shape)``) and evaluate them at `s`.
+
+    Returns a dask array of shape ``s.shape + (B, *point_shape)``, chunked like
+    ``y`` along ``B``.
+
+    Examples
+    --------
+    >>> import numpy as np, dask.array as da, manifit
+    >>> from manifit.manifolds import SO
+    >>> y = SO(3).random_point(1, (4, 10))                # 4 times, 10 curves
+    >>> out = manifit.dask.resample(SO(3), [0, 1, 2, 3], da.from_array(y, chunks=(4, 5, 3, 3)),
+    ...                             np.linspace(0, 3, 7), lam=0.0)
+    >>> out.shape, out.chunks[1]
+    ((7, 10, 3, 3), (5, 5))
+    """
+    _, da = _require_dask()
+    M = as_manifold(M)
+    t = np.asarray(t, dtype=float)
+    s = np.asarray(s, dtype=float)
+    y = _as_dask(M, y, len(t))
+    # Validate eagerly on one curve so that bad input fails here, not at compute time.
+    make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam, method=method, **kwargs)
+    flat = s.ravel()
+
+    def block(yb):
+        return make_smoothing_spline(M, t, yb, w, lam, method=method, **kwargs)(flat, nu=nu)
+
+    out = da.map_blocks(block, y, dtype=float,
+                        chunks=((flat.size,), y.chunks[1]) + tuple((c,) for c in M.point_shape))
+    return out.reshape(s.shape + out.shape[1:]) if s.ndim != 1 else out

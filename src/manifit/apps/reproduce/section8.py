@@ -1,0 +1,85 @@
+"""Beyond the paper (Section 8): the unrolled blended spline against the blend."""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+
+from ... import (acceleration_norm, finite_difference_acceleration, fit_unrolled,
+                 geodesic_regression, make_smoothing_spline, mean_squared_acceleration, objective)
+from ...manifolds import SO, Sphere
+from ..data import circle_example, geodesic_datasets
+from ..demo import Table
+from ._common import Section
+
+__all__ = []
+
+
+def section_unrolled(out_dir=None, n_sets=200, seed=73):
+    """Section 8's open problems: the unrolled blended spline against the blend."""
+
+    sec = Section("8", "Beyond the paper (Section 8): the unrolled blended spline")
+    t, y = circle_example()
+    rows = []
+    for M, pts, name in ((Sphere(1), y, "circle S^1"),
+                         (Sphere(2), np.concatenate([y, np.zeros((5, 1))], -1), "equator of S^2")):
+        for m in ("blend", "unrolled") + (("unwrap",) if M == Sphere(1) else ()):
+            c = make_smoothing_spline(M, t, pts, lam=1e-8, method=m)
+            sec.numbers.setdefault("circle", {})[(name, m)] = float(acceleration_norm(c, 100))
+            rows.append([name, m, float(acceleration_norm(c, 100)),
+                         float(mean_squared_acceleration(c, 20001)),
+                         float(np.max(M.dist(c(t), pts)))])
+    sec.tables.append(Table(
+        "(b) The reference-point artefact: the circle example of Section 7.1, lam = 1e-8",
+        ["data", "method", "paper's metric", "int |B''|^2", "max d(B(t_i), d_i)"], rows,
+        note="The exact optimum ('unwrap', the paper's Opt) is 17.74 / 12.72; the blend's "
+             "66.7 comes from its reference points (Fig. 11b)."))
+    # (a) lam = inf: an exact geodesic, close to least-squares geodesic regression.
+    rows = []
+    rng = np.random.default_rng(seed)
+    for M in (Sphere(2), SO(3)):
+        for length, noise, n in ((1.0, 0.05, 7), (2.0, 0.1, 15), (3.0, 0.2, 31)):
+            ys = geodesic_datasets(M, 4, length, rng=rng, noise=noise, n_points=n)
+            tt = np.arange(float(n))
+            ratios, accs = [], []
+            for b in range(ys.shape[1]):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    u = fit_unrolled(M, tt, ys[:, b], lam=np.inf, passes=None)
+                    bl = make_smoothing_spline(M, tt, ys[:, b], lam=np.inf)
+                    g = geodesic_regression(M, tt, ys[:, b])
+                s = np.linspace(0, n - 1, 200)
+                ratios.append(float(np.max(M.dist(u(s), g(s))) / np.max(M.dist(bl(s), g(s)))))
+                _, acc = finite_difference_acceleration(u, 400)
+                accs.append(float(np.max(M.norm(u(np.linspace(0, n - 1, 400)[1:-1]), acc))))
+            rows.append([repr(M), length, noise, n, max(ratios), float(np.median(ratios)),
+                         max(accs)])
+            sec.numbers.setdefault("regression", []).append((max(ratios), max(accs)))
+    sec.tables.append(Table(
+        "(a) lam = inf: distance to geodesic regression, unrolled / blend (4 data sets each)",
+        ["manifold", "geodesic length", "noise", "points", "max ratio", "median ratio",
+         "max |D^2 B| (unrolled)"], rows,
+        note="A ratio below 1: the unrolled curve is closer to the least-squares geodesic "
+             "than the blend's lam = inf limit; its finite-difference acceleration is zero to "
+             "rounding (an exact geodesic)."))
+    # Section 7.3 data, geodesic length 4 on S^2.
+    ys = geodesic_datasets(Sphere(2), n_sets, 4.0, rng=seed, noise=0.1)
+    tt = np.arange(6.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        u = fit_unrolled(Sphere(2), tt, ys, lam=0.01, passes=None)
+        bl = make_smoothing_spline(Sphere(2), tt, ys, lam=0.01)
+    ou, ob = objective(u, tt, ys, lam=0.01), objective(bl, tt, ys, lam=0.01)
+    sec.tables.append(Table(
+        f"Section 7.3 data on S^2, geodesic length 4, lam = 0.01, {n_sets} data sets",
+        ["mean objective, unrolled", "mean objective, blend", "ratio", "unrolled lower on"],
+        [[float(ou.mean()), float(ob.mean()), float(ou.mean() / ob.mean()),
+          f"{100 * np.mean(ou < ob):.1f} %"]],
+        note="Objective (1) in SciPy's convention: sum d^2(B(t_i), d_i) + lam int |D^2 B|^2."))
+    sec.numbers.update(ratio_73=float(ou.mean() / ob.mean()), lower_73=float(np.mean(ou < ob)))
+    if out_dir is not None:
+        for k, tab in enumerate(sec.tables):
+            sec.files.append(tab.csv(os.path.join(out_dir, f"8_unrolled_{k}.csv")))
+    return sec
