@@ -204,7 +204,7 @@ def test_newer_version_is_a_clear_error(saved, tmp_path):
 
 @pytest.mark.parametrize("case, match", [
     ("garbage", "is not an .npz archive"),
-    ("truncated", "not a valid .npz archive|truncated or damaged|cannot be read"),
+    ("truncated", "damaged or truncated"),
     ("npy", "is not an .npz archive"),
     ("no_manifest", "has no manifest"),
     ("bad_json", "unreadable manifest"),
@@ -213,8 +213,8 @@ def test_newer_version_is_a_clear_error(saved, tmp_path):
     ("unknown_class", "unknown curve class 'Evil'"),
     ("missing_array", "lacks the array 'state/_tv'"),
     ("unknown_manifold", "must name a manifold this installation provides"),
-    ("inconsistent", "inconsistent curve"),
-    ("pickled", "cannot be read|non-numeric"),
+    ("inconsistent", "lacks the array 'state/_left'"),
+    ("pickled", "dtype object"),
 ])
 def test_damaged_files_are_clear_errors(saved, tmp_path, case, match):
     out = tmp_path / f"{case}.npz"

@@ -15,28 +15,51 @@ Layout of a curve file (a NumPy ``.npz`` archive, readable with
     One entry per array of the curve's state (``curve._state()``).
 
 No Python object is pickled: loading reads only numbers and strings and never
-runs code from the file.  Floats are stored in binary (arrays) or with
+runs code from the file.  :func:`load` checks the file before it allocates
+(only a regular file is opened; the members' sizes in the zip directory and in
+the ``.npy`` headers must match the shapes that the knots, the batch shape and
+the manifold imply, and their sum must stay under ``max_bytes``), then checks
+the state: dtypes, finiteness, increasing knots, the spacings equal to
+``diff(t)``, points on the manifold and tangent vectors tangent.  Every
+problem is a :class:`CurveFileError` (a ``ValueError``) naming the file.  Floats are stored in binary (arrays) or with
 ``repr`` (JSON scalars), so the round trip is exact: the loaded curve
 evaluates to bit-identical arrays.
 """
 
 from __future__ import annotations
 
+import io as _io
 import json
 import os
+import stat
+import struct
 import zipfile
+import zlib
 
 import numpy as np
 
 from .. import ManifoldCurve
+from .._validation import ON_MANIFOLD_ATOL
+from ._files import atomic_write
 from .specs import manifold_from_spec, spec_of
 
-__all__ = ["save", "load", "FORMAT_VERSION"]
+__all__ = ["save", "load", "CurveFileError", "FORMAT_VERSION", "MAX_BYTES"]
 
 #: Version of the curve file format written by :func:`save`.  :func:`load` reads
 #: every version up to this one.
 FORMAT_VERSION = 1
+#: Default cap of :func:`load` on the uncompressed size of a curve file (bytes).
+MAX_BYTES = 1 << 30
 _FORMAT = "manifit-curve"
+_MANIFEST_MAX = 1 << 20          # bytes of the JSON manifest
+_FREE_MAX = 1 << 20              # elements of a 1-D array whose length is free
+_MEMBERS_MAX = 64
+_DTYPES = {"f": np.dtype("<f8"), "i": np.dtype("<i8"), "b": np.dtype("|b1")}
+
+
+class CurveFileError(ValueError):
+    """A curve file that :func:`load` refuses: damaged, crafted, too large or
+    inconsistent.  The message names the file and what is wrong."""
 
 
 def _curve_classes():
@@ -50,52 +73,193 @@ def _curve_classes():
     return out
 
 
-def save(curve, path):
-    """Write `curve` to a curve file (``.npz``).
+# ------------------------------------------------------------------ state rules
+# Shapes of the state arrays per curve class: the leading axes (n = number of
+# intervals, c = number of stored tangent vectors, "*" = free length), the
+# trailing axes ("BP": batch and point shape, "B": batch only, "": none), the
+# dtype kind, and what the values are ("point", "tangent@<array>[<lead>]",
+# "any", "nan-ok").
+_P, _T = "point", "tangent"
+_COMMON = {"_t": (("n+1",), "", "f", "any"), "_h": (("n",), "", "f", "any"),
+           "_tv": (("c",), "BP", "f", "any"), "_tv_ref": (("c",), "", "i", "any")}
+_OPTIONAL = {"_lam_grid": (("*",), "", "f", "grid"), "_lam_scores": (("*",), "", "f", "nan-ok")}
+_RULES = {
+    "BlendedCubicSpline": {"_d": (("n+1",), "BP", "f", _P),
+                           "_left": (("n", 4), "BP", "f", "tangent@_d[k]"),
+                           "_right": (("n", 4), "BP", "f", "tangent@_d[k+1]")},
+    "UnrolledBlendedSpline": {"_d": (("n+1",), "BP", "f", _P),
+                              "_left": (("n", 4), "BP", "f", "any"),
+                              "_right": (("n", 4), "BP", "f", "any"),
+                              "_steps": (("*",), "", "f", "any"),
+                              "_continued": (("n",), "B", "b", "any")},
+    "CompositeBezierCurve": {"_ctrl": (("n", 4), "BP", "f", _P)},
+    "BezierLikeCurve": {"_d": (("n+1",), "BP", "f", _P), "_p": (("n+1",), "BP", "f", "any"),
+                        "_bplus": (("n",), "BP", "f", "any"),
+                        "_bminus": (("n",), "BP", "f", "any"),
+                        "_bplus_pt": (("n",), "BP", "f", _P),
+                        "_bminus_pt": (("n",), "BP", "f", _P),
+                        "_bplus_tr": (("n",), "BP", "f", "any"),
+                        "_bminus_tr": (("n",), "BP", "f", "any")},
+    "TangentSpaceSpline": {"_ref": ((), "BP", "f", _P),
+                           "_ctrl": (("n", 4), "BP", "f", "tangent@_ref")},
+    "CircleSpline": {"_angles": (("n+1",), "B", "f", "any"), "_ctrl": (("n", 4), "B", "f", "any"),
+                     "_tv": (("c",), "B", "f", "any")},
+    "GeodesicCurve": {"_p": ((), "BP", "f", _P), "_v": ((), "BP", "f", "tangent@_p"),
+                      "_cost": ((), "B", "f", "any")},
+}
+# Arrays a class may lack (the BezierLike variants store either *_pt or *_tr).
+_EITHER = {"BezierLikeCurve": ({"_bplus_pt", "_bminus_pt"}, {"_bplus_tr", "_bminus_tr"})}
 
-    Parameters
-    ----------
-    curve : ManifoldCurve
-        A curve returned by :func:`manifit.make_smoothing_spline` or
-        :func:`manifit.make_interp_spline`, on a manifold that a spec can name
-        (every manifold of :mod:`manifit.manifolds`).
-    path : str or os.PathLike
-        Destination, written as given (no suffix is appended; ``.npz`` is
-        customary).  An existing file is replaced atomically.
 
-    Raises
-    ------
-    TypeError
-        If `curve` is not a manifit curve.
-    ValueError
-        If the curve's manifold has no spec (a user-defined manifold).
+def _rules(cls_name):
+    r = dict(_COMMON)
+    r.update(_OPTIONAL)
+    r.update(_RULES.get(cls_name, {}))
+    return r
 
-    See Also
-    --------
-    load : read the file back.
 
-    Examples
-    --------
-    >>> import os, tempfile
-    >>> import numpy as np, manifit
-    >>> from manifit.apps.io import save, load
-    >>> from manifit.manifolds import Sphere
-    >>> t = np.arange(4.0)
-    >>> y = Sphere(2).projection(np.array([[1, 0, 0], [1, 1, 0], [0, 1, 0.5], [0, 1, 1.]]))
-    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=0.1)
-    >>> path = os.path.join(tempfile.mkdtemp(), "curve.npz")
-    >>> save(curve, path)
-    >>> s = np.linspace(0, 3, 7)
-    >>> bool(np.array_equal(load(path)(s), curve(s)))
-    True
-    """
-    if not isinstance(curve, ManifoldCurve):
-        raise TypeError(f"`curve` must be a manifit curve; got {type(curve).__name__}.")
-    try:
-        spec = spec_of(curve.manifold)
-    except ValueError:
-        raise ValueError(f"`curve` must lie on a manifold of manifit.manifolds to be saved; "
-                         f"got a curve on {curve.manifold!r}.") from None
+def _expected_shape(rule, n, c, batch, point):
+    lead, trail, _, _ = rule
+    dims = []
+    for d in lead:
+        dims.append({"n": n, "n+1": n + 1, "c": c, "*": None}.get(d, d))
+    dims += list(batch) + (list(point) if trail == "BP" else [])
+    if trail == "":
+        dims = dims[:len(lead)]
+    return tuple(dims)
+
+
+def _shape_ok(shape, expected):
+    return len(shape) == len(expected) and all(e is None or s == e
+                                                for s, e in zip(shape, expected))
+
+
+def _tangent_defect(M, p, v):
+    """Size of the part of `v` that is not tangent at `p`, measured by a small
+    step, ``|log_p(exp_p(s v)) - s v| / s`` with ``|s v| = 1e-4``, relative to
+    ``max(1, max |v|)``; 0 for tangent vectors up to rounding."""
+    pt = tuple(M.point_shape)
+    axes = tuple(range(v.ndim - len(pt), v.ndim))
+    nv = np.sqrt(np.sum(v * v, axis=axes, keepdims=True))
+    s = np.where(nv > 0, 1e-4 / np.where(nv > 0, nv, 1.0), 0.0)
+    p = np.broadcast_to(p, v.shape)
+    with np.errstate(all="ignore"):
+        back = np.asarray(M.log(p, M.exp(p, s * v)))
+        err = np.sqrt(np.sum((back - s * v) ** 2, axis=axes, keepdims=True)) / np.where(
+            s > 0, s, 1.0)
+    return float(np.max(err, initial=0.0)) / max(1.0, float(np.max(nv, initial=0.0)))
+
+
+def check_state(cls_name, M, state, where):
+    """Check a curve's state against its class's invariants; raises ``ValueError``
+    with the message ``f"{where} {what is wrong}."``."""
+    def bad(why):
+        return CurveFileError(f"{where} {why}.")
+
+    rules = _rules(cls_name)
+    known = cls_name in _RULES
+    t = state.get("_t")
+    if not isinstance(t, np.ndarray) or t.ndim != 1 or t.dtype.kind != "f" or len(t) < 2:
+        raise bad("has no valid knot array `_t` (1-D floats, at least 2)")
+    if not np.all(np.isfinite(t)):
+        i = int(np.argmax(~np.isfinite(t)))
+        raise bad(f"has a non-finite knot t[{i}] = {t[i]}")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.argmax(dt <= 0))
+        raise bad(f"has knots that are not strictly increasing; t[{i}] = {t[i]!r} >= "
+                  f"t[{i + 1}] = {t[i + 1]!r}")
+    h = state.get("_h")
+    if not isinstance(h, np.ndarray) or h.shape != dt.shape or not np.array_equal(h, dt):
+        raise bad("has a spacing array `_h` that is not diff(t)")
+    batch = state.get("_batch_shape")
+    if (not isinstance(batch, tuple) or
+            not all(isinstance(b, int) and not isinstance(b, bool) and b >= 0 for b in batch)):
+        raise bad(f"has an invalid batch shape {batch!r}")
+    lam = state.get("_lam")
+    if lam is not None and (not isinstance(lam, float) or np.isnan(lam) or lam < 0):
+        raise bad(f"has an invalid `lam` = {lam!r} (a float >= 0)")
+    n = len(t) - 1
+    point = tuple(M.point_shape)
+    tv = state.get("_tv")
+    c = tv.shape[0] if isinstance(tv, np.ndarray) and tv.ndim >= 1 else -1
+    if not 0 <= c <= 8 * (n + 1) + 8:
+        raise bad(f"has a tangent-vector array `_tv` of invalid length {c}")
+    required = set(_COMMON) | set(_RULES.get(cls_name, {}))
+    groups = _EITHER.get(cls_name, ())
+    if groups:
+        required -= set().union(*groups)
+        present = [g for g in groups if g <= set(state)]
+        if not present:
+            raise bad(f"lacks the arrays of a {cls_name} ({' or '.join(map(str, groups))})")
+        required |= present[0]
+    for key in sorted(required):
+        if not isinstance(state.get(key), np.ndarray):
+            raise bad(f"lacks the array {'state/' + key!r}")
+    for key, a in state.items():
+        if not isinstance(a, np.ndarray):
+            continue
+        rule = rules.get(key)
+        if rule is None:
+            if known:
+                raise bad(f"has an unexpected array {'state/' + key!r} for a {cls_name}")
+            if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+                raise bad(f"has NaN or inf in the array {'state/' + key!r}")
+            continue
+        lead, trail, kind, what = rule
+        exp = _expected_shape(rule, n, c, batch, point)
+        if a.dtype.kind != kind:
+            raise bad(f"has the array {'state/' + key!r} of dtype {a.dtype}, expected "
+                      f"{_DTYPES[kind]}")
+        if not _shape_ok(a.shape, exp):
+            shown = tuple("*" if e is None else e for e in exp)
+            raise bad(f"has the array {'state/' + key!r} of shape {a.shape}, expected {shown} "
+                      f"for {n + 1} knots, batch shape {batch} and {M!r}")
+        if kind == "f":
+            finite = np.isfinite(a)
+            if what == "nan-ok":
+                finite = ~np.isinf(a)
+            elif what == "grid":
+                finite = ~np.isnan(a) & (a >= 0)
+            if not np.all(finite):
+                idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(~finite)), a.shape))
+                raise bad(f"has a non-finite value {a[idx]} in {'state/' + key!r} at index "
+                          f"{list(idx)}")
+    ref = state["_tv_ref"]
+    if np.any((ref < -1) | (ref > n)):
+        i = int(np.argmax((ref < -1) | (ref > n)))
+        raise bad(f"has a reference index `_tv_ref[{i}]` = {ref[i]} outside [-1, {n}]")
+    grid, scores = state.get("_lam_grid"), state.get("_lam_scores")
+    if (grid is None) != (scores is None) or (grid is not None and grid.shape != scores.shape):
+        raise bad("has `_lam_grid` and `_lam_scores` of different shapes")
+    # Points on the manifold, tangent vectors tangent.
+    for key, (lead, trail, kind, what) in rules.items():
+        a = state.get(key)
+        if not isinstance(a, np.ndarray) or trail != "BP" or a.size == 0:
+            continue
+        if what == _P:
+            with np.errstate(all="ignore"):
+                on = np.asarray(M.check_point(a, atol=ON_MANIFOLD_ATOL))
+            if not np.all(on):
+                idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(~on)), on.shape))
+                raise bad(f"has a point off {M!r} in {'state/' + key!r} at index {list(idx)}")
+        elif what.startswith("tangent@"):
+            base = what[len("tangent@"):]
+            if base == "_d[k]":
+                p = state["_d"][:-1, None]
+            elif base == "_d[k+1]":
+                p = state["_d"][1:, None]
+            else:
+                p = state[base]
+                p = p.reshape((1,) * (a.ndim - p.ndim) + p.shape)
+            defect = _tangent_defect(M, p, a)
+            if not defect <= 1e-6:
+                raise bad(f"has vectors in {'state/' + key!r} that are not tangent to {M!r} "
+                          f"(defect {defect:.2g})")
+
+
+# ------------------------------------------------------------------------ save
+def _state_entries(curve):
     state = curve._state()
     arrays, scalars = {}, {}
     for key, val in state.items():
@@ -111,6 +275,24 @@ def save(curve, path):
             scalars[key] = ["float", val]
         else:
             scalars[key] = ["str", str(val)]
+    return state, arrays, scalars
+
+
+def curve_bytes(curve):
+    """The curve file of `curve`, as bytes (after the checks of :func:`save`)."""
+    if not isinstance(curve, ManifoldCurve):
+        raise TypeError(f"`curve` must be a manifit curve; got {type(curve).__name__}.")
+    try:
+        spec = spec_of(curve.manifold)
+    except ValueError:
+        raise ValueError(f"`curve` must lie on a manifold of manifit.manifolds to be saved; "
+                         f"got a curve on {curve.manifold!r}.") from None
+    state, arrays, scalars = _state_entries(curve)
+    try:
+        check_state(type(curve).__name__, curve.manifold, state, "`curve` must be a valid "
+                    "curve (no NaN, consistent state) to be saved; it")
+    except CurveFileError as exc:
+        raise ValueError(str(exc)) from None
     from .. import __version__
 
     manifest = {
@@ -119,29 +301,192 @@ def save(curve, path):
         "manifit_version": __version__,
         "arrays": sorted(k[len("state/"):] for k in arrays), "scalars": scalars,
     }
-    path = os.fspath(path)
-    tmp = path + ".part"
-    with open(tmp, "wb") as f:
-        np.savez_compressed(f, manifest=np.array(json.dumps(manifest)),
-                            t=np.asarray(curve.t), **arrays)
-    os.replace(tmp, path)
+    buf = _io.BytesIO()
+    np.savez_compressed(buf, manifest=np.array(json.dumps(manifest)),
+                        t=np.asarray(curve.t), **arrays)
+    return buf.getvalue()
 
 
+def save(curve, path):
+    """Write `curve` to a curve file (``.npz``).
+
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A curve returned by :func:`manifit.make_smoothing_spline` or
+        :func:`manifit.make_interp_spline`, on a manifold that a spec can name
+        (every manifold of :mod:`manifit.manifolds`).
+    path : str, os.PathLike or binary file object
+        Destination, written as given (no suffix is appended; ``.npz`` is
+        customary).  The file is written to a unique temporary file in the same
+        folder and moved into place (``os.replace``), so that readers never see
+        a partial file and concurrent saves do not collide; on any failure the
+        temporary file is removed.  An existing regular file is replaced; a
+        directory, device, FIFO or socket is refused.  A file object (such as
+        ``sys.stdout.buffer``) receives the bytes.
+
+    Raises
+    ------
+    TypeError
+        If `curve` is not a manifit curve.
+    ValueError
+        If the curve's manifold has no spec (a user-defined manifold), the curve
+        holds NaN or an inconsistent state, or `path` is not a regular file.
+    OSError
+        If writing fails (the target is then unchanged).
+
+    See Also
+    --------
+    load : read the file back.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np, manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.arange(4.0)
+    >>> y = Sphere(2).projection(np.array([[1, 0, 0], [1, 1, 0], [0, 1, 0.5], [0, 1, 1.]]))
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=0.1)
+    >>> path = os.path.join(tempfile.mkdtemp(), "curve.npz")
+    >>> manifit.save(curve, path)
+    >>> s = np.linspace(0, 3, 7)
+    >>> bool(np.array_equal(manifit.load(path)(s), curve(s)))
+    True
+    """
+    data = curve_bytes(curve)
+    if hasattr(path, "write"):
+        path.write(data)
+        return
+    atomic_write(path, lambda f: f.write(data))
+
+
+# ------------------------------------------------------------------------ load
 def _damaged(path, why):
-    return ValueError(f"`path` must be a manifit curve file; {os.fspath(path)!r} {why}.")
+    return CurveFileError(f"`path` must be a manifit curve file; {os.fspath(path)!r} {why}.")
 
 
-def load(path, manifold=None):
+def _read_header(f, info, path):
+    """Shape, Fortran order, dtype and header length of the ``.npy`` member `info`."""
+    try:
+        version = np.lib.format.read_magic(f)
+        if version == (1, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_1_0(f, max_header_size=10000)
+        elif version == (2, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_2_0(f, max_header_size=10000)
+        else:
+            raise ValueError(f"unsupported .npy version {version}")
+    except (ValueError, SyntaxError, struct.error) as exc:
+        raise _damaged(path, f"has a malformed member {info.filename!r} ({exc})") from None
+    return shape, fortran, dtype, f.tell()
+
+
+def _read_member(zf, info, path, allowed, max_elems=None, expected=None):
+    """The array of member `info` after its header and its size are checked."""
+    with zf.open(info) as f:
+        shape, fortran, dtype, head = _read_header(f, info, path)
+        name = info.filename[:-4]
+        if dtype.hasobject or dtype.fields is not None or dtype.kind not in allowed:
+            raise _damaged(path, f"has the member {name!r} of dtype {dtype} (not allowed)")
+        if dtype.kind == "U" and dtype.itemsize > _MANIFEST_MAX:
+            raise _damaged(path, f"has an oversized member {name!r}")
+        if dtype.kind in "fib" and dtype != _DTYPES[dtype.kind] and \
+                dtype.newbyteorder("<") != _DTYPES[dtype.kind]:
+            raise _damaged(path, f"has the member {name!r} of dtype {dtype} (not allowed)")
+        if expected is not None and not _shape_ok(shape, expected):
+            shown = tuple("*" if e is None else e for e in expected)
+            raise _damaged(path, f"has the array {name!r} of shape {shape}, expected {shown}")
+        count = int(np.prod(shape, dtype=object)) if shape else 1
+        if max_elems is not None and count > max_elems:
+            raise _damaged(path, f"declares {count} elements for {name!r}, more than "
+                                 f"{max_elems}")
+        nbytes = count * dtype.itemsize
+        if info.file_size != head + nbytes:
+            raise _damaged(path, f"has the member {name!r} of {info.file_size} bytes where its "
+                                 f"header declares {head + nbytes}")
+        data = f.read(nbytes)
+        if len(data) != nbytes or f.read(1):
+            raise _damaged(path, f"has a truncated member {name!r}")
+    a = np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C")
+    return a.astype(dtype.newbyteorder("="), copy=True)
+
+
+def _open_regular(name, path):
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
+    fd = os.open(name, flags)
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            from ._files import _kind
+
+            raise _damaged(path, f"is {_kind(st.st_mode)}, not a regular file")
+        return os.fdopen(fd, "rb"), st.st_size
+    except BaseException:
+        os.close(fd)
+        raise
+
+
+def _manifest_of(zf, members, path):
+    if "manifest" not in members:
+        raise _damaged(path, "has no manifest (not written by manifit.save)")
+    raw = _read_member(zf, members["manifest"], path, "U", max_elems=1, expected=())
+    try:
+        manifest = json.loads(str(raw))
+    except (json.JSONDecodeError, RecursionError, ValueError) as exc:
+        why = "nested too deeply" if isinstance(exc, RecursionError) else exc
+        raise _damaged(path, f"has an unreadable manifest ({why})") from None
+    if not isinstance(manifest, dict) or manifest.get("format") != _FORMAT:
+        raise _damaged(path, "is not a manifit curve file (wrong format tag)")
+    version = manifest.get("version")
+    if isinstance(version, bool) or not isinstance(version, int) or version < 1:
+        raise _damaged(path, f"has an invalid format version {version!r}")
+    if version > FORMAT_VERSION:
+        raise CurveFileError(
+            f"`path` must be a curve file of format version <= {FORMAT_VERSION}; "
+            f"{os.fspath(path)!r} has version {version} (written by manifit "
+            f"{str(manifest.get('manifit_version', '?'))[:40]}): upgrade manifit to read it.")
+    arrays, scalars = manifest.get("arrays", []), manifest.get("scalars", {})
+    if (not isinstance(arrays, list) or not all(isinstance(a, str) and len(a) < 100
+                                                 for a in arrays)
+            or len(set(arrays)) != len(arrays) or not isinstance(scalars, dict)):
+        raise _damaged(path, "has a malformed manifest (arrays / scalars)")
+    for key in ("class", "manifold"):
+        if not isinstance(manifest.get(key), str) or len(manifest[key]) > 10000:
+            raise _damaged(path, f"has a malformed manifest entry {key!r}")
+    return manifest
+
+
+def _scalars(manifest, path):
+    state = {}
+    for key, entry in manifest["scalars"].items():
+        if not (isinstance(entry, list) and len(entry) == 2 and isinstance(entry[0], str)):
+            raise _damaged(path, "has malformed scalar entries")
+        typ, val = entry
+        ok = {"tuple": lambda v: isinstance(v, list) and len(v) <= 32 and all(
+                  isinstance(x, (int, float, str)) and not isinstance(x, bool) for x in v),
+              "bool": lambda v: isinstance(v, bool),
+              "int": lambda v: isinstance(v, int) and not isinstance(v, bool),
+              "float": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
+              "str": lambda v: isinstance(v, str) and len(v) <= 1000}.get(typ)
+        if ok is None or not ok(val):
+            raise _damaged(path, f"has a malformed scalar entry {key!r}")
+        state[key] = {"tuple": tuple, "bool": bool, "int": int, "float": float,
+                      "str": str}[typ](val)
+    return state
+
+
+def load(path, manifold=None, *, max_bytes=None):
     """Read a curve written by :func:`save`.
 
     Parameters
     ----------
     path : str or os.PathLike
-        The curve file.
+        The curve file (a regular file).
     manifold : Manifold, optional
         Use this manifold instead of the one named in the file (for example a
         :class:`manifit.CountingManifold` around it); it must have the same
         point shape.
+    max_bytes : int, optional
+        Largest uncompressed size accepted (default :data:`MAX_BYTES`, 1 GiB).
 
     Returns
     -------
@@ -151,88 +496,129 @@ def load(path, manifold=None):
     Raises
     ------
     OSError
-        If the file cannot be read.
-    ValueError
-        If the file is not a curve file, is damaged, comes from a newer
-        version of the format, or names a manifold this installation lacks.
+        If the file cannot be opened.
+    CurveFileError
+        (a ``ValueError``) If the file is not a regular file, is not a curve
+        file, is damaged, larger than `max_bytes`, inconsistent (NaN, unsorted
+        knots, points off the manifold, ...), comes from a newer version of the
+        format, or names a manifold this installation lacks.
 
     Notes
     -----
-    The archive is opened with ``allow_pickle=False`` and the curve class is
+    The archive is read member by member from the zip directory: each member's
+    declared size must equal its ``.npy`` header plus the bytes of the shape
+    the file's knots, batch shape and manifold imply, so a small file cannot
+    inflate to a large allocation.  Nothing is unpickled and the curve class is
     looked up among manifit's own curve classes, so a file can never run code.
     """
     name = os.fspath(path)
-    with open(name, "rb") as f:
-        magic = f.read(4)
-    if magic != b"PK\x03\x04":
-        raise _damaged(path, "is not an .npz archive")
-    try:
-        z = np.load(name, allow_pickle=False)
-        if not hasattr(z, "files"):
-            raise _damaged(path, "holds a single array, not a curve archive")
-        with z:
-            files = set(z.files)
-            if "manifest" not in files:
-                raise _damaged(path, "has no manifest (not written by manifit.save)")
-            raw = z["manifest"]
-            if raw.dtype.kind != "U" or raw.ndim != 0:
-                raise _damaged(path, "has a manifest that is not a string")
-            try:
-                manifest = json.loads(str(raw))
-            except json.JSONDecodeError as exc:
-                raise _damaged(path, f"has an unreadable manifest ({exc})") from None
-            if not isinstance(manifest, dict) or manifest.get("format") != _FORMAT:
-                raise _damaged(path, "is not a manifit curve file (wrong format tag)")
-            version = manifest.get("version")
-            if isinstance(version, bool) or not isinstance(version, int) or version < 1:
-                raise _damaged(path, f"has an invalid format version {version!r}")
-            if version > FORMAT_VERSION:
-                raise ValueError(
-                    f"`path` must be a curve file of format version <= {FORMAT_VERSION}; "
-                    f"{name!r} has version {version} (written by manifit "
-                    f"{manifest.get('manifit_version', '?')}): upgrade manifit to read it.")
-            arrays = {}
-            for key in manifest.get("arrays", []):
-                entry = "state/" + key
-                if entry not in files:
-                    raise _damaged(path, f"lacks the array {entry!r}")
-                a = z[entry]
-                if a.dtype.kind not in "biuf":
-                    raise _damaged(path, f"has a non-numeric array {entry!r}")
-                arrays[key] = a
-    except zipfile.BadZipFile:
-        raise _damaged(path, "is not a valid .npz archive (damaged or not a curve file)") from None
-    except (EOFError, KeyError) as exc:
-        raise _damaged(path, f"is truncated or damaged ({exc})") from None
-    except ValueError as exc:
-        if str(exc).startswith("`path`"):
-            raise
-        raise _damaged(path, f"cannot be read ({exc})") from None
-    classes = _curve_classes()
-    cls = classes.get(manifest.get("class"))
-    if cls is None:
-        raise _damaged(path, f"names an unknown curve class {manifest.get('class')!r}")
-    spec = manifest.get("manifold")
-    if manifold is None:
+    cap = MAX_BYTES if max_bytes is None else int(max_bytes)
+    f, size = _open_regular(name, path)
+    with f:
+        if f.read(4) != b"PK\x03\x04":
+            raise _damaged(path, "is not an .npz archive")
+        f.seek(0)
+        if size > cap:
+            raise _damaged(path, f"is {size} bytes, more than max_bytes = {cap}")
         try:
-            manifold = manifold_from_spec(spec)
+            return _load_archive(f, path, manifold, cap)
+        except CurveFileError:
+            raise
+        except (zipfile.BadZipFile, zipfile.LargeZipFile, zlib.error, EOFError, struct.error,
+                NotImplementedError, RuntimeError, KeyError, IndexError, OverflowError,
+                ValueError, OSError) as exc:
+            raise _damaged(path, f"is damaged or truncated ({type(exc).__name__}: {exc})") \
+                from None
+        except MemoryError:
+            raise _damaged(path, "needs more memory than is available") from None
+
+
+def _load_archive(f, path, manifold, cap):
+    with zipfile.ZipFile(f) as zf:
+        infos = zf.infolist()
+        if len(infos) > _MEMBERS_MAX:
+            raise _damaged(path, f"has {len(infos)} members (a curve file has a few)")
+        members = {}
+        for info in infos:
+            if not info.filename.endswith(".npy") or info.filename[:-4] in members:
+                raise _damaged(path, f"has an unexpected or repeated member {info.filename!r}")
+            if info.flag_bits & 0x1:
+                raise _damaged(path, f"has an encrypted member {info.filename!r}")
+            members[info.filename[:-4]] = info
+        total = sum(i.file_size for i in infos)
+        if total > cap:
+            raise _damaged(path, f"declares {total} bytes uncompressed, more than max_bytes = "
+                                 f"{cap}")
+        manifest = _manifest_of(zf, members, path)
+        cls = _curve_classes().get(manifest["class"])
+        if cls is None:
+            raise _damaged(path, f"names an unknown curve class {manifest['class'][:100]!r}")
+        spec = manifest["manifold"]
+        try:
+            named = manifold_from_spec(spec)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"`path` must name a manifold this installation provides; "
-                             f"{name!r} has manifold {spec!r}: {exc}") from None
-    state = dict(arrays)
-    conv = {"tuple": lambda v: tuple(int(x) if isinstance(x, int) else x for x in v),
-            "bool": bool, "int": int, "float": float, "str": str}
-    try:
-        for key, (typ, val) in manifest.get("scalars", {}).items():
-            state[key] = conv[typ](val)
-    except (KeyError, TypeError, ValueError):
-        raise _damaged(path, "has malformed scalar entries") from None
+            if manifold is None:
+                raise CurveFileError(f"`path` must name a manifold this installation provides; "
+                                     f"{os.fspath(path)!r} has manifold {spec[:200]!r}: "
+                                     f"{exc}") from None
+            named = None
+        if manifold is None:
+            manifold = named
+        elif named is not None and tuple(manifold.point_shape) != tuple(named.point_shape):
+            raise _damaged(path, f"holds a curve on {named!r} (point shape "
+                                 f"{tuple(named.point_shape)}); `manifold` {manifold!r} has "
+                                 f"point shape {tuple(manifold.point_shape)}")
+        state = _scalars(manifest, path)
+        batch = state.get("_batch_shape")
+        if (not isinstance(batch, tuple) or len(batch) > 32 or not all(
+                isinstance(b, int) and 0 <= b <= cap for b in batch)):
+            raise _damaged(path, f"has an invalid batch shape {batch!r}")
+        if "t" not in members or "state/_t" not in members:
+            raise _damaged(path, "lacks the knots 't'")
+        rules = _rules(cls.__name__)
+        t = _read_member(zf, members["state/_t"], path, "f", max_elems=cap // 8,
+                         expected=(None,))
+        n = max(len(t) - 1, 0)
+        point = tuple(manifold.point_shape)
+        state["_t"] = t
+        for key in manifest["arrays"]:
+            entry = "state/" + key
+            if entry not in members:
+                raise _damaged(path, f"lacks the array {entry!r}")
+            if key == "_t":
+                continue
+            rule = rules.get(key)
+            if key == "_tv" or rule is None or "c" in rule[0]:
+                # `c` comes from the header of _tv: bound it first.
+                c_max = 8 * (n + 1) + 8
+                exp = None
+                if rule is not None:
+                    exp = _expected_shape(rule, n, None, batch, point)
+                    exp = tuple(c_max if (i == 0 and e is None) else e
+                                for i, e in enumerate(exp))
+                    lim = int(np.prod([e for e in exp if e is not None], dtype=object))
+                    state[key] = _read_member(zf, members[entry], path, "fib", max_elems=lim)
+                else:
+                    state[key] = _read_member(zf, members[entry], path, "fib",
+                                              max_elems=_FREE_MAX)
+                continue
+            exp = _expected_shape(rule, n, None, batch, point)
+            lim = _FREE_MAX if None in exp else None
+            state[key] = _read_member(zf, members[entry], path, "fib", max_elems=lim,
+                                      expected=exp)
+        knots = _read_member(zf, members["t"], path, "f", expected=(len(t),))
+        if not np.array_equal(knots, t, equal_nan=True):
+            raise _damaged(path, "has knots 't' that differ from the curve's 'state/_t'")
+    check_state(cls.__name__, manifold, state, f"`path` must be a consistent manifit curve "
+                                                f"file; {os.fspath(path)!r}")
     try:
         curve = cls._from_state(manifold, state)
-        probe = curve(curve.t[:1])
+        with np.errstate(all="ignore"):
+            probe = np.asarray(curve(curve.t))
     except Exception as exc:  # a damaged state shows up as any error at evaluation
         raise _damaged(path, f"holds an inconsistent curve ({type(exc).__name__}: {exc})") \
             from None
-    if probe.shape[1:] != tuple(curve.batch_shape) + tuple(manifold.point_shape):
-        raise _damaged(path, f"does not match the manifold {manifold!r}")
+    if probe.shape[1:] != tuple(curve.batch_shape) + tuple(manifold.point_shape) or \
+            not np.all(np.isfinite(probe)):
+        raise _damaged(path, f"holds a curve that does not evaluate on {manifold!r}")
     return curve

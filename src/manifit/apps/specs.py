@@ -104,6 +104,11 @@ def spec_help():
     return "\n".join(lines)
 
 
+#: Longest spec and deepest nesting of products accepted (specs also come from files).
+_MAX_LENGTH = 10_000
+_MAX_DEPTH = 16
+
+
 def _split_top(s, sep):
     """Split `s` on `sep` outside parentheses."""
     parts, depth, cur = [], 0, []
@@ -168,6 +173,19 @@ def manifold_from_spec(spec):
     s = "".join(spec.split()).lower()
     if not s:
         raise _bad(spec, "it is empty")
+    if len(s) > _MAX_LENGTH:
+        raise _bad(spec[:80] + "...", f"it is longer than {_MAX_LENGTH} characters", known=False)
+    depth = deepest = 0
+    for ch in s:                          # checked before any recursion
+        depth += (ch == "(") - (ch == ")")
+        deepest = max(deepest, depth)
+        if depth < 0:
+            break
+    if depth != 0:
+        raise _bad(spec if len(spec) <= 80 else spec[:80] + "...", "unbalanced parentheses")
+    if deepest > _MAX_DEPTH:
+        raise _bad(spec if len(spec) <= 80 else spec[:80] + "...",
+                   f"products nest at most {_MAX_DEPTH} deep; got {deepest}", known=False)
     if s.startswith("product(") or s.startswith("product:("):
         if not s.endswith(")"):
             raise _bad(spec, "a product must end with ')'")
