@@ -51,7 +51,7 @@ def test_spec_aliases(alias, canonical):
     ("sphere:a", "'a' is not an integer"), ("euclidean", "at least one size"),
     ("grassmann:5", "takes 2 integer"), ("sphere:0", "valid arguments for sphere"),
     ("grassmann:2,5", "valid arguments for grassmann"), ("circle:2", "takes no arguments"),
-    ("spd:3,metric=bogus", "valid arguments for spd"), ("product(", "must end with"),
+    ("spd:3,metric=bogus", "valid arguments for spd"), ("product(", "unbalanced parentheses"),
     ("product(sphere:2;)", "factors separated")])
 def test_spec_errors_name_the_spec(spec, match):
     with pytest.raises(ValueError, match=match) as info:
