@@ -36,8 +36,8 @@ def check_target(path, name="path", inputs=()):
         raise ValueError(f"`{name}` must be a file name; got an empty string.")
     for src in inputs:
         if src is not None and same_file(path, src):
-            raise ValueError(f"`{name}` must not be an input file; {path!r} is {os.fspath(src)!r}, "
-                             "which would be overwritten.")
+            raise ValueError(f"`{name}` must not be an input file; writing {path!r} would "
+                             f"overwrite the input {os.fspath(src)!r}.")
     target = os.path.realpath(path)
     try:
         st = os.stat(target)

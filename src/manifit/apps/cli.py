@@ -12,6 +12,7 @@ import csv
 import io
 import math
 import os
+import stat
 import sys
 
 __all__ = ["main"]
@@ -19,6 +20,24 @@ __all__ = ["main"]
 
 class InputError(ValueError):
     """Bad input from the user: printed as one line, exit status 2."""
+
+
+#: Largest estimated output of ``manifit eval`` without ``--force`` (bytes).
+MAX_OUTPUT_BYTES = 1 << 30
+#: Times evaluated and written per chunk by ``manifit eval``.
+_CHUNK = 65536
+
+
+def _regular_input(path, what="file"):
+    """Refuse a missing path or one that is not a regular file (a FIFO would block)."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    if not stat.S_ISREG(st.st_mode):
+        from ._files import _kind
+
+        raise InputError(f"{path}: the {what} is {_kind(st.st_mode)}, not a regular file")
 
 
 # ---------------------------------------------------------------- data files
@@ -42,8 +61,10 @@ def _parse_number(text, where):
 
 def _read_csv_table(path):
     """Rows of floats of a CSV file, with their line numbers; a header line is skipped."""
+    _regular_input(path, "data file")
     try:
-        with open(path, newline="") as f:
+        # utf-8-sig drops a byte-order mark; newline=None reads LF, CRLF and CR alike.
+        with open(path, encoding="utf-8-sig", newline=None) as f:
             text = f.read()
     except UnicodeDecodeError:
         raise InputError(f"{path}: not a text CSV file (use .npy or .npz for binary data)") \
@@ -51,19 +72,50 @@ def _read_csv_table(path):
     delim = "\t" if path.lower().endswith(".tsv") else ","
     rows, lines = [], []
     header_seen = False
-    for lineno, row in enumerate(csv.reader(io.StringIO(text), delimiter=delim), start=1):
-        if not row or all(not c.strip() for c in row) or row[0].lstrip().startswith("#"):
-            continue
-        if not header_seen and not rows:
-            header_seen = True
-            try:
-                [float(c) for c in row]
-            except ValueError:
-                continue                                     # the header line
-        rows.append([_parse_number(c, f"{path}, row {lineno}, column {j + 1}")
-                     for j, c in enumerate(row)])
-        lines.append(lineno)
+    try:
+        for lineno, row in enumerate(csv.reader(io.StringIO(text), delimiter=delim), start=1):
+            if not row or all(not c.strip() for c in row) or row[0].lstrip().startswith("#"):
+                continue
+            if not header_seen and not rows:
+                header_seen = True
+                try:
+                    [float(c) for c in row]
+                except ValueError:
+                    continue                                 # the header line
+            rows.append([_parse_number(c, f"{path}, row {lineno}, column {j + 1}")
+                         for j, c in enumerate(row)])
+            lines.append(lineno)
+    except csv.Error as exc:
+        raise InputError(f"{path}: not a readable CSV file ({exc})") from None
     return rows, lines
+
+
+_NUMPY_ERRORS = (ValueError, OSError, EOFError, KeyError, IndexError, OverflowError,
+                 MemoryError)
+
+
+def _read_numpy(path):
+    """``(t, y)`` of an .npz with arrays t and y, or ``(None, table)``."""
+    import zipfile
+    import zlib
+
+    import numpy as np
+
+    try:
+        arr = np.load(path, allow_pickle=False)
+        if not hasattr(arr, "files"):
+            return None, np.asarray(arr)
+        with arr:
+            names = set(arr.files)
+            if {"t", "y"} <= names:
+                return np.asarray(arr["t"]), np.asarray(arr["y"])
+            if len(names) == 1:
+                return None, np.asarray(arr[next(iter(names))])
+    except (*_NUMPY_ERRORS, zipfile.BadZipFile, zlib.error) as exc:
+        raise InputError(f"{path}: not a readable NumPy file ({type(exc).__name__}: "
+                         f"{exc})") from None
+    raise InputError(f"{path}: expected arrays 't' and 'y' (or a single table); found "
+                     f"{', '.join(sorted(names)) or 'none'}")
 
 
 def read_data(path, M, spec, project=False):
@@ -83,25 +135,9 @@ def read_data(path, M, spec, project=False):
     ps = tuple(M.point_shape)
     k = int(np.prod(ps)) if ps else 1
     low = path.lower()
-    if not os.path.exists(path):
-        raise InputError(f"{path}: no such file")
+    _regular_input(path, "data file")
     if low.endswith((".npy", ".npz")):
-        try:
-            arr = np.load(path, allow_pickle=False)
-        except (ValueError, OSError, EOFError) as exc:
-            raise InputError(f"{path}: not a readable NumPy file ({exc})") from None
-        if hasattr(arr, "files"):
-            with arr:
-                names = set(arr.files)
-                if {"t", "y"} <= names:
-                    t, y = np.asarray(arr["t"]), np.asarray(arr["y"])
-                elif len(names) == 1:
-                    t, y = None, np.asarray(arr[next(iter(names))])
-                else:
-                    raise InputError(f"{path}: expected arrays 't' and 'y' (or a single "
-                                     f"table); found {', '.join(sorted(names)) or 'none'}")
-        else:
-            t, y = None, np.asarray(arr)
+        t, y = _read_numpy(path)
         if y.dtype.kind not in "biuf" or (t is not None and t.dtype.kind not in "biuf"):
             raise InputError(f"{path}: arrays must hold real numbers")
         if t is None:
@@ -109,7 +145,8 @@ def read_data(path, M, spec, project=False):
                 raise InputError(f"{path}: expected a table of shape (n, {1 + k}) (time, then "
                                  f"{k} coordinates of {spec}); got shape {y.shape}")
             t, y = y[:, 0], y[:, 1:]
-        if t.ndim != 1 or y.shape[0] != t.shape[0] or y[0].size != k:
+        if (t.ndim != 1 or y.ndim < 1 or y.shape[0] != t.shape[0]
+                or int(np.prod(y.shape[1:])) != k):
             raise InputError(f"{path}: expected t of shape (n,) and y of shape (n, "
                              f"{', '.join(map(str, ps))}) for {spec}; got t {t.shape}, "
                              f"y {y.shape}")
@@ -164,18 +201,23 @@ def _parse_times(arg):
     if os.path.exists(arg) or arg.lower().endswith((".csv", ".txt", ".npy", ".tsv")):
         if not os.path.exists(arg):
             raise InputError(f"--at {arg}: no such file")
+        _regular_input(arg, "times file")
         if arg.lower().endswith(".npy"):
             try:
                 a = np.load(arg, allow_pickle=False)
-            except (ValueError, OSError) as exc:
+            except _NUMPY_ERRORS as exc:
                 raise InputError(f"{arg}: not a readable .npy file ({exc})") from None
-            if a.dtype.kind not in "biuf":
+            if not isinstance(a, np.ndarray) or a.dtype.kind not in "biuf":
                 raise InputError(f"{arg}: the times must be real numbers")
-            return np.asarray(a, dtype=float).ravel()
+            a = np.asarray(a, dtype=float).ravel()
+            if not np.all(np.isfinite(a)):
+                j = int(np.argmax(~np.isfinite(a)))
+                raise InputError(f"{arg}: time number {j + 1} is not finite ({a[j]!r})")
+            return _Times(a)
         rows, _ = _read_csv_table(arg)
         if not rows:
             raise InputError(f"{arg}: no times")
-        return np.array([r[0] for r in rows])
+        return _Times(np.array([r[0] for r in rows]))
     if ":" in arg:
         parts = arg.split(":")
         if len(parts) != 3:
@@ -185,24 +227,71 @@ def _parse_times(arg):
             raise InputError(f"--at {arg!r}: the step must be > 0, got {h!r}")
         if b < a:
             raise InputError(f"--at {arg!r}: stop {b!r} is before start {a!r}")
-        n = int(math.floor((b - a) / h * (1 + 1e-12) + 1e-9)) + 1
-        if n > 50_000_000:
-            raise InputError(f"--at {arg!r}: {n} times is too many")
-        return a + h * np.arange(n)
-    return np.array([_parse_number(p, f"--at {arg!r}") for p in arg.split(",") if p.strip()])
+        with np.errstate(over="ignore"):
+            count = math.floor((b - a) / h * (1 + 1e-12) + 1e-9) + 1 \
+                if math.isfinite((b - a) / h) else math.inf
+        if not count < 2 ** 53:
+            raise InputError(f"--at {arg!r}: too many times ({(b - a) / h:.3g} steps)")
+        return _Times(None, a, h, int(count))
+    return _Times(np.array([_parse_number(p, f"--at {arg!r}")
+                            for p in arg.split(",") if p.strip()]))
 
 
-def _write_table(path, header, t, values):
+class _Times:
+    """Evaluation times, given as an array or as ``start + step * arange(count)``,
+    produced in chunks so that a long range is never held in memory."""
+
+    def __init__(self, values=None, start=0.0, step=1.0, count=0):
+        self.values, self.start, self.step = values, start, step
+        self.size = len(values) if values is not None else count
+
+    def chunks(self, size=_CHUNK):
+        import numpy as np
+
+        for i in range(0, self.size, size):
+            j = min(i + size, self.size)
+            if self.values is not None:
+                yield self.values[i:j]
+            else:
+                yield self.start + self.step * np.arange(i, j, dtype=float)
+
+    def bounds(self):
+        """(index, value) of the smallest and of the largest time."""
+        import numpy as np
+
+        if self.values is not None:
+            i, j = int(np.argmin(self.values)), int(np.argmax(self.values))
+            return (i, float(self.values[i])), (j, float(self.values[j]))
+        last = self.size - 1
+        return (0, self.start), (last, self.start + self.step * last)
+
+
+def _write_table(path, header, times, evaluate, inputs=()):
+    """Write the CSV of ``evaluate(chunk)`` for every chunk of `times`, to stdout
+    (`path` None or ``-``) or atomically to `path`; NaN results are refused."""
     import numpy as np
 
-    table = np.column_stack([t, values.reshape(len(t), -1)])
-    buf = io.StringIO()
-    np.savetxt(buf, table, fmt="%.17g", delimiter=",", header=",".join(header), comments="")
-    if path is None or path == "-":
-        sys.stdout.write(buf.getvalue())
-    else:
-        with open(path, "w") as f:
+    from ._files import atomic_write
+
+    def write(f):
+        f.write(",".join(header) + "\n")
+        done = 0
+        for s in times.chunks():
+            values = np.asarray(evaluate(s)).reshape(len(s), -1)
+            bad = ~np.all(np.isfinite(values), axis=1)
+            if bad.any():
+                j = int(np.argmax(bad))
+                raise InputError(f"the curve is not finite at time {float(s[j])!r} (number "
+                                 f"{done + j + 1}); nothing was written")
+            buf = io.StringIO()
+            np.savetxt(buf, np.column_stack([s, values]), fmt="%.17g", delimiter=",")
             f.write(buf.getvalue())
+            done += len(s)
+
+    if path is None or path == "-":
+        write(sys.stdout)
+    else:
+        atomic_write(path, write, binary=False, name="-o", inputs=inputs)
 
 
 # ------------------------------------------------------------------ commands
@@ -225,7 +314,7 @@ def _cmd_fit(args):
     import numpy as np
 
     from .. import make_smoothing_spline
-    from .io import save
+    from .io import curve_bytes, save
     from .specs import manifold_from_spec, spec_of
 
     try:
@@ -234,16 +323,33 @@ def _cmd_fit(args):
         raise InputError(f"--manifold {args.manifold!r}: {exc}") from None
     spec = spec_of(M)
     t, y, where = read_data(args.data, M, spec, project=args.project)
-    curve = make_smoothing_spline(M, t, y, lam=args.lam, method=args.method)
     out = args.output or os.path.splitext(args.data)[0] + ".npz"
-    if os.path.abspath(out) == os.path.abspath(args.data):
-        raise InputError(f"-o {out}: would overwrite the data file")
-    save(curve, out)
-    d = np.asarray(M.dist(curve(t), y))
+    if out != "-":
+        from ._files import check_target
+
+        try:
+            check_target(out, "-o", inputs=(args.data,))
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+    curve = make_smoothing_spline(M, t, y, lam=args.lam, method=args.method)
+    with np.errstate(all="ignore"):
+        fitted = np.asarray(curve(t))
+    bad = ~np.all(np.isfinite(fitted.reshape(len(t), -1)), axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"the fitted curve is not finite (NaN at {where(i)}, lam = "
+                         f"{curve.lam:g}); nothing was written: try another --lam or --method")
+    if out == "-":
+        sys.stdout.buffer.write(curve_bytes(curve))
+        sys.stdout.buffer.flush()
+    else:
+        save(curve, out)
+    d = np.asarray(M.dist(fitted, y))
     i = int(np.argmax(d))
     print(f"fitted {args.method} curve on {spec} to {len(t)} points, t in [{t[0]:g}, "
           f"{t[-1]:g}], lam = {curve.lam:g}; largest distance to the data {d[i]:.3g} "
-          f"({where(i)}); wrote {out}")
+          f"({where(i)}); wrote {'standard output' if out == '-' else out}",
+          file=sys.stderr if out == "-" else sys.stdout)
     return 0
 
 
@@ -251,27 +357,43 @@ def _cmd_eval(args):
     from .io import load
     from .specs import spec_of
 
+    if args.output not in (None, "-"):
+        from ._files import check_target
+
+        try:
+            check_target(args.output, "-o", inputs=(args.curve,))
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
     curve = load(args.curve)
     s = _parse_times(args.at)
     if s.size == 0:
         raise InputError(f"--at {args.at!r}: no times")
+    shape = tuple(curve.batch_shape) + tuple(curve.manifold.point_shape)
+    ncols = 1 + math.prod(shape)
+    estimate = s.size * ncols * 24               # '%.17g' values: about 24 bytes each
+    if estimate > MAX_OUTPUT_BYTES and not args.force:
+        raise InputError(f"--at {args.at!r}: {s.size} times x {ncols} columns would write about "
+                         f"{estimate / 2 ** 30:.3g} GiB (limit {MAX_OUTPUT_BYTES / 2 ** 30:g} "
+                         "GiB); pass --force to write it anyway")
     lo, hi = curve.domain
     if not args.extrapolate:
         fuzz = 1e-12 * (hi - lo)
-        out = (s < lo - fuzz) | (s > hi + fuzz)
-        if out.any():
-            import numpy as np
-
-            j = int(np.argmax(out))
-            raise InputError(f"--at: time {float(s[j])!r} (number {j + 1}) is outside the curve's "
-                             f"domain [{lo:g}, {hi:g}]; pass --extrapolate to extend the end "
-                             "segments")
-    values = curve(s, nu=args.nu, extrapolate=args.extrapolate or None)
-    shape = tuple(curve.batch_shape) + tuple(curve.manifold.point_shape)
+        for j, v in s.bounds():
+            if v < lo - fuzz or v > hi + fuzz:
+                raise InputError(f"--at: time {v!r} (number {j + 1}) is outside the curve's "
+                                 f"domain [{lo:g}, {hi:g}]; pass --extrapolate to extend the end "
+                                 "segments")
     header = ["t"] + _coord_names("xva"[args.nu], shape)
-    _write_table(args.output, header, s, values)
+
+    def evaluate(chunk):
+        import numpy as np
+
+        with np.errstate(all="ignore"):
+            return curve(chunk, nu=args.nu, extrapolate=args.extrapolate or None)
+
+    _write_table(args.output, header, s, evaluate, inputs=(args.curve,))
     if args.output not in (None, "-"):
-        print(f"wrote {len(s)} {('points', 'velocities', 'accelerations')[args.nu]} of the "
+        print(f"wrote {s.size} {('points', 'velocities', 'accelerations')[args.nu]} of the "
               f"{curve.method} curve on {spec_of(curve.manifold)} to {args.output}")
     return 0
 
@@ -296,21 +418,68 @@ def _cmd_plot(args):
     ax = func(curve, data)
     ax.set_title(f"{curve.method} curve on {spec}, lam = {curve.lam:g}")
     out = args.output or os.path.splitext(args.curve)[0] + ".png"
-    ax.figure.savefig(out, dpi=120, bbox_inches="tight")
+    from ._files import atomic_write
+
+    fmt = os.path.splitext(out)[1][1:].lower() or "png"
     import matplotlib.pyplot as plt
 
-    plt.close(ax.figure)
+    try:
+        atomic_write(out, lambda f: ax.figure.savefig(f, format=fmt, dpi=120,
+                                                      bbox_inches="tight"),
+                     name="-o", inputs=(args.curve, args.data))
+    finally:
+        plt.close(ax.figure)
     print(f"wrote {out} ({func.__name__} picture)")
     return 0
 
 
 # -------------------------------------------------------------------- parser
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``manifit: error: ...`` and exit status 2."""
+
+    def error(self, message):
+        sub = self.prog[len("manifit "):] if self.prog.startswith("manifit ") else ""
+        hint = f"; see manifit {sub + ' ' if sub else ''}--help"
+        self.exit(2, f"manifit: error: {' '.join(message.split())}{hint}\n")
+
+
+def _lam_arg(text):
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"`lam` must be a number >= 0 (or inf); got {text!r}") \
+            from None
+    if not v >= 0:
+        raise argparse.ArgumentTypeError(f"`lam` must be >= 0 (or inf); got {text!r}")
+    return v
+
+
+# Options whose value may start with '-' (a negative number, -inf, a range from -1).
+_VALUE_OPTIONS = ("--lam", "--at")
+
+
+def _join_values(argv):
+    """``--lam -inf`` -> ``--lam=-inf``, so that argparse does not read the value as
+    an option."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a in _VALUE_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-") \
+                and argv[i + 1] != "-":
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(a)
+            i += 1
+    return out
+
+
 def _parser():
     from .. import METHODS
     from .specs import spec_help
 
     specs = "manifolds (--manifold):\n" + spec_help()
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="manifit", formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Smooth curves through time-labelled data on manifolds "
                     "(Gousenbourger, Massart & Absil 2018).",
@@ -354,7 +523,7 @@ def _parser():
     f.add_argument("data", help="data file (.csv, .npy, .npz)")
     f.add_argument("--manifold", "-m", required=True, metavar="SPEC",
                    help="the manifold, e.g. so3, sphere:2, spd:3 (list below)")
-    f.add_argument("--lam", type=float, default=None,
+    f.add_argument("--lam", type=_lam_arg, default=None,
                    help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates; "
                         "default: chosen by generalized cross-validation)")
     f.add_argument("--method", default="blend", choices=list(METHODS))
@@ -373,6 +542,8 @@ def _parser():
                    help="0: points, 1: velocities, 2: accelerations (ambient coordinates)")
     e.add_argument("--extrapolate", action="store_true",
                    help="allow times outside the curve's domain")
+    e.add_argument("--force", action="store_true",
+                   help=f"write more than {MAX_OUTPUT_BYTES // 2 ** 30} GiB of CSV")
     e.add_argument("-o", "--output", help="CSV file (default: stdout)")
     e.set_defaults(func=_cmd_eval)
 
@@ -390,6 +561,7 @@ def _parser():
 def main(argv=None):
     """Run the ``manifit`` command; returns the exit status (2 for bad input)."""
     parser = _parser()
+    argv = _join_values(list(sys.argv[1:] if argv is None else argv))
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:             # --help, --version, usage errors
@@ -405,11 +577,12 @@ def main(argv=None):
                 for w in caught:            # one line each, not Python's two-line format
                     if issubclass(w.category, (UserWarning, RuntimeWarning)):
                         print(f"manifit: warning: {w.message}", file=sys.stderr)
-    except (InputError, ValueError, TypeError, OSError) as exc:
+    except (InputError, ValueError, TypeError, OSError, EOFError, OverflowError, RecursionError,
+            MemoryError) as exc:
         msg = str(exc) or type(exc).__name__
         if isinstance(exc, OSError) and exc.filename and exc.strerror:
             msg = f"{exc.filename}: {exc.strerror}"
-        print(f"manifit: error: {msg}", file=sys.stderr)
+        print(f"manifit: error: {' '.join(msg.splitlines())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:             # pragma: no cover
         print("manifit: interrupted", file=sys.stderr)
