@@ -64,3 +64,34 @@ def test_bad_input_fails_eagerly():
         mdask.resample(M, np.arange(4.0), da.from_array(y), [0.5], lam=-1.0)
     with pytest.raises(ValueError, match="exactly one batch axis"):
         mdask.fit(M, np.arange(4.0), da.from_array(y[:, :, None]), lam=0.1)
+
+
+@pytest.mark.parametrize("M, method", [(SO(3), "blend"), (Sphere(2), "bl1"),
+                                       (manifit.manifolds.Euclidean(2), "blend")],
+                         ids=["SO3-blend", "S2-bl1", "R2-blend"])
+def test_lam_none_is_one_lam_for_the_batch(client, M, method):
+    """lam=None: the in-memory rule (one lam for the whole batch), not one per chunk.
+
+    The batch score is the sum of the chunks' scores, equal to the in-memory
+    score to rounding (1e-16 relative); the bounded Brent refinement amplifies
+    that to about 1e-10 in lam, hence the tolerances."""
+    rng = np.random.default_rng(7)
+    t = np.linspace(0, 5, 9)
+    y = _data(M, 9, 30, 4)
+    y = M.exp(y, M.random_tangent(y, rng, 0.1))
+    dy = da.from_array(y, chunks=(9, 7) + M.point_shape)
+    ref = manifit.make_smoothing_spline(M, t, y, method=method)
+    curves = mdask.fit(M, t, dy, method=method)
+    assert curves.lam == pytest.approx(ref.lam, rel=1e-8)
+    assert all(c.lam == curves.lam for c in curves.compute_curves())
+    s = np.linspace(0, 5, 41)
+    got = curves(s).compute()
+    print("max |dask - in memory| =", np.abs(got - ref(s)).max(), "lam rel diff =",
+          abs(curves.lam / ref.lam - 1))
+    np.testing.assert_allclose(got, ref(s), rtol=0, atol=1e-9)
+    out = mdask.resample(M, t, dy, s, method=method).compute()
+    np.testing.assert_allclose(out, ref(s), rtol=0, atol=1e-9)
+    # Per-chunk choices (the old behaviour) differ from the in-memory fit by far more.
+    own = [manifit.make_smoothing_spline(M, t, y[:, i:i + 7], method=method).lam
+           for i in range(0, 30, 7)]
+    assert max(abs(v / ref.lam - 1) for v in own) > 1e-3

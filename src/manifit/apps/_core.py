@@ -7,5 +7,6 @@ one to follow when the core's private modules move.
 """
 
 from .._curves import _bezier_tangent
+from .._gcv import _ZERO_FACTOR, _Criterion, _default_grid, _search
 
-__all__ = ["_bezier_tangent"]
+__all__ = ["_bezier_tangent", "_Criterion", "_default_grid", "_search", "_ZERO_FACTOR"]

@@ -10,8 +10,12 @@ on a laptop and on a cluster::
     curves = manifit.dask.fit(SO(3), t, y, lam=1e-3)   # y: dask array (n, B, 3, 3)
     out = curves(s).compute()                            # (len(s), B, 3, 3)
 
-The results are identical to the in-memory path (``make_smoothing_spline`` on the
-whole array), chunk by chunk.
+The results equal those of the in-memory path (``make_smoothing_spline`` on the
+whole array) to rounding, chunk by chunk.  With ``lam=None`` the smoothing
+parameter is chosen as in memory: **one** ``lam`` for the whole batch, the
+minimiser of the cross-validation score summed over every curve
+(:func:`manifit.select_lam`); each evaluation of the score is one pass over
+the chunks, and only the per-chunk scores travel to the client.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import numpy as np
 
 from .. import make_smoothing_spline
 from ..manifolds import as_manifold
+from ._core import _ZERO_FACTOR, _Criterion, _default_grid, _search
 
 __all__ = ["fit", "resample", "DaskCurves"]
 
@@ -91,11 +96,45 @@ class DaskCurves:
         return list(dask.compute(*self._curves))
 
 
+class _BatchScore:
+    """The cross-validation score of the whole batch: the sum of the chunks' scores
+    (every criterion of :func:`manifit.select_lam` is a sum over the curves)."""
+
+    def __init__(self, dask, criteria, zero, N, criterion):
+        self._dask, self._criteria = dask, criteria
+        self.zero, self.N, self.criterion = zero, N, criterion
+
+    def __call__(self, lam):
+        dask = self._dask
+        parts = dask.compute(*[dask.delayed(_score_of)(c, float(lam)) for c in self._criteria])
+        return float(sum(parts))
+
+
+def _score_of(criterion, lam):
+    return criterion(lam)
+
+
+def _choose_lam(dask, M, t, y, w, method, kwargs):
+    """One lam for the whole batch, by the in-memory rule (grid, then refinement)."""
+    criterion, k = kwargs.get("criterion", "gcv"), kwargs.get("k", 5)
+    ww = np.ones(len(t)) if w is None else np.asarray(w, dtype=float)
+    blocks = y.to_delayed().reshape(-1)
+    crits = dask.persist(*[dask.delayed(_Criterion)(M, t, b, ww, method, criterion, k)
+                           for b in blocks])
+    flat = y.reshape((y.shape[0], -1)).astype(float)
+    rows = float((flat * flat).sum(axis=1).max().compute())
+    zero = (_ZERO_FACTOR * np.finfo(float).eps) ** 2 * rows
+    score = _BatchScore(dask, crits, zero, len(t), criterion)
+    return _search(score, _default_grid(t, ww))[0]
+
+
 def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
     """Fit every curve of a dask array ``y`` of shape ``(n, B, *point_shape)``.
 
     Parameters are those of :func:`manifit.make_smoothing_spline`; the work is
-    lazy and distributed over the chunks of the batch axis ``B``.
+    lazy and distributed over the chunks of the batch axis ``B``.  With
+    ``lam=None`` one ``lam`` is chosen for the whole batch, as in memory (this
+    step computes: one pass over the chunks per score evaluation).
 
     Returns
     -------
@@ -116,13 +155,16 @@ def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
     M = as_manifold(M)
     t = np.asarray(t, dtype=float)
     y = _as_dask(M, y, len(t))
-    blocks = y.to_delayed().reshape(-1)
-    fit_one = dask.delayed(make_smoothing_spline, pure=True)
-    curves = [fit_one(M, t, b, w, lam, method=method, **kwargs) for b in blocks]
     # Validate eagerly on a tiny slice so that bad input fails here, not at compute time.
     probe = make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam,
                                   method=method, **kwargs)
-    return DaskCurves(M, t, probe.lam, method, curves, y.chunks[1], M.point_shape,
+    if lam is None:
+        lam = _choose_lam(dask, M, t, y, w, method, kwargs)
+    fit_kw = {key: v for key, v in kwargs.items() if key not in ("criterion", "k")}
+    blocks = y.to_delayed().reshape(-1)
+    fit_one = dask.delayed(make_smoothing_spline, pure=True)
+    curves = [fit_one(M, t, b, w, lam, method=method, **fit_kw) for b in blocks]
+    return DaskCurves(M, t, float(lam), method, curves, y.chunks[1], M.point_shape,
                       len(probe.tangent_vectors))
 
 
@@ -142,13 +184,16 @@ def resample(M, t, y, s, w=None, lam=None, *, method="blend", nu=0, **kwargs):
     >>> out.shape, out.chunks[1]
     ((7, 10, 3, 3), (5, 5))
     """
-    _, da = _require_dask()
+    dask, da = _require_dask()
     M = as_manifold(M)
     t = np.asarray(t, dtype=float)
     s = np.asarray(s, dtype=float)
     y = _as_dask(M, y, len(t))
     # Validate eagerly on one curve so that bad input fails here, not at compute time.
     make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam, method=method, **kwargs)
+    if lam is None:
+        lam = _choose_lam(dask, M, t, y, w, method, kwargs)
+    kwargs = {key: v for key, v in kwargs.items() if key not in ("criterion", "k")}
     flat = s.ravel()
 
     def block(yb):
