@@ -34,7 +34,7 @@ ManifoldCurve.save = _save_method
 def __getattr__(name):
     # The applications load on first use: ``import manifit`` imports neither
     # matplotlib nor the file and command-line code.
-    if name in ("load", "save"):
+    if name in ("load", "save", "CurveFileError"):
         from .apps import io
 
         return getattr(io, name)
@@ -46,10 +46,10 @@ def __getattr__(name):
 
 
 def __dir__():
-    return sorted(set(globals()) | {"load", "save", "plot"})
+    return sorted(set(globals()) | {"load", "save", "plot", "CurveFileError"})
 
 __all__ = [
-    "manifolds", "plot", "load", "save",
+    "manifolds", "plot", "load", "save", "CurveFileError",
     "make_smoothing_spline", "make_interp_spline", "METHODS",
     "cross_validate", "select_lam", "hat_diagonal",
     "ManifoldCurve", "BlendedCubicSpline", "CompositeBezierCurve", "BezierLikeCurve",

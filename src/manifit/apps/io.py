@@ -550,6 +550,10 @@ def _load_archive(f, path, manifold, cap):
             raise _damaged(path, f"declares {total} bytes uncompressed, more than max_bytes = "
                                  f"{cap}")
         manifest = _manifest_of(zf, members, path)
+        extra = set(members) - {"manifest", "t"} - {"state/" + a for a in manifest["arrays"]}
+        if extra:
+            raise _damaged(path, f"has an unexpected member {sorted(extra)[0][:100]!r} (not in "
+                                 "its manifest)")
         cls = _curve_classes().get(manifest["class"])
         if cls is None:
             raise _damaged(path, f"names an unknown curve class {manifest['class'][:100]!r}")
