@@ -12,7 +12,7 @@ import manifit.manifolds
 
 SRC = pathlib.Path(manifit.__file__).parent
 # Modules allowed beyond the size limit, with the reason.
-LONG = {"manifit._reproduce": "being split by section of the paper"}
+LONG = {}
 MAX_LINES = 560
 # The applications: the core never imports them.
 APPS = ("manifit.apps", "manifit._cli", "manifit._demo", "manifit._reproduce", "manifit._io",

@@ -100,7 +100,7 @@ def test_circle_counterexample_of_section_4_3():
         assert np.max(M.dist(c(t), y)) < 1e-6, method
 
 
-# Section 7.1 numbers (the paper's acceleration metric, ERRATA.md): paper value and ours.
+# Section 7.1 numbers (the paper's acceleration metric, docs/errata.md): paper value and ours.
 PAPER_71 = {"bezier": 52.2, "blend": 66.7, "bl1": 56.3, "bl2": 34.2, "tangent": 71.9,
             "unwrap": 17.8}
 
@@ -114,7 +114,7 @@ def test_section_7_1_acceleration_table(method):
 
 
 def test_unwrap_optimal_lift_and_energy():
-    """The optimal representatives (ERRATA.md) and the exact minimal energy."""
+    """The optimal representatives (docs/errata.md) and the exact minimal energy."""
     t, y = _circle_data()
     c = manifit.make_smoothing_spline(Sphere(1), t, y, lam=1e-8, method="unwrap")
     np.testing.assert_allclose(np.rad2deg(c.angles), [-120, 179, 360, 541, 840], atol=1e-9)

@@ -9,8 +9,8 @@ import pytest
 
 import manifit
 from manifit import manifolds
-from manifit._io import FORMAT_VERSION, load, save
-from manifit._specs import available_specs, manifold_from_spec, spec_help, spec_of
+from manifit.apps.io import FORMAT_VERSION, load, save
+from manifit.apps.specs import available_specs, manifold_from_spec, spec_help, spec_of
 from manifit.manifolds import SO, Euclidean, Sphere
 
 METHODS = ["blend", "bezier", "bezier-midpoint", "bl1", "bl2", "tangent"]
@@ -51,7 +51,7 @@ def test_spec_aliases(alias, canonical):
     ("sphere:a", "'a' is not an integer"), ("euclidean", "at least one size"),
     ("grassmann:5", "takes 2 integer"), ("sphere:0", "valid arguments for sphere"),
     ("grassmann:2,5", "valid arguments for grassmann"), ("circle:2", "takes no arguments"),
-    ("spd:3,metric=bogus", "valid arguments for spd"), ("product(", "must end with"),
+    ("spd:3,metric=bogus", "valid arguments for spd"), ("product(", "unbalanced parentheses"),
     ("product(sphere:2;)", "factors separated")])
 def test_spec_errors_name_the_spec(spec, match):
     with pytest.raises(ValueError, match=match) as info:
@@ -204,7 +204,7 @@ def test_newer_version_is_a_clear_error(saved, tmp_path):
 
 @pytest.mark.parametrize("case, match", [
     ("garbage", "is not an .npz archive"),
-    ("truncated", "not a valid .npz archive|truncated or damaged|cannot be read"),
+    ("truncated", "damaged or truncated"),
     ("npy", "is not an .npz archive"),
     ("no_manifest", "has no manifest"),
     ("bad_json", "unreadable manifest"),
@@ -213,8 +213,8 @@ def test_newer_version_is_a_clear_error(saved, tmp_path):
     ("unknown_class", "unknown curve class 'Evil'"),
     ("missing_array", "lacks the array 'state/_tv'"),
     ("unknown_manifold", "must name a manifold this installation provides"),
-    ("inconsistent", "inconsistent curve"),
-    ("pickled", "cannot be read|non-numeric"),
+    ("inconsistent", "lacks the array 'state/_left'"),
+    ("pickled", "dtype object"),
 ])
 def test_damaged_files_are_clear_errors(saved, tmp_path, case, match):
     out = tmp_path / f"{case}.npz"

@@ -238,7 +238,11 @@ def test_fixed_rank_dist_is_bures_wasserstein(seed):
     c1, c2 = covariance_from_factor(y), covariance_from_factor(z)
     s1 = _psd_sqrt(c1)
     bw2 = np.trace(c1) + np.trace(c2) - 2 * np.trace(_psd_sqrt(s1 @ c2 @ s1))
-    np.testing.assert_allclose(M.dist(y, z) ** 2, bw2, rtol=1e-7, atol=1e-9)
+    # The eigenvalue square roots of the rank-deficient matrices lose about
+    # sqrt(eps); tr sqrt(C1^1/2 C2 C1^1/2) is exactly the nuclear norm of Y^T Z.
+    exact = np.trace(c1) + np.trace(c2) - 2 * np.linalg.svd(y.T @ z, compute_uv=False).sum()
+    np.testing.assert_allclose(M.dist(y, z) ** 2, exact, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(exact, bw2, rtol=1e-6, atol=1e-7)
 
 
 def test_fixed_rank_quotient_structure():

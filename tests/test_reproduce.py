@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from manifit import _reproduce as R
+from manifit.apps import reproduce as R
 from manifit import manifolds
 
 
@@ -72,7 +72,7 @@ def test_73_quick():
 @pytest.mark.slow
 def test_73_full_claims():
     """With 1000 data sets: TS is not above Blend for short geodesics, but is above it for
-    geodesics of length 4 on S^2 (ERRATA.md)."""
+    geodesics of length 4 on S^2 (docs/errata.md)."""
     sec = R.section_73(None, figures=False, n_sets=1000, lengths=(1.0, 4.0), progress=False)
     acc = sec.numbers["mean_acceleration"]
     assert acc[("S2", 1.0, "tangent")] / acc[("S2", 1.0, "blend")] < 1.0
@@ -122,7 +122,7 @@ def test_progress_counter(capsys):
 
 
 def test_section_8_unrolled_quick():
-    from manifit._reproduce import section_unrolled
+    from manifit.apps.reproduce import section_unrolled
 
     sec = section_unrolled(None, n_sets=30)
     circle = sec.numbers["circle"]

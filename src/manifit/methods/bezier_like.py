@@ -78,7 +78,7 @@ class BezierLikeCurve(ManifoldCurve):
             self._bplus_pt = M.exp(y[k], self._bplus)
             self._bminus_pt = M.exp(y[k + 1], self._bminus)
         else:
-            # Transfers of Remark 6.15 (the ERRATA's reading of Definition 6.11).
+            # Transfers of Remark 6.15 (the reading of Definition 6.11 on the errata page, docs/errata.md).
             self._bminus_tr = M.log(y[k], M.exp(y[k + 1], self._bminus))   # in T_{d_k}
             self._bplus_tr = M.log(y[k + 1], M.exp(y[k], self._bplus))     # in T_{d_{k+1}}
 

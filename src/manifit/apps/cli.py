@@ -8,7 +8,6 @@ ends with one line on stderr naming the file, row and column, and exit status
 from __future__ import annotations
 
 import argparse
-import csv
 import io
 import math
 import os
@@ -16,145 +15,14 @@ import sys
 
 __all__ = ["main"]
 
-
-class InputError(ValueError):
-    """Bad input from the user: printed as one line, exit status 2."""
-
-
-# ---------------------------------------------------------------- data files
-def _coord_names(prefix, shape):
-    import numpy as np
-
-    if len(shape) == 0:
-        return [prefix]
-    return [prefix + "_".join(map(str, idx)) for idx in np.ndindex(*shape)]
+from .datafiles import (_NUMPY_ERRORS, InputError, _coord_names, _parse_number,  # noqa: E402,F401
+                        _read_csv_table, _regular_input, read_data)
 
 
-def _parse_number(text, where):
-    try:
-        v = float(text)
-    except ValueError:
-        raise InputError(f"{where}: {text.strip()!r} is not a number") from None
-    if not math.isfinite(v):
-        raise InputError(f"{where}: {text.strip()!r} is not a finite number")
-    return v
-
-
-def _read_csv_table(path):
-    """Rows of floats of a CSV file, with their line numbers; a header line is skipped."""
-    try:
-        with open(path, newline="") as f:
-            text = f.read()
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not a text CSV file (use .npy or .npz for binary data)") \
-            from None
-    delim = "\t" if path.lower().endswith(".tsv") else ","
-    rows, lines = [], []
-    header_seen = False
-    for lineno, row in enumerate(csv.reader(io.StringIO(text), delimiter=delim), start=1):
-        if not row or all(not c.strip() for c in row) or row[0].lstrip().startswith("#"):
-            continue
-        if not header_seen and not rows:
-            header_seen = True
-            try:
-                [float(c) for c in row]
-            except ValueError:
-                continue                                     # the header line
-        rows.append([_parse_number(c, f"{path}, row {lineno}, column {j + 1}")
-                     for j, c in enumerate(row)])
-        lines.append(lineno)
-    return rows, lines
-
-
-def read_data(path, M, spec, project=False):
-    """Times and points of a data file for manifold `M`.
-
-    CSV (``.csv``, ``.txt``, ``.tsv``): a header line, then one row per time: the
-    time, then the point's coordinates row-major (``prod(point_shape)`` values).
-    ``.npy``: the same table as a 2-D array.  ``.npz``: arrays ``t`` (n,) and
-    ``y`` (n, *point_shape), or one array laid out as the table.
-
-    Returns ``(t, y, where)`` with ``where(i)`` naming the row of point ``i``.
-    """
-    import numpy as np
-
-    from ._validation import ON_MANIFOLD_ATOL
-
-    ps = tuple(M.point_shape)
-    k = int(np.prod(ps)) if ps else 1
-    low = path.lower()
-    if not os.path.exists(path):
-        raise InputError(f"{path}: no such file")
-    if low.endswith((".npy", ".npz")):
-        try:
-            arr = np.load(path, allow_pickle=False)
-        except (ValueError, OSError, EOFError) as exc:
-            raise InputError(f"{path}: not a readable NumPy file ({exc})") from None
-        if hasattr(arr, "files"):
-            with arr:
-                names = set(arr.files)
-                if {"t", "y"} <= names:
-                    t, y = np.asarray(arr["t"]), np.asarray(arr["y"])
-                elif len(names) == 1:
-                    t, y = None, np.asarray(arr[next(iter(names))])
-                else:
-                    raise InputError(f"{path}: expected arrays 't' and 'y' (or a single "
-                                     f"table); found {', '.join(sorted(names)) or 'none'}")
-        else:
-            t, y = None, np.asarray(arr)
-        if y.dtype.kind not in "biuf" or (t is not None and t.dtype.kind not in "biuf"):
-            raise InputError(f"{path}: arrays must hold real numbers")
-        if t is None:
-            if y.ndim != 2 or y.shape[1] != 1 + k:
-                raise InputError(f"{path}: expected a table of shape (n, {1 + k}) (time, then "
-                                 f"{k} coordinates of {spec}); got shape {y.shape}")
-            t, y = y[:, 0], y[:, 1:]
-        if t.ndim != 1 or y.shape[0] != t.shape[0] or y[0].size != k:
-            raise InputError(f"{path}: expected t of shape (n,) and y of shape (n, "
-                             f"{', '.join(map(str, ps))}) for {spec}; got t {t.shape}, "
-                             f"y {y.shape}")
-        t = t.astype(float)
-        y = y.astype(float).reshape((len(t),) + ps)
-        where = lambda i: f"{path}, row {i + 1} (index {i})"  # noqa: E731
-        bad = ~np.isfinite(t)
-        if bad.any():
-            raise InputError(f"{where(int(np.argmax(bad)))}: the time is not finite")
-        badp = ~np.all(np.isfinite(y.reshape(len(t), -1)), axis=1)
-        if badp.any():
-            raise InputError(f"{where(int(np.argmax(badp)))}: the point has NaN or inf")
-    else:
-        rows, lines = _read_csv_table(path)
-        if not rows:
-            raise InputError(f"{path}: no data rows")
-        for r, ln in zip(rows, lines):
-            if len(r) != 1 + k:
-                raise InputError(f"{path}, row {ln}: expected {1 + k} columns (time, then "
-                                 f"{k} coordinates of {spec}), got {len(r)}")
-        table = np.array(rows)
-        t, y = table[:, 0], table[:, 1:].reshape((len(rows),) + ps)
-        where = lambda i: f"{path}, row {lines[i]}"  # noqa: E731
-    if len(t) < 2:
-        raise InputError(f"{path}: at least two data points are needed, got {len(t)}")
-    dt = np.diff(t)
-    if np.any(dt <= 0):
-        i = int(np.argmax(dt <= 0)) + 1
-        col = ", column 1" if not low.endswith((".npy", ".npz")) else ""
-        raise InputError(f"{where(i)}{col}: time {float(t[i])!r} is not after the previous "
-                         f"time {float(t[i - 1])!r}; times must be strictly increasing")
-    if project:
-        try:
-            y = np.asarray(M.projection(y), dtype=float)
-        except NotImplementedError:
-            raise InputError(f"--project: {spec} has no projection onto the manifold") \
-                from None
-    on = np.asarray(M.check_point(y, atol=ON_MANIFOLD_ATOL))
-    if not on.all():
-        i = int(np.argmax(~on))
-        cols = "" if low.endswith((".npy", ".npz")) else f", columns 2-{1 + k}"
-        raise InputError(f"{where(i)}{cols}: the point is not on {spec} (to within "
-                         f"{ON_MANIFOLD_ATOL:g}); fix it or pass --project to project every "
-                         "point onto the manifold")
-    return t, y, where
+#: Largest estimated output of ``manifit eval`` without ``--force`` (bytes).
+MAX_OUTPUT_BYTES = 1 << 30
+#: Times evaluated and written per chunk by ``manifit eval``.
+_CHUNK = 65536
 
 
 def _parse_times(arg):
@@ -164,18 +32,23 @@ def _parse_times(arg):
     if os.path.exists(arg) or arg.lower().endswith((".csv", ".txt", ".npy", ".tsv")):
         if not os.path.exists(arg):
             raise InputError(f"--at {arg}: no such file")
+        _regular_input(arg, "times file")
         if arg.lower().endswith(".npy"):
             try:
                 a = np.load(arg, allow_pickle=False)
-            except (ValueError, OSError) as exc:
+            except _NUMPY_ERRORS as exc:
                 raise InputError(f"{arg}: not a readable .npy file ({exc})") from None
-            if a.dtype.kind not in "biuf":
+            if not isinstance(a, np.ndarray) or a.dtype.kind not in "biuf":
                 raise InputError(f"{arg}: the times must be real numbers")
-            return np.asarray(a, dtype=float).ravel()
+            a = np.asarray(a, dtype=float).ravel()
+            if not np.all(np.isfinite(a)):
+                j = int(np.argmax(~np.isfinite(a)))
+                raise InputError(f"{arg}: time number {j + 1} is not finite ({a[j]!r})")
+            return _Times(a)
         rows, _ = _read_csv_table(arg)
         if not rows:
             raise InputError(f"{arg}: no times")
-        return np.array([r[0] for r in rows])
+        return _Times(np.array([r[0] for r in rows]))
     if ":" in arg:
         parts = arg.split(":")
         if len(parts) != 3:
@@ -185,36 +58,83 @@ def _parse_times(arg):
             raise InputError(f"--at {arg!r}: the step must be > 0, got {h!r}")
         if b < a:
             raise InputError(f"--at {arg!r}: stop {b!r} is before start {a!r}")
-        n = int(math.floor((b - a) / h * (1 + 1e-12) + 1e-9)) + 1
-        if n > 50_000_000:
-            raise InputError(f"--at {arg!r}: {n} times is too many")
-        return a + h * np.arange(n)
-    return np.array([_parse_number(p, f"--at {arg!r}") for p in arg.split(",") if p.strip()])
+        with np.errstate(over="ignore"):
+            count = math.floor((b - a) / h * (1 + 1e-12) + 1e-9) + 1 \
+                if math.isfinite((b - a) / h) else math.inf
+        if not count < 2 ** 53:
+            raise InputError(f"--at {arg!r}: too many times ({(b - a) / h:.3g} steps)")
+        return _Times(None, a, h, int(count))
+    return _Times(np.array([_parse_number(p, f"--at {arg!r}")
+                            for p in arg.split(",") if p.strip()]))
 
 
-def _write_table(path, header, t, values):
+class _Times:
+    """Evaluation times, given as an array or as ``start + step * arange(count)``,
+    produced in chunks so that a long range is never held in memory."""
+
+    def __init__(self, values=None, start=0.0, step=1.0, count=0):
+        self.values, self.start, self.step = values, start, step
+        self.size = len(values) if values is not None else count
+
+    def chunks(self, size=_CHUNK):
+        import numpy as np
+
+        for i in range(0, self.size, size):
+            j = min(i + size, self.size)
+            if self.values is not None:
+                yield self.values[i:j]
+            else:
+                yield self.start + self.step * np.arange(i, j, dtype=float)
+
+    def bounds(self):
+        """(index, value) of the smallest and of the largest time."""
+        import numpy as np
+
+        if self.values is not None:
+            i, j = int(np.argmin(self.values)), int(np.argmax(self.values))
+            return (i, float(self.values[i])), (j, float(self.values[j]))
+        last = self.size - 1
+        return (0, self.start), (last, self.start + self.step * last)
+
+
+def _write_table(path, header, times, evaluate, inputs=()):
+    """Write the CSV of ``evaluate(chunk)`` for every chunk of `times`, to stdout
+    (`path` None or ``-``) or atomically to `path`; NaN results are refused."""
     import numpy as np
 
-    table = np.column_stack([t, values.reshape(len(t), -1)])
-    buf = io.StringIO()
-    np.savetxt(buf, table, fmt="%.17g", delimiter=",", header=",".join(header), comments="")
-    if path is None or path == "-":
-        sys.stdout.write(buf.getvalue())
-    else:
-        with open(path, "w") as f:
+    from ._files import atomic_write
+
+    def write(f):
+        f.write(",".join(header) + "\n")
+        done = 0
+        for s in times.chunks():
+            values = np.asarray(evaluate(s)).reshape(len(s), -1)
+            bad = ~np.all(np.isfinite(values), axis=1)
+            if bad.any():
+                j = int(np.argmax(bad))
+                raise InputError(f"the curve is not finite at time {float(s[j])!r} (number "
+                                 f"{done + j + 1}); nothing was written")
+            buf = io.StringIO()
+            np.savetxt(buf, np.column_stack([s, values]), fmt="%.17g", delimiter=",")
             f.write(buf.getvalue())
+            done += len(s)
+
+    if path is None or path == "-":
+        write(sys.stdout)
+    else:
+        atomic_write(path, write, binary=False, name="-o", inputs=inputs)
 
 
 # ------------------------------------------------------------------ commands
 def _cmd_demo(args):
-    from ._demo import run_demo
+    from .demo import run_demo
 
     run_demo(args.out, figures=not args.no_figures)
     return 0
 
 
 def _cmd_reproduce(args):
-    from ._reproduce import run_reproduce
+    from .reproduce import run_reproduce
 
     run_reproduce(args.section, quick=args.quick, out_dir=args.out,
                   progress=not args.no_progress, figures=not args.no_figures)
@@ -224,9 +144,9 @@ def _cmd_reproduce(args):
 def _cmd_fit(args):
     import numpy as np
 
-    from ._api import make_smoothing_spline
-    from ._io import save
-    from ._specs import manifold_from_spec, spec_of
+    from .._api import make_smoothing_spline
+    from .io import curve_bytes, save
+    from .specs import manifold_from_spec, spec_of
 
     try:
         M = manifold_from_spec(args.manifold)
@@ -234,44 +154,77 @@ def _cmd_fit(args):
         raise InputError(f"--manifold {args.manifold!r}: {exc}") from None
     spec = spec_of(M)
     t, y, where = read_data(args.data, M, spec, project=args.project)
-    curve = make_smoothing_spline(M, t, y, lam=args.lam, method=args.method)
     out = args.output or os.path.splitext(args.data)[0] + ".npz"
-    if os.path.abspath(out) == os.path.abspath(args.data):
-        raise InputError(f"-o {out}: would overwrite the data file")
-    save(curve, out)
-    d = np.asarray(M.dist(curve(t), y))
+    if out != "-":
+        from ._files import check_target
+
+        try:
+            check_target(out, "-o", inputs=(args.data,))
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+    curve = make_smoothing_spline(M, t, y, lam=args.lam, method=args.method)
+    with np.errstate(all="ignore"):
+        fitted = np.asarray(curve(t))
+    bad = ~np.all(np.isfinite(fitted.reshape(len(t), -1)), axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"the fitted curve is not finite (NaN at {where(i)}, lam = "
+                         f"{curve.lam:g}); nothing was written: try another --lam or --method")
+    if out == "-":
+        sys.stdout.buffer.write(curve_bytes(curve))
+        sys.stdout.buffer.flush()
+    else:
+        save(curve, out)
+    d = np.asarray(M.dist(fitted, y))
     i = int(np.argmax(d))
     print(f"fitted {args.method} curve on {spec} to {len(t)} points, t in [{t[0]:g}, "
           f"{t[-1]:g}], lam = {curve.lam:g}; largest distance to the data {d[i]:.3g} "
-          f"({where(i)}); wrote {out}")
+          f"({where(i)}); wrote {'standard output' if out == '-' else out}",
+          file=sys.stderr if out == "-" else sys.stdout)
     return 0
 
 
 def _cmd_eval(args):
-    from ._io import load
-    from ._specs import spec_of
+    from .io import load
+    from .specs import spec_of
 
+    if args.output not in (None, "-"):
+        from ._files import check_target
+
+        try:
+            check_target(args.output, "-o", inputs=(args.curve,))
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
     curve = load(args.curve)
     s = _parse_times(args.at)
     if s.size == 0:
         raise InputError(f"--at {args.at!r}: no times")
+    shape = tuple(curve.batch_shape) + tuple(curve.manifold.point_shape)
+    ncols = 1 + math.prod(shape)
+    estimate = s.size * ncols * 24               # '%.17g' values: about 24 bytes each
+    if estimate > MAX_OUTPUT_BYTES and not args.force:
+        raise InputError(f"--at {args.at!r}: {s.size} times x {ncols} columns would write about "
+                         f"{estimate / 2 ** 30:.3g} GiB (limit {MAX_OUTPUT_BYTES / 2 ** 30:g} "
+                         "GiB); pass --force to write it anyway")
     lo, hi = curve.domain
     if not args.extrapolate:
         fuzz = 1e-12 * (hi - lo)
-        out = (s < lo - fuzz) | (s > hi + fuzz)
-        if out.any():
-            import numpy as np
-
-            j = int(np.argmax(out))
-            raise InputError(f"--at: time {float(s[j])!r} (number {j + 1}) is outside the curve's "
-                             f"domain [{lo:g}, {hi:g}]; pass --extrapolate to extend the end "
-                             "segments")
-    values = curve(s, nu=args.nu, extrapolate=args.extrapolate or None)
-    shape = tuple(curve.batch_shape) + tuple(curve.manifold.point_shape)
+        for j, v in s.bounds():
+            if v < lo - fuzz or v > hi + fuzz:
+                raise InputError(f"--at: time {v!r} (number {j + 1}) is outside the curve's "
+                                 f"domain [{lo:g}, {hi:g}]; pass --extrapolate to extend the end "
+                                 "segments")
     header = ["t"] + _coord_names("xva"[args.nu], shape)
-    _write_table(args.output, header, s, values)
+
+    def evaluate(chunk):
+        import numpy as np
+
+        with np.errstate(all="ignore"):
+            return curve(chunk, nu=args.nu, extrapolate=args.extrapolate or None)
+
+    _write_table(args.output, header, s, evaluate, inputs=(args.curve,))
     if args.output not in (None, "-"):
-        print(f"wrote {len(s)} {('points', 'velocities', 'accelerations')[args.nu]} of the "
+        print(f"wrote {s.size} {('points', 'velocities', 'accelerations')[args.nu]} of the "
               f"{curve.method} curve on {spec_of(curve.manifold)} to {args.output}")
     return 0
 
@@ -283,8 +236,8 @@ def _cmd_plot(args):
         raise InputError("manifit plot needs matplotlib: pip install 'manifit[plot]'") from None
     matplotlib.use("Agg")
     from . import plot
-    from ._io import load
-    from ._specs import spec_of
+    from .io import load
+    from .specs import spec_of
 
     curve = load(args.curve)
     spec = spec_of(curve.manifold)
@@ -296,21 +249,68 @@ def _cmd_plot(args):
     ax = func(curve, data)
     ax.set_title(f"{curve.method} curve on {spec}, lam = {curve.lam:g}")
     out = args.output or os.path.splitext(args.curve)[0] + ".png"
-    ax.figure.savefig(out, dpi=120, bbox_inches="tight")
+    from ._files import atomic_write
+
+    fmt = os.path.splitext(out)[1][1:].lower() or "png"
     import matplotlib.pyplot as plt
 
-    plt.close(ax.figure)
+    try:
+        atomic_write(out, lambda f: ax.figure.savefig(f, format=fmt, dpi=120,
+                                                      bbox_inches="tight"),
+                     name="-o", inputs=(args.curve, args.data))
+    finally:
+        plt.close(ax.figure)
     print(f"wrote {out} ({func.__name__} picture)")
     return 0
 
 
 # -------------------------------------------------------------------- parser
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``manifit: error: ...`` and exit status 2."""
+
+    def error(self, message):
+        sub = self.prog[len("manifit "):] if self.prog.startswith("manifit ") else ""
+        hint = f"; see manifit {sub + ' ' if sub else ''}--help"
+        self.exit(2, f"manifit: error: {' '.join(message.split())}{hint}\n")
+
+
+def _lam_arg(text):
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"`lam` must be a number >= 0 (or inf); got {text!r}") \
+            from None
+    if not v >= 0:
+        raise argparse.ArgumentTypeError(f"`lam` must be >= 0 (or inf); got {text!r}")
+    return v
+
+
+# Options whose value may start with '-' (a negative number, -inf, a range from -1).
+_VALUE_OPTIONS = ("--lam", "--at")
+
+
+def _join_values(argv):
+    """``--lam -inf`` -> ``--lam=-inf``, so that argparse does not read the value as
+    an option."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a in _VALUE_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-") \
+                and argv[i + 1] != "-":
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(a)
+            i += 1
+    return out
+
+
 def _parser():
-    from ._api import METHODS
-    from ._specs import spec_help
+    from .._api import METHODS
+    from .specs import spec_help
 
     specs = "manifolds (--manifold):\n" + spec_help()
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="manifit", formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Smooth curves through time-labelled data on manifolds "
                     "(Gousenbourger, Massart & Absil 2018).",
@@ -320,7 +320,7 @@ def _parser():
                "  manifit fit data.csv --manifold so3 --lam 1e-3 --method blend -o curve.npz\n"
                "  manifit eval curve.npz --at 0:10:0.01 -o resampled.csv\n"
                "  manifit plot curve.npz --data data.csv -o fig.png\n\n" + specs)
-    from ._version import __version__
+    from .._version import __version__
 
     p.add_argument("--version", action="version", version=f"manifit {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -354,7 +354,7 @@ def _parser():
     f.add_argument("data", help="data file (.csv, .npy, .npz)")
     f.add_argument("--manifold", "-m", required=True, metavar="SPEC",
                    help="the manifold, e.g. so3, sphere:2, spd:3 (list below)")
-    f.add_argument("--lam", type=float, default=None,
+    f.add_argument("--lam", type=_lam_arg, default=None,
                    help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates; "
                         "default: chosen by generalized cross-validation)")
     f.add_argument("--method", default="blend", choices=list(METHODS))
@@ -373,6 +373,8 @@ def _parser():
                    help="0: points, 1: velocities, 2: accelerations (ambient coordinates)")
     e.add_argument("--extrapolate", action="store_true",
                    help="allow times outside the curve's domain")
+    e.add_argument("--force", action="store_true",
+                   help=f"write more than {MAX_OUTPUT_BYTES // 2 ** 30} GiB of CSV")
     e.add_argument("-o", "--output", help="CSV file (default: stdout)")
     e.set_defaults(func=_cmd_eval)
 
@@ -390,6 +392,7 @@ def _parser():
 def main(argv=None):
     """Run the ``manifit`` command; returns the exit status (2 for bad input)."""
     parser = _parser()
+    argv = _join_values(list(sys.argv[1:] if argv is None else argv))
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:             # --help, --version, usage errors
@@ -405,11 +408,12 @@ def main(argv=None):
                 for w in caught:            # one line each, not Python's two-line format
                     if issubclass(w.category, (UserWarning, RuntimeWarning)):
                         print(f"manifit: warning: {w.message}", file=sys.stderr)
-    except (InputError, ValueError, TypeError, OSError) as exc:
+    except (InputError, ValueError, TypeError, OSError, EOFError, OverflowError, RecursionError,
+            MemoryError) as exc:
         msg = str(exc) or type(exc).__name__
         if isinstance(exc, OSError) and exc.filename and exc.strerror:
             msg = f"{exc.filename}: {exc.strerror}"
-        print(f"manifit: error: {msg}", file=sys.stderr)
+        print(f"manifit: error: {' '.join(msg.splitlines())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:             # pragma: no cover
         print("manifit: interrupted", file=sys.stderr)

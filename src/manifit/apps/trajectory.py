@@ -40,7 +40,7 @@ class Trajectory(NamedTuple):
     @property
     def poses(self):
         """Homogeneous matrices ``[[R, t], [0, 1]]``, shape (n, 4, 4)."""
-        from .manifolds import SE3
+        from ..manifolds import SE3
 
         return SE3.from_rotation_translation(self.rotation, self.translation)
 
@@ -181,7 +181,7 @@ def read_kitti(path, t=None, atol=1e-4):
         raise ValueError(f"`path` must hold rotation matrices (to within atol = {atol:g}); "
                          f"{name!r} line {lines[i]} has an R off by {err[i]:.3g}.")
     if t is not None:
-        from ._validation import _as_float_array
+        from .._validation import _as_float_array
 
         t = _as_float_array(t, "t")
         if t.shape != (len(a),):
@@ -196,7 +196,7 @@ def _poses(rotation, translation, n=None):
     matrices, quaternions or (n, 4, 4) poses."""
     from scipy.spatial.transform import Rotation
 
-    from ._validation import _as_float_array
+    from .._validation import _as_float_array
 
     if isinstance(rotation, Rotation):
         if rotation.single:
@@ -293,7 +293,7 @@ def write_tum(path, t, rotation, translation=None, *, header="timestamp tx ty tz
     >>> bool(np.allclose(traj.poses, curve(s)))
     True
     """
-    from ._validation import _as_float_array
+    from .._validation import _as_float_array
 
     if not isinstance(t, (str, bytes)) and np.asarray(t).dtype.kind == "M":
         t = (np.asarray(t) - np.datetime64(0, "s")) / np.timedelta64(1, "s")

@@ -1,0 +1,207 @@
+"""The invariants of a curve's state, checked before a curve file is accepted
+(see :func:`manifit.load`): shapes derived from the knots, the batch and the
+manifold, dtypes, finiteness, increasing knots, points on the manifold and
+tangent vectors tangent."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import ON_MANIFOLD_ATOL
+
+__all__ = ["check_state", "CurveFileError"]
+
+_P, _T = "point", "tangent"
+
+class CurveFileError(ValueError):
+    """A curve file that :func:`load` refuses: damaged, crafted, too large or
+    inconsistent.  The message names the file and what is wrong."""
+
+
+_DTYPES = {"f": np.dtype("<f8"), "i": np.dtype("<i8"), "b": np.dtype("|b1")}
+
+
+_COMMON = {"_t": (("n+1",), "", "f", "any"), "_h": (("n",), "", "f", "any"),
+           "_tv": (("c",), "BP", "f", "any"), "_tv_ref": (("c",), "", "i", "any")}
+
+
+_OPTIONAL = {"_lam_grid": (("*",), "", "f", "grid"), "_lam_scores": (("*",), "", "f", "nan-ok")}
+
+
+_RULES = {
+    "BlendedCubicSpline": {"_d": (("n+1",), "BP", "f", _P),
+                           "_left": (("n", 4), "BP", "f", "tangent@_d[k]"),
+                           "_right": (("n", 4), "BP", "f", "tangent@_d[k+1]")},
+    "UnrolledBlendedSpline": {"_d": (("n+1",), "BP", "f", _P),
+                              "_left": (("n", 4), "BP", "f", "any"),
+                              "_right": (("n", 4), "BP", "f", "any"),
+                              "_steps": (("*",), "", "f", "any"),
+                              "_continued": (("n",), "B", "b", "any")},
+    "CompositeBezierCurve": {"_ctrl": (("n", 4), "BP", "f", _P)},
+    "BezierLikeCurve": {"_d": (("n+1",), "BP", "f", _P), "_p": (("n+1",), "BP", "f", "any"),
+                        "_bplus": (("n",), "BP", "f", "any"),
+                        "_bminus": (("n",), "BP", "f", "any"),
+                        "_bplus_pt": (("n",), "BP", "f", _P),
+                        "_bminus_pt": (("n",), "BP", "f", _P),
+                        "_bplus_tr": (("n",), "BP", "f", "any"),
+                        "_bminus_tr": (("n",), "BP", "f", "any")},
+    "TangentSpaceSpline": {"_ref": ((), "BP", "f", _P),
+                           "_ctrl": (("n", 4), "BP", "f", "tangent@_ref")},
+    "CircleSpline": {"_angles": (("n+1",), "B", "f", "any"), "_ctrl": (("n", 4), "B", "f", "any"),
+                     "_tv": (("c",), "B", "f", "any")},
+    "GeodesicCurve": {"_p": ((), "BP", "f", _P), "_v": ((), "BP", "f", "tangent@_p"),
+                      "_cost": ((), "B", "f", "any")},
+}
+
+
+# Arrays a class may lack (the BezierLike variants store either *_pt or *_tr).
+_EITHER = {"BezierLikeCurve": ({"_bplus_pt", "_bminus_pt"}, {"_bplus_tr", "_bminus_tr"})}
+
+
+def _rules(cls_name):
+    r = dict(_COMMON)
+    r.update(_OPTIONAL)
+    r.update(_RULES.get(cls_name, {}))
+    return r
+
+
+def _expected_shape(rule, n, c, batch, point):
+    lead, trail, _, _ = rule
+    dims = []
+    for d in lead:
+        dims.append({"n": n, "n+1": n + 1, "c": c, "*": None}.get(d, d))
+    dims += list(batch) + (list(point) if trail == "BP" else [])
+    if trail == "":
+        dims = dims[:len(lead)]
+    return tuple(dims)
+
+
+def _shape_ok(shape, expected):
+    return len(shape) == len(expected) and all(e is None or s == e
+                                                for s, e in zip(shape, expected))
+
+
+def _tangent_defect(M, p, v):
+    """Size of the part of `v` that is not tangent at `p`, measured by a small
+    step, ``|log_p(exp_p(s v)) - s v| / s`` with ``|s v| = 1e-4``, relative to
+    ``max(1, max |v|)``; 0 for tangent vectors up to rounding."""
+    pt = tuple(M.point_shape)
+    axes = tuple(range(v.ndim - len(pt), v.ndim))
+    nv = np.sqrt(np.sum(v * v, axis=axes, keepdims=True))
+    s = np.where(nv > 0, 1e-4 / np.where(nv > 0, nv, 1.0), 0.0)
+    p = np.broadcast_to(p, v.shape)
+    with np.errstate(all="ignore"):
+        back = np.asarray(M.log(p, M.exp(p, s * v)))
+        err = np.sqrt(np.sum((back - s * v) ** 2, axis=axes, keepdims=True)) / np.where(
+            s > 0, s, 1.0)
+    return float(np.max(err, initial=0.0)) / max(1.0, float(np.max(nv, initial=0.0)))
+
+
+def check_state(cls_name, M, state, where):
+    """Check a curve's state against its class's invariants; raises ``ValueError``
+    with the message ``f"{where} {what is wrong}."``."""
+    def bad(why):
+        return CurveFileError(f"{where} {why}.")
+
+    rules = _rules(cls_name)
+    known = cls_name in _RULES
+    t = state.get("_t")
+    if not isinstance(t, np.ndarray) or t.ndim != 1 or t.dtype.kind != "f" or len(t) < 2:
+        raise bad("has no valid knot array `_t` (1-D floats, at least 2)")
+    if not np.all(np.isfinite(t)):
+        i = int(np.argmax(~np.isfinite(t)))
+        raise bad(f"has a non-finite knot t[{i}] = {t[i]}")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.argmax(dt <= 0))
+        raise bad(f"has knots that are not strictly increasing; t[{i}] = {t[i]!r} >= "
+                  f"t[{i + 1}] = {t[i + 1]!r}")
+    h = state.get("_h")
+    if not isinstance(h, np.ndarray) or h.shape != dt.shape or not np.array_equal(h, dt):
+        raise bad("has a spacing array `_h` that is not diff(t)")
+    batch = state.get("_batch_shape")
+    if (not isinstance(batch, tuple) or
+            not all(isinstance(b, int) and not isinstance(b, bool) and b >= 0 for b in batch)):
+        raise bad(f"has an invalid batch shape {batch!r}")
+    lam = state.get("_lam")
+    if lam is not None and (not isinstance(lam, float) or np.isnan(lam) or lam < 0):
+        raise bad(f"has an invalid `lam` = {lam!r} (a float >= 0)")
+    n = len(t) - 1
+    point = tuple(M.point_shape)
+    tv = state.get("_tv")
+    c = tv.shape[0] if isinstance(tv, np.ndarray) and tv.ndim >= 1 else -1
+    if not 0 <= c <= 8 * (n + 1) + 8:
+        raise bad(f"has a tangent-vector array `_tv` of invalid length {c}")
+    required = set(_COMMON) | set(_RULES.get(cls_name, {}))
+    groups = _EITHER.get(cls_name, ())
+    if groups:
+        required -= set().union(*groups)
+        present = [g for g in groups if g <= set(state)]
+        if not present:
+            raise bad(f"lacks the arrays of a {cls_name} ({' or '.join(map(str, groups))})")
+        required |= present[0]
+    for key in sorted(required):
+        if not isinstance(state.get(key), np.ndarray):
+            raise bad(f"lacks the array {'state/' + key!r}")
+    for key, a in state.items():
+        if not isinstance(a, np.ndarray):
+            continue
+        rule = rules.get(key)
+        if rule is None:
+            if known:
+                raise bad(f"has an unexpected array {'state/' + key!r} for a {cls_name}")
+            if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+                raise bad(f"has NaN or inf in the array {'state/' + key!r}")
+            continue
+        lead, trail, kind, what = rule
+        exp = _expected_shape(rule, n, c, batch, point)
+        if a.dtype.kind != kind:
+            raise bad(f"has the array {'state/' + key!r} of dtype {a.dtype}, expected "
+                      f"{_DTYPES[kind]}")
+        if not _shape_ok(a.shape, exp):
+            shown = tuple("*" if e is None else e for e in exp)
+            raise bad(f"has the array {'state/' + key!r} of shape {a.shape}, expected {shown} "
+                      f"for {n + 1} knots, batch shape {batch} and {M!r}")
+        if kind == "f":
+            finite = np.isfinite(a)
+            if what == "nan-ok":
+                finite = ~np.isinf(a)
+            elif what == "grid":
+                finite = ~np.isnan(a) & (a >= 0)
+            if not np.all(finite):
+                idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(~finite)), a.shape))
+                raise bad(f"has a non-finite value {a[idx]} in {'state/' + key!r} at index "
+                          f"{list(idx)}")
+    ref = state["_tv_ref"]
+    if np.any((ref < -1) | (ref > n)):
+        i = int(np.argmax((ref < -1) | (ref > n)))
+        raise bad(f"has a reference index `_tv_ref[{i}]` = {ref[i]} outside [-1, {n}]")
+    grid, scores = state.get("_lam_grid"), state.get("_lam_scores")
+    if (grid is None) != (scores is None) or (grid is not None and grid.shape != scores.shape):
+        raise bad("has `_lam_grid` and `_lam_scores` of different shapes")
+    # Points on the manifold, tangent vectors tangent.
+    for key, (lead, trail, kind, what) in rules.items():
+        a = state.get(key)
+        if not isinstance(a, np.ndarray) or trail != "BP" or a.size == 0:
+            continue
+        if what == _P:
+            with np.errstate(all="ignore"):
+                on = np.asarray(M.check_point(a, atol=ON_MANIFOLD_ATOL))
+            if not np.all(on):
+                idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(~on)), on.shape))
+                raise bad(f"has a point off {M!r} in {'state/' + key!r} at index {list(idx)}")
+        elif what.startswith("tangent@"):
+            base = what[len("tangent@"):]
+            if base == "_d[k]":
+                p = state["_d"][:-1, None]
+            elif base == "_d[k+1]":
+                p = state["_d"][1:, None]
+            else:
+                p = state[base]
+                p = p.reshape((1,) * (a.ndim - p.ndim) + p.shape)
+            defect = _tangent_defect(M, p, a)
+            if not defect <= 1e-6:
+                raise bad(f"has vectors in {'state/' + key!r} that are not tangent to {M!r} "
+                          f"(defect {defect:.2g})")
+
+

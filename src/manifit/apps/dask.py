@@ -1,0 +1,204 @@
+"""Fitting and evaluating many curves with Dask (optional: ``pip install manifit[dask]``).
+
+Data of shape ``(n, B, *point_shape)`` (``n`` times, ``B`` curves, e.g. one per
+voxel) are chunked along ``B``; each chunk is fitted as one batch (one weight
+computation, batched exp/log) on whichever worker holds it.  The same code runs
+on a laptop and on a cluster::
+
+    from dask.distributed import Client
+    client = Client("tcp://scheduler-address:8786")   # or Client() for a local cluster
+    curves = manifit.dask.fit(SO(3), t, y, lam=1e-3)   # y: dask array (n, B, 3, 3)
+    out = curves(s).compute()                            # (len(s), B, 3, 3)
+
+The results equal those of the in-memory path (``make_smoothing_spline`` on the
+whole array) to rounding, chunk by chunk.  With ``lam=None`` the smoothing
+parameter is chosen as in memory: **one** ``lam`` for the whole batch, the
+minimiser of the cross-validation score summed over every curve
+(:func:`manifit.select_lam`); each evaluation of the score is one pass over
+the chunks, and only the per-chunk scores travel to the client.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._api import make_smoothing_spline
+from ..manifolds import as_manifold
+from ._core import _ZERO_FACTOR, _Criterion, _default_grid, _search
+
+__all__ = ["fit", "resample", "DaskCurves"]
+
+
+def _require_dask():
+    try:
+        import dask
+        import dask.array as da
+    except ImportError as exc:  # pragma: no cover - exercised only without dask
+        raise ImportError("manifit.dask needs dask: pip install 'manifit[dask]' "
+                          "(or pip install 'dask[array,distributed]').") from exc
+    return dask, da
+
+
+def _as_dask(M, y, n):
+    dask, da = _require_dask()
+    if not isinstance(y, da.Array):
+        y = da.asarray(np.asarray(y))
+    k = M.point_ndim
+    if y.ndim < 2 + k or y.shape[0] != n:
+        raise ValueError(f"`y` must be a dask array of shape (n, B, *point_shape) with n = {n}; "
+                         f"got y.shape = {y.shape}.")
+    if y.ndim != 2 + k:
+        raise ValueError(f"`y` must have exactly one batch axis (reshape others into it); "
+                         f"got y.shape = {y.shape}.")
+    # One chunk along the time and point axes: each block holds whole curves.
+    return y.rechunk({0: -1, **{i: -1 for i in range(2, y.ndim)}})
+
+
+class DaskCurves:
+    """A batch of fitted curves, one in-memory curve object per chunk of the batch axis.
+
+    Attributes
+    ----------
+    manifold, t, lam, method
+        As for the curve objects.
+    chunks : tuple of int
+        Number of curves per chunk.
+    """
+
+    def __init__(self, M, t, lam, method, delayed_curves, chunks, point_shape, tv_count):
+        self.manifold, self.t, self.lam, self.method = M, t, lam, method
+        self._curves = delayed_curves
+        self.chunks = tuple(chunks)
+        self._point_shape = tuple(point_shape)
+        self._tv_count = tv_count
+
+    def __call__(self, s, nu=0, extrapolate=None):
+        """Dask array of shape ``s.shape + (B, *point_shape)``."""
+        dask, da = _require_dask()
+        s = np.asarray(s, dtype=float)
+        parts = [da.from_delayed(dask.delayed(lambda c, s=s: c(s, nu=nu, extrapolate=extrapolate))(c),
+                                 shape=s.shape + (b,) + self._point_shape, dtype=float)
+                 for c, b in zip(self._curves, self.chunks)]
+        return da.concatenate(parts, axis=s.ndim)
+
+    @property
+    def tangent_vectors(self):
+        """Dask array ``(count, B, *point_shape)`` of the stored representation."""
+        dask, da = _require_dask()
+        parts = [da.from_delayed(dask.delayed(lambda c: c.tangent_vectors)(c),
+                                 shape=(self._tv_count, b) + self._point_shape, dtype=float)
+                 for c, b in zip(self._curves, self.chunks)]
+        return da.concatenate(parts, axis=1)
+
+    def compute_curves(self):
+        """The in-memory curve objects, one per chunk (computed)."""
+        dask, _ = _require_dask()
+        return list(dask.compute(*self._curves))
+
+
+class _BatchScore:
+    """The cross-validation score of the whole batch: the sum of the chunks' scores
+    (every criterion of :func:`manifit.select_lam` is a sum over the curves)."""
+
+    def __init__(self, dask, criteria, zero, N, criterion):
+        self._dask, self._criteria = dask, criteria
+        self.zero, self.N, self.criterion = zero, N, criterion
+
+    def __call__(self, lam):
+        dask = self._dask
+        parts = dask.compute(*[dask.delayed(_score_of)(c, float(lam)) for c in self._criteria])
+        return float(sum(parts))
+
+
+def _score_of(criterion, lam):
+    return criterion(lam)
+
+
+def _choose_lam(dask, M, t, y, w, method, kwargs):
+    """One lam for the whole batch, by the in-memory rule (grid, then refinement)."""
+    criterion, k = kwargs.get("criterion", "gcv"), kwargs.get("k", 5)
+    ww = np.ones(len(t)) if w is None else np.asarray(w, dtype=float)
+    blocks = y.to_delayed().reshape(-1)
+    crits = dask.persist(*[dask.delayed(_Criterion)(M, t, b, ww, method, criterion, k)
+                           for b in blocks])
+    flat = y.reshape((y.shape[0], -1)).astype(float)
+    rows = float((flat * flat).sum(axis=1).max().compute())
+    zero = (_ZERO_FACTOR * np.finfo(float).eps) ** 2 * rows
+    score = _BatchScore(dask, crits, zero, len(t), criterion)
+    return _search(score, _default_grid(t, ww))[0]
+
+
+def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
+    """Fit every curve of a dask array ``y`` of shape ``(n, B, *point_shape)``.
+
+    Parameters are those of :func:`manifit.make_smoothing_spline`; the work is
+    lazy and distributed over the chunks of the batch axis ``B``.  With
+    ``lam=None`` one ``lam`` is chosen for the whole batch, as in memory (this
+    step computes: one pass over the chunks per score evaluation).
+
+    Returns
+    -------
+    DaskCurves
+        Call it with times to get a dask array of the curves at those times.
+
+    Examples
+    --------
+    >>> import numpy as np, dask.array as da, manifit
+    >>> from manifit.manifolds import Sphere
+    >>> y = Sphere(2).random_point(0, (5, 6))            # 5 times, 6 curves
+    >>> curves = manifit.dask.fit(Sphere(2), np.arange(5.0), da.from_array(y, chunks=(5, 3, 3)),
+    ...                           lam=0.1)
+    >>> curves(np.linspace(0, 4, 9)).compute().shape
+    (9, 6, 3)
+    """
+    dask, _ = _require_dask()
+    M = as_manifold(M)
+    t = np.asarray(t, dtype=float)
+    y = _as_dask(M, y, len(t))
+    # Validate eagerly on a tiny slice so that bad input fails here, not at compute time.
+    probe = make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam,
+                                  method=method, **kwargs)
+    if lam is None:
+        lam = _choose_lam(dask, M, t, y, w, method, kwargs)
+    fit_kw = {key: v for key, v in kwargs.items() if key not in ("criterion", "k")}
+    blocks = y.to_delayed().reshape(-1)
+    fit_one = dask.delayed(make_smoothing_spline, pure=True)
+    curves = [fit_one(M, t, b, w, lam, method=method, **fit_kw) for b in blocks]
+    return DaskCurves(M, t, float(lam), method, curves, y.chunks[1], M.point_shape,
+                      len(probe.tangent_vectors))
+
+
+def resample(M, t, y, s, w=None, lam=None, *, method="blend", nu=0, **kwargs):
+    """Fit the curves of ``y`` (dask, ``(n, B, *point_shape)``) and evaluate them at `s`.
+
+    Returns a dask array of shape ``s.shape + (B, *point_shape)``, chunked like
+    ``y`` along ``B``.
+
+    Examples
+    --------
+    >>> import numpy as np, dask.array as da, manifit
+    >>> from manifit.manifolds import SO
+    >>> y = SO(3).random_point(1, (4, 10))                # 4 times, 10 curves
+    >>> out = manifit.dask.resample(SO(3), [0, 1, 2, 3], da.from_array(y, chunks=(4, 5, 3, 3)),
+    ...                             np.linspace(0, 3, 7), lam=0.0)
+    >>> out.shape, out.chunks[1]
+    ((7, 10, 3, 3), (5, 5))
+    """
+    dask, da = _require_dask()
+    M = as_manifold(M)
+    t = np.asarray(t, dtype=float)
+    s = np.asarray(s, dtype=float)
+    y = _as_dask(M, y, len(t))
+    # Validate eagerly on one curve so that bad input fails here, not at compute time.
+    make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam, method=method, **kwargs)
+    if lam is None:
+        lam = _choose_lam(dask, M, t, y, w, method, kwargs)
+    kwargs = {key: v for key, v in kwargs.items() if key not in ("criterion", "k")}
+    flat = s.ravel()
+
+    def block(yb):
+        return make_smoothing_spline(M, t, yb, w, lam, method=method, **kwargs)(flat, nu=nu)
+
+    out = da.map_blocks(block, y, dtype=float,
+                        chunks=((flat.size,), y.chunks[1]) + tuple((c,) for c in M.point_shape))
+    return out.reshape(s.shape + out.shape[1:]) if s.ndim != 1 else out
