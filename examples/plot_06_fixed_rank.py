@@ -65,7 +65,7 @@ def rel_error(Yfit, k):
     return np.linalg.norm(D) / np.linalg.norm(C[k])
 
 
-lams = [0.0, 1e-4, 1e-3, 1e-2]
+lams = [0.0, 1e-5, 1e-4, 1e-3]
 errors = []
 for lam in lams:
     curve = manifit.make_smoothing_spline(M, t, Y[known], lam=lam)
@@ -88,7 +88,7 @@ for lam, e in zip(lams, errors):
 # The covariance of the ``u`` component between the grid centre and every other
 # grid point, for the fitted matrix at an angle that is not in the data.
 k = 6
-curve = manifit.make_smoothing_spline(M, t, Y[known], lam=1e-3)
+curve = manifit.make_smoothing_spline(M, t, Y[known], lam=1e-5)
 Yk = curve(theta[k])
 centre = (nx // 2) * ny + ny // 2
 fig, axes = plt.subplots(1, 2, figsize=(7, 3))
