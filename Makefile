@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: demo test test-slow bench reproduce clean
+.PHONY: demo test test-slow bench reproduce docs test-docs clean
 
 $(VENV)/.base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -13,6 +13,10 @@ $(VENV)/.base: pyproject.toml
 
 $(VENV)/.test: $(VENV)/.base
 	$(BIN)/python -m pip install -q -e '.[test]'
+	touch $@
+
+$(VENV)/.docs: $(VENV)/.base
+	$(BIN)/python -m pip install -q -e '.[docs]'
 	touch $@
 
 demo: $(VENV)/.base
@@ -30,5 +34,14 @@ bench: $(VENV)/.base
 reproduce: $(VENV)/.base
 	$(BIN)/manifit reproduce --section all
 
+# The documentation site (warnings are errors) into docs/_build/html.
+docs: $(VENV)/.docs
+	cd docs && MPLBACKEND=agg ../$(BIN)/python -m sphinx -W --keep-going -b html . _build/html
+
+# The built site in headless Chromium (skipped without chromium).
+test-docs: $(VENV)/.docs
+	$(BIN)/python -m pytest tests/test_docs.py -m docs
+
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache manifit-demo manifit-reproduce
+	rm -rf $(VENV) build src/*.egg-info .pytest_cache manifit-demo manifit-reproduce \
+		docs/_build docs/_generated docs/api/generated docs/api/manifit*.rst docs/auto_examples
