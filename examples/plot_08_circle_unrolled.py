@@ -5,13 +5,15 @@ The circle artefact and the unrolled spline
 Example 4.5 and Section 7.1 of the paper: five points on the circle at angles
 −120°, 179°, 0°, 181°, 120°, fitted with ``lam = 1e-8`` (the paper's λ = 10⁸).
 The methods of the paper map the data into tangent spaces at the data points; on
-the circle this chooses, for each pair of points, the short way round, and the
-curves wind back and forth.  The exact optimum (``method="unwrap"``) lifts the
-angles to −120°, 179°, 360°, 541°, 840°.
+the circle each tangent space takes its own "short way round" to the other data,
+and the curves pay for these inconsistent choices: the blend wiggles at the knots,
+TS turns back.  The exact optimum (``method="unwrap"``) lifts the angles to −120°,
+179°, 360°, 541°, 840°; its mirror image (the data are symmetric under a
+reflection combined with time reversal) runs the other way round at the same cost.
 
 :func:`manifit.fit_unrolled` carries each datum to every tangent space along the
 chain of reference points and moves the references onto the curve: it reaches
-the optimum.  The numbers are the paper's Section 7.1 measure,
+the optimal value, on the mirror-image lift.  The numbers are the paper's Section 7.1 measure,
 :func:`manifit.acceleration_norm`.
 """
 
@@ -44,7 +46,7 @@ for name, curve in curves.items():
     print(f"{name:>9}: {manifit.acceleration_norm(curve):6.2f}")
 
 # %%
-# The same curves in the plane: the blend turns back near the point at 0°.
+# The blend and the unrolled spline in the plane.
 fig, ax = plt.subplots(figsize=(4.5, 4.5))
 for k, name in enumerate(("blend", "unrolled")):
     manifit.plot.circle(curves[name], data=y if k == 0 else None, ax=ax, kind="plane",
