@@ -10,6 +10,7 @@ family (module)               methods                          paper
 ``tangent_space``             ``"tangent"``                    Section 7 (TS)
 ``circle``                    ``"unwrap"``                     Section 7.1 (Opt)
 ``geodesic_regression``       :func:`manifit.geodesic_regression`  (lam = inf reference)
+``variational``               ``"variational"``                objective (1) minimised
 ============================  ===============================  ======================
 
 Each family module owns its fit functions, its curve class and its options, and
@@ -21,17 +22,18 @@ these two dictionaries to :data:`FAMILIES`.
 
 from __future__ import annotations
 
-from . import bezier_like, blended, circle, composite_bezier, tangent_space
+from . import bezier_like, blended, circle, composite_bezier, tangent_space, variational
 
 __all__ = ["FAMILIES", "METHODS", "REGISTRY", "get_fitter", "check_method"]
 
 #: The family modules, in the order their methods are listed.
-FAMILIES = (blended, composite_bezier, bezier_like, tangent_space, circle)
+FAMILIES = (blended, composite_bezier, bezier_like, tangent_space, circle, variational)
 
 
 def _build():
     methods, registry = {}, {}
-    order = ("blend", "bezier", "bezier-midpoint", "bl1", "bl2", "tangent", "unwrap", "unrolled")
+    order = ("blend", "bezier", "bezier-midpoint", "bl1", "bl2", "tangent", "unwrap", "unrolled",
+             "variational")
     for fam in FAMILIES:
         for name in fam.FITTERS:
             registry[name] = fam

@@ -1,0 +1,95 @@
+r"""Symmetric positive definite block-tridiagonal systems by block cyclic reduction.
+
+The Gauss–Newton matrix of :mod:`manifit.methods.variational` couples each knot
+with its two neighbours only: it is block tridiagonal with small dense blocks.
+Odd–even (cyclic) reduction eliminates every second block unknown at once, so
+each of the :math:`\lceil\log_2 N\rceil` levels is one vectorised batch of small
+dense solves and the total work is linear in :math:`N`.  For a symmetric
+positive definite matrix every reduced matrix is a Schur complement, hence again
+symmetric positive definite: no pivoting is needed and the reduction is stable.
+
+This is a dense small-block solver, independent of the banded factorisations of
+the Euclidean engine (:mod:`manifit.engine`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["block_tridiagonal_solve", "block_tridiagonal_matvec"]
+
+
+def _t(a):
+    return np.swapaxes(a, -1, -2)
+
+
+def block_tridiagonal_solve(D, U, b):
+    r"""Solve :math:`A x = b` for a symmetric positive definite block-tridiagonal `A`.
+
+    Parameters
+    ----------
+    D : ndarray, shape (N, *batch, s, s)
+        The diagonal blocks :math:`A_{ii}`.
+    U : ndarray, shape (N-1, *batch, s, s)
+        The upper blocks :math:`A_{i,i+1}` (the lower ones are their transposes).
+    b : ndarray, shape (N, *batch, s)
+        Right-hand sides.
+
+    Returns
+    -------
+    x : ndarray, shape (N, *batch, s)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.methods._blocktri import block_tridiagonal_solve, block_tridiagonal_matvec
+    >>> rng = np.random.default_rng(0)
+    >>> D = np.eye(2) * 4 + np.zeros((5, 2, 2)); U = 0.5 * rng.standard_normal((4, 2, 2))
+    >>> b = rng.standard_normal((5, 2))
+    >>> x = block_tridiagonal_solve(D, U, b)
+    >>> bool(np.allclose(block_tridiagonal_matvec(D, U, x), b))
+    True
+    """
+    N = len(D)
+    if N == 1:
+        return np.linalg.solve(D[0], b[0][..., None])[None, ..., 0]
+    s = D.shape[-1]
+    no, ne = N // 2, (N + 1) // 2
+    De, Do = D[0::2], D[1::2]
+    # Odd unknown j = 2m+1: left even neighbour 2m (block A_{j,j-1} = U[2m]^T), right
+    # even neighbour 2m+2 when it exists (block A_{j,j+1} = U[2m+1]).
+    left = _t(U[0::2][:no])
+    right = np.zeros_like(left)
+    nr = (N - 1) // 2
+    right[:nr] = U[1::2][:nr]
+    rhs = np.concatenate([left, right, b[1::2][..., None]], axis=-1)
+    sol = np.linalg.solve(Do, rhs)                       # D_j^{-1} [A_{j,j-1}, A_{j,j+1}, b_j]
+    iL, iR, ib = sol[..., :s], sol[..., s:2 * s], sol[..., 2 * s]
+    # Reduced system on the even unknowns k = 2m.
+    D2 = De.copy()
+    b2 = b[0::2].copy()
+    # right odd neighbour j = k+1 (odd index m, exists for m < no): A_{k,j} = U[k] = iL's transpose source
+    Uk = U[0::2][:no]                                    # A_{k,k+1}, k = 2m
+    D2[:no] -= Uk @ iL
+    b2[:no] -= (Uk @ ib[..., None])[..., 0]
+    # left odd neighbour j = k-1 (odd index m-1, for m >= 1): A_{k,j} = U[k-1]^T
+    Ul = _t(U[1::2][:ne - 1])                            # A_{k,k-1}, k = 2m, m >= 1
+    D2[1:] -= Ul @ iR[:ne - 1]
+    b2[1:] -= (Ul @ ib[:ne - 1][..., None])[..., 0]
+    U2 = -(Uk[:ne - 1] @ iR[:ne - 1])                    # A'_{k,k+2} = -A_{k,k+1} D^{-1} A_{k+1,k+2}
+    D2 = 0.5 * (D2 + _t(D2))
+    xe = block_tridiagonal_solve(D2, U2, b2)
+    x = np.empty_like(b)
+    x[0::2] = xe
+    xo = ib - (iL @ xe[:no][..., None])[..., 0]
+    xo[:ne - 1] -= (iR[:ne - 1] @ xe[1:][..., None])[..., 0]
+    x[1::2] = xo
+    return x
+
+
+def block_tridiagonal_matvec(D, U, x):
+    """``A @ x`` for the block-tridiagonal matrix of :func:`block_tridiagonal_solve`."""
+    y = (D @ x[..., None])[..., 0]
+    y[:-1] += (U @ x[1:][..., None])[..., 0]
+    y[1:] += (_t(U) @ x[:-1][..., None])[..., 0]
+    return y

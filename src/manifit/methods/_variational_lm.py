@@ -1,0 +1,321 @@
+r"""The discrete objective of ``method="variational"`` and its Levenberg–Marquardt solver.
+
+Unknowns (per knot :math:`i = 0, \dots, n`, for every curve of the batch): the
+knot point :math:`p_i = B(t_i)` and one inner control point :math:`r_i`, both on
+the manifold: :math:`r_i = b_i^+` for :math:`i < n` and :math:`r_n = b_n^-`.  The
+other inner control point at an inner knot follows from :math:`C^1` continuity,
+
+.. math::
+
+    b_i^- = \exp_{p_i}\big(-\tfrac{h_{i-1}}{h_i} \log_{p_i} r_i\big),
+
+so that segment :math:`i` has the cubic Bézier control points
+:math:`(p_i, r_i, b_{i+1}^-, p_{i+1})` and the knot velocity is
+:math:`v_i = 3 \log_{p_i}(r_i) / h_i`.  Every update is an exponential map of a
+point: no parallel transport is needed.
+
+The roughness of segment :math:`i` is the Gauss–Legendre rule with two nodes
+:math:`g_\pm = 1/2 \pm \sqrt3/6` applied to geodesic second differences of the
+segment's points (De Casteljau) at spacing :math:`\delta = g_-`,
+
+.. math::
+
+    \int_{t_i}^{t_{i+1}} \|D^2 B\|^2 dt \approx \frac{1}{2 h_i^3} \sum_\pm
+    \Big\|\frac{\log_{B(g_\pm)} B(g_\pm - \delta) + \log_{B(g_\pm)} B(g_\pm + \delta)}
+    {\delta^2}\Big\|^2 ,
+
+exact for Euclidean cubics (a central second difference of a cubic is its second
+derivative, and the squared second derivative is quadratic, which the two-node
+rule integrates exactly); on a manifold it tends to the covariant acceleration
+integral of the curve as :math:`\delta \to 0`.  The nodes reuse the knot points:
+with :math:`\delta = g_-` the stencils are :math:`(0, g_-, 2g_-)` and
+:math:`(1 - 2g_-, g_+, 1)`.
+
+The objective :math:`E = \sum_i w_i d^2(p_i, y_i) + \mathrm{lam}\sum_i(\dots)`
+is a sum of squared tangent vectors, each touching at most two neighbouring
+knots, so the Gauss–Newton matrix is block tridiagonal (blocks of size
+:math:`2\dim M`) and each iteration costs O(n).  Derivatives are central finite
+differences along orthonormal tangent bases, two colours of knots at a time (an
+even and an odd knot never share a residual): :math:`8 \dim M` evaluations of the
+residuals per iteration.  The gradient is the finite difference of the scalar
+objective (the Riemannian gradient in the bases); the Gauss–Newton matrix uses
+the coordinates of the perturbed residuals in the unperturbed bases.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
+from .geodesic_regression import _model
+
+__all__ = ["Problem", "levenberg_marquardt", "GAUSS_DELTA"]
+
+#: Lowest 3-point Gauss–Legendre node on [0, 1], also the difference spacing.
+GAUSS_DELTA = 0.5 - np.sqrt(15.0) / 10.0
+_NODES = np.array([GAUSS_DELTA, 0.5, 1.0 - GAUSS_DELTA])
+_WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
+_DELTA, _ORDER = GAUSS_DELTA, 4
+# Finite-difference step along unit tangent directions (radians on unit-scale manifolds).
+_FD_EPS = 1e-5
+# Levenberg damping mu * diag(H): start, factors on success and failure, limit.
+_MU0, _MU_DOWN, _MU_UP, _MU_MAX = 1e-8, 0.1, 10.0, 1e12
+
+
+# Relative gradient at which the iteration stops: the finite-difference noise level.
+_GSTOP = 1e-12
+# Manifolds whose metric is the ambient inner product (up to a constant).
+_AMBIENT = ("Euclidean", "Sphere", "SO")
+
+
+def _ex(a, nd):
+    a = np.asarray(a)
+    return a.reshape(a.shape + (1,) * nd)
+
+
+class Problem:
+    r"""The discrete objective for knots `t`, data `y` (shape ``(n+1, B, *ps)``), weights
+    `w` and roughness weight `lam`; ``fixed=True`` keeps ``p = y`` (interpolation) and
+    minimises the roughness alone."""
+
+    def __init__(self, M, t, y, w, lam, fixed):
+        self.M = M
+        self.t = np.asarray(t, dtype=float)
+        self.h = np.diff(self.t)
+        self.y = y
+        self.w = np.asarray(w, dtype=float)
+        self.lam = float(lam)
+        self.fixed = bool(fixed)
+        self.nd = M.point_ndim
+        self.model = _model(M)
+        self._Ey = None if fixed else self.basis(y)
+        n = len(self.h)
+        # The residuals are linear in the perturbations on a flat manifold: exact slopes.
+        flat = type(M).__name__ == "Euclidean"
+        self.eps = 1.0 if flat else _FD_EPS
+        self.gstop = 1e-15 if flat else _GSTOP
+        # With the ambient metric, coordinates in the unperturbed bases differentiate
+        # to the covariant derivative, and J^T r is the exact gradient.
+        self.ambient = type(M).__name__ in _AMBIENT
+        self.set_rule(_NODES, _WEIGHTS, _DELTA, _ORDER)
+        self._ratio = self.h[:-1] / self.h[1:] if n > 1 else np.zeros(0)
+
+    def set_rule(self, nodes, weights, delta, order=2):
+        """Quadrature nodes and weights on [0, 1], the difference spacing and the order
+        of the central second difference (2: 3 points, 4: 5 points)."""
+        nodes = np.asarray(nodes, dtype=float)
+        offs = np.array([-1.0, 0.0, 1.0]) if order == 2 else np.array([-2.0, -1.0, 0.0, 1.0, 2.0])
+        self._coef = np.array([1.0, 1.0]) if order == 2 else np.array([-1.0, 16.0, 16.0, -1.0]) / 12
+        self._taus = (nodes[:, None] + delta * offs).ravel()
+        self._nq, self._ns = len(nodes), len(offs)
+        self._scale = (np.sqrt(self.lam * np.asarray(weights)[:, None] / self.h ** 3)
+                       / delta ** 2)                                       # (nq, n)
+
+    # geometry --------------------------------------------------------------------
+    def basis(self, x):
+        """Orthonormal bases of the tangent spaces at `x` (shape ``(*lead, *ps)``):
+        shape ``(d, *lead, *ps)``."""
+        lead = x.shape[:x.ndim - self.nd]
+        flat = x.reshape((-1,) + x.shape[x.ndim - self.nd:])
+        E = self.model.basis(flat)
+        return E.reshape((len(E),) + lead + x.shape[x.ndim - self.nd:])
+
+    def coords(self, base, E, v):
+        """Coordinates ``<E_j, v>`` at `base`; shape ``(*lead, d)``."""
+        return np.moveaxis(np.asarray(self.M.inner(base[None], E, v[None])), 0, -1)
+
+    def controls(self, p, r):
+        """Control points of every segment, shape ``(n, 4, B, *ps)``."""
+        M, n = self.M, len(self.h)
+        bm = r[1:].copy()
+        if n > 1:
+            bm[:-1] = M.exp(p[1:n], -_ex(self._ratio, r.ndim - 1) * M.log(p[1:n], r[1:n]))
+        return np.stack([p[:-1], r[:-1], bm, p[1:]], axis=1)
+
+    def segment_points(self, p, r, taus):
+        """De Casteljau points of every segment at local times `taus`: ``(K, n, B, *ps)``."""
+        M = self.M
+        c = self.controls(p, r)
+        x = [c[:, j] for j in range(4)]
+        tt = _ex(np.asarray(taus, dtype=float), r.ndim - self.nd)        # (K, 1, 1)
+        for level in range(3):
+            x = [M.geodesic(x[j], x[j + 1], tt) for j in range(3 - level)]
+        return x[0]
+
+    def second_differences(self, p, r):
+        """Centres ``(2, n, B, *ps)`` and scaled residual vectors there."""
+        M = self.M
+        m = self._ns
+        b = self.segment_points(p, r, self._taus)
+        b = b.reshape((self._nq, m) + b.shape[1:])
+        centre = b[:, m // 2]
+        others = np.concatenate([b[:, :m // 2], b[:, m // 2 + 1:]], axis=1)
+        u = M.log(centre[:, None], others)                             # (nq, m-1, n, B, ps)
+        s = np.tensordot(self._coef, u, axes=(0, 1)) if m > 3 else u[:, 0] + u[:, 1]
+        return centre, _ex(self._scale, s.ndim - 2) * s
+
+    def energy(self, p, r):
+        """``(data, roughness)`` parts of the objective per knot / segment: ``(n+1, B)``,
+        ``(n, B)``."""
+        M = self.M
+        c, s = self.second_differences(p, r)
+        rough = np.sum(M.norm(c, s) ** 2, axis=0)
+        if self.fixed:
+            data = np.zeros(p.shape[:p.ndim - self.nd])
+        else:
+            data = _ex(self.w, p.ndim - self.nd - 1) * M.dist(self.y, p) ** 2
+        return data, rough
+
+    def total(self, p, r):
+        """The objective per curve of the batch, shape ``(B,)``."""
+        data, rough = self.energy(p, r)
+        return data.sum(axis=0) + rough.sum(axis=0)
+
+    def move(self, p, r, E_p, E_r, step):
+        """``p_i <- exp(p_i, sum_j step_j E_p[j])``, same for `r` (step ``(n+1, B, k d)``)."""
+        M, d = self.M, len(E_r)
+        nd = self.nd
+        if self.fixed:
+            return p, M.exp(r, np.einsum("jnb...,nbj->nb...", E_r, step[..., :d]))
+        del nd
+        return (M.exp(p, np.einsum("jnb...,nbj->nb...", E_p, step[..., :d])),
+                M.exp(r, np.einsum("jnb...,nbj->nb...", E_r, step[..., d:])))
+
+    # linearisation -----------------------------------------------------------------
+    def linearise(self, p, r):
+        """Gauss–Newton blocks ``(D, U)``, the gradient ``g`` of ``E/2`` (shape
+        ``(n+1, B, k d)``) and the bases, by finite differences."""
+        M, nd = self.M, self.nd
+        N, n = len(p), len(self.h)
+        lead = p.shape[1:p.ndim - nd]
+        E_p, E_r = self.basis(p), self.basis(r)
+        d = len(E_p)
+        kinds = (1,) if self.fixed else (0, 1)
+        k = len(kinds)
+        c0, _ = self.second_differences(p, r)
+        Ec = self.basis(c0)                                                  # (d, 2, n, B, ps)
+        nr = self._nq * d
+        JL = np.zeros((n,) + lead + (nr, k * d))        # segment i w.r.t. knot i
+        JR = np.zeros((n,) + lead + (nr, k * d))        # segment i w.r.t. knot i+1
+        Jd = np.zeros((N,) + lead + (d, k * d))
+        g = np.zeros((N,) + lead + (k * d,))
+        parity = np.arange(N) % 2
+        seg_par = np.arange(n) % 2
+        eps = self.eps
+        for par in (0, 1):
+            mask = _ex(parity == par, p.ndim - 1)
+            own = seg_par == par                       # segment's left knot has this parity
+            for ki, kind in enumerate(kinds):
+                E = E_p if kind == 0 else E_r
+                for j in range(d):
+                    col = ki * d + j
+                    res, en = [], []
+                    for sgn in (1.0, -1.0):
+                        dv = np.where(mask, sgn * eps * E[j], 0.0)
+                        pp, rr = (M.exp(p, dv), r) if kind == 0 else (p, M.exp(r, dv))
+                        c, s = self.second_differences(pp, rr)
+                        res.append(self.coords(c0, Ec, s))                  # (nq, n, B, d)
+                        rough = np.sum(M.norm(c, s) ** 2, axis=0)
+                        data = None
+                        if kind == 0:
+                            lg = M.log(self.y, pp)
+                            data = (self.coords(self.y, self._Ey, lg),
+                                    _ex(self.w, pp.ndim - nd - 1) * M.norm(self.y, lg) ** 2)
+                        en.append((rough, data))
+                    dres = (res[0] - res[1]) / (2 * eps)
+                    dres = np.moveaxis(dres, 0, -2).reshape((n,) + lead + (nr,))
+                    drough = (en[0][0] - en[1][0]) / (4 * eps)                 # d(E/2)
+                    JL[own, ..., col] = dres[own]
+                    JR[~own, ..., col] = dres[~own]
+                    gi = np.zeros((N,) + lead)
+                    gi[:-1][own] += drough[own]
+                    gi[1:][~own] += drough[~own]
+                    if kind == 0:
+                        sel = parity == par
+                        dd = (en[0][1][0] - en[1][1][0]) / (2 * eps)
+                        Jd[sel, ..., col] = (_ex(np.sqrt(self.w), dd.ndim - 1) * dd)[sel]
+                        gi[sel] += ((en[0][1][1] - en[1][1][1]) / (4 * eps))[sel]
+                    g[..., col] += gi
+        tJ = lambda a: np.swapaxes(a, -1, -2)                                # noqa: E731
+        D = np.zeros((N,) + lead + (k * d, k * d))
+        D[:-1] += tJ(JL) @ JL
+        D[1:] += tJ(JR) @ JR
+        D += tJ(Jd) @ Jd
+        U = tJ(JL) @ JR
+        if self.ambient:
+            _, s0 = self.second_differences(p, r)
+            rs = np.moveaxis(self.coords(c0, Ec, s0), 0, -2).reshape((n,) + lead + (nr,))
+            g = np.zeros_like(g)
+            g[:-1] += (tJ(JL) @ rs[..., None])[..., 0]
+            g[1:] += (tJ(JR) @ rs[..., None])[..., 0]
+            if not self.fixed:
+                rd = _ex(np.sqrt(self.w), len(lead) + 1) * self.coords(
+                    self.y, self._Ey, self.M.log(self.y, p))
+                g += (tJ(Jd) @ rd[..., None])[..., 0]
+        return D, U, g, E_p, E_r
+
+
+def _relative_gradient(D, g, E):
+    trace = np.einsum("n...ii->...", D)
+    gabs = np.sqrt(np.sum(g ** 2, axis=(0, -1)))
+    return gabs / np.maximum(np.sqrt(np.maximum(trace, 0) * np.maximum(E, 0)), 1e-300), gabs
+
+
+def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
+    r"""Minimise the objective of `prob` from ``(p, r)``; every curve of the batch has its
+    own damping and stops on its own.
+
+    A curve stops when an accepted step is at most ``xtol`` (times the largest
+    ambient coordinate of the knots, at least 1) in the orthonormal coordinates,
+    when no step decreases the objective and the predicted decrease is below the
+    rounding floor, or after `max_iter` iterations.
+
+    Returns ``(p, r, info)`` with ``info`` a dict of per-curve arrays: ``objective``,
+    ``gradient`` (the relative gradient :math:`\|g\| / (\|J\|_F \|r\|)` at the
+    returned point, at most 1 by Cauchy–Schwarz), ``gradient_norm`` (:math:`\|g\|`),
+    ``iterations`` (accepted steps) and ``converged`` (``gradient <= 1e-8``).
+    """
+    lead = p.shape[1:p.ndim - prob.nd]
+    axes = (0,) + tuple(range(p.ndim - prob.nd, p.ndim))
+    mu = np.full(lead, _MU0)
+    E = prob.total(p, r)
+    active = np.ones(lead, dtype=bool)
+    iters = np.zeros(lead, dtype=int)
+    for it in range(max_iter + 1):
+        D, U, g, E_p, E_r = prob.linearise(p, r)
+        grel, gabs = _relative_gradient(D, g, E)
+        active &= ~(grel <= prob.gstop)
+        if not active.any() or it == max_iter:
+            break
+        size = np.maximum(1.0, np.max(np.abs(p), axis=axes))
+        diag = np.einsum("n...ii->n...i", D)
+        floor = 1e-15 * np.max(diag, axis=(0, -1))
+        while True:
+            damp = _ex(mu, 1)[None] * np.maximum(diag, _ex(floor, 1)[None])
+            A = D + damp[..., None] * np.eye(D.shape[-1])
+            step = block_tridiagonal_solve(A, U, -g)
+            pred = -np.sum(step * g, axis=(0, -1)) - 0.5 * np.sum(
+                step * block_tridiagonal_matvec(D, U, step), axis=(0, -1))
+            p1, r1 = prob.move(p, r, E_p, E_r, step)
+            E1 = prob.total(p1, r1)
+            ok = active & (E1 < E)
+            stuck = active & ~ok & (mu >= _MU_MAX)
+            tiny = active & ~ok & (2 * pred <= 1e-15 * np.maximum(E, 1e-300))
+            if ok.any():
+                rho = (E - E1) / np.maximum(2 * pred, 1e-300)
+                fac = np.where(rho > 0.75, _MU_DOWN, np.where(rho > 0.25, 1.0, 2.0))
+                mu = np.where(ok, np.maximum(mu * fac, 1e-15), mu)
+                sel = _ex(ok, prob.nd)[None]
+                p, r = np.where(sel, p1, p), np.where(sel, r1, r)
+                E = np.where(ok, E1, E)
+                iters += ok
+                small = ok & (np.max(np.abs(step), axis=(0, -1)) <= xtol * size)
+                active &= ~small
+            fail = active & ~ok & ~stuck & ~tiny
+            mu = np.where(fail, mu * _MU_UP, mu)
+            active &= ~(stuck | tiny)
+            if ok.any() or not fail.any():
+                break
+    info = {"objective": E, "gradient": grel, "gradient_norm": gabs, "iterations": iters,
+            "converged": grel <= 1e-8}
+    return p, r, info
