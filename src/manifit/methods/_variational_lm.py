@@ -94,6 +94,7 @@ class Problem:
         flat = type(M).__name__ == "Euclidean"
         self.eps = 1.0 if flat else _FD_EPS
         self.gstop = 1e-15 if flat else _GSTOP
+        self.floor = 0.0 if flat else 1e-15
         # With the ambient metric, coordinates in the unperturbed bases differentiate
         # to the covariant derivative, and J^T r is the exact gradient.
         self.ambient = type(M).__name__ in _AMBIENT
@@ -299,8 +300,11 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
             p1, r1 = prob.move(p, r, E_p, E_r, step)
             E1 = prob.total(p1, r1)
             ok = active & (E1 < E)
+            if prob.floor == 0:
+                # exact model (flat): below the rounding of E, trust the model's decrease
+                ok |= active & (2 * pred <= 1e-13 * E) & (E1 <= E * (1 + 1e-13))
             stuck = active & ~ok & (mu >= _MU_MAX)
-            tiny = active & ~ok & (2 * pred <= 1e-15 * np.maximum(E, 1e-300))
+            tiny = active & ~ok & (2 * pred <= prob.floor * np.maximum(E, 1e-300))
             if ok.any():
                 rho = (E - E1) / np.maximum(2 * pred, 1e-300)
                 fac = np.where(rho > 0.75, _MU_DOWN, np.where(rho > 0.25, 1.0, 2.0))

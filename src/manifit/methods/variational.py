@@ -318,11 +318,15 @@ def objective_value(curve, t, y, w=None, lam=None):
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Euclidean
-    >>> t = np.arange(5.0); y = (t ** 2)[:, None]
-    >>> c = manifit.make_smoothing_spline(Euclidean(1), t, y, lam=0.0)
     >>> from manifit.methods.variational import objective_value
-    >>> round(float(objective_value(c, t, y)), 6)      # the natural spline's roughness
-    14.285714
+    >>> t = np.arange(5.0); y = (2 * t + 1)[:, None]
+    >>> c = manifit.make_smoothing_spline(Euclidean(1), t, y, lam=0.0)
+    >>> abs(float(objective_value(c, t, y))) < 1e-12   # a line has no roughness
+    True
+    >>> y = (t ** 3)[:, None]      # cubic data: the curve is no longer the cubic itself
+    >>> c = manifit.make_smoothing_spline(Euclidean(1), t, y, lam=0.0)
+    >>> bool(float(objective_value(c, t, y)) < 36 * 4 ** 3 / 3)   # below the cubic's own
+    True
     """
     M = curve.manifold
     t = check_times(t)

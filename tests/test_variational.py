@@ -1,0 +1,187 @@
+"""method="variational": the minimiser of objective (1) over C^1 composite cubic Bezier curves."""
+
+import warnings
+
+import numpy as np
+import pytest
+import scipy.interpolate as si
+
+import manifit
+from manifit._data import geodesic_datasets
+from manifit.manifolds import SO, SPD, Euclidean, Hyperbolic, Sphere
+from manifit.methods._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
+from manifit.methods._variational_lm import Problem
+from manifit.methods.variational import (_hermite_points, fit_variational, objective_value,
+                                         variational_gap_table)
+
+
+def _euclid_data(seed, n=15, m=2):
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0, 5, n))
+    return t, rng.standard_normal((n, m)), rng.uniform(0.5, 2.0, n)
+
+
+@pytest.mark.parametrize("lam", [1e-3, 0.1, 10.0])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_euclidean_is_scipy_smoothing_spline(lam, seed):
+    t, y, w = _euclid_data(seed)
+    ref = si.make_smoothing_spline(t, y, w, lam=lam)
+    s = np.linspace(t[0], t[-1], 301)
+    for start in (None, (y, np.zeros_like(y))):          # from the unrolled spline and from afar
+        c = fit_variational(Euclidean(2), t, y, w, lam, start=start)
+        assert np.abs(c(s) - ref(s)).max() <= 1e-10
+        assert c.converged and c.gradient <= 1e-8
+
+
+def test_euclidean_interpolant_is_natural_spline():
+    t, y, _ = _euclid_data(3)
+    c = manifit.make_smoothing_spline(Euclidean(2), t, y, lam=0.0, method="variational")
+    s = np.linspace(t[0], t[-1], 301)
+    ref = si.CubicSpline(t, y, bc_type="natural")
+    assert np.abs(c(s) - ref(s)).max() <= 1e-10
+
+
+def test_lam_inf_is_geodesic_regression():
+    S2 = Sphere(2)
+    y = geodesic_datasets(S2, 1, 1.0, rng=4)[:, 0]
+    t = np.arange(6.0)
+    c = fit_variational(S2, t, y, None, np.inf)
+    g = manifit.geodesic_regression(S2, t, y)
+    s = np.linspace(0, 5, 41)
+    assert np.abs(c(s) - g(s)).max() <= 1e-9
+
+
+def test_interpolates_at_lam_zero_on_sphere():
+    S2 = Sphere(2)
+    y = geodesic_datasets(S2, 3, 2.0, rng=1)
+    t = np.arange(6.0)
+    c = fit_variational(S2, t, y, None, 0.0)
+    assert np.abs(c(t) - y).max() <= 1e-14
+    u = manifit.make_smoothing_spline(S2, t, y, lam=0.0, method="unrolled")
+    assert np.all(objective_value(c, t, y) <= objective_value(u, t, y) * (1 + 1e-7))
+
+
+@pytest.mark.parametrize("M", [Sphere(2), SO(3)], ids=["S2", "SO3"])
+@pytest.mark.parametrize("length", [1.0, 2.0, 4.0])
+def test_no_worse_than_unrolled_and_blend(M, length):
+    t = np.arange(6.0)
+    y = geodesic_datasets(M, 8, length, rng=int(length))
+    c = fit_variational(M, t, y, None, 0.01)
+    assert np.all(c.converged)
+    e = objective_value(c, t, y)
+    for method in ("unrolled", "blend"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", manifit.ManifitWarning)
+            other = manifit.make_smoothing_spline(M, t, y, lam=0.01, method=method)
+        assert np.all(e <= objective_value(other, t, y) * (1 + 1e-7)), method
+
+
+def test_first_order_optimality_by_independent_differences():
+    """Directional derivatives of the discrete objective vanish at the solution (and
+    do not at the unrolled start, so the check can fail)."""
+    S2 = Sphere(2)
+    t = np.array([0.0, 0.7, 1.5, 2.0, 3.1, 4.0, 5.0])
+    rng = np.random.default_rng(2)
+    y = S2.projection(S2.exp(np.array([0, 0, 1.0]), np.stack([0.4 * t, np.sin(t), 0 * t], -1))
+                      + 0.1 * rng.standard_normal((7, 3)))
+    w = rng.uniform(0.5, 2, 7)
+    c = fit_variational(S2, t, y, w, 0.05)
+    assert c.converged and c.gradient <= 1e-8
+    prob = Problem(S2, t, y[:, None], w, 0.05, False)
+    p = c.knots[:, None]
+    r = _hermite_points(S2, t, p, c.velocities[:, None])
+    assert np.isclose(prob.total(p, r)[0], c.objective, rtol=1e-12)
+    u = manifit.make_smoothing_spline(S2, t, y, w, lam=0.05, method="unrolled")
+    p0 = u(t)[:, None]
+    r0 = _hermite_points(S2, t, p0, u(t, nu=1)[:, None])
+    eps = 1e-5
+
+    def slope(p, r, dp, dr):
+        f = [prob.total(S2.exp(p, s * dp), S2.exp(r, s * dr))[0] for s in (eps, -eps)]
+        return (f[0] - f[1]) / (2 * eps)
+
+    for _ in range(3):
+        dp = S2.random_tangent(p, rng)
+        dr = S2.random_tangent(r, rng)
+        at_opt = abs(slope(p, r, dp, dr))
+        at_start = abs(slope(p0, r0, S2.random_tangent(p0, rng), S2.random_tangent(r0, rng)))
+        assert at_opt <= 1e-5 * c.objective
+        assert at_start > 1e2 * at_opt
+
+
+def test_batch_equals_loop():
+    S2 = Sphere(2)
+    t = np.arange(6.0)
+    y = geodesic_datasets(S2, 3, 2.0, rng=7)
+    c = fit_variational(S2, t, y, None, 0.01)
+    s = np.linspace(0, 5, 23)
+    for b in range(3):
+        cb = fit_variational(S2, t, y[:, b], None, 0.01)
+        assert np.abs(c(s)[:, b] - cb(s)).max() <= 1e-8
+
+
+def test_c1_at_knots():
+    S2 = Sphere(2)
+    t = np.array([0.0, 0.5, 2.0, 2.5, 4.0])
+    y = geodesic_datasets(S2, 1, 2.0, rng=3)[:5, 0]
+    c = fit_variational(S2, t, y, None, 0.1)
+    for k in (1, 2, 3):
+        left = c(t[k] - 1e-7)
+        right = c(t[k] + 1e-7)
+        v_left = S2.log(c(t[k]), right) - S2.log(c(t[k]), left)
+        assert np.allclose(v_left / 2e-7, c.velocities[k], atol=1e-5)
+
+
+@pytest.mark.parametrize("M", [SPD(2), Hyperbolic(2)], ids=["SPD", "H2"])
+def test_finite_difference_manifolds(M):
+    t = np.arange(6.0)
+    y = geodesic_datasets(M, 2, 1.0, rng=0)
+    c = fit_variational(M, t, y, None, 0.01)
+    assert np.all(c.converged)
+    u = manifit.make_smoothing_spline(M, t, y, lam=0.01, method="unrolled")
+    assert np.all(objective_value(c, t, y) <= objective_value(u, t, y) * (1 + 1e-6))
+
+
+def test_gap_table_rows():
+    S2 = Sphere(2)
+    y = geodesic_datasets(S2, 4, 2.0, rng=0)
+    rows = variational_gap_table([("L=2", S2, np.arange(6.0), y, None, 0.01)],
+                                 methods=("unrolled", "blend"))
+    assert [r["method"] for r in rows] == ["variational", "unrolled", "blend"]
+    assert rows[0]["gradient"] <= 1e-8
+    for r in rows[1:]:
+        assert r["worst"] >= r["median"] >= -1e-7 and r["seconds"] >= 0
+    with pytest.raises(ValueError, match="`methods` must name"):
+        variational_gap_table([("x", S2, np.arange(6.0), y, None, 0.01)], methods=("nope",))
+
+
+def test_bad_input():
+    S2 = Sphere(2)
+    y = geodesic_datasets(S2, 1, 1.0, rng=0)[:, 0]
+    with pytest.raises(ValueError, match="`start` must be"):
+        fit_variational(S2, np.arange(6.0), y, None, 0.1, start="nope")
+    with pytest.raises(ValueError, match="`lam` must be >= 0"):
+        manifit.make_smoothing_spline(S2, np.arange(6.0), y, lam=-1.0, method="variational")
+    with pytest.raises(ValueError, match="strictly increasing"):
+        fit_variational(S2, np.array([0, 1, 1, 2, 3, 4.0]), y, None, 0.1)
+
+
+@pytest.mark.parametrize("N", [1, 2, 3, 4, 7, 16, 33])
+def test_block_tridiagonal_solve(N):
+    rng = np.random.default_rng(N)
+    s = 3
+    A = np.zeros((N * s, N * s))
+    for i in range(N):
+        for j in (i - 1, i, i + 1):
+            if 0 <= j < N:
+                A[i * s:(i + 1) * s, j * s:(j + 1) * s] = rng.standard_normal((s, s))
+    A = A @ A.T + 0.1 * np.eye(N * s)           # SPD, block pentadiagonal: keep tridiagonal part
+    mask = np.abs(np.subtract.outer(np.arange(N * s) // s, np.arange(N * s) // s)) <= 1
+    A = A * mask + N * s * np.eye(N * s)
+    D = np.stack([A[i * s:(i + 1) * s, i * s:(i + 1) * s] for i in range(N)])
+    U = np.stack([A[i * s:(i + 1) * s, (i + 1) * s:(i + 2) * s] for i in range(N - 1)]) \
+        if N > 1 else np.zeros((0, s, s))
+    b = rng.standard_normal((N, s))
+    x = block_tridiagonal_solve(D, U, b)
+    assert np.allclose(x.ravel(), np.linalg.solve(A, b.ravel()), rtol=1e-12, atol=1e-12)
+    assert np.allclose(block_tridiagonal_matvec(D, U, x), b, atol=1e-12)
