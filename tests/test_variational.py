@@ -7,9 +7,9 @@ import pytest
 import scipy.interpolate as si
 
 import manifit
-from manifit._data import geodesic_datasets
+from manifit.apps.data import geodesic_datasets
 from manifit.manifolds import SO, SPD, Euclidean, Hyperbolic, Sphere
-from manifit.methods._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
+from manifit.engine._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
 from manifit.methods._variational_lm import Problem
 from manifit.methods.variational import (_hermite_points, fit_variational, objective_value,
                                          variational_gap_table)

@@ -20,6 +20,8 @@ from .methods.circle import CircleSpline
 from .methods.composite_bezier import CompositeBezierCurve
 from .methods.geodesic_regression import GeodesicCurve, geodesic_regression
 from .methods.tangent_space import TangentSpaceSpline
+from .methods.variational import (VariationalConvergenceWarning, VariationalSpline,
+                                  fit_variational, objective_value)
 from .selection import cross_validate, hat_diagonal, select_lam
 
 from ._version import __version__  # noqa: E402
@@ -72,6 +74,7 @@ __all__ = [
     "objective", "CountingManifold",
     "CutLocusWarning", "ManifitWarning", "AccuracyWarning",
     "angular_velocity", "angular_acceleration", "rotation", "translation",
+    "VariationalSpline", "fit_variational", "objective_value", "VariationalConvergenceWarning",
     "Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti",
     "__version__",
 ]

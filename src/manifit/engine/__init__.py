@@ -85,6 +85,8 @@ Modules
     they weigh (linear-time lifting);
 ``_hat``
     the selected inverse behind the hat diagonal;
+``_blocktri``
+    block-tridiagonal solves (the Gauss-Newton steps of ``"variational"``);
 ``_bezier``
     the Bézier form: controls from knots, C¹ junctions, evaluation.
 

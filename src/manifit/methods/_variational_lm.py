@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
+from ..engine._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
 from .geodesic_regression import _model
 
 __all__ = ["Problem", "levenberg_marquardt", "GAUSS_DELTA"]

@@ -42,7 +42,7 @@ def block_tridiagonal_solve(D, U, b):
     Examples
     --------
     >>> import numpy as np
-    >>> from manifit.methods._blocktri import block_tridiagonal_solve, block_tridiagonal_matvec
+    >>> from manifit.engine._blocktri import block_tridiagonal_solve, block_tridiagonal_matvec
     >>> rng = np.random.default_rng(0)
     >>> D = np.eye(2) * 4 + np.zeros((5, 2, 2)); U = 0.5 * rng.standard_normal((4, 2, 2))
     >>> b = rng.standard_normal((5, 2))
