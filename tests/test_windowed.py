@@ -131,15 +131,26 @@ def test_windowed_rows_spanning_all_data_equal_dense(monkeypatch, lam, tol, rtol
                                atol=rtol * scale)
 
 
-def test_very_uneven_times_warn_on_the_linear_time_path():
-    M = Sphere(2)
+@pytest.mark.parametrize("gap", [1e-7, 1e-9])
+@pytest.mark.parametrize("lam", [0.05, 1.0, 30.0])
+def test_very_uneven_times_rows_equal_the_dense_weight_matrix(gap, lam):
+    """Nearly coincident times: the windowed rows (block factorisation of the
+    saddle-point matrix) equal the dense rows (banded LU) without a warning."""
     rng = np.random.default_rng(5)
-    n = 3100
-    t = np.cumsum(rng.uniform(0.5, 1.5, n))
-    t[1000] = t[999] + 1e-7
-    y = _random_walk(M, rng, n, 0.02)
-    with pytest.warns(manifit.AccuracyWarning, match=r"`t` is very unevenly spaced"):
-        manifit.make_smoothing_spline(M, t, y, lam=1.0)
+    n1 = 400
+    t = np.cumsum(rng.uniform(0.5, 1.5, n1))
+    t[200:] += gap - (t[200] - t[199])
+    w = rng.uniform(0.5, 2.0, n1)
     with warnings.catch_warnings():
-        warnings.simplefilter("error", manifit.AccuracyWarning)
-        manifit.make_smoothing_spline(M, t, y, lam=0.0)      # interpolation: exact rows
+        warnings.simplefilter("error")
+        ww = E.SplineFactor(t, w, lam).windowed(1e-15)
+        rows = np.arange(0, 2 * n1, 3)
+        lo, band = ww.rows(rows)
+    W = E.weight_matrix(t, w, lam)
+    dense = np.zeros((len(rows), n1 + 2 * band.shape[1]))
+    for k, (a, b) in enumerate(zip(lo, band)):
+        dense[k, max(a, 0) + 0:a + band.shape[1]] = b[max(-a, 0):]
+    # Both are accurate to about eps * h_max / h_min (checked against a 60-digit
+    # reference at n = 14: 1e-10 at gap 1e-7, 2e-8 at gap 1e-9).
+    tol = np.finfo(float).eps * np.diff(t).max() / gap
+    np.testing.assert_allclose(dense[:, :n1], W[rows], rtol=0, atol=tol * np.abs(W).max())

@@ -15,13 +15,43 @@ from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 from ._bands import (_apply_q, _apply_qt, _band_matvec, _kkt_bands, _line_fit, _system_bands,
                      line_leverages)
+from .._warnings import AccuracyWarning
+from .._warnings import warn as _warn
 from ._bezier import controls_from_knots
+from ._blocks import block_factor, hat_parts
 from ._hat import selected_inverse_sandwich
 
 __all__ = ["SplineFactor"]
 
-# Residuals of the Reinsch form get one step of iterative refinement above this lam / lam_u.
-_REFINE_ABOVE = 1e3
+# Warn when eps * h_max / h_min (the relative accuracy of the solves) exceeds this.
+_SPREAD_WARN = 1e-6
+# lam is its limit 0 (inf) when its effect on the fit is below this relative size
+# (see effective_lam).
+_NEGLIGIBLE = 1e-20
+
+
+def effective_lam(t, w, lam):
+    r"""`lam`, or its limit 0 or inf where the difference is below rounding.
+
+    The smoother moves by at most about :math:`36\,\mathrm{lam}\,\max_i w_i^{-1} / h_{\min}^3`
+    from interpolation (``||lam W^{-1} Q R^{-1} Q^T||``), and stays within about
+    :math:`(t_n - t_0)^3 \sum_i w_i / (500\,\mathrm{lam})` of the straight line (the
+    smallest roughness eigenvalue of a non-linear function); when that bound is
+    below 1e-20 the limit is returned, so that subnormal or overflowing ``lam``
+    (``5e-324``, ``1e300``) give the exact limits instead of NaN.
+    """
+    lam = float(lam)
+    if not 0.0 < lam < np.inf or len(t) < 3:
+        return lam
+    h = np.diff(t)
+    with np.errstate(over="ignore", under="ignore"):
+        small = lam * float(np.max(1.0 / w)) / float(np.min(h)) ** 3
+        big = float(t[-1] - t[0]) ** 3 * float(np.sum(w)) / lam
+    if small < _NEGLIGIBLE:
+        return 0.0
+    if big < _NEGLIGIBLE:
+        return np.inf
+    return lam
 
 
 class SplineFactor:
@@ -66,19 +96,51 @@ class SplineFactor:
 
     def __init__(self, t, w, lam):
         h = np.diff(t)
+        #: the ``lam`` asked for; :attr:`lam` is the one solved for (its limit 0 or
+        #: inf where the difference is below rounding, :func:`effective_lam`).
+        self.lam_given = float(lam)
+        lam = effective_lam(t, w, lam)
         self.t, self.h, self.n, self.w, self.d, self.lam = t, h, len(h), w, 1.0 / w, float(lam)
         #: lam_u = mean(h)^3 / mean(1/w): the natural unit of lam for these times.
-        self.unit = float(np.mean(h) ** 3 / np.mean(self.d))
+        with np.errstate(over="ignore"):
+            self.unit = float(np.mean(h) ** 3 / np.mean(self.d))
         self._r_chol = None
         self._reinsch = None
+        self._blocks = None
+        self._hat = None
+        if self.n >= 2:
+            spread = float(h.max() / h.min())
+            if spread * np.finfo(float).eps > _SPREAD_WARN:
+                i = int(np.argmin(h))
+                _warn(f"`t` has nearly coincident times (t[{i}] = {t[i]!r}, t[{i + 1}] = "
+                      f"{t[i + 1]!r}; largest / smallest spacing = {spread:.2e}): the fit is "
+                      f"accurate to about {spread * np.finfo(float).eps:.0e} relative only; "
+                      "merge such times (average their data, add their weights) for full "
+                      "accuracy.", AccuracyWarning)
         if self.n >= 2 and 0.0 < lam < np.inf:
             self.kkt, self.pg, self.pc = _kkt_bands(h, w, 1.0 / lam)
             # LU with partial pivoting, once (LAPACK gbtrf needs 3 extra rows for fill-in).
             ab = np.zeros((10, self.kkt.shape[1]))
             ab[3:] = self.kkt
             self._lu, self._piv, info = dgbtrf(ab, 3, 3)
-            if info != 0:  # pragma: no cover - the saddle-point matrix is nonsingular
-                raise np.linalg.LinAlgError(f"banded LU failed (info = {info})")
+            if info != 0 or not np.all(np.isfinite(self._lu)):
+                raise ValueError(
+                    "`w` and `lam` must keep the smoothing problem in floating-point range; "
+                    f"got w in [{np.min(w):.3g}, {np.max(w):.3g}], lam = {lam:.3g} for "
+                    f"spacings in [{np.min(h):.3g}, {np.max(h):.3g}].")
+
+    def blocks(self):
+        """The block factorisation of the saddle-point matrix
+        (:mod:`manifit.engine._blocks`): ``(E, (b, c, q))``; ``0 < lam < inf``."""
+        if self._blocks is None:
+            try:
+                self._blocks = block_factor(self.h, self.w, 1.0 / self.lam)
+            except FloatingPointError:
+                raise ValueError(
+                    "`w` and `lam` must keep the smoothing problem in floating-point range; "
+                    f"got w in [{np.min(self.w):.3g}, {np.max(self.w):.3g}], lam = "
+                    f"{self.lam:.3g}.") from None
+        return self._blocks
 
     # ------------------------------------------------------------------ factors
     @property
@@ -184,77 +246,82 @@ class SplineFactor:
         return WindowedWeights(self, tol)
 
     def energy_matrix(self):
-        r"""Dense ``G = Q A^{-1} Q^T`` (Reinsch form): the optimal objective of data
-        ``z`` is ``lam z^T G z`` for ``0 < lam < inf`` (``G = W (I - S) / lam``),
-        ``z^T G z`` at ``lam = inf`` (the straight-line residual) and the
-        interpolation energy ``z^T Q R^{-1} Q^T z`` at ``lam = 0``.  Computed
-        without cancellation; O(n^2), for small problems.
+        r"""Dense ``G``: the optimal objective of data ``z`` is ``lam z^T G z`` for
+        ``0 < lam < inf`` (``G = W (I - S) / lam = Q Gamma``, with ``Gamma`` the
+        second derivatives of the spline of each unit datum times its weight, from
+        the saddle-point solve), ``z^T G z`` at ``lam = inf`` (the straight-line
+        residual) and the interpolation energy ``z^T Q R^{-1} Q^T z`` at
+        ``lam = 0``.  O(n^2), for small problems.
         """
         if self.n == 1:
             return np.zeros((2, 2))
-        U, kg, _ = self.reinsch_factor()
-        scale = 1.0 if self.lam == 0.0 or np.isinf(self.lam) else kg / self.lam
-        x = cho_solve_banded((U, False), _apply_qt(self.h, np.eye(self.n + 1)),
-                             check_finite=False)
-        G = scale * _apply_q(self.h, x, self.n)
+        lam = self.lam
+        if 0.0 < lam < np.inf:
+            _, gam = self.solve(np.diag(self.w))
+            G = _apply_q(self.h, gam, self.n)
+        elif lam == 0.0:
+            G = _apply_q(self.h, self.second_derivatives(np.eye(self.n + 1)), self.n)
+        else:   # weighted residual of the straight line: W - W X (X^T W X)^-1 X^T W
+            w = self.w
+            tc = self.t - np.average(self.t, weights=w)
+            a, b = w / np.sqrt(np.sum(w)), w * tc / np.sqrt(np.sum(w * tc * tc))
+            G = np.diag(w) - np.outer(a, a) - np.outer(b, b)
         return 0.5 * (G + G.T)
 
     # ------------------------------------------------------------- hat matrix
+    def _hat_parts(self):
+        if self._hat is None:
+            self._hat = hat_parts(self.h, self.w, 1.0 / self.lam, self.blocks())
+        return self._hat
+
     def complement(self):
         """``diag(I - S)`` (zeros at ``lam = 0``), computed without cancellation."""
         if self.n == 1 or self.lam == 0.0:
             return np.zeros(self.n + 1)
         if np.isinf(self.lam):
             return 1.0 - line_leverages(self.t, self.w)
-        U, kg, _ = self.reinsch_factor()
-        return selected_inverse_sandwich(self.h, self.d, U) * kg
+        return self._hat_parts()[1].copy()
 
     def hat_diagonal(self):
         r"""``S_ii``, the diagonal of the hat matrix ``g = S y``, in O(n).
 
-        :math:`S = I - k_g D Q A^{-1} Q^T` (Reinsch form, :meth:`reinsch_factor`);
-        the entries of :math:`A^{-1}` within bandwidth 2 come from its banded
-        Cholesky factor by the recurrence of Hutchinson and de Hoog (1985).  The
-        error grows with ``lam`` as the conditioning of :math:`A` does (about
-        1e-10 absolute at ``lam = 1e8 lam_u``).
+        ``S = Sigma_gg W`` with ``Sigma`` the inverse of the saddle-point matrix,
+        whose entries on the block tridiagonal pattern come from its block
+        :math:`LDL^T` factorisation by the backward recurrence of Takahashi
+        (:mod:`manifit.engine._blocks`).  Absolute error at rounding level for
+        ordinary spacings, weights and ``lam``; about ``eps * h_max / h_min`` for
+        nearly coincident times.
         """
         if self.n == 1 or self.lam == 0.0:
             return np.ones(self.n + 1)
         if np.isinf(self.lam):
             return line_leverages(self.t, self.w)
-        return 1.0 - self.complement()
-
-    def _i_minus_s(self, z):
-        """(I - S) z = kg D Q A^-1 Q^T z for z of shape (N, K)."""
-        U, kg, _ = self.reinsch_factor()
-        x = cho_solve_banded((U, False), _apply_qt(self.h, z), check_finite=False)
-        return kg * self.d[:, None] * _apply_q(self.h, x, self.n)
+        return self._hat_parts()[0].copy()
 
     def residual_parts(self, y):
         """``(r, c)``: residuals ``y - S y`` (shape (N, K)) and ``diag(I - S)``.
 
         At ``lam = 0`` both vanish and their limits ``r/lam``, ``c/lam`` are
-        returned instead (the criteria are ratios of degree 0).  Above 1e3 lam_u
-        the residual gets one step of iterative refinement on
-        ``(W + lam K) g = W y`` (relative error of ``sum(r**2)`` 1e-9 -> 5e-13 at
-        ``lam = 1e8 lam_u``).
+        returned instead (the criteria are ratios of degree 0).  For
+        ``0 < lam < inf`` the residual is ``W^{-1} Q eta`` from the refined
+        saddle-point solve (no cancellation against ``y``).
         """
         lam = self.lam
-        if np.isinf(lam):
+        y = np.asarray(y, dtype=float)
+        if np.isinf(lam) or self.n == 1:
+            if self.n == 1:
+                return np.zeros_like(y), np.zeros(2)
             r = y - _line_fit(self.t, y, self.w)[0]
             return r, 1.0 - line_leverages(self.t, self.w)
-        U, kg, _ = self.reinsch_factor()
-        nu = selected_inverse_sandwich(self.h, self.d, U)
         if lam == 0.0:
+            U = np.zeros((3, self.n - 1))
+            U[1:] = self.r_chol                      # R = U^T U, bandwidth 1
+            nu = selected_inverse_sandwich(self.h, self.d, U)
             x = cho_solve_banded((U, False), _apply_qt(self.h, y), check_finite=False)
             return self.d[:, None] * _apply_q(self.h, x, self.n), nu
-        r = self._i_minus_s(y)
-        if lam <= _REFINE_ABOVE * self.unit:   # error without refinement <= 1e-13 here
-            return r, nu * kg
-        kgv = _apply_q(self.h, cho_solve_banded((self.r_chol, False), _apply_qt(self.h, y - r),
-                                                check_finite=False), self.n)
-        z = self.d[:, None] * (self.w[:, None] * r - lam * kgv)
-        return r - (z - self._i_minus_s(z)), nu * kg
+        _, gam = self.solve(y)
+        r = self.d[:, None] * _apply_q(self.h, gam * lam, self.n)
+        return r, self.complement()
 
 
 # ------------------------------------------------------------- module helpers

@@ -93,7 +93,17 @@ class WindowedWeights:
         h = factor.h
         self.h, self.n = h, len(h)
         self.d = factor.d
-        self._u, self.kg, self.kgam = factor.reinsch_factor()
+        # 0 < lam < inf: the block factorisation of the saddle-point matrix
+        # (manifit.engine._blocks); lam = 0: the Cholesky factor of R (well
+        # conditioned); lam = inf: closed form.
+        self._blocks = None
+        if 0.0 < lam < np.inf:
+            E, bcq = factor.blocks()
+            from ._blocks import _couplings
+
+            self._blocks = (E, _couplings(E, bcq))
+        elif lam == 0.0:
+            self._u, self.kg, self.kgam = factor.reinsch_factor()
         # Half-width needed for tol = 1e-15: about 27 knots for interpolation (decay
         # 2 - sqrt 3 per knot) and about 47 equivalent-kernel lengths
         # (lam / mean(w))^(1/4) for smoothing; 15 % margin, doubled where too small.
@@ -172,12 +182,72 @@ class WindowedWeights:
         band = w / np.sum(w) + (tau - tbar)[:, None] * (tc * w / S)
         return np.zeros(len(r), dtype=int), band
 
+    def _block_rows(self, r):
+        """Rows `r` of W from the block factorisation: ``W_r = w * (K^{-1} l_r)_g``,
+        by block forward and backward substitution on a window of knots."""
+        n, lam = self.n, self.lam
+        E, P = self._blocks
+        c_idx, c_coef, e_idx, e_coef = _row_terms(self.h, r)
+        c_idx = np.where(c_coef != 0, c_idx, c_idx[:, :1])     # unused slots: own knot
+        e_idx = np.where(e_coef != 0, e_idx, c_idx[:, :1])
+        sk = np.minimum(c_idx.min(1), e_idx.min(1))
+        N = len(r)
+        todo = np.arange(N)
+        width = self.width
+        lo = np.zeros(N, dtype=int)
+        out = {}
+        ar = np.arange(N)
+        while len(todo):
+            L = 2 * width + 3
+            kn = (sk[todo] - width)[:, None] + np.arange(L)        # (m, L) window knots
+            inside = (kn >= 0) & (kn <= n)
+            kc = np.clip(kn, 0, n)
+            Ew = np.where(inside[..., None], E[kc], 0.0)             # (m, L, 3)
+            Pw = np.where(((kn >= 0) & (kn <= n - 1))[..., None, None],
+                          P[np.clip(kn, 0, n - 1)], 0.0)             # (m, L, 2, 2)
+            m = len(todo)
+            ell = np.zeros((m, L, 2))
+            am = ar[:m]
+            for a in range(2):
+                ell[am, c_idx[todo, a] - kn[:, 0], 0] += c_coef[todo, a]
+                ell[am, e_idx[todo, a] - kn[:, 0], 1] += e_coef[todo, a] / lam
+            u = ell.copy()
+            for k in range(1, L):       # forward: exactly zero before the support
+                p, v = Pw[:, k - 1], u[:, k - 1]
+                u[:, k, 0] -= p[:, 0, 0] * v[:, 0] + p[:, 1, 0] * v[:, 1]
+                u[:, k, 1] -= p[:, 0, 1] * v[:, 0] + p[:, 1, 1] * v[:, 1]
+            v = np.stack([Ew[..., 0] * u[..., 0] + Ew[..., 1] * u[..., 1],
+                          Ew[..., 1] * u[..., 0] + Ew[..., 2] * u[..., 1]], -1)
+            z = v
+            for k in range(L - 2, -1, -1):   # backward; zero beyond the window
+                p, nx = Pw[:, k], z[:, k + 1]
+                z[:, k, 0] -= p[:, 0, 0] * nx[:, 0] + p[:, 0, 1] * nx[:, 1]
+                z[:, k, 1] -= p[:, 1, 0] * nx[:, 0] + p[:, 1, 1] * nx[:, 1]
+            band = np.where(inside, self.w[kc] * z[..., 0], 0.0)
+            edge = np.maximum(np.abs(band[:, :2]).max(1), np.abs(band[:, -2:]).max(1))
+            ok = edge <= 0.01 * self.tol * np.maximum(np.abs(band).max(1), 1e-300)
+            if L >= n + 3:
+                ok[:] = True
+            idx = todo[ok]
+            if len(idx):
+                out[width] = (idx, band[ok])
+                lo[idx] = kn[ok, 0]
+            todo = todo[~ok]
+            width *= 2
+        B = max(b.shape[1] for _, b in out.values())
+        band = np.zeros((N, B))
+        for idx, b in out.values():
+            band[idx, :b.shape[1]] = b
+        return lo, band
+
     def rows(self, r):
         """Rows `r` of W: ``(lo, band)`` with ``W[r[k], lo[k] + p] = band[k, p]``
-        (band of width ``2 * width + 8``, zero outside the data)."""
+        (zero outside the data)."""
         r = np.asarray(r)
         if np.isinf(self.lam):
             return self._line_rows(r)
+        if self._blocks is not None:
+            return self._block_rows(r)
         n, h = self.n, self.h
         c_idx, c_coef, e_idx, e_coef = _row_terms(h, r)
         s_knot = c_idx[:, 0] - 2

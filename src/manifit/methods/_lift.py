@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._warnings import AccuracyWarning, CutLocusWarning
+from .._warnings import CutLocusWarning
 from .._warnings import warn as _warn
 from ..engine import SplineFactor, reference_blocks
 from ..manifolds import Euclidean
@@ -140,12 +140,6 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
         good = ww.worthwhile and np.isfinite(lam) and (uneven <= 1e3 or lam == 0)
         if n1 <= dense_max and not good:
             ww = None   # few data, weights that do not decay, or very uneven times: dense
-        elif uneven > 1e5 and 0 < lam < np.inf:
-            _warn(f"`t` is very unevenly spaced (largest / smallest spacing = {uneven:.1e}); "
-                  "the linear-time weights come from the Reinsch normal equations, which lose "
-                  "accuracy there (about 1e-5 relative at 2.5e7).  Merge nearly coincident "
-                  "times or fit fewer than 3000 points at once for full accuracy.",
-                  AccuracyWarning)
     if ww is not None:
         T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids)
     else:

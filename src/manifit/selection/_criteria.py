@@ -180,6 +180,8 @@ class _Criterion:
             if self.euclid:
                 r, c = SplineFactor(self.t, self.w, lam).residual_parts(self.yf)
                 num = float(np.sum(r * r))
+                if lam > 0 and num <= self.zero:   # data the fit reproduces to rounding
+                    num = 0.0
             else:
                 if lam == 0.0:
                     return np.nan
@@ -190,6 +192,8 @@ class _Criterion:
         if self.criterion == "loo":
             if self.spline:
                 r, c = SplineFactor(self.t, self.w, lam).residual_parts(self.yf)
+                if lam > 0 and float(np.sum(r * r)) <= self.zero:
+                    return 0.0
                 return float(np.mean(np.sum(r * r, axis=1) / c ** 2)) if np.all(c > 0) else np.nan
             if N <= _LOO_EXACT_MAX:
                 return self._heldout(lam, [np.array([i]) for i in range(N)])
