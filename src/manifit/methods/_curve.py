@@ -21,6 +21,13 @@ __all__ = ["ManifoldCurve"]
 _FD_STEP = {1: 1e-3, 2: 5e-3}
 # Evaluation is done in blocks of this many scalar entries to bound memory.
 _BLOCK = 1 << 21
+# Methods whose segments are cubic polynomials on a Euclidean manifold (the
+# smoothing spline itself): exact derivatives from four values per segment.
+_CUBIC_ON_FLAT = ("blend", "unrolled", "bezier", "bezier-midpoint", "tangent")
+# d^nu/dtau^nu of the Lagrange basis on tau = 0, 1/3, 2/3, 1, as power-basis
+# coefficients: row j is the polynomial of node j.
+_NODES = np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
+_LAGRANGE = np.linalg.inv(np.vander(_NODES, 4, increasing=True)).T   # (node, power)
 
 
 def _smoothstep(tau):
@@ -132,10 +139,13 @@ class ManifoldCurve(RigidMotionMixin):
             0: points on the manifold; 1: the velocity ``dB/ds`` as a tangent
             vector at ``B(s)``; 2: the covariant acceleration ``D^2 B/ds^2`` at
             ``B(s)``.
-        extrapolate : bool, optional
+        extrapolate : bool or "geodesic", optional
             If True, times outside ``[t[0], t[-1]]`` are evaluated by extending the
-            first or last segment's formula.  If False or None (default), they
-            raise a ``ValueError``.
+            first or last segment's formula.  ``"geodesic"``: by the geodesic
+            leaving the end point with the end velocity, the natural spline's
+            own extension (zero acceleration beyond the ends; a straight line on
+            Euclidean data, as the natural smoothing spline of SciPy).  If False
+            or None (default), they raise a ``ValueError``.
 
         Returns
         -------
@@ -143,7 +153,12 @@ class ManifoldCurve(RigidMotionMixin):
 
         Notes
         -----
-        Derivatives are computed within the segment that contains ``s`` (its
+        On a Euclidean manifold the segments of the methods ``"blend"``,
+        ``"unrolled"``, ``"bezier"``, ``"bezier-midpoint"`` and ``"tangent"`` are
+        cubic polynomials and their derivatives are exact (from the segment's
+        values at ``tau = 0, 1/3, 2/3, 1``; rounding about ``eps * |B| / h**nu``,
+        as for the coefficients of a B-spline).  Otherwise derivatives are
+        computed within the segment that contains ``s`` (its
         formula is smooth, so the stencil never straddles a knot), in normal
         coordinates at ``B(s)``: with ``u_j = log_{B(s)}(B(s + j delta))``, the
         velocity is the fourth-order central difference
@@ -155,22 +170,92 @@ class ManifoldCurve(RigidMotionMixin):
         """
         if isinstance(nu, (bool, np.bool_)) or nu not in (0, 1, 2):
             raise ValueError(f"`nu` must be 0, 1 or 2; got nu = {nu!r}.")
-        if extrapolate is not None and not isinstance(extrapolate, (bool, np.bool_)):
-            raise TypeError(f"`extrapolate` must be a bool or None; got {type(extrapolate).__name__}.")
+        geodesic = isinstance(extrapolate, str) and extrapolate == "geodesic"
+        if not geodesic and extrapolate is not None and not isinstance(extrapolate,
+                                                                       (bool, np.bool_)):
+            raise TypeError("`extrapolate` must be a bool, None or 'geodesic'; got "
+                            f"{extrapolate!r}.")
         shape, k, tau = self._locate(s, bool(extrapolate))
         m = k.size
         per = max(1, int(np.prod(self._batch_shape + tuple(self._manifold.point_shape))))
         block = max(1, _BLOCK // (per * (1 if nu == 0 else 5)))
         out = np.empty((m,) + self._batch_shape + tuple(self._manifold.point_shape))
-        for a in range(0, m, block):
-            sl = slice(a, a + block)
-            out[sl] = self._eval_derivative(k[sl], tau[sl], nu)
+        outside = ((tau < 0) | (tau > 1)) if geodesic else np.zeros(m, dtype=bool)
+        inside = np.flatnonzero(~outside)
+        with np.errstate(over="ignore", invalid="ignore"):
+            for a in range(0, len(inside), block):
+                sl = inside[a:a + block]
+                out[sl] = self._eval_derivative(k[sl], tau[sl], nu)
+            if outside.any():
+                out[outside] = self._geodesic_extension(k[outside], tau[outside], nu)
+        bad = ~np.isfinite(out.reshape(m, -1)).all(axis=1)
+        if bad.any():
+            flat = (self._t[k] + tau * self._h[k])
+            first = flat[bad][:3]
+            raise ValueError(
+                f"the curve leaves floating-point range at {int(bad.sum())} of the "
+                f"evaluation times (first: s = {', '.join(f'{x:.6g}' for x in first)}): "
+                f"the exponential of {self._manifold!r} overflows there (far extrapolation "
+                "on a manifold of negative curvature, or a tangent-space spline that "
+                "overshoots between nearly coincident or noisy data); evaluate closer to "
+                "the data, use extrapolate='geodesic', or smooth more (larger `lam`).")
         return out.reshape(shape + out.shape[1:])
+
+    def _geodesic_extension(self, k, tau, nu):
+        """The geodesic leaving the nearer end with the end velocity."""
+        M = self._manifold
+        n = self.n_segments
+        right = tau > 1
+        kk = np.where(right, n - 1, 0)
+        te = np.where(right, 1.0, 0.0)
+        p = self._eval(kk, te)
+        v = self._eval_derivative(kk, te, 1)
+        ds = (self._t[k] + tau * self._h[k]) - np.where(right, self._t[-1], self._t[0])
+        shp = (len(k),) + (1,) * (p.ndim - 1)
+        x = M.exp(p, ds.reshape(shp) * v)
+        if nu == 0:
+            return x
+        if nu == 2:
+            return np.zeros_like(x)
+        # Velocity: along a geodesic, log_x(exp_p((ds + d) v)) = d * (v transported to x)
+        # for |d v| below the injectivity radius; central in d to cancel rounding.
+        speed = np.sqrt(np.maximum(np.asarray(M.inner(p, v, v), dtype=float), 0.0))
+        speed = speed.reshape(len(k), -1).max(axis=1)
+        d = np.where(speed > 0, 0.05 / np.maximum(speed, 1e-300), 1.0).reshape(shp)
+        up = M.log(x, M.exp(p, (ds.reshape(shp) + d) * v))
+        dn = M.log(x, M.exp(p, (ds.reshape(shp) - d) * v))
+        return (up - dn) / (2.0 * d)
 
     def _eval_derivative(self, k, tau, nu):
         if nu == 0:
             return self._eval(k, tau)
+        from ..manifolds import Euclidean
+
+        if self.method in _CUBIC_ON_FLAT and isinstance(self._manifold, Euclidean):
+            return self._cubic_derivative(k, tau, nu)
         return self._fd_derivative(k, tau, nu)
+
+    def _cubic_derivative(self, k, tau, nu):
+        """Exact derivative of a cubic segment from its values at the four nodes
+        (for ``"tangent"``: of its tangent-space polynomial, which carries no
+        offset of the data)."""
+        m = len(k)
+        ctrl = self.__dict__.get("_ctrl") if self.method == "tangent" else None
+        if ctrl is not None:
+            from ..engine import bezier_eval
+
+            vals = bezier_eval(ctrl, np.repeat(k, 4), np.tile(_NODES, m))
+        else:
+            vals = self._eval(np.repeat(k, 4), np.tile(_NODES, m))
+        vals = vals.reshape((m, 4) + vals.shape[1:])
+        one = np.ones_like(tau)
+        if nu == 1:
+            powers = np.stack([0 * one, one, 2.0 * tau, 3.0 * tau * tau], -1)
+        else:
+            powers = np.stack([0 * one, 0 * one, 2.0 * one, 6.0 * tau], -1)
+        wts = powers @ _LAGRANGE.T                                   # (m, 4)
+        h = self._h[k].reshape((m,) + (1,) * (vals.ndim - 2))
+        return np.einsum("mj,mj...->m...", wts, vals) / h ** nu
 
     def _fd_derivative(self, k, tau, nu):
         M = self._manifold
