@@ -371,8 +371,6 @@ def test_not_a_curve():
         manifit.translation(spl, 0.5)
 
 
-@pytest.mark.xfail(strict=True, reason="the cut-locus check compares the whole SE3 log "
-                   "(translation included) with the SO(3) injectivity radius")
 def test_long_translations_do_not_warn():
     import warnings
 

@@ -77,6 +77,9 @@ def check_data(M, y, n, name="y"):
         idx = _first_bad(~on)
         raise ValueError(f"`{name}` must lie on {M!r} (to within {ON_MANIFOLD_ATOL:g}); "
                          f"{name}{_fmt_index(idx)} does not.")
+    align = getattr(M, "sign_continuous", None)    # q ~ -q: representatives along t
+    if align is not None:
+        y = align(y)
     return y
 
 

@@ -174,3 +174,21 @@ class Product(Manifold):
     def injectivity_radius(self, p):
         r = self._map(lambda f, a: np.asarray(f.injectivity_radius(a), dtype=float), p)
         return np.minimum.reduce(r) if len(r) > 1 else r[0]
+
+    def cut_locus_ratio(self, p, v):
+        """Largest, over the factors, of each factor's ``|v_i| / r_i(p_i)``: how
+        close ``exp_p(v)`` is to the cut locus (which, on a product, is reached
+        when one factor reaches its own; a long Euclidean factor never does).
+        Shapes as :meth:`norm`; 0 where every factor's radius is infinite."""
+        return np.maximum.reduce(self._map(_factor_ratio, p, v))
+
+
+def _factor_ratio(M, p, v):
+    """``|v| / injectivity_radius(p)`` on `M` (per factor on products)."""
+    own = getattr(M, "cut_locus_ratio", None)
+    if own is not None:
+        return np.asarray(own(p, v), dtype=float)
+    radius = np.asarray(M.injectivity_radius(p), dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.asarray(M.norm(p, v), dtype=float) / radius
+    return np.where(np.isfinite(radius), r, 0.0)

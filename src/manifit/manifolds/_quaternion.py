@@ -180,6 +180,8 @@ class Quaternions(Manifold):
       ``2 atan2(|q - p|, |q + p|)`` after the flip.
     * ``exp`` is the sphere exponential; it returns the representative reached
       by the geodesic (no sign normalisation), so that curves are continuous.
+      The fitting functions first make the data continuous in sign
+      (:meth:`sign_continuous`): fitted curves never jump ``q -> -q``.
     * The injectivity radius is pi/2 (rotation angle pi).  At the cut locus,
       ``<p, q> = 0`` exactly, both representatives are equally near; `q` is kept
       as given, and the log is the sphere log towards it.
@@ -255,3 +257,28 @@ class Quaternions(Manifold):
     def injectivity_radius(self, p):
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[:-1], 0.5 * np.pi)
+
+    @staticmethod
+    def sign_continuous(y):
+        """Representatives of `y` (shape ``(n, ..., 4)``) each nearest the previous
+        one along axis 0: ``y[i]`` is replaced by ``-y[i]`` where the running
+        choice makes ``<y[i-1], y[i]> < 0``.  The same rotations; the fitting
+        functions apply it to the data so that fitted curves are continuous in
+        sign (no jump ``q -> -q`` at a knot).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Quaternions
+        >>> q = np.array([[0., 0., 0., 1.], [0., 0., -0.1, -0.995], [0., 0., 0.2, 0.98]])
+        >>> Quaternions.sign_continuous(q)[:, 3]
+        array([1.   , 0.995, 0.98 ])
+        """
+        y = np.asarray(y, dtype=float)
+        if len(y) < 2:
+            return y
+        dots = np.sum(y[1:] * y[:-1], axis=-1)
+        flips = np.cumprod(np.where(dots < 0, -1.0, 1.0), axis=0)
+        out = y.copy()
+        out[1:] *= flips[..., None]
+        return out

@@ -62,7 +62,8 @@ class SE3(Manifold):
       ``dist^2 = dist_SO3(R1, R2)^2 + |t2 - t1|^2``.
     * The rotation block uses SO(3)'s Rodrigues formula and quaternion-based
       logarithm, including its cut-locus choice at rotation angle pi.
-    * The injectivity radius is that of SO(3), ``sqrt(2) pi``.
+    * The injectivity radius is that of SO(3), ``sqrt(2) pi``; the cut-locus check
+      (:meth:`cut_locus_ratio`) measures the rotation block only.
     * The bottom row of every output is exactly ``(0, 0, 0, 1)`` for points and
       ``0`` for tangent vectors; ``log(P, P)`` is exactly zero.
 
@@ -151,6 +152,12 @@ class SE3(Manifold):
     def injectivity_radius(self, p):
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[:-2], np.sqrt(2.0) * np.pi)
+
+    def cut_locus_ratio(self, p, v):
+        """``|Omega|_F / (sqrt(2) pi)``: only the rotation block of a tangent vector
+        can reach the cut locus (the translation is Euclidean)."""
+        v = np.asarray(v, dtype=float)
+        return np.sqrt(np.sum(v[..., :3, :3] ** 2, axis=(-2, -1))) / (np.sqrt(2.0) * np.pi)
 
     # ------------------------------------------------------------ conversions
     @staticmethod

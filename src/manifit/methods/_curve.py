@@ -173,7 +173,7 @@ class ManifoldCurve(RigidMotionMixin):
         geodesic = isinstance(extrapolate, str) and extrapolate == "geodesic"
         if not geodesic and extrapolate is not None and not isinstance(extrapolate,
                                                                        (bool, np.bool_)):
-            raise TypeError("`extrapolate` must be a bool, None or 'geodesic'; got "
+            raise TypeError("`extrapolate` must be a bool or None (or 'geodesic'); got "
                             f"{extrapolate!r}.")
         shape, k, tau = self._locate(s, bool(extrapolate))
         m = k.size

@@ -54,6 +54,9 @@ class CutLocusCheck:
         radius = np.asarray(self.M.injectivity_radius(refs))
         if not np.any(np.isfinite(radius)):
             return None
+        own = getattr(self.M, "cut_locus_ratio", None)   # per factor (products, SE3)
+        if own is not None:
+            return np.asarray(own(refs[:, None], logs), dtype=float)
         return np.asarray(self.M.norm(refs[:, None], logs)) / radius[:, None]
 
     def add(self, ratio, relevant, ref_ids, data_ids):

@@ -54,12 +54,19 @@ _TWO_PI = 2.0 * np.pi
 # data are searched within +-_K1_WINDOW of the nearest-neighbour unwrapping.
 _EXACT_MAX_POINTS = 25
 _K1_WINDOW = 5
+# The exact search visits at most this many nodes (a documented cap, with a warning).
+_MAX_NODES = 200_000
 
 
-def _quadratic_form(t, w, lam):
+def _quadratic_form(t, w, lam, scale=None):
     """Dense G with J(z) proportional to z^T G z (see the module docstring): the
-    engine's :meth:`~manifit.engine.SplineFactor.energy_matrix`."""
-    return SplineFactor(t, w, lam).energy_matrix()
+    engine's :meth:`~manifit.engine.SplineFactor.energy_matrix`, divided by
+    `scale` (default: its largest entry), so that the search's tolerances are
+    relative and the same for ``(a t, a**3 lam)`` as for ``(t, lam)``."""
+    G = SplineFactor(t, w, lam).energy_matrix()
+    if scale is None:
+        scale = float(np.max(np.abs(G)))
+    return G / scale if scale > 0 else G
 
 
 def _energy(G, z):
@@ -80,7 +87,7 @@ def _continuations(theta, t):
             zj1 = theta[j - 1] + _TWO_PI * k[j - 1]
             zj2 = theta[j - 2] + _TWO_PI * k[j - 2]
             pred = zj1 + (zj1 - zj2) * h[j - 1] / h[j - 2]
-            k[j] = int(np.round((pred - theta[j]) / _TWO_PI))
+            k[j] = int(np.round(np.clip((pred - theta[j]) / _TWO_PI, -1e9, 1e9)))
         cands.append(k)
     return base, cands
 
@@ -121,12 +128,19 @@ def _branch_and_bound(theta, t, w, lam, k1_choices, incumbent):
     ``k_j``: the integers around its minimiser are tried outward until the bound
     exceeds the incumbent."""
     n1 = len(theta)
-    forms = [None, None] + [_quadratic_form(t[:j + 1], w[:j + 1], lam) for j in range(2, n1)]
+    scale = float(np.max(np.abs(SplineFactor(t, w, lam).energy_matrix())))
+    scale = scale if scale > 0 else 1.0
+    forms = [None, None] + [_quadratic_form(t[:j + 1], w[:j + 1], lam, scale)
+                            for j in range(2, n1)]
     best = [incumbent[1]]
     tol = lambda: 1e-9 * max(abs(best[0]), 1e-300) + 1e-12  # noqa: E731
     leaves = [incumbent]
+    nodes = [0]
 
     def dfs(j, k, z):
+        nodes[0] += 1
+        if nodes[0] > _MAX_NODES:
+            return
         if j == n1:
             e = _energy(forms[-1], z) if n1 > 2 else 0.0
             if e <= best[0] + tol():
@@ -142,11 +156,18 @@ def _branch_and_bound(theta, t, w, lam, k1_choices, incumbent):
         a = G[j, j]
         b = G[j, :j] @ z[:j]
         c = z[:j] @ G[:j, :j] @ z[:j]
+        if not a > 1e-12 * max(1.0, abs(c)):
+            # J does not see k_j (a datum of negligible weight): the turn nearest
+            # the previous lifted angle
+            k[j] = int(np.round((z[j - 1] - theta[j]) / _TWO_PI))
+            z[j] = theta[j] + _TWO_PI * k[j]
+            dfs(j + 1, k, z)
+            return
         centre = (-b / a - theta[j]) / _TWO_PI
-        base = int(np.floor(centre))
+        base = int(np.floor(np.clip(centre, -1e6, 1e6)))
         for direction, start in ((1, base + 1), (-1, base)):
             kj = start
-            while True:
+            while nodes[0] <= _MAX_NODES:
                 zj = theta[j] + _TWO_PI * kj
                 e = a * zj * zj + 2.0 * b * zj + c
                 if e > best[0] + tol():
@@ -158,6 +179,13 @@ def _branch_and_bound(theta, t, w, lam, k1_choices, incumbent):
     k = np.zeros(n1, dtype=int)
     z = np.array(theta, dtype=float)
     dfs(1, k, z)
+    if nodes[0] > _MAX_NODES:
+        from .._warnings import AccuracyWarning, warn
+
+        warn(f"the exact search for the lift of the angles stopped after {_MAX_NODES} "
+             "nodes; the best lift found is returned, which may not be the optimum "
+             "(nearly flat objective: very large `lam` or nearly coincident times).",
+             AccuracyWarning)
     return leaves, best[0]
 
 
