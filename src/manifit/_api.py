@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
+from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, check_data, check_lam,
                           check_times, check_weights, coerce_data)
 from .manifolds import as_manifold
 from .methods import METHODS, check_method, get_fitter
@@ -169,12 +169,12 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
                              f"cross-validation (`lam=None`); got {len(t)}.  Pass `lam`.")
         k = _check_k(k, len(t)) if criterion == "kfold" else k
         chosen, grid, scores = _select_lam(M, t, y, w, method, criterion, k)
-        curve = get_fitter(method)(M, t, y, w, float(chosen), tol)
+        curve = _fit_checked(get_fitter(method), M, t, y, w, float(chosen), tol)
         curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
         curve._lam_criterion = criterion
         return _stamp_time_origin(curve, origin)
     lam = check_lam(lam)
-    return _stamp_time_origin(get_fitter(method)(M, t, y, w, lam, tol), origin)
+    return _stamp_time_origin(_fit_checked(get_fitter(method), M, t, y, w, lam, tol), origin)
 
 
 def _check_tol(tol):

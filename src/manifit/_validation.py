@@ -206,3 +206,22 @@ def _coerce_pose_data(M, y):
     if isinstance(y[0], Rotation) or np.ndim(y[0]) >= 2 and np.shape(y[0])[-2:] == (3, 3):
         return SE3.from_rotation_translation(*y)
     return y
+
+
+def _fit_checked(fitter, M, t, y, w, lam, tol):
+    """Run `fitter` and make sure the curve it returns is finite: where the
+    exponential or a lift overflows (interpolating distinct data at nearly
+    coincident times on a manifold of negative curvature, ...), a clear
+    ``ValueError`` instead of numpy warnings and a curve of NaN."""
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        curve = fitter(M, t, y, w, lam, tol)
+    for key, val in curve.__dict__.items():
+        if isinstance(val, np.ndarray) and val.dtype.kind == "f" and not np.all(np.isfinite(val)):
+            h = np.diff(t)
+            i = int(np.argmin(h)) if len(h) else 0
+            raise ValueError(
+                f"`y` and `t` must give a fit in floating-point range; the fitted curve on {M!r} "
+                f"overflows (lam = {lam:g}; the closest times are t[{i}] = {t[i]!r} and "
+                f"t[{i + 1}] = {t[min(i + 1, len(t) - 1)]!r}): distinct data at nearly "
+                "coincident times need smoothing (a larger `lam`) or merging.")
+    return curve
