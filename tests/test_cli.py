@@ -47,11 +47,11 @@ def test_fit_eval_round_trip(rot_csv, tmp_path, capsys):
     curve = load(curve_path)
     s = np.linspace(0, 9, 37)
     assert np.array_equal(curve(s), ref(s))
-    # eval to stdout: exact numbers (%.17g), header, time column
+    # eval to stdout: exact numbers (repr), the input's column names, time column
     code, out, err = _run(["eval", curve_path, "--at", "0:9:0.25"], capsys)
     assert code == 0
     lines = out.splitlines()
-    assert lines[0] == "t," + ",".join(f"x{i}_{j}" for i in range(3) for j in range(3))
+    assert lines[0] == "time," + ",".join(f"c{j}" for j in range(9))
     table = np.loadtxt(lines[1:], delimiter=",")
     assert table.shape == (37, 10)
     assert np.array_equal(table[:, 0], 0.25 * np.arange(37))
@@ -63,7 +63,7 @@ def test_fit_eval_round_trip(rot_csv, tmp_path, capsys):
                          tmp_path / "v.csv"], capsys)
     assert code == 0 and "wrote 3 velocities" in out
     v = np.loadtxt(tmp_path / "v.csv", delimiter=",", skiprows=1)
-    assert open(tmp_path / "v.csv").readline().startswith("t,v0_0,")
+    assert open(tmp_path / "v.csv").readline().startswith("time,c0_dot,c1_dot,")
     assert np.array_equal(v[:, 1:].reshape(-1, 3, 3), ref([0.5, 1.25, 8.0], nu=1))
     # the eval output is itself valid input for fit
     code, _, _ = _run(["eval", curve_path, "--at", "0,1,2,3", "-o", tmp_path / "res.csv"],
@@ -122,8 +122,7 @@ HEADER = "t,x,y,z\n"
 
 @pytest.mark.parametrize("case, expect", [
     ("letters", "bad.csv, row 3, column 3: 'abc' is not a number"),
-    ("columns", "bad.csv, row 3: expected 4 columns (time, then 3 coordinates of sphere:2), "
-                "got 3"),
+    ("columns", "bad.csv, row 3: expected 4 columns (t, x, y, z), got 3"),
     ("order", "bad.csv, row 4, column 1: time 1.0 is not after the previous time 1.0"),
     ("offsphere", "bad.csv, row 3, columns 2-4: the point is not on sphere:2"),
     ("nan", "bad.csv, row 2, column 2: 'nan' is not a finite number"),

@@ -8,7 +8,6 @@ ends with one line on stderr naming the file, row and column, and exit status
 from __future__ import annotations
 
 import argparse
-import io
 import math
 import os
 import sys
@@ -16,113 +15,12 @@ import sys
 __all__ = ["main"]
 
 from .datafiles import (_NUMPY_ERRORS, InputError, _coord_names, _parse_number,  # noqa: E402,F401
-                        _read_csv_table, _regular_input, read_data)
+                        _read_csv_table, _regular_input)
 
 
 #: Largest estimated output of ``manifit eval`` without ``--force`` (bytes).
 MAX_OUTPUT_BYTES = 1 << 30
-#: Times evaluated and written per chunk by ``manifit eval``.
-_CHUNK = 65536
-
-
-def _parse_times(arg):
-    """`--at`: 'start:stop:step', a comma list, or a file of times (first column)."""
-    import numpy as np
-
-    if os.path.exists(arg) or arg.lower().endswith((".csv", ".txt", ".npy", ".tsv")):
-        if not os.path.exists(arg):
-            raise InputError(f"--at {arg}: no such file")
-        _regular_input(arg, "times file")
-        if arg.lower().endswith(".npy"):
-            try:
-                a = np.load(arg, allow_pickle=False)
-            except _NUMPY_ERRORS as exc:
-                raise InputError(f"{arg}: not a readable .npy file ({exc})") from None
-            if not isinstance(a, np.ndarray) or a.dtype.kind not in "biuf":
-                raise InputError(f"{arg}: the times must be real numbers")
-            a = np.asarray(a, dtype=float).ravel()
-            if not np.all(np.isfinite(a)):
-                j = int(np.argmax(~np.isfinite(a)))
-                raise InputError(f"{arg}: time number {j + 1} is not finite ({a[j]!r})")
-            return _Times(a)
-        rows, _ = _read_csv_table(arg)
-        if not rows:
-            raise InputError(f"{arg}: no times")
-        return _Times(np.array([r[0] for r in rows]))
-    if ":" in arg:
-        parts = arg.split(":")
-        if len(parts) != 3:
-            raise InputError(f"--at {arg!r}: expected start:stop:step, e.g. 0:10:0.01")
-        a, b, h = (_parse_number(p, f"--at {arg!r}") for p in parts)
-        if h <= 0:
-            raise InputError(f"--at {arg!r}: the step must be > 0, got {h!r}")
-        if b < a:
-            raise InputError(f"--at {arg!r}: stop {b!r} is before start {a!r}")
-        with np.errstate(over="ignore"):
-            count = math.floor((b - a) / h * (1 + 1e-12) + 1e-9) + 1 \
-                if math.isfinite((b - a) / h) else math.inf
-        if not count < 2 ** 53:
-            raise InputError(f"--at {arg!r}: too many times ({(b - a) / h:.3g} steps)")
-        return _Times(None, a, h, int(count))
-    return _Times(np.array([_parse_number(p, f"--at {arg!r}")
-                            for p in arg.split(",") if p.strip()]))
-
-
-class _Times:
-    """Evaluation times, given as an array or as ``start + step * arange(count)``,
-    produced in chunks so that a long range is never held in memory."""
-
-    def __init__(self, values=None, start=0.0, step=1.0, count=0):
-        self.values, self.start, self.step = values, start, step
-        self.size = len(values) if values is not None else count
-
-    def chunks(self, size=_CHUNK):
-        import numpy as np
-
-        for i in range(0, self.size, size):
-            j = min(i + size, self.size)
-            if self.values is not None:
-                yield self.values[i:j]
-            else:
-                yield self.start + self.step * np.arange(i, j, dtype=float)
-
-    def bounds(self):
-        """(index, value) of the smallest and of the largest time."""
-        import numpy as np
-
-        if self.values is not None:
-            i, j = int(np.argmin(self.values)), int(np.argmax(self.values))
-            return (i, float(self.values[i])), (j, float(self.values[j]))
-        last = self.size - 1
-        return (0, self.start), (last, self.start + self.step * last)
-
-
-def _write_table(path, header, times, evaluate, inputs=()):
-    """Write the CSV of ``evaluate(chunk)`` for every chunk of `times`, to stdout
-    (`path` None or ``-``) or atomically to `path`; NaN results are refused."""
-    import numpy as np
-
-    from ._files import atomic_write
-
-    def write(f):
-        f.write(",".join(header) + "\n")
-        done = 0
-        for s in times.chunks():
-            values = np.asarray(evaluate(s)).reshape(len(s), -1)
-            bad = ~np.all(np.isfinite(values), axis=1)
-            if bad.any():
-                j = int(np.argmax(bad))
-                raise InputError(f"the curve is not finite at time {float(s[j])!r} (number "
-                                 f"{done + j + 1}); nothing was written")
-            buf = io.StringIO()
-            np.savetxt(buf, np.column_stack([s, values]), fmt="%.17g", delimiter=",")
-            f.write(buf.getvalue())
-            done += len(s)
-
-    if path is None or path == "-":
-        write(sys.stdout)
-    else:
-        atomic_write(path, write, binary=False, name="-o", inputs=inputs)
+from .tables import _CHUNK, _parse_times, _Times, _write_table  # noqa: E402,F401
 
 
 # ------------------------------------------------------------------ commands
@@ -141,20 +39,53 @@ def _cmd_reproduce(args):
     return 0
 
 
+def _manifold(args):
+    from .specs import manifold_from_spec, spec_of
+
+    text = args.manifold
+    if text is None:
+        if getattr(args, "format", "csv") == "csv":
+            raise InputError("--manifold is required (e.g. -m so3); see manifit fit --help")
+        text = "se3"
+    try:
+        M = manifold_from_spec(text)
+    except ValueError as exc:
+        raise InputError(f"--manifold {text!r}: {exc}") from None
+    spec = spec_of(M)
+    if getattr(args, "format", "csv") != "csv" and spec != "se3":
+        raise InputError(f"--format {args.format}: the poses live on se3, not on {spec}")
+    return M, spec
+
+
+def _read(args, M, spec):
+    """The data set of `args.data`, notes printed on stderr."""
+    from .datafiles import read_data
+
+    if getattr(args, "format", "csv") != "csv":
+        from .formats import read_trajectory
+
+        data = read_trajectory(args.data, args.format, getattr(args, "times", None))
+    else:
+        columns = None
+        if getattr(args, "columns", None):
+            columns = [c for c in args.columns.split(",")]
+        data = read_data(args.data, M, spec, project=args.project, columns=columns)
+    for note in data.notes:
+        print(f"manifit: note: {note}", file=sys.stderr)
+    return data
+
+
 def _cmd_fit(args):
     import numpy as np
 
     from .._api import make_smoothing_spline
+    from .formats import residual_summary
     from .io import curve_bytes, save
-    from .specs import manifold_from_spec, spec_of
 
-    try:
-        M = manifold_from_spec(args.manifold)
-    except ValueError as exc:
-        raise InputError(f"--manifold {args.manifold!r}: {exc}") from None
-    spec = spec_of(M)
-    t, y, where = read_data(args.data, M, spec, project=args.project)
-    out = args.output or os.path.splitext(args.data)[0] + ".npz"
+    M, spec = _manifold(args)
+    data = _read(args, M, spec)
+    t, y, where = data.t, data.y, data.where
+    out = args.output or ("-" if args.data == "-" else os.path.splitext(args.data)[0] + ".npz")
     if out != "-":
         from ._files import check_target
 
@@ -163,6 +94,8 @@ def _cmd_fit(args):
         except ValueError as exc:
             raise InputError(str(exc)) from None
     curve = make_smoothing_spline(M, t, y, lam=args.lam, method=args.method)
+    if data.layout is not None and len(data.layout.to_string()) <= 1000:
+        curve._columns = data.layout.to_string()          # kept in the curve file
     with np.errstate(all="ignore"):
         fitted = np.asarray(curve(t))
     bad = ~np.all(np.isfinite(fitted.reshape(len(t), -1)), axis=1)
@@ -175,11 +108,10 @@ def _cmd_fit(args):
         sys.stdout.buffer.flush()
     else:
         save(curve, out)
-    d = np.asarray(M.dist(fitted, y))
-    i = int(np.argmax(d))
-    print(f"fitted {args.method} curve on {spec} to {len(t)} points, t in [{t[0]:g}, "
-          f"{t[-1]:g}], lam = {curve.lam:g}; largest distance to the data {d[i]:.3g} "
-          f"({where(i)}); wrote {'standard output' if out == '-' else out}",
+    span = (f"{t[0]}, {t[-1]}" if t.dtype.kind == "M" else f"{t[0]:g}, {t[-1]:g}")
+    print(f"fitted {args.method} curve on {spec} to {len(t)} points, t in [{span}], lam = "
+          f"{curve.lam:g}; {residual_summary(M, spec, fitted, y, where)}; wrote "
+          f"{'standard output' if out == '-' else out}",
           file=sys.stderr if out == "-" else sys.stdout)
     return 0
 
@@ -196,12 +128,18 @@ def _cmd_eval(args):
         except ValueError as exc:
             raise InputError(str(exc)) from None
     curve = load(args.curve)
-    s = _parse_times(args.at)
+    spec = spec_of(curve.manifold)
+    if args.format != "csv" and (spec != "se3" or args.nu != 0 or curve.batch_shape):
+        raise InputError(f"--format {args.format}: writes poses of an se3 curve (--nu 0); "
+                         f"this curve is on {spec}" + (f" and --nu is {args.nu}" if args.nu
+                                                        else ""))
+    origin = curve.time_origin
+    s = _parse_times(args.at, origin)
     if s.size == 0:
         raise InputError(f"--at {args.at!r}: no times")
     shape = tuple(curve.batch_shape) + tuple(curve.manifold.point_shape)
     ncols = 1 + math.prod(shape)
-    estimate = s.size * ncols * 24               # '%.17g' values: about 24 bytes each
+    estimate = s.size * ncols * 24               # about 24 bytes a value at most
     if estimate > MAX_OUTPUT_BYTES and not args.force:
         raise InputError(f"--at {args.at!r}: {s.size} times x {ncols} columns would write about "
                          f"{estimate / 2 ** 30:.3g} GiB (limit {MAX_OUTPUT_BYTES / 2 ** 30:g} "
@@ -214,18 +152,45 @@ def _cmd_eval(args):
                 raise InputError(f"--at: time {v!r} (number {j + 1}) is outside the curve's "
                                  f"domain [{lo:g}, {hi:g}]; pass --extrapolate to extend the end "
                                  "segments")
-    header = ["t"] + _coord_names("xva"[args.nu], shape)
+    layout = None
+    text = curve.__dict__.get("_columns")
+    if isinstance(text, str) and not curve.batch_shape:
+        from .columns import Layout
+
+        try:
+            layout = Layout.from_string(text)
+        except ValueError:
+            layout = None
+    if args.format == "tum":
+        header = ["#", "timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"]
+        from .columns import Layout
+        from .formats import TUM_LAYOUT
+
+        layout = Layout(*TUM_LAYOUT)
+    elif args.format == "kitti":
+        from .columns import default_layout
+
+        header, layout = [], default_layout(curve.manifold, spec, 12)
+    elif layout is None:
+        header = ["t"] + _coord_names("xva"[args.nu], shape)
+    else:
+        names = list(layout.names) if args.nu == 0 else layout.derivative_names(args.nu, shape)
+        header = [layout.time_name] + names
 
     def evaluate(chunk):
         import numpy as np
 
         with np.errstate(all="ignore"):
-            return curve(chunk, nu=args.nu, extrapolate=args.extrapolate or None)
+            v = curve(chunk, nu=args.nu, extrapolate=args.extrapolate or None)
+        if layout is not None and (args.nu == 0 or layout.kind == "ambient"):
+            v = layout.table(v) if args.nu == 0 else v.reshape(len(v), -1)[:, layout.slots]
+        return v
 
-    _write_table(args.output, header, s, evaluate, inputs=(args.curve,))
+    _write_table(args.output, header, s, evaluate, inputs=(args.curve,), origin=origin,
+                 fmt=args.format)
     if args.output not in (None, "-"):
         print(f"wrote {s.size} {('points', 'velocities', 'accelerations')[args.nu]} of the "
-              f"{curve.method} curve on {spec_of(curve.manifold)} to {args.output}")
+              f"{curve.method} curve on {spec} to {args.output}")
     return 0
 
 
@@ -243,8 +208,12 @@ def _cmd_plot(args):
     spec = spec_of(curve.manifold)
     data = None
     if args.data:
-        t, y, _ = read_data(args.data, curve.manifold, spec, project=args.project)
-        data = (t, y)
+        ds = _read(args, curve.manifold, spec)
+        t = ds.t
+        if t.dtype.kind == "M":
+            t = (t - (curve.time_origin if curve.time_origin is not None else t[0])) \
+                / __import__("numpy").timedelta64(1, "s")
+        data = (t, ds.y)
     func = plot.components if args.kind == "components" else plot._PICK(curve)
     ax = func(curve, data)
     ax.set_title(f"{curve.method} curve on {spec}, lam = {curve.lam:g}")
@@ -346,33 +315,57 @@ def _parser():
         "fit", help="fit a curve to a data file and save it (.npz)",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Fit a smoothing spline to time-labelled points and save the curve.\n\n"
-                    "DATA: a CSV file with a header line, then one row per data point: the "
-                    "time,\nthen the point's coordinates row-major (a 3x3 rotation: 9 "
-                    "values); or .npy\n(the same table) or .npz (arrays t and y).",
+                    "DATA: a CSV file (or - for standard input): a header naming the columns,\n"
+                    "then one row per data point; commas, tabs or spaces separate the cells.\n"
+                    "Known names select and order the columns: t / time / timestamp; qw qx qy\n"
+                    "qz (or w x y z); x y z; r00 ... r22 (rotation entries); tx ty tz; any\n"
+                    "coordinate by its row-major index (x0_0, m00, c0).  Without a header: the\n"
+                    "time, then the point row-major (a 3x3 rotation: 9 values; se3: the 16\n"
+                    "entries of the 4x4 matrix or the 12 of [R | t]).  Times are seconds or\n"
+                    "ISO-8601 (2024-05-01T12:00:00.5; the curve then counts seconds from the\n"
+                    "first time).  Or .npy (the same table) or .npz (arrays t and y).\n"
+                    "Points within 1e-5 of the manifold (values rounded to 6 decimals) are\n"
+                    "projected onto it, with a note.  --format tum / kitti reads trajectory\n"
+                    "files (se3).",
         epilog=specs + "\n\nmethods (--method):\n" +
         "\n".join(f"  {k:<16} {v}" for k, v in METHODS.items()))
-    f.add_argument("data", help="data file (.csv, .npy, .npz)")
-    f.add_argument("--manifold", "-m", required=True, metavar="SPEC",
-                   help="the manifold, e.g. so3, sphere:2, spd:3 (list below)")
+    f.add_argument("data", help="data file (.csv, .txt, .tsv, .npy, .npz; - : standard input)")
+    f.add_argument("--manifold", "-m", metavar="SPEC",
+                   help="the manifold, e.g. so3, sphere:2, spd:3 (list below); se3 with "
+                        "--format tum/kitti")
     f.add_argument("--lam", type=_lam_arg, default=None,
                    help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates; "
                         "default: chosen by generalized cross-validation)")
     f.add_argument("--method", default="blend", choices=list(METHODS))
+    f.add_argument("--format", default="csv", choices=["csv", "tum", "kitti"],
+                   help="csv (default); tum: t tx ty tz qx qy qz qw; kitti: the 12 entries "
+                        "of [R | t] a line")
+    f.add_argument("--times", metavar="FILE",
+                   help="--format kitti: the times, one a line (KITTI's times.txt)")
+    f.add_argument("--columns", metavar="NAMES",
+                   help="column names, comma separated, in place of the header "
+                        "(e.g. t,qw,qx,qy,qz)")
     f.add_argument("--project", action="store_true",
-                   help="project the points onto the manifold first (rounded CSV values)")
-    f.add_argument("-o", "--output", help="curve file to write (default: DATA with .npz)")
+                   help="project every point onto the manifold first")
+    f.add_argument("-o", "--output", help="curve file to write (default: DATA with .npz; "
+                                          "- : standard output)")
     f.set_defaults(func=_cmd_fit)
 
     e = sub.add_parser("eval", help="evaluate a saved curve; CSV to stdout or -o")
     e.add_argument("curve", help="curve file written by manifit fit")
     e.add_argument("--at", required=True,
                    help="times: start:stop:step (stop included when on the grid), a comma "
-                        "list, or a file (.csv first column, .npy); write --at=-1:1:0.1 "
-                        "when the first time is negative")
+                        "list, or a file (.csv first column, .npy; - : standard input); "
+                        "seconds from the first time, or ISO-8601 times in a list or file "
+                        "for a curve fitted to ISO times; write --at=-1:1:0.1 when the first "
+                        "time is negative")
     e.add_argument("--nu", type=int, default=0, choices=[0, 1, 2],
                    help="0: points, 1: velocities, 2: accelerations (ambient coordinates)")
     e.add_argument("--extrapolate", action="store_true",
                    help="allow times outside the curve's domain")
+    e.add_argument("--format", default="csv", choices=["csv", "tum", "kitti"],
+                   help="csv (default: the columns of the fitted data); tum or kitti for an "
+                        "se3 curve")
     e.add_argument("--force", action="store_true",
                    help=f"write more than {MAX_OUTPUT_BYTES // 2 ** 30} GiB of CSV")
     e.add_argument("-o", "--output", help="CSV file (default: stdout)")
@@ -382,6 +375,7 @@ def _parser():
     g.add_argument("curve", help="curve file written by manifit fit")
     g.add_argument("--data", help="data file to draw with the curve")
     g.add_argument("--project", action="store_true", help="project the data points first")
+    g.add_argument("--columns", metavar="NAMES", help="column names in place of the header")
     g.add_argument("--kind", default="auto", choices=["auto", "components"],
                    help="auto: sphere / circle / frames / ellipses / components by manifold")
     g.add_argument("-o", "--output", help="image file (default: CURVE with .png)")
