@@ -262,7 +262,8 @@ def read_data(path, M, spec, project=False, columns=None):
         ncol = len(header) if header is not None else len(cells[0])
         for r, ln in zip(cells, lines):
             if len(r) != ncol:
-                what = (f"{ncol} columns ({', '.join(h.strip() for h in header)})"
+                what = (f"{ncol} columns ({'--columns ' if columns else ''}"
+                        f"{', '.join(h.strip() for h in header)})"
                         if header is not None else f"{ncol} columns, as row {lines[0]}")
                 raise InputError(f"{name}, row {ln}: expected {what}, got {len(r)}")
         if header is not None:
