@@ -32,7 +32,7 @@ import re
 
 import numpy as np
 
-from .datafiles import InputError
+from ._errors import InputError
 
 __all__ = ["Layout", "layout_from_header", "default_layout", "TIME_NAMES"]
 
@@ -42,6 +42,14 @@ _TRANS = re.compile(r"^(?:t|p|pos|position|trans|translation)[_.]?([xyz])$")
 _RMAT = re.compile(r"^r[_.]?(\d)[_.]?(\d)$")
 _INDEX = re.compile(r"^([a-z]+)[_.]?(\d+(?:_\d+)*)$")
 _XYZW = "xyzw"
+
+
+def _coord_names(prefix, shape):
+    import numpy as np
+
+    if len(shape) == 0:
+        return [prefix]
+    return [prefix + "_".join(map(str, idx)) for idx in np.ndindex(*shape)]
 
 
 def _clean(name):
@@ -138,8 +146,6 @@ class Layout:
         """Column names of the `nu`-th derivative (ambient coordinates)."""
         if self.kind == "ambient":
             return [n + ("_dot", "_ddot")[nu - 1] for n in self.names]
-        from .datafiles import _coord_names
-
         return _coord_names("va"[nu - 1], shape)
 
 
@@ -163,8 +169,6 @@ def default_layout(M, spec, ncols):
                              for j in range(4)], range(12))
     if spec == "quaternions" and ncols == 4:
         return Layout("ambient", ["qx", "qy", "qz", "qw"], range(4))
-    from .datafiles import _coord_names
-
     if ncols != k:
         return None
     return Layout("ambient", _coord_names("x", ps), range(k))

@@ -13,8 +13,8 @@ from typing import NamedTuple
 __all__ = ["InputError", "DataSet", "read_data", "parse_times"]
 
 
-class InputError(ValueError):
-    """Bad input from the user: printed as one line, exit status 2."""
+from ._errors import InputError  # noqa: E402
+from .columns import _NEAR, _coord_names, default_layout, layout_from_header  # noqa: E402,F401
 
 
 def _regular_input(path, what="file"):
@@ -30,14 +30,6 @@ def _regular_input(path, what="file"):
 
 
 # ---------------------------------------------------------------- data files
-def _coord_names(prefix, shape):
-    import numpy as np
-
-    if len(shape) == 0:
-        return [prefix]
-    return [prefix + "_".join(map(str, idx)) for idx in np.ndindex(*shape)]
-
-
 def _parse_number(text, where):
     try:
         v = float(text)
@@ -219,7 +211,6 @@ def read_data(path, M, spec, project=False, columns=None):
     import numpy as np
 
     from .._validation import ON_MANIFOLD_ATOL
-    from .columns import _NEAR, default_layout, layout_from_header
 
     ps = tuple(M.point_shape)
     k = int(np.prod(ps)) if ps else 1
