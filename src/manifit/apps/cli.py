@@ -224,7 +224,7 @@ def _cmd_plot(args):
     import matplotlib.pyplot as plt
 
     try:
-        atomic_write(out, lambda f: ax.figure.savefig(f, format=fmt, dpi=120,
+        atomic_write(out, lambda f: ax.figure.savefig(f, format=fmt, dpi=150,
                                                       bbox_inches="tight"),
                      name="-o", inputs=(args.curve, args.data))
     finally:

@@ -107,7 +107,11 @@ def eval_counts(curve, num=200):
 
 def method_rows(M, t, y, lam, methods, ref=None):
     """Per method: max d(B(t_i), y_i), the paper's acceleration metric, the integral
-    of |B''|^2, exp and log per evaluation, and (with `ref`) max |B - ref|."""
+    of |B''|^2, exp and log per evaluation, and (with `ref`) max |B - ref| (the
+    Euclidean norm, :func:`manifit.apps.measures.max_distance`, as the reproduction
+    reports it)."""
+    from .measures import max_distance
+
     rows = []
     s = np.linspace(t[0], t[-1], 1001)
     for m in methods:
@@ -117,7 +121,7 @@ def method_rows(M, t, y, lam, methods, ref=None):
         row = [m, err, float(acceleration_norm(c, 100)), float(mean_squared_acceleration(c, 4001)),
                f"{ne:g} / {nl:g}"]
         if ref is not None:
-            row.append(float(np.max(np.abs(c(s) - ref(s)))))
+            row.append(max_distance(c, ref, s))
         rows.append(row)
     return rows
 
@@ -127,6 +131,10 @@ _HEAD = ["method", "max d(B(t_i), y_i)", "paper acc. (Sec. 7.1)", "int |B''|^2",
 
 
 # ------------------------------------------------------------------- figures
+#: Resolution of every saved figure (dots per inch).
+DPI = 150
+
+
 def _figure(w=6.4, h=4.8):
     from matplotlib.figure import Figure
 
@@ -134,7 +142,7 @@ def _figure(w=6.4, h=4.8):
 
 
 def _save(fig, path):
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=DPI)
     return path
 
 
@@ -177,6 +185,7 @@ def figure_circle(path):
         plot.circle(c, ax=ax, color=_COLORS[m], linestyle=_STYLES[m], label=PAPER_NAMES[m],
                     linewidth=2.4 if m in ("blend", "unwrap") else 1.5)
     lo, hi = ax.get_ylim()
+    lo, hi = lo - 0.06 * (hi - lo), hi + 0.06 * (hi - lo)     # room for the end markers
     ad = np.degrees(np.arctan2(y[:, 1], y[:, 0]))
     for k in range(int(np.floor((lo - 180) / 360)), int(np.ceil((hi + 180) / 360)) + 1):
         a = ad + 360.0 * k
@@ -185,13 +194,14 @@ def figure_circle(path):
                 label="data (every copy ξ_i + 360 k)" if k == 0 else None, zorder=5)
     ax.set_ylim(lo, hi)
     ax.set_title("Example 4.5, lam = 1e-8: angle ξ(t) of every method")
+    ax.set(xlabel="t", ylabel="angle (degrees)")
     ax.legend(fontsize="small", ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.13))
     ax = fig.add_subplot(1, 2, 2)
     c = make_smoothing_spline(M, t, y, lam=1e-8, method="blend")
     s = np.linspace(0, 4, 801)
     L, R = blend_halves(c, s)
-    for arr, name, st in ((c(s), "B(t) (blend)", "-"), (L, "L(t), in T_{d_i}", "--"),
-                          (R, "R(t), in T_{d_i+1}", ":")):
+    for arr, name, st in ((c(s), "B(t) (blend)", "-"), (L, r"L(t), in $T_{d_i}M$", "--"),
+                          (R, r"R(t), in $T_{d_{i+1}}M$", ":")):
         ax.plot(s, np.degrees(np.unwrap(np.arctan2(arr[:, 1], arr[:, 0]))), st, label=name,
                 linewidth=2)
     a = np.degrees(np.unwrap(np.arctan2(c(s)[:, 1], c(s)[:, 0])))
@@ -205,14 +215,16 @@ def figure_circle(path):
 
 
 def figure_plane(path):
-    """Fig. 13: R^2 curves and speeds of the six methods against SciPy's spline."""
+    """Fig. 13: R^2 curves and speeds of the six methods against SciPy's spline, with
+    marks at t = k/2 where every method meets SciPy's spline."""
     from scipy.interpolate import make_smoothing_spline as scipy_spline
 
     t, y = plane_example()
     lam = 0.01
     ref = scipy_spline(t, y, lam=lam)
     s = np.linspace(t[0], t[-1], 801)
-    fig = _figure(12.0, 4.6)
+    half = np.arange(t[0], t[-1] + 1e-9, 0.5)
+    fig = _figure(9.6, 4.4)
     ax1, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     for m in _METHODS:
         c = make_smoothing_spline(Euclidean(2), t, y, lam=lam, method=m)
@@ -221,15 +233,40 @@ def figure_plane(path):
                   linewidth=1.6)
         ax1.plot(b[:, 0], b[:, 1], **kw)
         ax2.plot(s, np.linalg.norm(v, axis=-1), **kw)
+        if m in ("bl1", "bl2"):          # the same path at another speed: mark equal times
+            q = c(np.arange(t[0], t[-1] + 1e-9, 0.25))
+            ax1.plot(q[:, 0], q[:, 1], "|", color=_COLORS[m], markersize=9, mew=1.5)
+    r = ref(np.arange(t[0], t[-1] + 1e-9, 0.25))
     ax1.plot(*ref(s).T, color="k", linewidth=4, alpha=0.25, label="SciPy B*", zorder=0)
+    ax1.plot(r[:, 0], r[:, 1], "_", color="k", markersize=9, mew=1.5, label="t = k/4 marks")
+    ax1.plot(*ref(half).T, "s", color="k", mfc="none", markersize=8, label="t = k/2: all meet")
     ax2.plot(s, np.linalg.norm(ref(s, nu=1), axis=-1), color="k", linewidth=4, alpha=0.25,
-             label="SciPy s*(t)", zorder=0)
+             label="SciPy |B*'(t)|", zorder=0)
+    for x in half:
+        ax2.axvline(x, color="0.85", linewidth=0.8, zorder=-1)
     ax1.plot(*y.T, "o", color="#d62728", label="data")
     ax1.set(title="R², lam = 0.01 (paper λ = 100): curves", xlabel="x", ylabel="y")
     ax1.set_aspect("equal", adjustable="datalim")
-    ax2.set(title="speeds |B'(t)|", xlabel="t", ylabel="speed")
-    ax1.legend(fontsize="small")
+    ax2.set(title="speeds |B'(t)| (grey lines: t = k/2)", xlabel="t", ylabel="speed")
+    handles, labels = ax1.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=5, fontsize="small")
     return _save(fig, path)
+
+
+def plane_caption(claims):
+    """The caption of the R^2 figure, stating the numbers of
+    :func:`manifit.apps.measures.plane_claims`."""
+    same = max(claims[m]["same_times"] for m in ("bezier", "blend", "tangent"))
+    path = max(claims[m]["path"] for m in ("bl1", "bl2"))
+    b1, b2 = claims["bl1"], claims["bl2"]
+    half = max(c["half_times"] for c in claims.values())
+    return (f"R² (Fig. 13): Bezier, Blend and TS are SciPy's spline (thick grey; within "
+            f"{same:.1e} at the same times) and share its speed. BL-I and BL-II follow the "
+            f"same path (at most {path:.4f} from SciPy's path) at other speeds (largest speed "
+            f"difference {b1['speed']:.2f} for BL-I, {b2['speed']:.2f} for BL-II), so at "
+            f"equal times they are up to {b1['same_times']:.3f} and {b2['same_times']:.3f} "
+            f"apart (ticks every t = 1/4); every method meets SciPy's spline at "
+            f"t = k/2 (squares; within {half:.1e}).")
 
 
 def figure_frames(path):
@@ -301,9 +338,7 @@ _FIGURES = [
      "grey dotted) passes through the data angles; Def. 4.1 misses d_2 by 180°; TS turns back "
      "and forth; Opt winds the other way round with the smallest acceleration. Right: the "
      "blend is the average of two curves L and R that disagree strongly between t = 0 and 1."),
-    ("plane_methods.png", figure_plane,
-     "R² (Fig. 13): Bezier, Blend and TS lie on SciPy's spline (thick grey) and share its "
-     "speed; BL-I and BL-II take other paths and other speeds, and all meet at t = k/2."),
+    ("plane_methods.png", figure_plane, None),          # caption: plane_caption
     ("so3_frames.png", figure_frames,
      "SO(3) as moving body frames: at every t = 0..9 the fitted frame (solid arrows) sits on "
      "the noisy data frame (dashed); the gap between them is the smoothing, and the fitted "
@@ -346,7 +381,7 @@ def run_demo(out_dir="manifit-demo", out=print, figures=True):
     start = time.perf_counter()
     tables = {}
     for key, title, M, t, y, lam, methods, ref in _examples():
-        head = _HEAD + (["max |B - SciPy|"] if ref is not None else [])
+        head = _HEAD + (["max |B(t) - SciPy(t)| (Euclidean norm)"] if ref is not None else [])
         tables[key] = Table(title, head, method_rows(M, t, y, lam, methods, ref))
         out(tables[key].text())
         out("")
@@ -359,6 +394,11 @@ def run_demo(out_dir="manifit-demo", out=print, figures=True):
             if name == "spd_ellipses.png" and not have_spd:
                 continue
             files.append(func(os.path.join(out_dir, name)))
+            if what is None:
+                from .measures import plane_claims
+
+                claims = plane_claims()
+                what = plane_caption(claims)
             fig_lines.append(f"- `{name}`: {what}")
         md = ["# manifit demo", "",
               "Every method of Gousenbourger, Massart & Absil (2018) on embedded, seeded data. "
@@ -381,4 +421,4 @@ def run_demo(out_dir="manifit-demo", out=print, figures=True):
             out(f"  {os.path.basename(p)}")
     seconds = time.perf_counter() - start
     out(f"Done in {seconds:.1f} s.")
-    return {"tables": tables, "files": files, "seconds": seconds}
+    return {"tables": tables, "files": files, "seconds": seconds, "captions": fig_lines}

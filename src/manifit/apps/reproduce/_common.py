@@ -60,23 +60,33 @@ class Section:
         return "\n\n".join(parts)
 
 
-class _Progress:
-    """tqdm when installed, else a counter on stderr."""
+def _is_tty(stream):
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False
 
-    def __init__(self, total, desc, enabled=True):
-        self.total, self.desc, self.n, self.enabled = total, desc, 0, enabled
+
+class _Progress:
+    """A progress bar on stderr only when stderr is a terminal (tqdm when installed,
+    else a counter redrawn in place); redirected to a file, nothing is written."""
+
+    def __init__(self, total, desc, enabled=True, stream=None):
+        self.stream = sys.stderr if stream is None else stream
+        self.total, self.desc, self.n = total, desc, 0
+        self.enabled = bool(enabled) and _is_tty(self.stream)
         self.bar = None
-        if enabled:
+        if self.enabled:
             try:
                 from tqdm import tqdm
 
-                self.bar = tqdm(total=total, desc=desc, leave=False)
+                self.bar = tqdm(total=total, desc=desc, leave=False, file=self.stream)
             except ImportError:
                 self._write()
 
     def _write(self):
-        sys.stderr.write(f"\r{self.desc}: {self.n}/{self.total}")
-        sys.stderr.flush()
+        self.stream.write(f"\r{self.desc}: {self.n}/{self.total}")
+        self.stream.flush()
 
     def update(self, k=1):
         self.n += k
@@ -89,8 +99,12 @@ class _Progress:
         if self.bar is not None:
             self.bar.close()
         elif self.enabled:
-            sys.stderr.write("\r" + " " * (len(self.desc) + 24) + "\r")
-            sys.stderr.flush()
+            self.stream.write("\r" + " " * (len(self.desc) + 24) + "\r")
+            self.stream.flush()
+
+
+#: Resolution of every saved figure (dots per inch).
+DPI = 150
 
 
 def _figure(w, h):
@@ -100,6 +114,6 @@ def _figure(w, h):
 
 
 def _save(fig, path):
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=DPI)
     return path
 

@@ -19,6 +19,8 @@ def section_72(out_dir=None, figures=True, n_sets=100):
     """Section 7.2: R^2, lam = 0.01 (paper λ = 100), against SciPy's smoothing spline."""
     from scipy.interpolate import make_smoothing_spline as scipy_spline
 
+    from ..measures import max_distance, max_speed_difference
+
     sec = Section("7.2", "Section 7.2: natural cubic splines in R² (Fig. 13)")
     methods = ("bezier", "bezier-midpoint", "blend", "bl1", "bl2", "tangent")
     lam = 0.01
@@ -31,12 +33,11 @@ def section_72(out_dir=None, figures=True, n_sets=100):
         ref = scipy_spline(t, y, lam=lam)
         s = np.linspace(t[0], t[-1], 1001)
         half = np.arange(0.0, 5.01, 0.5)
-        r, rs, rh = ref(s), np.linalg.norm(ref(s, nu=1), axis=-1), ref(half)
         for m in methods:
             c = make_smoothing_spline(Euclidean(2), t, y, lam=lam, method=m)
-            d = float(np.max(np.linalg.norm(c(s) - r, axis=-1)))
-            sp = float(np.max(np.abs(np.linalg.norm(c(s, nu=1), axis=-1) - rs)))
-            hd = float(np.max(np.linalg.norm(c(half) - rh, axis=-1)))
+            d = max_distance(c, ref, s)
+            sp = max_speed_difference(c, ref, s)
+            hd = max_distance(c, ref, half)
             worst[m], worst_speed[m] = max(worst[m], d), max(worst_speed[m], sp)
             worst_half[m] = max(worst_half[m], hd)
             if seed == 0:
