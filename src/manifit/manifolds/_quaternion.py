@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import kernels as _kernels
 from ._base import Manifold
 from ._linalg import _finite_or_zero, _require_point_shape
 from ._so import _quat_from_matrix
@@ -203,6 +204,7 @@ class Quaternions(Manifold):
     """
 
     _sphere = Sphere(3)
+    _kernel = "quat"   # compiled kernels for this exact type (manifit.kernels)
 
     def __init__(self):
         self.point_shape = (4,)
@@ -215,9 +217,13 @@ class Quaternions(Manifold):
         return 3
 
     def exp(self, p, v):
+        if _kernels.kind(self) == "quat":
+            return _kernels.manifold_op("quat", "exp", p, v)
         return self._sphere.exp(p, v)
 
     def log(self, p, q):
+        if _kernels.kind(self) == "quat":
+            return _kernels.manifold_op("quat", "log", p, q)
         p = np.asarray(p, dtype=float)
         q = _nearest(p, np.asarray(q, dtype=float))
         return self._sphere.log(p, q)
@@ -226,6 +232,8 @@ class Quaternions(Manifold):
         return self._sphere.inner(p, u, v)
 
     def dist(self, p, q):
+        if _kernels.kind(self) == "quat":
+            return _kernels.manifold_op("quat", "dist", p, q)
         p = np.asarray(p, dtype=float)
         return self._sphere.dist(p, _nearest(p, np.asarray(q, dtype=float)))
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import kernels as _kernels
 from ._base import Manifold, _size_tuple
 from ._linalg import _finite_or_zero, _require_point_shape
 from ._so import SO
@@ -79,6 +80,8 @@ class SE3(Manifold):
     True
     """
 
+    _kernel = "se3"   # compiled kernels for this exact type (manifit.kernels)
+
     def __init__(self):
         self.point_shape = (4, 4)
 
@@ -90,12 +93,16 @@ class SE3(Manifold):
         return 6
 
     def exp(self, p, v):
+        if _kernels.kind(self) == "se3":
+            return _kernels.manifold_op("se3", "exp", p, v)
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
         r = _SO3.exp(p[..., :3, :3], v[..., :3, :3])
         return _assemble(r, p[..., :3, 3] + v[..., :3, 3])
 
     def log(self, p, q):
+        if _kernels.kind(self) == "se3":
+            return _kernels.manifold_op("se3", "log", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         w = _SO3.log(p[..., :3, :3], q[..., :3, :3])
@@ -108,6 +115,8 @@ class SE3(Manifold):
         return np.sum(u * v, axis=(-2, -1))
 
     def dist(self, p, q):
+        if _kernels.kind(self) == "se3":
+            return _kernels.manifold_op("se3", "dist", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         dr = _SO3.dist(p[..., :3, :3], q[..., :3, :3])

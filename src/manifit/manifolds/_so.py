@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
+from .. import kernels as _kernels
 from ._base import Manifold, _check_int, _size_tuple
 
 __all__ = ["SO"]
@@ -152,6 +153,8 @@ class SO(Manifold):
     True
     """
 
+    _kernel = "so"   # compiled kernels for this exact type and n = 3 (manifit.kernels)
+
     def __init__(self, n):
         self.n = n = _check_int(n, "n", 2)
         self.point_shape = (n, n)
@@ -186,6 +189,8 @@ class SO(Manifold):
 
     # Manifold interface ---------------------------------------------------------
     def exp(self, p, v):
+        if _kernels.kind(self) == "so3":
+            return _kernels.manifold_op("so3", "exp", p, v)
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
         m = np.swapaxes(p, -1, -2) @ v
@@ -196,6 +201,8 @@ class SO(Manifold):
         return p @ self._expm(_skew(m))
 
     def log(self, p, q):
+        if _kernels.kind(self) == "so3":
+            return _kernels.manifold_op("so3", "log", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         if self.n == 3:  # p hat(w) has rows p_i x w
@@ -209,6 +216,8 @@ class SO(Manifold):
     def dist(self, p, q):
         if self.n > 3:
             return super().dist(p, q)
+        if _kernels.kind(self) == "so3":
+            return _kernels.manifold_op("so3", "dist", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         w = self._logm(np.swapaxes(p, -1, -2) @ q)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import kernels as _kernels
 from ._base import Manifold, _check_int, _size_tuple
 
 __all__ = ["Sphere"]
@@ -53,6 +54,8 @@ class Sphere(Manifold):
     True
     """
 
+    _kernel = "sphere"   # compiled kernels for this exact type (manifit.kernels)
+
     def __init__(self, n):
         self.n = n = _check_int(n, "n", 1)
         self.point_shape = (n + 1,)
@@ -62,6 +65,8 @@ class Sphere(Manifold):
         return self.n
 
     def exp(self, p, v):
+        if _kernels.kind(self) == "sphere":
+            return _kernels.manifold_op("sphere", "exp", p, v)
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
         nv = _norm(v)
@@ -69,6 +74,8 @@ class Sphere(Manifold):
         return q / _norm(q)
 
     def log(self, p, q):
+        if _kernels.kind(self) == "sphere":
+            return _kernels.manifold_op("sphere", "log", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         d = q - p
@@ -94,6 +101,8 @@ class Sphere(Manifold):
         return np.einsum("...i,...i->...", u, v)
 
     def dist(self, p, q):
+        if _kernels.kind(self) == "sphere":
+            return _kernels.manifold_op("sphere", "dist", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         return 2.0 * np.arctan2(_norm(q - p, False), _norm(q + p, False))

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..engine import junction
+from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly, _smoothstep
 from ._lift import pair_controls
 
@@ -83,6 +84,9 @@ class BezierLikeCurve(ManifoldCurve):
             self._bplus_tr = M.log(y[k + 1], M.exp(y[k], self._bplus))     # in T_{d_{k+1}}
 
     def _eval(self, k, tau):
+        out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
+        if out is not None:
+            return out
         M = self._manifold
         m = len(k)
         tt = tau.reshape((m,) + (1,) * (self._d.ndim - 1))        # for tangent vectors

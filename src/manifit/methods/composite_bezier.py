@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..engine import junction
+from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
 from ._lift import pair_controls
 
@@ -81,6 +82,9 @@ class CompositeBezierCurve(ManifoldCurve):
         self._ctrl = np.stack([p[:-1], pts[k, 1], pts[k + 1, 0], p[1:]], axis=1)
 
     def _eval(self, k, tau):
+        out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
+        if out is not None:
+            return out
         M = self._manifold
         x = [self._ctrl[k, j] for j in range(4)]
         tt = tau.reshape((len(k),) + (1,) * len(self._batch_shape))

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..engine import SplineFactor, bezier_eval, segment_controls
+from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
 from ._lift import CutLocusCheck
 
@@ -61,6 +62,9 @@ class TangentSpaceSpline(ManifoldCurve):
         return self._ref
 
     def _eval(self, k, tau):
+        out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
+        if out is not None:
+            return out
         return self._manifold.exp(self._ref, bezier_eval(self._ctrl, k, tau))
 
     def _control_points(self, i):

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...engine import bezier_eval, controls_from_rows
+from ...kernels import curve_eval
 from .._curve import ManifoldCurve, _readonly, _smoothstep
 from .._lift import tangent_controls
 
@@ -72,10 +73,13 @@ class BlendedCubicSpline(ManifoldCurve):
         self._right = controls_from_rows(self._t, tv[k + 1, 0:4], k)
 
     def _eval(self, k, tau):
+        out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
+        if out is not None:
+            return out
         M = self._manifold
         L = M.exp(self._d[k], bezier_eval(self._left, k, tau))
         R = M.exp(self._d[k + 1], bezier_eval(self._right, k, tau))
-        w = _smoothstep(tau).reshape((len(k),) + (1,) * (L.ndim - 1))
+        w = _smoothstep(np.clip(tau, 0.0, 1.0)).reshape((len(k),) + (1,) * (L.ndim - 1))
         return M.exp(L, w * M.log(L, R))
 
     def _control_points(self, i):

@@ -1,0 +1,225 @@
+"""Compiled kernels (numba) for the hot paths, with the NumPy code as the reference.
+
+The kernels cover the exponential, logarithm and distance of ``Sphere(n)``,
+``SO(3)``, ``Quaternions()`` and ``SE3()``, and the fused per-time evaluation
+of the curve classes on the sphere, SO(3) and the quaternions.  They are chosen
+by the *exact* type of the manifold (a class attribute ``_kernel`` in the
+class's own namespace), so that subclasses, wrappers such as
+:class:`manifit.CountingManifold` and any user object with ``exp``/``log`` keep
+the NumPy path.
+
+Nothing is compiled, and numba is not even imported, at ``import manifit``: the
+first call of a kernel imports numba and compiles it (or loads it from numba's
+on-disk cache, ``cache=True``).  Without numba every call takes the NumPy path.
+
+Switches
+--------
+* the environment variable ``MANIFIT_KERNELS=0`` (read at import) or
+  :func:`set_kernels` ``(False)`` forces the NumPy path;
+* ``MANIFIT_THREADS=n`` or ``set_kernels(threads=n)`` sets the number of
+  threads of the parallel loops (default: numba's, i.e. the number of cores;
+  1 disables them).
+
+Examples
+--------
+>>> import manifit
+>>> previous = manifit.set_kernels(False)     # NumPy path from here on
+>>> _ = manifit.set_kernels(previous)         # and back
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import weakref
+
+import numpy as np
+
+__all__ = ["set_kernels", "kernels_enabled"]
+
+
+def _env_flag(name, default):
+    val = os.environ.get(name, "").strip().lower()
+    if val in ("0", "false", "no", "off"):
+        return False
+    if val in ("1", "true", "yes", "on"):
+        return True
+    return default
+
+
+def _env_threads():
+    val = os.environ.get("MANIFIT_THREADS", "").strip()
+    try:
+        return max(1, int(val)) if val else None
+    except ValueError:
+        return None
+
+
+_STATE = {"enabled": _env_flag("MANIFIT_KERNELS", True), "threads": _env_threads(),
+          "impl": None, "failed": False}
+_LOCK = threading.Lock()
+# Parallel (prange) kernels are launched by one thread at a time (numba's default
+# "workqueue" threading layer is not re-entrant); a thread that finds the lock
+# taken runs the serial kernel, which computes the same values bit for bit.
+_PARALLEL = threading.Lock()
+# Below this many scalar results a parallel launch costs more than it saves.
+_PARALLEL_MIN = 1 << 16
+# Arrays a curve kernel needs, prepared once per curve object.
+_PREPARED = weakref.WeakKeyDictionary()
+
+
+def set_kernels(enabled=None, *, threads=None):
+    """Switch the compiled kernels on or off, or set their thread count.
+
+    Parameters
+    ----------
+    enabled : bool, optional
+        False forces the NumPy path everywhere; True (the default state, unless
+        ``MANIFIT_KERNELS=0``) uses the kernels where numba is installed.  None
+        leaves the switch as it is.
+    threads : int, optional
+        Number of threads of the parallel loops (1: serial).  None leaves it.
+
+    Returns
+    -------
+    bool
+        The previous value of the switch.
+
+    Examples
+    --------
+    >>> from manifit.kernels import set_kernels, kernels_enabled
+    >>> old = set_kernels(False)
+    >>> kernels_enabled()
+    False
+    >>> _ = set_kernels(old)
+    """
+    old = _STATE["enabled"]
+    if enabled is not None:
+        if not isinstance(enabled, (bool, np.bool_)):
+            raise TypeError(f"`enabled` must be a bool or None; got {type(enabled).__name__}.")
+        _STATE["enabled"] = bool(enabled)
+    if threads is not None:
+        if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)) \
+                or threads < 1:
+            raise ValueError(f"`threads` must be a positive integer; got threads = {threads!r}.")
+        _STATE["threads"] = int(threads)
+    return old
+
+
+def kernels_enabled():
+    """True when the compiled kernels are switched on and numba can be imported."""
+    return _STATE["enabled"] and _impl() is not None
+
+
+def _impl():
+    """The compiled-kernel modules (imported on first use), or None."""
+    impl = _STATE["impl"]
+    if impl is not None or _STATE["failed"]:
+        return impl
+    with _LOCK:
+        if _STATE["impl"] is None and not _STATE["failed"]:
+            try:
+                from . import _curves, _geometry
+            except ImportError:  # pragma: no cover - numba missing or broken
+                _STATE["failed"] = True
+                return None
+            _STATE["impl"] = (_geometry, _curves)
+    return _STATE["impl"]
+
+
+def kind(M):
+    """The kernel kind of manifold `M` ("sphere", "quat", "so3", "se3") or None
+    (exact type only; None also when the kernels are switched off)."""
+    if not _STATE["enabled"]:
+        return None
+    k = type(M).__dict__.get("_kernel")
+    if k == "so" and getattr(M, "n", None) != 3:
+        return None
+    if k is None or _impl() is None:
+        return None
+    return "so3" if k == "so" else k
+
+
+def _parallel(size):
+    """Whether to launch the parallel kernel for `size` scalar results (and with
+    how many threads); acquires the launch lock when it says yes."""
+    threads = _STATE["threads"]
+    if threads == 1 or size < _PARALLEL_MIN:
+        return 0
+    if not _PARALLEL.acquire(blocking=False):
+        return 0
+    import numba
+
+    n = numba.config.NUMBA_NUM_THREADS if threads is None else min(
+        threads, numba.config.NUMBA_NUM_THREADS)
+    if n <= 1:
+        _PARALLEL.release()
+        return 0
+    numba.set_num_threads(n)
+    return n
+
+
+def _f64(x):
+    return np.ascontiguousarray(x, dtype=np.float64)
+
+
+# ------------------------------------------------------------------ manifolds
+def _pair(p, v, ndim):
+    """Broadcast `p` and `v` to one shape and flatten the batch: (N, point size)."""
+    p = np.asarray(p, dtype=np.float64)
+    v = np.asarray(v, dtype=np.float64)
+    shape = np.broadcast_shapes(p.shape, v.shape)
+    if p.shape != shape:
+        p = np.broadcast_to(p, shape)
+    if v.shape != shape:
+        v = np.broadcast_to(v, shape)
+    size = int(np.prod(shape[len(shape) - ndim:]))
+    return shape, _f64(p).reshape(-1, size), _f64(v).reshape(-1, size)
+
+
+_POINT_NDIM = {"sphere": 1, "quat": 1, "so3": 2, "se3": 2}
+
+
+def manifold_op(k, op, p, q):
+    """``op`` in ("exp", "log", "dist") of kernel kind `k` on arrays (NumPy semantics:
+    broadcasting, float64 output)."""
+    geo = _impl()[0]
+    ndim = _POINT_NDIM[k]
+    shape, a, b = _pair(p, q, ndim)
+    fn = geo.OPS[(k, op)]
+    if op == "dist":
+        out = np.empty(a.shape[0])
+        fn(a, b, out)
+        return out.reshape(shape[:len(shape) - ndim])[()]
+    out = np.empty(a.shape)
+    fn(a, b, out)
+    return out.reshape(shape)
+
+
+# --------------------------------------------------------------------- curves
+def curve_eval(curve, k, tau):
+    """Values of `curve` at segments `k`, local times `tau` from a compiled kernel,
+    or None when there is none for its class and manifold (then the caller runs
+    its NumPy formula)."""
+    M = curve._manifold
+    kk = kind(M)
+    if kk not in ("sphere", "quat", "so3"):
+        return None
+    curves = _impl()[1]
+    prep = _PREPARED.get(curve)
+    if prep is None:
+        prep = curves.prepare(curve, kk)
+        if prep is None:
+            return None
+        _PREPARED[curve] = prep
+    k = np.ascontiguousarray(k, dtype=np.int64)
+    tau = _f64(tau)
+    out = np.empty((len(k),) + curve._batch_shape + tuple(M.point_shape))
+    flat = out.reshape(len(k), -1)
+    nthreads = _parallel(flat.size)
+    try:
+        prep.run(k, tau, flat, nthreads)
+    finally:
+        if nthreads:
+            _PARALLEL.release()
+    return out

@@ -1,0 +1,418 @@
+"""numba kernels of the manifold maps: the sphere, SO(3) (quaternions inside),
+the unit quaternions and SE(3).
+
+Each formula follows the NumPy code of the manifold it accelerates (the
+reference; see ``manifit.manifolds``): the sphere's ``2 atan2(|q - p|, |q + p|)``
+angle and its deterministic antipodal choice, Shepperd's quaternion of a
+rotation matrix with the canonical sign, and SciPy's ``Rotation.from_rotvec``
+(Taylor series of ``sin(theta/2)/theta`` below ``theta = 1e-3``).  Points are
+rows of 2-d float64 arrays ``(N, point size)``; matrices are flattened row by
+row.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = []
+
+_CUT = 16 * np.finfo(np.float64).eps
+_OPT = dict(cache=True, nogil=True, error_model="numpy")
+# The per-point maps are inlined into the loops that call them (numba IR
+# inlining: a call per point with array arguments costs as much as the map).
+_INL = dict(_OPT, inline="always")
+
+
+# ----------------------------------------------------------------- the sphere
+@njit(**_INL)
+def sphere_exp1(p, po, v, vo, out, oo, n):
+    """exp_p(v) = cos|v| p + sinc|v| v, renormalised, on the n entries at offsets
+    po, vo, oo of the flat arrays p, v, out."""
+    nv = 0.0
+    for i in range(n):
+        nv += v[vo + i] * v[vo + i]
+    nv = math.sqrt(nv)
+    c = math.cos(nv)
+    s = 1.0 if nv == 0.0 else math.sin(nv) / nv
+    nq = 0.0
+    for i in range(n):
+        x = c * p[po + i] + s * v[vo + i]
+        out[oo + i] = x
+        nq += x * x
+    nq = math.sqrt(nq)
+    for i in range(n):
+        out[oo + i] /= nq
+
+
+@njit(**_INL)
+def sphere_log1(p, po, q, qo, out, oo, n, flip):
+    """log_p(q) of the sphere (of the quaternions when `flip`: q replaced by -q
+    where <p, q> < 0), with the antipodal choice of :class:`Sphere`."""
+    sgn = 1.0
+    if flip:
+        dot = 0.0
+        for i in range(n):
+            dot += p[po + i] * q[qo + i]
+        if dot < 0.0:
+            sgn = -1.0
+    nd = 0.0
+    ns = 0.0
+    pd = 0.0
+    for i in range(n):
+        d = sgn * q[qo + i] - p[po + i]
+        s = sgn * q[qo + i] + p[po + i]
+        nd += d * d
+        ns += s * s
+        pd += p[po + i] * d
+    theta = 2.0 * math.atan2(math.sqrt(nd), math.sqrt(ns))
+    nu = 0.0
+    for i in range(n):
+        u = (sgn * q[qo + i] - p[po + i]) - pd * p[po + i]
+        out[oo + i] = u
+        nu += u * u
+    nu = math.sqrt(nu)
+    if nu <= _CUT and theta > 0.5 * math.pi:
+        j = 0
+        for i in range(1, n):
+            if abs(p[po + i]) < abs(p[po + j]):
+                j = i
+        pe = p[po + j]
+        ne = 0.0
+        for i in range(n):
+            e = (1.0 if i == j else 0.0) - pe * p[po + i]
+            out[oo + i] = e
+            ne += e * e
+        ne = math.sqrt(ne)
+        for i in range(n):
+            out[oo + i] = math.pi * out[oo + i] / ne
+    elif nu > 0.0:
+        f = theta / nu
+        for i in range(n):
+            out[oo + i] *= f
+    else:
+        for i in range(n):
+            out[oo + i] = 0.0
+
+
+@njit(**_INL)
+def sphere_dist1(p, po, q, qo, n, flip):
+    sgn = 1.0
+    if flip:
+        dot = 0.0
+        for i in range(n):
+            dot += p[po + i] * q[qo + i]
+        if dot < 0.0:
+            sgn = -1.0
+    nd = 0.0
+    ns = 0.0
+    for i in range(n):
+        d = sgn * q[qo + i] - p[po + i]
+        s = sgn * q[qo + i] + p[po + i]
+        nd += d * d
+        ns += s * s
+    return 2.0 * math.atan2(math.sqrt(nd), math.sqrt(ns))
+
+
+@njit(**_INL)
+def s2_exp(px, py, pz, vx, vy, vz):
+    """:func:`sphere_exp1` for S^2 on scalars."""
+    nv = math.sqrt(vx * vx + vy * vy + vz * vz)
+    c = math.cos(nv)
+    s = 1.0 if nv == 0.0 else math.sin(nv) / nv
+    x, y, z = c * px + s * vx, c * py + s * vy, c * pz + s * vz
+    nq = math.sqrt(x * x + y * y + z * z)
+    return x / nq, y / nq, z / nq
+
+
+@njit(**_INL)
+def s2_log(px, py, pz, qx, qy, qz):
+    """:func:`sphere_log1` for S^2 on scalars (same operations, same order)."""
+    dx, dy, dz = qx - px, qy - py, qz - pz
+    sx, sy, sz = qx + px, qy + py, qz + pz
+    theta = 2.0 * math.atan2(math.sqrt(dx * dx + dy * dy + dz * dz),
+                             math.sqrt(sx * sx + sy * sy + sz * sz))
+    pd = px * dx + py * dy + pz * dz
+    ux, uy, uz = dx - pd * px, dy - pd * py, dz - pd * pz
+    nu = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if nu <= _CUT and theta > 0.5 * math.pi:
+        j = 0
+        if abs(py) < abs(px):
+            j = 1
+        if abs(pz) < abs(py if j == 1 else px):
+            j = 2
+        pe = px if j == 0 else (py if j == 1 else pz)
+        ex = (1.0 if j == 0 else 0.0) - pe * px
+        ey = (1.0 if j == 1 else 0.0) - pe * py
+        ez = (1.0 if j == 2 else 0.0) - pe * pz
+        ne = math.sqrt(ex * ex + ey * ey + ez * ez)
+        return math.pi * ex / ne, math.pi * ey / ne, math.pi * ez / ne
+    if nu > 0.0:
+        f = theta / nu
+        return ux * f, uy * f, uz * f
+    return 0.0, 0.0, 0.0
+
+
+# ------------------------------------------------------------ quaternions of SO(3)
+@njit(**_INL)
+def qexp(wx, wy, wz):
+    """Unit quaternion (x, y, z, w) of the rotation vector (SciPy's from_rotvec)."""
+    a = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if a <= 1e-3:
+        a2 = a * a
+        s = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0
+    else:
+        s = math.sin(0.5 * a) / a
+    return s * wx, s * wy, s * wz, math.cos(0.5 * a)
+
+
+@njit(**_INL)
+def qmul(ax, ay, az, aw, bx, by, bz, bw):
+    """Hamilton product a b of scalar-last quaternions."""
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)
+
+
+@njit(**_INL)
+def qlog(x, y, z, w):
+    """Principal rotation vector (angle in [0, pi]) of a unit quaternion, with the
+    canonical sign of :func:`manifit.manifolds.quaternion_from_matrix`."""
+    first = x if x != 0.0 else (y if y != 0.0 else z)
+    if w < 0.0 or (w == 0.0 and first < 0.0):
+        x, y, z, w = -x, -y, -z, -w
+    nv = math.sqrt(x * x + y * y + z * z)
+    half = math.atan2(nv, w)
+    # 2 half / sin(half) with sin(half) = nv / |q| (no sine needed)
+    f = 2.0 if nv == 0.0 else 2.0 * half * math.sqrt(nv * nv + w * w) / nv
+    return f * x, f * y, f * z
+
+
+@njit(**_INL)
+def quat_of_matrix(r00, r01, r02, r10, r11, r12, r20, r21, r22):
+    """Shepperd's unit quaternion of a rotation matrix (the sign is left as
+    computed; :func:`qlog` makes it canonical)."""
+    tr = r00 + r11 + r22
+    c = 0
+    best = r00
+    if r11 > best:
+        c, best = 1, r11
+    if r22 > best:
+        c, best = 2, r22
+    if tr > best:
+        c = 3
+    d01, d02, d12 = r01 + r10, r02 + r20, r12 + r21
+    e0, e1, e2 = r21 - r12, r02 - r20, r10 - r01
+    if c == 0:
+        x, y, z, w = 1.0 - tr + 2.0 * r00, d01, d02, e0
+    elif c == 1:
+        x, y, z, w = d01, 1.0 - tr + 2.0 * r11, d12, e1
+    elif c == 2:
+        x, y, z, w = d02, d12, 1.0 - tr + 2.0 * r22, e2
+    else:
+        x, y, z, w = e0, e1, e2, 1.0 + tr
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    return x / n, y / n, z / n, w / n
+
+
+@njit(**_INL)
+def quat_of_block(r, o, st):
+    """:func:`quat_of_matrix` of the 3 x 3 block of flat `r` at offset `o`, row stride `st`."""
+    return quat_of_matrix(r[o], r[o + 1], r[o + 2], r[o + st], r[o + st + 1], r[o + st + 2],
+                          r[o + 2 * st], r[o + 2 * st + 1], r[o + 2 * st + 2])
+
+
+@njit(**_INL)
+def matrix_of_quat(x, y, z, w, out, o, st):
+    """Rotation matrix of a unit quaternion (SciPy's as_matrix) into flat `out`."""
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    out[o] = x2 - y2 - z2 + w2
+    out[o + 1] = 2.0 * (xy - zw)
+    out[o + 2] = 2.0 * (xz + yw)
+    out[o + st] = 2.0 * (xy + zw)
+    out[o + st + 1] = -x2 + y2 - z2 + w2
+    out[o + st + 2] = 2.0 * (yz - xw)
+    out[o + 2 * st] = 2.0 * (xz - yw)
+    out[o + 2 * st + 1] = 2.0 * (yz + xw)
+    out[o + 2 * st + 2] = -x2 - y2 + z2 + w2
+
+
+@njit(**_INL)
+def _ptv(p, v, o, st, i, j):
+    """Entry (i, j) of p^T v for 3 x 3 blocks."""
+    return p[o + i] * v[o + j] + p[o + st + i] * v[o + st + j] + p[o + 2 * st + i] * v[o + 2 * st + j]
+
+
+@njit(**_INL)
+def body_rotvec(p, v, o, st):
+    """Rotation vector of the skew part of p^T v (the tangent vector v at p)."""
+    return (0.5 * (_ptv(p, v, o, st, 2, 1) - _ptv(p, v, o, st, 1, 2)),
+            0.5 * (_ptv(p, v, o, st, 0, 2) - _ptv(p, v, o, st, 2, 0)),
+            0.5 * (_ptv(p, v, o, st, 1, 0) - _ptv(p, v, o, st, 0, 1)))
+
+
+@njit(**_INL)
+def so3_exp1(p, v, out, o, st):
+    """exp_p(v) = p exp(skew(p^T v)) on the 3 x 3 blocks at offset `o`."""
+    wx, wy, wz = body_rotvec(p, v, o, st)
+    x, y, z, w = qexp(wx, wy, wz)
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    r00, r01, r02 = x2 - y2 - z2 + w2, 2.0 * (xy - zw), 2.0 * (xz + yw)
+    r10, r11, r12 = 2.0 * (xy + zw), -x2 + y2 - z2 + w2, 2.0 * (yz - xw)
+    r20, r21, r22 = 2.0 * (xz - yw), 2.0 * (yz + xw), -x2 - y2 + z2 + w2
+    for i in range(3):
+        a, b, c = p[o + i * st], p[o + i * st + 1], p[o + i * st + 2]
+        out[o + i * st] = a * r00 + b * r10 + c * r20
+        out[o + i * st + 1] = a * r01 + b * r11 + c * r21
+        out[o + i * st + 2] = a * r02 + b * r12 + c * r22
+
+
+@njit(**_INL)
+def so3_rel_rotvec(p, q, o, st):
+    """Principal rotation vector of p^T q (3 x 3 blocks at offset `o`)."""
+    x, y, z, w = quat_of_matrix(
+        _ptv(p, q, o, st, 0, 0), _ptv(p, q, o, st, 0, 1), _ptv(p, q, o, st, 0, 2),
+        _ptv(p, q, o, st, 1, 0), _ptv(p, q, o, st, 1, 1), _ptv(p, q, o, st, 1, 2),
+        _ptv(p, q, o, st, 2, 0), _ptv(p, q, o, st, 2, 1), _ptv(p, q, o, st, 2, 2))
+    return qlog(x, y, z, w)
+
+
+@njit(**_INL)
+def so3_log1(p, q, out, o, st):
+    """log_p(q) = p hat(w): row i is p_i x w."""
+    w0, w1, w2 = so3_rel_rotvec(p, q, o, st)
+    for i in range(3):
+        a, b, c = p[o + i * st], p[o + i * st + 1], p[o + i * st + 2]
+        out[o + i * st] = b * w2 - c * w1
+        out[o + i * st + 1] = c * w0 - a * w2
+        out[o + i * st + 2] = a * w1 - b * w0
+
+
+# --------------------------------------------------------- array-level maps
+# p, q, v, out are 2-d (N, point size); they are read through flat views (no
+# array view per row: those cost a reference count each).
+@njit(**_OPT)
+def sphere_exp(p, v, out):
+    n = p.shape[1]
+    a, b, o = p.reshape(p.size), v.reshape(v.size), out.reshape(out.size)
+    for i in range(p.shape[0]):
+        sphere_exp1(a, i * n, b, i * n, o, i * n, n)
+
+
+@njit(**_OPT)
+def _sphere_log(p, q, out, flip):
+    n = p.shape[1]
+    a, b, o = p.reshape(p.size), q.reshape(q.size), out.reshape(out.size)
+    for i in range(p.shape[0]):
+        sphere_log1(a, i * n, b, i * n, o, i * n, n, flip)
+
+
+@njit(**_OPT)
+def sphere_log(p, q, out):
+    _sphere_log(p, q, out, False)
+
+
+@njit(**_OPT)
+def quat_log(p, q, out):
+    _sphere_log(p, q, out, True)
+
+
+@njit(**_OPT)
+def _sphere_dist(p, q, out, flip):
+    n = p.shape[1]
+    a, b = p.reshape(p.size), q.reshape(q.size)
+    for i in range(p.shape[0]):
+        out[i] = sphere_dist1(a, i * n, b, i * n, n, flip)
+
+
+@njit(**_OPT)
+def sphere_dist(p, q, out):
+    _sphere_dist(p, q, out, False)
+
+
+@njit(**_OPT)
+def quat_dist(p, q, out):
+    _sphere_dist(p, q, out, True)
+
+
+@njit(**_OPT)
+def so3_exp(p, v, out):
+    a, b, o = p.reshape(p.size), v.reshape(v.size), out.reshape(out.size)
+    for i in range(p.shape[0]):
+        so3_exp1(a, b, o, 9 * i, 3)
+
+
+@njit(**_OPT)
+def so3_log(p, q, out):
+    a, b, o = p.reshape(p.size), q.reshape(q.size), out.reshape(out.size)
+    for i in range(p.shape[0]):
+        so3_log1(a, b, o, 9 * i, 3)
+
+
+@njit(**_OPT)
+def so3_dist(p, q, out):
+    a, b = p.reshape(p.size), q.reshape(q.size)
+    for i in range(p.shape[0]):
+        w0, w1, w2 = so3_rel_rotvec(a, b, 9 * i, 3)
+        out[i] = math.sqrt(2.0 * (w0 * w0 + w1 * w1 + w2 * w2))
+
+
+@njit(**_OPT)
+def _equal(a, b, o):
+    for j in range(16):
+        if a[o + j] != b[o + j]:
+            return False
+    return True
+
+
+@njit(**_OPT)
+def se3_exp(p, v, out):
+    a, b, o = p.reshape(p.size), v.reshape(v.size), out.reshape(out.size)
+    for i in range(p.shape[0]):
+        so3_exp1(a, b, o, 16 * i, 4)
+        for j in range(3):
+            out[i, 4 * j + 3] = p[i, 4 * j + 3] + v[i, 4 * j + 3]
+            out[i, 12 + j] = 0.0
+        out[i, 15] = 1.0
+
+
+@njit(**_OPT)
+def se3_log(p, q, out):
+    a, b, o = p.reshape(p.size), q.reshape(q.size), out.reshape(out.size)
+    for i in range(p.shape[0]):
+        if _equal(a, b, 16 * i):
+            for j in range(16):
+                out[i, j] = 0.0
+            continue
+        so3_log1(a, b, o, 16 * i, 4)
+        for j in range(3):
+            out[i, 4 * j + 3] = q[i, 4 * j + 3] - p[i, 4 * j + 3]
+            out[i, 12 + j] = 0.0
+        out[i, 15] = 0.0
+
+
+@njit(**_OPT)
+def se3_dist(p, q, out):
+    a, b = p.reshape(p.size), q.reshape(q.size)
+    for i in range(p.shape[0]):
+        if _equal(a, b, 16 * i):
+            out[i] = 0.0
+            continue
+        w0, w1, w2 = so3_rel_rotvec(a, b, 16 * i, 4)
+        d = 2.0 * (w0 * w0 + w1 * w1 + w2 * w2)
+        for j in range(3):
+            t = q[i, 4 * j + 3] - p[i, 4 * j + 3]
+            d += t * t
+        out[i] = math.sqrt(d)
+
+
+OPS = {("sphere", "exp"): sphere_exp, ("sphere", "log"): sphere_log,
+       ("sphere", "dist"): sphere_dist,
+       ("quat", "exp"): sphere_exp, ("quat", "log"): quat_log, ("quat", "dist"): quat_dist,
+       ("so3", "exp"): so3_exp, ("so3", "log"): so3_log, ("so3", "dist"): so3_dist,
+       ("se3", "exp"): se3_exp, ("se3", "log"): se3_log, ("se3", "dist"): se3_dist}
