@@ -13,6 +13,7 @@ from ._diagnostics import (CountingManifold, acceleration_norm,
 from ._io import load, save
 from ._trajectory import Trajectory, read_kitti, read_tum, write_kitti, write_tum
 from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
+from .kernels import set_kernels
 from .methods._curve import ManifoldCurve
 from .methods._rigid import angular_acceleration, angular_velocity, rotation, translation
 from .methods.bezier_like import BezierLikeCurve
@@ -43,7 +44,7 @@ __all__ = [
     "TangentSpaceSpline", "CircleSpline", "UnrolledBlendedSpline", "GeodesicCurve",
     "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",
     "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
-    "objective", "CountingManifold",
+    "objective", "CountingManifold", "set_kernels",
     "CutLocusWarning", "ManifitWarning", "AccuracyWarning",
     "angular_velocity", "angular_acceleration", "rotation", "translation",
     "Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti",
