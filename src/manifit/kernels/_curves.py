@@ -86,9 +86,11 @@ def _bez4(ctrl, o, step, T, b0, b1, b2, b3, a):
 @njit(**_OPT)
 def _blend_rows(kind, B, P, T, d, left, right, k, tau, out, i0, i1):
     """Blended spline (and unrolled): L = exp_{d_k}(Bezier(left)), R =
-    exp_{d_{k+1}}(Bezier(right)), B = exp_L(w log_L R), w = smoothstep(clip(tau)).
+    exp_{d_{k+1}}(Bezier(right)), B = exp_L(w log_L R), w = smoothstep(tau) with tau
+    clipped to [0, 1] outside the domain (first segment before, last after).
     d (n+1, B, P), left and right (n, 4, B, T), out (m, B, Q), all flat."""
     Q = 9 if kind == SO3 else P
+    n = left.size // (4 * B * T)
     a = np.empty(T)
     L = np.empty(P)
     R = np.empty(P)
@@ -98,7 +100,7 @@ def _blend_rows(kind, B, P, T, d, left, right, k, tau, out, i0, i1):
         t = tau[i]
         s = 1.0 - t
         b0, b1, b2, b3 = s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t
-        tc = min(max(t, 0.0), 1.0)
+        tc = min(max(t, 0.0), 1.0) if (kk == 0 and t < 0.0) or (kk == n - 1 and t > 1.0) else t
         w = tc * tc * (3.0 - 2.0 * tc)
         for j in range(B):
             _bez4(left, (4 * kk * B + j) * T, B * T, T, b0, b1, b2, b3, a)
@@ -122,12 +124,13 @@ def _bez3(c, o, st, b0, b1, b2, b3):
 @njit(**_OPT)
 def _blend_so3_rows(B, d, left, right, k, tau, out, i0, i1):
     """:func:`_blend_rows` for SO(3) on scalars (quaternions, body rotation vectors)."""
+    n = left.size // (12 * B)
     for i in range(i0, i1):
         kk = k[i]
         t = tau[i]
         s = 1.0 - t
         b0, b1, b2, b3 = s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t
-        tc = min(max(t, 0.0), 1.0)
+        tc = min(max(t, 0.0), 1.0) if (kk == 0 and t < 0.0) or (kk == n - 1 and t > 1.0) else t
         w = tc * tc * (3.0 - 2.0 * tc)
         for j in range(B):
             o = (4 * kk * B + j) * 3
@@ -143,19 +146,20 @@ def _blend_so3_rows(B, d, left, right, k, tau, out, i0, i1):
             ax, ay, az = g.qlog(ex, ey, ez, ew)
             ex, ey, ez, ew = g.qexp(w * ax, w * ay, w * az)
             x, y, z, q = g.qmul(lx, ly, lz, lw, ex, ey, ez, ew)
-            n = math.sqrt(x * x + y * y + z * z + q * q)
-            g.matrix_of_quat(x / n, y / n, z / n, q / n, out, (i * B + j) * 9, 3)
+            nq = math.sqrt(x * x + y * y + z * z + q * q)
+            g.matrix_of_quat(x / nq, y / nq, z / nq, q / nq, out, (i * B + j) * 9, 3)
 
 
 @njit(**_OPT)
 def _blend_s2_rows(B, d, left, right, k, tau, out, i0, i1):
     """:func:`_blend_rows` for S^2 on scalars."""
+    n = left.size // (12 * B)
     for i in range(i0, i1):
         kk = k[i]
         t = tau[i]
         s = 1.0 - t
         b0, b1, b2, b3 = s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t
-        tc = min(max(t, 0.0), 1.0)
+        tc = min(max(t, 0.0), 1.0) if (kk == 0 and t < 0.0) or (kk == n - 1 and t > 1.0) else t
         w = tc * tc * (3.0 - 2.0 * tc)
         for j in range(B):
             o = (4 * kk * B + j) * 3

@@ -79,7 +79,13 @@ class BlendedCubicSpline(ManifoldCurve):
         M = self._manifold
         L = M.exp(self._d[k], bezier_eval(self._left, k, tau))
         R = M.exp(self._d[k + 1], bezier_eval(self._right, k, tau))
-        w = _smoothstep(np.clip(tau, 0.0, 1.0)).reshape((len(k),) + (1,) * (L.ndim - 1))
+        # Outside the domain the weight stays at 0 or 1 (the end's tangent cubic
+        # continues); inside, tau stays unclipped so that the segment formula is
+        # smooth across the knots for the finite-difference stencils.
+        n = self.n_segments
+        out = ((k == 0) & (tau < 0.0)) | ((k == n - 1) & (tau > 1.0))
+        w = _smoothstep(np.where(out, np.clip(tau, 0.0, 1.0), tau))
+        w = w.reshape((len(k),) + (1,) * (L.ndim - 1))
         return M.exp(L, w * M.log(L, R))
 
     def _control_points(self, i):
