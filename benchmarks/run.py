@@ -4,13 +4,19 @@ Run ``make bench`` (or ``python benchmarks/run.py [--quick]``).  Every row times
 manifit and, where one exists, a peer (SciPy) in the same process, and reports
 the median of several repeats and the ratio peer / manifit (> 1: manifit faster).
 Peak memory is the largest traced allocation during the timed call (tracemalloc,
-which sees NumPy's buffers).
+which sees NumPy's buffers).  The "numpy ms" column is manifit again with the
+compiled kernels switched off (``manifit.set_kernels(False)``), and "x kern" the
+speed-up of the kernels over it; the first rows time the kernels' cold start
+(compilation into an empty cache) and their first call from the cache.
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import os
+import subprocess
+import tempfile
 import statistics
 import sys
 import time
@@ -45,13 +51,64 @@ def timeit(fn, repeat=3, memory=False):
     return statistics.median(times), peak
 
 
-def row(name, ours, peer=None, peer_name="", extra="", memory=None):
+def row(name, ours, peer=None, peer_name="", extra="", memory=None, plain=None):
+    """One line: manifit (kernels on), manifit on the NumPy path (`plain`), the peer."""
     ratio = f"{peer / ours:8.2f}" if peer else "        "
+    gain = f"{plain / ours:7.2f}" if plain else "       "
     mem = f"{memory / 2**20:9.1f}" if memory is not None else "         "
-    line = (f"{name:<52}{ours * 1e3:12.1f}{(peer or 0) * 1e3:12.1f}  {ratio}  {mem}  "
-            f"{peer_name:<24}{extra}")
+    line = (f"{name:<52}{ours * 1e3:12.1f}{(plain or 0) * 1e3:12.1f} {gain}"
+            f"{(peer or 0) * 1e3:12.1f}  {ratio}  {mem}  {peer_name:<24}{extra}")
     ROWS.append(line)
     print(line, flush=True)
+
+
+def plain_time(fn, repeat):
+    """Median time of `fn()` on the NumPy path (kernels switched off)."""
+    old = manifit.set_kernels(False)
+    try:
+        return timeit(fn, repeat)[0]
+    finally:
+        manifit.set_kernels(old)
+
+
+_COLD = """
+import time, numpy as np, manifit
+from manifit.manifolds import SO, Sphere
+rng = np.random.default_rng(0)
+out = []
+for M in (SO(3), Sphere(2)):
+    p = M.random_point(rng, size=10); v = M.random_tangent(p, rng, 0.3)
+    t0 = time.perf_counter(); M.exp(p, v); M.log(p, p); M.dist(p, p)
+    out.append(time.perf_counter() - t0)
+    a = np.linspace(0, 1, 10).reshape((10,) + (1,) * M.point_ndim)
+    y = M.exp(p[0], a * v[0])
+    c = manifit.make_interp_spline(M, np.arange(10.0), y)
+    s = np.linspace(0, 9, 1000)
+    t0 = time.perf_counter(); c(s); out.append(time.perf_counter() - t0)
+    t0 = time.perf_counter(); c(s[:1]); out.append(time.perf_counter() - t0)
+print(*out)
+"""
+
+
+def bench_kernels_cold():
+    """Cold start of the kernels (empty numba cache), then first calls from the cache."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache,
+                   PYTHONPATH=str(Path(__file__).resolve().parents[1] / "src"))
+        runs = []
+        for _ in range(2):
+            res = subprocess.run([sys.executable, "-c", _COLD], env=env, capture_output=True,
+                                 text=True)
+            if res.returncode:
+                print(res.stderr, flush=True)
+                return
+            runs.append([float(x) for x in res.stdout.split()])
+    labels = ["SO(3) exp+log+dist", "SO(3) blend eval", "SO(3) blend eval, 1 time (warm)",
+              "S^2 exp+log+dist", "S^2 blend eval", "S^2 blend eval, 1 time (warm)"]
+    for lab, cold, cached in zip(labels, *runs):
+        line = f"kernels: {lab:<36} compile {cold * 1e3:9.1f} ms   from cache {cached * 1e3:8.1f} ms"
+        ROWS.append(line)
+        print(line, flush=True)
 
 
 def _walk(M, n, rng, step=0.02):
@@ -74,10 +131,14 @@ def bench_euclidean(sizes, repeat):
         ours, mem = timeit(lambda: manifit.make_smoothing_spline(Euclidean(3), t, y, lam=1.0),
                            repeat, memory=True)
         peer, _ = timeit(lambda: make_smoothing_spline(t, y, lam=1.0), repeat)
-        row(f"R^3 smoothing fit, n={n:.0e}, lam=1", ours, peer, "make_smoothing_spline", memory=mem)
+        plain = plain_time(lambda: manifit.make_smoothing_spline(Euclidean(3), t, y, lam=1.0),
+                           repeat)
+        row(f"R^3 smoothing fit, n={n:.0e}, lam=1", ours, peer, "make_smoothing_spline", memory=mem,
+            plain=plain)
         ours, _ = timeit(lambda: manifit.make_interp_spline(Euclidean(3), t, y), repeat)
         peer, _ = timeit(lambda: CubicSpline(t, y, bc_type="natural"), repeat)
-        row(f"R^3 interpolation fit, n={n:.0e}", ours, peer, "CubicSpline(natural)")
+        plain = plain_time(lambda: manifit.make_interp_spline(Euclidean(3), t, y), repeat)
+        row(f"R^3 interpolation fit, n={n:.0e}", ours, peer, "CubicSpline(natural)", plain=plain)
 
 
 def bench_so3(keys, m_eval, repeat):
@@ -90,13 +151,16 @@ def bench_so3(keys, m_eval, repeat):
         s = np.linspace(0, n - 1, m_eval)
         ours, _ = timeit(lambda: manifit.make_interp_spline(SO(3), t, r), repeat)
         peer, _ = timeit(lambda: RotationSpline(t, r), repeat)
-        row(f"SO(3) interpolation fit, {n} keys", ours, peer, "RotationSpline")
-        c = manifit.make_interp_spline(SO(3), t, r)
+        plain = plain_time(lambda: manifit.make_interp_spline(SO(3), t, r), repeat)
+        row(f"SO(3) interpolation fit, {n} keys", ours, peer, "RotationSpline", plain=plain)
         rs = RotationSpline(t, r)
-        ours, mem = timeit(lambda: c(s), repeat, memory=True)
         peer, _ = timeit(lambda: rs(s), repeat)
-        row(f"SO(3) blend eval, {n} keys, {m_eval:.0e} times", ours, peer, "RotationSpline",
-            memory=mem)
+        for method in ("blend", "unrolled"):
+            c = manifit.make_interp_spline(SO(3), t, r, method=method)
+            ours, mem = timeit(lambda: c(s), repeat, memory=True)
+            plain = plain_time(lambda: c(s), repeat)
+            row(f"SO(3) {method} eval, {n} keys, {m_eval:.0e} times", ours, peer,
+                "RotationSpline", memory=mem, plain=plain)
 
 
 def bench_sphere_fit(sizes, repeat):
@@ -110,7 +174,8 @@ def bench_sphere_fit(sizes, repeat):
             ours, mem = timeit(lambda: manifit.make_smoothing_spline(M, t, y, lam=lam), repeat,
                                memory=n == sizes[-1])
             times.append(ours)
-            row(f"S^2 blend fit, n={n:.0e}, lam={lam:g}", ours, memory=mem)
+            plain = plain_time(lambda: manifit.make_smoothing_spline(M, t, y, lam=lam), repeat)
+            row(f"S^2 blend fit, n={n:.0e}, lam={lam:g}", ours, memory=mem, plain=plain)
         if len(sizes) > 1:
             slope = np.polyfit(np.log(sizes), np.log(times), 1)[0]
             ROWS.append(f"    fitted exponent of time against n (lam={lam:g}): {slope:.2f}")
@@ -128,15 +193,17 @@ def bench_eval_floor(m_eval, repeat):
         ref = y[np.minimum(s.astype(int), n - 1)]
         v = M.log(ref, y[np.minimum(s.astype(int) + 1, n - 1)]) * 0.3
         q = M.exp(ref, v)
-        t_exp, _ = timeit(lambda: M.exp(ref, v), repeat)
-        t_log, _ = timeit(lambda: M.log(ref, q), repeat)
-        for method, (ne, nl) in {"blend": (3, 1), "bezier": (6, 6), "bl1": (6, 4), "bl2": (3, 1),
-                                 "tangent": (1, 0)}.items():
+        t_exp = plain_time(lambda: M.exp(ref, v), repeat)
+        t_log = plain_time(lambda: M.log(ref, q), repeat)
+        for method, (ne, nl) in {"blend": (3, 1), "unrolled": (3, 1), "bezier": (6, 6),
+                                 "bl1": (6, 4), "bl2": (3, 1), "tangent": (1, 0)}.items():
             c = manifit.make_smoothing_spline(M, t, y, lam=0.1, method=method)
             ours, _ = timeit(lambda: c(s), repeat)
+            plain = plain_time(lambda: c(s), repeat)
             floor = ne * t_exp + nl * t_log
-            row(f"{M!r} eval {method}, {m_eval:.0e} times", ours,
-                extra=f"{m_eval / ours / 1e6:.2f} M points/s; {ours / floor:.2f} x exp/log floor")
+            row(f"{M!r} eval {method}, {m_eval:.0e} times", ours, plain=plain,
+                extra=f"{m_eval / ours / 1e6:.2f} M points/s; NumPy path {plain / floor:.2f} x "
+                      "its exp/log floor")
 
 
 def bench_batch(B, repeat):
@@ -155,7 +222,8 @@ def bench_batch(B, repeat):
     t = np.arange(float(n))
     ours, mem = timeit(lambda: manifit.make_smoothing_spline(M, t, y, lam=0.1), repeat,
                        memory=True)
-    row(f"SO(3) batch fit, {B:.0e} curves of {n} points", ours, memory=mem,
+    plain = plain_time(lambda: manifit.make_smoothing_spline(M, t, y, lam=0.1), repeat)
+    row(f"SO(3) batch fit, {B:.0e} curves of {n} points", ours, memory=mem, plain=plain,
         extra=f"{B / ours:.0f} curves/s")
 
 
@@ -181,7 +249,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     q = args.quick
     repeat = 1 if q else 3
-    print(f"{'case':<52}{'manifit ms':>12}{'peer ms':>12}  {'ratio':>8}  {'peak MiB':>9}  peer")
+    print(f"{'case':<52}{'manifit ms':>12}{'numpy ms':>12} {'x kern':>7}{'peer ms':>12}  "
+          f"{'ratio':>8}  {'peak MiB':>9}  peer")
+    bench_kernels_cold()
     bench_euclidean([1000, 3000] if q else [1000, 10000, 100000], repeat)
     bench_so3([100] if q else [100, 10000], 10**4 if q else 10**6, repeat)
     bench_sphere_fit([500, 1000] if q else [1000, 10000, 100000], repeat)
