@@ -160,7 +160,10 @@ def _parallel(size):
 
 
 def _f64(x):
-    return np.ascontiguousarray(x, dtype=np.float64)
+    """C-contiguous, writeable float64 (a read-only array would compile another
+    specialisation of every kernel)."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    return x if x.flags.writeable else x.copy()
 
 
 # ------------------------------------------------------------------ manifolds

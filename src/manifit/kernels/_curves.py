@@ -175,16 +175,6 @@ def _blend_s2_rows(B, d, left, right, k, tau, out, i0, i1):
 
 
 @njit(**_OPT)
-def _blend_any(kind, B, P, T, d, left, right, k, tau, out, i0, i1):
-    if kind == SO3:
-        _blend_so3_rows(B, d, left, right, k, tau, out, i0, i1)
-    elif kind == SPHERE and P == 3:
-        _blend_s2_rows(B, d, left, right, k, tau, out, i0, i1)
-    else:
-        _blend_rows(kind, B, P, T, d, left, right, k, tau, out, i0, i1)
-
-
-@njit(**_OPT)
 def _tangent_rows(kind, B, P, T, ref, ctrl, k, tau, out, i0, i1):
     """Single tangent space: exp_ref(Bezier(ctrl)); ref (B, P), ctrl (n, 4, B, T)."""
     Q = 9 if kind == SO3 else P
@@ -284,7 +274,7 @@ def _bl1_rows(kind, B, P, T, d, p, bp, bm, bpp, bmp, k, tau, out, i0, i1):
 # values agree bit for bit.
 @njit(**_OPT)
 def blend_serial(kind, B, P, T, d, left, right, k, tau, out):
-    _blend_any(kind, B, P, T, d, left, right, k, tau, out, 0, k.size)
+    _blend_rows(kind, B, P, T, d, left, right, k, tau, out, 0, k.size)
 
 
 @njit(parallel=True, **_OPT)
@@ -292,8 +282,36 @@ def blend_parallel(kind, B, P, T, d, left, right, k, tau, out, chunks):
     m = k.size
     step = (m + chunks - 1) // chunks
     for c in prange(chunks):
-        _blend_any(kind, B, P, T, d, left, right, k, tau, out, c * step,
-                   min(m, (c + 1) * step))
+        _blend_rows(kind, B, P, T, d, left, right, k, tau, out, c * step,
+                    min(m, (c + 1) * step))
+
+
+# The scalar S^2 and SO(3) blends are separate dispatchers, so that each compiles
+# only its own loop.
+@njit(**_OPT)
+def blend_so3_serial(kind, B, P, T, d, left, right, k, tau, out):
+    _blend_so3_rows(B, d, left, right, k, tau, out, 0, k.size)
+
+
+@njit(parallel=True, **_OPT)
+def blend_so3_parallel(kind, B, P, T, d, left, right, k, tau, out, chunks):
+    m = k.size
+    step = (m + chunks - 1) // chunks
+    for c in prange(chunks):
+        _blend_so3_rows(B, d, left, right, k, tau, out, c * step, min(m, (c + 1) * step))
+
+
+@njit(**_OPT)
+def blend_s2_serial(kind, B, P, T, d, left, right, k, tau, out):
+    _blend_s2_rows(B, d, left, right, k, tau, out, 0, k.size)
+
+
+@njit(parallel=True, **_OPT)
+def blend_s2_parallel(kind, B, P, T, d, left, right, k, tau, out, chunks):
+    m = k.size
+    step = (m + chunks - 1) // chunks
+    for c in prange(chunks):
+        _blend_s2_rows(B, d, left, right, k, tau, out, c * step, min(m, (c + 1) * step))
 
 
 @njit(**_OPT)
@@ -350,7 +368,7 @@ def prepare(curve, kind):
         shape = a.shape[:lead]
         if code != SO3:
             return np.ascontiguousarray(a.reshape(shape + (B, -1)))
-        flat = np.ascontiguousarray(a.reshape(-1, 9))
+        flat = np.array(a.reshape(-1, 9), dtype=np.float64)
         q = np.empty((flat.shape[0], 4))
         quats_of_matrices(flat, q)
         return q.reshape(shape + (B, 4))
@@ -371,7 +389,8 @@ def prepare(curve, kind):
     T = 3 if code == SO3 else ps[-1]
 
     def flat(*arrays):
-        return (code, B, P, T) + tuple(np.ascontiguousarray(a).reshape(-1) for a in arrays)
+        # copies: writeable (one compiled specialisation) and owned by the kernel
+        return (code, B, P, T) + tuple(np.array(a, dtype=np.float64).reshape(-1) for a in arrays)
 
     method = curve.method
     n = len(curve._t) - 1
@@ -380,7 +399,12 @@ def prepare(curve, kind):
         dk = d[:n, None]
         d1 = d[1:, None]
         args = flat(pts(d, 1), vecs(curve._left, dk, 2), vecs(curve._right, d1, 2))
-        prep = Prepared(blend_serial, args, blend_parallel)
+        if code == SO3:
+            prep = Prepared(blend_so3_serial, args, blend_so3_parallel)
+        elif P == 3:
+            prep = Prepared(blend_s2_serial, args, blend_s2_parallel)
+        else:
+            prep = Prepared(blend_serial, args, blend_parallel)
     elif method == "tangent":
         ref = curve._ref
         args = flat(pts(ref[None], 1)[0], vecs(curve._ctrl, ref, 2))

@@ -116,7 +116,7 @@ def sphere_dist1(p, po, q, qo, n, flip):
     return 2.0 * math.atan2(math.sqrt(nd), math.sqrt(ns))
 
 
-@njit(**_INL)
+@njit(**_OPT)
 def s2_exp(px, py, pz, vx, vy, vz):
     """:func:`sphere_exp1` for S^2 on scalars."""
     nv = math.sqrt(vx * vx + vy * vy + vz * vz)
@@ -127,7 +127,7 @@ def s2_exp(px, py, pz, vx, vy, vz):
     return x / nq, y / nq, z / nq
 
 
-@njit(**_INL)
+@njit(**_OPT)
 def s2_log(px, py, pz, qx, qy, qz):
     """:func:`sphere_log1` for S^2 on scalars (same operations, same order)."""
     dx, dy, dz = qx - px, qy - py, qz - pz
@@ -156,7 +156,7 @@ def s2_log(px, py, pz, qx, qy, qz):
 
 
 # ------------------------------------------------------------ quaternions of SO(3)
-@njit(**_INL)
+@njit(**_OPT)
 def qexp(wx, wy, wz):
     """Unit quaternion (x, y, z, w) of the rotation vector (SciPy's from_rotvec)."""
     a = math.sqrt(wx * wx + wy * wy + wz * wz)
@@ -168,7 +168,7 @@ def qexp(wx, wy, wz):
     return s * wx, s * wy, s * wz, math.cos(0.5 * a)
 
 
-@njit(**_INL)
+@njit(**_OPT)
 def qmul(ax, ay, az, aw, bx, by, bz, bw):
     """Hamilton product a b of scalar-last quaternions."""
     return (aw * bx + ax * bw + ay * bz - az * by,
@@ -177,7 +177,7 @@ def qmul(ax, ay, az, aw, bx, by, bz, bw):
             aw * bw - ax * bx - ay * by - az * bz)
 
 
-@njit(**_INL)
+@njit(**_OPT)
 def qlog(x, y, z, w):
     """Principal rotation vector (angle in [0, pi]) of a unit quaternion, with the
     canonical sign of :func:`manifit.manifolds.quaternion_from_matrix`."""
@@ -191,7 +191,7 @@ def qlog(x, y, z, w):
     return f * x, f * y, f * z
 
 
-@njit(**_INL)
+@njit(**_OPT)
 def quat_of_matrix(r00, r01, r02, r10, r11, r12, r20, r21, r22):
     """Shepperd's unit quaternion of a rotation matrix (the sign is left as
     computed; :func:`qlog` makes it canonical)."""
