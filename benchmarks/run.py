@@ -202,8 +202,8 @@ def bench_eval_floor(m_eval, repeat):
             plain = plain_time(lambda: c(s), repeat)
             floor = ne * t_exp + nl * t_log
             row(f"{M!r} eval {method}, {m_eval:.0e} times", ours, plain=plain,
-                extra=f"{m_eval / ours / 1e6:.2f} M points/s; NumPy path {plain / floor:.2f} x "
-                      "its exp/log floor")
+                extra=f"{m_eval / ours / 1e6:.2f} M points/s; NumPy path at {plain / floor:.2f} "
+                      "x exp/log floor")
 
 
 def bench_batch(B, repeat):
