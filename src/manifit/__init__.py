@@ -11,6 +11,7 @@ from ._diagnostics import (CountingManifold, acceleration_norm,
                            finite_difference_acceleration, mean_squared_acceleration,
                            objective)
 from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
+from .kernels import set_kernels
 from .methods._curve import ManifoldCurve
 from .methods._rigid import angular_acceleration, angular_velocity, rotation, translation
 from .methods.bezier_like import BezierLikeCurve
@@ -71,7 +72,7 @@ __all__ = [
     "TangentSpaceSpline", "CircleSpline", "UnrolledBlendedSpline", "GeodesicCurve",
     "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",
     "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
-    "objective", "CountingManifold",
+    "objective", "CountingManifold", "set_kernels",
     "CutLocusWarning", "ManifitWarning", "AccuracyWarning",
     "angular_velocity", "angular_acceleration", "rotation", "translation",
     "VariationalSpline", "fit_variational", "objective_value", "VariationalConvergenceWarning",
