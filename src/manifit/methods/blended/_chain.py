@@ -96,46 +96,77 @@ def _transport(M, a, b, m, x, continued):
 
 
 # ------------------------------------------------------------------------- chain
+def _compose_choices(f0, f1):
+    """``c[0] = False``, ``c[i] = f1[i] if c[i-1] else f0[i]``, by log-depth doubling.
+
+    The choice of branch at edge ``i`` depends on the choice at edge ``i - 1``
+    (through the previous edge's velocity); both outcomes are tabulated in
+    ``f0``, ``f1`` (shape ``(n, *batch)``) and the maps ``{0, 1} -> {0, 1}`` are
+    composed as a prefix scan (O(n log n) elementwise work, no loop over n).
+    """
+    a0 = f0.copy()
+    a1 = f1.copy()
+    a0[0] = a1[0] = False
+    s = 1
+    while s < len(a0):
+        p0, p1 = a0[:-s], a1[:-s]          # maps over (j-2s, j-s]
+        c0, c1 = a0[s:], a1[s:]            # maps over (j-s, j]
+        n0 = np.where(p0, c1, c0)
+        n1 = np.where(p1, c1, c0)
+        a0[s:], a1[s:] = n0, n1
+        s *= 2
+    return a0
+
+
 def _chain(M, q, t):
     """Edges of the chain of references, with branch continuation.
 
     Returns ``e`` (edges in T_{q_i}), ``m`` (midpoints), ``ebar`` (reverse edges in
     T_{q_{i+1}}), ``cont`` (where a continued branch was chosen) and the
     principal edge norms relative to the injectivity radius (for warnings).
+    Vectorised over the chain: O(n) exp/log/transports, no loop over the edges
+    (the sequential dependence of the branch choice on the previous edge is a
+    prefix scan, :func:`_compose_choices`).
     """
     k = M.point_ndim
     n = len(q) - 1
     h = np.diff(t)
-    e = np.array(M.log(q[:-1], q[1:]), dtype=float)          # principal logs
-    inj = np.asarray(M.injectivity_radius(q[:-1]), dtype=float)
-    ne = np.asarray(M.norm(q[:-1], e))
+    a, b = q[:-1], q[1:]
+    e = np.array(M.log(a, b), dtype=float)                   # principal logs
+    inj = np.asarray(M.injectivity_radius(a), dtype=float)
+    ne = np.asarray(M.norm(a, e))
     ratio = ne / inj
-    m = M.exp(q[:-1], 0.5 * e)
+    m = M.exp(a, 0.5 * e)
     cont = np.zeros(e.shape[: e.ndim - k], dtype=bool)
-    no = np.zeros(cont.shape[1:], dtype=bool)
-    ebar = np.empty_like(e)
-    ebar[0] = -_transport(M, q[0], q[1], m[0], e[0], no)
-    finite = np.isfinite(inj)
-    for i in range(1, n):
-        if np.any(finite[i]):
-            # The other way round the closed geodesic through the principal
-            # direction (period 2 r on spheres and SO(n): exact there).
-            ok = finite[i] & (ne[i] > 0)
-            per = np.where(ok, 2.0 * inj[i], 0.0)
-            scale = 1.0 - per / np.where(ok, ne[i], 1.0)
-            alt = _expand(scale, k) * e[i]
-            na = np.abs(per - ne[i])
-            reach = np.asarray(M.dist(M.exp(q[i], alt), q[i + 1]))
-            prev = -ebar[i - 1] / h[i - 1]                     # velocity of the last edge
-            acc_p = np.asarray(M.norm(q[i], e[i] / h[i] - prev))
-            acc_a = np.asarray(M.norm(q[i], alt / h[i] - prev))
-            use = ok & (reach <= REACH_RTOL * na) & (acc_a < acc_p)
-            if np.any(use):
-                cont[i] = use
-                ue = _expand(use, k)
-                e[i] = np.where(ue, alt, e[i])
-                m[i] = np.where(ue, M.exp(q[i], 0.5 * e[i]), m[i])
-        ebar[i] = -_transport(M, q[i], q[i + 1], m[i], e[i], cont[i])
+    ebar = -_transport(M, a, b, m, e, cont)
+    if n < 2 or not np.any(np.isfinite(inj[1:])):
+        return e, m, ebar, cont, ratio
+    # The other way round the closed geodesic through the principal direction
+    # (period 2 r on spheres and SO(n): exact there); never for the first edge.
+    ok = np.isfinite(inj) & (ne > 0)
+    ok[0] = False
+    per = np.where(ok, 2.0 * inj, 0.0)
+    scale = 1.0 - per / np.where(ok, ne, 1.0)
+    alt = _expand(scale, k) * e
+    na = np.abs(per - ne)
+    reach = np.asarray(M.dist(M.exp(a, alt), b))
+    cand = ok & (reach <= REACH_RTOL * na)
+    if not np.any(cand):
+        return e, m, ebar, cont, ratio
+    ma = M.exp(a, 0.5 * alt)
+    ebar_a = -_transport(M, a, b, ma, alt, cand)
+    hh = _expand(h, e.ndim - 1)
+    ei, ai, qi = e[1:] / hh[1:], alt[1:] / hh[1:], q[1:-1]
+    f = []
+    for eb in (ebar, ebar_a):                                 # previous edge principal / continued
+        prev = -eb[:-1] / hh[:-1]
+        acc_p = np.asarray(M.norm(qi, ei - prev))
+        acc_a = np.asarray(M.norm(qi, ai - prev))
+        f.append(np.concatenate([np.zeros_like(cand[:1]), cand[1:] & (acc_a < acc_p)]))
+    cont = _compose_choices(f[0], f[1])
+    if np.any(cont):
+        uc = _expand(cont, k)
+        e = np.where(uc, alt, e)
+        m = np.where(uc, ma, m)
+        ebar = np.where(uc, ebar_a, ebar)
     return e, m, ebar, cont, ratio
-
-

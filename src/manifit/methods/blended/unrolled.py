@@ -40,6 +40,8 @@ from ...engine import SplineFactor, junction
 from ...manifolds import as_manifold
 from .._curve import _readonly
 from ._chain import REACH_RTOL, _chain, _expand, _transport  # noqa: F401  (REACH_RTOL: docs)
+from ._development import FRAME_MAX_DIM, developed_lift, frame_dim, transported_lift  # noqa: F401
+from ._pairwise import pairwise_lift
 from .blend import BlendedCubicSpline, blend_rows
 
 __all__ = ["fit_unrolled", "UnrolledBlendedSpline", "UnrollingConvergenceWarning"]
@@ -59,28 +61,20 @@ class UnrollingConvergenceWarning(ManifitWarning):
     step was not below `tol`) within the allowed number of passes."""
 
 
-def _lift_unrolled(M, t, q, y, wsel):
-    """One pass: tangent control vectors ``T[i] = wsel[i] @ V[i]`` of the data
-    developed into T_{q_i} along the chain; shape (n+1, 6, *batch, *ps)."""
-    n = len(q) - 1
-    e, m, ebar, cont, ratio = _chain(M, q, t)
+def _lift_unrolled(M, t, q, y, ctx):
+    """One pass: the chain, the tangent control vectors (n+1, 6, *batch, *ps)
+    of the data unrolled into every T_{q_i}, and the cut-locus ratios."""
+    chain = _chain(M, q, t)
     diag = M.log(q, y)                                         # V[k, k]
     inj = np.asarray(M.injectivity_radius(q), dtype=float)
     dratio = np.asarray(M.norm(q, diag)) / inj
-    T = np.einsum("ir,i...->ir...", wsel[np.arange(n + 1), :, np.arange(n + 1)], diag)
-    # Backward sweep: V[i, k] = e_i + PT_{i+1 -> i}(V[i+1, k]) for k > i.
-    V = None
-    for i in range(n - 1, -1, -1):
-        src = diag[i + 1][None] if V is None else np.concatenate([diag[i + 1][None], V])
-        V = e[i] + _transport(M, q[i + 1], q[i], m[i], src, cont[i])
-        T[i] += np.tensordot(wsel[i][:, i + 1:], V, axes=(1, 0))
-    # Forward sweep: V[i, k] = ebar_{i-1} + PT_{i-1 -> i}(V[i-1, k]) for k < i.
-    V = None
-    for i in range(1, n + 1):
-        src = diag[i - 1][None] if V is None else np.concatenate([V, diag[i - 1][None]])
-        V = ebar[i - 1] + _transport(M, q[i - 1], q[i], m[i - 1], src, cont[i - 1])
-        T[i] += np.tensordot(wsel[i][:, :i], V, axes=(1, 0))
-    return T, cont, ratio, dratio
+    if ctx.path == "pairwise":
+        T = pairwise_lift(M, t, q, y, ctx.wsel, chain)
+    elif ctx.path == "frames":
+        T = developed_lift(M, t, q, diag, ctx.factor, ctx.rows, ctx.valid, chain, ctx.d)[0]
+    else:
+        T = transported_lift(M, t, q, diag, ctx.factor, chain)
+    return T, chain[3], chain[4], dratio
 
 
 def _knot_values(t, T):
@@ -206,8 +200,24 @@ def _check_tol(tol):
     return tol
 
 
+class _Context:
+    """What every pass of one fit shares: the factor, the rows and the lift path."""
+
+    def __init__(self, M, t, w, lam, path):
+        n = len(t) - 1
+        self.factor = SplineFactor(t, w, lam)
+        self.rows, self.valid = blend_rows(n)
+        self.d = frame_dim(M)
+        if path == "auto":
+            path = "frames" if self.d is not None else "transported"
+        self.path = path
+        if path == "pairwise":
+            W = self.factor.weights()
+            self.wsel = W[np.clip(self.rows, 0, 2 * n + 1)] * self.valid[..., None]
+
+
 def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=True,
-                 _validated=False):
+                 _validated=False, _lift="auto"):
     r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
 
     Parameters
@@ -396,16 +406,14 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
     converge = passes is None
     max_updates = MAX_PASSES if converge else passes
 
-    n = len(t) - 1
-    W = SplineFactor(t, w, lam).weights()
-    rows, valid = blend_rows(n)
-    wsel = W[np.clip(rows, 0, 2 * n + 1)] * valid[..., None]      # (n+1, 6, n+1)
+    ctx = _Context(M, t, w, lam, _lift)
+    rows, valid = ctx.rows, ctx.valid
 
     q = np.array(y, dtype=float, copy=True)
     steps = []
     history = []                     # (q^j, F(q^j)) of the last updates
     while True:
-        T, cont, ratio, dratio = _lift_unrolled(M, t, q, y, wsel)
+        T, cont, ratio, dratio = _lift_unrolled(M, t, q, y, ctx)
         if len(steps) == max_updates or (steps and steps[-1] < tol):
             break
         P = _knot_values(t, T)
