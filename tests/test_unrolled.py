@@ -86,7 +86,8 @@ def test_euclidean_heavy_smoothing_equals_blend(lam):
     curve = fit_unrolled(Euclidean(3), t, y, lam=lam)
     blend = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam)
     s = np.linspace(t[0], t[-1], 301)
-    assert np.max(np.abs(curve(s) - blend(s))) <= 1e-14
+    # (The developed data are the data rebuilt from their differences: 1e-14.)
+    assert np.max(np.abs(curve(s) - blend(s))) <= 3e-14
     assert np.max(np.abs(curve(s) - scipy_smoothing_spline(t, y, lam=lam)(s))) <= 1e-10
 
 
