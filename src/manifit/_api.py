@@ -15,14 +15,20 @@ import numpy as np
 
 from ._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
                           check_times, check_weights, coerce_data)
+from ._progress import make_progress
 from .manifolds import as_manifold
 from .methods import METHODS, check_method, get_fitter
 
 __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
 
 
-def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-15,
-                          criterion="gcv", k=5):
+#: The method of :func:`make_smoothing_spline` and :func:`make_interp_spline`
+#: when none is named.
+DEFAULT_METHOD = "unrolled"
+
+
+def make_smoothing_spline(M, t, y, w=None, lam=None, *, method=DEFAULT_METHOD, tol=1e-15,
+                          criterion="gcv", k=5, lam_search="developed", progress=None):
     r"""Fit a smooth curve on a manifold to time-labelled data.
 
     Parameters
@@ -161,19 +167,22 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     w = check_weights(w, len(t))
     tol = _check_tol(tol)
     if lam is None:
-        from .selection import MIN_POINTS, _check_criterion, _check_k, _select_lam
+        from .selection import MIN_POINTS, _check_criterion, _check_k
+        from .selection._search import _check_lam_search, _choose
 
         criterion = _check_criterion(criterion)
         if len(t) < MIN_POINTS:
             raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
                              f"cross-validation (`lam=None`); got {len(t)}.  Pass `lam`.")
         k = _check_k(k, len(t)) if criterion == "kfold" else k
-        chosen, grid, scores = _select_lam(M, t, y, w, method, criterion, k)
-        curve = get_fitter(method)(M, t, y, w, float(chosen), tol)
+        progress = make_progress(progress, M, y, len(t), "manifit lam search", rounds=8)
+        curve, chosen, grid, scores = _choose(M, t, y, w, method, criterion, k, None,
+                                              _check_lam_search(lam_search), tol, progress)
         curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
         curve._lam_criterion = criterion
         return _stamp_time_origin(curve, origin)
     lam = check_lam(lam)
+    make_progress(progress, M, y, len(t), "manifit fit")   # validates `progress`
     return _stamp_time_origin(get_fitter(method)(M, t, y, w, lam, tol), origin)
 
 
@@ -185,7 +194,7 @@ def _check_tol(tol):
     return float(tol)
 
 
-def make_interp_spline(M, t, y, *, method="blend", tol=1e-15):
+def make_interp_spline(M, t, y, *, method=DEFAULT_METHOD, tol=1e-15):
     """The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
 
     With ``lam = 0`` the Euclidean weights are those of the natural cubic

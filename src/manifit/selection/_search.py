@@ -12,9 +12,14 @@ from .._validation import _as_float_array, check_data, check_lam, check_times, c
 from .._validation import coerce_data
 from ..manifolds import as_manifold
 from ..methods import check_method
+from ._developed import choose_and_fit
 from ._criteria import _LAM_HI_CAP, _LAM_LO, _PER_DECADE, _XATOL, CRITERIA, MIN_POINTS, _Criterion
 
 __all__ = ["cross_validate", "select_lam"]
+
+#: How ``lam=None`` scores a candidate: on the developed data (O(n), default) or
+#: by refitting the method (one manifold fit per candidate).
+LAM_SEARCHES = ("developed", "refit")
 
 
 # --------------------------------------------------------------------------- search
@@ -134,7 +139,8 @@ def _prepare(M, t, y, w, method, criterion, k):
 
 
 # ------------------------------------------------------------------------ public API
-def select_lam(M, t, y, w=None, method="blend", criterion="gcv", k=5, lams=None):
+def select_lam(M, t, y, w=None, method="blend", criterion="gcv", k=5, lams=None,
+               lam_search="developed"):
     r"""Choose the smoothing parameter by cross-validation.
 
     Parameters
@@ -161,6 +167,13 @@ def select_lam(M, t, y, w=None, method="blend", criterion="gcv", k=5, lams=None)
         same way (sorted; refined between the neighbours of its best value).
         ``"scipy"`` replays :func:`scipy.interpolate.make_smoothing_spline`'s
         search: bounded Brent on ``lam`` in ``(0, n+1)``, default tolerance.
+    lam_search : {"developed", "refit"}, optional
+        ``"developed"`` (default) scores each candidate on the data developed
+        along the chain of references, O(n) per candidate (see
+        :mod:`manifit.selection._developed` for what is approximated);
+        ``"refit"`` fits the method for every candidate and scores its own
+        curve (O(n) per candidate too, with the constant of a manifold fit;
+        ``"loo"`` then costs ``n`` fits up to 40 points).
 
     Returns
     -------
@@ -223,18 +236,63 @@ def select_lam(M, t, y, w=None, method="blend", criterion="gcv", k=5, lams=None)
     """
     M, t, y, w, method, criterion, k = _prepare(M, t, y, w, method, criterion, k)
     lams = _check_lams(lams, allow_scipy=True)
-    return _select_lam(M, t, y, w, method, criterion, k, lams)
+    return _select_lam(M, t, y, w, method, criterion, k, lams, _check_lam_search(lam_search))
 
 
-def _select_lam(M, t, y, w, method, criterion="gcv", k=5, lams=None):
+def _run_search(score, grid):
+    return _search_scipy(score) if isinstance(grid, str) else _search(score, grid)
+
+
+def _select_lam(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="developed"):
     """:func:`select_lam` for validated arguments."""
+    return _choose(M, t, y, w, method, criterion, k, lams, lam_search)[1:]
+
+
+def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="developed",
+            tol=1e-15, progress=None):
+    """``(curve, lam, grid, scores)``: the chosen lam and the method's curve there."""
+    from ..methods import get_fitter
+    from ..methods.blended.unrolled import fit_unrolled
+
+    def fit(lam, q0=None):
+        if method == "unrolled":
+            return fit_unrolled(M, t, y, w, lam, _validated=True, _q0=q0)
+        return get_fitter(method)(M, t, y, w, float(lam), tol)
+
+    if lam_search == "developed":
+        out = choose_and_fit(M, t, y, w, method, criterion, k, lams, _run_search, fit, progress)
+        if out is not None:
+            return out
     score = _Criterion(M, t, y, w, method, criterion, k)
-    if isinstance(lams, str):
-        return _search_scipy(score)
-    return _search(score, _default_grid(t, w) if lams is None else lams)
+    if progress is not None:
+        score = _Counted(score, progress)
+    lam, grid, scores = _run_search(score, _default_grid(t, w) if lams is None else lams)
+    return fit(lam), lam, grid, scores
 
 
-def cross_validate(M, t, y, w=None, lams=None, method="blend", criterion="gcv", k=5):
+class _Counted:
+    """A score that reports every evaluation to `progress(done, total, message)`."""
+
+    def __init__(self, score, progress):
+        self.score, self.progress, self.done = score, progress, 0
+        self.N, self.zero, self.criterion = score.N, score.zero, score.criterion
+
+    def __call__(self, lam):
+        v = self.score(lam)
+        self.done += 1
+        self.progress(self.done, None, f"lam = {lam:.3g}")
+        return v
+
+
+def _check_lam_search(lam_search):
+    if lam_search not in LAM_SEARCHES:
+        raise ValueError(f"`lam_search` must be one of {', '.join(map(repr, LAM_SEARCHES))}; "
+                         f"got lam_search = {lam_search!r}.")
+    return lam_search
+
+
+def cross_validate(M, t, y, w=None, lams=None, method="blend", criterion="gcv", k=5,
+                   lam_search="developed"):
     r"""Cross-validation scores of the smoothing parameter, for plotting.
 
     Parameters
@@ -256,6 +314,11 @@ def cross_validate(M, t, y, w=None, lams=None, method="blend", criterion="gcv", 
         See :func:`select_lam`.
     k : int, optional
         Number of interleaved folds for ``"kfold"`` (default 5).
+    lam_search : {"developed", "refit"}, optional
+        ``"developed"`` (default): the O(n) scores that ``lam=None`` minimises,
+        on the data developed along their own chain (for ``"unrolled"``, the
+        first round of its search); ``"refit"``: the scores of the method's own
+        curves, one fit per value.
 
     Returns
     -------
@@ -286,5 +349,14 @@ def cross_validate(M, t, y, w=None, lams=None, method="blend", criterion="gcv", 
     lams = _check_lams(lams)
     if lams is None:
         lams = _default_grid(t, w)
-    score = _Criterion(M, t, y, w, method, criterion, k)
+    score = None
+    if _check_lam_search(lam_search) == "developed":
+        from ..manifolds import Euclidean
+        from ._developed import developed_data
+
+        D = developed_data(M, t, y)
+        if D is not None:
+            score = _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k)
+    if score is None:
+        score = _Criterion(M, t, y, w, method, criterion, k)
     return np.array([score(lam) for lam in lams])

@@ -217,7 +217,7 @@ class _Context:
 
 
 def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=True,
-                 _validated=False, _lift="auto"):
+                 _validated=False, _lift="auto", _q0=None):
     r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
 
     Parameters
@@ -409,7 +409,7 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
     ctx = _Context(M, t, w, lam, _lift)
     rows, valid = ctx.rows, ctx.valid
 
-    q = np.array(y, dtype=float, copy=True)
+    q = np.array(y if _q0 is None else _q0, dtype=float, copy=True)
     steps = []
     history = []                     # (q^j, F(q^j)) of the last updates
     while True:

@@ -1,0 +1,114 @@
+r"""``lam=None`` in O(n) per candidate: the criteria scored on the developed data.
+
+The developed data :math:`D \in \mathbb R^{(n+1) \times \dim}` of
+:mod:`manifit.methods.blended._development` are the data carried along the
+chain of references into one Euclidean space by transported frames.  Every
+criterion (GCV, leave-one-out, k-fold) is scored as SciPy would score the
+Euclidean smoothing spline of :math:`D` with the same times and weights: GCV and
+leave-one-out with one O(n) hat diagonal per ``lam``
+(:meth:`manifit.engine.SplineFactor.residual_parts`), k-fold with ``k`` O(n)
+Euclidean refits.  No manifold fit is made per candidate.
+
+What this is, per method:
+
+``"unrolled"``
+    The choice of ``lam`` alternates with the reference updates: develop along
+    the data, choose ``lam``, fit (moving the references onto the curve),
+    develop along the new references, choose again, until ``lam`` settles
+    (relative change below 1 %, at most :data:`OUTER_MAX` rounds; each fit after
+    the first starts from the previous references).  At a fixed point of the
+    reference updates the tangent residual is the manifold residual,
+    :math:`\|D_i - g_i\| = \|\log_{q_i} d_i\| = \operatorname{dist}(B(t_i), d_i)`
+    (the curve passes through :math:`q_i` at :math:`t_i`), so the GCV score is
+    the manifold GCV of the returned curve there, and the hat matrix is the
+    Euclidean one the fit applies in frame coordinates.
+``"blend"``, ``"bezier"``, ``"bezier-midpoint"``, ``"bl1"``, ``"bl2"``, ``"tangent"``, ``"unwrap"``
+    The data are developed once, along the chain of the data themselves, and the
+    Euclidean criterion of that development is minimised; the method is then fitted
+    at the chosen ``lam``.  Approximated: the residuals are those of the
+    Euclidean spline of the developed data, not :math:`\operatorname{dist}(B(t_i),
+    d_i)` of the method's own curve.  The two agree on flat manifolds (for the
+    spline methods exactly) and differ, on curved ones, by terms of order
+    curvature x residual x (distance along the chain)^2; unlike the direct
+    logarithms, the development does not wrap far data the short way round, so
+    the choice is not thrown off by data that go round a closed geodesic.
+    ``lam_search="refit"`` scores the method's own curve instead (one fit per
+    candidate; for small n).
+
+Manifolds without frames (dimension above ``FRAME_MAX_DIM``, user manifolds
+without ``random_tangent``) fall back to the refits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..manifolds import Euclidean
+
+__all__ = []
+
+#: Most rounds of (choose lam, move references) for ``method="unrolled"``.
+OUTER_MAX = 4
+# lam has settled when it changes by less than this, relatively.
+_SETTLE = 1e-2
+
+
+def developed_data(M, t, y, q=None):
+    """The data developed along the chain of `q` (default: the data), shape
+    (n+1, batch * dim), or None where the manifold has no frames."""
+    from ..methods.blended._chain import _chain
+    from ..methods.blended._development import develop, frame_dim
+
+    if isinstance(M, Euclidean):
+        return y.reshape(len(t), -1)
+    d = frame_dim(M)
+    if d is None:
+        return None
+    q = y if q is None else q
+    chain = _chain(M, q, t)
+    diag = np.zeros_like(y) if q is y else M.log(q, y)
+    D = develop(M, q, diag, chain, d)[3]
+    return D.reshape(len(t), -1)
+
+
+def choose_and_fit(M, t, y, w, method, criterion, k, lams, search, fit, progress=None):
+    """``(curve, lam, grid, scores)`` with the criterion scored on the developed
+    data; None where the manifold has no frames.  `search(score, grid)` runs
+    the grid search; `fit(lam, q0)` fits the method (``q0``: initial references
+    of ``"unrolled"``)."""
+    from ._criteria import _Criterion
+    from ._search import _default_grid
+
+    D = developed_data(M, t, y)
+    if D is None:
+        return None
+    grid = _default_grid(t, w) if lams is None else lams
+
+    def choose(D, near=None):
+        score = _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k)
+        if near is not None and lams is None and 0 < near < np.inf:
+            # Later rounds: a local grid around the last choice (3 decades), the
+            # full grid only if the best value lands on its edge.
+            local = near * np.logspace(-1.5, 1.5, 7)
+            lam, g, s = search(score, local)
+            if local[0] < lam < local[-1]:
+                return lam, g, s
+        return search(score, grid)
+
+    lam, g, s = choose(D)
+    if progress is not None:
+        progress(1, OUTER_MAX + 1 if method == "unrolled" else 2, f"lam = {lam:.3g}")
+    if method != "unrolled":
+        return fit(lam, None), lam, g, s
+    curve = fit(lam, None)
+    for r in range(OUTER_MAX - 1):
+        D = developed_data(M, t, y, curve.reference_points)
+        new, g, s = choose(D, lam)
+        if progress is not None:
+            progress(r + 2, OUTER_MAX + 1, f"lam = {new:.3g}")
+        settled = new == lam or (lam > 0 and np.isfinite(lam) and abs(new / lam - 1) < _SETTLE)
+        if settled:
+            break
+        lam = new
+        curve = fit(lam, curve.reference_points)
+    return curve, lam, g, s
