@@ -296,11 +296,14 @@ def test_manifold_loo_is_kfold_with_n_folds():
     truth = _small_circle(t)
     y = M.exp(truth, M.random_tangent(truth, rng, 0.05))
     lams = [1e-3, 0.1]
-    loo = cross_validate(M, t, y, lams=lams, criterion="loo")
-    kf = cross_validate(M, t, y, lams=lams, criterion="kfold", k=9)
+    loo = cross_validate(M, t, y, lams=lams, criterion="loo", lam_search="refit")
+    kf = cross_validate(M, t, y, lams=lams, criterion="kfold", k=9, lam_search="refit")
     np.testing.assert_allclose(loo, kf, rtol=1e-12)
-    assert np.isnan(cross_validate(M, t, y, lams=[0.0])[0])       # GCV undefined at lam = 0
-    assert np.isfinite(cross_validate(M, t, y, lams=[0.0], criterion="loo")[0])
+    assert np.isnan(cross_validate(M, t, y, lams=[0.0], lam_search="refit")[0])  # undefined
+    assert np.isfinite(cross_validate(M, t, y, lams=[0.0], criterion="loo",
+                                      lam_search="refit")[0])
+    # The developed scores are Euclidean: GCV has its limit at lam = 0.
+    assert np.isfinite(cross_validate(M, t, y, lams=[0.0])[0])
 
 
 def test_manifold_large_n_loo_uses_the_identity(monkeypatch):
@@ -310,9 +313,9 @@ def test_manifold_large_n_loo_uses_the_identity(monkeypatch):
     t = np.linspace(0, 3, 12)
     truth = _small_circle(t)
     y = M.exp(truth, M.random_tangent(truth, rng, 0.05))
-    approx = cross_validate(M, t, y, lams=[0.01, 0.1], criterion="loo")
+    approx = cross_validate(M, t, y, lams=[0.01, 0.1], criterion="loo", lam_search="refit")
     monkeypatch.setattr(_criteria, "_LOO_EXACT_MAX", 40)
-    exact = cross_validate(M, t, y, lams=[0.01, 0.1], criterion="loo")
+    exact = cross_validate(M, t, y, lams=[0.01, 0.1], criterion="loo", lam_search="refit")
     np.testing.assert_allclose(approx, exact, rtol=0.2)             # first order
 
 
@@ -378,7 +381,7 @@ def test_input_errors():
     with pytest.raises(ValueError, match="requires M = Sphere"):
         select_lam(Euclidean(2), t, np.zeros((6, 2)), method="unwrap")
     with pytest.raises(ValueError, match="`lams` must contain a value with a finite score"):
-        select_lam(Sphere(2), t, np.tile([0.0, 0.0, 1.0], (6, 1)), lams=[0.0])
+        select_lam(Sphere(2), t, np.tile([0.0, 0.0, 1.0], (6, 1)), lams=[0.0], lam_search="refit")
     with pytest.raises(ValueError, match=r"`lam` must be >= 0"):
         hat_diagonal(t, None, -1.0)
     with pytest.raises(ValueError, match="`t` must be strictly increasing"):

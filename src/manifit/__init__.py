@@ -12,7 +12,7 @@ from ._diagnostics import (CountingManifold, acceleration_norm,
                            objective)
 from ._io import load, save
 from ._trajectory import Trajectory, read_kitti, read_tum, write_kitti, write_tum
-from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
+from ._warnings import AccuracyWarning, BranchWarning, CutLocusWarning, ManifitWarning
 from .methods._curve import ManifoldCurve
 from .methods._rigid import angular_acceleration, angular_velocity, rotation, translation
 from .methods.bezier_like import BezierLikeCurve
@@ -44,7 +44,7 @@ __all__ = [
     "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",
     "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
     "objective", "CountingManifold",
-    "CutLocusWarning", "ManifitWarning", "AccuracyWarning",
+    "CutLocusWarning", "ManifitWarning", "AccuracyWarning", "BranchWarning",
     "angular_velocity", "angular_acceleration", "rotation", "translation",
     "Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti",
     "__version__",

@@ -7,7 +7,7 @@ escalate every manifit warning with one filter::
     warnings.simplefilter("error", manifit.ManifitWarning)
 """
 
-__all__ = ["ManifitWarning", "CutLocusWarning", "AccuracyWarning"]
+__all__ = ["ManifitWarning", "CutLocusWarning", "AccuracyWarning", "BranchWarning"]
 
 
 class ManifitWarning(UserWarning):
@@ -19,6 +19,13 @@ class CutLocusWarning(ManifitWarning):
     distance reaches the injectivity radius, so the result depends on a documented
     but arbitrary choice of minimizing geodesic and may change abruptly under a small
     perturbation of the data."""
+
+
+class BranchWarning(ManifitWarning):
+    """A direct-log method lifted a datum whose weight matters on another branch
+    than the development along the chain of data gives (data that go round a
+    closed geodesic, far data wrapped the short way round); ``method="unrolled"``
+    carries the data along the chain instead."""
 
 
 class AccuracyWarning(ManifitWarning):

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._warnings import AccuracyWarning, CutLocusWarning
+from .._warnings import AccuracyWarning, BranchWarning, CutLocusWarning
 from .._warnings import warn as _warn
 from ..engine import SplineFactor, reference_blocks
 from ..manifolds import Euclidean
@@ -28,6 +28,10 @@ __all__ = []
 
 # Data closer than this fraction of the injectivity radius to a cut locus warn.
 _CUT_MARGIN = 0.999
+# ... when their weight exceeds this: a datum at the cut locus moves a control
+# by at most 2 r |weight| (r the injectivity radius, the data's scale there), so
+# below 5e-9 the effect on the curve is under 1e-8 of that scale.
+_CUT_WEIGHT = 5e-9
 
 
 # Up to this many data the dense weight matrix may be used (<= 36 MB); beyond,
@@ -43,10 +47,18 @@ class CutLocusCheck:
     """Collects (reference, datum, batch...) index tuples whose logarithm reaches
     the injectivity radius, and warns once."""
 
-    def __init__(self, M):
+    def __init__(self, M, t=None, y=None):
         self.M = M
         self.offenders = []
         self.count = 0
+        self.branch = []
+        self.branch_count = 0
+        self.dev = None
+        self._y = y
+        if t is not None and np.any(np.isfinite(np.asarray(M.injectivity_radius(y[:1])))):
+            from .blended._development import develop_along
+
+            self.dev = develop_along(M, t, y)        # developed data (n+1, *batch, d) or None
 
     def ratio(self, refs, logs):
         """Lengths of `logs` relative to the injectivity radius at `refs`, or None
@@ -61,8 +73,19 @@ class CutLocusCheck:
         ref_ids (c,) and data_ids (c, m) name the pairs."""
         if ratio is None:
             return
+        rel = relevant.reshape(relevant.shape + (1,) * (ratio.ndim - 2))
+        if self.dev is not None and np.all(ref_ids >= 0):
+            # The development reaches beyond the cut locus of the reference, where
+            # no logarithm can follow it: the direct log is on another branch.
+            dev = np.linalg.norm(self.dev[data_ids] - self.dev[ref_ids][:, None], axis=-1)
+            radius = np.asarray(self.M.injectivity_radius(self._y[ref_ids]))
+            far = rel & (dev > radius[:, None] * (1.0 + 1e-9))
+            self.branch_count += int(np.count_nonzero(far))
+            for b in np.argwhere(far)[:max(0, 5 - len(self.branch))]:
+                self.branch.append((int(ref_ids[b[0]]), int(data_ids[b[0], b[1]]))
+                                   + tuple(int(x) for x in b[2:]))
         bad = ratio >= _CUT_MARGIN
-        bad &= relevant.reshape(relevant.shape + (1,) * (bad.ndim - 2))
+        bad &= rel
         self.count += int(np.count_nonzero(bad))
         for b in np.argwhere(bad)[:max(0, 5 - len(self.offenders))]:
             self.offenders.append((int(ref_ids[b[0]]), int(data_ids[b[0], b[1]]))
@@ -71,6 +94,8 @@ class CutLocusCheck:
     def warn(self):
         if self.offenders:
             _warn_cut_locus(self.offenders, self.count)
+        if self.branch:
+            _warn_branch(self.branch, self.branch_count)
 
 
 def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
@@ -86,7 +111,7 @@ def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
         sl = slice(a, a + step)
         c = len(range(R)[sl])
         logs = M.log(refs[sl][:, None], y[None])            # (c, n+1, *batch, *ps)
-        relevant = np.abs(wsel[sl]).max(axis=1) > 1e-15     # (c, n+1): weights that matter
+        relevant = np.abs(wsel[sl]).max(axis=1) > _CUT_WEIGHT  # (c, n+1): weights that matter
         check.add(check.ratio(refs[sl], logs), relevant, ref_ids[sl],
                   np.broadcast_to(np.arange(n1), (c, n1)))
         out[sl] = wsel[sl] @ logs.reshape(c, n1, F)
@@ -106,7 +131,7 @@ def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
         c, _, U = wts.shape
         j = np.minimum(lo[:, None] + np.arange(U), len(y) - 1)  # padding: zero weights
         logs = M.log(refs[sl][:, None], y[j])                  # (c, U, *batch, *ps)
-        check.add(check.ratio(refs[sl], logs), np.abs(wts).max(axis=1) > 0, ref_ids[sl], j)
+        check.add(check.ratio(refs[sl], logs), np.abs(wts).max(axis=1) > _CUT_WEIGHT, ref_ids[sl], j)
         out[sl] = wts @ logs.reshape(c, U, F)
     return out.reshape((R, r) + tail)
 
@@ -130,7 +155,7 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
         x = factor.controls(y.reshape(n1, -1)).reshape((2 * n1,) + y.shape[1:])
         T = x[np.clip(rows, 0, None)] - refs[:, None]
         return np.where(valid.reshape(valid.shape + (1,) * (T.ndim - 2)), T, 0.0)
-    check = CutLocusCheck(M)
+    check = CutLocusCheck(M, t, y) if refs is y else CutLocusCheck(M)
     h = np.diff(t)
     uneven = h.max() / h.min() if len(h) else 1.0
     dense_max = _DENSE_MAX if uneven <= 1e3 or lam == 0 else 2 * _DENSE_MAX
@@ -167,6 +192,20 @@ def _warn_cut_locus(offenders, count):
         f"{_CUT_MARGIN:g} of the injectivity radius; the minimizing geodesic is (nearly) "
         "not unique there, so the fitted curve depends on an arbitrary choice and may change "
         "abruptly under small perturbations of the data.", CutLocusWarning)
+
+
+def _warn_branch(offenders, count):
+    pairs = []
+    for o in offenders[:5]:
+        batch = "" if len(o) <= 2 else f" (batch index {tuple(o[2:])})"
+        pairs.append(f"log_y[{o[0]}](y[{o[1]}]){batch}")
+    more = f" and {count - len(pairs)} more" if count > len(pairs) else ""
+    _warn(
+        f"data lifted on another branch than the development along the chain of data: "
+        f"{', '.join(pairs)}{more} are further from the reference along the chain than "
+        "the injectivity radius, and the direct logarithm wraps them the short way round "
+        "(data going round a closed geodesic); use method=\"unrolled\", which carries the "
+        "data along the chain.", BranchWarning)
 
 
 def pair_controls(M, t, y, w, lam, tol):

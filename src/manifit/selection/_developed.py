@@ -15,8 +15,8 @@ What this is, per method:
     The choice of ``lam`` alternates with the reference updates: develop along
     the data, choose ``lam``, fit (moving the references onto the curve),
     develop along the new references, choose again, until ``lam`` settles
-    (relative change below 1 %, at most :data:`OUTER_MAX` rounds; each fit after
-    the first starts from the previous references).  At a fixed point of the
+    (relative change below 1 %, at most :data:`OUTER_MAX` rounds; every fit
+    starts from the data, so the curve is the fit at the returned ``lam``).  At a fixed point of the
     reference updates the tangent residual is the manifold residual,
     :math:`\|D_i - g_i\| = \|\log_{q_i} d_i\| = \operatorname{dist}(B(t_i), d_i)`
     (the curve passes through :math:`q_i` at :math:`t_i`), so the GCV score is
@@ -57,25 +57,24 @@ def developed_data(M, t, y, q=None):
     """The data developed along the chain of `q` (default: the data), shape
     (n+1, batch * dim), or None where the manifold has no frames."""
     from ..methods.blended._chain import _chain
-    from ..methods.blended._development import develop, frame_dim
+    from ..methods.blended._development import develop, develop_along, frame_dim
 
     if isinstance(M, Euclidean):
         return y.reshape(len(t), -1)
     d = frame_dim(M)
     if d is None:
         return None
-    q = y if q is None else q
-    chain = _chain(M, q, t)
-    diag = np.zeros_like(y) if q is y else M.log(q, y)
-    D = develop(M, q, diag, chain, d)[3]
+    if q is None:
+        D = develop_along(M, t, y)
+    else:
+        D = develop(M, q, M.log(q, y), _chain(M, q, t), d)[3]
     return D.reshape(len(t), -1)
 
 
 def choose_and_fit(M, t, y, w, method, criterion, k, lams, search, fit, progress=None):
     """``(curve, lam, grid, scores)`` with the criterion scored on the developed
     data; None where the manifold has no frames.  `search(score, grid)` runs
-    the grid search; `fit(lam, q0)` fits the method (``q0``: initial references
-    of ``"unrolled"``)."""
+    the grid search; `fit(lam)` fits the method."""
     from ._criteria import _Criterion
     from ._search import _default_grid
 
@@ -99,8 +98,8 @@ def choose_and_fit(M, t, y, w, method, criterion, k, lams, search, fit, progress
     if progress is not None:
         progress(1, OUTER_MAX + 1 if method == "unrolled" else 2, f"lam = {lam:.3g}")
     if method != "unrolled":
-        return fit(lam, None), lam, g, s
-    curve = fit(lam, None)
+        return fit(lam), lam, g, s
+    curve = fit(lam)
     for r in range(OUTER_MAX - 1):
         D = developed_data(M, t, y, curve.reference_points)
         new, g, s = choose(D, lam)
@@ -110,5 +109,5 @@ def choose_and_fit(M, t, y, w, method, criterion, k, lams, search, fit, progress
         if settled:
             break
         lam = new
-        curve = fit(lam, curve.reference_points)
+        curve = fit(lam)
     return curve, lam, g, s

@@ -252,11 +252,8 @@ def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="dev
             tol=1e-15, progress=None):
     """``(curve, lam, grid, scores)``: the chosen lam and the method's curve there."""
     from ..methods import get_fitter
-    from ..methods.blended.unrolled import fit_unrolled
 
-    def fit(lam, q0=None):
-        if method == "unrolled":
-            return fit_unrolled(M, t, y, w, lam, _validated=True, _q0=q0)
+    def fit(lam):
         return get_fitter(method)(M, t, y, w, float(lam), tol)
 
     if lam_search == "developed":

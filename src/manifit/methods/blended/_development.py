@@ -53,7 +53,7 @@ import numpy as np
 
 from ...manifolds import SO, Euclidean, Sphere
 from ...manifolds._base import Manifold, _UserManifold
-from ._chain import _transport
+from ._chain import _chain, _transport
 
 __all__ = []
 
@@ -190,6 +190,15 @@ def develop(M, q, diag, chain, d):
     np.cumsum(eps, axis=0, out=P[1:])
     D = P + np.einsum("...jl,...j->...l", C, gd)
     return G, C, P, D
+
+
+def develop_along(M, t, y):
+    """The data developed along their own chain, shape (n+1, *batch, d), or None
+    where the manifold has no frames (:func:`frame_dim`)."""
+    d = frame_dim(M)
+    if d is None:
+        return None
+    return develop(M, y, np.zeros_like(y), _chain(M, y, t), d)[3]
 
 
 def developed_lift(M, t, q, diag, factor, rows, valid, chain, d):
