@@ -82,7 +82,7 @@ def main():
         s = np.linspace(0, 19, 381)
         ref = Rotation.from_rotvec(np.outer(s * step, axis)).as_matrix()
         for lam in (0.0, 1.0, np.inf):
-            c = manifit.make_smoothing_spline(SO(3), np.arange(20.0), R, lam=lam)
+            c = manifit.make_smoothing_spline(SO(3), np.arange(20.0), R, lam=lam, method="unrolled")
             spin.append(float(np.max(SO(3).dist(c(s), ref))))
     a = np.linspace(0, 4 * np.pi, 30)
     y = np.stack([np.cos(a), np.sin(a), 0 * a], -1)
@@ -90,7 +90,7 @@ def main():
     aa = s * 4 * np.pi / 29
     circle = []
     for lam in (0.0, 1.0, np.inf):
-        c = manifit.make_smoothing_spline(Sphere(2), np.arange(30.0), y, lam=lam)
+        c = manifit.make_smoothing_spline(Sphere(2), np.arange(30.0), y, lam=lam, method="unrolled")
         circle.append(float(np.max(Sphere(2).dist(c(s), np.stack([np.cos(aa), np.sin(aa), 0 * aa], -1)))))
     share = float(np.mean(rows))
     print(f"datasets: {len(rows)}; unrolled objective <= blend's on {100 * share:.1f} %")

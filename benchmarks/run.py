@@ -175,6 +175,36 @@ def bench_gcv(quick):
             print(line, flush=True)
 
 
+def bench_unrolled(sizes, repeat):
+    """Unrolled fits (developed lift) against the blend's lam=0 fit of the same
+    data (peer column: ratio > 1/3 meets the "<= 3x" target), and lam=None
+    against a fixed-lam fit of the same method; fitted exponent across sizes."""
+    rng = np.random.default_rng(7)
+    for M in (Sphere(2), SO(3)):
+        times = {}
+        for n in sizes:
+            t = np.arange(float(n))
+            y = _walk(M, n, rng)
+            base, _ = timeit(lambda: manifit.make_smoothing_spline(M, t, y, lam=0.0,
+                                                                   method="blend"), repeat)
+            for lam in (0.0, 1.0, 1e4, np.inf):
+                ours, _ = timeit(lambda: manifit.make_smoothing_spline(
+                    M, t, y, lam=lam, method="unrolled"), repeat)
+                times.setdefault(lam, []).append(ours)
+                row(f"unrolled {M!r} n={n} lam={lam:g}", ours, base, "blend lam=0")
+            none, _ = timeit(lambda: manifit.make_smoothing_spline(
+                M, t, y, method="unrolled", progress=False), 1)
+            lam_c = manifit.make_smoothing_spline(M, t, y, method="unrolled", progress=False).lam
+            fixed, _ = timeit(lambda: manifit.make_smoothing_spline(
+                M, t, y, lam=lam_c, method="unrolled"), repeat)
+            row(f"unrolled {M!r} n={n} lam=None", none, fixed, "unrolled fixed lam",
+                extra=f"(target ratio >= 0.2)")
+        if len(sizes) > 1:
+            for lam, ts in times.items():
+                k = np.log(ts[-1] / ts[0]) / np.log(sizes[-1] / sizes[0])
+                print(f"  exponent unrolled {M!r} lam={lam:g}: {k:.2f}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
@@ -188,6 +218,7 @@ def main(argv=None):
     bench_eval_floor(10**4 if q else 10**6, repeat)
     bench_batch(10**3 if q else 10**5, 1)
     bench_gcv(q)
+    bench_unrolled([2000, 10000] if q else [20000, 100000], repeat)
     return ROWS
 
 

@@ -1,4 +1,4 @@
-"""lam=None on the developed data, the default method, the branch warning and
+"""lam=None on the developed data, the spin and the circle by "unrolled", the branch warning and
 the cut-locus threshold, progress reports."""
 
 import warnings
@@ -26,31 +26,31 @@ def test_wrap_around_is_fitted_by_the_default_call():
     y = S2.exp(truth, S2.random_tangent(truth, rng, 1e-4))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        c = manifit.make_smoothing_spline(S2, t, y)
+        c = manifit.make_smoothing_spline(S2, t, y, method="unrolled")
     s = np.linspace(0, 40, 801)
-    assert c.method == "unrolled"
     assert np.rad2deg(np.max(S2.dist(c(s), _great_circle(s, 1.5, 41)))) <= 0.012
-    refit = manifit.make_smoothing_spline(S2, t, y, lam_search="refit")
+    refit = manifit.make_smoothing_spline(S2, t, y, method="unrolled", lam_search="refit")
     assert refit.lam == pytest.approx(c.lam, rel=0.2)
 
 
 @pytest.mark.parametrize("step", [0.3, 0.6, 1.0])
 @pytest.mark.parametrize("lam", [0.0, 1.0, np.inf])
-def test_uniform_spin_by_the_default_method(step, lam):
+def test_uniform_spin_by_the_unrolled_method(step, lam):
     axis = np.array([0.0, 0.6, 0.8])
     R = Rotation.from_rotvec(np.outer(np.arange(20) * step, axis)).as_matrix()
-    c = manifit.make_smoothing_spline(SO3, np.arange(20.0), R, lam=lam)
+    c = manifit.make_smoothing_spline(SO3, np.arange(20.0), R, lam=lam, method="unrolled")
     s = np.linspace(0, 19, 191)
     ref = Rotation.from_rotvec(np.outer(s * step, axis)).as_matrix()
     assert np.max(SO3.dist(c(s), ref)) <= 1e-10
     if lam == 0.0:
-        assert np.max(SO3.dist(manifit.make_interp_spline(SO3, np.arange(20.0), R)(s), ref)) <= 1e-10
+        c0 = manifit.make_interp_spline(SO3, np.arange(20.0), R, method="unrolled")
+        assert np.max(SO3.dist(c0(s), ref)) <= 1e-10
 
 
 @pytest.mark.parametrize("lam", [0.0, 1.0, np.inf])
-def test_great_circle_traversed_twice_by_the_default_method(lam):
+def test_great_circle_traversed_twice_by_the_unrolled_method(lam):
     y = _great_circle(np.arange(30.0), 2, 30)
-    c = manifit.make_smoothing_spline(S2, np.arange(30.0), y, lam=lam)
+    c = manifit.make_smoothing_spline(S2, np.arange(30.0), y, lam=lam, method="unrolled")
     s = np.linspace(0, 29, 300)
     assert np.max(S2.dist(c(s), _great_circle(s, 2, 30))) <= 1e-10
 

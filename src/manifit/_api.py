@@ -23,8 +23,11 @@ __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
 
 
 #: The method of :func:`make_smoothing_spline` and :func:`make_interp_spline`
-#: when none is named.
-DEFAULT_METHOD = "unrolled"
+#: when none is named.  ``"unrolled"`` does not yet meet the bar for the default
+#: (``benchmarks/default_method.py``: its objective is <= the blend's on 91 % of
+#: 540 random datasets, not 95 %, and 331 fits have not settled after the
+#: default 3 reference updates).
+DEFAULT_METHOD = "blend"
 
 
 def make_smoothing_spline(M, t, y, w=None, lam=None, *, method=DEFAULT_METHOD, tol=1e-15,

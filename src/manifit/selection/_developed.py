@@ -71,17 +71,15 @@ def developed_data(M, t, y, q=None):
     return D.reshape(len(t), -1)
 
 
-def choose_and_fit(M, t, y, w, method, criterion, k, lams, search, fit, progress=None):
+def choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, search, fit, progress=None):
     """``(curve, lam, grid, scores)`` with the criterion scored on the developed
-    data; None where the manifold has no frames.  `search(score, grid)` runs
-    the grid search; `fit(lam)` fits the method."""
+    data; None where the manifold has no frames.  `lams` are the user's values
+    (None: `grid`, the default range); `search(score, grid)` runs the search; `fit(lam)` fits the method."""
     from ._criteria import _Criterion
-    from ._search import _default_grid
 
     D = developed_data(M, t, y)
     if D is None:
         return None
-    grid = _default_grid(t, w) if lams is None else lams
 
     def choose(D, near=None):
         score = _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k)

@@ -256,14 +256,16 @@ def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="dev
     def fit(lam):
         return get_fitter(method)(M, t, y, w, float(lam), tol)
 
+    grid = _default_grid(t, w) if lams is None else lams
     if lam_search == "developed":
-        out = choose_and_fit(M, t, y, w, method, criterion, k, lams, _run_search, fit, progress)
+        out = choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, _run_search, fit,
+                             progress)
         if out is not None:
             return out
     score = _Criterion(M, t, y, w, method, criterion, k)
     if progress is not None:
         score = _Counted(score, progress)
-    lam, grid, scores = _run_search(score, _default_grid(t, w) if lams is None else lams)
+    lam, grid, scores = _run_search(score, grid)
     return fit(lam), lam, grid, scores
 
 
