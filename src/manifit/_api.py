@@ -73,6 +73,18 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method=DEFAULT_METHOD, t
         residuals ``dist(B(t_i), y_i)``), leave-one-out, or k-fold.
     k : int, optional
         Number of folds for ``criterion="kfold"`` (default 5).
+    lam_search : {"developed", "refit"}, optional
+        How ``lam=None`` scores a candidate ``lam``: on the data developed along
+        the chain of references, O(n) per candidate (default; for
+        ``"unrolled"`` alternated with the reference updates, for the other
+        methods an approximation of their own criterion, see
+        :mod:`manifit.selection._developed`), or by fitting the method for every
+        candidate (``"refit"``, for small n).
+    progress : None, bool or callable, optional
+        Progress reports of a long search: ``None`` (default) shows a
+        :mod:`tqdm` bar, if installed, when the search is expected to take more
+        than about 2 s; ``True`` always, ``False`` never; a callable is called as
+        ``progress(done, total, message)``.
 
     Returns
     -------
@@ -131,7 +143,10 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method=DEFAULT_METHOD, t
     datum to every tangent space along the chain of reference points by parallel
     transport and moves the references onto the curve: it keeps the blend's
     properties and removes its reference-point artefact (the circle example of
-    Section 7.1 reaches the exact optimum); it costs O(n^2) exp/log per pass.
+    Section 7.1 reaches the exact optimum); it costs O(n) exp/log per pass at
+    every ``lam`` (one Euclidean spline of the developed data).  Cost of
+    ``lam=None``: O(n) per candidate ``lam`` on the developed data (about 40
+    candidates, one to four fits of the method).
     The paper's construction costs ``n(n+1)`` logarithms (every datum in every
     tangent space).  With ``tol > 0`` only the data whose weights exceed ``tol``
     are lifted: a window of about 50 data at ``lam = 0``, growing like

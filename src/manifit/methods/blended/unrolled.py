@@ -217,7 +217,7 @@ class _Context:
 
 
 def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=True,
-                 _validated=False, _lift="auto", _q0=None):
+                 _validated=False, _lift="auto"):
     r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
 
     Parameters
@@ -356,12 +356,21 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
     minimizing geodesic), else :func:`_pole_ladder` (2 exp + 2 log, exact on
     symmetric spaces).
 
-    *Cost.*  Each pass carries every datum to every reference: ``n (n + 1)``
-    transports (about ``2 n^2`` exp and ``2 n^2`` log with the pole ladder) plus
-    ``O(n)`` exp/log for the chain, O(n^2) in all, vectorised over the batch and
-    over the data at each of the ``2n`` sequential chain steps; memory O(n) per
-    batch element plus the O(n^2) weight matrix.  The default (3 updates, 4
-    passes) costs about 4 times that.
+    *Cost.*  Each pass is O(n) at every ``lam``: the chain (n logs, 2n exps,
+    n transports, vectorised with the branch choice as a prefix scan), n+1
+    datum logs, and the lift.  On manifolds of dimension up to
+    ``FRAME_MAX_DIM = 32`` with frames (all of the zoo: spheres, SO(n), SPD,
+    Grassmann, hyperbolic, Kendall, SE(3), quaternions, products) the lift is
+    one Euclidean smoothing spline of the data developed with transported frames
+    (``n dim`` transports, no loop over n; :mod:`._development`); above it
+    (e.g. ``FixedRankPSD(3024, 20)``, dim ~ 6e4) and on user manifolds without
+    ``random_tangent``, the same spline solved with the banded substitutions
+    carried by transport (about 8n transports, one Python step per knot).  Both
+    equal the pairwise sweep of the definition above to rounding where the
+    transports are linear isometries inverse to each other (symmetric spaces);
+    on FixedRankPSD, where the pole ladder is not linear, they differ from it by
+    that ladder's error.  Measured on 2 cores: about 1.5 s for 1e5 points on
+    S^2 at any ``lam``.  The default (3 updates, 4 passes) costs 4 passes.
 
     References
     ----------
@@ -409,7 +418,7 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
     ctx = _Context(M, t, w, lam, _lift)
     rows, valid = ctx.rows, ctx.valid
 
-    q = np.array(y if _q0 is None else _q0, dtype=float, copy=True)
+    q = np.array(y, dtype=float, copy=True)
     steps = []
     history = []                     # (q^j, F(q^j)) of the last updates
     while True:
