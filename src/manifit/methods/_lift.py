@@ -54,11 +54,7 @@ class CutLocusCheck:
         self.branch = []
         self.branch_count = 0
         self.dev = None
-        self._y = y
-        if t is not None and np.any(np.isfinite(np.asarray(M.injectivity_radius(y[:1])))):
-            from .blended._development import develop_along
-
-            self.dev = develop_along(M, t, y)        # developed data (n+1, *batch, d) or None
+        self._t, self._y = t, y
 
     def ratio(self, refs, logs):
         """Lengths of `logs` relative to the injectivity radius at `refs`, or None
@@ -74,6 +70,14 @@ class CutLocusCheck:
         if ratio is None:
             return
         rel = relevant.reshape(relevant.shape + (1,) * (ratio.ndim - 2))
+        if self.dev is None and self._t is not None and np.any(rel & (ratio >= 0.9)):
+            # Far data whose weight matters (0.9 of the injectivity radius): develop
+            # the data along their chain once (O(n)), to compare branches.
+            from .blended._development import develop_along
+
+            self.dev = develop_along(self.M, self._t, self._y)
+            if self.dev is None:
+                self._t = None                        # no frames: no branch check
         if self.dev is not None and np.all(ref_ids >= 0):
             # The development reaches beyond the cut locus of the reference, where
             # no logarithm can follow it: the direct log is on another branch.
