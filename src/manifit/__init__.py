@@ -10,7 +10,7 @@ from ._api import METHODS, make_interp_spline, make_smoothing_spline
 from ._diagnostics import (CountingManifold, acceleration_norm,
                            finite_difference_acceleration, mean_squared_acceleration,
                            objective)
-from ._warnings import AccuracyWarning, CutLocusWarning, ManifitWarning
+from ._warnings import AccuracyWarning, BranchWarning, CutLocusWarning, ManifitWarning
 from .kernels import set_kernels
 from .methods._curve import ManifoldCurve
 from .methods._rigid import angular_acceleration, angular_velocity, rotation, translation
@@ -73,7 +73,7 @@ __all__ = [
     "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",
     "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
     "objective", "CountingManifold", "set_kernels",
-    "CutLocusWarning", "ManifitWarning", "AccuracyWarning",
+    "CutLocusWarning", "ManifitWarning", "AccuracyWarning", "BranchWarning",
     "angular_velocity", "angular_acceleration", "rotation", "translation",
     "VariationalSpline", "fit_variational", "objective_value", "VariationalConvergenceWarning",
     "Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti",

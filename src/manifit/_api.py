@@ -15,14 +15,23 @@ import numpy as np
 
 from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, check_data, check_lam,
                           check_times, check_weights, coerce_data)
+from ._progress import make_progress
 from .manifolds import as_manifold
 from .methods import METHODS, check_method, get_fitter
 
 __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
 
 
-def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-15,
-                          criterion="gcv", k=5):
+#: The method of :func:`make_smoothing_spline` and :func:`make_interp_spline`
+#: when none is named.  ``"unrolled"`` does not yet meet the bar for the default
+#: (``benchmarks/default_method.py``: its objective is <= the blend's on 91 % of
+#: 540 random datasets, not 95 %, and 331 fits have not settled after the
+#: default 3 reference updates).
+DEFAULT_METHOD = "blend"
+
+
+def make_smoothing_spline(M, t, y, w=None, lam=None, *, method=DEFAULT_METHOD, tol=1e-15,
+                          criterion="gcv", k=5, lam_search="developed", progress=None):
     r"""Fit a smooth curve on a manifold to time-labelled data.
 
     Parameters
@@ -64,6 +73,18 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
         residuals ``dist(B(t_i), y_i)``), leave-one-out, or k-fold.
     k : int, optional
         Number of folds for ``criterion="kfold"`` (default 5).
+    lam_search : {"developed", "refit"}, optional
+        How ``lam=None`` scores a candidate ``lam``: on the data developed along
+        the chain of references, O(n) per candidate (default; for
+        ``"unrolled"`` alternated with the reference updates, for the other
+        methods an approximation of their own criterion, see
+        :mod:`manifit.selection._developed`), or by fitting the method for every
+        candidate (``"refit"``, for small n).
+    progress : None, bool or callable, optional
+        Progress reports of a long search: ``None`` (default) shows a
+        :mod:`tqdm` bar, if installed, when the search is expected to take more
+        than about 2 s; ``True`` always, ``False`` never; a callable is called as
+        ``progress(done, total, message)``.
 
     Returns
     -------
@@ -122,7 +143,10 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     datum to every tangent space along the chain of reference points by parallel
     transport and moves the references onto the curve: it keeps the blend's
     properties and removes its reference-point artefact (the circle example of
-    Section 7.1 reaches the exact optimum); it costs O(n^2) exp/log per pass.
+    Section 7.1 reaches the exact optimum); it costs O(n) exp/log per pass at
+    every ``lam`` (one Euclidean spline of the developed data).  Cost of
+    ``lam=None``: O(n) per candidate ``lam`` on the developed data (about 40
+    candidates, one to four fits of the method).
     The paper's construction costs ``n(n+1)`` logarithms (every datum in every
     tangent space).  With ``tol > 0`` only the data whose weights exceed ``tol``
     are lifted: a window of about 50 data at ``lam = 0``, growing like
@@ -161,19 +185,22 @@ def make_smoothing_spline(M, t, y, w=None, lam=None, *, method="blend", tol=1e-1
     w = check_weights(w, len(t))
     tol = _check_tol(tol)
     if lam is None:
-        from .selection import MIN_POINTS, _check_criterion, _check_k, _select_lam
+        from .selection import MIN_POINTS, _check_criterion, _check_k
+        from .selection._search import _check_lam_search, _choose
 
         criterion = _check_criterion(criterion)
         if len(t) < MIN_POINTS:
             raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
                              f"cross-validation (`lam=None`); got {len(t)}.  Pass `lam`.")
         k = _check_k(k, len(t)) if criterion == "kfold" else k
-        chosen, grid, scores = _select_lam(M, t, y, w, method, criterion, k)
-        curve = _fit_checked(get_fitter(method), M, t, y, w, float(chosen), tol)
+        progress = make_progress(progress, M, y, len(t), "manifit lam search", rounds=8)
+        curve, chosen, grid, scores = _choose(M, t, y, w, method, criterion, k, None,
+                                              _check_lam_search(lam_search), tol, progress)
         curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
         curve._lam_criterion = criterion
         return _stamp_time_origin(curve, origin)
     lam = check_lam(lam)
+    make_progress(progress, M, y, len(t), "manifit fit")   # validates `progress`
     return _stamp_time_origin(_fit_checked(get_fitter(method), M, t, y, w, lam, tol), origin)
 
 
@@ -185,7 +212,7 @@ def _check_tol(tol):
     return float(tol)
 
 
-def make_interp_spline(M, t, y, *, method="blend", tol=1e-15):
+def make_interp_spline(M, t, y, *, method=DEFAULT_METHOD, tol=1e-15):
     """The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
 
     With ``lam = 0`` the Euclidean weights are those of the natural cubic
