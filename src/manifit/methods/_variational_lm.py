@@ -47,6 +47,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..engine._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
+from ._jacobi import jacobi
 from .geodesic_regression import _model
 
 __all__ = ["Problem", "levenberg_marquardt", "GAUSS_DELTA"]
@@ -99,6 +100,7 @@ class Problem:
         # to the covariant derivative, and J^T r is the exact gradient.
         self.ambient = type(M).__name__ in _AMBIENT
         self.set_rule(_NODES, _WEIGHTS, _DELTA, _ORDER)
+        self.jac = jacobi(M)
         self._ratio = self.h[:-1] / self.h[1:] if n > 1 else np.zeros(0)
 
     def set_rule(self, nodes, weights, delta, order=2):
@@ -185,7 +187,86 @@ class Problem:
     # linearisation -----------------------------------------------------------------
     def linearise(self, p, r):
         """Gauss–Newton blocks ``(D, U)``, the gradient ``g`` of ``E/2`` (shape
-        ``(n+1, B, k d)``) and the bases, by finite differences."""
+        ``(n+1, B, k d)``) and the bases: closed-form differentials where
+        :func:`._jacobi.jacobi` has them, finite differences otherwise."""
+        if self.jac is not None:
+            return self._linearise_exact(p, r)
+        return self._linearise_fd(p, r)
+
+    def _controls_jvp(self, p, r, E_p, E_r):
+        """Controls ``(n, 4, B, *ps)`` and their derivatives ``(K, n, 4, B, *ps)`` along
+        the directions of every segment: side (knot i, knot i+1) x kind (p, r) x basis."""
+        M, J, n = self.M, self.jac, len(self.h)
+        d = len(E_r)
+        c = self.controls(p, r)
+        kinds = (1,) if self.fixed else (0, 1)
+        k = len(kinds)
+        dc = np.zeros((2 * k * d,) + c.shape)
+        dbm = np.zeros((2, d) + r[1:].shape)                  # d b^-_{i+1} / d (p, r)_{i+1}
+        if n > 1:
+            z = np.zeros_like(E_p[:, 1:n])
+            _, dg = J.geodesic_jvp(p[1:n], r[1:n], -_ex(self._ratio, r.ndim - 1),
+                                   np.concatenate([E_p[:, 1:n], z]),
+                                   np.concatenate([z, E_r[:, 1:n]]))
+            dbm[:, :, :-1] = dg.reshape((2, d) + dg.shape[1:])
+        dbm[1, :, -1] = E_r[:, n]
+        del M
+        for ki, kind in enumerate(kinds):
+            sl = slice(ki * d, (ki + 1) * d)
+            sr = slice((k + ki) * d, (k + ki + 1) * d)
+            if kind == 0:
+                dc[sl, :, 0] = E_p[:, :-1]
+                dc[sr, :, 3] = E_p[:, 1:]
+            else:
+                dc[sl, :, 1] = E_r[:, :-1]
+            dc[sr, :, 2] = dbm[kind]
+        return c, dc
+
+    def _linearise_exact(self, p, r):
+        M, J, nd = self.M, self.jac, self.nd
+        N, n = len(p), len(self.h)
+        lead = p.shape[1:p.ndim - nd]
+        E_p, E_r = self.basis(p), self.basis(r)
+        d = len(E_p)
+        k = 1 if self.fixed else 2
+        c, dc = self._controls_jvp(p, r, E_p, E_r)
+        x = [c[:, j][None] for j in range(4)]
+        dx = [dc[:, :, j][:, None] for j in range(4)]
+        tt = _ex(self._taus, p.ndim)
+        for level in range(3):
+            nxt = [J.geodesic_jvp(x[j], x[j + 1], tt, dx[j], dx[j + 1]) for j in range(3 - level)]
+            x, dx = [a for a, _ in nxt], [b for _, b in nxt]
+        m = self._ns
+        b = x[0].reshape((self._nq, m) + x[0].shape[1:])
+        db = dx[0].reshape((len(dc), self._nq, m) + x[0].shape[1:])
+        idx = [i for i in range(m) if i != m // 2]
+        centre, dcentre = b[:, m // 2], db[:, :, m // 2]
+        u, du = J.log_jvp(centre[:, None], b[:, idx], dcentre[:, :, None], db[:, :, idx])
+        coef = self._coef if m > 3 else np.ones(2)
+        scale = _ex(self._scale, u.ndim - 3)
+        s = scale * np.tensordot(coef, u, axes=(0, 1))
+        ds = scale * np.tensordot(coef, du, axes=(0, 2))
+        Ds = J.covariant(centre, dcentre, s, ds)
+        Ec = self.basis(centre)                                               # (d, nq, n, B, ps)
+        cs = np.asarray(M.inner(centre[None], Ec, s[None]))                    # (d, nq, n, B)
+        cD = np.asarray(M.inner(centre[None, None], Ec[:, None], Ds[None]))    # (d, K, nq, ...)
+        rs = np.moveaxis(cs, (0, 1), (-1, -2)).reshape((n,) + lead + (self._nq * d,))
+        Jr = np.moveaxis(cD, (0, 1, 2), (-2, -1, -3)).reshape(
+            (n,) + lead + (self._nq * d, len(dc)))
+        JL, JR = Jr[..., :k * d], Jr[..., k * d:]
+        if self.fixed:
+            Jd = rd = None
+        else:
+            sw = _ex(np.sqrt(self.w), len(lead) + 1)
+            lg, dlg = J.log_jvp(self.y, p, None, E_p)
+            rd = sw * self.coords(self.y, self._Ey, lg)
+            cd = np.asarray(M.inner(self.y[None, None], self._Ey[:, None], dlg[None]))
+            Jd = np.zeros((N,) + lead + (d, k * d))
+            Jd[..., :d] = _ex(np.sqrt(self.w), len(lead) + 2) * np.moveaxis(cd, (0, 1), (-2, -1))
+        D, U, g = _normal_blocks(JL, JR, rs, Jd, rd, N, lead, k * d)
+        return D, U, g, E_p, E_r
+
+    def _linearise_fd(self, p, r):
         M, nd = self.M, self.nd
         N, n = len(p), len(self.h)
         lead = p.shape[1:p.ndim - nd]
@@ -237,23 +318,42 @@ class Problem:
                         Jd[sel, ..., col] = (_ex(np.sqrt(self.w), dd.ndim - 1) * dd)[sel]
                         gi[sel] += ((en[0][1][1] - en[1][1][1]) / (4 * eps))[sel]
                     g[..., col] += gi
-        tJ = lambda a: np.swapaxes(a, -1, -2)                                # noqa: E731
         D = np.zeros((N,) + lead + (k * d, k * d))
-        D[:-1] += tJ(JL) @ JL
-        D[1:] += tJ(JR) @ JR
-        D += tJ(Jd) @ Jd
-        U = tJ(JL) @ JR
+        D[:-1] += _tJ(JL) @ JL
+        D[1:] += _tJ(JR) @ JR
+        D += _tJ(Jd) @ Jd
+        U = _tJ(JL) @ JR
         if self.ambient:
             _, s0 = self.second_differences(p, r)
             rs = np.moveaxis(self.coords(c0, Ec, s0), 0, -2).reshape((n,) + lead + (nr,))
             g = np.zeros_like(g)
-            g[:-1] += (tJ(JL) @ rs[..., None])[..., 0]
-            g[1:] += (tJ(JR) @ rs[..., None])[..., 0]
+            g[:-1] += (_tJ(JL) @ rs[..., None])[..., 0]
+            g[1:] += (_tJ(JR) @ rs[..., None])[..., 0]
             if not self.fixed:
                 rd = _ex(np.sqrt(self.w), len(lead) + 1) * self.coords(
                     self.y, self._Ey, self.M.log(self.y, p))
-                g += (tJ(Jd) @ rd[..., None])[..., 0]
+                g += (_tJ(Jd) @ rd[..., None])[..., 0]
         return D, U, g, E_p, E_r
+
+
+def _tJ(a):
+    return np.swapaxes(a, -1, -2)
+
+
+def _normal_blocks(JL, JR, rs, Jd, rd, N, lead, s):
+    """Gauss–Newton blocks and gradient ``J^T r`` from the residual Jacobians of the
+    segments (w.r.t. their left and right knots) and of the data."""
+    D = np.zeros((N,) + lead + (s, s))
+    D[:-1] += _tJ(JL) @ JL
+    D[1:] += _tJ(JR) @ JR
+    U = _tJ(JL) @ JR
+    g = np.zeros((N,) + lead + (s,))
+    g[:-1] += (_tJ(JL) @ rs[..., None])[..., 0]
+    g[1:] += (_tJ(JR) @ rs[..., None])[..., 0]
+    if Jd is not None:
+        D += _tJ(Jd) @ Jd
+        g += (_tJ(Jd) @ rd[..., None])[..., 0]
+    return D, U, g
 
 
 def _relative_gradient(D, g, E):
