@@ -46,11 +46,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..engine._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
 from ._jacobi import jacobi
 from .geodesic_regression import _model
 
-__all__ = ["Problem", "levenberg_marquardt", "GAUSS_DELTA"]
+__all__ = ["Problem", "GAUSS_DELTA"]
 
 #: Lowest 3-point Gauss–Legendre node on [0, 1], also the difference spacing.
 GAUSS_DELTA = 0.5 - np.sqrt(15.0) / 10.0
@@ -59,10 +58,6 @@ _WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
 _DELTA, _ORDER = GAUSS_DELTA, 4
 # Finite-difference step along unit tangent directions (radians on unit-scale manifolds).
 _FD_EPS = 1e-5
-# Levenberg damping mu * diag(H): start, factors on success and failure, limit.
-_MU0, _MU_DOWN, _MU_UP, _MU_MAX = 1e-8, 0.1, 10.0, 1e12
-
-
 # Relative gradient at which the iteration stops: the finite-difference noise level.
 _GSTOP = 1e-12
 # Manifolds whose metric is the ambient inner product (up to a constant).
@@ -354,72 +349,3 @@ def _normal_blocks(JL, JR, rs, Jd, rd, N, lead, s):
         D += _tJ(Jd) @ Jd
         g += (_tJ(Jd) @ rd[..., None])[..., 0]
     return D, U, g
-
-
-def _relative_gradient(D, g, E):
-    trace = np.einsum("n...ii->...", D)
-    gabs = np.sqrt(np.sum(g ** 2, axis=(0, -1)))
-    return gabs / np.maximum(np.sqrt(np.maximum(trace, 0) * np.maximum(E, 0)), 1e-300), gabs
-
-
-def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
-    r"""Minimise the objective of `prob` from ``(p, r)``; every curve of the batch has its
-    own damping and stops on its own.
-
-    A curve stops when an accepted step is at most ``xtol`` (times the largest
-    ambient coordinate of the knots, at least 1) in the orthonormal coordinates,
-    when no step decreases the objective and the predicted decrease is below the
-    rounding floor, or after `max_iter` iterations.
-
-    Returns ``(p, r, info)`` with ``info`` a dict of per-curve arrays: ``objective``,
-    ``gradient`` (the relative gradient :math:`\|g\| / (\|J\|_F \|r\|)` at the
-    returned point, at most 1 by Cauchy–Schwarz), ``gradient_norm`` (:math:`\|g\|`),
-    ``iterations`` (accepted steps) and ``converged`` (``gradient <= 1e-8``).
-    """
-    lead = p.shape[1:p.ndim - prob.nd]
-    axes = (0,) + tuple(range(p.ndim - prob.nd, p.ndim))
-    mu = np.full(lead, _MU0)
-    E = prob.total(p, r)
-    active = np.ones(lead, dtype=bool)
-    iters = np.zeros(lead, dtype=int)
-    for it in range(max_iter + 1):
-        D, U, g, E_p, E_r = prob.linearise(p, r)
-        grel, gabs = _relative_gradient(D, g, E)
-        active &= ~(grel <= prob.gstop)
-        if not active.any() or it == max_iter:
-            break
-        size = np.maximum(1.0, np.max(np.abs(p), axis=axes))
-        diag = np.einsum("n...ii->n...i", D)
-        floor = 1e-15 * np.max(diag, axis=(0, -1))
-        while True:
-            damp = _ex(mu, 1)[None] * np.maximum(diag, _ex(floor, 1)[None])
-            A = D + damp[..., None] * np.eye(D.shape[-1])
-            step = block_tridiagonal_solve(A, U, -g)
-            pred = -np.sum(step * g, axis=(0, -1)) - 0.5 * np.sum(
-                step * block_tridiagonal_matvec(D, U, step), axis=(0, -1))
-            p1, r1 = prob.move(p, r, E_p, E_r, step)
-            E1 = prob.total(p1, r1)
-            ok = active & (E1 < E)
-            if prob.floor == 0:
-                # exact model (flat): below the rounding of E, trust the model's decrease
-                ok |= active & (2 * pred <= 1e-13 * E) & (E1 <= E * (1 + 1e-13))
-            stuck = active & ~ok & (mu >= _MU_MAX)
-            tiny = active & ~ok & (2 * pred <= prob.floor * np.maximum(E, 1e-300))
-            if ok.any():
-                rho = (E - E1) / np.maximum(2 * pred, 1e-300)
-                fac = np.where(rho > 0.75, _MU_DOWN, np.where(rho > 0.25, 1.0, 2.0))
-                mu = np.where(ok, np.maximum(mu * fac, 1e-15), mu)
-                sel = _ex(ok, prob.nd)[None]
-                p, r = np.where(sel, p1, p), np.where(sel, r1, r)
-                E = np.where(ok, E1, E)
-                iters += ok
-                small = ok & (np.max(np.abs(step), axis=(0, -1)) <= xtol * size)
-                active &= ~small
-            fail = active & ~ok & ~stuck & ~tiny
-            mu = np.where(fail, mu * _MU_UP, mu)
-            active &= ~(stuck | tiny)
-            if ok.any() or not fail.any():
-                break
-    info = {"objective": E, "gradient": grel, "gradient_norm": gabs, "iterations": iters,
-            "converged": grel <= 1e-8}
-    return p, r, info

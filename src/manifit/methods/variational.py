@@ -38,7 +38,8 @@ from .._validation import check_data, check_lam, check_times, check_weights, coe
 from .._warnings import ManifitWarning
 from ..manifolds import as_manifold
 from ._curve import ManifoldCurve, _readonly
-from ._variational_lm import Problem, levenberg_marquardt
+from ._variational_lm import Problem
+from ._variational_solver import levenberg_marquardt
 from .composite_bezier import CompositeBezierCurve
 
 __all__ = ["VariationalSpline", "fit_variational", "objective_value", "variational_gap_table",

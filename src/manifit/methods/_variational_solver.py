@@ -1,0 +1,170 @@
+r"""The solver of ``method="variational"``: Levenberg–Marquardt with a Newton phase.
+
+Every iteration linearises the residuals of :class:`._variational_lm.Problem`
+(closed-form differentials where available) into a block-tridiagonal
+Gauss–Newton matrix :math:`J^T J` and the exact gradient :math:`J^T r`, solves
+the damped system by block cyclic reduction (O(n)) and moves every knot and
+control point along the exponential map.  The damping follows the gain ratio
+:math:`\rho` = actual / predicted decrease (Nielsen's rule:
+:math:`\mu \leftarrow \mu \max(1/3, 1 - (2\rho - 1)^3)` on success,
+:math:`\mu \leftarrow \nu\mu,\ \nu \leftarrow 2\nu` on failure).
+
+Gauss–Newton converges only linearly when the residuals are large on a curved
+space (spread data: the neglected term :math:`\sum_k r_k \nabla^2 r_k` is then
+comparable to :math:`J^T J`).  Where the gradient of a curve shrinks by less
+than a factor 4 per accepted step, the curve switches to Newton steps: the
+Hessian is the forward difference of the exact gradient (step 1e-7 along the
+orthonormal bases, transported back by the coordinates in the unperturbed bases,
+which converges to the Riemannian Hessian at a critical point), three colours of
+knots at a time so that its block-tridiagonal structure is kept: :math:`3 k d`
+gradient evaluations per Newton iteration.  The damped Newton steps are
+accepted only where the objective decreases, so the iteration stays a descent
+method.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..engine._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
+
+__all__ = ["levenberg_marquardt"]
+
+_MU0, _MU_MAX = 1e-8, 1e12
+# Relative gradient drop per step below which Gauss-Newton counts as slow.
+_SLOW = 0.25
+# Forward-difference step of the Newton Hessian (the gradient is exact to rounding).
+_H_EPS = 1e-7
+
+
+def _ex(a, nd):
+    a = np.asarray(a)
+    return a.reshape(a.shape + (1,) * nd)
+
+
+def _relative_gradient(D, g, E):
+    trace = np.einsum("n...ii->...", D)
+    gabs = np.sqrt(np.sum(g ** 2, axis=(0, -1)))
+    return gabs / np.maximum(np.sqrt(np.maximum(trace, 0) * np.maximum(E, 0)), 1e-300), gabs
+
+
+def _transported(prob, p, r, E_p, E_r, g1, E_p1, E_r1):
+    """Gradient coordinates at a perturbed point, read in the unperturbed bases."""
+    M, d = prob.M, len(E_r)
+    parts = [(p, E_p, E_p1)] if not prob.fixed else []
+    parts.append((r, E_r, E_r1))
+    out = []
+    for b, (x, E, E1) in enumerate(parts):
+        G = np.einsum("jnb...,nbj->nb...", E1, g1[..., b * d:(b + 1) * d])
+        out.append(np.moveaxis(np.asarray(M.inner(x[None], E, G[None])), 0, -1))
+    return np.concatenate(out, axis=-1)
+
+
+def newton_blocks(prob, p, r, E_p, E_r, g, eps=_H_EPS):
+    """Blocks ``(D, U)`` of the Hessian of ``E/2`` by forward differences of the exact
+    gradient; knots ``i = c mod 3`` are perturbed together (colour ``c``)."""
+    M = prob.M
+    N, s, d = len(p), g.shape[-1], len(E_r)
+    HD = np.zeros(g.shape + (s,))
+    HU = np.zeros((N - 1,) + g.shape[1:] + (s,))
+    HL = np.zeros_like(HU)                          # HL[m] = A_{m+1, m}
+    colour = np.arange(N) % 3
+    for c in range(3):
+        mask = _ex(colour == c, p.ndim - 1)
+        for col in range(s):
+            kind = 1 if prob.fixed else col // d
+            E = E_p if kind == 0 else E_r
+            dv = np.where(mask, eps * E[col % d], 0.0)
+            pp, rr = (M.exp(p, dv), r) if kind == 0 else (p, M.exp(r, dv))
+            _, _, g1, E_p1, E_r1 = prob.linearise(pp, rr)
+            dg = (_transported(prob, p, r, E_p, E_r, g1, E_p1, E_r1) - g) / eps
+            own = colour == c
+            HD[own, ..., col] = dg[own]
+            right = colour[1:] == c                 # row i, perturbed knot i + 1
+            HU[right, ..., col] = dg[:-1][right]
+            left = colour[:-1] == c                 # row m + 1, perturbed knot m
+            HL[left, ..., col] = dg[1:][left]
+    D = 0.5 * (HD + np.swapaxes(HD, -1, -2))
+    U = 0.5 * (HU + np.swapaxes(HL, -1, -2))
+    return D, U
+
+
+def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
+    r"""Minimise the objective of `prob` from ``(p, r)``; every curve of the batch has its
+    own damping, its own switch to Newton steps, and stops on its own.
+
+    A curve stops when its relative gradient reaches the rounding floor
+    (``prob.gstop``), when an accepted step is at most ``xtol`` (times the
+    largest ambient coordinate of the knots, at least 1) in the orthonormal
+    coordinates, when no step decreases the objective and the predicted decrease
+    is below the rounding floor, or after `max_iter` iterations.
+
+    Returns ``(p, r, info)`` with ``info`` a dict of per-curve arrays: ``objective``,
+    ``gradient`` (the relative gradient :math:`\|g\| / (\|J\|_F \|r\|)` at the
+    returned point, at most 1 by Cauchy–Schwarz), ``gradient_norm`` (:math:`\|g\|`),
+    ``iterations`` (accepted steps), ``newton`` (accepted Newton steps) and
+    ``converged`` (``gradient <= 1e-8``).
+    """
+    lead = p.shape[1:p.ndim - prob.nd]
+    axes = (0,) + tuple(range(p.ndim - prob.nd, p.ndim))
+    mu = np.full(lead, _MU0)
+    nu = np.full(lead, 2.0)
+    E = prob.total(p, r)
+    active = np.ones(lead, dtype=bool)
+    iters = np.zeros(lead, dtype=int)
+    nsteps = np.zeros(lead, dtype=int)
+    newton = np.zeros(lead, dtype=bool)
+    prev = np.full(lead, np.inf)
+    can_newton = prob.jac is not None and prob.floor > 0
+    for it in range(max_iter + 1):
+        D, U, g, E_p, E_r = prob.linearise(p, r)
+        grel, gabs = _relative_gradient(D, g, E)
+        active &= ~(grel <= prob.gstop)
+        if not active.any() or it == max_iter:
+            break
+        if can_newton:
+            newton |= active & (it >= 2) & (gabs > _SLOW * prev)
+        prev = gabs
+        Dm, Um = D, U
+        if (newton & active).any():
+            HD, HU = newton_blocks(prob, p, r, E_p, E_r, g)
+            Dm = np.where(_ex(newton, 2)[None], HD, D)
+            Um = np.where(_ex(newton, 2)[None], HU, U)
+        size = np.maximum(1.0, np.max(np.abs(p), axis=axes))
+        diag = np.einsum("n...ii->n...i", D)
+        floor = 1e-15 * np.max(diag, axis=(0, -1))
+        while True:
+            damp = _ex(mu, 1)[None] * np.maximum(diag, _ex(floor, 1)[None])
+            step = block_tridiagonal_solve(Dm + damp[..., None] * np.eye(D.shape[-1]), Um, -g)
+            step = np.where(np.isfinite(step), step, 0.0)
+            pred = -np.sum(step * g, axis=(0, -1)) - 0.5 * np.sum(
+                step * block_tridiagonal_matvec(Dm, Um, step), axis=(0, -1))
+            p1, r1 = prob.move(p, r, E_p, E_r, step)
+            E1 = prob.total(p1, r1)
+            ok = active & (E1 < E)
+            if prob.floor == 0:
+                # exact model (flat): below the rounding of E, trust the model's decrease
+                ok |= active & (2 * pred <= 1e-13 * E) & (E1 <= E * (1 + 1e-13))
+            stuck = active & ~ok & (mu >= _MU_MAX)
+            tiny = active & ~ok & (2 * np.abs(pred) <= prob.floor * np.maximum(E, 1e-300))
+            if ok.any():
+                rho = np.where(pred > 0, (E - E1) / np.maximum(2 * pred, 1e-300), 0.5)
+                fac = np.maximum(1.0 / 3.0, 1.0 - (2.0 * np.minimum(rho, 1.0) - 1.0) ** 3)
+                mu = np.where(ok, np.maximum(mu * fac, 1e-15), mu)
+                nu = np.where(ok, 2.0, nu)
+                sel = _ex(ok, prob.nd)[None]
+                p, r = np.where(sel, p1, p), np.where(sel, r1, r)
+                E = np.where(ok, E1, E)
+                iters += ok
+                nsteps += ok & newton
+                small = ok & (np.max(np.abs(step), axis=(0, -1)) <= xtol * size)
+                active &= ~small
+            fail = active & ~ok & ~stuck & ~tiny
+            mu = np.where(fail, mu * nu, mu)
+            nu = np.where(fail, 2.0 * nu, nu)
+            active &= ~(stuck | tiny)
+            if ok.any() or not fail.any():
+                break
+    info = {"objective": E, "gradient": grel, "gradient_norm": gabs, "iterations": iters,
+            "newton": nsteps, "converged": grel <= 1e-8}
+    return p, r, info
