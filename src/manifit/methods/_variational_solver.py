@@ -6,7 +6,8 @@ Gauss–Newton matrix :math:`J^T J` and the exact gradient :math:`J^T r`, solves
 the damped system by block cyclic reduction (O(n)) and moves every knot and
 control point along the exponential map.  The damping follows the gain ratio
 :math:`\rho` = actual / predicted decrease (Nielsen's rule:
-:math:`\mu \leftarrow \mu \max(1/3, 1 - (2\rho - 1)^3)` on success,
+:math:`\mu \leftarrow \mu \max(1/10, 1 - (2\rho - 1)^3)` on success (floor 1/10
+ rather than 1/3: on nearly linear problems the damping must fall fast),
 :math:`\mu \leftarrow \nu\mu,\ \nu \leftarrow 2\nu` on failure).
 
 Gauss–Newton converges only linearly when the residuals are large on a curved
@@ -35,6 +36,8 @@ _MU0, _MU_MAX = 1e-8, 1e12
 _SLOW = 0.25
 # Forward-difference step of the Newton Hessian (the gradient is exact to rounding).
 _H_EPS = 1e-7
+# Steps accepted on the model's word once the objective no longer resolves them.
+_ROUND = 3
 
 
 def _ex(a, nd):
@@ -115,6 +118,7 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
     nsteps = np.zeros(lead, dtype=int)
     newton = np.zeros(lead, dtype=bool)
     prev = np.full(lead, np.inf)
+    nround = np.zeros(lead, dtype=int)
     can_newton = prob.jac is not None and prob.floor > 0
     for it in range(max_iter + 1):
         D, U, g, E_p, E_r = prob.linearise(p, r)
@@ -142,14 +146,18 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
             p1, r1 = prob.move(p, r, E_p, E_r, step)
             E1 = prob.total(p1, r1)
             ok = active & (E1 < E)
-            if prob.floor == 0:
-                # exact model (flat): below the rounding of E, trust the model's decrease
-                ok |= active & (2 * pred <= 1e-13 * E) & (E1 <= E * (1 + 1e-13))
+            # Below the rounding of E the objective cannot rank the steps: trust the
+            # model's decrease (exact on flat spaces; at most _ROUND times elsewhere).
+            flat = prob.floor == 0
+            rounding = (active & ~ok & (2 * np.abs(pred) <= 1e-13 * E)
+                        & (E1 <= E * (1 + 1e-13)) & (flat | (nround < _ROUND)))
+            nround += rounding
+            ok |= rounding
             stuck = active & ~ok & (mu >= _MU_MAX)
             tiny = active & ~ok & (2 * np.abs(pred) <= prob.floor * np.maximum(E, 1e-300))
             if ok.any():
                 rho = np.where(pred > 0, (E - E1) / np.maximum(2 * pred, 1e-300), 0.5)
-                fac = np.maximum(1.0 / 3.0, 1.0 - (2.0 * np.minimum(rho, 1.0) - 1.0) ** 3)
+                fac = np.maximum(0.1, 1.0 - (2.0 * np.minimum(rho, 1.0) - 1.0) ** 3)
                 mu = np.where(ok, np.maximum(mu * fac, 1e-15), mu)
                 nu = np.where(ok, 2.0, nu)
                 sel = _ex(ok, prob.nd)[None]
