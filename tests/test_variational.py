@@ -185,3 +185,38 @@ def test_block_tridiagonal_solve(N):
     x = block_tridiagonal_solve(D, U, b)
     assert np.allclose(x.ravel(), np.linalg.solve(A, b.ravel()), rtol=1e-12, atol=1e-12)
     assert np.allclose(block_tridiagonal_matvec(D, U, x), b, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 3])
+def test_spread_sphere_data_converge(seed):
+    """Uniform random points on S^2 (large residuals): Gauss-Newton alone is linear and
+    slow here; the Newton phase reaches the 1e-8 optimality check without a warning."""
+    S2 = Sphere(2)
+    rng = np.random.default_rng(seed)
+    y = S2.random_point(rng, size=12)
+    t = np.arange(12.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", manifit.ManifitWarning)
+        c = fit_variational(S2, t, y, None, 1.0)
+    assert c.converged and c.gradient <= 1e-8 and c.iterations <= 40
+    u = manifit.make_smoothing_spline(S2, t, y, lam=1.0, method="unrolled")
+    assert objective_value(c, t, y) <= objective_value(u, t, y) * (1 + 1e-7)
+
+
+@pytest.mark.parametrize("M", [Sphere(2), SO(3), Hyperbolic(2), SPD(2)],
+                         ids=["S2", "SO3", "H2", "SPD"])
+def test_closed_form_linearisation_matches_differences(M):
+    """The closed-form gradient equals the finite-difference one; on the ambient-metric
+    manifolds the Gauss-Newton blocks agree too."""
+    t = np.arange(6.0)
+    y = geodesic_datasets(M, 2, 1.0, rng=0)
+    rng = np.random.default_rng(1)
+    prob = Problem(M, t, y, np.ones(6), 0.1, False)
+    p = M.exp(y, 0.1 * M.random_tangent(y, rng))
+    r = _hermite_points(M, t, p, 0.5 * M.random_tangent(p, rng))
+    De, Ue, ge, _, _ = prob._linearise_exact(p, r)
+    Df, Uf, gf, _, _ = prob._linearise_fd(p, r)
+    assert np.abs(ge - gf).max() <= 1e-7 * np.abs(ge).max()
+    if not isinstance(M, SPD):
+        assert np.abs(De - Df).max() <= 1e-7 * np.abs(De).max()
+        assert np.abs(Ue - Uf).max() <= 1e-7 * np.abs(Ue).max()

@@ -34,7 +34,11 @@ with :math:`\delta = g_-` the stencils are :math:`(0, g_-, 2g_-)` and
 The objective :math:`E = \sum_i w_i d^2(p_i, y_i) + \mathrm{lam}\sum_i(\dots)`
 is a sum of squared tangent vectors, each touching at most two neighbouring
 knots, so the Gauss–Newton matrix is block tridiagonal (blocks of size
-:math:`2\dim M`) and each iteration costs O(n).  Derivatives are central finite
+:math:`2\dim M`) and each iteration costs O(n).  Where :func:`._jacobi.jacobi`
+has closed-form differentials of exp and log, the Jacobians follow by the chain
+rule through the De Casteljau geodesics (all directions of a segment at once)
+and the gradient is exactly :math:`J^T r` (covariant derivative of the residual
+where the metric is not the ambient one).  Otherwise derivatives are central finite
 differences along orthonormal tangent bases, two colours of knots at a time (an
 even and an odd knot never share a residual): :math:`8 \dim M` evaluations of the
 residuals per iteration.  The gradient is the finite difference of the scalar

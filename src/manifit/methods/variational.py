@@ -51,8 +51,10 @@ METHODS = {
                    "objective (1) (Riemannian Gauss-Newton from the unrolled spline)",
 }
 
-#: Largest number of data for which the iteration starts from the unrolled spline.
-START_UNROLLED_MAX = 1000
+#: Largest number of data for which the iteration starts from the unrolled spline
+#: (its fit costs about 7 ms per datum on S^2, five times the variational
+#: iteration from the data: beyond 200 data it is no longer affordable).
+START_UNROLLED_MAX = 200
 
 #: Relative gradient below which a curve counts as a first-order optimum.
 GTOL = 1e-8
@@ -89,7 +91,7 @@ class VariationalSpline(CompositeBezierCurve):
         The relative Riemannian gradient ``|g| / (|J|_F |r|)`` at the solution
         (``nan`` at ``lam = inf``, where the geodesic regression solver is used).
     iterations : ndarray of int, shape batch_shape
-        Accepted Levenberg–Marquardt steps.
+        Accepted Levenberg–Marquardt (and Newton) steps.
     converged : ndarray of bool, shape batch_shape
         ``gradient <= 1e-8``.
     """
@@ -176,8 +178,8 @@ def fit_variational(M, t, y, w=None, lam=None, *, max_iter=100, start=None, _val
         values and velocities at the knots; ``"data"``, the data with velocities
         by geodesic central differences (linear cost); or a tuple
         ``(knots, velocities)``, each of shape ``y.shape``.  ``None`` (default):
-        ``"unrolled"`` up to ``START_UNROLLED_MAX = 1000`` data, ``"data"``
-        beyond (the unrolled spline's cost grows faster than linearly).
+        ``"unrolled"`` up to ``START_UNROLLED_MAX = 200`` data, ``"data"``
+        beyond (the unrolled spline then costs more than the whole iteration).
 
     Returns
     -------
@@ -212,7 +214,11 @@ def fit_variational(M, t, y, w=None, lam=None, *, max_iter=100, start=None, _val
     exact for Euclidean cubics.  Levenberg–Marquardt steps on the product of
     the tangent spaces (orthonormal bases, exponential map retraction) solve a
     block-tridiagonal system by cyclic reduction: O(n) per iteration.  The
-    Jacobians are central finite differences (step 1e-5) along the bases.
+    Jacobians are closed-form (Jacobi fields, :mod:`._jacobi`) on Sphere,
+    Quaternions, Hyperbolic, SO(3), SE3 and affine SPD, central finite
+    differences (step 1e-5) along the bases elsewhere.  Where Gauss–Newton
+    converges slowly (large residuals on a curved space) the iteration switches
+    to damped Newton steps (:mod:`._variational_solver`).
 
     References
     ----------
