@@ -159,6 +159,28 @@ def bench_batch(B, repeat):
         extra=f"{B / ours:.0f} curves/s")
 
 
+def bench_variational(n, repeat):
+    """The variational minimiser against the unrolled spline of the same data (S^2)."""
+    import warnings
+
+    from manifit.methods.variational import objective_value
+
+    rng = np.random.default_rng(6)
+    M = Sphere(2)
+    y = _walk(M, n, rng)
+    t = np.arange(float(n))
+    fit = lambda method: manifit.make_smoothing_spline(M, t, y, lam=1.0, method=method)  # noqa: E731
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", manifit.ManifitWarning)
+        ours, mem = timeit(lambda: fit("variational"), repeat, memory=True)
+        peer, _ = timeit(lambda: fit("unrolled"), repeat)
+        c, u = fit("variational"), fit("unrolled")
+    gap = float(objective_value(u, t, y) / objective_value(c, t, y) - 1)
+    row(f"S^2 variational fit, n={n:.0e}, lam=1", ours, peer, "unrolled (same data)",
+        extra=f"E_unrolled / E_variational - 1 = {gap:.2e}; gradient {float(c.gradient):.1e}",
+        memory=mem)
+
+
 def bench_gcv(quick):
     path = Path(__file__).with_name("bench_gcv.py")
     if not path.exists():
@@ -187,6 +209,7 @@ def main(argv=None):
     bench_sphere_fit([500, 1000] if q else [1000, 10000, 100000], repeat)
     bench_eval_floor(10**4 if q else 10**6, repeat)
     bench_batch(10**3 if q else 10**5, 1)
+    bench_variational(1000, 1)
     bench_gcv(q)
     return ROWS
 
