@@ -285,12 +285,12 @@ class _SE3Jacobi(_Jacobi):
     def exp_jvp(self, p, v, dp, dv):
         (rp, tp), (rv, tv) = self._split(p), self._split(v)
         (dr, dt), (dvr, dvt) = self._split(dp), self._split(dv)
-        rq, drq = self._so3.exp_jvp(rp, rv, dr, dvr)
+        _, drq = self._so3.exp_jvp(rp, rv, dr, dvr)
         q = self.M.exp(p, v)
         return q, self._join(drq, _zero(dt) + _zero(dvt) + 0.0 * tp)
 
     def log_jvp(self, p, q, dp, dq):
-        (rp, tp), (rq, tq) = self._split(p), self._split(q)
+        (rp, tp), (rq, _) = self._split(p), self._split(q)
         (dr, dt), (dqr, dqt) = self._split(dp), self._split(dq)
         _, dw = self._so3.log_jvp(rp, rq, dr, dqr)
         return self.M.log(p, q), self._join(dw, _zero(dqt) - _zero(dt) + 0.0 * tp)

@@ -195,7 +195,7 @@ class Problem:
     def _controls_jvp(self, p, r, E_p, E_r):
         """Controls ``(n, 4, B, *ps)`` and their derivatives ``(K, n, 4, B, *ps)`` along
         the directions of every segment: side (knot i, knot i+1) x kind (p, r) x basis."""
-        M, J, n = self.M, self.jac, len(self.h)
+        J, n = self.jac, len(self.h)
         d = len(E_r)
         c = self.controls(p, r)
         kinds = (1,) if self.fixed else (0, 1)
@@ -209,7 +209,6 @@ class Problem:
                                    np.concatenate([z, E_r[:, 1:n]]))
             dbm[:, :, :-1] = dg.reshape((2, d) + dg.shape[1:])
         dbm[1, :, -1] = E_r[:, n]
-        del M
         for ki, kind in enumerate(kinds):
             sl = slice(ki * d, (ki + 1) * d)
             sr = slice((k + ki) * d, (k + ki + 1) * d)
