@@ -34,7 +34,11 @@ with :math:`\delta = g_-` the stencils are :math:`(0, g_-, 2g_-)` and
 The objective :math:`E = \sum_i w_i d^2(p_i, y_i) + \mathrm{lam}\sum_i(\dots)`
 is a sum of squared tangent vectors, each touching at most two neighbouring
 knots, so the Gauss–Newton matrix is block tridiagonal (blocks of size
-:math:`2\dim M`) and each iteration costs O(n).  Derivatives are central finite
+:math:`2\dim M`) and each iteration costs O(n).  Where :func:`._jacobi.jacobi`
+has closed-form differentials of exp and log, the Jacobians follow by the chain
+rule through the De Casteljau geodesics (all directions of a segment at once)
+and the gradient is exactly :math:`J^T r` (covariant derivative of the residual
+where the metric is not the ambient one).  Otherwise derivatives are central finite
 differences along orthonormal tangent bases, two colours of knots at a time (an
 even and an odd knot never share a residual): :math:`8 \dim M` evaluations of the
 residuals per iteration.  The gradient is the finite difference of the scalar
@@ -46,10 +50,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..engine._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
+from ._jacobi import jacobi
 from .geodesic_regression import _model
 
-__all__ = ["Problem", "levenberg_marquardt", "GAUSS_DELTA"]
+__all__ = ["Problem", "GAUSS_DELTA"]
 
 #: Lowest 3-point Gauss–Legendre node on [0, 1], also the difference spacing.
 GAUSS_DELTA = 0.5 - np.sqrt(15.0) / 10.0
@@ -58,10 +62,6 @@ _WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
 _DELTA, _ORDER = GAUSS_DELTA, 4
 # Finite-difference step along unit tangent directions (radians on unit-scale manifolds).
 _FD_EPS = 1e-5
-# Levenberg damping mu * diag(H): start, factors on success and failure, limit.
-_MU0, _MU_DOWN, _MU_UP, _MU_MAX = 1e-8, 0.1, 10.0, 1e12
-
-
 # Relative gradient at which the iteration stops: the finite-difference noise level.
 _GSTOP = 1e-12
 # Manifolds whose metric is the ambient inner product (up to a constant).
@@ -99,6 +99,7 @@ class Problem:
         # to the covariant derivative, and J^T r is the exact gradient.
         self.ambient = type(M).__name__ in _AMBIENT
         self.set_rule(_NODES, _WEIGHTS, _DELTA, _ORDER)
+        self.jac = jacobi(M)
         self._ratio = self.h[:-1] / self.h[1:] if n > 1 else np.zeros(0)
 
     def set_rule(self, nodes, weights, delta, order=2):
@@ -185,7 +186,85 @@ class Problem:
     # linearisation -----------------------------------------------------------------
     def linearise(self, p, r):
         """Gauss–Newton blocks ``(D, U)``, the gradient ``g`` of ``E/2`` (shape
-        ``(n+1, B, k d)``) and the bases, by finite differences."""
+        ``(n+1, B, k d)``) and the bases: closed-form differentials where
+        :func:`._jacobi.jacobi` has them, finite differences otherwise."""
+        if self.jac is not None:
+            return self._linearise_exact(p, r)
+        return self._linearise_fd(p, r)
+
+    def _controls_jvp(self, p, r, E_p, E_r):
+        """Controls ``(n, 4, B, *ps)`` and their derivatives ``(K, n, 4, B, *ps)`` along
+        the directions of every segment: side (knot i, knot i+1) x kind (p, r) x basis."""
+        J, n = self.jac, len(self.h)
+        d = len(E_r)
+        c = self.controls(p, r)
+        kinds = (1,) if self.fixed else (0, 1)
+        k = len(kinds)
+        dc = np.zeros((2 * k * d,) + c.shape)
+        dbm = np.zeros((2, d) + r[1:].shape)                  # d b^-_{i+1} / d (p, r)_{i+1}
+        if n > 1:
+            z = np.zeros_like(E_p[:, 1:n])
+            _, dg = J.geodesic_jvp(p[1:n], r[1:n], -_ex(self._ratio, r.ndim - 1),
+                                   np.concatenate([E_p[:, 1:n], z]),
+                                   np.concatenate([z, E_r[:, 1:n]]))
+            dbm[:, :, :-1] = dg.reshape((2, d) + dg.shape[1:])
+        dbm[1, :, -1] = E_r[:, n]
+        for ki, kind in enumerate(kinds):
+            sl = slice(ki * d, (ki + 1) * d)
+            sr = slice((k + ki) * d, (k + ki + 1) * d)
+            if kind == 0:
+                dc[sl, :, 0] = E_p[:, :-1]
+                dc[sr, :, 3] = E_p[:, 1:]
+            else:
+                dc[sl, :, 1] = E_r[:, :-1]
+            dc[sr, :, 2] = dbm[kind]
+        return c, dc
+
+    def _linearise_exact(self, p, r):
+        M, J, nd = self.M, self.jac, self.nd
+        N, n = len(p), len(self.h)
+        lead = p.shape[1:p.ndim - nd]
+        E_p, E_r = self.basis(p), self.basis(r)
+        d = len(E_p)
+        k = 1 if self.fixed else 2
+        c, dc = self._controls_jvp(p, r, E_p, E_r)
+        x = [c[:, j][None] for j in range(4)]
+        dx = [dc[:, :, j][:, None] for j in range(4)]
+        tt = _ex(self._taus, p.ndim)
+        for level in range(3):
+            nxt = [J.geodesic_jvp(x[j], x[j + 1], tt, dx[j], dx[j + 1]) for j in range(3 - level)]
+            x, dx = [a for a, _ in nxt], [b for _, b in nxt]
+        m = self._ns
+        b = x[0].reshape((self._nq, m) + x[0].shape[1:])
+        db = dx[0].reshape((len(dc), self._nq, m) + x[0].shape[1:])
+        idx = [i for i in range(m) if i != m // 2]
+        centre, dcentre = b[:, m // 2], db[:, :, m // 2]
+        u, du = J.log_jvp(centre[:, None], b[:, idx], dcentre[:, :, None], db[:, :, idx])
+        coef = self._coef if m > 3 else np.ones(2)
+        scale = _ex(self._scale, u.ndim - 3)
+        s = scale * np.tensordot(coef, u, axes=(0, 1))
+        ds = scale * np.tensordot(coef, du, axes=(0, 2))
+        Ds = J.covariant(centre, dcentre, s, ds)
+        Ec = self.basis(centre)                                               # (d, nq, n, B, ps)
+        cs = np.asarray(M.inner(centre[None], Ec, s[None]))                    # (d, nq, n, B)
+        cD = np.asarray(M.inner(centre[None, None], Ec[:, None], Ds[None]))    # (d, K, nq, ...)
+        rs = np.moveaxis(cs, (0, 1), (-1, -2)).reshape((n,) + lead + (self._nq * d,))
+        Jr = np.moveaxis(cD, (0, 1, 2), (-2, -1, -3)).reshape(
+            (n,) + lead + (self._nq * d, len(dc)))
+        JL, JR = Jr[..., :k * d], Jr[..., k * d:]
+        if self.fixed:
+            Jd = rd = None
+        else:
+            sw = _ex(np.sqrt(self.w), len(lead) + 1)
+            lg, dlg = J.log_jvp(self.y, p, None, E_p)
+            rd = sw * self.coords(self.y, self._Ey, lg)
+            cd = np.asarray(M.inner(self.y[None, None], self._Ey[:, None], dlg[None]))
+            Jd = np.zeros((N,) + lead + (d, k * d))
+            Jd[..., :d] = _ex(np.sqrt(self.w), len(lead) + 2) * np.moveaxis(cd, (0, 1), (-2, -1))
+        D, U, g = _normal_blocks(JL, JR, rs, Jd, rd, N, lead, k * d)
+        return D, U, g, E_p, E_r
+
+    def _linearise_fd(self, p, r):
         M, nd = self.M, self.nd
         N, n = len(p), len(self.h)
         lead = p.shape[1:p.ndim - nd]
@@ -237,89 +316,39 @@ class Problem:
                         Jd[sel, ..., col] = (_ex(np.sqrt(self.w), dd.ndim - 1) * dd)[sel]
                         gi[sel] += ((en[0][1][1] - en[1][1][1]) / (4 * eps))[sel]
                     g[..., col] += gi
-        tJ = lambda a: np.swapaxes(a, -1, -2)                                # noqa: E731
         D = np.zeros((N,) + lead + (k * d, k * d))
-        D[:-1] += tJ(JL) @ JL
-        D[1:] += tJ(JR) @ JR
-        D += tJ(Jd) @ Jd
-        U = tJ(JL) @ JR
+        D[:-1] += _tJ(JL) @ JL
+        D[1:] += _tJ(JR) @ JR
+        D += _tJ(Jd) @ Jd
+        U = _tJ(JL) @ JR
         if self.ambient:
             _, s0 = self.second_differences(p, r)
             rs = np.moveaxis(self.coords(c0, Ec, s0), 0, -2).reshape((n,) + lead + (nr,))
             g = np.zeros_like(g)
-            g[:-1] += (tJ(JL) @ rs[..., None])[..., 0]
-            g[1:] += (tJ(JR) @ rs[..., None])[..., 0]
+            g[:-1] += (_tJ(JL) @ rs[..., None])[..., 0]
+            g[1:] += (_tJ(JR) @ rs[..., None])[..., 0]
             if not self.fixed:
                 rd = _ex(np.sqrt(self.w), len(lead) + 1) * self.coords(
                     self.y, self._Ey, self.M.log(self.y, p))
-                g += (tJ(Jd) @ rd[..., None])[..., 0]
+                g += (_tJ(Jd) @ rd[..., None])[..., 0]
         return D, U, g, E_p, E_r
 
 
-def _relative_gradient(D, g, E):
-    trace = np.einsum("n...ii->...", D)
-    gabs = np.sqrt(np.sum(g ** 2, axis=(0, -1)))
-    return gabs / np.maximum(np.sqrt(np.maximum(trace, 0) * np.maximum(E, 0)), 1e-300), gabs
+def _tJ(a):
+    return np.swapaxes(a, -1, -2)
 
 
-def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
-    r"""Minimise the objective of `prob` from ``(p, r)``; every curve of the batch has its
-    own damping and stops on its own.
-
-    A curve stops when an accepted step is at most ``xtol`` (times the largest
-    ambient coordinate of the knots, at least 1) in the orthonormal coordinates,
-    when no step decreases the objective and the predicted decrease is below the
-    rounding floor, or after `max_iter` iterations.
-
-    Returns ``(p, r, info)`` with ``info`` a dict of per-curve arrays: ``objective``,
-    ``gradient`` (the relative gradient :math:`\|g\| / (\|J\|_F \|r\|)` at the
-    returned point, at most 1 by Cauchy–Schwarz), ``gradient_norm`` (:math:`\|g\|`),
-    ``iterations`` (accepted steps) and ``converged`` (``gradient <= 1e-8``).
-    """
-    lead = p.shape[1:p.ndim - prob.nd]
-    axes = (0,) + tuple(range(p.ndim - prob.nd, p.ndim))
-    mu = np.full(lead, _MU0)
-    E = prob.total(p, r)
-    active = np.ones(lead, dtype=bool)
-    iters = np.zeros(lead, dtype=int)
-    for it in range(max_iter + 1):
-        D, U, g, E_p, E_r = prob.linearise(p, r)
-        grel, gabs = _relative_gradient(D, g, E)
-        active &= ~(grel <= prob.gstop)
-        if not active.any() or it == max_iter:
-            break
-        size = np.maximum(1.0, np.max(np.abs(p), axis=axes))
-        diag = np.einsum("n...ii->n...i", D)
-        floor = 1e-15 * np.max(diag, axis=(0, -1))
-        while True:
-            damp = _ex(mu, 1)[None] * np.maximum(diag, _ex(floor, 1)[None])
-            A = D + damp[..., None] * np.eye(D.shape[-1])
-            step = block_tridiagonal_solve(A, U, -g)
-            pred = -np.sum(step * g, axis=(0, -1)) - 0.5 * np.sum(
-                step * block_tridiagonal_matvec(D, U, step), axis=(0, -1))
-            p1, r1 = prob.move(p, r, E_p, E_r, step)
-            E1 = prob.total(p1, r1)
-            ok = active & (E1 < E)
-            if prob.floor == 0:
-                # exact model (flat): below the rounding of E, trust the model's decrease
-                ok |= active & (2 * pred <= 1e-13 * E) & (E1 <= E * (1 + 1e-13))
-            stuck = active & ~ok & (mu >= _MU_MAX)
-            tiny = active & ~ok & (2 * pred <= prob.floor * np.maximum(E, 1e-300))
-            if ok.any():
-                rho = (E - E1) / np.maximum(2 * pred, 1e-300)
-                fac = np.where(rho > 0.75, _MU_DOWN, np.where(rho > 0.25, 1.0, 2.0))
-                mu = np.where(ok, np.maximum(mu * fac, 1e-15), mu)
-                sel = _ex(ok, prob.nd)[None]
-                p, r = np.where(sel, p1, p), np.where(sel, r1, r)
-                E = np.where(ok, E1, E)
-                iters += ok
-                small = ok & (np.max(np.abs(step), axis=(0, -1)) <= xtol * size)
-                active &= ~small
-            fail = active & ~ok & ~stuck & ~tiny
-            mu = np.where(fail, mu * _MU_UP, mu)
-            active &= ~(stuck | tiny)
-            if ok.any() or not fail.any():
-                break
-    info = {"objective": E, "gradient": grel, "gradient_norm": gabs, "iterations": iters,
-            "converged": grel <= 1e-8}
-    return p, r, info
+def _normal_blocks(JL, JR, rs, Jd, rd, N, lead, s):
+    """Gauss–Newton blocks and gradient ``J^T r`` from the residual Jacobians of the
+    segments (w.r.t. their left and right knots) and of the data."""
+    D = np.zeros((N,) + lead + (s, s))
+    D[:-1] += _tJ(JL) @ JL
+    D[1:] += _tJ(JR) @ JR
+    U = _tJ(JL) @ JR
+    g = np.zeros((N,) + lead + (s,))
+    g[:-1] += (_tJ(JL) @ rs[..., None])[..., 0]
+    g[1:] += (_tJ(JR) @ rs[..., None])[..., 0]
+    if Jd is not None:
+        D += _tJ(Jd) @ Jd
+        g += (_tJ(Jd) @ rd[..., None])[..., 0]
+    return D, U, g
