@@ -23,72 +23,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._plot_base import (_CTRL, _CURVE, _DATA, _axes, _base, _check_curve, _data, _mpl,
+                         _require, _samples)
+from ._plot_frames import frames
+
 __all__ = ["sphere", "circle", "frames", "ellipses", "components", "auto"]
-
-_CURVE = "#1f5fa8"
-_DATA = "#d62728"
-_CTRL = "#2ca02c"
-
-
-def _mpl():
-    try:
-        import matplotlib
-    except ImportError:  # pragma: no cover - depends on the installation
-        raise ImportError("manifit.plot needs matplotlib: pip install 'manifit[plot]'") from None
-    return matplotlib
-
-
-def _axes(ax, projection=None):
-    if ax is not None:
-        return ax
-    _mpl()
-    import matplotlib.pyplot as plt
-
-    fig = plt.figure(figsize=(6.4, 4.8))
-    return fig.add_subplot(projection=projection)
-
-
-def _check_curve(curve):
-    from ..methods._curve import ManifoldCurve
-
-    if not isinstance(curve, ManifoldCurve):
-        raise TypeError(f"`curve` must be a manifit curve; got {type(curve).__name__}.")
-
-
-def _data(curve, data):
-    """``(t, y)`` with y flattened to (n, batch, *point_shape) or ``(None, None)``."""
-    if data is None:
-        return None, None
-    if isinstance(data, tuple) and len(data) == 2:
-        t, y = np.asarray(data[0], dtype=float), np.asarray(data[1], dtype=float)
-    else:
-        t, y = None, np.asarray(data, dtype=float)
-    if t is None:
-        if len(y) != len(curve.t):
-            raise ValueError(f"`data` must be (t, y) or y at the {len(curve.t)} knots of the "
-                             f"curve; got {len(y)} points without times.")
-        t = np.asarray(curve.t)
-    ps = tuple(curve.manifold.point_shape)
-    if y.shape[y.ndim - len(ps):] != ps or len(t) != len(y):
-        raise ValueError(f"`data` must hold {len(t)} points of shape {ps}; got y.shape = "
-                         f"{y.shape}.")
-    return t, y.reshape((len(y), -1) + ps)
-
-
-def _samples(curve, num, nu=0):
-    s = np.linspace(*curve.domain, int(num))
-    b = curve(s, nu=nu)
-    return s, b.reshape((len(s), -1) + tuple(curve.manifold.point_shape))
-
-
-def _require(curve, ok, what, func):
-    if not ok:
-        raise ValueError(f"`curve` must lie on {what} for manifit.plot.{func}; "
-                         f"got a curve on {curve.manifold!r}.")
-
-
-def _base(M):
-    return getattr(M, "base", M) if type(M).__name__ == "CountingManifold" else M
 
 
 def sphere(curve, data=None, ax=None, *, num=400, control_points=True, wireframe=True,
@@ -209,146 +148,6 @@ def circle(curve, data=None, ax=None, *, num=800, kind="angle", color=None, labe
     return ax
 
 
-def _rotations(M, p):
-    """(rotations (m, 3, 3), origins (m, 3) or None) for points of SO(3), SE(3) or quaternions."""
-    ps = tuple(M.point_shape)
-    name = type(M).__name__
-    if ps == (3, 3):
-        return p.reshape(-1, 3, 3), None
-    if ps == (4, 4):
-        p = p.reshape(-1, 4, 4)
-        return p[:, :3, :3], p[:, :3, 3]
-    if ps == (4,) and "quat" in name.lower():
-        from scipy.spatial.transform import Rotation
-
-        q = p.reshape(-1, 4)                     # (x, y, z, w), SciPy's scalar-last order
-        return Rotation.from_quat(q).as_matrix(), None
-    return None, None
-
-
-def frames(curve, data=None, ax=None, *, num=None, scale=None, path=True):
-    """Draw rotations or poses as moving body frames (x red, y green, z blue).
-
-    For ``SO(3)`` (and unit quaternions) the frame at time ``s`` is drawn in a
-    2-D Axes with its origin at ``(s, 0)``, its three axes seen from a fixed
-    oblique camera (elevation 20, azimuth -60 degrees): the rotation is read off
-    the orientation of the arrows.  For ``SE(3)`` the frames are drawn in a
-    3-D Axes at the poses' translations, with the path of the origin.
-
-    Parameters
-    ----------
-    curve : ManifoldCurve
-        A curve on ``SO(3)``, ``SE(3)`` or the unit quaternions (batch: first curve).
-    data : array_like or (t, y), optional
-        Data frames, drawn thin and dashed at their times.
-    ax : Axes (SO(3), quaternions) or Axes3D (SE(3)), optional
-    num : int, optional
-        Number of frames along the curve, equally spaced in time (default: one
-        at every knot when there are at most 20, else 12).
-    scale : float, optional
-        Length of the arrows (default: a fraction of the spacing of the frames).
-    path : bool
-        For ``SE(3)``, draw the path of the origin.
-
-    Returns
-    -------
-    Axes or Axes3D
-    """
-    _check_curve(curve)
-    M = _base(curve.manifold)
-    if num is None:
-        s = np.asarray(curve.t, dtype=float) if len(curve.t) <= 20 else \
-            np.linspace(*curve.domain, 12)
-    else:
-        s = np.linspace(*curve.domain, int(num))
-    num = len(s)
-    R, o = _rotations(M, curve(s).reshape((num, -1) + tuple(M.point_shape))[:, 0])
-    _require(curve, R is not None, "SO(3), SE(3) or the unit quaternions", "frames")
-    along_t = o is None
-    cols = ("#d62728", "#2ca02c", "#1f77b4")
-    if along_t:
-        return _frames_along_t(ax, s, R, curve, data, M, scale, cols)
-    ax = _axes(ax, "3d")
-    ext = float(np.ptp(o, axis=0).max()) if num > 1 else 1.0
-    scale = 0.6 * (ext if ext > 0 else 1.0) / max(num - 1, 1) if scale is None else float(scale)
-    if path:
-        _, b = _samples(curve, 400)
-        _, oo = _rotations(M, b[:, 0])
-        ax.plot(*oo.T, color="0.5", linewidth=1)
-    for k in range(num):
-        for a in range(3):
-            ax.quiver(*o[k], *(scale * R[k][:, a]), color=cols[a], linewidth=1.8,
-                      arrow_length_ratio=0.2)
-    td, y = _data(curve, data)
-    od = np.empty((0, 3))
-    if y is not None:
-        Rd, od = _rotations(M, y[:, 0])
-        if od is None:
-            od = np.stack([td - s[0], np.zeros(len(td)), np.zeros(len(td))], -1)
-        for k in range(len(td)):
-            for a in range(3):
-                ax.quiver(*od[k], *(scale * Rd[k][:, a]), color=cols[a], linewidth=0.9,
-                          linestyle="--", alpha=0.5, arrow_length_ratio=0.1)
-    allp = np.concatenate([o, od])
-    lo, hi = allp.min(0) - scale, allp.max(0) + scale
-    half = 0.5 * (hi - lo).max()
-    mid = 0.5 * (hi + lo)
-    ax.set(xlim=(mid[0] - half, mid[0] + half), ylim=(mid[1] - half, mid[1] + half),
-           zlim=(mid[2] - half, mid[2] + half), xlabel="x", ylabel="y", zlabel="z")
-    ax.set_box_aspect((1, 1, 1))
-    return ax
-
-
-def _screen(elev=20.0, azim=-60.0):
-    """Rows: screen x and y directions of a camera at (elev, azim) degrees."""
-    e, a = np.radians(elev), np.radians(azim)
-    right = np.array([-np.sin(a), np.cos(a), 0.0])
-    view = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
-    up = np.cross(view, right)
-    return np.stack([right, up])
-
-
-def _frames_along_t(ax, s, R, curve, data, M, scale, cols):
-    """Rotations as frames at (s, 0) in a 2-D Axes, in a fixed oblique view."""
-    if ax is None:
-        ax = _axes(None)
-        ax.figure.set_size_inches(10.0, 3.2)
-    num = len(s)
-    step = float(np.min(np.diff(s))) if num > 1 else 1.0
-    scale = 0.42 * step if scale is None else float(scale)
-    V = _screen()
-    names = ("x", "y", "z")
-    ax.axhline(0.0, color="0.85", linewidth=0.8, zorder=0)
-    for k in range(num):
-        ends = scale * (V @ R[k])                      # (2, 3): screen coords of the axes
-        depth = np.cross(V[0], V[1]) @ R[k]            # towards the viewer: drawn last
-        for a in np.argsort(depth):
-            ax.annotate("", xy=(s[k] + ends[0, a], ends[1, a]), xytext=(s[k], 0.0),
-                        arrowprops=dict(arrowstyle="-|>", color=cols[a], lw=2.0,
-                                        shrinkA=0, shrinkB=0))
-    td, y = _data(curve, data)
-    if y is not None:
-        Rd, _ = _rotations(M, y[:, 0])
-        for k in range(len(td)):
-            ends = scale * (V @ Rd[k])
-            for a in range(3):
-                ax.plot([td[k], td[k] + ends[0, a]], [0.0, ends[1, a]], "--", color="k",
-                        linewidth=1.0, alpha=0.8, zorder=4)
-            ax.plot(td[k], 0.0, "o", color=_DATA, markersize=4, zorder=5)
-    for a in range(3):
-        ax.plot([], [], color=cols[a], label=f"body {names[a]} axis")
-    if y is not None:
-        ax.plot([], [], "--", color="k", label="data frames")
-    ax.legend(loc="upper center", fontsize="small", ncol=4, frameon=False,
-              bbox_to_anchor=(0.5, -0.32))
-    ax.set_aspect("equal")
-    ax.set(xlim=(s[0] - 1.3 * scale, s[-1] + 1.3 * scale), ylim=(-1.3 * scale, 1.3 * scale),
-           xlabel="t", yticks=[])
-    for side in ("left", "right", "top"):
-        ax.spines[side].set_visible(False)
-    return ax
-
-
 def _ellipse_xy(P, n=64):
     lam, U = np.linalg.eigh(P)
     th = np.linspace(0, 2 * np.pi, n)
@@ -356,7 +155,27 @@ def _ellipse_xy(P, n=64):
     return U @ (np.sqrt(np.maximum(lam, 0))[:, None] * circ)
 
 
-def ellipses(curve, data=None, ax=None, *, num=None, size=0.8):
+def _time_bar(ax, s, cmap, colorbar, legend, has_data, patch):
+    """Colour bar of the time under the Axes; legend (fit, data) on its right."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    if colorbar:
+        ax.figure.colorbar(ScalarMappable(Normalize(s[0], s[-1]), cmap), ax=ax,
+                           location="bottom", shrink=0.6, aspect=40, pad=0.02,
+                           label="t (colour of the fitted tensors)")
+    if legend:
+        h = [Patch(color=cmap(0.5), alpha=0.6)]
+        if has_data:
+            h.append(Line2D([], [], linestyle="--", color=_DATA) if patch else
+                     Line2D([], [], color=_DATA, linewidth=0.6))
+        ax.legend(h, [f"fit ({len(s)} times)", "data"][:len(h)], loc="center left",
+                  bbox_to_anchor=(1.01, 0.5), frameon=False, fontsize="small")
+
+
+def ellipses(curve, data=None, ax=None, *, num=None, size=0.8, colorbar=True, legend=True):
     """Draw ``SPD(2)`` / ``SPD(3)`` matrices as ellipses (ellipsoids) along time.
 
     The matrix ``P`` at time ``s`` is drawn as ``{x : x^T P^{-1} x = 1}`` (semi-axes
@@ -375,6 +194,11 @@ def ellipses(curve, data=None, ax=None, *, num=None, size=0.8):
         every segment midpoint).
     size : float
         Largest ellipse width as a fraction of the spacing between ellipses.
+    colorbar : bool
+        Draw a colour bar of the time (the fill colour of the fitted tensors)
+        under the Axes.
+    legend : bool
+        Draw a legend (fit, data) outside the Axes, on its right.
 
     Returns
     -------
@@ -411,6 +235,7 @@ def ellipses(curve, data=None, ax=None, *, num=None, size=0.8):
         ax.set_aspect("equal")
         ax.set(xlim=(s[0] - step, s[-1] + step), ylim=(-0.6 * step, 0.6 * step), xlabel="t",
                yticks=[])
+        _time_bar(ax, s, cmap, colorbar, legend, Y is not None, True)
         return ax
     if ax is None:
         ax = _axes(None, "3d")
@@ -434,6 +259,7 @@ def ellipses(curve, data=None, ax=None, *, num=None, size=0.8):
     ax.set_box_aspect((hi - lo, 2 * r, 2 * r))
     ax.set_proj_type("ortho")
     ax.view_init(elev=20, azim=-75)
+    _time_bar(ax, s, cmap, colorbar, legend, Y is not None, False)
     return ax
 
 

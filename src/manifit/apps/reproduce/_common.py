@@ -114,6 +114,6 @@ def _figure(w, h):
 
 
 def _save(fig, path):
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=DPI, bbox_inches="tight", pad_inches=0.06)
     return path
 

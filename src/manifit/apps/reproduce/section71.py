@@ -64,7 +64,7 @@ def section_71(out_dir=None, figures=True):
     if out_dir is not None:
         sec.files.append(sec.tables[0].csv(os.path.join(out_dir, "7.1_circle.csv")))
         if figures:
-            from ..demo import figure_circle
+            from ..demo_figures import figure_circle
 
             sec.files.append(figure_circle(os.path.join(out_dir, "7.1_fig11_circle.png")))
     return sec

@@ -69,7 +69,7 @@ def section_72(out_dir=None, figures=True, n_sets=100):
     if out_dir is not None:
         sec.files.append(sec.tables[0].csv(os.path.join(out_dir, "7.2_plane.csv")))
         if figures:
-            from ..demo import figure_plane
+            from ..demo_figures import figure_plane
 
             sec.files.append(figure_plane(os.path.join(out_dir, "7.2_fig13_plane.png")))
     return sec

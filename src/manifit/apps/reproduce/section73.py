@@ -146,7 +146,7 @@ def section_73(out_dir=None, figures=True, n_sets=1000, lengths=(1.0, 2.0, 4.0),
                 w.writerow([repr(float(s[k]))] + [repr(float(curves[key][k])) for key in keys])
         sec.files += [path, sec.tables[0].csv(os.path.join(out_dir, "7.3_summary.csv"))]
         if figures:
-            fig = _figure(4.0 * len(lengths), 7.0)
+            fig = _figure(10.0, 6.4)
             for i, (mname, _) in enumerate(manifolds):
                 for j, L in enumerate(lengths):
                     ax = fig.add_subplot(2, len(lengths), i * len(lengths) + j + 1)
@@ -155,11 +155,11 @@ def section_73(out_dir=None, figures=True, n_sets=1000, lengths=(1.0, 2.0, 4.0),
                                 linestyle=_STYLES[m], label=PAPER_NAMES[m],
                                 linewidth=2.2 if m in ("blend", "tangent") else 1.3)
                     ax.set_yscale("log")
-                    ax.set(title=f"{'S²' if mname == 'S2' else 'SO(3)'}, L = {L:g}",
-                           xlabel="t", ylabel="E ||B''(t)||" if j == 0 else None)
-                    if i == 0 and j == 0:
-                        ax.legend(fontsize="small")
+                    ax.set(title=f"{'$S^2$' if mname == 'S2' else 'SO(3)'}, $L$ = {L:g}",
+                           xlabel="$t$", ylabel=r"$E\,\|B''(t)\|$" if j == 0 else None)
+            fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center",
+                       ncol=len(_FIVE), fontsize="small")
             fig.suptitle(f"Fig. 14: mean acceleration over {n_sets} random data sets, "
-                         f"lam = {lam} (paper λ = 100)")
+                         f"lam = {lam} (paper $\\lambda$ = 100)")
             sec.files.append(_save(fig, os.path.join(out_dir, "7.3_fig14_acceleration.png")))
     return sec

@@ -237,25 +237,26 @@ def section_74(out_dir=None, figures=True, quick=False, progress=True, seed=0,
                                 repr(float(va[k]))])
         sec.files += [path, sec.tables[0].csv(os.path.join(out_dir, "7.4_interpolation.csv"))]
         if figures:
-            fig = _figure(12.0, 4.2)
-            ax = fig.add_subplot(1, 3, 1)
+            fig = _figure(10.5, 4.4)
+            left, right = fig.subfigures(1, 2, width_ratios=[1, 2])
+            ax = left.add_subplot()
             for m in methods:
                 ax.semilogy(odd + 1, np.maximum(errs[m], 1e-17), marker="o", color=_COLORS[m],
                             linestyle=_STYLES[m], label=PAPER_NAMES[m], markersize=3)
-            ax.set(xlabel="data point i (C_i)", ylabel="relative interpolation error",
+            ax.set(xlabel="data point $i$ ($C_i$)", ylabel="relative interpolation error",
                    title="Figs. 4/12: lam = 1e-8")
-            ax.legend(fontsize="x-small")
+            left.legend(fontsize="x-small", loc="outside lower center", ncol=2)
             for k, noise in enumerate(("clean", "noisy")):
-                ax = fig.add_subplot(1, 3, 2 + k)
+                ax = right.add_subplot(1, 2, 1 + k)
                 for m in _FIVE:
                     tr, va = mse[(noise, m)]
                     ax.semilogx(lams_paper, tr, color=_COLORS[m], linestyle="-",
                                 label=f"{PAPER_NAMES[m]} train")
                     ax.semilogx(lams_paper, va, color=_COLORS[m], linestyle="--",
                                 label=f"{PAPER_NAMES[m]} valid.")
-                ax.set(xlabel="paper's λ (= 1/lam)", ylabel="MSE (dB)",
+                ax.set(xlabel=r"paper's $\lambda$ (= 1/lam)", ylabel="MSE (dB)",
                        title=f"Fig. 15{'ab'[k]}: {'without' if k == 0 else 'with'} noise")
-                if k == 0:
-                    ax.legend(fontsize="xx-small", ncol=2)
+            right.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=5,
+                       fontsize="x-small", title="Fig. 15: train solid, validation dashed")
             sec.files.append(_save(fig, os.path.join(out_dir, "7.4_fig4_12_15_wind.png")))
     return sec
