@@ -236,9 +236,9 @@ def so3_caption(cl):
     :func:`manifit.apps.measures.so3_claims`."""
     n = len(cl["t"])
     return (f"SO(3) as moving body frames: at each of the {n} data times t = 0..{n - 1} the "
-            f"fitted frame (solid arrows) sits on the noisy data frame (dashed, faded, same "
-            f"colour per axis), {cl['fit_data'].min():.1f}° to {cl['fit_data'].max():.1f}° "
-            f"apart (lower panel); this gap is the smoothing: the fit is "
+            f"fitted frame (solid arrows, upper row) and the noisy data frame (dashed, faded, "
+            f"same colour per axis, row below) are {cl['fit_data'].min():.1f}° to "
+            f"{cl['fit_data'].max():.1f}° apart (lower panel); this gap is the smoothing: the fit is "
             f"{cl['fit_truth'].mean():.1f}° from the noise-free attitudes on average, the "
             f"data {cl['data_truth'].mean():.1f}°. The fitted frames turn steadily, at "
             f"{cl['speed'][0]:.0f} to {cl['speed'][1]:.0f} degrees per unit time.")
