@@ -41,7 +41,9 @@ def test_fit_eval_round_trip(rot_csv, tmp_path, capsys):
     curve_path = tmp_path / "curve.npz"
     code, out, err = _run(["fit", path, "--manifold", "so3", "--lam", "1e-3", "--method",
                            "blend", "-o", curve_path], capsys)
-    assert code == 0 and err == ""
+    # The attitudes turn by more than pi over the data: the blend's direct logs lift
+    # the far data on another branch than the chain (a BranchWarning, nothing else).
+    assert code == 0 and all("another branch" in line for line in err.splitlines())
     assert "fitted blend curve on so3 to 10 points" in out and "curve.npz" in out
     ref = manifit.make_smoothing_spline(SO(3), t, y, lam=1e-3, method="blend")
     curve = load(curve_path)

@@ -148,8 +148,13 @@ def test_six_decimal_rotations_are_projected_with_a_note(tmp_path, capsys, rot):
     code, out, err = _run(["fit", path, "-m", "so3", "--lam", "0", "-o", tmp_path / "c.npz"],
                           capsys)
     assert code == 0
-    assert err.count("\n") == 1 and err.startswith("manifit: note: ") and "projected" in err
-    moved = float(err.split("at most ")[1].split()[0])
+    # One note; the attitudes turn by more than pi, so the blend also warns that
+    # it lifts far data on another branch (nothing else may be printed).
+    lines = err.splitlines()
+    notes = [ln for ln in lines if ln.startswith("manifit: note: ")]
+    assert len(notes) == 1 and "projected" in notes[0]
+    assert all(ln in notes or "another branch" in ln for ln in lines)
+    moved = float(notes[0].split("at most ")[1].split()[0])
     assert 1e-8 < moved < 1e-5
     np.testing.assert_allclose(load(tmp_path / "c.npz")(t), m, atol=3e-6)
     # 3 decimals: further than 1e-5 -> still an error naming --project

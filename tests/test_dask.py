@@ -67,8 +67,9 @@ def test_bad_input_fails_eagerly():
 
 
 @pytest.mark.parametrize("M, method", [(SO(3), "blend"), (Sphere(2), "bl1"),
-                                       (manifit.manifolds.Euclidean(2), "blend")],
-                         ids=["SO3-blend", "S2-bl1", "R2-blend"])
+                                       (manifit.manifolds.Euclidean(2), "blend"),
+                                       (Sphere(2), "unrolled")],
+                         ids=["SO3-blend", "S2-bl1", "R2-blend", "S2-unrolled"])
 def test_lam_none_is_one_lam_for_the_batch(client, M, method):
     """lam=None: the in-memory rule (one lam for the whole batch), not one per chunk.
 
@@ -95,3 +96,18 @@ def test_lam_none_is_one_lam_for_the_batch(client, M, method):
     own = [manifit.make_smoothing_spline(M, t, y[:, i:i + 7], method=method).lam
            for i in range(0, 30, 7)]
     assert max(abs(v / ref.lam - 1) for v in own) > 1e-3
+
+
+def test_lam_none_refit_rule_matches_in_memory(client):
+    """lam_search="refit": the sum of the chunks' refit scores, as in memory."""
+    M = Sphere(2)
+    rng = np.random.default_rng(8)
+    t = np.linspace(0, 5, 9)
+    y = _data(M, 9, 12, 5)
+    y = M.exp(y, M.random_tangent(y, rng, 0.1))
+    dy = da.from_array(y, chunks=(9, 5, 3))
+    ref = manifit.make_smoothing_spline(M, t, y, lam_search="refit")
+    curves = mdask.fit(M, t, dy, lam_search="refit")
+    assert curves.lam == pytest.approx(ref.lam, rel=1e-8)
+    s = np.linspace(0, 5, 21)
+    np.testing.assert_allclose(curves(s).compute(), ref(s), rtol=0, atol=1e-9)

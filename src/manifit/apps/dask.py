@@ -23,8 +23,9 @@ from __future__ import annotations
 import numpy as np
 
 from .._api import make_smoothing_spline
-from ..manifolds import as_manifold
-from ._core import _ZERO_FACTOR, _Criterion, _default_grid, _search
+from ..manifolds import Euclidean, as_manifold
+from ._core import (_SETTLE, _ZERO_FACTOR, OUTER_MAX, _Criterion, _default_grid, _search,
+                    developed_data)
 
 __all__ = ["fit", "resample", "DaskCurves"]
 
@@ -115,10 +116,18 @@ def _score_of(criterion, lam):
 
 
 def _choose_lam(dask, M, t, y, w, method, kwargs):
-    """One lam for the whole batch, by the in-memory rule (grid, then refinement)."""
+    """One lam for the whole batch, by the in-memory rule of ``lam_search``:
+    ``"developed"`` (default) scores the Euclidean criterion of the developed data,
+    chunk by chunk (for ``"unrolled"`` alternating with the reference updates, as in
+    memory); ``"refit"`` sums the chunks' refit scores.  Both then search the same
+    grid with the same refinement."""
     criterion, k = kwargs.get("criterion", "gcv"), kwargs.get("k", 5)
     ww = np.ones(len(t)) if w is None else np.asarray(w, dtype=float)
     blocks = y.to_delayed().reshape(-1)
+    if kwargs.get("lam_search", "developed") == "developed":
+        lam = _choose_developed(dask, M, t, blocks, ww, method, criterion, k, kwargs)
+        if lam is not None:
+            return lam
     crits = dask.persist(*[dask.delayed(_Criterion)(M, t, b, ww, method, criterion, k)
                            for b in blocks])
     flat = y.reshape((y.shape[0], -1)).astype(float)
@@ -126,6 +135,50 @@ def _choose_lam(dask, M, t, y, w, method, kwargs):
     zero = (_ZERO_FACTOR * np.finfo(float).eps) ** 2 * rows
     score = _BatchScore(dask, crits, zero, len(t), criterion)
     return _search(score, _default_grid(t, ww))[0]
+
+
+def _developed_criterion(M, t, yb, w, criterion, k, q=None):
+    """The Euclidean criterion of one chunk's developed data, and its rows' squares."""
+    D = developed_data(M, t, yb, q)
+    if D is None:
+        return None, None
+    return _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k), (D * D).sum(axis=1)
+
+
+def _choose_developed(dask, M, t, blocks, w, method, criterion, k, kwargs):
+    """:func:`_choose_lam` on the developed data; None where there are no frames."""
+    fit_kw = {key: v for key, v in kwargs.items() if key not in ("criterion", "k", "lam_search")}
+    grid = _default_grid(t, w)
+
+    def choose(parts, near=None):
+        if any(c is None for c, _ in parts):
+            return None
+        zero = (_ZERO_FACTOR * np.finfo(float).eps) ** 2 * float(
+            np.max(sum(r for _, r in parts)))
+        score = _BatchScore(dask, [dask.delayed(c) for c, _ in parts], zero, len(t), criterion)
+        if near is not None and 0 < near < np.inf:
+            local = near * np.logspace(-1.5, 1.5, 7)       # as in memory: a local grid
+            lam = _search(score, local)[0]
+            if local[0] < lam < local[-1]:
+                return lam
+        return _search(score, grid)[0]
+
+    make = dask.delayed(_developed_criterion, nout=2)
+    lam = choose(dask.compute(*[make(M, t, b, w, criterion, k) for b in blocks]))
+    if lam is None or method != "unrolled":
+        return lam
+    for _ in range(OUTER_MAX - 1):
+        def refs(yb, lam=lam):
+            return make_smoothing_spline(M, t, yb, w, lam, method=method, **fit_kw).reference_points
+
+        parts = dask.compute(*[make(M, t, b, w, criterion, k, dask.delayed(refs)(b))
+                               for b in blocks])
+        new = choose(parts, lam)
+        settled = new == lam or (lam > 0 and np.isfinite(lam) and abs(new / lam - 1) < _SETTLE)
+        if settled:
+            break
+        lam = new
+    return lam
 
 
 def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
@@ -160,7 +213,7 @@ def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
                                   method=method, **kwargs)
     if lam is None:
         lam = _choose_lam(dask, M, t, y, w, method, kwargs)
-    fit_kw = {key: v for key, v in kwargs.items() if key not in ("criterion", "k")}
+    fit_kw = {key: v for key, v in kwargs.items() if key not in ("criterion", "k", "lam_search")}
     blocks = y.to_delayed().reshape(-1)
     fit_one = dask.delayed(make_smoothing_spline, pure=True)
     curves = [fit_one(M, t, b, w, lam, method=method, **fit_kw) for b in blocks]
@@ -193,7 +246,7 @@ def resample(M, t, y, s, w=None, lam=None, *, method="blend", nu=0, **kwargs):
     make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam, method=method, **kwargs)
     if lam is None:
         lam = _choose_lam(dask, M, t, y, w, method, kwargs)
-    kwargs = {key: v for key, v in kwargs.items() if key not in ("criterion", "k")}
+    kwargs = {key: v for key, v in kwargs.items() if key not in ("criterion", "k", "lam_search")}
     flat = s.ravel()
 
     def block(yb):
