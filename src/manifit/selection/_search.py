@@ -68,13 +68,32 @@ def _search(score, grid):
 
 
 def _search_scipy(score):
-    """SciPy's search: bounded Brent on lam in (0, N) with its default tolerance."""
-    seen = {}
+    """SciPy's search: bounded Brent on lam in (0, N) with its default tolerance.
 
-    def f(lam):
-        v = score(lam)
-        seen[float(lam)] = v
-        return v if np.isfinite(v) else np.inf
+    On Euclidean data with a method that is the cubic smoothing spline, the
+    score is SciPy's own, evaluated with its floating-point operations in its
+    order (:class:`manifit.engine._scipy_gcv.ScipyGCV`): Brent then visits the
+    same values and returns SciPy's ``lam`` bit for bit for one column (the
+    engine's score agrees only to rounding, and on the flat GCV minimum that
+    moved the result by up to Brent's tolerance, 1e-5 absolute).  For several
+    columns the numerators add: one ``lam`` for the batch, where SciPy chooses
+    one per column.  Other criteria, methods and manifolds use ``score``.
+    """
+    seen = {}
+    replay = score.criterion == "gcv" and getattr(score, "spline", False)
+    if replay:
+        from ..engine._scipy_gcv import ScipyGCV
+        exact = ScipyGCV(score.t, np.asarray(score.y).reshape(score.N, -1), score.w)
+
+        def f(lam):
+            v = exact(lam)
+            seen[float(lam)] = v
+            return v                      # nan as SciPy would see it
+    else:
+        def f(lam):
+            v = score(lam)
+            seen[float(lam)] = v
+            return v if np.isfinite(v) else np.inf
 
     res = minimize_scalar(f, bounds=(0, score.N), method="bounded")
     if not res.success:  # pragma: no cover - SciPy raises the same way
