@@ -98,7 +98,13 @@ class Grassmann(Manifold):
     def exp(self, p, v):
         y = np.asarray(p, dtype=float)
         h = np.asarray(v, dtype=float)
+        # Far out (|h| >> 1) the rounding of h, about eps |h|, is no longer small:
+        # its non-horizontal part is projected out, and singular values at the
+        # rounding level (their singular vectors are noise, not horizontal) are
+        # dropped, so the result stays orthonormal to about eps for any |h|.
+        h = h - y @ (_mT(y) @ h)
         u, s, vt = np.linalg.svd(h, full_matrices=False)
+        s = np.where(s > 4 * max(self.n, 2) * np.finfo(float).eps * s[..., :1], s, 0.0)
         c = -2.0 * np.sin(0.5 * s) ** 2                  # cos(s) - 1
         yv = y @ _mT(vt)
         return y + (yv * c[..., None, :] + u * np.sin(s)[..., None, :]) @ vt

@@ -79,7 +79,9 @@ class Hyperbolic(Manifold):
     * Hadamard manifold: no cut locus, injectivity radius ``inf``.  Coordinates
       grow like ``exp(d)`` with the distance ``d`` from the origin; at
       ``d = 20`` they are about ``2.4e8`` and the round trips still hold to about
-      1e-15 relative, but points much farther than ``d ~ 700`` overflow.
+      1e-15 relative; ``x0`` is computed without overflow wherever the spatial
+      coordinates are finite, and points farther than ``d ~ 709`` overflow
+      (``exp`` gives ``inf``, which the curves report as leaving floating-point range).
 
     References
     ----------
@@ -107,8 +109,12 @@ class Hyperbolic(Manifold):
 
     @staticmethod
     def _lift(xs):
-        """The point of the hyperboloid with spatial part `xs`."""
-        x0 = np.sqrt(1.0 + np.sum(xs * xs, axis=-1, keepdims=True))
+        """The point of the hyperboloid with spatial part `xs`; ``x0`` is scaled
+        by ``m = max(1, max|xs|)`` so that it is finite wherever `xs` is."""
+        m = np.maximum(1.0, np.max(np.abs(xs), axis=-1, keepdims=True))
+        m = np.where(np.isfinite(m), m, 1.0)
+        z = xs / m
+        x0 = m * np.sqrt((1.0 / m) ** 2 + np.sum(z * z, axis=-1, keepdims=True))
         return np.concatenate([x0, xs], axis=-1)
 
     def exp(self, p, v):

@@ -34,6 +34,19 @@ def _log_divided_difference(lam, mu=None):
     return _x_over_sinh(x) * np.exp(-0.5 * (la[..., :, None] + lb[..., None, :]))
 
 
+# A stored SPD matrix keeps its smallest eigenvalue positive only above about
+# n * eps * (largest eigenvalue): exp clamps its eigenvalues to this floor.
+_FLOOR = 16 * np.finfo(float).eps
+
+
+def _floor(lam, n):
+    """Eigenvalues raised to ``_FLOOR * n * max(lam)``; ``nan`` where even that
+    floor underflows (a matrix that floating point cannot store as SPD)."""
+    top = np.max(lam, axis=-1, keepdims=True)
+    low = _FLOOR * n * top
+    return np.where(low >= np.finfo(float).tiny, np.maximum(lam, low), np.nan)
+
+
 def _positive(lam):
     # Eigenvalues of SPD input are positive; rounding of a numerically singular
     # matrix may not be.  Clamp so that no NaN (or warning) appears.
@@ -92,7 +105,15 @@ class SPD(Manifold):
     * Storing a point as a floating-point matrix limits what any algorithm can
       recover: a geodesic of length ``L`` can reach matrices whose eigenvalues
       relative to ``P`` span ``exp(L)``; their smallest eigenvalue, hence the
-      logarithm, is known only to about ``eps * exp(spread)``.
+      logarithm, is known only to about ``eps * exp(spread)``.  Where the
+      eigenvalues of ``exp_P(V)`` span more than about ``1 / (16 n eps)``
+      (a spread of ``|V|`` near 30 and beyond), a stored matrix would be
+      singular or indefinite to rounding; ``exp`` raises its eigenvalues to
+      ``16 n eps`` times the largest, a change within the rounding of the
+      largest, so that its result is always SPD.  Past ``exp(709)`` the
+      eigenvalues overflow to ``inf``, and where all of them underflow the
+      result is ``nan``: the curves report both as leaving floating-point
+      range.
 
     References
     ----------
@@ -164,10 +185,21 @@ class SPD(Manifold):
             gi = _mT(u) / np.sqrt(lam)[..., :, None]         # G^{-1}
             s, w = np.linalg.eigh(_sym(gi @ v @ _mT(gi)))
             f = (g @ w) * np.exp(0.5 * s)[..., None, :]
-            return _sym(f @ _mT(f))
+            x = _sym(f @ _mT(f))
+            # cond(x) <= cond(p) exp(s_max - s_min): beyond 1 / (_FLOOR n), x may be
+            # singular to rounding; there its eigenvalues are floored (a change
+            # within the rounding of its largest eigenvalue).
+            logc = (np.log(lam[..., -1] / lam[..., 0]) + s[..., -1] - s[..., 0])
+            risky = (((logc > -np.log(4 * _FLOOR * self.n)) | (s[..., 0] < -600))
+                     & np.all(np.isfinite(x), axis=(-2, -1)))
+            if np.any(risky):
+                x = np.array(x, copy=True)
+                mu, z = np.linalg.eigh(x[risky])
+                x[risky] = self._fun(_floor(mu, self.n), z, lambda a: a)
+            return x
         dlog = _log_divided_difference(lam) * (_mT(u) @ v @ u)
         s, w = np.linalg.eigh(_sym(u @ (np.log(lam)[..., None] * _mT(u)) + u @ dlog @ _mT(u)))
-        return self._fun(s, w, np.exp)
+        return self._fun(s, w, lambda a: _floor(np.exp(a), self.n))
 
     def log(self, p, q):
         p = np.asarray(p, dtype=float)
