@@ -182,13 +182,22 @@ class ManifoldCurve(RigidMotionMixin):
         out = np.empty((m,) + self._batch_shape + tuple(self._manifold.point_shape))
         outside = ((tau < 0) | (tau > 1)) if geodesic else np.zeros(m, dtype=bool)
         inside = np.flatnonzero(~outside)
-        with np.errstate(over="ignore", invalid="ignore"):
-            for a in range(0, len(inside), block):
-                sl = inside[a:a + block]
-                out[sl] = self._eval_derivative(k[sl], tau[sl], nu)
-            if outside.any():
-                out[outside] = self._geodesic_extension(k[outside], tau[outside], nu)
-        bad = ~np.isfinite(out.reshape(m, -1)).all(axis=1)
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                for a in range(0, len(inside), block):
+                    sl = inside[a:a + block]
+                    out[sl] = self._eval_derivative(k[sl], tau[sl], nu)
+                if outside.any():
+                    out[outside] = self._geodesic_extension(k[outside], tau[outside], nu)
+            bad = ~np.isfinite(out.reshape(m, -1)).all(axis=1)
+        except np.linalg.LinAlgError:
+            # a decomposition of overflowed values: the finite differences of
+            # nu = 1, 2 take logs of points that are not finite
+            with np.errstate(over="ignore", invalid="ignore"):
+                val = self._eval(k, tau)
+            bad = ~np.isfinite(val.reshape(m, -1)).all(axis=1)
+            if not bad.any():
+                raise
         if bad.any():
             flat = (self._t[k] + tau * self._h[k])
             first = flat[bad][:3]
