@@ -92,11 +92,11 @@ The search
 The default range is log-spaced, two values per decade, from
 :math:`10^{-4}\,\mathrm{lam}_u` (an equivalent-kernel bandwidth of
 :math:`\bar h/10`; :math:`\operatorname{tr} S \approx N`) to
-:math:`\mathrm{lam}_u \min((N-1)^4, 10^{12})`: :math:`(N-1)^4\, \mathrm{lam}_u`
+:math:`\mathrm{lam}_u \min((N-1)^4, 10^{24})`: :math:`(N-1)^4\, \mathrm{lam}_u`
 is a bandwidth of the whole time span (:math:`\operatorname{tr} S \approx 2.002`),
-and :math:`10^{12}` caps the condition number of the banded system (for
-:math:`N \gtrsim 1000` the upper end then keeps a few degrees of freedom more
-than the straight line).  The range scales with the data, so the choice is
+and :math:`10^{24}` only bounds the grid's length (for :math:`N > 10^6`; the
+saddle-point factorisation keeps the scores accurate for any ``lam``, and a cap
+of :math:`10^{12}` cut the range short of the minimum for :math:`N \gtrsim 10^4`).  The range scales with the data, so the choice is
 equivariant: times scaled by :math:`c` give ``lam`` scaled by :math:`c^3`.  The
 grid value chosen is refined by bounded Brent minimisation in
 :math:`\log \mathrm{lam}` between its two neighbours

@@ -17,7 +17,7 @@ CRITERIA = ("gcv", "loo", "kfold")
 MIN_POINTS = 5
 # Default range, in units of lam_u = mean(h)^3 / mean(1/w), and its density.
 _LAM_LO = 1e-4
-_LAM_HI_CAP = 1e12
+_LAM_HI_CAP = 1e24   # (N-1)^4 is where the fit becomes the line: N up to 1e6
 _PER_DECADE = 2
 # Tolerance of the refinement in log(lam).
 _XATOL = 1e-4

@@ -19,7 +19,7 @@ __all__ = ["cross_validate", "select_lam"]
 
 # --------------------------------------------------------------------------- search
 def _default_grid(t, w):
-    """Log-spaced lams from 1e-4 lam_u to lam_u min((N-1)^4, 1e12), 2 per decade."""
+    """Log-spaced lams from 1e-4 lam_u to lam_u min((N-1)^4, 1e24), 2 per decade."""
     N = len(t)
     unit = np.mean(np.diff(t)) ** 3 / np.mean(1.0 / w)
     lo = _LAM_LO
@@ -214,7 +214,7 @@ def select_lam(M, t, y, w=None, method="blend", criterion="gcv", k=5, lams=None)
                                {\big(N - \operatorname{tr} S\big)^2} ,
 
     unweighted residuals as in SciPy.  The default range runs from
-    :math:`10^{-4}\,\mathrm{lam}_u` to :math:`\mathrm{lam}_u \min(n^4, 10^{12})`,
+    :math:`10^{-4}\,\mathrm{lam}_u` to :math:`\mathrm{lam}_u \min(n^4, 10^{24})`,
     :math:`\mathrm{lam}_u = \bar h^3 / \overline{w^{-1}}`, two values per decade;
     the best is refined by bounded Brent minimisation in :math:`\log\mathrm{lam}`
     between its neighbours.  If every score is zero to rounding (constant data),
