@@ -239,3 +239,24 @@ def test_parallel_and_serial_agree_bit_for_bit():
     finally:
         kernels._STATE["threads"] = None
     assert np.array_equal(c(s), serial)
+
+
+@pytest.mark.parametrize("gap", [None, 1e-9])
+def test_engine_recurrences_equal_the_python_loops_bit_for_bit(gap):
+    """The compiled block factorisation and selected inverse of the saddle-point
+    matrix are the Python recurrences, compiled: equal bit for bit."""
+    from manifit.engine._blocks import block_factor, selected_inverse
+
+    rng = np.random.default_rng(11)
+    t = np.sort(rng.uniform(0, 50, 400))
+    if gap is not None:
+        t[200] = t[199] + gap
+    h, w = np.diff(t), rng.uniform(0.5, 2, len(t))
+    got = [selected_inverse(*block_factor(h, w, a)) for a in (1e-6, 0.3, 1e6)]
+    old = manifit.set_kernels(False)
+    try:
+        ref = [selected_inverse(*block_factor(h, w, a)) for a in (1e-6, 0.3, 1e6)]
+    finally:
+        manifit.set_kernels(old)
+    for (s, so), (rs, rso) in zip(got, ref):
+        assert np.array_equal(s, rs) and np.array_equal(so, rso)

@@ -64,6 +64,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernels import engine_kernels
+
 __all__ = []
 
 
@@ -94,6 +96,13 @@ def block_factor(h, w, alpha):
     (k00, k01, k11), (b, c, q) = block_bands(h, w, alpha)
     n1 = len(k00)
     E = np.empty((n1, 3))
+    kern = engine_kernels()
+    if kern is not None:                  # the same recurrence, compiled
+        with np.errstate(all="ignore"):
+            kern.block_factor(k00, k01, k11, b, c, q, E)
+        if not np.all(np.isfinite(E)):
+            raise FloatingPointError("the saddle-point factorisation left floating-point range")
+        return E, (b, c, q)
     K00, K01, K11 = k00.tolist(), k01.tolist(), k11.tolist()
     B, C, Qc = b.tolist(), c.tolist(), q.tolist()
     d00, d01, d11 = K00[0], K01[0], K11[0]
@@ -134,6 +143,13 @@ def selected_inverse(E, bcq):
     off-diagonal blocks ``So_i = Sigma_{i,i+1}`` (n, 2, 2)."""
     P = _couplings(E, bcq)
     n1 = len(E)
+    kern = engine_kernels()
+    if kern is not None:                  # the same recurrence, compiled
+        S = np.empty((n1, 3))
+        So = np.empty((n1 - 1, 4))
+        kern.selected_inverse(np.ascontiguousarray(E), np.ascontiguousarray(P.reshape(-1, 4)),
+                              S, So)
+        return S, So.reshape(-1, 2, 2)
     p = P.reshape(-1, 4).tolist()
     Ee = E.tolist()
     S = [None] * n1

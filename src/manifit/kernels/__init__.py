@@ -127,6 +127,16 @@ def _impl():
     return _STATE["impl"]
 
 
+def engine_kernels():
+    """The compiled engine recurrences (:mod:`manifit.kernels._engine`), or None
+    when the kernels are switched off or numba is missing."""
+    if not _STATE["enabled"] or _impl() is None:
+        return None
+    from . import _engine
+
+    return _engine
+
+
 def kind(M):
     """The kernel kind of manifold `M` ("sphere", "quat", "so3", "se3") or None
     (exact type only; None also when the kernels are switched off)."""
