@@ -7,8 +7,10 @@ seconds.  The figures are drawn with :mod:`manifit.plot` on
 
 from __future__ import annotations
 
+import logging
 import os
 import time
+import warnings
 
 import numpy as np
 
@@ -16,6 +18,7 @@ from .data import (circle_example, plane_example, rotation_example, sphere_examp
                     spd_example)
 from .._diagnostics import CountingManifold, acceleration_norm, mean_squared_acceleration
 from .._api import make_smoothing_spline
+from .._warnings import BranchWarning
 from ..manifolds import SO, SPD, Euclidean, Sphere
 
 __all__ = []
@@ -178,6 +181,27 @@ def run_demo(out_dir="manifit-demo", out=print, figures=True):
         ``seconds``.
     """
     start = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        # The paper's examples go round closed geodesics on purpose (the circle,
+        # the tumbling body): the direct-log methods' BranchWarning is the
+        # artefact the tables and figures show, so it is reported once below.
+        warnings.simplefilter("always", BranchWarning)
+        result = _run(out_dir, out, figures)
+    branch = sorted({str(w.message).split(":")[0] for w in caught
+                     if issubclass(w.category, BranchWarning)})
+    for w in caught:
+        if not issubclass(w.category, BranchWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if branch:
+        out("note: the direct-log methods lift far data of the circle and rotation examples "
+            "on another branch than the chain (the reference-point artefact of Section 7.1); "
+            'method="unrolled" carries them along the chain.')
+    result["seconds"] = time.perf_counter() - start
+    return result
+
+
+def _run(out_dir, out, figures):
+    start = time.perf_counter()
     tables = {}
     for key, title, M, t, y, lam, methods, ref in _examples():
         head = _HEAD + (["max |B(t) - SciPy(t)| (Euclidean norm)"] if ref is not None else [])
@@ -188,9 +212,16 @@ def run_demo(out_dir="manifit-demo", out=print, figures=True):
     if out_dir is not None:
         os.makedirs(out_dir, exist_ok=True)
         figures = figures and matplotlib_available(out)
-        for name, draw, claims, caption in FIGURES if figures else []:
-            files.append(draw(os.path.join(out_dir, name)))
-            fig_lines.append(f"- `{name}`: {caption(claims())}")
+        # matplotlib logs a note whenever an equal-aspect frame plot moves its limits.
+        log = logging.getLogger("matplotlib.axes._base")
+        level = log.level
+        log.setLevel(logging.ERROR)
+        try:
+            for name, draw, claims, caption in FIGURES if figures else []:
+                files.append(draw(os.path.join(out_dir, name)))
+                fig_lines.append(f"- `{name}`: {caption(claims())}")
+        finally:
+            log.setLevel(level)
         md = ["# manifit demo", "",
               "Every method of Gousenbourger, Massart & Absil (2018) on embedded, seeded data. "
               "`lam` is SciPy's smoothing parameter (the paper's λ is 1/lam for unit-spaced "
