@@ -10,6 +10,7 @@ import numpy as np
 from ..._diagnostics import acceleration_norm, finite_difference_acceleration, mean_squared_acceleration, objective
 from ...methods.blended import fit_unrolled
 from ...methods.geodesic_regression import geodesic_regression
+from ...methods.variational import variational_gap_table
 from ..._api import make_smoothing_spline
 from ...manifolds import SO, Sphere
 from ..data import circle_example, geodesic_datasets
@@ -81,7 +82,36 @@ def section_unrolled(out_dir=None, n_sets=200, seed=73):
           f"{100 * np.mean(ou < ob):.1f} %"]],
         note="Objective (1) in SciPy's convention: sum d^2(B(t_i), d_i) + lam int |D^2 B|^2."))
     sec.numbers.update(ratio_73=float(ou.mean() / ob.mean()), lower_73=float(np.mean(ou < ob)))
+    sec.tables.append(_variational_table(n_sets, seed))
     if out_dir is not None:
         for k, tab in enumerate(sec.tables):
             sec.files.append(tab.csv(os.path.join(out_dir, f"8_unrolled_{k}.csv")))
     return sec
+
+
+def _variational_table(n_sets, seed):
+    """(c) Every method's objective (1) against its minimiser (method="variational")."""
+    t, y = circle_example()
+    sets = [("circle S^1 (Section 7.1), lam = 1e-8", Sphere(1), t, y, None, 1e-8)]
+    m = max(4, min(n_sets, 50) // 2)
+    rng = np.random.default_rng(seed)
+    tt = np.arange(6.0)
+    for M, name in ((Sphere(2), "S^2"), (SO(3), "SO(3)")):
+        for length in (1.0, 2.0, 4.0):
+            ys = geodesic_datasets(M, m, length, rng=rng, noise=0.1)
+            sets.append((f"Section 7.3 {name}, L = {length:g}, lam = 0.01", M, tt, ys, None, 0.01))
+    spread = Sphere(2).random_point(rng, (12, max(4, m // 4)))
+    sets.append(("spread S^2 (uniform), lam = 1", Sphere(2), np.arange(12.0), spread, None, 1.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rows = variational_gap_table(sets, methods=("blend", "unrolled", "bezier-midpoint",
+                                                    "bl1", "bl2", "tangent"))
+    return Table(
+        "(c) Objective (1) relative to its minimiser: E_method / E_variational - 1",
+        ["data", "method", "median", "worst", "seconds"],
+        [[r["dataset"], r["method"], r["median"], r["worst"], r["seconds"]] for r in rows],
+        note="The variational curve (C^1 composite cubic Bezier whose control points minimise "
+             "(1), relative gradient <= 1e-8) is the reference; 'bezier' (Def. 4.7) is not "
+             "C^1, so its objective is infinite and it is left out. On the circle at lam = 1e-8 "
+             "the minimum is about lam x 12.7, so a method that misses a datum (Def. 4.1 at "
+             "d_2) is 1e7 times above it. Times: the fit of the whole group.")
