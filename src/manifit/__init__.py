@@ -5,6 +5,11 @@ and :func:`make_interp_spline` return a callable curve; ``lam`` is SciPy's
 smoothing parameter (the paper's λ with unit-spaced times is ``lam = 1/λ``).
 """
 
+from __future__ import annotations
+
+import os as _os
+import typing as _typing
+
 from . import manifolds
 from ._api import METHODS, make_interp_spline, make_smoothing_spline
 from ._diagnostics import (CountingManifold, acceleration_norm,
@@ -28,15 +33,44 @@ from .selection import cross_validate, hat_diagonal, select_lam
 from ._version import __version__  # noqa: E402
 
 
-def _save_method(self, path):
-    """Write the curve to a versioned ``.npz`` file (see :func:`manifit.save`);
-    ``manifit.load(path)`` reads it back exactly."""
+def _save_method(self: ManifoldCurve, path: str | _os.PathLike[str] | _typing.BinaryIO) -> None:
+    """Write the curve to a versioned ``.npz`` file (see :func:`manifit.save`).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or binary file object
+        Destination, written as given (``.npz`` is customary); see
+        :func:`manifit.save` for the atomic replacement of an existing file.
+
+    Returns
+    -------
+    None
+        The curve is written to `path`; ``manifit.load(path)`` reads it back exactly.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> y = np.stack([np.cos(t), np.sin(t)], axis=-1)
+    >>> curve = manifit.make_smoothing_spline(Sphere(1), t, y, lam=1e-3)
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     path = os.path.join(d, "curve.npz")
+    ...     curve.save(path)
+    ...     back = manifit.load(path)
+    >>> np.array_equal(back(t), curve(t))
+    True
+    """
     from .apps.io import save
 
     return save(self, path)
 
 
-ManifoldCurve.save = _save_method
+# Attached here (not in the class body) so that the core never imports the
+# applications; setattr keeps the type checker's view of the class unchanged.
+setattr(ManifoldCurve, "save", _save_method)
 
 
 _TRAJECTORY = ("Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti")

@@ -32,6 +32,7 @@ from __future__ import annotations
 import os
 import threading
 import weakref
+from typing import Any
 
 import numpy as np
 
@@ -65,7 +66,7 @@ _PARALLEL = threading.Lock()
 # Below this many scalar results a parallel launch costs more than it saves.
 _PARALLEL_MIN = 1 << 16
 # Arrays a curve kernel needs, prepared once per curve object.
-_PREPARED = weakref.WeakKeyDictionary()
+_PREPARED: weakref.WeakKeyDictionary[Any, Any] = weakref.WeakKeyDictionary()
 
 
 def set_kernels(enabled=None, *, threads=None):

@@ -15,6 +15,7 @@ methods (the reference), operation for operation where the order matters.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit, prange
@@ -23,9 +24,9 @@ from . import _geometry as g
 
 __all__ = []
 
-_OPT = dict(cache=True, nogil=True, error_model="numpy")
+_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 SPHERE, QUAT, SO3 = 0, 1, 2
-_INL = dict(_OPT, inline="always")
+_INL: dict[str, Any] = dict(_OPT, inline="always")
 
 
 # ------------------------------------------------------------ generic maps

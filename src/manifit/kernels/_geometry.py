@@ -13,6 +13,7 @@ row.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -20,10 +21,10 @@ from numba import njit
 __all__ = []
 
 _CUT = 16 * np.finfo(np.float64).eps
-_OPT = dict(cache=True, nogil=True, error_model="numpy")
+_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 # The per-point maps are inlined into the loops that call them (numba IR
 # inlining: a call per point with array arguments costs as much as the map).
-_INL = dict(_OPT, inline="always")
+_INL: dict[str, Any] = dict(_OPT, inline="always")
 
 
 # ----------------------------------------------------------------- the sphere

@@ -337,7 +337,7 @@ class GeodesicCurve(ManifoldCurve):
         The least-squares objective at the solution.
     """
 
-    method = "geodesic"
+    method = "geodesic"  # type: ignore[assignment]  # base declares None
 
     def __init__(self, manifold, t, p, v, t_ref, cost):
         k = manifold.point_ndim

@@ -96,7 +96,7 @@ class VariationalSpline(CompositeBezierCurve):
         ``gradient <= 1e-8``.
     """
 
-    method = "variational"
+    method = "variational"  # type: ignore[assignment]  # base declares None
 
     def __init__(self, manifold, t, lam, batch_shape, ctrl, knots, velocities, info):
         ManifoldCurve.__init__(self, manifold, t, lam, batch_shape)
