@@ -11,13 +11,18 @@ function and its curve class; this module validates the input and dispatches.
 
 from __future__ import annotations
 
+from typing import Any, Callable
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, check_data, check_lam,
                           check_times, check_weights, coerce_data)
 from ._progress import make_progress
 from .manifolds import as_manifold
 from .methods import METHODS, check_method, get_fitter
+from .manifolds._base import ManifoldLike
+from .methods._curve import ManifoldCurve
 
 __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
 
@@ -30,8 +35,11 @@ __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
 DEFAULT_METHOD = "blend"
 
 
-def make_smoothing_spline(M, t, y, w=None, lam=None, *, method=DEFAULT_METHOD, tol=1e-15,
-                          criterion="gcv", k=5, lam_search="developed", progress=None):
+def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+                          lam: float | None = None, *, method: str = DEFAULT_METHOD,
+                          tol: float = 1e-15, criterion: str = "gcv", k: int = 5,
+                          lam_search: str = "developed",
+                          progress: bool | Callable[..., Any] | None = None) -> ManifoldCurve:
     r"""Fit a smooth curve on a manifold to time-labelled data.
 
     Parameters
@@ -212,7 +220,8 @@ def _check_tol(tol):
     return float(tol)
 
 
-def make_interp_spline(M, t, y, *, method=DEFAULT_METHOD, tol=1e-15):
+def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
+                       method: str = DEFAULT_METHOD, tol: float = 1e-15) -> ManifoldCurve:
     """The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
 
     With ``lam = 0`` the Euclidean weights are those of the natural cubic

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_data, check_lam, check_times, check_weights
 from .manifolds import Manifold, as_manifold
@@ -25,7 +26,8 @@ def _check_num(num):
     return int(num)
 
 
-def finite_difference_acceleration(curve, num=1000):
+def finite_difference_acceleration(curve: ManifoldCurve,
+                                   num: int = 1000) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     r"""Second-order manifold finite differences of Section 7.3 (Boumal & Absil 2011).
 
     On the grid ``s = linspace(t[0], t[-1], num)``, at the interior points,
@@ -43,7 +45,8 @@ def finite_difference_acceleration(curve, num=1000):
     """
     _check_curve(curve)
     num = _check_num(num)
-    s = np.linspace(*curve.domain, num)
+    lo, hi = curve.domain
+    s = np.linspace(lo, hi, num)
     b = curve(s)
     M = curve.manifold
     ds = s[1] - s[0]
@@ -51,7 +54,7 @@ def finite_difference_acceleration(curve, num=1000):
     return s[1:-1], acc
 
 
-def mean_squared_acceleration(curve, num=1000):
+def mean_squared_acceleration(curve: ManifoldCurve, num: int = 1000) -> NDArray[np.float64]:
     r"""Estimate of :math:`\int_{t_0}^{t_n} \|D^2 B/dt^2\|^2\,dt`.
 
     The finite-difference accelerations of :func:`finite_difference_acceleration`
@@ -65,7 +68,7 @@ def mean_squared_acceleration(curve, num=1000):
     return np.sum(M.norm(b, acc) ** 2, axis=0) * (s[1] - s[0])
 
 
-def acceleration_norm(curve, num=100):
+def acceleration_norm(curve: ManifoldCurve, num: int = 100) -> NDArray[np.float64]:
     r"""The acceleration metric of the paper's Section 7.1:
     :math:`\sqrt{\sum_i \|\ddot B(s_i)\|^2}` over the interior points of
     ``linspace(t[0], t[-1], num)`` (neither an integral nor a mean; with
@@ -75,7 +78,8 @@ def acceleration_norm(curve, num=100):
     return np.sqrt(np.sum(M.norm(curve(s), acc) ** 2, axis=0))
 
 
-def objective(curve, t, y, w=None, lam=None, num=2000):
+def objective(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+              lam: float | None = None, num: int = 2000) -> NDArray[np.float64]:
     r"""Value of the smoothing objective for `curve` and the data (SciPy convention):
 
     .. math::
@@ -122,7 +126,7 @@ class CountingManifold(Manifold):
         if callable(getattr(self.base, "transport", None)):
             self.transport = self.base.transport   # passed through, not counted
 
-    def reset(self):
+    def reset(self) -> None:
         """Set both counts to zero."""
         self.counts = {"exp": 0, "log": 0}
 
@@ -131,11 +135,11 @@ class CountingManifold(Manifold):
         shp = np.broadcast_shapes(np.shape(a)[:np.ndim(a) - k], np.shape(b)[:np.ndim(b) - k])
         self.counts[key] += int(np.prod(shp))
 
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         self._count("exp", p, v)
         return self.base.exp(p, v)
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         self._count("log", p, q)
         return self.base.log(p, q)
 
@@ -143,22 +147,24 @@ class CountingManifold(Manifold):
     def dim(self):
         return self.base.dim
 
-    def inner(self, p, u, v):
+    def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return self.base.inner(p, u, v)
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         return self.base.check_point(p, atol)
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         return self.base.injectivity_radius(p)
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         return self.base.projection(x)
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         return self.base.random_point(rng, size)
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         return self.base.random_tangent(p, rng, scale)
 
     def __eq__(self, other):

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ._plot_base import _axes, _base, _check_curve, _data, _require, _samples
+from ..methods._curve import ManifoldCurve
 
 __all__ = ["frames"]
 
@@ -50,7 +53,8 @@ def _frame_legend(ax, has_data, path=False):
               handlelength=4.0)
 
 
-def frames(curve, data=None, ax=None, *, num=None, scale=None, path=True, legend=True):
+def frames(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int | None = None,
+           scale: float | None = None, path: bool = True, legend: bool = True) -> Any:
     """Draw rotations or poses as moving body frames (x red, y green, z blue).
 
     For ``SO(3)`` (and unit quaternions) the frame at time ``s`` is drawn in a
@@ -87,14 +91,15 @@ def frames(curve, data=None, ax=None, *, num=None, scale=None, path=True, legend
     _check_curve(curve)
     M = _base(curve.manifold)
     td, y = _data(curve, data)
+    lo, hi = curve.domain
     if num is not None:
-        s = np.linspace(*curve.domain, int(num))
+        s = np.linspace(lo, hi, int(num))
     elif td is not None:
         s = np.clip(td, *curve.domain)
     elif len(curve.t) <= 20:
         s = np.asarray(curve.t, dtype=float)
     else:
-        s = np.linspace(*curve.domain, 12)
+        s = np.linspace(lo, hi, 12)
     num = len(s)
     R, o = _rotations(M, curve(s).reshape((num, -1) + tuple(M.point_shape))[:, 0])
     _require(curve, R is not None, "SO(3), SE(3) or the unit quaternions", "frames")

@@ -20,10 +20,15 @@ the chunks, and only the per-chunk scores travel to the client.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._api import make_smoothing_spline
 from ..manifolds import Euclidean, as_manifold
+from ..manifolds._base import ManifoldLike
+from ..methods._curve import ManifoldCurve
 from ._core import (_SETTLE, _ZERO_FACTOR, OUTER_MAX, _Criterion, _default_grid, _search,
                     developed_data)
 
@@ -91,7 +96,7 @@ class DaskCurves:
                  for c, b in zip(self._curves, self.chunks)]
         return da.concatenate(parts, axis=1)
 
-    def compute_curves(self):
+    def compute_curves(self) -> list[ManifoldCurve]:
         """The in-memory curve objects, one per chunk (computed)."""
         dask, _ = _require_dask()
         return list(dask.compute(*self._curves))
@@ -181,7 +186,8 @@ def _choose_developed(dask, M, t, blocks, w, method, criterion, k, kwargs):
     return lam
 
 
-def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
+def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
+        lam: float | None = None, *, method: str = "blend", **kwargs: Any) -> DaskCurves:
     """Fit every curve of a dask array ``y`` of shape ``(n, B, *point_shape)``.
 
     Parameters are those of :func:`manifit.make_smoothing_spline`; the work is
@@ -221,7 +227,9 @@ def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
                       len(probe.tangent_vectors))
 
 
-def resample(M, t, y, s, w=None, lam=None, *, method="blend", nu=0, **kwargs):
+def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike | None = None,
+             lam: float | None = None, *, method: str = "blend", nu: int = 0,
+             **kwargs: Any) -> Any:
     """Fit the curves of ``y`` (dask, ``(n, B, *point_shape)``) and evaluate them at `s`.
 
     Returns a dask array of shape ``s.shape + (B, *point_shape)``, chunked like

@@ -35,10 +35,12 @@ import stat
 import struct
 import zipfile
 import zlib
+from typing import BinaryIO
 
 import numpy as np
 
 from ..methods._curve import ManifoldCurve
+from ..manifolds import Manifold
 from ._files import atomic_write
 from ._state import (_DTYPES, CurveFileError, _expected_shape, _rules, _shape_ok,  # noqa: F401
                      check_state)
@@ -125,7 +127,7 @@ def curve_bytes(curve):
     return buf.getvalue()
 
 
-def save(curve, path):
+def save(curve: ManifoldCurve, path: str | os.PathLike[str] | BinaryIO) -> None:
     """Write `curve` to a curve file (``.npz``).
 
     Parameters
@@ -292,7 +294,8 @@ def _scalars(manifest, path):
     return state
 
 
-def load(path, manifold=None, *, max_bytes=None):
+def load(path: str | os.PathLike[str], manifold: Manifold | None = None, *,
+         max_bytes: int | None = None) -> ManifoldCurve:
     """Read a curve written by :func:`save`.
 
     Parameters

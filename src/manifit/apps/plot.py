@@ -21,8 +21,11 @@ or a pair ``(t, y)``.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from ..methods._curve import ManifoldCurve
 from ._plot_base import (_CTRL, _CURVE, _DATA, _axes, _base, _check_curve, _data, _mpl,
                          _require, _samples)
 from ._plot_frames import frames
@@ -30,8 +33,9 @@ from ._plot_frames import frames
 __all__ = ["sphere", "circle", "frames", "ellipses", "components", "auto"]
 
 
-def sphere(curve, data=None, ax=None, *, num=400, control_points=True, wireframe=True,
-           color=_CURVE, label=None):
+def sphere(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int = 400,
+           control_points: bool = True, wireframe: bool = True, color: Any = _CURVE,
+           label: str | None = None) -> Any:
     """Draw a curve on the 2-sphere, as in the paper's Fig. 3b.
 
     Parameters
@@ -90,8 +94,9 @@ def sphere(curve, data=None, ax=None, *, num=400, control_points=True, wireframe
     return ax
 
 
-def circle(curve, data=None, ax=None, *, num=800, kind="angle", color=None, label=None,
-           **plot_kw):
+def circle(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int = 800,
+           kind: str = "angle", color: Any = None, label: str | None = None,
+           **plot_kw: Any) -> Any:
     """Draw a curve on the circle ``Sphere(1)`` (the paper's Figs. 5 and 11).
 
     Parameters
@@ -175,7 +180,8 @@ def _time_bar(ax, s, cmap, colorbar, legend, has_data, patch):
                   bbox_to_anchor=(1.01, 0.5), frameon=False, fontsize="small")
 
 
-def ellipses(curve, data=None, ax=None, *, num=None, size=0.8, colorbar=True, legend=True):
+def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int | None = None,
+             size: float = 0.8, colorbar: bool = True, legend: bool = True) -> Any:
     """Draw ``SPD(2)`` / ``SPD(3)`` matrices as ellipses (ellipsoids) along time.
 
     The matrix ``P`` at time ``s`` is drawn as ``{x : x^T P^{-1} x = 1}`` (semi-axes
@@ -211,7 +217,8 @@ def ellipses(curve, data=None, ax=None, *, num=None, size=0.8, colorbar=True, le
              "SPD(2) or SPD(3)", "ellipses")
     k = ps[0]
     num = 2 * curve.n_segments + 1 if num is None else int(num)
-    s = np.linspace(*curve.domain, num)
+    lo, hi = curve.domain
+    s = np.linspace(lo, hi, num)
     P = curve(s).reshape((num, -1) + ps)[:, 0]
     td, y = _data(curve, data)
     Y = None if y is None else y[:, 0]
@@ -263,7 +270,8 @@ def ellipses(curve, data=None, ax=None, *, num=None, size=0.8, colorbar=True, le
     return ax
 
 
-def components(curve, data=None, ax=None, *, num=500, nu=0, max_components=16):
+def components(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int = 500,
+               nu: int = 0, max_components: int = 16) -> Any:
     """Draw every coordinate of the curve against time (any manifold).
 
     Parameters
@@ -304,7 +312,7 @@ def components(curve, data=None, ax=None, *, num=500, nu=0, max_components=16):
     return ax
 
 
-def auto(curve, data=None, ax=None, **kwargs):
+def auto(curve: ManifoldCurve, data: Any = None, ax: Any = None, **kwargs: Any) -> Any:
     """Draw `curve` with the picture that suits its manifold.
 
     ``Sphere(2)`` -> :func:`sphere`, ``Sphere(1)`` -> :func:`circle`,

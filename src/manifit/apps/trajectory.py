@@ -18,9 +18,10 @@ from __future__ import annotations
 
 import os
 import tempfile
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti"]
 
@@ -78,7 +79,7 @@ def _parse(path, ncol, fmt):
     return a, lines, name
 
 
-def read_tum(path):
+def read_tum(path: str | os.PathLike[str]) -> Trajectory:
     """Read a TUM trajectory file (``t tx ty tz qx qy qz qw`` a line).
 
     Parameters
@@ -127,7 +128,8 @@ def read_tum(path):
     return Trajectory(a[:, 0], Rotation.from_quat(a[:, 4:] / norm[:, None]), a[:, 1:4])
 
 
-def read_kitti(path, t=None, atol=1e-4):
+def read_kitti(path: str | os.PathLike[str], t: ArrayLike | None = None,
+               atol: float = 1e-4) -> Trajectory:
     """Read a KITTI pose file (the 3 x 4 matrix ``[R | t]`` row by row a line).
 
     Parameters
@@ -247,7 +249,9 @@ def _write_atomic(path, table, header):
         raise
 
 
-def write_tum(path, t, rotation, translation=None, *, header="timestamp tx ty tz qx qy qz qw"):
+def write_tum(path: str | os.PathLike[str], t: ArrayLike, rotation: Any,
+              translation: ArrayLike | None = None, *,
+              header: str = "timestamp tx ty tz qx qy qz qw") -> None:
     """Write a TUM trajectory file (``t tx ty tz qx qy qz qw`` a line).
 
     Parameters
@@ -311,7 +315,8 @@ def write_tum(path, t, rotation, translation=None, *, header="timestamp tx ty tz
     _write_atomic(path, np.column_stack([t, p, q]), header)
 
 
-def write_kitti(path, rotation, translation=None, *, header=""):
+def write_kitti(path: str | os.PathLike[str], rotation: Any, translation: ArrayLike | None = None,
+                *, header: str = "") -> None:
     """Write a KITTI pose file (``[R | t]`` row by row, 12 numbers a line).
 
     Parameters

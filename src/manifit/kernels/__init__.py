@@ -69,7 +69,7 @@ _PARALLEL_MIN = 1 << 16
 _PREPARED: weakref.WeakKeyDictionary[Any, Any] = weakref.WeakKeyDictionary()
 
 
-def set_kernels(enabled=None, *, threads=None):
+def set_kernels(enabled: bool | None = None, *, threads: int | None = None) -> bool:
     """Switch the compiled kernels on or off, or set their thread count.
 
     Parameters

@@ -17,8 +17,10 @@ from __future__ import annotations
 
 import abc
 import math
+from typing import Any, Protocol, Union
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["Manifold", "as_manifold"]
 
@@ -42,7 +44,7 @@ class Manifold(abc.ABC):
 
     # ------------------------------------------------------------------ required
     @abc.abstractmethod
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """Riemannian exponential ``exp_p(v)``.
 
         Parameters
@@ -58,7 +60,7 @@ class Manifold(abc.ABC):
         """
 
     @abc.abstractmethod
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         """Riemannian logarithm ``log_p(q)``: the initial velocity of the
         minimizing geodesic from `p` to `q`.
 
@@ -88,21 +90,21 @@ class Manifold(abc.ABC):
     def _point_axes(self):
         return tuple(range(-self.point_ndim, 0))
 
-    def inner(self, p, u, v):
+    def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """Riemannian inner product ``<u, v>_p``; shape ``[...]``."""
         u = np.asarray(u, dtype=float)
         v = np.asarray(v, dtype=float)
         return np.sum(u * v, axis=self._point_axes())
 
-    def norm(self, p, v):
+    def norm(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """Riemannian norm ``||v||_p = sqrt(max(<v, v>_p, 0))``; shape ``[...]``."""
         return np.sqrt(np.maximum(self.inner(p, v, v), 0.0))
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         """Riemannian distance, ``norm(p, log(p, q))``; shape ``[...]``."""
         return self.norm(p, self.log(p, q))
 
-    def geodesic(self, p, q, t):
+    def geodesic(self, p: ArrayLike, q: ArrayLike, t: ArrayLike) -> NDArray[np.float64]:
         """Point at time `t` on the minimizing geodesic from `p` (t=0) to `q` (t=1).
 
         Parameters
@@ -120,7 +122,7 @@ class Manifold(abc.ABC):
         v = self.log(p, q)
         return self.exp(p, t.reshape(t.shape + (1,) * self.point_ndim) * v)
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """Which of the points `p` lie on the manifold, to within `atol`.
 
         Parameters
@@ -137,21 +139,23 @@ class Manifold(abc.ABC):
         p = np.asarray(p, dtype=float)
         return np.all(np.isfinite(p), axis=self._point_axes())
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Closest point of the manifold to the ambient array `x`."""
         raise NotImplementedError(f"{type(self).__name__}.projection is not implemented.")
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Random points of shape ``(*size, *point_shape)``."""
         raise NotImplementedError(f"{type(self).__name__}.random_point is not implemented.")
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         """Random tangent vectors at `p`: an isotropic Gaussian whose coordinates
         in an orthonormal basis of the tangent space have standard deviation
         `scale`."""
         raise NotImplementedError(f"{type(self).__name__}.random_tangent is not implemented.")
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         """Injectivity radius at `p`; shape ``[...]`` (``inf`` by default)."""
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[: p.ndim - self.point_ndim], np.inf)
@@ -216,7 +220,7 @@ class _UserManifold(Manifold):
         return f"as_manifold({self.obj!r})"
 
 
-def as_manifold(obj):
+def as_manifold(obj: Any) -> Manifold:
     """Return `obj` as a :class:`Manifold`.
 
     A :class:`Manifold` is returned unchanged; any other object with ``exp``,
@@ -236,6 +240,22 @@ def as_manifold(obj):
             f"{type(obj).__name__!r} lacks {', '.join(missing)}."
         )
     return _UserManifold(obj)
+
+
+class _SupportsExpLog(Protocol):
+    """What a user object needs to be accepted as a manifold (see :func:`as_manifold`)."""
+
+    @property
+    def point_shape(self) -> tuple[int, ...]: ...
+
+    def exp(self, p: Any, v: Any) -> Any: ...
+
+    def log(self, p: Any, q: Any) -> Any: ...
+
+
+#: A :class:`Manifold`, or any object with ``exp``, ``log`` and ``point_shape``
+#: (wrapped by :func:`as_manifold`): the type of the fitting functions' `M`.
+ManifoldLike = Union[Manifold, _SupportsExpLog]
 
 
 def _expand(a, ndim):

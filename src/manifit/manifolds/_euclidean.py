@@ -6,6 +6,7 @@ import math
 import operator
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _size_tuple
 
@@ -47,24 +48,26 @@ class Euclidean(Manifold):
     def dim(self):
         return math.prod(self.point_shape)
 
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return np.asarray(p, dtype=float) + np.asarray(v, dtype=float)
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         return np.asarray(q, dtype=float) - np.asarray(p, dtype=float)
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         d = np.asarray(q, dtype=float) - np.asarray(p, dtype=float)
         return np.sqrt(np.sum(d * d, axis=self._point_axes()))
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         return np.asarray(x, dtype=float)
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         return rng.standard_normal(_size_tuple(size) + self.point_shape)
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         p = np.asarray(p, dtype=float)
         return scale * rng.standard_normal(p.shape)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import operator
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _check_int, _size_tuple
 from ._linalg import (
@@ -19,7 +20,7 @@ from ._linalg import (
 __all__ = ["FixedRankPSD", "factor_from_covariance", "covariance_from_factor"]
 
 
-def factor_from_covariance(C, rank):
+def factor_from_covariance(C: ArrayLike, rank: int) -> NDArray[np.float64]:
     """Full-rank factor ``Y`` (``C ~ Y Y^T``) of symmetric PSD matrices `C`.
 
     Parameters
@@ -67,7 +68,7 @@ def factor_from_covariance(C, rank):
     return u * np.sqrt(np.maximum(lam, 0.0))[..., None, :]
 
 
-def covariance_from_factor(Y):
+def covariance_from_factor(Y: ArrayLike) -> NDArray[np.float64]:
     """The PSD matrices ``Y Y^T`` of factors `Y` of shape ``[..., p, q]``
     (exactly symmetric).
 
@@ -171,10 +172,10 @@ class FixedRankPSD(Manifold):
     def dim(self):
         return self.p * self.q - self.q * (self.q - 1) // 2
 
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return np.asarray(p, dtype=float) + np.asarray(v, dtype=float)
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         y = np.asarray(p, dtype=float)
         z = np.asarray(q, dtype=float)
         y, z = np.broadcast_arrays(y, z)
@@ -183,11 +184,11 @@ class FixedRankPSD(Manifold):
         v = d + z @ dq
         return np.where(np.all(y == z, axis=(-2, -1))[..., None, None], 0.0, v)
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         v = self.log(p, q)
         return np.sqrt(np.sum(v * v, axis=(-2, -1)))
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite and of full column rank,
         ``sigma_min(p) > atol * sigma_max(p)``.
 
@@ -201,24 +202,26 @@ class FixedRankPSD(Manifold):
         s = np.linalg.svd(y, compute_uv=False)
         return finite & (s[..., 0] > 0) & (s[..., -1] > atol * s[..., 0])
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """`x` itself: every full-rank factor is a point (a rank-deficient one
         has no nearest point on the manifold)."""
         return np.asarray(x, dtype=float)
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Factors with independent standard Gaussian entries (full rank with
         probability one)."""
         rng = np.random.default_rng(rng)
         return rng.standard_normal(_size_tuple(size) + self.point_shape)
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         """Isotropic Gaussian in the horizontal space: the orthogonal projection
         of a Gaussian matrix onto ``{xi : Y^T xi symmetric}``."""
         rng = np.random.default_rng(rng)
         y = np.asarray(p, dtype=float)
         return scale * _horizontal(y, rng.standard_normal(y.shape))
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         """Local injectivity radius ``sigma_min(Y)``; shape ``[...]``."""
         return np.linalg.svd(np.asarray(p, dtype=float), compute_uv=False)[..., -1]

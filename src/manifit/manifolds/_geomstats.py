@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import math
 
 import numpy as np
@@ -130,7 +132,7 @@ class _GeomstatsManifold(Manifold):
         return np.broadcast_to(r, batch).copy() if r.size == 1 else r.reshape(batch)
 
 
-def from_geomstats(space):
+def from_geomstats(space: Any) -> Manifold:
     """Wrap a geomstats space as a manifit :class:`~manifit.manifolds.Manifold`.
 
     Parameters

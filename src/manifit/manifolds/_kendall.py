@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _check_int, _size_tuple
 from ._linalg import (
@@ -124,12 +125,12 @@ class Kendall(Manifold):
         return y + y @ dr, x
 
     # ---------------------------------------------------------- interface
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
         return self._unflat(self._sphere.exp(self._flat(p), self._flat(v)))
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         ys, x = self._align(p, q)
@@ -137,14 +138,14 @@ class Kendall(Manifold):
         v = _horizontal(x, v)
         return np.where(np.all(x == q, axis=(-2, -1))[..., None, None], 0.0, v)
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         ys, x = self._align(p, q)
         d = self._sphere.dist(self._flat(x), self._flat(ys))
         return np.where(np.all(x == q, axis=(-2, -1)), 0.0, d)[()]
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite, centred (``max |column sum| <= atol``) and
         of unit Frobenius norm to within `atol`.
 
@@ -159,7 +160,7 @@ class Kendall(Manifold):
         unit = np.abs(np.sqrt(np.sum(p * p, axis=(-2, -1))) - 1.0) <= atol
         return finite & centred & unit
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """The pre-shape of a configuration: centred, then scaled to unit
         Frobenius norm (a configuration with all landmarks equal has none; it
         maps to NaN)."""
@@ -168,13 +169,15 @@ class Kendall(Manifold):
         with np.errstate(invalid="ignore", divide="ignore"):
             return x / np.sqrt(np.sum(x * x, axis=(-2, -1), keepdims=True))
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Pre-shapes of configurations with independent standard Gaussian
         landmarks (uniform on the pre-shape sphere)."""
         rng = np.random.default_rng(rng)
         return self.projection(rng.standard_normal(_size_tuple(size) + self.point_shape))
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         """Isotropic Gaussian in the horizontal space at `p` (a Gaussian matrix,
         centred, made orthogonal to `p`, then to the vertical space)."""
         rng = np.random.default_rng(rng)
@@ -184,7 +187,7 @@ class Kendall(Manifold):
         g = g - np.sum(p * g, axis=(-2, -1), keepdims=True) * p
         return scale * _horizontal(p, g)
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         """pi/2 for m = 2; for m >= 3 the lower bound of the Notes."""
         p = np.asarray(p, dtype=float)
         if self.m == 2:

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _size_tuple
 
@@ -76,7 +79,7 @@ class Product(Manifold):
         return sum(f.dim for f in self.factors)
 
     # ------------------------------------------------------------ layout
-    def split(self, x):
+    def split(self, x: ArrayLike) -> list[NDArray[np.float64]]:
         """The factor arrays of `x`.
 
         Parameters
@@ -99,7 +102,7 @@ class Product(Manifold):
         return [x[..., o[i]:o[i + 1]].reshape(x.shape[:-1] + f.point_shape)
                 for i, f in enumerate(self.factors)]
 
-    def join(self, parts):
+    def join(self, parts: Sequence[ArrayLike]) -> NDArray[np.float64]:
         """The product array of the factor arrays `parts` (batch axes broadcast).
 
         Parameters
@@ -115,9 +118,9 @@ class Product(Manifold):
             raise ValueError(
                 f"`parts` must have one array per factor ({len(self.factors)}); got {len(parts)}."
             )
-        parts = [np.asarray(a, dtype=float) for a in parts]
+        arrays = [np.asarray(a, dtype=float) for a in parts]
         batch = []
-        for i, (a, f) in enumerate(zip(parts, self.factors)):
+        for i, (a, f) in enumerate(zip(arrays, self.factors)):
             k = len(f.point_shape)
             if a.ndim < k or a.shape[a.ndim - k:] != f.point_shape:
                 raise ValueError(
@@ -128,27 +131,27 @@ class Product(Manifold):
         shape = np.broadcast_shapes(*batch)
         return np.concatenate(
             [np.broadcast_to(a, shape + f.point_shape).reshape(shape + (-1,))
-             for a, f in zip(parts, self.factors)], axis=-1)
+             for a, f in zip(arrays, self.factors)], axis=-1)
 
     def _map(self, fun, *arrays):
         split = [self.split(a) for a in arrays]
         return [fun(f, *(s[i] for s in split)) for i, f in enumerate(self.factors)]
 
     # --------------------------------------------------------- interface
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return self.join(self._map(lambda f, a, b: f.exp(a, b), p, v))
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         return self.join(self._map(lambda f, a, b: f.log(a, b), p, q))
 
-    def inner(self, p, u, v):
+    def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return sum(self._map(lambda f, a, b, c: f.inner(a, b, c), p, u, v))
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         d = self._map(lambda f, a, b: f.dist(a, b), p, q)
         return np.sqrt(sum(di * di for di in d))
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """Conjunction of the factors' checks.
 
         Raises
@@ -159,23 +162,25 @@ class Product(Manifold):
         ok = self._map(lambda f, a: f.check_point(a, atol), p)
         return np.logical_and.reduce(ok) if len(ok) > 1 else ok[0]
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         return self.join(self._map(lambda f, a: f.projection(a), x))
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         size = _size_tuple(size)
         return self.join([f.random_point(rng, size) for f in self.factors])
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         return self.join(self._map(lambda f, a: f.random_tangent(a, rng, scale), p))
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         r = self._map(lambda f, a: np.asarray(f.injectivity_radius(a), dtype=float), p)
         return np.minimum.reduce(r) if len(r) > 1 else r[0]
 
-    def cut_locus_ratio(self, p, v):
+    def cut_locus_ratio(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """Largest, over the factors, of each factor's ``|v_i| / r_i(p_i)``: how
         close ``exp_p(v)`` is to the cut locus (which, on a product, is reached
         when one factor reaches its own; a long Euclidean factor never does).

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import kernels as _kernels
 from ._base import Manifold
@@ -19,7 +22,7 @@ __all__ = [
 ]
 
 
-def quaternion_from_matrix(r):
+def quaternion_from_matrix(r: ArrayLike) -> NDArray[np.float64]:
     """Unit quaternions ``(x, y, z, w)`` of rotation matrices.
 
     Parameters
@@ -51,7 +54,7 @@ def quaternion_from_matrix(r):
     return _quat_from_matrix(r)
 
 
-def matrix_from_quaternion(q):
+def matrix_from_quaternion(q: ArrayLike) -> NDArray[np.float64]:
     """Rotation matrices of quaternions ``(x, y, z, w)`` (normalised first).
 
     Parameters
@@ -91,7 +94,7 @@ def matrix_from_quaternion(q):
     ], -2)
 
 
-def from_rotation(rot, *, representation="quaternion"):
+def from_rotation(rot: Any, *, representation: str = "quaternion") -> NDArray[np.float64]:
     """Points of :class:`Quaternions` (or of ``SO(3)``) from a SciPy ``Rotation``.
 
     Parameters
@@ -127,7 +130,7 @@ def from_rotation(rot, *, representation="quaternion"):
     )
 
 
-def to_rotation(x):
+def to_rotation(x: ArrayLike) -> Any:
     """A SciPy ``Rotation`` from quaternions (``[..., 4]``, scalar-last) or from
     rotation matrices (``[..., 3, 3]``).
 
@@ -218,28 +221,28 @@ class Quaternions(Manifold):
     def dim(self):
         return 3
 
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "quat":
             return _kernels.manifold_op("quat", "exp", p, v)
         return self._sphere.exp(p, v)
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "quat":
             return _kernels.manifold_op("quat", "log", p, q)
         p = np.asarray(p, dtype=float)
         q = _nearest(p, np.asarray(q, dtype=float))
         return self._sphere.log(p, q)
 
-    def inner(self, p, u, v):
+    def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return self._sphere.inner(p, u, v)
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "quat":
             return _kernels.manifold_op("quat", "dist", p, q)
         p = np.asarray(p, dtype=float)
         return self._sphere.dist(p, _nearest(p, np.asarray(q, dtype=float)))
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is a finite unit 4-vector to within `atol`.
 
         Raises
@@ -251,23 +254,25 @@ class Quaternions(Manifold):
         finite, p = _finite_or_zero(p, 1)
         return finite & self._sphere.check_point(p, atol)
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Normalise `x` (the sign is kept)."""
         return self._sphere.projection(x)
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Uniform on S^3, i.e. Haar-uniform rotations."""
         return self._sphere.random_point(rng, size)
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         return self._sphere.random_tangent(p, rng, scale)
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[:-1], 0.5 * np.pi)
 
     @staticmethod
-    def sign_continuous(y):
+    def sign_continuous(y: ArrayLike) -> NDArray[np.float64]:
         """Representatives of `y` (shape ``(n, ..., 4)``) each nearest the previous
         one along axis 0: ``y[i]`` is replaced by ``-y[i]`` where the running
         choice makes ``<y[i-1], y[i]> < 0``.  The same rotations; the fitting

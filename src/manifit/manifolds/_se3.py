@@ -3,7 +3,10 @@ SO(3) and R^3."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import kernels as _kernels
 from ._base import Manifold, _size_tuple
@@ -93,7 +96,7 @@ class SE3(Manifold):
     def dim(self):
         return 6
 
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "se3":
             return _kernels.manifold_op("se3", "exp", p, v)
         p = np.asarray(p, dtype=float)
@@ -101,7 +104,7 @@ class SE3(Manifold):
         r = _SO3.exp(p[..., :3, :3], v[..., :3, :3])
         return _assemble(r, p[..., :3, 3] + v[..., :3, 3])
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "se3":
             return _kernels.manifold_op("se3", "log", p, q)
         p = np.asarray(p, dtype=float)
@@ -110,12 +113,12 @@ class SE3(Manifold):
         v = _tangent(w, q[..., :3, 3] - p[..., :3, 3])
         return np.where(np.all(p == q, axis=(-2, -1))[..., None, None], 0.0, v)
 
-    def inner(self, p, u, v):
+    def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         u = np.asarray(u, dtype=float)[..., :3, :]
         v = np.asarray(v, dtype=float)[..., :3, :]
         return np.sum(u * v, axis=(-2, -1))
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "se3":
             return _kernels.manifold_op("se3", "dist", p, q)
         p = np.asarray(p, dtype=float)
@@ -125,7 +128,7 @@ class SE3(Manifold):
         d = np.sqrt(dr * dr + np.sum(dt * dt, axis=-1))
         return np.where(np.all(p == q, axis=(-2, -1)), 0.0, d)[()]
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite, its rotation block is in SO(3) to within
         `atol` and its bottom row is ``(0, 0, 0, 1)`` to within `atol`.
 
@@ -139,30 +142,32 @@ class SE3(Manifold):
         row = np.max(np.abs(p[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])), axis=-1)
         return finite & _SO3.check_point(p[..., :3, :3], atol) & (row <= atol)
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Nearest rotation for the rotation block (SO(3) projection), the
         translation kept, the bottom row reset to ``(0, 0, 0, 1)``."""
         x = np.asarray(x, dtype=float)
         return _assemble(_SO3.projection(x[..., :3, :3]), x[..., :3, 3])
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Haar-uniform rotation and standard Gaussian translation."""
         rng = np.random.default_rng(rng)
         size = _size_tuple(size)
         r = _SO3.random_point(rng, size)
         return _assemble(r, rng.standard_normal(size + (3,)))
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         p = np.asarray(p, dtype=float)
         w = _SO3.random_tangent(p[..., :3, :3], rng, scale)
         return _tangent(w, scale * rng.standard_normal(p.shape[:-2] + (3,)))
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[:-2], np.sqrt(2.0) * np.pi)
 
-    def cut_locus_ratio(self, p, v):
+    def cut_locus_ratio(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """``|Omega|_F / (sqrt(2) pi)``: only the rotation block of a tangent vector
         can reach the cut locus (the translation is Euclidean)."""
         v = np.asarray(v, dtype=float)
@@ -170,7 +175,7 @@ class SE3(Manifold):
 
     # ------------------------------------------------------------ conversions
     @staticmethod
-    def from_rotation_translation(r, p):
+    def from_rotation_translation(r: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
         """Homogeneous matrices ``[[R, p], [0, 1]]`` from rotations and translations.
 
         Parameters
@@ -229,7 +234,8 @@ class SE3(Manifold):
         return _assemble(r, p)
 
     @staticmethod
-    def to_rotation_translation(T, *, as_rotation=False):
+    def to_rotation_translation(T: ArrayLike, *,
+                                as_rotation: bool = False) -> tuple[Any, NDArray[np.float64]]:
         """Rotations and translations of homogeneous matrices.
 
         Parameters

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 import scipy.linalg
 
 from .. import kernels as _kernels
@@ -188,7 +189,7 @@ class SO(Manifold):
         return _skew(out).reshape(r.shape)
 
     # Manifold interface ---------------------------------------------------------
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "so3":
             return _kernels.manifold_op("so3", "exp", p, v)
         p = np.asarray(p, dtype=float)
@@ -200,7 +201,7 @@ class SO(Manifold):
             return p @ _rotation_matrices(w)
         return p @ self._expm(_skew(m))
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "so3":
             return _kernels.manifold_op("so3", "log", p, q)
         p = np.asarray(p, dtype=float)
@@ -213,7 +214,7 @@ class SO(Manifold):
             v = np.where(np.all(p == q, axis=(-2, -1))[..., None, None], 0.0, v)
         return v
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if self.n > 3:
             return super().dist(p, q)
         if _kernels.kind(self) == "so3":
@@ -223,14 +224,14 @@ class SO(Manifold):
         w = self._logm(np.swapaxes(p, -1, -2) @ q)
         return np.sqrt(np.sum(w * w, axis=(-2, -1)))
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         p = np.asarray(p, dtype=float)
         finite = np.all(np.isfinite(p), axis=(-2, -1))
         ps = np.where(finite[..., None, None], p, 0.0)
         err = np.max(np.abs(np.swapaxes(ps, -1, -2) @ ps - np.eye(self.n)), axis=(-2, -1))
         return finite & (err <= atol) & (np.linalg.det(ps) > 0)
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Closest rotation in the Frobenius norm (polar factor with det fixed to +1)."""
         x = np.asarray(x, dtype=float)
         u, _, vt = np.linalg.svd(x)
@@ -239,7 +240,8 @@ class SO(Manifold):
         u = np.concatenate([u[..., :-1], u[..., -1:] * d[..., None, None]], axis=-1)
         return u @ vt
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Haar-uniform random rotations (QR of a Gaussian matrix, signs fixed)."""
         rng = np.random.default_rng(rng)
         g = rng.standard_normal(_size_tuple(size) + self.point_shape)
@@ -249,13 +251,14 @@ class SO(Manifold):
         q[..., :, 0] *= d[..., None]
         return q
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         p = np.asarray(p, dtype=float)
         a = rng.standard_normal(p.shape)
         # (A - A^T)/2 has coordinate std 1 in the orthonormal basis (e_i e_j^T - e_j e_i^T)/sqrt(2).
         return scale * (p @ _skew(a))
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[:-2], np.sqrt(2.0) * np.pi)

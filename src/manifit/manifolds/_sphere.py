@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import kernels as _kernels
 from ._base import Manifold, _check_int, _size_tuple
@@ -64,7 +65,7 @@ class Sphere(Manifold):
     def dim(self):
         return self.n
 
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "sphere":
             return _kernels.manifold_op("sphere", "exp", p, v)
         p = np.asarray(p, dtype=float)
@@ -73,7 +74,7 @@ class Sphere(Manifold):
         q = np.cos(nv) * p + np.sinc(nv / np.pi) * v
         return q / _norm(q)
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "sphere":
             return _kernels.manifold_op("sphere", "log", p, q)
         p = np.asarray(p, dtype=float)
@@ -96,23 +97,23 @@ class Sphere(Manifold):
             v[cut] = np.pi * e / _norm(e)
         return v
 
-    def inner(self, p, u, v):
+    def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         u, v = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
         return np.einsum("...i,...i->...", u, v)
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "sphere":
             return _kernels.manifold_op("sphere", "dist", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         return 2.0 * np.arctan2(_norm(q - p, False), _norm(q + p, False))
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         p = np.asarray(p, dtype=float)
         with np.errstate(invalid="ignore"):
             return np.all(np.isfinite(p), axis=-1) & (np.abs(_norm(p, False) - 1.0) <= atol)
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Normalise `x` to unit length (a zero vector maps to the first axis)."""
         x = np.asarray(x, dtype=float)
         nx = _norm(x)
@@ -120,17 +121,19 @@ class Sphere(Manifold):
         e0[0] = 1.0
         return np.where(nx > 0, x / np.where(nx > 0, nx, 1.0), e0)
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         x = rng.standard_normal(_size_tuple(size) + self.point_shape)
         return x / _norm(x)
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         p = np.asarray(p, dtype=float)
         g = rng.standard_normal(p.shape)
         return scale * (g - np.sum(p * g, axis=-1, keepdims=True) * p)
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[:-1], np.pi)

@@ -19,7 +19,10 @@ The body frame is the one of :class:`scipy.spatial.transform.RotationSpline`
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["angular_velocity", "angular_acceleration", "rotation", "translation"]
 
@@ -99,7 +102,8 @@ def _rate(curve, s, nu, frame, extrapolate, what):
     return x if frame == "body" else _to_space(kind, p, x)
 
 
-def angular_velocity(curve, s, frame="body", extrapolate=None):
+def angular_velocity(curve: Any, s: ArrayLike, frame: str = "body",
+                     extrapolate: bool | None = None) -> NDArray[np.float64]:
     r"""Angular velocity of a curve of rotations or rigid motions, in rad/s.
 
     Parameters
@@ -151,7 +155,8 @@ def angular_velocity(curve, s, frame="body", extrapolate=None):
     return _rate(curve, s, 1, frame, extrapolate, "an angular velocity")
 
 
-def angular_acceleration(curve, s, frame="body", extrapolate=None):
+def angular_acceleration(curve: Any, s: ArrayLike, frame: str = "body",
+                         extrapolate: bool | None = None) -> NDArray[np.float64]:
     r"""Angular acceleration of a curve of rotations or rigid motions, in rad/s^2.
 
     Parameters
@@ -208,7 +213,7 @@ def angular_acceleration(curve, s, frame="body", extrapolate=None):
     return _rate(curve, s, 2, frame, extrapolate, "an angular acceleration")
 
 
-def rotation(curve, s, extrapolate=None):
+def rotation(curve: Any, s: ArrayLike, extrapolate: bool | None = None) -> Any:
     """The rotations of a curve as a :class:`scipy.spatial.transform.Rotation`.
 
     Parameters
@@ -245,7 +250,8 @@ def rotation(curve, s, extrapolate=None):
     return Rotation.from_matrix(p[..., :3, :3])
 
 
-def translation(curve, s, nu=0, extrapolate=None):
+def translation(curve: Any, s: ArrayLike, nu: int = 0,
+                extrapolate: bool | None = None) -> NDArray[np.float64]:
     """The translation of a curve on ``SE3()``, or its derivatives.
 
     Parameters
@@ -293,20 +299,23 @@ class RigidMotionMixin:
     a base of :class:`~manifit.ManifoldCurve` (the methods raise ``TypeError`` on
     other manifolds)."""
 
-    def angular_velocity(self, s, frame="body", extrapolate=None):
+    def angular_velocity(self, s: ArrayLike, frame: str = "body",
+                         extrapolate: bool | None = None) -> NDArray[np.float64]:
         """Angular velocity in rad/s on SO(3), Quaternions() or SE3(); see
         :func:`manifit.angular_velocity`."""
         return angular_velocity(self, s, frame, extrapolate)
 
-    def angular_acceleration(self, s, frame="body", extrapolate=None):
+    def angular_acceleration(self, s: ArrayLike, frame: str = "body",
+                             extrapolate: bool | None = None) -> NDArray[np.float64]:
         """Angular acceleration in rad/s^2 on SO(3), Quaternions() or SE3(); see
         :func:`manifit.angular_acceleration`."""
         return angular_acceleration(self, s, frame, extrapolate)
 
-    def rotation(self, s, extrapolate=None):
+    def rotation(self, s: ArrayLike, extrapolate: bool | None = None) -> Any:
         """A scipy ``Rotation`` on SO(3), Quaternions() or SE3(); see :func:`manifit.rotation`."""
         return rotation(self, s, extrapolate)
 
-    def translation(self, s, nu=0, extrapolate=None):
+    def translation(self, s: ArrayLike, nu: int = 0,
+                    extrapolate: bool | None = None) -> NDArray[np.float64]:
         """Translations (or their derivatives) on SE3(); see :func:`manifit.translation`."""
         return translation(self, s, nu, extrapolate)

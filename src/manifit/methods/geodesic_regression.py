@@ -21,9 +21,11 @@ import numbers
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import check_data, check_times, check_weights, coerce_data
 from ..manifolds import SO, Euclidean, Sphere, as_manifold
+from ..manifolds._base import ManifoldLike
 from ..manifolds._so import _hat3 as _hat
 from ..manifolds._so import _rodrigues
 from ._curve import ManifoldCurve, _readonly
@@ -394,7 +396,8 @@ def _starts(M, t, y, w, t_ref):
     return np.stack(ps), np.stack(vs)
 
 
-def geodesic_regression(M, t, y, w=None, *, max_iter=100, tol=1e-12):
+def geodesic_regression(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None, *,
+                        max_iter: int = 100, tol: float = 1e-12) -> GeodesicCurve:
     r"""Least-squares geodesic regression: the geodesic closest to the data.
 
     Parameters

@@ -31,12 +31,15 @@ from __future__ import annotations
 
 import time
 import warnings
+from typing import Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_data, check_lam, check_times, check_weights, coerce_data
 from .._warnings import ManifitWarning
 from ..manifolds import as_manifold
+from ..manifolds._base import Manifold, ManifoldLike
 from ._curve import ManifoldCurve, _readonly
 from ._variational_lm import Problem
 from ._variational_solver import levenberg_marquardt
@@ -154,7 +157,10 @@ def _velocities(M, t, p, r):
     return _ex(a, p.ndim - 1) * M.log(p, r)
 
 
-def fit_variational(M, t, y, w=None, lam=None, *, max_iter=100, start=None, _validated=False):
+def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+                    lam: float | None = None, *, max_iter: int = 100,
+                    start: str | tuple[ArrayLike, ...] | None = None,
+                    _validated: bool = False) -> VariationalSpline:
     r"""Fit the C^1 composite cubic Bézier curve that minimises the objective (1).
 
     Parameters
@@ -246,6 +252,9 @@ def fit_variational(M, t, y, w=None, lam=None, *, max_iter=100, start=None, _val
         y = check_data(M, coerce_data(M, y), len(t))
         w = check_weights(w, len(t))
         lam = check_lam(lam)
+    # Checked above or by the caller (``_validated``): a manifold and float arrays.
+    M, t, y, w = cast(Manifold, M), cast(Any, t), cast(Any, y), cast(Any, w)
+    lam = cast(float, lam)
     nd = M.point_ndim
     batch = y.shape[1:y.ndim - nd]
     ps = y.shape[y.ndim - nd:]
@@ -305,7 +314,8 @@ FITTERS = {"variational": _fit}
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(6)
 
 
-def objective_value(curve, t, y, w=None, lam=None):
+def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+                    lam: float | None = None) -> NDArray[np.float64]:
     r"""The objective (1) of any fitted curve, its integral by Gauss quadrature.
 
     .. math::

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_lam, check_times, check_weights
 from ..engine import SplineFactor, line_leverages
@@ -29,7 +30,7 @@ _SPLINE_METHODS = ("blend", "bezier", "bezier-midpoint", "tangent")
 _ZERO_FACTOR = 1e3
 
 
-def hat_diagonal(t, w, lam):
+def hat_diagonal(t: ArrayLike, w: ArrayLike | None, lam: float) -> NDArray[np.float64]:
     r"""Diagonal of the smoother (hat) matrix of the cubic smoothing spline, in O(n).
 
     The hat matrix :math:`S` maps data to the knot values of the smoothing spline

@@ -6,11 +6,13 @@ from __future__ import annotations
 import operator
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
 from .._validation import _as_float_array, check_data, check_lam, check_times, check_weights
 from .._validation import coerce_data
 from ..manifolds import as_manifold
+from ..manifolds._base import ManifoldLike
 from ..methods import check_method
 from ._developed import choose_and_fit
 from ._criteria import _LAM_HI_CAP, _LAM_LO, _PER_DECADE, _XATOL, CRITERIA, MIN_POINTS, _Criterion
@@ -139,8 +141,10 @@ def _prepare(M, t, y, w, method, criterion, k):
 
 
 # ------------------------------------------------------------------------ public API
-def select_lam(M, t, y, w=None, method="blend", criterion="gcv", k=5, lams=None,
-               lam_search="developed"):
+def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+               method: str = "blend", criterion: str = "gcv", k: int = 5,
+               lams: ArrayLike | str | None = None,
+               lam_search: str = "developed") -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     r"""Choose the smoothing parameter by cross-validation.
 
     Parameters
@@ -291,8 +295,9 @@ def _check_lam_search(lam_search):
     return lam_search
 
 
-def cross_validate(M, t, y, w=None, lams=None, method="blend", criterion="gcv", k=5,
-                   lam_search="developed"):
+def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+                   lams: ArrayLike | None = None, method: str = "blend", criterion: str = "gcv",
+                   k: int = 5, lam_search: str = "developed") -> NDArray[np.float64]:
     r"""Cross-validation scores of the smoothing parameter, for plotting.
 
     Parameters

@@ -30,14 +30,17 @@ from __future__ import annotations
 
 import numbers
 import warnings
+from typing import Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
                              check_times, check_weights, coerce_data)
 from ..._warnings import CutLocusWarning, ManifitWarning
 from ...engine import SplineFactor, junction
 from ...manifolds import as_manifold
+from ...manifolds._base import Manifold, ManifoldLike
 from .._curve import _readonly
 from ._chain import REACH_RTOL, _chain, _expand, _transport  # noqa: F401  (REACH_RTOL: docs)
 from ._development import FRAME_MAX_DIM, developed_lift, frame_dim, transported_lift  # noqa: F401
@@ -216,8 +219,10 @@ class _Context:
             self.wsel = W[np.clip(self.rows, 0, 2 * n + 1)] * self.valid[..., None]
 
 
-def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=True,
-                 _validated=False, _lift="auto"):
+def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+                 lam: float | None = None, *, passes: int | None = 3, tol: float = 1e-10,
+                 accelerate: bool = True, _validated: bool = False,
+                 _lift: str = "auto") -> UnrolledBlendedSpline:
     r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
 
     Parameters
@@ -408,6 +413,8 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
         y = check_data(M, coerce_data(M, y), len(t))
         w = check_weights(w, len(t))
         lam = check_lam(lam)
+    # Checked above or by the caller (``_validated``): a manifold and float arrays.
+    M, t, y, w = cast(Manifold, M), cast(Any, t), cast(Any, y), cast(Any, w)
     passes = _check_passes(passes)
     tol = _check_tol(tol)
     if not isinstance(accelerate, (bool, np.bool_)):
@@ -419,8 +426,8 @@ def fit_unrolled(M, t, y, w=None, lam=None, *, passes=3, tol=1e-10, accelerate=T
     rows, valid = ctx.rows, ctx.valid
 
     q = np.array(y, dtype=float, copy=True)
-    steps = []
-    history = []                     # (q^j, F(q^j)) of the last updates
+    steps: list[float] = []
+    history: list[Any] = []          # (q^j, F(q^j)) of the last updates
     while True:
         T, cont, ratio, dratio = _lift_unrolled(M, t, q, y, ctx)
         if len(steps) == max_updates or (steps and steps[-1] < tol):
