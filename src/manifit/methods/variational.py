@@ -65,7 +65,27 @@ GTOL = 1e-8
 
 class VariationalConvergenceWarning(ManifitWarning):
     """The Levenberg–Marquardt iteration of ``method="variational"`` stopped before the
-    relative gradient reached ``GTOL = 1e-8`` for some curve of the batch."""
+    relative gradient reached ``GTOL = 1e-8`` for some curve of the batch.
+
+    Examples
+    --------
+    One iteration is not enough; the curve is returned with a warning, which
+    a filter can turn into an error:
+
+    >>> import warnings
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> y = Sphere(2).exp(np.array([0., 0., 1.]), np.stack([t, np.sin(3 * t), 0 * t], -1))
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("error", manifit.VariationalConvergenceWarning)
+    ...     try:
+    ...         manifit.fit_variational(Sphere(2), t, y, lam=1e-3, max_iter=1)
+    ...     except manifit.VariationalConvergenceWarning:
+    ...         print("not converged")
+    not converged
+    """
 
 
 def _ex(a, nd):

@@ -61,7 +61,25 @@ _CUT_MARGIN = 0.999
 
 class UnrollingConvergenceWarning(ManifitWarning):
     """The reference points of :func:`fit_unrolled` did not settle (the last
-    step was not below `tol`) within the allowed number of passes."""
+    step was not below `tol`) within the allowed number of passes.
+
+    Examples
+    --------
+    With ``tol=0`` the reference points can never settle:
+
+    >>> import warnings
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.arange(6.0)
+    >>> y = np.stack([np.cos(t / 3), np.sin(t / 3), 0.1 * np.cos(t)], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always", manifit.UnrollingConvergenceWarning)
+    ...     curve = manifit.fit_unrolled(Sphere(2), t, y, lam=0.1, passes=None, tol=0.0)
+    >>> [w.category.__name__ for w in caught]
+    ['UnrollingConvergenceWarning']
+    """
 
 
 def _lift_unrolled(M, t, q, y, ctx):
