@@ -37,6 +37,21 @@ class Manifold(abc.ABC):
     The default metric is the Euclidean inner product of the ambient
     coordinates, ``inner(p, u, v) = sum(u * v)`` over the point axes; a
     subclass with another metric overrides :meth:`inner`.
+
+    Examples
+    --------
+    A user-defined manifold needs ``point_shape``, ``exp`` and ``log``:
+
+    >>> import numpy as np
+    >>> from manifit.manifolds import Manifold
+    >>> class Plane(Manifold):
+    ...     point_shape = (2,)
+    ...     def exp(self, p, v):
+    ...         return np.asarray(p, dtype=float) + v
+    ...     def log(self, p, q):
+    ...         return np.asarray(q, dtype=float) - p
+    >>> float(Plane().dist(np.zeros(2), np.array([3.0, 4.0])))
+    5.0
     """
 
     #: Shape of one point (and of one tangent vector, in ambient coordinates).
@@ -57,6 +72,16 @@ class Manifold(abc.ABC):
         Returns
         -------
         q : ndarray, shape=[..., *point_shape]
+            The end points at time 1 of the geodesics leaving `p` with velocity `v`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> S2.exp(p, np.array([0., np.pi / 2, 0.])).round(12)
+        array([0., 1., 0.])
         """
 
     @abc.abstractmethod
@@ -70,10 +95,21 @@ class Manifold(abc.ABC):
         Parameters
         ----------
         p, q : array_like, shape=[..., *point_shape]
+            Base points and end points (broadcast against each other).
 
         Returns
         -------
         v : ndarray, shape=[..., *point_shape]
+            Tangent vectors at `p`, with ``exp(p, v) = q``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> (S2.log(p, q) / np.pi).round(12)
+        array([0. , 0.5, 0. ])
         """
 
     # ---------------------------------------------------------------- defaults
@@ -91,17 +127,81 @@ class Manifold(abc.ABC):
         return tuple(range(-self.point_ndim, 0))
 
     def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
-        """Riemannian inner product ``<u, v>_p``; shape ``[...]``."""
+        """Riemannian inner product ``<u, v>_p``.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Base points.
+        u, v : array_like, shape=[..., *point_shape]
+            Tangent vectors at `p`.
+
+        Returns
+        -------
+        ndarray, shape=[...]
+            The inner products (the ambient ``sum(u * v)`` by default).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> float(S2.inner(p, np.array([0., 1., 2.]), np.array([0., 3., 1.])))
+        5.0
+        """
         u = np.asarray(u, dtype=float)
         v = np.asarray(v, dtype=float)
         return np.sum(u * v, axis=self._point_axes())
 
     def norm(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
-        """Riemannian norm ``||v||_p = sqrt(max(<v, v>_p, 0))``; shape ``[...]``."""
+        """Riemannian norm ``||v||_p = sqrt(max(<v, v>_p, 0))``.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Base points.
+        v : array_like, shape=[..., *point_shape]
+            Tangent vectors at `p`.
+
+        Returns
+        -------
+        ndarray, shape=[...]
+            The norms, never NaN for a rounding-negative ``<v, v>``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> float(S2.norm(p, np.array([0., 3., 4.])))
+        5.0
+        """
         return np.sqrt(np.maximum(self.inner(p, v, v), 0.0))
 
     def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
-        """Riemannian distance, ``norm(p, log(p, q))``; shape ``[...]``."""
+        """Riemannian distance, ``norm(p, log(p, q))`` by default.
+
+        Parameters
+        ----------
+        p, q : array_like, shape=[..., *point_shape]
+            Points (broadcast against each other).
+
+        Returns
+        -------
+        ndarray, shape=[...]
+            The geodesic distances.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> float(S2.dist(p, q) / np.pi)
+        0.5
+        """
         return self.norm(p, self.log(p, q))
 
     def geodesic(self, p: ArrayLike, q: ArrayLike, t: ArrayLike) -> NDArray[np.float64]:
@@ -117,6 +217,15 @@ class Manifold(abc.ABC):
         -------
         ndarray, shape=[..., *point_shape]
             ``exp(p, t * log(p, q))``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> S2.geodesic(p, q, 0.5).round(6)
+        array([0.707107, 0.707107, 0.      ])
         """
         t = np.asarray(t, dtype=float)
         v = self.log(p, q)
@@ -128,35 +237,134 @@ class Manifold(abc.ABC):
         Parameters
         ----------
         p : array_like, shape=[..., *point_shape]
+            Candidate points.
         atol : float
+            Absolute tolerance of the manifold's constraint.
 
         Returns
         -------
         ndarray of bool, shape=[...]
             True where the point is finite and on the manifold.  The default
             checks finiteness only; subclasses add their own constraint.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> S2.check_point(np.array([[1., 0., 0.], [1., 1., 0.]]))
+        array([ True, False])
         """
         p = np.asarray(p, dtype=float)
         return np.all(np.isfinite(p), axis=self._point_axes())
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Closest point of the manifold to the ambient array `x`."""
+        """Closest point of the manifold to the ambient array `x`.
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., *point_shape]
+            Ambient arrays.
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            Points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> S2.projection(np.array([0., 3., 4.]))
+        array([0. , 0.6, 0.8])
+        """
         raise NotImplementedError(f"{type(self).__name__}.projection is not implemented.")
 
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
-        """Random points of shape ``(*size, *point_shape)``."""
+        """Random points of shape ``(*size, *point_shape)``.
+
+        Parameters
+        ----------
+        rng : int, numpy.random.Generator or None
+            Seed or generator (``np.random.default_rng(rng)``).
+        size : int, tuple of int or None
+            Batch shape; ``()`` (the default) gives one point.
+
+        Returns
+        -------
+        ndarray, shape=[*size, *point_shape]
+            The points, drawn from a distribution documented by the subclass.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> x = S2.random_point(np.random.default_rng(0), size=4)
+        >>> x.shape, bool(np.all(S2.check_point(x)))
+        ((4, 3), True)
+        """
         raise NotImplementedError(f"{type(self).__name__}.random_point is not implemented.")
 
     def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
                        scale: float = 1.0) -> NDArray[np.float64]:
         """Random tangent vectors at `p`: an isotropic Gaussian whose coordinates
         in an orthonormal basis of the tangent space have standard deviation
-        `scale`."""
+        `scale`.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Base points.
+        rng : int, numpy.random.Generator or None
+            Seed or generator (``np.random.default_rng(rng)``).
+        scale : float
+            Standard deviation of each coordinate.
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            Tangent vectors at `p`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> v = S2.random_tangent(p, np.random.default_rng(0), scale=0.1)
+        >>> float(S2.inner(p, p, v))
+        0.0
+        """
         raise NotImplementedError(f"{type(self).__name__}.random_tangent is not implemented.")
 
     def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
-        """Injectivity radius at `p`; shape ``[...]`` (``inf`` by default)."""
+        """Injectivity radius at `p` (``inf`` by default).
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Points.
+
+        Returns
+        -------
+        ndarray, shape=[...]
+            The largest radius within which ``exp_p`` is a diffeomorphism.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> S2 = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> float(S2.injectivity_radius(p) / np.pi)
+        1.0
+        """
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[: p.ndim - self.point_ndim], np.inf)
 
