@@ -36,12 +36,30 @@ def finite_difference_acceleration(curve: ManifoldCurve,
 
         \ddot B(s_i) \approx \frac{\log_{B(s_i)} B(s_{i+1}) + \log_{B(s_i)} B(s_{i-1})}{\Delta s^2}.
 
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    num : int, optional
+        Number of grid points (at least 3), default 1000.
+
     Returns
     -------
     s : ndarray, shape (num - 2,)
         The interior grid points.
     acc : ndarray, shape (num - 2, *batch_shape, *point_shape)
         The accelerations, tangent vectors at ``B(s)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Euclidean
+    >>> t = np.arange(5.0)
+    >>> curve = manifit.make_interp_spline(Euclidean(1), t, (t ** 2)[:, None])
+    >>> s, acc = manifit.finite_difference_acceleration(curve, num=9)
+    >>> s.shape, acc.shape
+    ((7,), (7, 1))
     """
     _check_curve(curve)
     num = _check_num(num)
@@ -60,7 +78,29 @@ def mean_squared_acceleration(curve: ManifoldCurve, num: int = 1000) -> NDArray[
     The finite-difference accelerations of :func:`finite_difference_acceleration`
     on ``num`` points are squared (Riemannian norm) and summed times the step
     ``Δs``.  The error is O(Δs) because the acceleration jumps at the knots of a
-    C^1 curve.  Returns an array of shape ``batch_shape``.
+    C^1 curve.
+
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    num : int, optional
+        Number of grid points (at least 3), default 1000.
+
+    Returns
+    -------
+    ndarray, shape ``batch_shape``
+        The estimated integral of the squared acceleration.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Euclidean
+    >>> t = np.arange(5.0)
+    >>> curve = manifit.make_interp_spline(Euclidean(1), t, (t ** 2)[:, None])
+    >>> float(manifit.mean_squared_acceleration(curve, num=401)) > 0
+    True
     """
     s, acc = finite_difference_acceleration(curve, num)
     M = curve.manifold
@@ -72,7 +112,30 @@ def acceleration_norm(curve: ManifoldCurve, num: int = 100) -> NDArray[np.float6
     r"""The acceleration metric of the paper's Section 7.1:
     :math:`\sqrt{\sum_i \|\ddot B(s_i)\|^2}` over the interior points of
     ``linspace(t[0], t[-1], num)`` (neither an integral nor a mean; with
-    ``num = 100`` it reproduces the paper's numbers).  Shape ``batch_shape``."""
+    ``num = 100`` it reproduces the paper's numbers).
+
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    num : int, optional
+        Number of grid points (at least 3), default 100.
+
+    Returns
+    -------
+    ndarray, shape ``batch_shape``
+        The root sum of squared finite-difference accelerations.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Euclidean
+    >>> t = np.arange(5.0)
+    >>> curve = manifit.make_interp_spline(Euclidean(1), t, (t ** 2)[:, None])
+    >>> float(manifit.acceleration_norm(curve, num=20)) > 0
+    True
+    """
     s, acc = finite_difference_acceleration(curve, num)
     M = curve.manifold
     return np.sqrt(np.sum(M.norm(curve(s), acc) ** 2, axis=0))
@@ -87,7 +150,41 @@ def objective(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
         \sum_i w_i\, d^2(B(t_i), y_i) + \mathrm{lam} \int \|D^2 B/dt^2\|^2 dt,
 
     with the integral estimated by :func:`mean_squared_acceleration` on `num`
-    points.  `lam` defaults to ``curve.lam``.  Returns shape ``batch_shape``.
+    points.
+
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    t : array_like, shape (n+1,)
+        Data times.
+    y : array_like, shape (n+1, *batch, *point_shape)
+        Data points.
+    w : array_like, shape (n+1,), optional
+        Weights (default ones).
+    lam : float, optional
+        Weight of the roughness term; defaults to ``curve.lam``.
+    num : int, optional
+        Grid points of the acceleration integral (default 2000).
+
+    Returns
+    -------
+    ndarray, shape ``batch_shape``
+        The objective value.
+
+    Examples
+    --------
+    An interpolating curve has zero data term, so with ``lam=0`` the objective
+    vanishes:
+
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.arange(4.0)
+    >>> y = np.stack([np.cos(t / 2), np.sin(t / 2)], axis=-1)
+    >>> curve = manifit.make_interp_spline(Sphere(1), t, y)
+    >>> float(manifit.objective(curve, t, y, lam=0.0)) < 1e-20
+    True
     """
     _check_curve(curve)
     M = curve.manifold
@@ -109,6 +206,11 @@ class CountingManifold(Manifold):
     so that ``counts / number_of_times`` is the cost per evaluation time (the
     paper's Table 2).  Every other method is delegated.
 
+    Parameters
+    ----------
+    base : Manifold or manifold-like
+        The manifold whose ``exp`` and ``log`` are counted.
+
     Examples
     --------
     >>> import numpy as np, manifit
@@ -127,7 +229,23 @@ class CountingManifold(Manifold):
             self.transport = self.base.transport   # passed through, not counted
 
     def reset(self) -> None:
-        """Set both counts to zero."""
+        """Set both counts to zero.
+
+        Returns
+        -------
+        None
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit import CountingManifold
+        >>> from manifit.manifolds import Sphere
+        >>> M = CountingManifold(Sphere(2))
+        >>> _ = M.log(np.array([1., 0, 0]), np.array([0., 1, 0]))
+        >>> M.reset()
+        >>> M.counts
+        {'exp': 0, 'log': 0}
+        """
         self.counts = {"exp": 0, "log": 0}
 
     def _count(self, key, a, b):
