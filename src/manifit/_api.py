@@ -229,6 +229,30 @@ def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
     ``"bezier-midpoint"`` passes through the data; ``"bezier"`` is then the curve
     of Definition 3.1 (Algorithm 1).
 
+    Parameters
+    ----------
+    M : Manifold
+        The manifold, or any object with ``exp``, ``log`` and ``point_shape``.
+    t : array_like, shape (n+1,)
+        Strictly increasing data times (float or ``datetime64``).
+    y : array_like, shape (n+1, *batch, *M.point_shape)
+        Data points, time on axis 0.
+    method : str, optional
+        The fitting method (see :func:`make_smoothing_spline`), default ``"blend"``.
+    tol : float, optional
+        Truncation tolerance of the linear-time weights (see
+        :func:`make_smoothing_spline`).
+
+    Returns
+    -------
+    ManifoldCurve
+        The interpolating curve; ``curve(t)`` reproduces `y` for every method
+        but ``"bezier-midpoint"``.
+
+    See Also
+    --------
+    make_smoothing_spline
+
     Examples
     --------
     >>> import numpy as np

@@ -190,10 +190,26 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
         lam: float | None = None, *, method: str = "blend", **kwargs: Any) -> DaskCurves:
     """Fit every curve of a dask array ``y`` of shape ``(n, B, *point_shape)``.
 
-    Parameters are those of :func:`manifit.make_smoothing_spline`; the work is
-    lazy and distributed over the chunks of the batch axis ``B``.  With
-    ``lam=None`` one ``lam`` is chosen for the whole batch, as in memory (this
-    step computes: one pass over the chunks per score evaluation).
+    The work is lazy and distributed over the chunks of the batch axis ``B``.
+    With ``lam=None`` one ``lam`` is chosen for the whole batch, as in memory
+    (this step computes: one pass over the chunks per score evaluation).
+
+    Parameters
+    ----------
+    M : Manifold
+        The manifold (see :func:`manifit.make_smoothing_spline`).
+    t : array_like, shape (n,)
+        Data times.
+    y : dask.array.Array, shape (n, B, *point_shape)
+        The data, chunked along ``B`` only (time and point axes in one chunk).
+    w : array_like, shape (n,), optional
+        Weights (default ones), shared by every curve.
+    lam : float, optional
+        Smoothing parameter; None chooses one for the whole batch.
+    method : str, optional
+        The fitting method, default ``"blend"``.
+    **kwargs
+        Further keywords of :func:`manifit.make_smoothing_spline`.
 
     Returns
     -------
@@ -202,7 +218,7 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
 
     Examples
     --------
-    >>> import numpy as np, dask.array as da, manifit
+    >>> import numpy as np, dask.array as da, manifit, manifit.dask
     >>> from manifit.manifolds import Sphere
     >>> y = Sphere(2).random_point(0, (5, 6))            # 5 times, 6 curves
     >>> curves = manifit.dask.fit(Sphere(2), np.arange(5.0), da.from_array(y, chunks=(5, 3, 3)),
@@ -232,12 +248,35 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
              **kwargs: Any) -> Any:
     """Fit the curves of ``y`` (dask, ``(n, B, *point_shape)``) and evaluate them at `s`.
 
-    Returns a dask array of shape ``s.shape + (B, *point_shape)``, chunked like
-    ``y`` along ``B``.
+    Parameters
+    ----------
+    M : Manifold
+        The manifold (see :func:`manifit.make_smoothing_spline`).
+    t : array_like, shape (n,)
+        Data times.
+    y : dask.array.Array, shape (n, B, *point_shape)
+        The data, chunked along ``B`` only.
+    s : array_like
+        Evaluation times.
+    w : array_like, shape (n,), optional
+        Weights (default ones).
+    lam : float, optional
+        Smoothing parameter; None chooses one for the whole batch.
+    method : str, optional
+        The fitting method, default ``"blend"``.
+    nu : {0, 1, 2}, optional
+        Derivative order of the evaluation.
+    **kwargs
+        Further keywords of :func:`manifit.make_smoothing_spline`.
+
+    Returns
+    -------
+    dask.array.Array, shape ``s.shape + (B, *point_shape)``
+        The curves at `s`, chunked like ``y`` along ``B``.
 
     Examples
     --------
-    >>> import numpy as np, dask.array as da, manifit
+    >>> import numpy as np, dask.array as da, manifit, manifit.dask
     >>> from manifit.manifolds import SO
     >>> y = SO(3).random_point(1, (4, 10))                # 4 times, 10 curves
     >>> out = manifit.dask.resample(SO(3), [0, 1, 2, 3], da.from_array(y, chunks=(4, 5, 3, 3)),

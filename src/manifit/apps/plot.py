@@ -319,9 +319,34 @@ def auto(curve: ManifoldCurve, data: Any = None, ax: Any = None, **kwargs: Any) 
     ``SO(3)``/``SE(3)``/quaternions -> :func:`frames`, ``SPD(2)``/``SPD(3)`` ->
     :func:`ellipses`, anything else -> :func:`components`.
 
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    data : array_like or (t, y), optional
+        Data to draw with the curve (as for the function chosen).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (a new figure when omitted).
+    **kwargs
+        Passed to the function chosen.
+
     Returns
     -------
     Axes
+        The axes drawn into.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("agg")
+    >>> import numpy as np
+    >>> import manifit, manifit.plot
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.arange(5.0)
+    >>> y = np.stack([np.cos(t / 2), np.sin(t / 2)], axis=-1)
+    >>> curve = manifit.make_smoothing_spline(Sphere(1), t, y, lam=0.1)
+    >>> ax = manifit.plot.auto(curve, data=(t, y))
+    >>> import matplotlib.pyplot as plt; plt.close("all")
     """
     _check_curve(curve)
     return _PICK(curve)(curve, data, ax, **kwargs)

@@ -72,6 +72,16 @@ def covariance_from_factor(Y: ArrayLike) -> NDArray[np.float64]:
     """The PSD matrices ``Y Y^T`` of factors `Y` of shape ``[..., p, q]``
     (exactly symmetric).
 
+    Parameters
+    ----------
+    Y : array_like, shape=[..., p, q]
+        Factors.
+
+    Returns
+    -------
+    ndarray, shape=[..., p, p]
+        The matrices ``Y Y^T``.
+
     See Also
     --------
     factor_from_covariance

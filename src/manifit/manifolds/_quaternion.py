@@ -137,6 +137,16 @@ def to_rotation(x: ArrayLike) -> Any:
     Stacks with more than one batch axis need a SciPy version whose
     ``Rotation`` supports N-d batches (1.17 does).
 
+    Parameters
+    ----------
+    x : array_like, shape=[..., 4] or [..., 3, 3]
+        Unit quaternions (scalar last) or rotation matrices.
+
+    Returns
+    -------
+    scipy.spatial.transform.Rotation
+        The rotations, with the batch shape of `x`.
+
     See Also
     --------
     from_rotation

@@ -348,7 +348,25 @@ def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLi
     1e-8).  Unlike :func:`manifit.objective`, whose grid straddles the knots, the
     rule sees each segment's smooth formula only, so the error is that of the
     acceleration.  At ``lam = 0`` the roughness integral alone is returned (the
-    quantity the interpolants minimise).  Returns shape ``curve.batch_shape``.
+    quantity the interpolants minimise).
+
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    t : array_like, shape (n+1,)
+        Data times.
+    y : array_like, shape (n+1, *batch, *point_shape)
+        Data points.
+    w : array_like, shape (n+1,), optional
+        Weights (default ones).
+    lam : float, optional
+        Weight of the roughness term; defaults to ``curve.lam``.
+
+    Returns
+    -------
+    ndarray, shape ``curve.batch_shape``
+        The objective value.
 
     Examples
     --------
