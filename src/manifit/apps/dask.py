@@ -280,7 +280,7 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
     >>> from manifit.manifolds import SO
     >>> y = SO(3).random_point(1, (4, 10))                # 4 times, 10 curves
     >>> out = manifit.dask.resample(SO(3), [0, 1, 2, 3], da.from_array(y, chunks=(4, 5, 3, 3)),
-    ...                             np.linspace(0, 3, 7), lam=0.0)
+    ...                             np.linspace(0, 3, 7), lam=0.0, method="unrolled")
     >>> out.shape, out.chunks[1]
     ((7, 10, 3, 3), (5, 5))
     """
