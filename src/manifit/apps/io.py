@@ -145,6 +145,11 @@ def save(curve: ManifoldCurve, path: str | os.PathLike[str] | BinaryIO) -> None:
         directory, device, FIFO or socket is refused.  A file object (such as
         ``sys.stdout.buffer``) receives the bytes.
 
+    Returns
+    -------
+    None
+        The curve is written to `path`.
+
     Raises
     ------
     TypeError
@@ -331,6 +336,25 @@ def load(path: str | os.PathLike[str], manifold: Manifold | None = None, *,
     the file's knots, batch shape and manifold imply, so a small file cannot
     inflate to a large allocation.  Nothing is unpickled and the curve class is
     looked up among manifit's own curve classes, so a file can never run code.
+
+    See Also
+    --------
+    save : write a curve file.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np, manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.arange(4.0)
+    >>> y = Sphere(2).projection(np.array([[1, 0, 0], [1, 1, 0], [0, 1, 0.5], [0, 1, 1.]]))
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=0.1)
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     path = os.path.join(d, "curve.npz")
+    ...     manifit.save(curve, path)
+    ...     back = manifit.load(path)
+    >>> back.manifold, bool(np.array_equal(back(t), curve(t)))
+    (Sphere(2), True)
     """
     name = os.fspath(path)
     cap = MAX_BYTES if max_bytes is None else int(max_bytes)

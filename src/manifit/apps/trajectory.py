@@ -269,6 +269,11 @@ def write_tum(path: str | os.PathLike[str], t: ArrayLike, rotation: Any,
     header : str, optional
         Comment written first (each line prefixed by ``#``); ``""`` for none.
 
+    Returns
+    -------
+    None
+        The file `path` is written (replaced if it exists).
+
     Notes
     -----
     Numbers are written with 17 significant digits, so that :func:`read_tum`
@@ -331,6 +336,11 @@ def write_kitti(path: str | os.PathLike[str], rotation: Any, translation: ArrayL
     header : str, optional
         Comment written first (``#`` lines; the KITTI tools do not expect one,
         so the default is none).
+
+    Returns
+    -------
+    None
+        The file `path` is written (replaced if it exists).
 
     Notes
     -----

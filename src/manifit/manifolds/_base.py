@@ -434,10 +434,39 @@ def as_manifold(obj: Any) -> Manifold:
     A :class:`Manifold` is returned unchanged; any other object with ``exp``,
     ``log`` and ``point_shape`` is wrapped so that every fitting method accepts it.
 
+    Parameters
+    ----------
+    obj : Manifold or object
+        A manifold, or an object with ``exp(p, v)``, ``log(p, q)`` and
+        ``point_shape``; its optional methods (``inner``, ``dist``,
+        ``check_point``, ``injectivity_radius``, ...) are used where present.
+
+    Returns
+    -------
+    Manifold
+        `obj` itself, or an adapter whose missing methods fall back to the
+        defaults of :class:`Manifold`.
+
     Raises
     ------
     TypeError
         If `obj` lacks ``exp``, ``log`` or ``point_shape``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.manifolds import as_manifold
+    >>> class Line:
+    ...     point_shape = (1,)
+    ...     def exp(self, p, v):
+    ...         return np.asarray(p) + v
+    ...     def log(self, p, q):
+    ...         return np.asarray(q) - p
+    >>> M = as_manifold(Line())
+    >>> float(M.dist(np.array([1.0]), np.array([4.0])))
+    3.0
+    >>> as_manifold(M) is M
+    True
     """
     if isinstance(obj, Manifold):
         return obj
