@@ -302,20 +302,123 @@ class RigidMotionMixin:
     def angular_velocity(self, s: ArrayLike, frame: str = "body",
                          extrapolate: bool | None = None) -> NDArray[np.float64]:
         """Angular velocity in rad/s on SO(3), Quaternions() or SE3(); see
-        :func:`manifit.angular_velocity`."""
+        :func:`manifit.angular_velocity`.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times.
+        frame : {"body", "space"}, optional
+            Coordinates of the result.
+        extrapolate : bool, optional
+            Evaluate outside the data times (see ``ManifoldCurve.__call__``).
+
+        Returns
+        -------
+        ndarray, shape ``s.shape + batch_shape + (3,)``
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import SO
+        >>> from scipy.spatial.transform import Rotation
+        >>> t = np.arange(4.0)
+        >>> y = Rotation.from_rotvec(np.outer(t, [0.0, 0.0, 0.5])).as_matrix()   # 0.5 rad/s about z
+        >>> curve = manifit.make_interp_spline(SO(3), t, y)
+        >>> curve.angular_velocity([0.5, 1.5]).round(6)
+        array([[0. , 0. , 0.5],
+               [0. , 0. , 0.5]])
+        """
         return angular_velocity(self, s, frame, extrapolate)
 
     def angular_acceleration(self, s: ArrayLike, frame: str = "body",
                              extrapolate: bool | None = None) -> NDArray[np.float64]:
         """Angular acceleration in rad/s^2 on SO(3), Quaternions() or SE3(); see
-        :func:`manifit.angular_acceleration`."""
+        :func:`manifit.angular_acceleration`.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times.
+        frame : {"body", "space"}, optional
+            Coordinates of the result.
+        extrapolate : bool, optional
+            Evaluate outside the data times (see ``ManifoldCurve.__call__``).
+
+        Returns
+        -------
+        ndarray, shape ``s.shape + batch_shape + (3,)``
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import SO
+        >>> from scipy.spatial.transform import Rotation
+        >>> t = np.arange(4.0)
+        >>> y = Rotation.from_rotvec(np.outer(t, [0.0, 0.0, 0.5])).as_matrix()   # 0.5 rad/s about z
+        >>> curve = manifit.make_interp_spline(SO(3), t, y)
+        >>> bool(np.allclose(curve.angular_acceleration([0.5, 1.5]), 0.0, atol=1e-9))
+        True
+        """
         return angular_acceleration(self, s, frame, extrapolate)
 
     def rotation(self, s: ArrayLike, extrapolate: bool | None = None) -> Any:
-        """A scipy ``Rotation`` on SO(3), Quaternions() or SE3(); see :func:`manifit.rotation`."""
+        """A scipy ``Rotation`` on SO(3), Quaternions() or SE3(); see :func:`manifit.rotation`.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times.
+        extrapolate : bool, optional
+            Evaluate outside the data times (see ``ManifoldCurve.__call__``).
+
+        Returns
+        -------
+        scipy.spatial.transform.Rotation
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import SO
+        >>> from scipy.spatial.transform import Rotation
+        >>> t = np.arange(4.0)
+        >>> y = Rotation.from_rotvec(np.outer(t, [0.0, 0.0, 0.5])).as_matrix()   # 0.5 rad/s about z
+        >>> curve = manifit.make_interp_spline(SO(3), t, y)
+        >>> curve.rotation([1.0]).as_rotvec().round(6)
+        array([[0. , 0. , 0.5]])
+        """
         return rotation(self, s, extrapolate)
 
     def translation(self, s: ArrayLike, nu: int = 0,
                     extrapolate: bool | None = None) -> NDArray[np.float64]:
-        """Translations (or their derivatives) on SE3(); see :func:`manifit.translation`."""
+        """Translations (or their derivatives) on SE3(); see :func:`manifit.translation`.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times.
+        nu : {0, 1, 2}, optional
+            Derivative order.
+        extrapolate : bool, optional
+            Evaluate outside the data times (see ``ManifoldCurve.__call__``).
+
+        Returns
+        -------
+        ndarray, shape ``s.shape + batch_shape + (3,)``
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import SE3
+        >>> t = np.arange(4.0)
+        >>> y = SE3.from_rotation_translation(np.broadcast_to(np.eye(3), (4, 3, 3)),
+        ...                                   np.outer(t, [1.0, 0.0, 0.0]))
+        >>> curve = manifit.make_interp_spline(SE3(), t, y)
+        >>> curve.translation([1.5], nu=1).round(6)
+        array([[1., 0., 0.]])
+        """
         return translation(self, s, nu, extrapolate)
