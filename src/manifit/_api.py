@@ -11,13 +11,18 @@ function and its curve class; this module validates the input and dispatches.
 
 from __future__ import annotations
 
+from typing import Any, Callable
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, check_data, check_lam,
                           check_times, check_weights, coerce_data)
 from ._progress import make_progress
 from .manifolds import as_manifold
 from .methods import METHODS, check_method, get_fitter
+from .manifolds._base import ManifoldLike
+from .methods._curve import ManifoldCurve
 
 __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
 
@@ -30,8 +35,11 @@ __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
 DEFAULT_METHOD = "blend"
 
 
-def make_smoothing_spline(M, t, y, w=None, lam=None, *, method=DEFAULT_METHOD, tol=1e-15,
-                          criterion="gcv", k=5, lam_search="developed", progress=None):
+def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+                          lam: float | None = None, *, method: str = DEFAULT_METHOD,
+                          tol: float = 1e-15, criterion: str = "gcv", k: int = 5,
+                          lam_search: str = "developed",
+                          progress: bool | Callable[..., Any] | None = None) -> ManifoldCurve:
     r"""Fit a smooth curve on a manifold to time-labelled data.
 
     Parameters
@@ -212,13 +220,38 @@ def _check_tol(tol):
     return float(tol)
 
 
-def make_interp_spline(M, t, y, *, method=DEFAULT_METHOD, tol=1e-15):
+def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
+                       method: str = DEFAULT_METHOD, tol: float = 1e-15) -> ManifoldCurve:
     """The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
 
     With ``lam = 0`` the Euclidean weights are those of the natural cubic
     interpolating spline (solved exactly, not as a limit).  Every method but
     ``"bezier-midpoint"`` passes through the data; ``"bezier"`` is then the curve
     of Definition 3.1 (Algorithm 1).
+
+    Parameters
+    ----------
+    M : Manifold
+        The manifold, or any object with ``exp``, ``log`` and ``point_shape``.
+    t : array_like, shape (n+1,)
+        Strictly increasing data times (float or ``datetime64``).
+    y : array_like, shape (n+1, *batch, *M.point_shape)
+        Data points, time on axis 0.
+    method : str, optional
+        The fitting method (see :func:`make_smoothing_spline`), default ``"blend"``.
+    tol : float, optional
+        Truncation tolerance of the linear-time weights (see
+        :func:`make_smoothing_spline`).
+
+    Returns
+    -------
+    ManifoldCurve
+        The interpolating curve; ``curve(t)`` reproduces `y` for every method
+        but ``"bezier-midpoint"``.
+
+    See Also
+    --------
+    make_smoothing_spline
 
     Examples
     --------

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_data, check_lam, check_times, check_weights
 from .manifolds import Manifold, as_manifold
@@ -25,7 +26,8 @@ def _check_num(num):
     return int(num)
 
 
-def finite_difference_acceleration(curve, num=1000):
+def finite_difference_acceleration(curve: ManifoldCurve,
+                                   num: int = 1000) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     r"""Second-order manifold finite differences of Section 7.3 (Boumal & Absil 2011).
 
     On the grid ``s = linspace(t[0], t[-1], num)``, at the interior points,
@@ -34,16 +36,35 @@ def finite_difference_acceleration(curve, num=1000):
 
         \ddot B(s_i) \approx \frac{\log_{B(s_i)} B(s_{i+1}) + \log_{B(s_i)} B(s_{i-1})}{\Delta s^2}.
 
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    num : int, optional
+        Number of grid points (at least 3), default 1000.
+
     Returns
     -------
     s : ndarray, shape (num - 2,)
         The interior grid points.
     acc : ndarray, shape (num - 2, *batch_shape, *point_shape)
         The accelerations, tangent vectors at ``B(s)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Euclidean
+    >>> t = np.arange(5.0)
+    >>> curve = manifit.make_interp_spline(Euclidean(1), t, (t ** 2)[:, None])
+    >>> s, acc = manifit.finite_difference_acceleration(curve, num=9)
+    >>> s.shape, acc.shape
+    ((7,), (7, 1))
     """
     _check_curve(curve)
     num = _check_num(num)
-    s = np.linspace(*curve.domain, num)
+    lo, hi = curve.domain
+    s = np.linspace(lo, hi, num)
     b = curve(s)
     M = curve.manifold
     ds = s[1] - s[0]
@@ -51,13 +72,35 @@ def finite_difference_acceleration(curve, num=1000):
     return s[1:-1], acc
 
 
-def mean_squared_acceleration(curve, num=1000):
+def mean_squared_acceleration(curve: ManifoldCurve, num: int = 1000) -> NDArray[np.float64]:
     r"""Estimate of :math:`\int_{t_0}^{t_n} \|D^2 B/dt^2\|^2\,dt`.
 
     The finite-difference accelerations of :func:`finite_difference_acceleration`
     on ``num`` points are squared (Riemannian norm) and summed times the step
     ``Δs``.  The error is O(Δs) because the acceleration jumps at the knots of a
-    C^1 curve.  Returns an array of shape ``batch_shape``.
+    C^1 curve.
+
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    num : int, optional
+        Number of grid points (at least 3), default 1000.
+
+    Returns
+    -------
+    ndarray, shape ``batch_shape``
+        The estimated integral of the squared acceleration.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Euclidean
+    >>> t = np.arange(5.0)
+    >>> curve = manifit.make_interp_spline(Euclidean(1), t, (t ** 2)[:, None])
+    >>> float(manifit.mean_squared_acceleration(curve, num=401)) > 0
+    True
     """
     s, acc = finite_difference_acceleration(curve, num)
     M = curve.manifold
@@ -65,17 +108,41 @@ def mean_squared_acceleration(curve, num=1000):
     return np.sum(M.norm(b, acc) ** 2, axis=0) * (s[1] - s[0])
 
 
-def acceleration_norm(curve, num=100):
+def acceleration_norm(curve: ManifoldCurve, num: int = 100) -> NDArray[np.float64]:
     r"""The acceleration metric of the paper's Section 7.1:
     :math:`\sqrt{\sum_i \|\ddot B(s_i)\|^2}` over the interior points of
     ``linspace(t[0], t[-1], num)`` (neither an integral nor a mean; with
-    ``num = 100`` it reproduces the paper's numbers).  Shape ``batch_shape``."""
+    ``num = 100`` it reproduces the paper's numbers).
+
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    num : int, optional
+        Number of grid points (at least 3), default 100.
+
+    Returns
+    -------
+    ndarray, shape ``batch_shape``
+        The root sum of squared finite-difference accelerations.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Euclidean
+    >>> t = np.arange(5.0)
+    >>> curve = manifit.make_interp_spline(Euclidean(1), t, (t ** 2)[:, None])
+    >>> float(manifit.acceleration_norm(curve, num=20)) > 0
+    True
+    """
     s, acc = finite_difference_acceleration(curve, num)
     M = curve.manifold
     return np.sqrt(np.sum(M.norm(curve(s), acc) ** 2, axis=0))
 
 
-def objective(curve, t, y, w=None, lam=None, num=2000):
+def objective(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+              lam: float | None = None, num: int = 2000) -> NDArray[np.float64]:
     r"""Value of the smoothing objective for `curve` and the data (SciPy convention):
 
     .. math::
@@ -83,7 +150,41 @@ def objective(curve, t, y, w=None, lam=None, num=2000):
         \sum_i w_i\, d^2(B(t_i), y_i) + \mathrm{lam} \int \|D^2 B/dt^2\|^2 dt,
 
     with the integral estimated by :func:`mean_squared_acceleration` on `num`
-    points.  `lam` defaults to ``curve.lam``.  Returns shape ``batch_shape``.
+    points.
+
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    t : array_like, shape (n+1,)
+        Data times.
+    y : array_like, shape (n+1, *batch, *point_shape)
+        Data points.
+    w : array_like, shape (n+1,), optional
+        Weights (default ones).
+    lam : float, optional
+        Weight of the roughness term; defaults to ``curve.lam``.
+    num : int, optional
+        Grid points of the acceleration integral (default 2000).
+
+    Returns
+    -------
+    ndarray, shape ``batch_shape``
+        The objective value.
+
+    Examples
+    --------
+    An interpolating curve has zero data term, so with ``lam=0`` the objective
+    vanishes:
+
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.arange(4.0)
+    >>> y = np.stack([np.cos(t / 2), np.sin(t / 2)], axis=-1)
+    >>> curve = manifit.make_interp_spline(Sphere(1), t, y)
+    >>> float(manifit.objective(curve, t, y, lam=0.0)) < 1e-20
+    True
     """
     _check_curve(curve)
     M = curve.manifold
@@ -105,6 +206,11 @@ class CountingManifold(Manifold):
     so that ``counts / number_of_times`` is the cost per evaluation time (the
     paper's Table 2).  Every other method is delegated.
 
+    Parameters
+    ----------
+    base : Manifold or manifold-like
+        The manifold whose ``exp`` and ``log`` are counted.
+
     Examples
     --------
     >>> import numpy as np, manifit
@@ -122,8 +228,24 @@ class CountingManifold(Manifold):
         if callable(getattr(self.base, "transport", None)):
             self.transport = self.base.transport   # passed through, not counted
 
-    def reset(self):
-        """Set both counts to zero."""
+    def reset(self) -> None:
+        """Set both counts to zero.
+
+        Returns
+        -------
+        None
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit import CountingManifold
+        >>> from manifit.manifolds import Sphere
+        >>> M = CountingManifold(Sphere(2))
+        >>> _ = M.log(np.array([1., 0, 0]), np.array([0., 1, 0]))
+        >>> M.reset()
+        >>> M.counts
+        {'exp': 0, 'log': 0}
+        """
         self.counts = {"exp": 0, "log": 0}
 
     def _count(self, key, a, b):
@@ -131,11 +253,11 @@ class CountingManifold(Manifold):
         shp = np.broadcast_shapes(np.shape(a)[:np.ndim(a) - k], np.shape(b)[:np.ndim(b) - k])
         self.counts[key] += int(np.prod(shp))
 
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         self._count("exp", p, v)
         return self.base.exp(p, v)
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         self._count("log", p, q)
         return self.base.log(p, q)
 
@@ -143,22 +265,24 @@ class CountingManifold(Manifold):
     def dim(self):
         return self.base.dim
 
-    def inner(self, p, u, v):
+    def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return self.base.inner(p, u, v)
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         return self.base.check_point(p, atol)
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         return self.base.injectivity_radius(p)
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         return self.base.projection(x)
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         return self.base.random_point(rng, size)
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         return self.base.random_tangent(p, rng, scale)
 
     def __eq__(self, other):

@@ -20,10 +20,15 @@ the chunks, and only the per-chunk scores travel to the client.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._api import make_smoothing_spline
 from ..manifolds import Euclidean, as_manifold
+from ..manifolds._base import ManifoldLike
+from ..methods._curve import ManifoldCurve
 from ._core import (_SETTLE, _ZERO_FACTOR, OUTER_MAX, _Criterion, _default_grid, _search,
                     developed_data)
 
@@ -91,7 +96,7 @@ class DaskCurves:
                  for c, b in zip(self._curves, self.chunks)]
         return da.concatenate(parts, axis=1)
 
-    def compute_curves(self):
+    def compute_curves(self) -> list[ManifoldCurve]:
         """The in-memory curve objects, one per chunk (computed)."""
         dask, _ = _require_dask()
         return list(dask.compute(*self._curves))
@@ -181,13 +186,30 @@ def _choose_developed(dask, M, t, blocks, w, method, criterion, k, kwargs):
     return lam
 
 
-def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
+def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
+        lam: float | None = None, *, method: str = "blend", **kwargs: Any) -> DaskCurves:
     """Fit every curve of a dask array ``y`` of shape ``(n, B, *point_shape)``.
 
-    Parameters are those of :func:`manifit.make_smoothing_spline`; the work is
-    lazy and distributed over the chunks of the batch axis ``B``.  With
-    ``lam=None`` one ``lam`` is chosen for the whole batch, as in memory (this
-    step computes: one pass over the chunks per score evaluation).
+    The work is lazy and distributed over the chunks of the batch axis ``B``.
+    With ``lam=None`` one ``lam`` is chosen for the whole batch, as in memory
+    (this step computes: one pass over the chunks per score evaluation).
+
+    Parameters
+    ----------
+    M : Manifold
+        The manifold (see :func:`manifit.make_smoothing_spline`).
+    t : array_like, shape (n,)
+        Data times.
+    y : dask.array.Array, shape (n, B, *point_shape)
+        The data, chunked along ``B`` only (time and point axes in one chunk).
+    w : array_like, shape (n,), optional
+        Weights (default ones), shared by every curve.
+    lam : float, optional
+        Smoothing parameter; None chooses one for the whole batch.
+    method : str, optional
+        The fitting method, default ``"blend"``.
+    **kwargs
+        Further keywords of :func:`manifit.make_smoothing_spline`.
 
     Returns
     -------
@@ -196,7 +218,7 @@ def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
 
     Examples
     --------
-    >>> import numpy as np, dask.array as da, manifit
+    >>> import numpy as np, dask.array as da, manifit, manifit.dask
     >>> from manifit.manifolds import Sphere
     >>> y = Sphere(2).random_point(0, (5, 6))            # 5 times, 6 curves
     >>> curves = manifit.dask.fit(Sphere(2), np.arange(5.0), da.from_array(y, chunks=(5, 3, 3)),
@@ -221,19 +243,44 @@ def fit(M, t, y, w=None, lam=None, *, method="blend", **kwargs):
                       len(probe.tangent_vectors))
 
 
-def resample(M, t, y, s, w=None, lam=None, *, method="blend", nu=0, **kwargs):
+def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike | None = None,
+             lam: float | None = None, *, method: str = "blend", nu: int = 0,
+             **kwargs: Any) -> Any:
     """Fit the curves of ``y`` (dask, ``(n, B, *point_shape)``) and evaluate them at `s`.
 
-    Returns a dask array of shape ``s.shape + (B, *point_shape)``, chunked like
-    ``y`` along ``B``.
+    Parameters
+    ----------
+    M : Manifold
+        The manifold (see :func:`manifit.make_smoothing_spline`).
+    t : array_like, shape (n,)
+        Data times.
+    y : dask.array.Array, shape (n, B, *point_shape)
+        The data, chunked along ``B`` only.
+    s : array_like
+        Evaluation times.
+    w : array_like, shape (n,), optional
+        Weights (default ones).
+    lam : float, optional
+        Smoothing parameter; None chooses one for the whole batch.
+    method : str, optional
+        The fitting method, default ``"blend"``.
+    nu : {0, 1, 2}, optional
+        Derivative order of the evaluation.
+    **kwargs
+        Further keywords of :func:`manifit.make_smoothing_spline`.
+
+    Returns
+    -------
+    dask.array.Array, shape ``s.shape + (B, *point_shape)``
+        The curves at `s`, chunked like ``y`` along ``B``.
 
     Examples
     --------
-    >>> import numpy as np, dask.array as da, manifit
+    >>> import numpy as np, dask.array as da, manifit, manifit.dask
     >>> from manifit.manifolds import SO
     >>> y = SO(3).random_point(1, (4, 10))                # 4 times, 10 curves
     >>> out = manifit.dask.resample(SO(3), [0, 1, 2, 3], da.from_array(y, chunks=(4, 5, 3, 3)),
-    ...                             np.linspace(0, 3, 7), lam=0.0)
+    ...                             np.linspace(0, 3, 7), lam=0.0, method="unrolled")
     >>> out.shape, out.chunks[1]
     ((7, 10, 3, 3), (5, 5))
     """

@@ -35,10 +35,12 @@ import stat
 import struct
 import zipfile
 import zlib
+from typing import BinaryIO
 
 import numpy as np
 
 from ..methods._curve import ManifoldCurve
+from ..manifolds import Manifold
 from ._files import atomic_write
 from ._state import (_DTYPES, CurveFileError, _expected_shape, _rules, _shape_ok,  # noqa: F401
                      check_state)
@@ -125,7 +127,7 @@ def curve_bytes(curve):
     return buf.getvalue()
 
 
-def save(curve, path):
+def save(curve: ManifoldCurve, path: str | os.PathLike[str] | BinaryIO) -> None:
     """Write `curve` to a curve file (``.npz``).
 
     Parameters
@@ -142,6 +144,11 @@ def save(curve, path):
         temporary file is removed.  An existing regular file is replaced; a
         directory, device, FIFO or socket is refused.  A file object (such as
         ``sys.stdout.buffer``) receives the bytes.
+
+    Returns
+    -------
+    None
+        The curve is written to `path`.
 
     Raises
     ------
@@ -292,7 +299,8 @@ def _scalars(manifest, path):
     return state
 
 
-def load(path, manifold=None, *, max_bytes=None):
+def load(path: str | os.PathLike[str], manifold: Manifold | None = None, *,
+         max_bytes: int | None = None) -> ManifoldCurve:
     """Read a curve written by :func:`save`.
 
     Parameters
@@ -328,6 +336,25 @@ def load(path, manifold=None, *, max_bytes=None):
     the file's knots, batch shape and manifold imply, so a small file cannot
     inflate to a large allocation.  Nothing is unpickled and the curve class is
     looked up among manifit's own curve classes, so a file can never run code.
+
+    See Also
+    --------
+    save : write a curve file.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np, manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.arange(4.0)
+    >>> y = Sphere(2).projection(np.array([[1, 0, 0], [1, 1, 0], [0, 1, 0.5], [0, 1, 1.]]))
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=0.1)
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     path = os.path.join(d, "curve.npz")
+    ...     manifit.save(curve, path)
+    ...     back = manifit.load(path)
+    >>> back.manifold, bool(np.array_equal(back(t), curve(t)))
+    (Sphere(2), True)
     """
     name = os.fspath(path)
     cap = MAX_BYTES if max_bytes is None else int(max_bytes)

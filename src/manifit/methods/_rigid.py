@@ -19,7 +19,10 @@ The body frame is the one of :class:`scipy.spatial.transform.RotationSpline`
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["angular_velocity", "angular_acceleration", "rotation", "translation"]
 
@@ -99,7 +102,8 @@ def _rate(curve, s, nu, frame, extrapolate, what):
     return x if frame == "body" else _to_space(kind, p, x)
 
 
-def angular_velocity(curve, s, frame="body", extrapolate=None):
+def angular_velocity(curve: Any, s: ArrayLike, frame: str = "body",
+                     extrapolate: bool | None = None) -> NDArray[np.float64]:
     r"""Angular velocity of a curve of rotations or rigid motions, in rad/s.
 
     Parameters
@@ -151,7 +155,8 @@ def angular_velocity(curve, s, frame="body", extrapolate=None):
     return _rate(curve, s, 1, frame, extrapolate, "an angular velocity")
 
 
-def angular_acceleration(curve, s, frame="body", extrapolate=None):
+def angular_acceleration(curve: Any, s: ArrayLike, frame: str = "body",
+                         extrapolate: bool | None = None) -> NDArray[np.float64]:
     r"""Angular acceleration of a curve of rotations or rigid motions, in rad/s^2.
 
     Parameters
@@ -208,7 +213,7 @@ def angular_acceleration(curve, s, frame="body", extrapolate=None):
     return _rate(curve, s, 2, frame, extrapolate, "an angular acceleration")
 
 
-def rotation(curve, s, extrapolate=None):
+def rotation(curve: Any, s: ArrayLike, extrapolate: bool | None = None) -> Any:
     """The rotations of a curve as a :class:`scipy.spatial.transform.Rotation`.
 
     Parameters
@@ -245,7 +250,8 @@ def rotation(curve, s, extrapolate=None):
     return Rotation.from_matrix(p[..., :3, :3])
 
 
-def translation(curve, s, nu=0, extrapolate=None):
+def translation(curve: Any, s: ArrayLike, nu: int = 0,
+                extrapolate: bool | None = None) -> NDArray[np.float64]:
     """The translation of a curve on ``SE3()``, or its derivatives.
 
     Parameters
@@ -293,20 +299,126 @@ class RigidMotionMixin:
     a base of :class:`~manifit.ManifoldCurve` (the methods raise ``TypeError`` on
     other manifolds)."""
 
-    def angular_velocity(self, s, frame="body", extrapolate=None):
+    def angular_velocity(self, s: ArrayLike, frame: str = "body",
+                         extrapolate: bool | None = None) -> NDArray[np.float64]:
         """Angular velocity in rad/s on SO(3), Quaternions() or SE3(); see
-        :func:`manifit.angular_velocity`."""
+        :func:`manifit.angular_velocity`.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times.
+        frame : {"body", "space"}, optional
+            Coordinates of the result.
+        extrapolate : bool, optional
+            Evaluate outside the data times (see ``ManifoldCurve.__call__``).
+
+        Returns
+        -------
+        ndarray, shape ``s.shape + batch_shape + (3,)``
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import SO
+        >>> from scipy.spatial.transform import Rotation
+        >>> t = np.arange(4.0)
+        >>> y = Rotation.from_rotvec(np.outer(t, [0.0, 0.0, 0.5])).as_matrix()   # 0.5 rad/s about z
+        >>> curve = manifit.make_interp_spline(SO(3), t, y)
+        >>> curve.angular_velocity([0.5, 1.5]).round(6)
+        array([[0. , 0. , 0.5],
+               [0. , 0. , 0.5]])
+        """
         return angular_velocity(self, s, frame, extrapolate)
 
-    def angular_acceleration(self, s, frame="body", extrapolate=None):
+    def angular_acceleration(self, s: ArrayLike, frame: str = "body",
+                             extrapolate: bool | None = None) -> NDArray[np.float64]:
         """Angular acceleration in rad/s^2 on SO(3), Quaternions() or SE3(); see
-        :func:`manifit.angular_acceleration`."""
+        :func:`manifit.angular_acceleration`.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times.
+        frame : {"body", "space"}, optional
+            Coordinates of the result.
+        extrapolate : bool, optional
+            Evaluate outside the data times (see ``ManifoldCurve.__call__``).
+
+        Returns
+        -------
+        ndarray, shape ``s.shape + batch_shape + (3,)``
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import SO
+        >>> from scipy.spatial.transform import Rotation
+        >>> t = np.arange(4.0)
+        >>> y = Rotation.from_rotvec(np.outer(t, [0.0, 0.0, 0.5])).as_matrix()   # 0.5 rad/s about z
+        >>> curve = manifit.make_interp_spline(SO(3), t, y)
+        >>> bool(np.allclose(curve.angular_acceleration([0.5, 1.5]), 0.0, atol=1e-9))
+        True
+        """
         return angular_acceleration(self, s, frame, extrapolate)
 
-    def rotation(self, s, extrapolate=None):
-        """A scipy ``Rotation`` on SO(3), Quaternions() or SE3(); see :func:`manifit.rotation`."""
+    def rotation(self, s: ArrayLike, extrapolate: bool | None = None) -> Any:
+        """A scipy ``Rotation`` on SO(3), Quaternions() or SE3(); see :func:`manifit.rotation`.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times.
+        extrapolate : bool, optional
+            Evaluate outside the data times (see ``ManifoldCurve.__call__``).
+
+        Returns
+        -------
+        scipy.spatial.transform.Rotation
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import SO
+        >>> from scipy.spatial.transform import Rotation
+        >>> t = np.arange(4.0)
+        >>> y = Rotation.from_rotvec(np.outer(t, [0.0, 0.0, 0.5])).as_matrix()   # 0.5 rad/s about z
+        >>> curve = manifit.make_interp_spline(SO(3), t, y)
+        >>> curve.rotation([1.0]).as_rotvec().round(6)
+        array([[0. , 0. , 0.5]])
+        """
         return rotation(self, s, extrapolate)
 
-    def translation(self, s, nu=0, extrapolate=None):
-        """Translations (or their derivatives) on SE3(); see :func:`manifit.translation`."""
+    def translation(self, s: ArrayLike, nu: int = 0,
+                    extrapolate: bool | None = None) -> NDArray[np.float64]:
+        """Translations (or their derivatives) on SE3(); see :func:`manifit.translation`.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times.
+        nu : {0, 1, 2}, optional
+            Derivative order.
+        extrapolate : bool, optional
+            Evaluate outside the data times (see ``ManifoldCurve.__call__``).
+
+        Returns
+        -------
+        ndarray, shape ``s.shape + batch_shape + (3,)``
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import SE3
+        >>> t = np.arange(4.0)
+        >>> y = SE3.from_rotation_translation(np.broadcast_to(np.eye(3), (4, 3, 3)),
+        ...                                   np.outer(t, [1.0, 0.0, 0.0]))
+        >>> curve = manifit.make_interp_spline(SE3(), t, y)
+        >>> curve.translation([1.5], nu=1).round(6)
+        array([[1., 0., 0.]])
+        """
         return translation(self, s, nu, extrapolate)

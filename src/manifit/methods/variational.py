@@ -31,12 +31,15 @@ from __future__ import annotations
 
 import time
 import warnings
+from typing import Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_data, check_lam, check_times, check_weights, coerce_data
 from .._warnings import ManifitWarning
 from ..manifolds import as_manifold
+from ..manifolds._base import Manifold, ManifoldLike
 from ._curve import ManifoldCurve, _readonly
 from ._variational_lm import Problem
 from ._variational_solver import levenberg_marquardt
@@ -62,7 +65,27 @@ GTOL = 1e-8
 
 class VariationalConvergenceWarning(ManifitWarning):
     """The Levenberg–Marquardt iteration of ``method="variational"`` stopped before the
-    relative gradient reached ``GTOL = 1e-8`` for some curve of the batch."""
+    relative gradient reached ``GTOL = 1e-8`` for some curve of the batch.
+
+    Examples
+    --------
+    One iteration is not enough; the curve is returned with a warning, which
+    a filter can turn into an error:
+
+    >>> import warnings
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> y = Sphere(2).exp(np.array([0., 0., 1.]), np.stack([t, np.sin(3 * t), 0 * t], -1))
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("error", manifit.VariationalConvergenceWarning)
+    ...     try:
+    ...         manifit.fit_variational(Sphere(2), t, y, lam=1e-3, max_iter=1)
+    ...     except manifit.VariationalConvergenceWarning:
+    ...         print("not converged")
+    not converged
+    """
 
 
 def _ex(a, nd):
@@ -96,7 +119,7 @@ class VariationalSpline(CompositeBezierCurve):
         ``gradient <= 1e-8``.
     """
 
-    method = "variational"
+    method = "variational"  # type: ignore[assignment]  # base declares None
 
     def __init__(self, manifold, t, lam, batch_shape, ctrl, knots, velocities, info):
         ManifoldCurve.__init__(self, manifold, t, lam, batch_shape)
@@ -154,7 +177,10 @@ def _velocities(M, t, p, r):
     return _ex(a, p.ndim - 1) * M.log(p, r)
 
 
-def fit_variational(M, t, y, w=None, lam=None, *, max_iter=100, start=None, _validated=False):
+def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+                    lam: float | None = None, *, max_iter: int = 100,
+                    start: str | tuple[ArrayLike, ...] | None = None,
+                    _validated: bool = False) -> VariationalSpline:
     r"""Fit the C^1 composite cubic Bézier curve that minimises the objective (1).
 
     Parameters
@@ -246,6 +272,9 @@ def fit_variational(M, t, y, w=None, lam=None, *, max_iter=100, start=None, _val
         y = check_data(M, coerce_data(M, y), len(t))
         w = check_weights(w, len(t))
         lam = check_lam(lam)
+    # Checked above or by the caller (``_validated``): a manifold and float arrays.
+    M, t, y, w = cast(Manifold, M), cast(Any, t), cast(Any, y), cast(Any, w)
+    lam = cast(float, lam)
     nd = M.point_ndim
     batch = y.shape[1:y.ndim - nd]
     ps = y.shape[y.ndim - nd:]
@@ -305,7 +334,8 @@ FITTERS = {"variational": _fit}
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(6)
 
 
-def objective_value(curve, t, y, w=None, lam=None):
+def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+                    lam: float | None = None) -> NDArray[np.float64]:
     r"""The objective (1) of any fitted curve, its integral by Gauss quadrature.
 
     .. math::
@@ -318,7 +348,25 @@ def objective_value(curve, t, y, w=None, lam=None):
     1e-8).  Unlike :func:`manifit.objective`, whose grid straddles the knots, the
     rule sees each segment's smooth formula only, so the error is that of the
     acceleration.  At ``lam = 0`` the roughness integral alone is returned (the
-    quantity the interpolants minimise).  Returns shape ``curve.batch_shape``.
+    quantity the interpolants minimise).
+
+    Parameters
+    ----------
+    curve : ManifoldCurve
+        A fitted curve.
+    t : array_like, shape (n+1,)
+        Data times.
+    y : array_like, shape (n+1, *batch, *point_shape)
+        Data points.
+    w : array_like, shape (n+1,), optional
+        Weights (default ones).
+    lam : float, optional
+        Weight of the roughness term; defaults to ``curve.lam``.
+
+    Returns
+    -------
+    ndarray, shape ``curve.batch_shape``
+        The objective value.
 
     Examples
     --------
