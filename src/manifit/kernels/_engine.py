@@ -6,12 +6,13 @@ for bit."""
 
 from __future__ import annotations
 
-import numpy as np
+from typing import Any
+
 from numba import njit
 
 __all__ = []
 
-_OPT = dict(cache=True, nogil=True, error_model="numpy")
+_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 
 
 @njit(**_OPT)
