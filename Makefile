@@ -39,7 +39,7 @@ docs: $(VENV)/.docs
 	cd docs && MPLBACKEND=agg ../$(BIN)/python -m sphinx -W --keep-going -b html . _build/html
 
 # The built site in headless Chromium (skipped without chromium).
-test-docs: $(VENV)/.docs
+test-docs: $(VENV)/.docs $(VENV)/.test
 	$(BIN)/python -m pytest tests/test_docs.py -m docs
 
 clean:
