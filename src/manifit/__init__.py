@@ -69,7 +69,7 @@ def _save_method(self: ManifoldCurve, path: str | _os.PathLike[str] | _typing.Bi
 
 
 # Attached here (not in the class body) so that the core never imports the
-# applications; setattr keeps the type checker's view of the class unchanged.
+# applications; ManifoldCurve declares `save` for type checkers (under TYPE_CHECKING).
 setattr(ManifoldCurve, "save", _save_method)
 
 

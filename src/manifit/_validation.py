@@ -8,8 +8,13 @@ offending value or index.  Bad values raise ``ValueError``, wrong types
 from __future__ import annotations
 
 import numbers
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+if TYPE_CHECKING:
+    from .manifolds import Manifold
 
 __all__ = []
 
@@ -40,7 +45,7 @@ def _fmt_index(idx):
     return "[" + ", ".join(map(str, idx)) + "]"
 
 
-def check_times(t, name="t", min_size=2):
+def check_times(t: ArrayLike, name: str = "t", min_size: int = 2) -> NDArray[np.float64]:
     """1-D, finite, strictly increasing times with at least `min_size` entries."""
     t = _as_float_array(t, name)
     if t.ndim != 1:
@@ -59,7 +64,7 @@ def check_times(t, name="t", min_size=2):
     return t
 
 
-def check_data(M, y, n, name="y"):
+def check_data(M: Manifold, y: ArrayLike, n: int, name: str = "y") -> NDArray[np.float64]:
     """Data of shape ``(n, *batch, *M.point_shape)``, finite and on the manifold."""
     y = _as_float_array(y, name)
     ps = tuple(M.point_shape)
@@ -83,7 +88,7 @@ def check_data(M, y, n, name="y"):
     return y
 
 
-def check_weights(w, n, name="w"):
+def check_weights(w: ArrayLike | None, n: int, name: str = "w") -> NDArray[np.float64]:
     """Positive finite weights of shape (n,); ``None`` means all ones."""
     if w is None:
         return np.ones(n)
@@ -97,11 +102,12 @@ def check_weights(w, n, name="w"):
     return w
 
 
-def check_lam(lam, name="lam"):
+def check_lam(lam: Any, name: str = "lam") -> float:
     """Smoothing parameter: a real scalar >= 0 (``np.inf`` allowed)."""
     if lam is None:
         raise ValueError(f"`{name}` must be given (a float >= 0; 0 interpolates).")
-    if isinstance(lam, (bool, np.bool_)) or not isinstance(lam, (numbers.Real, np.ndarray)):
+    real = isinstance(lam, (numbers.Real, np.ndarray))   # (a flag: keeps `lam` un-narrowed)
+    if isinstance(lam, (bool, np.bool_)) or not real:
         raise TypeError(f"`{name}` must be a real number; got {type(lam).__name__}.")
     if np.ndim(lam) != 0:
         raise TypeError(f"`{name}` must be a scalar; got an array of shape {np.shape(lam)}.")

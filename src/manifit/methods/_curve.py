@@ -10,7 +10,11 @@ by segment through fancy indexing): there is no Python loop per time.
 
 from __future__ import annotations
 
+import os
+from typing import TYPE_CHECKING, Any, BinaryIO
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._validation import _as_float_array, _eval_times_to_seconds, _time_origin
 from ._rigid import RigidMotionMixin
@@ -44,6 +48,23 @@ def _readonly(a):
 class ManifoldCurve(RigidMotionMixin):
     """Base class of the fitted curves: a callable ``curve(s, nu=0, extrapolate=None)``.
 
+    Curves are built by the fitting functions (:func:`manifit.make_smoothing_spline`,
+    :func:`manifit.make_interp_spline`, :func:`manifit.fit_unrolled`, ...), not by
+    hand; the subclass depends on the method.  The base class holds the knots and
+    evaluates: it locates each time in its segment, extrapolates, shapes the output
+    and computes derivatives.
+
+    Parameters
+    ----------
+    manifold : Manifold
+        The manifold the curve lies on.
+    t : array_like, shape (n+1,)
+        The knots (the data times, strictly increasing); stored read-only.
+    lam : float
+        The smoothing parameter the curve was fitted with.
+    batch_shape : tuple of int
+        Shape of the batch of curves fitted at once.
+
     Attributes
     ----------
     manifold : Manifold
@@ -56,11 +77,40 @@ class ManifoldCurve(RigidMotionMixin):
         The fitting method.
     batch_shape : tuple
         Shape of the batch of curves fitted at once (``y.shape[1:-point_ndim]``).
+
+    See Also
+    --------
+    manifit.make_smoothing_spline : Fit a curve.
+    manifit.save, manifit.load : Curve files.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> y = np.stack([np.cos(t), np.sin(t), np.zeros(5)], axis=-1)
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3)
+    >>> isinstance(curve, manifit.ManifoldCurve), curve.method, curve.domain
+    (True, 'blend', (0.0, 1.0))
+    >>> curve([0.25, 0.5]).shape
+    (2, 3)
     """
 
-    method = None
+    #: The fitting method (the name given to ``method=``); set by each subclass.
+    method: str | None = None
 
-    def __init__(self, manifold, t, lam, batch_shape):
+    if TYPE_CHECKING:
+        # Attached at import by :mod:`manifit` (the core never imports the
+        # applications, where curve files live); declared here for type checkers.
+        def save(self, path: str | os.PathLike[str] | BinaryIO) -> None:
+            """Write the curve to a curve file (see :func:`manifit.save`)."""
+
+        def _control_points(self, i: int) -> NDArray[np.float64]:
+            """Control points of segment `i` (each subclass defines it)."""
+
+    def __init__(self, manifold: Any, t: ArrayLike, lam: float,
+                 batch_shape: tuple[int, ...]) -> None:
         self._manifold = manifold
         self._t = _readonly(t)
         self._h = np.diff(self._t)
@@ -90,12 +140,30 @@ class ManifoldCurve(RigidMotionMixin):
         return _time_origin(self)
 
     @property
-    def domain(self):
-        """``(t[0], t[-1])``."""
+    def domain(self) -> tuple[float, float]:
+        """The interval ``(t[0], t[-1])`` of the knots, as two floats.
+
+        Returns
+        -------
+        tuple of float
+            ``(t[0], t[-1])``; evaluation outside raises unless ``extrapolate``
+            is given.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import Euclidean
+        >>> t = np.array([1.0, 2.0, 4.0])
+        >>> curve = manifit.make_interp_spline(Euclidean(1), t, np.array([[0.0], [1.0], [0.0]]))
+        >>> curve.domain
+        (1.0, 4.0)
+        """
         return float(self._t[0]), float(self._t[-1])
 
     @property
-    def n_segments(self):
+    def n_segments(self) -> int:
+        """The number of segments, ``len(t) - 1``."""
         return len(self._t) - 1
 
     def __repr__(self):
@@ -128,7 +196,8 @@ class ManifoldCurve(RigidMotionMixin):
         tau = (flat - t[k]) / self._h[k]
         return s.shape, k, tau
 
-    def __call__(self, s, nu=0, extrapolate=None):
+    def __call__(self, s: ArrayLike, nu: int = 0,
+                 extrapolate: bool | str | None = None) -> NDArray[np.float64]:
         """Evaluate the curve, its velocity or its acceleration.
 
         Parameters
@@ -150,6 +219,15 @@ class ManifoldCurve(RigidMotionMixin):
         Returns
         -------
         ndarray, shape ``s.shape + batch_shape + manifold.point_shape``
+            Points (``nu = 0``) or tangent vectors at them (``nu = 1, 2``).
+
+        Raises
+        ------
+        ValueError
+            If `nu` is not 0, 1 or 2, or `s` is not finite or (without
+            `extrapolate`) lies outside :attr:`domain`.
+        TypeError
+            If `extrapolate` is not a bool, None or ``"geodesic"``.
 
         Notes
         -----
@@ -167,6 +245,22 @@ class ManifoldCurve(RigidMotionMixin):
         Christoffel symbols vanish at the origin of normal coordinates).  With
         ``delta`` = 1e-3 and 5e-3 of the segment length the relative error is
         about 1e-11 and 1e-8.  At a knot, the right-hand segment is used.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import Sphere
+        >>> t = np.linspace(0.0, 1.0, 5)
+        >>> y = np.stack([np.cos(t), np.sin(t)], axis=-1)      # on the unit circle
+        >>> curve = manifit.make_interp_spline(Sphere(1), t, y)
+        >>> np.allclose(curve(t), y)
+        True
+        >>> p, v = curve(0.5), curve(0.5, nu=1)                # a tangent vector at p
+        >>> abs(float(p @ v)) < 1e-8
+        True
+        >>> curve([[1.5]], extrapolate="geodesic").shape       # s.shape + point_shape
+        (1, 1, 2)
         """
         if isinstance(nu, (bool, np.bool_)) or nu not in (0, 1, 2):
             raise ValueError(f"`nu` must be 0, 1 or 2; got nu = {nu!r}.")
@@ -325,9 +419,41 @@ class ManifoldCurve(RigidMotionMixin):
         data point, such as the mid point of the ``"tangent"`` method)."""
         return self._tv_ref
 
-    def control_points(self, i):
-        """Control points of segment `i` as points of the manifold, shape
-        ``(4, *batch_shape, *point_shape)``."""
+    def control_points(self, i: int) -> NDArray[np.float64]:
+        """Control points of segment `i` as points of the manifold.
+
+        Parameters
+        ----------
+        i : int
+            Segment index, in ``[-n_segments, n_segments)`` (negative from the end).
+
+        Returns
+        -------
+        ndarray, shape ``(4, *batch_shape, *point_shape)``
+            The four control points of the segment (for the blended spline, the
+            control points of its two Bézier halves as the paper defines them).
+
+        Raises
+        ------
+        TypeError
+            If `i` is not an integer.
+        ValueError
+            If `i` is out of range.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import manifit
+        >>> from manifit.manifolds import Euclidean
+        >>> t = np.linspace(0.0, 1.0, 4)
+        >>> y = np.array([[0.0], [1.0], [0.0], [1.0]])
+        >>> curve = manifit.make_interp_spline(Euclidean(1), t, y, method="bezier")
+        >>> b = curve.control_points(0)
+        >>> b.shape
+        (4, 1)
+        >>> np.allclose(b[[0, 3]], y[:2])                       # the end points are data
+        True
+        """
         i = self._check_segment(i)
         return self._control_points(i)
 

@@ -240,7 +240,7 @@ class CircleSpline(ManifoldCurve):
         The chosen lift (radians): the data angles plus multiples of 2 pi.
     """
 
-    method = "unwrap"  # type: ignore[assignment]  # base declares None
+    method = "unwrap"
 
     def __init__(self, manifold, t, lam, angles, x):
         super().__init__(manifold, t, lam, angles.shape[1:])

@@ -339,7 +339,7 @@ class GeodesicCurve(ManifoldCurve):
         The least-squares objective at the solution.
     """
 
-    method = "geodesic"  # type: ignore[assignment]  # base declares None
+    method = "geodesic"
 
     def __init__(self, manifold, t, p, v, t_ref, cost):
         k = manifold.point_ndim

@@ -46,7 +46,7 @@ class TangentSpaceSpline(ManifoldCurve):
     1 exp and 0 log per time.
     """
 
-    method = "tangent"  # type: ignore[assignment]  # base declares None
+    method = "tangent"
 
     def __init__(self, manifold, t, lam, ref, x):
         super().__init__(manifold, t, lam, ref.shape[:ref.ndim - manifold.point_ndim])

@@ -119,7 +119,7 @@ class VariationalSpline(CompositeBezierCurve):
         ``gradient <= 1e-8``.
     """
 
-    method = "variational"  # type: ignore[assignment]  # base declares None
+    method = "variational"
 
     def __init__(self, manifold, t, lam, batch_shape, ctrl, knots, velocities, info):
         ManifoldCurve.__init__(self, manifold, t, lam, batch_shape)

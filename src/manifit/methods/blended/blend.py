@@ -57,7 +57,7 @@ class BlendedCubicSpline(ManifoldCurve):
     ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6(n-1) + 8`` in all).
     """
 
-    method = "blend"  # type: ignore[assignment]  # base declares None
+    method = "blend"
 
     def __init__(self, manifold, t, lam, y, rows, tv, valid):
         super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
