@@ -54,6 +54,40 @@ class BezierLikeCurve(ManifoldCurve):
     smoothing spline in R^m (Remark 6.17).  With non-uniform times the junction
     points are ``(h_k b~^- + h_{k-1} b~^+)/(h_{k-1} + h_k)`` so that the
     tangent-space lines keep one velocity across each knot.
+
+    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
+    :func:`manifit.make_interp_spline`), not by hand; the arguments are
+    the validated data and the quantities computed from them.
+
+    Parameters
+    ----------
+    manifold : Manifold
+        The manifold of the data.
+    t : ndarray, shape (n+1,)
+        The knots (data times).
+    lam : float
+        The smoothing parameter of the fit.
+    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+        The data points ``d_i``.
+    tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)
+        The control vectors ``b~_i^-, b~_i^+`` at each ``d_i``.
+    method : {"bl1", "bl2"}
+        The type of Bézier-like curve (see above).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="bl2")
+    >>> type(curve).__name__, curve.method
+    ('BezierLikeCurve', 'bl2')
+    >>> v = curve(0.3, nu=1)                            # velocity, tangent at curve(0.3)
+    >>> abs(float(curve(0.3) @ v)) < 1e-8
+    True
     """
 
     def __init__(self, manifold, t, lam, y, tv, method):

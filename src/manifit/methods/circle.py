@@ -234,10 +234,41 @@ class CircleSpline(ManifoldCurve):
     (Section 7.1, "Opt"): the Euclidean smoothing spline of the optimal lift of
     the data angles to the real line, mapped back by ``(cos, sin)``.
 
+    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
+    :func:`manifit.make_interp_spline`), not by hand; the arguments are
+    the validated data and the quantities computed from them.
+
+    Parameters
+    ----------
+    manifold : Manifold
+        The manifold of the data.
+    t : ndarray, shape (n+1,)
+        The knots (data times).
+    lam : float
+        The smoothing parameter of the fit.
+    angles : ndarray, shape (n+1, *batch_shape)
+        The optimal lift of the data angles (radians).
+    x : ndarray, shape (2n+2, *batch_shape)
+        The knot values and slopes of the Euclidean smoothing spline of `angles`.
+
     Attributes
     ----------
     angles : ndarray, shape (n+1, *batch_shape)
         The chosen lift (radians): the data angles plus multiples of 2 pi.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> theta = np.array([0.0, 1.0, 2.5, 4.0, 5.5, 7.0])    # one turn and a bit
+    >>> y = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+    >>> curve = manifit.make_smoothing_spline(Sphere(1), t, y, lam=1e-3, method="unwrap")
+    >>> type(curve).__name__, bool(np.allclose(curve.angles, theta))
+    ('CircleSpline', True)
+    >>> curve(0.5).shape
+    (2,)
     """
 
     method = "unwrap"

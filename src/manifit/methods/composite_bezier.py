@@ -56,6 +56,41 @@ class CompositeBezierCurve(ManifoldCurve):
     Control points are precomputed at fit time, so an evaluation costs the 6 exp
     and 6 log of De Casteljau (Table 2 counts 10 exp and 6 log from the minimal
     representation of ``2(n+1)`` tangent vectors).
+
+    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
+    :func:`manifit.make_interp_spline`), not by hand; the arguments are
+    the validated data and the quantities computed from them.
+
+    Parameters
+    ----------
+    manifold : Manifold
+        The manifold of the data.
+    t : ndarray, shape (n+1,)
+        The knots (data times).
+    lam : float
+        The smoothing parameter of the fit.
+    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+        The data points ``d_i``.
+    tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)
+        The control vectors ``b~_i^-, b~_i^+`` at each ``d_i`` (rows ``2i`` and
+        ``2i+1`` of the weight matrix applied to ``log_{d_i}(d_j)``).
+    method : {"bezier", "bezier-midpoint"}
+        How the junction points ``p_i`` are placed (see above).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="bezier")
+    >>> type(curve).__name__, curve.method
+    ('CompositeBezierCurve', 'bezier')
+    >>> b = curve.control_points(0)                     # (p_0, b_0^+, b_1^-, p_1)
+    >>> bool(np.allclose(b[0], curve(0.0)) and np.allclose(b[3], curve(t[1])))
+    True
     """
 
     def __init__(self, manifold, t, lam, y, tv, method):

@@ -327,6 +327,25 @@ class GeodesicCurve(ManifoldCurve):
     (``curve(s, nu=0, extrapolate=None)`` as every manifit curve; the acceleration
     ``nu=2`` is exactly zero).
 
+    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
+    :func:`manifit.make_interp_spline`, :func:`manifit.geodesic_regression`), not by hand; the arguments are
+    the validated data and the quantities computed from them.
+
+    Parameters
+    ----------
+    manifold : Manifold
+        The manifold of the data.
+    t : ndarray, shape (n+1,)
+        The knots (data times).
+    p : ndarray, shape (*batch_shape, *point_shape)
+        The base point ``gamma(t_ref)``.
+    v : ndarray, shape (*batch_shape, *point_shape)
+        The velocity, a tangent vector at `p`.
+    t_ref : float
+        The reference time.
+    cost : ndarray, shape batch_shape
+        The least-squares objective at the solution.
+
     Attributes
     ----------
     base_point : ndarray, shape ``(*batch_shape, *point_shape)``
@@ -337,6 +356,20 @@ class GeodesicCurve(ManifoldCurve):
         The reference time (the weighted mean of the data times).
     cost : ndarray, shape ``batch_shape``
         The least-squares objective at the solution.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> curve = manifit.geodesic_regression(Sphere(2), t, y)
+    >>> type(curve).__name__, curve.lam, curve.t_ref
+    ('GeodesicCurve', inf, 0.5)
+    >>> bool(np.allclose(curve(0.2, nu=2), 0.0))         # a geodesic: no acceleration
+    True
     """
 
     method = "geodesic"

@@ -44,6 +44,38 @@ class TangentSpaceSpline(ManifoldCurve):
     ``d_mid = d_{n/2}`` for even n and the geodesic midpoint of ``d_{(n-1)/2}``
     and ``d_{(n+1)/2}`` for odd n (by index, also for non-uniform times).
     1 exp and 0 log per time.
+
+    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
+    :func:`manifit.make_interp_spline`), not by hand; the arguments are
+    the validated data and the quantities computed from them.
+
+    Parameters
+    ----------
+    manifold : Manifold
+        The manifold of the data.
+    t : ndarray, shape (n+1,)
+        The knots (data times).
+    lam : float
+        The smoothing parameter of the fit.
+    ref : ndarray, shape (*batch_shape, *point_shape)
+        The reference point ``d_mid``.
+    x : ndarray, shape (2n+2, *batch_shape, *point_shape)
+        The knot values and slopes of the Euclidean smoothing spline of
+        ``log_{d_mid}(d_j)``, tangent vectors at ``d_mid``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="tangent")
+    >>> type(curve).__name__, curve.reference_index[:3]
+    ('TangentSpaceSpline', array([-1, -1, -1]))
+    >>> curve(np.array([0.0, 0.5, 1.0])).shape
+    (3, 3)
     """
 
     method = "tangent"

@@ -101,6 +101,28 @@ class VariationalSpline(CompositeBezierCurve):
     and is evaluated by De Casteljau (6 exp and 6 log per time), as
     :class:`~manifit.methods.composite_bezier.CompositeBezierCurve`.
 
+    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
+    :func:`manifit.make_interp_spline`, :func:`manifit.fit_variational`), not by hand; the arguments are
+    the validated data and the quantities computed from them.
+
+    Parameters
+    ----------
+    manifold : Manifold
+        The manifold of the data.
+    t : ndarray, shape (n+1,)
+        The knots (data times).
+    lam : float
+        The smoothing parameter of the fit.
+    batch_shape : tuple of int
+        Shape of the batch of curves.
+    ctrl : ndarray, shape (n, 4, *batch_shape, *point_shape)
+        The control points of the segments.
+    knots, velocities : ndarray, shape (n+1, *batch_shape, *point_shape)
+        The knot points ``p_i`` and velocities ``v_i``.
+    info : dict
+        The solver's report: arrays ``"objective"``, ``"gradient"``,
+        ``"iterations"`` and ``"converged"`` of shape `batch_shape`.
+
     Attributes
     ----------
     knots : ndarray, shape (n+1, *batch_shape, *point_shape)
@@ -117,6 +139,20 @@ class VariationalSpline(CompositeBezierCurve):
         Accepted Levenberg–Marquardt (and Newton) steps.
     converged : ndarray of bool, shape batch_shape
         ``gradient <= 1e-8``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="variational")
+    >>> type(curve).__name__, bool(curve.converged)
+    ('VariationalSpline', True)
+    >>> bool(np.allclose(curve(curve.t), curve.knots))
+    True
     """
 
     method = "variational"

@@ -55,6 +55,45 @@ class BlendedCubicSpline(ManifoldCurve):
     The representation (Proposition 5.9) keeps, for every data point ``d_i``, its
     own control vectors: rows ``2i-2 .. 2i+3`` of the weight matrix applied to
     ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6(n-1) + 8`` in all).
+
+    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
+    :func:`manifit.make_interp_spline`), not by hand; the arguments are
+    the validated data and the quantities computed from them.
+
+    Parameters
+    ----------
+    manifold : Manifold
+        The manifold of the data.
+    t : ndarray, shape (n+1,)
+        The knots (data times).
+    lam : float
+        The smoothing parameter of the fit.
+    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+        The data points ``d_i``, the reference points of the tangent spaces.
+    rows : ndarray of int, shape (n+1, 6)
+        The rows ``2i-2 .. 2i+3`` of the weight matrix kept at each ``d_i``
+        (``-1`` outside ``0 .. 2n+1``), from ``blend_rows(n)``.
+    tv : ndarray, shape (n+1, 6, *batch_shape, *point_shape)
+        Those rows applied to ``log_{d_i}(d_j)``: the control vectors at ``d_i``.
+    valid : ndarray of bool, shape (n+1, 6)
+        Which of the six rows exist.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3)
+    >>> type(curve).__name__, curve.method
+    ('BlendedCubicSpline', 'blend')
+    >>> s = np.linspace(0.0, 1.0, 11)
+    >>> bool(np.allclose(np.linalg.norm(curve(s), axis=-1), 1.0))   # stays on S^2
+    True
+    >>> curve.tangent_vectors.shape                     # 6(n-1) + 8 vectors
+    (32, 3)
     """
 
     method = "blend"

@@ -171,6 +171,45 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
     the curve) instead of the data, and :attr:`reference_index` ``i`` means the
     tangent space at ``q_i``.  Stored: ``6(n-1) + 8`` tangent vectors and the
     ``n + 1`` reference points.
+
+    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
+    :func:`manifit.make_interp_spline`, :func:`manifit.fit_unrolled`), not by hand; the arguments are
+    the validated data and the quantities computed from them.
+
+    Parameters
+    ----------
+    manifold : Manifold
+        The manifold of the data.
+    t : ndarray, shape (n+1,)
+        The knots (data times).
+    lam : float
+        The smoothing parameter of the fit.
+    q : ndarray, shape (n+1, *batch_shape, *point_shape)
+        The reference points ``q_i`` (points on the curve after the sweeps).
+    rows, tv, valid : ndarray
+        As for :class:`BlendedCubicSpline`, with the tangent spaces at ``q_i``.
+    steps : array_like of float
+        The largest move of a reference point in each pass
+        (:attr:`reference_steps`).
+    continued : array_like of bool, shape (n,)
+        Which chain edges were continued past the cut locus
+        (:attr:`continued_edges`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import manifit
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="unrolled")
+    >>> type(curve).__name__, curve.reference_points.shape
+    ('UnrolledBlendedSpline', (6, 3))
+    >>> bool(curve.reference_steps[-1] < 1e-6)          # the sweeps have converged
+    True
+    >>> bool(np.allclose(curve(curve.t), curve.reference_points))
+    True
     """
 
     method = "unrolled"
