@@ -15,7 +15,28 @@ _P, _T = "point", "tangent"
 
 class CurveFileError(ValueError):
     """A curve file that :func:`load` refuses: damaged, crafted, too large or
-    inconsistent.  The message names the file and what is wrong."""
+    inconsistent.  The message names the file and what is wrong.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, naming the file (raised by :func:`manifit.load`; a
+        ``ValueError``, so ``except ValueError`` also catches it).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import manifit
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     path = os.path.join(d, "curve.npz")
+    ...     with open(path, "wb") as f:
+    ...         _ = f.write(b"not a curve file")
+    ...     try:
+    ...         manifit.load(path)
+    ...     except manifit.CurveFileError as exc:
+    ...         print(type(exc).__name__, isinstance(exc, ValueError))
+    CurveFileError True
+    """
 
 
 _DTYPES = {"f": np.dtype("<f8"), "i": np.dtype("<i8"), "b": np.dtype("|b1")}

@@ -63,12 +63,47 @@ def _as_dask(M, y, n):
 class DaskCurves:
     """A batch of fitted curves, one in-memory curve object per chunk of the batch axis.
 
+    Built by :func:`fit`, not by hand: the arguments are the fit's validated
+    inputs and the delayed results of its chunks.
+
+    Parameters
+    ----------
+    M : Manifold
+        The manifold of the data.
+    t : ndarray, shape (n,)
+        The knots (data times).
+    lam : float
+        The smoothing parameter (one for the whole batch).
+    method : str
+        The fitting method.
+    delayed_curves : list of dask.delayed.Delayed
+        One delayed curve object per chunk.
+    chunks : sequence of int
+        Number of curves per chunk (the chunks of the batch axis).
+    point_shape : tuple of int
+        The manifold's point shape.
+    tv_count : int
+        Number of stored tangent vectors per curve (:attr:`tangent_vectors`).
+
     Attributes
     ----------
     manifold, t, lam, method
         As for the curve objects.
     chunks : tuple of int
         Number of curves per chunk.
+
+    Examples
+    --------
+    >>> import numpy as np, dask.array as da, manifit, manifit.dask
+    >>> from manifit.manifolds import Sphere
+    >>> a = 0.3 * np.arange(5.0)[:, None] + np.arange(4.0)   # 5 times, 4 curves
+    >>> y = np.stack([np.cos(a), np.sin(a), np.ones_like(a)], axis=-1) / np.sqrt(2.0)
+    >>> curves = manifit.dask.fit(Sphere(2), np.arange(5.0), da.from_array(y, chunks=(5, 2, 3)),
+    ...                           lam=1e-2)
+    >>> type(curves).__name__, curves.chunks
+    ('DaskCurves', (2, 2))
+    >>> [type(c).__name__ for c in curves.compute_curves()]
+    ['BlendedCubicSpline', 'BlendedCubicSpline']
     """
 
     def __init__(self, M, t, lam, method, delayed_curves, chunks, point_shape, tv_count):
@@ -78,8 +113,39 @@ class DaskCurves:
         self._point_shape = tuple(point_shape)
         self._tv_count = tv_count
 
-    def __call__(self, s, nu=0, extrapolate=None):
-        """Dask array of shape ``s.shape + (B, *point_shape)``."""
+    def __call__(self, s: ArrayLike, nu: int = 0, extrapolate: bool | str | None = None) -> Any:
+        """Evaluate every curve lazily, chunk by chunk.
+
+        Parameters
+        ----------
+        s : array_like
+            Evaluation times, any shape.
+        nu : {0, 1, 2}, optional
+            Order of the derivative, as for :meth:`ManifoldCurve.__call__`.
+        extrapolate : bool or "geodesic", optional
+            As for :meth:`ManifoldCurve.__call__`.
+
+        Returns
+        -------
+        dask.array.Array, shape ``s.shape + (B, *point_shape)``
+            The values, chunked along the batch axis as the data; nothing is
+            computed until ``.compute()``.
+
+        Examples
+        --------
+        >>> import numpy as np, dask.array as da, manifit, manifit.dask
+        >>> from manifit.manifolds import Sphere
+        >>> a = 0.3 * np.arange(5.0)[:, None] + np.arange(4.0)   # 5 times, 4 curves
+        >>> y = np.stack([np.cos(a), np.sin(a), np.ones_like(a)], axis=-1) / np.sqrt(2.0)
+        >>> curves = manifit.dask.fit(Sphere(2), np.arange(5.0), da.from_array(y, chunks=(5, 2, 3)),
+        ...                           lam=1e-2)
+        >>> out = curves(np.array([0.5, 1.5]), nu=1)
+        >>> out.shape, out.chunks[1]
+        ((2, 4, 3), (2, 2))
+        >>> p = curves(np.array([0.5, 1.5])).compute()
+        >>> bool(np.allclose(np.sum(p * out.compute(), axis=-1), 0.0, atol=1e-8))   # tangent
+        True
+        """
         dask, da = _require_dask()
         s = np.asarray(s, dtype=float)
         parts = [da.from_delayed(dask.delayed(lambda c, s=s: c(s, nu=nu, extrapolate=extrapolate))(c),
@@ -97,7 +163,24 @@ class DaskCurves:
         return da.concatenate(parts, axis=1)
 
     def compute_curves(self) -> list[ManifoldCurve]:
-        """The in-memory curve objects, one per chunk (computed)."""
+        """The in-memory curve objects, one per chunk (computed).
+
+        Returns
+        -------
+        list of ManifoldCurve
+            One curve object per chunk, its ``batch_shape`` the chunk's size.
+
+        Examples
+        --------
+        >>> import numpy as np, dask.array as da, manifit, manifit.dask
+        >>> from manifit.manifolds import Sphere
+        >>> a = 0.3 * np.arange(5.0)[:, None] + np.arange(4.0)   # 5 times, 4 curves
+        >>> y = np.stack([np.cos(a), np.sin(a), np.ones_like(a)], axis=-1) / np.sqrt(2.0)
+        >>> curves = manifit.dask.fit(Sphere(2), np.arange(5.0), da.from_array(y, chunks=(5, 3, 3)),
+        ...                           lam=1e-2)
+        >>> [c.batch_shape for c in curves.compute_curves()]
+        [(3,), (1,)]
+        """
         dask, _ = _require_dask()
         return list(dask.compute(*self._curves))
 

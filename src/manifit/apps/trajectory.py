@@ -32,6 +32,32 @@ class Trajectory(NamedTuple):
 
     ``make_smoothing_spline(SE3(), traj.t, (traj.rotation, traj.translation))``
     fits it; :attr:`poses` gives the ``(n, 4, 4)`` homogeneous matrices.
+    Returned by :func:`manifit.read_tum` and :func:`manifit.read_kitti`.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,), or None
+        Time stamps in seconds (None for KITTI files, which have none).
+    rotation : scipy.spatial.transform.Rotation
+        The n rotations.
+    translation : ndarray, shape (n, 3)
+        The n translations.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.spatial.transform import Rotation
+    >>> import manifit
+    >>> from manifit.manifolds import SE3
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> traj = manifit.Trajectory(t, Rotation.from_rotvec(np.outer(t, [0.0, 0.0, 1.0])),
+    ...                           np.outer(t, [1.0, 0.0, 0.0]))
+    >>> traj.poses.shape
+    (5, 4, 4)
+    >>> curve = manifit.make_smoothing_spline(SE3(), traj.t, (traj.rotation, traj.translation),
+    ...                                       lam=1e-3)
+    >>> curve(0.5).shape
+    (4, 4)
     """
 
     t: np.ndarray | None
