@@ -87,6 +87,21 @@ def frames(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int |
     Returns
     -------
     Axes or Axes3D
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("agg")
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> import manifit, manifit.plot
+    >>> from manifit.manifolds import SO
+    >>> from scipy.spatial.transform import Rotation
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> y = Rotation.from_rotvec(np.outer(t, [0.0, 0.0, 1.5])).as_matrix()   # SO(3) data
+    >>> curve = manifit.make_smoothing_spline(SO(3), t, y, lam=1e-3)
+    >>> ax = manifit.plot.frames(curve, data=y)
+    >>> plt.close("all")
     """
     _check_curve(curve)
     M = _base(curve.manifold)

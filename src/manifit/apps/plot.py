@@ -59,6 +59,23 @@ def sphere(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int =
     Returns
     -------
     Axes3D
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("agg")
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> import manifit, manifit.plot
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3)
+    >>> ax = manifit.plot.sphere(curve, data=y, num=50)
+    >>> ax.name
+    '3d'
+    >>> plt.close("all")
     """
     _check_curve(curve)
     M = _base(curve.manifold)
@@ -120,6 +137,22 @@ def circle(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int =
     Returns
     -------
     matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("agg")
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> import manifit, manifit.plot
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 6)
+    >>> theta = np.array([0.0, 1.0, 2.5, 4.0, 5.5, 7.0])
+    >>> y = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+    >>> curve = manifit.make_smoothing_spline(Sphere(1), t, y, lam=1e-3, method="unwrap")
+    >>> ax = manifit.plot.circle(curve, data=y, num=100)                 # angle against time
+    >>> ax2 = manifit.plot.circle(curve, data=y, num=100, kind="plane")  # in the plane
+    >>> plt.close("all")
     """
     _check_curve(curve)
     M = _base(curve.manifold)
@@ -209,6 +242,22 @@ def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int
     Returns
     -------
     Axes or Axes3D
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("agg")
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> import manifit, manifit.plot
+    >>> from manifit.manifolds import SPD
+    >>> t = np.linspace(0.0, 1.0, 4)
+    >>> y = np.array([np.diag([1.0 + s, 1.0 - 0.5 * s]) for s in t])   # SPD(2) data
+    >>> curve = manifit.make_smoothing_spline(SPD(2), t, y, lam=1e-3)
+    >>> ax = manifit.plot.ellipses(curve, data=y, colorbar=False)
+    >>> len(ax.patches) > 0
+    True
+    >>> plt.close("all")
     """
     _check_curve(curve)
     M = _base(curve.manifold)
@@ -292,6 +341,24 @@ def components(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: i
     Returns
     -------
     matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("agg")
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> import manifit, manifit.plot
+    >>> from manifit.manifolds import Sphere
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
+    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3)
+    >>> ax = manifit.plot.components(curve, data=y, num=50)
+    >>> len(ax.lines) >= 3                                  # one line per coordinate
+    True
+    >>> ax = manifit.plot.components(curve, num=50, nu=1)   # the velocity
+    >>> plt.close("all")
     """
     _check_curve(curve)
     ax = _axes(ax)
