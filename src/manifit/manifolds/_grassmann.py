@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _check_int, _size_tuple
 from ._linalg import _finite_or_zero, _mT, _require_point_shape
@@ -80,7 +81,7 @@ class Grassmann(Manifold):
     True
     """
 
-    def __init__(self, n, p):
+    def __init__(self, n: int, p: int) -> None:
         n, p = _check_int(n, "n", 2), _check_int(p, "p", 1)
         if not p < n:
             raise ValueError(f"`p` must satisfy 1 <= p < n; got n = {n}, p = {p}.")
@@ -88,14 +89,14 @@ class Grassmann(Manifold):
         self.p = p
         self.point_shape = (n, p)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Grassmann({self.n}, {self.p})"
 
     @property
-    def dim(self):
+    def dim(self) -> int:
         return self.p * (self.n - self.p)
 
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         y = np.asarray(p, dtype=float)
         h = np.asarray(v, dtype=float)
         # Far out (|h| >> 1) the rounding of h, about eps |h|, is no longer small:
@@ -117,7 +118,7 @@ class Grassmann(Manifold):
         s = np.sqrt(np.sum(ell * ell, axis=-2))
         return ell, np.arctan2(s, c), s, q
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         y = np.asarray(p, dtype=float)
         z = np.asarray(q, dtype=float)
         ell, theta, s, qm = self._angles(y, z)
@@ -126,48 +127,117 @@ class Grassmann(Manifold):
         v = (ell * scale[..., None, :]) @ _mT(qm)
         return np.where(np.all(y == z, axis=(-2, -1))[..., None, None], 0.0, v)
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         y = np.asarray(p, dtype=float)
         z = np.asarray(q, dtype=float)
         theta = self._angles(y, z)[1]
         d = np.sqrt(np.sum(theta * theta, axis=-1))
         return np.where(np.all(y == z, axis=(-2, -1)), 0.0, d)[()]
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite with orthonormal columns,
         ``max |Y^T Y - I| <= atol``.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Candidate points.
+        atol : float, optional
+            Tolerance of the constraint (default 1e-8).
+
+        Returns
+        -------
+        ndarray of bool, shape=[...]
+            True where the point passes the test above.
 
         Raises
         ------
         ValueError
             If the trailing axes of `p` are not ``point_shape``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Grassmann
+        >>> M = Grassmann(4, 2)
+        >>> M.check_point(M.random_point(0, size=2))
+        array([ True,  True])
+        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
+        False
         """
         p = _require_point_shape(p, self.point_shape)
         finite, y = _finite_or_zero(p, 2)
         err = np.max(np.abs(_mT(y) @ y - np.eye(self.p)), axis=(-2, -1))
         return finite & (err <= atol)
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Orthonormal basis nearest to `x` in the Frobenius norm (polar factor
         ``U V^T`` of ``x = U S V^T``); it spans the same subspace when `x` has
-        full column rank."""
+        full column rank.
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., *point_shape]
+            Ambient arrays.
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            Points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Grassmann
+        >>> M = Grassmann(4, 2)
+        >>> p = M.random_point(0)
+        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
+        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
+        (True, True)
+        """
         u, _, vt = np.linalg.svd(np.asarray(x, dtype=float), full_matrices=False)
         return u @ vt
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Uniformly distributed subspaces (Q factor of a Gaussian matrix, with
-        the signs of the columns fixed by ``diag(R) > 0``)."""
+        the signs of the columns fixed by ``diag(R) > 0``).
+
+        Parameters
+        ----------
+        rng : {None, int, numpy.random.Generator}, optional
+            Seed or generator, as for :func:`numpy.random.default_rng`.
+        size : int or tuple of int, optional
+            Batch shape (default ``()``: one point).
+
+        Returns
+        -------
+        ndarray, shape=(*size, *point_shape)
+            Random points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Grassmann
+        >>> M = Grassmann(4, 2)
+        >>> p = M.random_point(0, size=3)
+        >>> p.shape == (3,) + M.point_shape
+        True
+        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
+        (True, True)
+        """
         rng = np.random.default_rng(rng)
         g = rng.standard_normal(_size_tuple(size) + self.point_shape)
         q, r = np.linalg.qr(g)
         return q * np.where(np.diagonal(r, axis1=-2, axis2=-1) < 0, -1.0, 1.0)[..., None, :]
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         y = np.asarray(p, dtype=float)
         g = rng.standard_normal(y.shape)
         return scale * (g - y @ (_mT(y) @ g))
 
-    def injectivity_radius(self, p):
+    def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[:-2], 0.5 * np.pi)

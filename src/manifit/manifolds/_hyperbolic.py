@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _check_int, _size_tuple
 from ._linalg import _finite_or_zero, _require_point_shape
@@ -99,12 +100,12 @@ class Hyperbolic(Manifold):
     (True, True)
     """
 
-    def __init__(self, n):
+    def __init__(self, n: int) -> None:
         self.n = n = _check_int(n, "n", 1)
         self.point_shape = (n + 1,)
 
     @property
-    def dim(self):
+    def dim(self) -> int:
         return self.n
 
     @staticmethod
@@ -117,14 +118,14 @@ class Hyperbolic(Manifold):
         x0 = m * np.sqrt((1.0 / m) ** 2 + np.sum(z * z, axis=-1, keepdims=True))
         return np.concatenate([x0, xs], axis=-1)
 
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
         r = _tangent_norm(p, v)[..., None]
         xs = np.cosh(r) * p[..., 1:] + _sinhc(r) * v[..., 1:]
         return self._lift(xs)
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         u = self._tangent_part(p, q)
@@ -132,7 +133,7 @@ class Hyperbolic(Manifold):
         ok = nu > 0
         return np.where(ok, u * (np.arcsinh(nu) / np.where(ok, nu, 1.0)), 0.0)
 
-    def inner(self, p, u, v):
+    def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return _minkowski(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
 
     @staticmethod
@@ -148,20 +149,42 @@ class Hyperbolic(Manifold):
         dq = np.concatenate([np.broadcast_to(dq0, dqs.shape[:-1] + (1,)), dqs], axis=-1)
         return dq + _minkowski(p, dq)[..., None] * p
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         return np.arcsinh(_tangent_norm(p, self._tangent_part(p, q)))
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite with ``x0 > 0`` and
         ``|x0 - sqrt(1 + |x_{1:}|^2)| <= atol * x0`` (a relative form of
         ``<x, x>_L = -1`` that stays meaningful far from the origin).
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Candidate points.
+        atol : float, optional
+            Tolerance of the constraint (default 1e-8).
+
+        Returns
+        -------
+        ndarray of bool, shape=[...]
+            True where the point passes the test above.
 
         Raises
         ------
         ValueError
             If the last axis of `p` does not have length ``n + 1``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Hyperbolic
+        >>> M = Hyperbolic(2)
+        >>> M.check_point(M.random_point(0, size=2))
+        array([ True,  True])
+        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
+        False
         """
         p = _require_point_shape(p, self.point_shape)
         finite, p = _finite_or_zero(p, 1)
@@ -169,16 +192,62 @@ class Hyperbolic(Manifold):
         err = np.abs(x0 - self._lift(p[..., 1:])[..., 0])
         return finite & (x0 > 0) & (err <= atol * x0)
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """The point of the hyperboloid with the same spatial coordinates
-        ``x[..., 1:]`` (``x0`` recomputed)."""
+        ``x[..., 1:]`` (``x0`` recomputed).
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., *point_shape]
+            Ambient arrays.
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            Points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Hyperbolic
+        >>> M = Hyperbolic(2)
+        >>> p = M.random_point(0)
+        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
+        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
+        (True, True)
+        """
         return self._lift(np.asarray(x, dtype=float)[..., 1:])
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """``exp`` at the origin ``(1, 0, ..., 0)`` of a Gaussian tangent vector
         with coordinates of standard deviation ``1 / sqrt(n)``: the expected
         squared distance from the origin is 1 in every dimension, which keeps the
-        coordinates (and their rounding) moderate."""
+        coordinates (and their rounding) moderate.
+
+        Parameters
+        ----------
+        rng : {None, int, numpy.random.Generator}, optional
+            Seed or generator, as for :func:`numpy.random.default_rng`.
+        size : int or tuple of int, optional
+            Batch shape (default ``()``: one point).
+
+        Returns
+        -------
+        ndarray, shape=(*size, *point_shape)
+            Random points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Hyperbolic
+        >>> M = Hyperbolic(2)
+        >>> p = M.random_point(0, size=3)
+        >>> p.shape == (3,) + M.point_shape
+        True
+        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
+        (True, True)
+        """
         rng = np.random.default_rng(rng)
         g = rng.standard_normal(_size_tuple(size) + (self.n,)) / np.sqrt(self.n)
         v = np.concatenate([np.zeros(g.shape[:-1] + (1,)), g], axis=-1)
@@ -186,10 +255,36 @@ class Hyperbolic(Manifold):
         o[0] = 1.0
         return self.exp(o, v)
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         """A standard Gaussian vector at the origin carried to `p` by the boost
         (Lorentz transformation) that maps the origin to `p`; isotropic because
-        the boost is an isometry."""
+        the boost is an isometry.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Base points.
+        rng : {None, int, numpy.random.Generator}, optional
+            Seed or generator, as for :func:`numpy.random.default_rng`.
+        scale : float, optional
+            Standard deviation of the coordinates (default 1).
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            Tangent vectors at `p`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Hyperbolic
+        >>> M = Hyperbolic(2)
+        >>> p = M.random_point(0, size=2)
+        >>> v = M.random_tangent(p, rng=1, scale=0.1)
+        >>> v.shape == p.shape, bool(M.check_point(M.exp(p, v)).all())
+        (True, True)
+        """
         rng = np.random.default_rng(rng)
         p = np.asarray(p, dtype=float)
         g = rng.standard_normal(p.shape[:-1] + (self.n,))

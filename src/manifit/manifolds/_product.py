@@ -91,6 +91,17 @@ class Product(Manifold):
         list of ndarray
             The i-th has shape ``(..., *factors[i].point_shape)`` (views of `x`
             where possible).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Product, SO, Euclidean
+        >>> M = Product(SO(3), Euclidean(3))
+        >>> x = M.random_point(0, size=4)
+        >>> [a.shape for a in M.split(x)]
+        [(4, 3, 3), (4, 3)]
+        >>> np.array_equal(M.join(M.split(x)), x)
+        True
         """
         x = np.asarray(x, dtype=float)
         if x.ndim < 1 or x.shape[-1] != self.point_shape[0]:
@@ -113,6 +124,18 @@ class Product(Manifold):
         Returns
         -------
         ndarray, shape=[..., N]
+            The factor arrays ravelled and concatenated along the last axis.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Product, SO, Euclidean
+        >>> M = Product(SO(3), Euclidean(3))
+        >>> x = M.join([np.eye(3), np.array([[1., 2., 3.], [4., 5., 6.]])])   # broadcast
+        >>> x.shape
+        (2, 12)
+        >>> x[1, 9:]
+        array([4., 5., 6.])
         """
         if len(parts) != len(self.factors):
             raise ValueError(
@@ -154,10 +177,32 @@ class Product(Manifold):
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """Conjunction of the factors' checks.
 
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Candidate points.
+        atol : float, optional
+            Tolerance of the constraint (default 1e-8).
+
+        Returns
+        -------
+        ndarray of bool, shape=[...]
+            True where the point passes the test above.
+
         Raises
         ------
         ValueError
             If the last axis of `p` does not have length ``N``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Product, Sphere, Euclidean
+        >>> M = Product(Sphere(2), Euclidean(2))
+        >>> M.check_point(M.random_point(0, size=2))
+        array([ True,  True])
+        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
+        False
         """
         ok = self._map(lambda f, a: f.check_point(a, atol), p)
         return np.logical_and.reduce(ok) if len(ok) > 1 else ok[0]
@@ -184,7 +229,30 @@ class Product(Manifold):
         """Largest, over the factors, of each factor's ``|v_i| / r_i(p_i)``: how
         close ``exp_p(v)`` is to the cut locus (which, on a product, is reached
         when one factor reaches its own; a long Euclidean factor never does).
-        Shapes as :meth:`norm`; 0 where every factor's radius is infinite."""
+        Shapes as :meth:`norm`; 0 where every factor's radius is infinite.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., N]
+            Base points.
+        v : array_like, shape=[..., N]
+            Tangent vectors at `p`.
+
+        Returns
+        -------
+        ndarray, shape=[...]
+            The ratio; ``exp_p(v)`` is on or beyond the cut locus where it is >= 1.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Product, Sphere, Euclidean
+        >>> M = Product(Sphere(2), Euclidean(2))
+        >>> p = M.join([np.array([1., 0., 0.]), np.zeros(2)])
+        >>> v = M.join([np.array([0., np.pi / 2, 0.]), np.array([1e3, 0.])])
+        >>> float(M.cut_locus_ratio(p, v))               # the sphere's |v| / pi
+        0.5
+        """
         return np.maximum.reduce(self._map(_factor_ratio, p, v))
 
 

@@ -255,22 +255,89 @@ class Quaternions(Manifold):
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is a finite unit 4-vector to within `atol`.
 
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Candidate points.
+        atol : float, optional
+            Tolerance of the constraint (default 1e-8).
+
+        Returns
+        -------
+        ndarray of bool, shape=[...]
+            True where the point passes the test above.
+
         Raises
         ------
         ValueError
             If the last axis of `p` does not have length 4.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Quaternions
+        >>> M = Quaternions()
+        >>> M.check_point(M.random_point(0, size=2))
+        array([ True,  True])
+        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
+        False
         """
         p = _require_point_shape(p, self.point_shape)
         finite, p = _finite_or_zero(p, 1)
         return finite & self._sphere.check_point(p, atol)
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Normalise `x` (the sign is kept)."""
+        """Normalise `x` (the sign is kept).
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., *point_shape]
+            Ambient arrays.
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            Points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Quaternions
+        >>> M = Quaternions()
+        >>> p = M.random_point(0)
+        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
+        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
+        (True, True)
+        """
         return self._sphere.projection(x)
 
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
-        """Uniform on S^3, i.e. Haar-uniform rotations."""
+        """Uniform on S^3, i.e. Haar-uniform rotations.
+
+        Parameters
+        ----------
+        rng : {None, int, numpy.random.Generator}, optional
+            Seed or generator, as for :func:`numpy.random.default_rng`.
+        size : int or tuple of int, optional
+            Batch shape (default ``()``: one point).
+
+        Returns
+        -------
+        ndarray, shape=(*size, *point_shape)
+            Random points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Quaternions
+        >>> M = Quaternions()
+        >>> p = M.random_point(0, size=3)
+        >>> p.shape == (3,) + M.point_shape
+        True
+        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
+        (True, True)
+        """
         return self._sphere.random_point(rng, size)
 
     def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
@@ -288,6 +355,17 @@ class Quaternions(Manifold):
         choice makes ``<y[i-1], y[i]> < 0``.  The same rotations; the fitting
         functions apply it to the data so that fitted curves are continuous in
         sign (no jump ``q -> -q`` at a knot).
+
+        Parameters
+        ----------
+        y : array_like, shape (n, ..., 4)
+            Unit quaternions, a sequence along axis 0.
+
+        Returns
+        -------
+        ndarray, shape (n, ..., 4)
+            ``y`` with signs flipped so that consecutive entries have
+            ``<y[i-1], y[i]> >= 0`` (a copy; `y` itself when ``n < 2``).
 
         Examples
         --------

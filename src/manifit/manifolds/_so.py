@@ -232,7 +232,28 @@ class SO(Manifold):
         return finite & (err <= atol) & (np.linalg.det(ps) > 0)
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Closest rotation in the Frobenius norm (polar factor with det fixed to +1)."""
+        """Closest rotation in the Frobenius norm (polar factor with det fixed to +1).
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., *point_shape]
+            Ambient arrays.
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            Points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SO
+        >>> M = SO(3)
+        >>> p = M.random_point(0)
+        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
+        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
+        (True, True)
+        """
         x = np.asarray(x, dtype=float)
         u, _, vt = np.linalg.svd(x)
         d = np.sign(np.linalg.det(u @ vt))
@@ -242,7 +263,31 @@ class SO(Manifold):
 
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
-        """Haar-uniform random rotations (QR of a Gaussian matrix, signs fixed)."""
+        """Haar-uniform random rotations (QR of a Gaussian matrix, signs fixed).
+
+        Parameters
+        ----------
+        rng : {None, int, numpy.random.Generator}, optional
+            Seed or generator, as for :func:`numpy.random.default_rng`.
+        size : int or tuple of int, optional
+            Batch shape (default ``()``: one point).
+
+        Returns
+        -------
+        ndarray, shape=(*size, *point_shape)
+            Random points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SO
+        >>> M = SO(3)
+        >>> p = M.random_point(0, size=3)
+        >>> p.shape == (3,) + M.point_shape
+        True
+        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
+        (True, True)
+        """
         rng = np.random.default_rng(rng)
         g = rng.standard_normal(_size_tuple(size) + self.point_shape)
         q, r = np.linalg.qr(g)

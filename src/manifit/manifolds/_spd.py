@@ -4,6 +4,7 @@ log-Euclidean metric."""
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _check_int, _size_tuple
 from ._linalg import _finite_or_zero, _mT, _require_point_shape, _sym
@@ -139,7 +140,7 @@ class SPD(Manifold):
     True
     """
 
-    def __init__(self, n, metric="affine"):
+    def __init__(self, n: int, metric: str = "affine") -> None:
         n = _check_int(n, "n", 1)
         if metric not in _METRICS:
             raise ValueError(f"`metric` must be one of {_METRICS}; got metric = {metric!r}.")
@@ -147,11 +148,11 @@ class SPD(Manifold):
         self.metric = metric
         self.point_shape = (n, n)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"SPD({self.n}, metric={self.metric!r})"
 
     @property
-    def dim(self):
+    def dim(self) -> int:
         return self.n * (self.n + 1) // 2
 
     # -------------------------------------------------------------- helpers
@@ -176,7 +177,7 @@ class SPD(Manifold):
         return (_mT(u) @ w) @ k
 
     # ------------------------------------------------------------ interface
-    def exp(self, p, v):
+    def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
         lam, u = self._eig(p)
@@ -201,7 +202,7 @@ class SPD(Manifold):
         s, w = np.linalg.eigh(_sym(u @ (np.log(lam)[..., None] * _mT(u)) + u @ dlog @ _mT(u)))
         return self._fun(s, w, lambda a: _floor(np.exp(a), self.n))
 
-    def log(self, p, q):
+    def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         lam, u = self._eig(p)
@@ -217,7 +218,7 @@ class SPD(Manifold):
         same = np.all(p == q, axis=(-2, -1))
         return np.where(same[..., None, None], 0.0, v)
 
-    def inner(self, p, u, v):
+    def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         u = np.asarray(u, dtype=float)
         v = np.asarray(v, dtype=float)
@@ -230,7 +231,7 @@ class SPD(Manifold):
             a, b = f * (_mT(w) @ u @ w), f * (_mT(w) @ v @ w)
         return np.sum(a * b, axis=(-2, -1))
 
-    def dist(self, p, q):
+    def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         if self.metric == "affine":
@@ -243,14 +244,36 @@ class SPD(Manifold):
             d = np.sqrt(np.sum(e * e, axis=(-2, -1)))
         return np.where(np.all(p == q, axis=(-2, -1)), 0.0, d)[()]
 
-    def check_point(self, p, atol=1e-8):
+    def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite, symmetric to within ``atol * max(1, max|p|)``
         and positive definite (smallest eigenvalue > 0).
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Candidate points.
+        atol : float, optional
+            Tolerance of the constraint (default 1e-8).
+
+        Returns
+        -------
+        ndarray of bool, shape=[...]
+            True where the point passes the test above.
 
         Raises
         ------
         ValueError
             If the trailing axes of `p` are not ``point_shape``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SPD
+        >>> M = SPD(3)
+        >>> M.check_point(M.random_point(0, size=2))
+        array([ True,  True])
+        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
+        False
         """
         p = _require_point_shape(p, self.point_shape)
         finite, p = _finite_or_zero(p, 2)
@@ -258,10 +281,31 @@ class SPD(Manifold):
         sym = np.max(np.abs(p - _mT(p)), axis=(-2, -1)) <= atol * scale
         return finite & sym & (np.linalg.eigvalsh(_sym(p))[..., 0] > 0)
 
-    def projection(self, x):
+    def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Nearest SPD matrix in the Frobenius norm, to a floor: the symmetric
         part with its eigenvalues raised to at least ``n * eps * max|eigenvalue|``
-        (the closest symmetric positive *semi*definite matrix would be singular)."""
+        (the closest symmetric positive *semi*definite matrix would be singular).
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., *point_shape]
+            Ambient arrays.
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            Points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SPD
+        >>> M = SPD(3)
+        >>> p = M.random_point(0)
+        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
+        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
+        (True, True)
+        """
         x = _sym(np.asarray(x, dtype=float))
         lam, u = np.linalg.eigh(x)
         floor = self.n * np.finfo(float).eps * np.max(np.abs(lam), axis=-1, keepdims=True)
@@ -270,15 +314,41 @@ class SPD(Manifold):
         return np.where(np.all(lam == lam_c, axis=-1)[..., None, None], x,
                         self._fun(lam_c, u, lambda a: a))
 
-    def random_point(self, rng=None, size=()):
+    def random_point(self, rng: int | np.random.Generator | None = None,
+                     size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """``expm(S)`` with ``S`` a symmetric Gaussian matrix (entries of
-        standard deviation 1 in an orthonormal basis of the symmetric matrices)."""
+        standard deviation 1 in an orthonormal basis of the symmetric matrices).
+
+        Parameters
+        ----------
+        rng : {None, int, numpy.random.Generator}, optional
+            Seed or generator, as for :func:`numpy.random.default_rng`.
+        size : int or tuple of int, optional
+            Batch shape (default ``()``: one point).
+
+        Returns
+        -------
+        ndarray, shape=(*size, *point_shape)
+            Random points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SPD
+        >>> M = SPD(3)
+        >>> p = M.random_point(0, size=3)
+        >>> p.shape == (3,) + M.point_shape
+        True
+        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
+        (True, True)
+        """
         rng = np.random.default_rng(rng)
         a = rng.standard_normal(_size_tuple(size) + self.point_shape)
         s, w = np.linalg.eigh(_sym(a))
         return self._fun(s, w, np.exp)
 
-    def random_tangent(self, p, rng=None, scale=1.0):
+    def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
+                       scale: float = 1.0) -> NDArray[np.float64]:
         rng = np.random.default_rng(rng)
         p = np.asarray(p, dtype=float)
         s = _sym(rng.standard_normal(p.shape))   # Frobenius-isotropic symmetric

@@ -114,7 +114,28 @@ class Sphere(Manifold):
             return np.all(np.isfinite(p), axis=-1) & (np.abs(_norm(p, False) - 1.0) <= atol)
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Normalise `x` to unit length (a zero vector maps to the first axis)."""
+        """Normalise `x` to unit length (a zero vector maps to the first axis).
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., *point_shape]
+            Ambient arrays.
+
+        Returns
+        -------
+        ndarray, shape=[..., *point_shape]
+            Points of the manifold.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> M = Sphere(2)
+        >>> p = M.random_point(0)
+        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
+        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
+        (True, True)
+        """
         x = np.asarray(x, dtype=float)
         nx = _norm(x)
         e0 = np.zeros(self.point_shape)
