@@ -4,8 +4,11 @@ Smoothing orientations and their angular velocity
 
 A tumbling body is observed ten times, each attitude with a small random error.
 The blended cubic spline on :class:`~manifit.manifolds.SO` ``(3)`` smooths the
-orientations; ``curve(s, nu=1)`` gives the velocity in the tangent space at
-``curve(s)``, from which the body angular velocity follows.
+orientations; ``curve.angular_velocity(s)`` gives the body angular velocity in
+rad per unit time, as :class:`scipy.spatial.transform.RotationSpline` does.  The
+body turns by more than pi over the ten samples, so the curve is the *unrolled*
+blended spline (``method="unrolled"``): the paper's blend would lift the far
+attitudes the short way round (and say so with a ``BranchWarning``).
 """
 
 import matplotlib.pyplot as plt
@@ -29,21 +32,19 @@ noise = Rotation.from_rotvec(0.08 * rng.standard_normal((10, 3))).as_matrix()
 y = truth(t) @ noise                                   # (10, 3, 3) rotation matrices
 
 M = SO(3)
-curve = manifit.make_smoothing_spline(M, t, y, lam=0.5)
+curve = manifit.make_smoothing_spline(M, t, y, lam=0.5, method="unrolled")
 s = np.linspace(0, 9, 400)
 R = curve(s)                                           # (400, 3, 3)
 
 # %%
-# The fitted attitudes, drawn as body frames (the data in a lighter shade).
-ax = manifit.plot.frames(curve, data=y, num=12)
+# The fitted attitudes at the data times, drawn as body frames (the data dashed).
+ax = manifit.plot.frames(curve, data=y)
 ax.set_title("SO(3): smoothed attitudes (lam = 0.5)")
 
 # %%
-# Angular velocity.  ``curve(s, nu=1)`` is ``dR/dt`` at ``R``; the body angular
-# velocity is the axial vector of ``R^T dR/dt``.
-dR = curve(s, nu=1)
-Omega = np.swapaxes(R, -1, -2) @ dR                    # skew-symmetric
-omega = np.stack([Omega[:, 2, 1], Omega[:, 0, 2], Omega[:, 1, 0]], -1)
+# Angular velocity.  ``curve.angular_velocity(s)`` is the axial vector of
+# ``R^T dR/dt`` (``frame="space"`` for ``dR/dt R^T``), in rad per unit time.
+omega = curve.angular_velocity(s)                      # (400, 3), body frame
 
 h = 1e-5                                               # the truth, by central differences
 Rt = truth(s)

@@ -55,9 +55,9 @@ METHODS = {
 }
 
 #: Largest number of data for which the iteration starts from the unrolled spline
-#: (its fit costs about 7 ms per datum on S^2, five times the variational
-#: iteration from the data: beyond 200 data it is no longer affordable).
-START_UNROLLED_MAX = 200
+#: (a linear-time fit: 0.04 s at 1000 data and 0.25 s at 10^4 on S^2, a small
+#: part of the iteration; beyond, the data start keeps the memory bounded).
+START_UNROLLED_MAX = 100_000
 
 #: Relative gradient below which a curve counts as a first-order optimum.
 GTOL = 1e-8
@@ -240,8 +240,8 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
         values and velocities at the knots; ``"data"``, the data with velocities
         by geodesic central differences (linear cost); or a tuple
         ``(knots, velocities)``, each of shape ``y.shape``.  ``None`` (default):
-        ``"unrolled"`` up to ``START_UNROLLED_MAX = 200`` data, ``"data"``
-        beyond (the unrolled spline then costs more than the whole iteration).
+        ``"unrolled"`` up to ``START_UNROLLED_MAX = 100_000`` data, ``"data"``
+        beyond.
 
     Returns
     -------
