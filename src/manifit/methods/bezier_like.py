@@ -9,6 +9,7 @@ import numpy as np
 from ..engine import junction
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly, _smoothstep
+from ._derivatives import derivative
 from ._lift import pair_controls
 
 __all__ = ["BezierLikeCurve", "fit_bezier_like"]
@@ -105,6 +106,10 @@ class BezierLikeCurve(ManifoldCurve):
         xl = s * s * self._p[k] + 2 * s * tt * self._bplus[k] + tt * tt * self._bminus_tr[k]
         xr = s * s * self._bplus_tr[k] + 2 * s * tt * self._bminus[k] + tt * tt * self._p[k + 1]
         return M.geodesic(M.exp(d0, xl), M.exp(d1, xr), wb)
+
+    def _eval_derivative(self, k, tau, nu):
+        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
+        return super()._eval_derivative(k, tau, nu) if out is None else out
 
     def _control_points(self, i):
         M = self._manifold

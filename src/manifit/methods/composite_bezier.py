@@ -13,6 +13,7 @@ import numpy as np
 from ..engine import junction
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
+from ._derivatives import derivative
 from ._lift import pair_controls
 
 __all__ = ["CompositeBezierCurve", "fit_bezier"]
@@ -91,6 +92,10 @@ class CompositeBezierCurve(ManifoldCurve):
         for level in range(3):
             x = [M.geodesic(x[j], x[j + 1], tt) for j in range(3 - level)]
         return x[0]
+
+    def _eval_derivative(self, k, tau, nu):
+        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
+        return super()._eval_derivative(k, tau, nu) if out is None else out
 
     def _control_points(self, i):
         return self._ctrl[i]

@@ -9,6 +9,7 @@ import numpy as np
 from ..engine import SplineFactor, bezier_eval, segment_controls
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
+from ._derivatives import derivative
 from ._lift import CutLocusCheck
 
 __all__ = ["TangentSpaceSpline", "fit_tangent"]
@@ -66,6 +67,10 @@ class TangentSpaceSpline(ManifoldCurve):
         if out is not None:
             return out
         return self._manifold.exp(self._ref, bezier_eval(self._ctrl, k, tau))
+
+    def _eval_derivative(self, k, tau, nu):
+        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
+        return super()._eval_derivative(k, tau, nu) if out is None else out
 
     def _control_points(self, i):
         return self._manifold.exp(self._ref, self._ctrl[i])

@@ -17,6 +17,7 @@ import numpy as np
 from ...engine import bezier_eval, controls_from_rows
 from ...kernels import curve_eval
 from .._curve import ManifoldCurve, _readonly, _smoothstep
+from .._derivatives import derivative
 from .._lift import tangent_controls
 
 __all__ = ["BlendedCubicSpline", "fit_blend", "blend_rows"]
@@ -87,6 +88,10 @@ class BlendedCubicSpline(ManifoldCurve):
         w = _smoothstep(np.where(out, np.clip(tau, 0.0, 1.0), tau))
         w = w.reshape((len(k),) + (1,) * (L.ndim - 1))
         return M.exp(L, w * M.log(L, R))
+
+    def _eval_derivative(self, k, tau, nu):
+        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
+        return super()._eval_derivative(k, tau, nu) if out is None else out
 
     def _control_points(self, i):
         """Control points of the left Bézier curve, exp at d_i of its control vectors."""
