@@ -10,6 +10,7 @@ covariant acceleration from them, against references that do not use them:
 """
 
 import warnings
+import zlib
 
 import numpy as np
 import pytest
@@ -146,7 +147,7 @@ def test_geodesic_speed_exact(name, method, step):
 def test_velocity_against_richardson(name, method, step):
     """Exact velocities and accelerations agree with extrapolated differences of
     the points (accuracy of the reference ~1e-11 for nu=1, ~1e-9 for nu=2)."""
-    rng = np.random.default_rng(abs(hash((name, method, step))) % 2 ** 32)
+    rng = np.random.default_rng(zlib.crc32(f"{name}{method}{step}".encode()))
     M = EMBEDDED[name]
     y = _walk(M, rng, 6, step)
     curve = _fit(M, _times(rng, 6), y, method)
