@@ -235,7 +235,12 @@ class ManifoldCurve(RigidMotionMixin):
         ``"unrolled"``, ``"bezier"``, ``"bezier-midpoint"`` and ``"tangent"`` are
         cubic polynomials and their derivatives are exact (from the segment's
         values at ``tau = 0, 1/3, 2/3, 1``; rounding about ``eps * |B| / h**nu``,
-        as for the coefficients of a B-spline).  Otherwise derivatives are
+        as for the coefficients of a B-spline).  Where the manifold has closed-form
+        differentials of exp and log (``Sphere``, ``SO(3)``, ``Quaternions()``,
+        ``SE3()``, ``Hyperbolic``, affine ``SPD``), ``nu=1`` is exact up to
+        rounding (the chain rule through the segment formula, about 1e-15
+        relative) and ``nu=2`` is the fourth-order central difference of exact
+        velocities, made covariant at ``B(s)`` (about 1e-11).  Otherwise derivatives are
         computed within the segment that contains ``s`` (its
         formula is smooth, so the stencil never straddles a knot), in normal
         coordinates at ``B(s)``: with ``u_j = log_{B(s)}(B(s + j delta))``, the
