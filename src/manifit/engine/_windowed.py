@@ -40,6 +40,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernels import weight_kernels
+
 __all__ = []
 
 #: Default truncation tolerance, relative to the largest weight of a row.
@@ -257,6 +259,9 @@ class WindowedWeights:
             return self._line_rows(r)
         if self._blocks is not None:
             return self._block_rows(r)
+        kern = weight_kernels()
+        if kern is not None:
+            return self._compiled_rows(kern, r)
         n, h = self.n, self.h
         c_idx, c_coef, e_idx, e_coef = _row_terms(h, r)
         s_knot = c_idx[:, 0] - 2
@@ -285,6 +290,22 @@ class WindowedWeights:
         for idx, b in bands.values():
             band[idx, :b.shape[1]] = b
         return lo, band
+
+    def _compiled_rows(self, kern, r):
+        """:meth:`rows` by the compiled kernel (same operations, row by row)."""
+        r = np.ascontiguousarray(r, dtype=np.int64).reshape(-1)
+        pad = 2 * self.n + 2 * self.width + 16          # wider than any window
+        l0, l1, l2 = self._padded_factor(pad)
+        l0 = 1.0 / l0
+        lo = np.zeros(len(r), dtype=np.int64)
+        widths = np.empty(len(r), dtype=np.int64)
+        for B in (2 * self.width + 8, 4 * self.n + 4 * self.width + 16):
+            band = np.zeros((len(r), B))
+            kern.reinsch_rows(l0, l1, l2, pad, self.h, self.d, float(self.kg), float(self.kgam),
+                              float(self.tol), self.width, r, lo, band, widths)
+            if len(r) == 0 or widths.min() >= 0:
+                return lo, band[:, :max(int(widths.max(initial=1)), 1)]
+        raise RuntimeError("windowed rows: band wider than the data")  # pragma: no cover
 
     def _to_weights(self, z, knots, c_idx, c_coef):
         """W row = c + Q z on the knots knots[0]-1 .. knots[-1]+1."""
@@ -331,6 +352,19 @@ def reference_blocks(ww, rows):
     inv = inv.reshape(R, r)
     lo_u, band_u = ww.rows(uniq)
     B = band_u.shape[1]
+    kern = weight_kernels()
+    if kern is not None:
+        band_u = np.ascontiguousarray(band_u, dtype=np.float64)
+        lo_u = np.ascontiguousarray(lo_u, dtype=np.int64)
+        first_u, last_u = np.empty_like(lo_u), np.empty_like(lo_u)
+        kern.trim_rows(lo_u, band_u, float(ww.tol), first_u, last_u)
+        lo = np.where(valid, first_u[inv], np.iinfo(np.int64).max).min(axis=1)
+        hi = np.where(valid, last_u[inv], -1).max(axis=1)
+        out = np.zeros((R, r, int((hi - lo).max()) + 1))
+        kern.place_rows(lo_u, band_u, np.ascontiguousarray(inv, dtype=np.int64),
+                        np.ascontiguousarray(valid), np.ascontiguousarray(uniq, dtype=np.int64),
+                        ww.n, lo, out)
+        return lo, out
     # Trim each row to its entries above tol, then take the union per reference.
     big = np.abs(band_u) > ww.tol * np.maximum(np.abs(band_u).max(1, keepdims=True), 1e-300)
     band_u = np.where(big, band_u, 0.0)

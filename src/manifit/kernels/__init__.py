@@ -236,3 +236,62 @@ def curve_eval(curve, k, tau):
         if nthreads:
             _PARALLEL.release()
     return out
+
+
+# ---------------------------------------------------------------------- lift
+def weight_kernels():
+    """The compiled windowed weight rows (:mod:`manifit.kernels._weights`), or
+    None when the kernels are switched off or numba is missing."""
+    if not _STATE["enabled"] or _impl() is None:
+        return None
+    from . import _weights
+
+    return _weights
+
+
+_LIFT_KIND = {"sphere": 0, "quat": 1, "so3": 2}
+
+
+def lift(M, refs, y, lo, wts, cut):
+    """``T[a, k] = sum_p wts[a, k, p] log_{refs[a]}(y[lo[a] + p])`` without the
+    (c, U, ...) block of logarithms, or None when `M` has no kernel for it.
+
+    refs (R, *batch, *ps), y (n1, *batch, *ps), lo (R,), wts (R, r, U).
+    Returns ``(T, rmax)``: T (R, r, batch size * point size) and rmax (R, batch
+    size), the largest ``|log| / injectivity radius`` over the pairs with
+    ``max_k |wts[a, k, p]| > cut``.
+    """
+    kk = kind(M)
+    code = _LIFT_KIND.get(kk)
+    if code is None:
+        return None
+    lift_mod = _lift_module()
+    ps = tuple(M.point_shape)
+    P = int(np.prod(ps))
+    R, n1 = len(refs), len(y)
+    B = int(np.prod(y.shape[1:len(y.shape) - len(ps)]))
+    if code == 0 and (P < 2 or len(ps) != 1) or code == 2 and ps != (3, 3):
+        return None
+    a = _f64(refs).reshape(R, B * P)
+    b = _f64(y).reshape(n1, B * P)
+    lo = np.ascontiguousarray(lo, dtype=np.int64)
+    wts = _f64(wts)
+    out = np.empty((R, wts.shape[1], B * P))
+    rmax = np.empty(R * B)
+    nthreads = _parallel(R * B * wts.shape[2] * 16)
+    try:
+        if nthreads:
+            lift_mod.lift_parallel(code, B, P, a, b, lo, wts, float(cut), out, rmax,
+                                   4 * nthreads)
+        else:
+            lift_mod.lift_serial(code, B, P, a, b, lo, wts, float(cut), out, rmax)
+    finally:
+        if nthreads:
+            _PARALLEL.release()
+    return out, rmax.reshape(R, B)
+
+
+def _lift_module():
+    from . import _lift
+
+    return _lift

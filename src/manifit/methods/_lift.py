@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import kernels as _kernels
 from .._warnings import BranchWarning, CutLocusWarning
 from .._warnings import warn as _warn
 from ..engine import SplineFactor, reference_blocks
@@ -32,6 +33,12 @@ _CUT_MARGIN = 0.999
 # by at most 2 r |weight| (r the injectivity radius, the data's scale there), so
 # below 5e-9 the effect on the curve is under 1e-8 of that scale.
 _CUT_WEIGHT = 5e-9
+
+
+# The fused lift (manifit.kernels) runs the checks on a block only where a weighted
+# log reaches this fraction of the injectivity radius (0.9, the lowest threshold of
+# CutLocusCheck.add, less a margin for the rounding of the two paths).
+_SCREEN = 0.9 * (1.0 - 1e-9)
 
 
 # Up to this many data the dense weight matrix may be used (<= 36 MB); beyond,
@@ -112,8 +119,17 @@ def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
     tail = y.shape[1:]
     F = int(np.prod(tail))
     wsel = W[np.clip(rows, 0, None)] * valid[..., None]
-    out = np.empty((R, r, F))
     step = max(1, _BLOCK // max(1, n1 * F))
+    fused = _kernels.lift(M, refs, y, np.zeros(R, dtype=int), wsel, _CUT_WEIGHT)
+    if fused is not None:
+        out, rmax = fused
+        for a in range(0, R, step):
+            sl = slice(a, a + step)
+            c = len(range(R)[sl])
+            _screened_check(M, check, refs[sl], y, np.zeros(c, dtype=int), wsel[sl], rmax[sl],
+                            ref_ids[sl])
+        return out.reshape((R, r) + tail)
+    out = np.empty((R, r, F))
     for a in range(0, R, step):
         sl = slice(a, a + step)
         c = len(range(R)[sl])
@@ -123,6 +139,19 @@ def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
                   np.broadcast_to(np.arange(n1), (c, n1)))
         out[sl] = wsel[sl] @ logs.reshape(c, n1, F)
     return out.reshape((R, r) + tail)
+
+
+def _screened_check(M, check, refs, y, lo, wts, rmax, ref_ids):
+    """The cut-locus and branch checks of one block lifted by the fused kernel:
+    the NumPy logs of the block and :meth:`CutLocusCheck.add` exactly as on the
+    NumPy path, run only where they can report (a weighted pair at 0.9 of the
+    injectivity radius, less a margin for rounding, or a development in use)."""
+    if check.dev is None and not (rmax.size and rmax.max() >= _SCREEN):
+        return
+    U = wts.shape[2]
+    j = np.minimum(lo[:, None] + np.arange(U), len(y) - 1)
+    logs = M.log(refs[:, None], y[j])
+    check.add(check.ratio(refs, logs), np.abs(wts).max(axis=1) > _CUT_WEIGHT, ref_ids, j)
 
 
 def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
@@ -136,6 +165,11 @@ def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
         sl = slice(a, min(R, a + step))
         lo, wts = reference_blocks(ww, rows[sl])              # (c,), (c, r, U)
         c, _, U = wts.shape
+        fused = _kernels.lift(M, refs[sl], y, lo, wts, _CUT_WEIGHT)
+        if fused is not None:                                 # no (c, U, ...) logs
+            out[sl] = fused[0]
+            _screened_check(M, check, refs[sl], y, lo, wts, fused[1], ref_ids[sl])
+            continue
         j = np.minimum(lo[:, None] + np.arange(U), len(y) - 1)  # padding: zero weights
         logs = M.log(refs[sl][:, None], y[j])                  # (c, U, *batch, *ps)
         check.add(check.ratio(refs[sl], logs), np.abs(wts).max(axis=1) > _CUT_WEIGHT, ref_ids[sl], j)

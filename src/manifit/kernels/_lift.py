@@ -1,0 +1,121 @@
+"""The lift with the Euclidean weights, fused: ``T[a, k] = sum_p wts[a, k, p]
+log_{refs[a]}(y[lo[a] + p])`` accumulated in place, one logarithm at a time
+(:func:`manifit.methods._lift`, whose NumPy blocks are the reference).
+
+`kind` is 0 the sphere S^n, 1 the unit quaternions, 2 SO(3).  For SO(3) the
+weighted sum is taken over the body rotation vectors ``w`` of ``p^T q`` and
+mapped once to ``p hat(sum w)`` (``log`` is linear in ``w`` at a fixed ``p``).
+Alongside, the largest ratio of a log's length to the injectivity radius over
+the pairs whose weight matters (``max_k |wts| > cut``) is returned per
+(reference, batch element), so that the caller can run its cut-locus checks
+only where they can fire.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from . import _geometry as g
+
+__all__ = []
+
+_OPT = dict(cache=True, nogil=True, error_model="numpy")
+SPHERE, QUAT, SO3 = 0, 1, 2
+
+
+@njit(**_OPT)
+def _ptq(p, po, q, qo, i, j):
+    """Entry (i, j) of p^T q for the 3 x 3 blocks at offsets po, qo."""
+    return p[po + i] * q[qo + j] + p[po + 3 + i] * q[qo + 3 + j] + p[po + 6 + i] * q[qo + 6 + j]
+
+
+@njit(**_OPT)
+def _so3_body_log(p, po, q, qo):
+    x, y, z, w = g.quat_of_matrix(
+        _ptq(p, po, q, qo, 0, 0), _ptq(p, po, q, qo, 0, 1), _ptq(p, po, q, qo, 0, 2),
+        _ptq(p, po, q, qo, 1, 0), _ptq(p, po, q, qo, 1, 1), _ptq(p, po, q, qo, 1, 2),
+        _ptq(p, po, q, qo, 2, 0), _ptq(p, po, q, qo, 2, 1), _ptq(p, po, q, qo, 2, 2))
+    return g.qlog(x, y, z, w)
+
+
+@njit(**_OPT)
+def _lift_range(kind, B, P, refs, y, lo, wts, cut, out, rmax, i0, i1, buf, acc):
+    """Pairs (a, b) = divmod(i, B) for i in i0 .. i1 - 1."""
+    n1 = y.shape[0]
+    r, U = wts.shape[1], wts.shape[2]
+    T = 3 if kind == SO3 else P
+    radius = math.pi if kind == SPHERE else (0.5 * math.pi if kind == QUAT else math.pi)
+    yf = y.reshape(y.size)
+    rf = refs.reshape(refs.size)
+    for i in range(i0, i1):
+        a = i // B
+        b = i - a * B
+        ro = (a * B + b) * P
+        for k in range(r):
+            for c in range(T):
+                acc[k, c] = 0.0
+        worst = 0.0
+        for p in range(U):
+            wmax = 0.0
+            for k in range(r):
+                wmax = max(wmax, abs(wts[a, k, p]))
+            if wmax == 0.0:
+                continue
+            j = min(lo[a] + p, n1 - 1)
+            yo = (j * B + b) * P
+            if kind == SO3:
+                w0, w1, w2 = _so3_body_log(rf, ro, yf, yo)
+                buf[0], buf[1], buf[2] = w0, w1, w2
+            elif kind == SPHERE and P == 3:
+                w0, w1, w2 = g.s2_log(rf[ro], rf[ro + 1], rf[ro + 2],
+                                      yf[yo], yf[yo + 1], yf[yo + 2])
+                buf[0], buf[1], buf[2] = w0, w1, w2
+            else:
+                g.sphere_log1(rf, ro, yf, yo, buf, 0, P, kind == QUAT)
+            if wmax > cut:
+                s = 0.0
+                for c in range(T):
+                    s += buf[c] * buf[c]
+                worst = max(worst, math.sqrt(s) / radius)
+            for k in range(r):
+                wk = wts[a, k, p]
+                for c in range(T):
+                    acc[k, c] += wk * buf[c]
+        rmax[i] = worst
+        if kind == SO3:
+            for k in range(r):
+                w0, w1, w2 = acc[k, 0], acc[k, 1], acc[k, 2]
+                for row in range(3):
+                    pa, pb, pc = rf[ro + 3 * row], rf[ro + 3 * row + 1], rf[ro + 3 * row + 2]
+                    out[a, k, b * 9 + 3 * row] = pb * w2 - pc * w1
+                    out[a, k, b * 9 + 3 * row + 1] = pc * w0 - pa * w2
+                    out[a, k, b * 9 + 3 * row + 2] = pa * w1 - pb * w0
+        else:
+            for k in range(r):
+                for c in range(P):
+                    out[a, k, b * P + c] = acc[k, c]
+
+
+@njit(**_OPT)
+def lift_serial(kind, B, P, refs, y, lo, wts, cut, out, rmax):
+    """refs (R, B*P), y (n1, B*P), lo (R,), wts (R, r, U); out (R, r, B*point size),
+    rmax (R*B,)."""
+    R = refs.shape[0]
+    _lift_range(kind, B, P, refs, y, lo, wts, cut, out, rmax, 0, R * B,
+                np.empty(P), np.empty((wts.shape[1], P)))
+
+
+@njit(parallel=True, **_OPT)
+def lift_parallel(kind, B, P, refs, y, lo, wts, cut, out, rmax, chunks):
+    R = refs.shape[0]
+    N = R * B
+    step = (N + chunks - 1) // chunks
+    for c in prange(chunks):
+        i0 = c * step
+        i1 = min(N, i0 + step)
+        if i0 < i1:
+            _lift_range(kind, B, P, refs, y, lo, wts, cut, out, rmax, i0, i1,
+                        np.empty(P), np.empty((wts.shape[1], P)))
