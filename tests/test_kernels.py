@@ -260,3 +260,77 @@ def test_engine_recurrences_equal_the_python_loops_bit_for_bit(gap):
         manifit.set_kernels(old)
     for (s, so), (rs, rso) in zip(got, ref):
         assert np.array_equal(s, rs) and np.array_equal(so, rso)
+
+
+# ------------------------------------------------------------- the fused lift
+LIFT_MANIFOLDS = [Sphere(2), Sphere(4), SO(3), Quaternions()]
+
+
+def _batch_path(M, n, batch, rng, step):
+    """(n, *batch, *point_shape): independent random paths."""
+    size = int(np.prod(batch))
+    y = np.stack([_path(M, n, rng, step) for _ in range(size)], axis=1)
+    return y.reshape((n,) + batch + tuple(M.point_shape))
+
+
+@pytest.mark.parametrize("M", LIFT_MANIFOLDS, ids=repr)
+@pytest.mark.parametrize("n, lam, batch", [(1600, 0.0, ()), (1600, 2.0, (2,)),
+                                           (40, 0.1, ()), (25, 0.5, (3, 2))])
+def test_fused_lift_agrees_with_numpy(M, n, lam, batch):
+    """Windowed (n > 1500) and dense (few data) lifts: the fused kernel against
+    the NumPy blocks of logarithms times weights."""
+    from manifit.methods._lift import pair_controls
+
+    rng = np.random.default_rng(21)
+    y = _batch_path(M, n, batch, rng, 0.05)
+    t = np.cumsum(rng.uniform(0.5, 1.5, n))
+    w = np.ones(n)
+    got = pair_controls(M, t, y, w, lam, 1e-15)
+    want = numpy_path(pair_controls, M, t, y, w, lam, 1e-15)
+    assert got.shape == want.shape == (n, 2) + batch + tuple(M.point_shape)
+    assert_agree(got, want)
+
+
+def test_windowed_rows_agree_with_numpy():
+    """Compiled weight rows and reference blocks against the NumPy windows."""
+    from manifit.engine import SplineFactor, reference_blocks
+
+    rng = np.random.default_rng(22)
+    t = np.cumsum(rng.uniform(0.2, 2.0, 3000))
+    for lam in (0.0, 0.3, 50.0):
+        ww = SplineFactor(t, rng.uniform(0.5, 2.0, 3000), lam).windowed(1e-15)
+        rows = 2 * np.arange(0, 3000, 7)[:, None] - 2 + np.arange(6)
+        rows = np.where((rows >= 0) & (rows < 6000), rows, -1)
+        got = [ww.rows(np.arange(6000)), reference_blocks(ww, rows)]
+        want = numpy_path(lambda: [ww.rows(np.arange(6000)), reference_blocks(ww, rows)])
+        for (lo, band), (lo_r, band_r) in zip(got, want):
+            assert np.array_equal(lo, lo_r)
+            assert_agree(band, band_r)
+
+
+@pytest.mark.parametrize("M", [Sphere(2), SO(3), Quaternions()], ids=repr)
+@pytest.mark.parametrize("n", [12, 1600])
+def test_fused_lift_keeps_the_cut_locus_and_branch_warnings(M, n):
+    """Data turning by nearly the injectivity radius per step: the same warnings,
+    with the same messages, as the NumPy path (dense and windowed lifts)."""
+    import warnings
+
+    rng = np.random.default_rng(23)
+    p = M.random_point(rng)
+    v = M.random_tangent(p, rng)
+    v = v / M.norm(p, v)
+    radius = float(M.injectivity_radius(p))
+    k = np.arange(n, dtype=float).reshape((n,) + (1,) * M.point_ndim)
+    y = numpy_path(M.exp, p, (0.9995 * radius * (k % 3 == 1) + 1e-5 * k) * v)
+    t = np.arange(float(n))
+
+    def fit():
+        with warnings.catch_warnings(record=True) as rec:
+            warnings.simplefilter("always")
+            c = manifit.make_smoothing_spline(M, t, y, lam=0.0)
+        return c(t[:5] + 0.5), sorted((type(r.message).__name__, str(r.message)) for r in rec)
+
+    got, want = fit(), numpy_path(fit)
+    assert got[1] == want[1]
+    assert any(name == "CutLocusWarning" for name, _ in got[1])
+    assert_agree(got[0], want[0], 1e-10)
