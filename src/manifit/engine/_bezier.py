@@ -76,13 +76,38 @@ def controls_from_rows(t, r4, k):
     """
     n = len(t) - 1
     k = np.asarray(k)
-    ki = np.clip(k, 1, n - 1) if n > 1 else np.ones_like(k)
-    kj = np.clip(k + 1, 1, n - 1) if n > 1 else np.ones_like(k)
-    first = r4[:, 0] if n == 1 else np.where(
-        _expand_like(k == 0, r4[:, 0]), r4[:, 0], junction(t, r4[:, 0], r4[:, 1], ki))
-    last = r4[:, 3] if n == 1 else np.where(
-        _expand_like(k + 1 == n, r4[:, 3]), r4[:, 3], junction(t, r4[:, 2], r4[:, 3], kj))
-    return np.stack([first, r4[:, 1], r4[:, 2], last], axis=1)
+    r4 = np.asarray(r4)
+    # One output, filled in place (no stacked copies of the four rows): the
+    # junctions are computed chunk by chunk with the operations of `junction`.
+    out = np.empty(r4.shape, dtype=np.result_type(r4.dtype, float))
+    out[:, 1:3] = r4[:, 1:3]
+    if n == 1:
+        out[:, 0] = r4[:, 0]
+        out[:, 3] = r4[:, 3]
+        return out
+    h = np.diff(t)
+    _junction_into(h, r4[:, 0], r4[:, 1], np.clip(k, 1, n - 1), out[:, 0])
+    _junction_into(h, r4[:, 2], r4[:, 3], np.clip(k + 1, 1, n - 1), out[:, 3])
+    for col, end in ((0, k == 0), (3, k + 1 == n)):
+        if end.any():
+            out[end, col] = r4[end, col]
+    return out
+
+
+def _junction_into(h, bm, bp, i, out):
+    """``out = junction(t, bm, bp, i)`` in blocks of rows (bounded temporaries)."""
+    hl, hr = h[i - 1], h[i]
+    s = hl + hr
+    a, b = hr / s, hl / s
+    m = len(i)
+    size = int(np.prod(bm.shape[1:]))
+    step = max(1, (1 << 18) // max(1, size))
+    shape = (1,) * (bm.ndim - 1)
+    for lo in range(0, m, step):
+        sl = slice(lo, lo + step)
+        o = out[sl]
+        np.multiply(a[sl].reshape((-1,) + shape), bm[sl], out=o)
+        o += b[sl].reshape((-1,) + shape) * bp[sl]
 
 
 def _expand_like(mask, arr):

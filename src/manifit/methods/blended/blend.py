@@ -63,14 +63,15 @@ class BlendedCubicSpline(ManifoldCurve):
         super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
         n = len(t) - 1
         self._d = y
-        self._tv = _readonly(tv[valid])
+        self._tv = tv[valid]                  # a fresh float array (boolean index)
+        self._tv.setflags(write=False)
         self._tv_ref = np.repeat(np.arange(n + 1), valid.sum(axis=1))
         self._tv_ref.setflags(write=False)
         k = np.arange(n)
         # Left controls of segment k: rows 2k..2k+3 at d_k (slots 2..5);
         # right controls: the same rows at d_{k+1} (slots 0..3).
-        self._left = controls_from_rows(self._t, tv[k, 2:6], k)
-        self._right = controls_from_rows(self._t, tv[k + 1, 0:4], k)
+        self._left = controls_from_rows(self._t, tv[:n, 2:6], k)     # views: k = 0 .. n-1
+        self._right = controls_from_rows(self._t, tv[1:, 0:4], k)
 
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
