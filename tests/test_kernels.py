@@ -334,3 +334,22 @@ def test_fused_lift_keeps_the_cut_locus_and_branch_warnings(M, n):
     assert got[1] == want[1]
     assert any(name == "CutLocusWarning" for name, _ in got[1])
     assert_agree(got[0], want[0], 1e-10)
+
+
+def test_fused_so3_lift_at_an_angle_of_exactly_pi():
+    """The antisymmetric dense SO(3) lift computes both logarithms where the
+    relative rotation is a half turn (the canonical sign does not flip there)."""
+    import warnings
+
+    from manifit.methods._lift import pair_controls
+
+    rng = np.random.default_rng(24)
+    y = _path(SO(3), 8, rng, 0.1)
+    y[3] = y[2] @ np.diag([1.0, -1.0, -1.0])       # exactly pi from y[2]
+    y[6] = y[5] @ np.diag([-1.0, -1.0, 1.0])
+    t, w = np.arange(8.0), np.ones(8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", manifit.ManifitWarning)
+        got = pair_controls(SO(3), t, y, w, 0.1, 1e-15)
+        want = numpy_path(pair_controls, SO(3), t, y, w, 0.1, 1e-15)
+    assert_agree(got, want)

@@ -249,7 +249,12 @@ def weight_kernels():
     return _weights
 
 
+_LIFT_PARALLEL_MIN = 1 << 17
 _LIFT_KIND = {"sphere": 0, "quat": 1, "so3": 2}
+
+
+# The antisymmetric SO(3) lift keeps an (n1, n1, 3) table per thread.
+_SYM_MAX = 512
 
 
 def lift(M, refs, y, lo, wts, cut):
@@ -278,9 +283,20 @@ def lift(M, refs, y, lo, wts, cut):
     wts = _f64(wts)
     out = np.empty((R, wts.shape[1], B * P))
     rmax = np.empty(R * B)
-    nthreads = _parallel(R * B * wts.shape[2] * 16)
+    # about 50 ns a logarithm: threads for at least _LIFT_PARALLEL_MIN of them
+    # (a parallel launch costs more than a few thousand)
+    # (a parallel launch costs more than a few thousand).  SO(3) data lifted
+    # at themselves (the dense path): half the logarithms, by antisymmetry.
+    sym = (code == 2 and refs is y and R <= _SYM_MAX and wts.shape[2] == n1
+           and not np.any(lo))
+    pairs = R * B * wts.shape[2] // (2 if sym else 1)
+    nthreads = _parallel(_PARALLEL_MIN * pairs // _LIFT_PARALLEL_MIN)
     try:
-        if nthreads:
+        if sym and nthreads:
+            lift_mod.so3_sym_parallel(B, b, wts, float(cut), out, rmax, 4 * nthreads)
+        elif sym:
+            lift_mod.so3_sym_serial(B, b, wts, float(cut), out, rmax)
+        elif nthreads:
             lift_mod.lift_parallel(code, B, P, a, b, lo, wts, float(cut), out, rmax,
                                    4 * nthreads)
         else:

@@ -119,3 +119,91 @@ def lift_parallel(kind, B, P, refs, y, lo, wts, cut, out, rmax, chunks):
         if i0 < i1:
             _lift_range(kind, B, P, refs, y, lo, wts, cut, out, rmax, i0, i1,
                         np.empty(P), np.empty((wts.shape[1], P)))
+
+
+# ------------------------------------------- SO(3), references = the data
+# With the data as references (the dense lift of the blend), the body vectors are
+# antisymmetric: vee(log(y_a^T y_j)) = -vee(log(y_j^T y_a)), exactly in floating
+# point (y_j^T y_a is the transpose of y_a^T y_j entry for entry, and Shepperd's
+# quaternion of a transpose is the conjugate), except at an angle of exactly pi,
+# where the canonical sign does not flip: there both are computed.  Half the
+# logarithms.
+@njit(**_OPT)
+def _so3_body_log_w(p, po, q, qo):
+    """:func:`_so3_body_log` and whether the quaternion's scalar part is zero."""
+    x, y, z, w = g.quat_of_matrix(
+        _ptq(p, po, q, qo, 0, 0), _ptq(p, po, q, qo, 0, 1), _ptq(p, po, q, qo, 0, 2),
+        _ptq(p, po, q, qo, 1, 0), _ptq(p, po, q, qo, 1, 1), _ptq(p, po, q, qo, 1, 2),
+        _ptq(p, po, q, qo, 2, 0), _ptq(p, po, q, qo, 2, 1), _ptq(p, po, q, qo, 2, 2))
+    a, b, c = g.qlog(x, y, z, w)
+    return a, b, c, w == 0.0
+
+
+@njit(**_OPT)
+def _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, wb, acc):
+    n1 = y.shape[0]
+    r = wts.shape[1]
+    yf = y.reshape(y.size)
+    for b in range(b0, b1):
+        for a in range(n1):
+            ao = (a * B + b) * 9
+            for j in range(a, n1):
+                jo = (j * B + b) * 9
+                w0, w1, w2, tie = _so3_body_log_w(yf, ao, yf, jo)
+                wb[a, j, 0], wb[a, j, 1], wb[a, j, 2] = w0, w1, w2
+                if j == a:
+                    continue
+                if tie:
+                    v0, v1, v2 = _so3_body_log(yf, jo, yf, ao)
+                    wb[j, a, 0], wb[j, a, 1], wb[j, a, 2] = v0, v1, v2
+                else:
+                    wb[j, a, 0], wb[j, a, 1], wb[j, a, 2] = -w0, -w1, -w2
+        for a in range(n1):
+            for k in range(r):
+                for c in range(3):
+                    acc[k, c] = 0.0
+            worst = 0.0
+            for p in range(n1):
+                wmax = 0.0
+                for k in range(r):
+                    wmax = max(wmax, abs(wts[a, k, p]))
+                if wmax == 0.0:
+                    continue
+                if wmax > cut:
+                    s = wb[a, p, 0] * wb[a, p, 0] + wb[a, p, 1] * wb[a, p, 1] \
+                        + wb[a, p, 2] * wb[a, p, 2]
+                    worst = max(worst, math.sqrt(s) / math.pi)
+                for k in range(r):
+                    wk = wts[a, k, p]
+                    for c in range(3):
+                        acc[k, c] += wk * wb[a, p, c]
+            rmax[a * B + b] = worst
+            ro = (a * B + b) * 9
+            for k in range(r):
+                w0, w1, w2 = acc[k, 0], acc[k, 1], acc[k, 2]
+                for row in range(3):
+                    pa, pb, pc = yf[ro + 3 * row], yf[ro + 3 * row + 1], yf[ro + 3 * row + 2]
+                    out[a, k, b * 9 + 3 * row] = pb * w2 - pc * w1
+                    out[a, k, b * 9 + 3 * row + 1] = pc * w0 - pa * w2
+                    out[a, k, b * 9 + 3 * row + 2] = pa * w1 - pb * w0
+
+
+@njit(**_OPT)
+def so3_sym_serial(B, y, wts, cut, out, rmax):
+    """The dense lift of SO(3) data at the data themselves: y (n1, B*9), wts
+    (n1, r, n1); out (n1, r, B*9), rmax (n1*B,)."""
+    n1 = y.shape[0]
+    _so3_sym_range(B, y, wts, cut, out, rmax, 0, B, np.empty((n1, n1, 3)),
+                   np.empty((wts.shape[1], 3)))
+
+
+@njit(parallel=True, **_OPT)
+def so3_sym_parallel(B, y, wts, cut, out, rmax, chunks):
+    n1 = y.shape[0]
+    step = (B + chunks - 1) // chunks
+    for c in prange(chunks):
+        b0 = c * step
+        b1 = min(B, b0 + step)
+        if b0 < b1:
+            _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, np.empty((n1, n1, 3)),
+                           np.empty((wts.shape[1], 3)))
