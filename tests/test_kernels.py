@@ -353,3 +353,15 @@ def test_fused_so3_lift_at_an_angle_of_exactly_pi():
         got = pair_controls(SO(3), t, y, w, 0.1, 1e-15)
         want = numpy_path(pair_controls, SO(3), t, y, w, 0.1, 1e-15)
     assert_agree(got, want)
+
+
+def test_bezier_controls_from_rows_equal_the_numpy_junctions_bit_for_bit():
+    from manifit.engine._bezier import controls_from_rows
+
+    rng = np.random.default_rng(25)
+    t = np.cumsum(rng.uniform(0.1, 2.0, 50))
+    tv = rng.standard_normal((50, 6, 2, 3))
+    k = np.arange(49)
+    for r4 in (tv[:49, 2:6], tv[1:, 0:4], tv[1:, 0:4, 1]):
+        got = controls_from_rows(t, r4, k)
+        assert np.array_equal(got, numpy_path(controls_from_rows, t, r4, k))

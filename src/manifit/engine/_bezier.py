@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernels import engine_kernels
+
 __all__ = []
 
 
@@ -80,12 +82,19 @@ def controls_from_rows(t, r4, k):
     # One output, filled in place (no stacked copies of the four rows): the
     # junctions are computed chunk by chunk with the operations of `junction`.
     out = np.empty(r4.shape, dtype=np.result_type(r4.dtype, float))
-    out[:, 1:3] = r4[:, 1:3]
     if n == 1:
+        out[:, 1:3] = r4[:, 1:3]
         out[:, 0] = r4[:, 0]
         out[:, 3] = r4[:, 3]
         return out
     h = np.diff(t)
+    kern = engine_kernels()
+    if kern is not None and out.dtype == np.float64 and r4.dtype == np.float64 and len(k):
+        m = len(k)
+        kern.controls_from_rows(np.ascontiguousarray(h, dtype=np.float64), r4.reshape(m, 4, -1),
+                                np.ascontiguousarray(k, dtype=np.int64), out.reshape(m, 4, -1))
+        return out
+    out[:, 1:3] = r4[:, 1:3]
     _junction_into(h, r4[:, 0], r4[:, 1], np.clip(k, 1, n - 1), out[:, 0])
     _junction_into(h, r4[:, 2], r4[:, 3], np.clip(k + 1, 1, n - 1), out[:, 3])
     for col, end in ((0, k == 0), (3, k + 1 == n)):

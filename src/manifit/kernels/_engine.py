@@ -52,3 +52,37 @@ def selected_inverse(E, p, S, So):
         s01 = E[i, 1] - (a00 * p10 + a01 * p11)
         s11 = E[i, 2] - (a10 * p10 + a11 * p11)
         S[i, 0], S[i, 1], S[i, 2] = s00, s01, s11
+
+
+@njit(**_OPT)
+def controls_from_rows(h, r4, k, out):
+    """:func:`manifit.engine._bezier.controls_from_rows` for n > 1: r4, out
+    (m, 4, F); the C^1 junctions ``(h_i b^- + h_{i-1} b^+) / (h_{i-1} + h_i)``
+    with the operations of ``junction``, the end points kept."""
+    n = h.shape[0]
+    m, F = r4.shape[0], r4.shape[2]
+    for i in range(m):
+        kk = k[i]
+        for c in range(F):
+            out[i, 1, c] = r4[i, 1, c]
+            out[i, 2, c] = r4[i, 2, c]
+        if kk == 0:
+            for c in range(F):
+                out[i, 0, c] = r4[i, 0, c]
+        else:
+            ki = min(max(kk, 1), n - 1)
+            hl, hr = h[ki - 1], h[ki]
+            s = hl + hr
+            a, b = hr / s, hl / s
+            for c in range(F):
+                out[i, 0, c] = a * r4[i, 0, c] + b * r4[i, 1, c]
+        if kk + 1 == n:
+            for c in range(F):
+                out[i, 3, c] = r4[i, 3, c]
+        else:
+            kj = min(max(kk + 1, 1), n - 1)
+            hl, hr = h[kj - 1], h[kj]
+            s = hl + hr
+            a, b = hr / s, hl / s
+            for c in range(F):
+                out[i, 3, c] = a * r4[i, 2, c] + b * r4[i, 3, c]

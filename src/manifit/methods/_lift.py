@@ -194,8 +194,10 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
     factor = SplineFactor(t, w, lam)
     if isinstance(M, Euclidean):
         x = factor.controls(y.reshape(n1, -1)).reshape((2 * n1,) + y.shape[1:])
-        T = x[np.clip(rows, 0, None)] - refs[:, None]
-        return np.where(valid.reshape(valid.shape + (1,) * (T.ndim - 2)), T, 0.0)
+        T = x[np.clip(rows, 0, None)]                  # a fresh gather, updated in place
+        T -= refs[:, None]
+        T[~valid] = 0.0
+        return T
     check = CutLocusCheck(M, t, y) if refs is y else CutLocusCheck(M)
     h = np.diff(t)
     uneven = h.max() / h.min() if len(h) else 1.0
