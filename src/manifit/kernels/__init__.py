@@ -296,6 +296,17 @@ def lift(M, refs, y, lo, wts, cut):
             lift_mod.so3_sym_parallel(B, b, wts, float(cut), out, rmax, 4 * nthreads)
         elif sym:
             lift_mod.so3_sym_serial(B, b, wts, float(cut), out, rmax)
+        elif code == 2:
+            qr = np.empty((R * B, 4))
+            lift_mod.quats(a.reshape(R * B, 9), qr)
+            qy = qr if refs is y else np.empty((n1 * B, 4))
+            if refs is not y:
+                lift_mod.quats(b.reshape(n1 * B, 9), qy)
+            args = (B, a, b, qr, qy, lo, wts, float(cut), out, rmax)
+            if nthreads:
+                lift_mod.so3q_parallel(*args, 4 * nthreads)
+            else:
+                lift_mod.so3q_serial(*args)
         elif nthreads:
             lift_mod.lift_parallel(code, B, P, a, b, lo, wts, float(cut), out, rmax,
                                    4 * nthreads)

@@ -207,3 +207,82 @@ def so3_sym_parallel(B, y, wts, cut, out, rmax, chunks):
         if b0 < b1:
             _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, np.empty((n1, n1, 3)),
                            np.empty((wts.shape[1], 3)))
+
+
+# ------------------------------------- SO(3) by quaternions (windowed lift)
+# Away from a half turn the body vector of p^T q is the rotation vector of the
+# quaternion product conj(q_p) q_q (the points converted once), the same up to
+# rounding; near a half turn (|scalar part| < _NEAR_PI) the matrix path decides
+# the canonical sign as the NumPy code does.
+_NEAR_PI = 1e-6
+
+
+@njit(**_OPT)
+def quats(m, out):
+    """Unit quaternions (x, y, z, w) of the rotation matrices m (N, 9)."""
+    f = m.reshape(m.size)
+    for i in range(m.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = g.quat_of_block(f, 9 * i, 3)
+
+
+@njit(**_OPT)
+def _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1, acc):
+    n1 = y.shape[0]
+    r, U = wts.shape[1], wts.shape[2]
+    yf = y.reshape(y.size)
+    rf = refs.reshape(refs.size)
+    for i in range(i0, i1):
+        a = i // B
+        b = i - a * B
+        ro = (a * B + b) * 9
+        px, py, pz, pw = qr[a * B + b, 0], qr[a * B + b, 1], qr[a * B + b, 2], qr[a * B + b, 3]
+        for k in range(r):
+            for c in range(3):
+                acc[k, c] = 0.0
+        worst = 0.0
+        for p in range(U):
+            wmax = 0.0
+            for k in range(r):
+                wmax = max(wmax, abs(wts[a, k, p]))
+            if wmax == 0.0:
+                continue
+            j = min(lo[a] + p, n1 - 1)
+            jb = j * B + b
+            x, yy, z, w = g.qmul(-px, -py, -pz, pw, qy[jb, 0], qy[jb, 1], qy[jb, 2], qy[jb, 3])
+            if abs(w) < _NEAR_PI:
+                w0, w1, w2 = _so3_body_log(rf, ro, yf, jb * 9)
+            else:
+                w0, w1, w2 = g.qlog(x, yy, z, w)
+            if wmax > cut:
+                worst = max(worst, math.sqrt(w0 * w0 + w1 * w1 + w2 * w2) / math.pi)
+            for k in range(r):
+                wk = wts[a, k, p]
+                acc[k, 0] += wk * w0
+                acc[k, 1] += wk * w1
+                acc[k, 2] += wk * w2
+        rmax[i] = worst
+        for k in range(r):
+            w0, w1, w2 = acc[k, 0], acc[k, 1], acc[k, 2]
+            for row in range(3):
+                pa, pb, pc = rf[ro + 3 * row], rf[ro + 3 * row + 1], rf[ro + 3 * row + 2]
+                out[a, k, b * 9 + 3 * row] = pb * w2 - pc * w1
+                out[a, k, b * 9 + 3 * row + 1] = pc * w0 - pa * w2
+                out[a, k, b * 9 + 3 * row + 2] = pa * w1 - pb * w0
+
+
+@njit(**_OPT)
+def so3q_serial(B, refs, y, qr, qy, lo, wts, cut, out, rmax):
+    _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, 0, refs.shape[0] * B,
+                np.empty((wts.shape[1], 3)))
+
+
+@njit(parallel=True, **_OPT)
+def so3q_parallel(B, refs, y, qr, qy, lo, wts, cut, out, rmax, chunks):
+    N = refs.shape[0] * B
+    step = (N + chunks - 1) // chunks
+    for c in prange(chunks):
+        i0 = c * step
+        i1 = min(N, i0 + step)
+        if i0 < i1:
+            _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1,
+                        np.empty((wts.shape[1], 3)))
