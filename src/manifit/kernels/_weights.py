@@ -54,12 +54,12 @@ def reinsch_rows(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, w
     l1, l2: the bands of the Cholesky factor padded by `pad` identity entries on
     each side (the padded factor of ``WindowedWeights._solve``; multiplying by
     the reciprocal keeps the sequential substitutions off the divider)."""
-    _rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths,
-                0, rows.shape[0])
+    rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths,
+               0, rows.shape[0])
 
 
 @njit(**_OPT)
-def _rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths, i0, i1):
+def rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths, i0, i1):
     n = h.shape[0]
     Bmax = band.shape[1]
     f = np.zeros(6)
@@ -74,6 +74,8 @@ def _rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, wi
         for a in range(2):
             j = c0 if a == 0 else c1
             cc = cc0 if a == 0 else cc1
+            if cc == 0.0:          # unused slot (end rows): NumPy adds an exact zero
+                continue
             coef = -kg * cc * d[j]
             inv_l = 1.0 / h[min(max(j - 1, 0), n - 1)] if j >= 1 else 0.0
             inv_r = 1.0 / h[min(max(j, 0), n - 1)] if j <= n - 1 else 0.0
