@@ -365,3 +365,18 @@ def test_bezier_controls_from_rows_equal_the_numpy_junctions_bit_for_bit():
     for r4 in (tv[:49, 2:6], tv[1:, 0:4], tv[1:, 0:4, 1]):
         got = controls_from_rows(t, r4, k)
         assert np.array_equal(got, numpy_path(controls_from_rows, t, r4, k))
+
+
+def test_parallel_windowed_rows_equal_the_serial_rows_bit_for_bit():
+    from manifit.engine import SplineFactor
+
+    t = np.cumsum(np.random.default_rng(26).uniform(0.5, 1.5, 20000))
+    ww = SplineFactor(t, np.ones(len(t)), 0.5).windowed(1e-15)
+    rows = np.arange(2 * len(t))
+    lo, band = ww.rows(rows)                     # parallel (large enough)
+    kernels.set_kernels(threads=1)
+    try:
+        lo1, band1 = ww.rows(rows)
+    finally:
+        kernels._STATE["threads"] = None
+    assert np.array_equal(lo, lo1) and np.array_equal(band, band1)

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kernels import weight_kernels
+from ..kernels import parallel_launch, parallel_release, weight_kernels
 
 __all__ = []
 
@@ -301,8 +301,17 @@ class WindowedWeights:
         widths = np.empty(len(r), dtype=np.int64)
         for B in (2 * self.width + 8, 4 * self.n + 4 * self.width + 16):
             band = np.zeros((len(r), B))
-            kern.reinsch_rows(l0, l1, l2, pad, self.h, self.d, float(self.kg), float(self.kgam),
-                              float(self.tol), self.width, r, lo, band, widths)
+            args = (l0, l1, l2, pad, self.h, self.d, float(self.kg), float(self.kgam),
+                    float(self.tol), self.width, r, lo, band, widths)
+            nthreads = parallel_launch(len(r) * 64)    # about 1 microsecond a row
+            try:
+                if nthreads:
+                    kern.reinsch_rows_parallel(*args, 4 * nthreads)
+                else:
+                    kern.reinsch_rows(*args)
+            finally:
+                if nthreads:
+                    parallel_release()
             if len(r) == 0 or widths.min() >= 0:
                 return lo, band[:, :max(int(widths.max(initial=1)), 1)]
         raise RuntimeError("windowed rows: band wider than the data")  # pragma: no cover

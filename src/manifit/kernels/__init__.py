@@ -249,6 +249,17 @@ def weight_kernels():
     return _weights
 
 
+def parallel_launch(size):
+    """Threads for a parallel kernel with `size` scalar results (0: run the serial
+    one); when nonzero, :func:`parallel_release` must follow the launch."""
+    return _parallel(size)
+
+
+def parallel_release():
+    """Release the launch lock taken by :func:`parallel_launch`."""
+    _PARALLEL.release()
+
+
 _LIFT_PARALLEL_MIN = 1 << 17
 _LIFT_KIND = {"sphere": 0, "quat": 1, "so3": 2}
 

@@ -13,7 +13,7 @@ windows and puts the truncated mass back on the row's own knot, as
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 __all__ = []
 
@@ -56,6 +56,20 @@ def reinsch_rows(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, w
     the reciprocal keeps the sequential substitutions off the divider)."""
     rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths,
                0, rows.shape[0])
+
+
+@njit(parallel=True, **_OPT)
+def reinsch_rows_parallel(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths,
+                          chunks):
+    """:func:`reinsch_rows` over `chunks` parts of the rows in parallel."""
+    N = rows.shape[0]
+    step = (N + chunks - 1) // chunks
+    for c in prange(chunks):
+        i0 = c * step
+        i1 = min(N, i0 + step)
+        if i0 < i1:
+            rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths,
+                       i0, i1)
 
 
 @njit(**_OPT)
