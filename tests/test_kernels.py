@@ -380,3 +380,6 @@ def test_parallel_windowed_rows_equal_the_serial_rows_bit_for_bit():
     finally:
         kernels._STATE["threads"] = None
     assert np.array_equal(lo, lo1) and np.array_equal(band, band1)
+    lo2, band2 = numpy_path(ww.rows, rows)       # windows doubled for some rows
+    assert np.array_equal(lo, lo2)
+    assert_agree(band, band2)

@@ -292,18 +292,27 @@ class WindowedWeights:
         return lo, band
 
     def _compiled_rows(self, kern, r):
-        """:meth:`rows` by the compiled kernel (same operations, row by row)."""
+        """:meth:`rows` by the compiled kernel (same operations, row by row); rows
+        whose window outgrows the band are redone alone on a band twice as wide."""
         r = np.ascontiguousarray(r, dtype=np.int64).reshape(-1)
         pad = 2 * self.n + 2 * self.width + 16          # wider than any window
-        l0, l1, l2 = self._padded_factor(pad)
-        l0 = 1.0 / l0
-        lo = np.zeros(len(r), dtype=np.int64)
-        widths = np.empty(len(r), dtype=np.int64)
-        for B in (2 * self.width + 8, 4 * self.n + 4 * self.width + 16):
-            band = np.zeros((len(r), B))
-            args = (l0, l1, l2, pad, self.h, self.d, float(self.kg), float(self.kgam),
-                    float(self.tol), self.width, r, lo, band, widths)
-            nthreads = parallel_launch(len(r) * 64)    # about 1 microsecond a row
+        if getattr(self, "_inv_pad", None) != pad:
+            l0, l1, l2 = self._padded_factor(pad)
+            self._inv = (1.0 / l0, l1, l2)
+            self._inv_pad = pad
+        N = len(r)
+        lo = np.zeros(N, dtype=np.int64)
+        parts = []
+        todo = np.arange(N)
+        B = 2 * self.width + 8
+        while len(todo):
+            rt = r[todo]
+            lt = np.zeros(len(todo), dtype=np.int64)
+            widths = np.empty(len(todo), dtype=np.int64)
+            band = np.zeros((len(todo), B))
+            args = self._inv + (pad, self.h, self.d, float(self.kg), float(self.kgam),
+                                float(self.tol), self.width, rt, lt, band, widths)
+            nthreads = parallel_launch(len(rt) * 64)    # about 1 microsecond a row
             try:
                 if nthreads:
                     kern.reinsch_rows_parallel(*args, 4 * nthreads)
@@ -312,9 +321,17 @@ class WindowedWeights:
             finally:
                 if nthreads:
                     parallel_release()
-            if len(r) == 0 or widths.min() >= 0:
-                return lo, band[:, :max(int(widths.max(initial=1)), 1)]
-        raise RuntimeError("windowed rows: band wider than the data")  # pragma: no cover
+            ok = widths >= 0
+            if ok.any():
+                lo[todo[ok]] = lt[ok]
+                parts.append((todo[ok], band[ok], int(widths[ok].max())))
+            todo = todo[~ok]
+            B *= 2
+        L = max([w for _, _, w in parts], default=1)
+        out = np.zeros((N, L))
+        for idx, b, w in parts:
+            out[idx, :w] = b[:, :w]
+        return lo, out
 
     def _to_weights(self, z, knots, c_idx, c_coef):
         """W row = c + Q z on the knots knots[0]-1 .. knots[-1]+1."""
