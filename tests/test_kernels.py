@@ -260,3 +260,126 @@ def test_engine_recurrences_equal_the_python_loops_bit_for_bit(gap):
         manifit.set_kernels(old)
     for (s, so), (rs, rso) in zip(got, ref):
         assert np.array_equal(s, rs) and np.array_equal(so, rso)
+
+
+# ------------------------------------------------------------- the fused lift
+LIFT_MANIFOLDS = [Sphere(2), Sphere(4), SO(3), Quaternions()]
+
+
+def _batch_path(M, n, batch, rng, step):
+    """(n, *batch, *point_shape): independent random paths."""
+    size = int(np.prod(batch))
+    y = np.stack([_path(M, n, rng, step) for _ in range(size)], axis=1)
+    return y.reshape((n,) + batch + tuple(M.point_shape))
+
+
+@pytest.mark.parametrize("M", LIFT_MANIFOLDS, ids=repr)
+@pytest.mark.parametrize("n, lam, batch", [(1600, 0.0, ()), (1600, 2.0, (2,)),
+                                           (40, 0.1, ()), (25, 0.5, (3, 2))])
+def test_fused_lift_agrees_with_numpy(M, n, lam, batch):
+    """Windowed (n > 1500) and dense (few data) lifts: the fused kernel against
+    the NumPy blocks of logarithms times weights."""
+    from manifit.methods._lift import pair_controls
+
+    rng = np.random.default_rng(21)
+    y = _batch_path(M, n, batch, rng, 0.05)
+    t = np.cumsum(rng.uniform(0.5, 1.5, n))
+    w = np.ones(n)
+    got = pair_controls(M, t, y, w, lam, 1e-15)
+    want = numpy_path(pair_controls, M, t, y, w, lam, 1e-15)
+    assert got.shape == want.shape == (n, 2) + batch + tuple(M.point_shape)
+    assert_agree(got, want)
+
+
+def test_windowed_rows_agree_with_numpy():
+    """Compiled weight rows and reference blocks against the NumPy windows."""
+    from manifit.engine import SplineFactor, reference_blocks
+
+    rng = np.random.default_rng(22)
+    t = np.cumsum(rng.uniform(0.2, 2.0, 3000))
+    for lam in (0.0, 0.3, 50.0):
+        ww = SplineFactor(t, rng.uniform(0.5, 2.0, 3000), lam).windowed(1e-15)
+        rows = 2 * np.arange(0, 3000, 7)[:, None] - 2 + np.arange(6)
+        rows = np.where((rows >= 0) & (rows < 6000), rows, -1)
+        got = [ww.rows(np.arange(6000)), reference_blocks(ww, rows)]
+        want = numpy_path(lambda: [ww.rows(np.arange(6000)), reference_blocks(ww, rows)])
+        for (lo, band), (lo_r, band_r) in zip(got, want):
+            assert np.array_equal(lo, lo_r)
+            assert_agree(band, band_r)
+
+
+@pytest.mark.parametrize("M", [Sphere(2), SO(3), Quaternions()], ids=repr)
+@pytest.mark.parametrize("n", [12, 1600])
+def test_fused_lift_keeps_the_cut_locus_and_branch_warnings(M, n):
+    """Data turning by nearly the injectivity radius per step: the same warnings,
+    with the same messages, as the NumPy path (dense and windowed lifts)."""
+    import warnings
+
+    rng = np.random.default_rng(23)
+    p = M.random_point(rng)
+    v = M.random_tangent(p, rng)
+    v = v / M.norm(p, v)
+    radius = float(M.injectivity_radius(p))
+    k = np.arange(n, dtype=float).reshape((n,) + (1,) * M.point_ndim)
+    y = numpy_path(M.exp, p, (0.9995 * radius * (k % 3 == 1) + 1e-5 * k) * v)
+    t = np.arange(float(n))
+
+    def fit():
+        with warnings.catch_warnings(record=True) as rec:
+            warnings.simplefilter("always")
+            c = manifit.make_smoothing_spline(M, t, y, lam=0.0)
+        return c(t[:5] + 0.5), sorted((type(r.message).__name__, str(r.message)) for r in rec)
+
+    got, want = fit(), numpy_path(fit)
+    assert got[1] == want[1]
+    assert any(name == "CutLocusWarning" for name, _ in got[1])
+    assert_agree(got[0], want[0], 1e-10)
+
+
+def test_fused_so3_lift_at_an_angle_of_exactly_pi():
+    """The antisymmetric dense SO(3) lift computes both logarithms where the
+    relative rotation is a half turn (the canonical sign does not flip there)."""
+    import warnings
+
+    from manifit.methods._lift import pair_controls
+
+    rng = np.random.default_rng(24)
+    y = _path(SO(3), 8, rng, 0.1)
+    y[3] = y[2] @ np.diag([1.0, -1.0, -1.0])       # exactly pi from y[2]
+    y[6] = y[5] @ np.diag([-1.0, -1.0, 1.0])
+    t, w = np.arange(8.0), np.ones(8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", manifit.ManifitWarning)
+        got = pair_controls(SO(3), t, y, w, 0.1, 1e-15)
+        want = numpy_path(pair_controls, SO(3), t, y, w, 0.1, 1e-15)
+    assert_agree(got, want)
+
+
+def test_bezier_controls_from_rows_equal_the_numpy_junctions_bit_for_bit():
+    from manifit.engine._bezier import controls_from_rows
+
+    rng = np.random.default_rng(25)
+    t = np.cumsum(rng.uniform(0.1, 2.0, 50))
+    tv = rng.standard_normal((50, 6, 2, 3))
+    k = np.arange(49)
+    for r4 in (tv[:49, 2:6], tv[1:, 0:4], tv[1:, 0:4, 1]):
+        got = controls_from_rows(t, r4, k)
+        assert np.array_equal(got, numpy_path(controls_from_rows, t, r4, k))
+
+
+def test_parallel_windowed_rows_equal_the_serial_rows_bit_for_bit():
+    from manifit.engine import SplineFactor
+
+    t = np.cumsum(np.random.default_rng(26).uniform(0.5, 1.5, 20000))
+    ww = SplineFactor(t, np.ones(len(t)), 0.5).windowed(1e-15)
+    rows = np.arange(2 * len(t))
+    lo, band = ww.rows(rows)                     # parallel (large enough)
+    kernels.set_kernels(threads=1)
+    try:
+        lo1, band1 = ww.rows(rows)
+    finally:
+        kernels._STATE["threads"] = None
+    assert np.array_equal(lo, lo1) and np.array_equal(band, band1)
+    lo2, band2 = numpy_path(ww.rows, rows)       # windows doubled for some rows
+    assert np.array_equal(lo, lo2)
+    assert_agree(band, band2)

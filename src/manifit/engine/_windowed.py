@@ -40,6 +40,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernels import parallel_launch, parallel_release, weight_kernels
+
 __all__ = []
 
 #: Default truncation tolerance, relative to the largest weight of a row.
@@ -257,6 +259,9 @@ class WindowedWeights:
             return self._line_rows(r)
         if self._blocks is not None:
             return self._block_rows(r)
+        kern = weight_kernels()
+        if kern is not None:
+            return self._compiled_rows(kern, r)
         n, h = self.n, self.h
         c_idx, c_coef, e_idx, e_coef = _row_terms(h, r)
         s_knot = c_idx[:, 0] - 2
@@ -285,6 +290,48 @@ class WindowedWeights:
         for idx, b in bands.values():
             band[idx, :b.shape[1]] = b
         return lo, band
+
+    def _compiled_rows(self, kern, r):
+        """:meth:`rows` by the compiled kernel (same operations, row by row); rows
+        whose window outgrows the band are redone alone on a band twice as wide."""
+        r = np.ascontiguousarray(r, dtype=np.int64).reshape(-1)
+        pad = 2 * self.n + 2 * self.width + 16          # wider than any window
+        if getattr(self, "_inv_pad", None) != pad:
+            l0, l1, l2 = self._padded_factor(pad)
+            self._inv = (1.0 / l0, l1, l2)
+            self._inv_pad = pad
+        N = len(r)
+        lo = np.zeros(N, dtype=np.int64)
+        parts = []
+        todo = np.arange(N)
+        B = 2 * self.width + 8
+        while len(todo):
+            rt = r[todo]
+            lt = np.zeros(len(todo), dtype=np.int64)
+            widths = np.empty(len(todo), dtype=np.int64)
+            band = np.zeros((len(todo), B))
+            args = self._inv + (pad, self.h, self.d, float(self.kg), float(self.kgam),
+                                float(self.tol), self.width, rt, lt, band, widths)
+            nthreads = parallel_launch(len(rt) * 64)    # about 1 microsecond a row
+            try:
+                if nthreads:
+                    kern.reinsch_rows_parallel(*args, 4 * nthreads)
+                else:
+                    kern.reinsch_rows(*args)
+            finally:
+                if nthreads:
+                    parallel_release()
+            ok = widths >= 0
+            if ok.any():
+                lo[todo[ok]] = lt[ok]
+                parts.append((todo[ok], band[ok], int(widths[ok].max())))
+            todo = todo[~ok]
+            B *= 2
+        L = max([w for _, _, w in parts], default=1)
+        out = np.zeros((N, L))
+        for idx, b, w in parts:
+            out[idx, :w] = b[:, :w]
+        return lo, out
 
     def _to_weights(self, z, knots, c_idx, c_coef):
         """W row = c + Q z on the knots knots[0]-1 .. knots[-1]+1."""
@@ -331,6 +378,19 @@ def reference_blocks(ww, rows):
     inv = inv.reshape(R, r)
     lo_u, band_u = ww.rows(uniq)
     B = band_u.shape[1]
+    kern = weight_kernels()
+    if kern is not None:
+        band_u = np.ascontiguousarray(band_u, dtype=np.float64)
+        lo_u = np.ascontiguousarray(lo_u, dtype=np.int64)
+        first_u, last_u = np.empty_like(lo_u), np.empty_like(lo_u)
+        kern.trim_rows(lo_u, band_u, float(ww.tol), first_u, last_u)
+        lo = np.where(valid, first_u[inv], np.iinfo(np.int64).max).min(axis=1)
+        hi = np.where(valid, last_u[inv], -1).max(axis=1)
+        out = np.zeros((R, r, int((hi - lo).max()) + 1))
+        kern.place_rows(lo_u, band_u, np.ascontiguousarray(inv, dtype=np.int64),
+                        np.ascontiguousarray(valid), np.ascontiguousarray(uniq, dtype=np.int64),
+                        ww.n, lo, out)
+        return lo, out
     # Trim each row to its entries above tol, then take the union per reference.
     big = np.abs(band_u) > ww.tol * np.maximum(np.abs(band_u).max(1, keepdims=True), 1e-300)
     band_u = np.where(big, band_u, 0.0)

@@ -1,0 +1,288 @@
+"""The lift with the Euclidean weights, fused: ``T[a, k] = sum_p wts[a, k, p]
+log_{refs[a]}(y[lo[a] + p])`` accumulated in place, one logarithm at a time
+(:func:`manifit.methods._lift`, whose NumPy blocks are the reference).
+
+`kind` is 0 the sphere S^n, 1 the unit quaternions, 2 SO(3).  For SO(3) the
+weighted sum is taken over the body rotation vectors ``w`` of ``p^T q`` and
+mapped once to ``p hat(sum w)`` (``log`` is linear in ``w`` at a fixed ``p``).
+Alongside, the largest ratio of a log's length to the injectivity radius over
+the pairs whose weight matters (``max_k |wts| > cut``) is returned per
+(reference, batch element), so that the caller can run its cut-locus checks
+only where they can fire.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from . import _geometry as g
+
+__all__ = []
+
+_OPT = dict(cache=True, nogil=True, error_model="numpy")
+SPHERE, QUAT, SO3 = 0, 1, 2
+
+
+@njit(**_OPT)
+def _ptq(p, po, q, qo, i, j):
+    """Entry (i, j) of p^T q for the 3 x 3 blocks at offsets po, qo."""
+    return p[po + i] * q[qo + j] + p[po + 3 + i] * q[qo + 3 + j] + p[po + 6 + i] * q[qo + 6 + j]
+
+
+@njit(**_OPT)
+def _so3_body_log(p, po, q, qo):
+    x, y, z, w = g.quat_of_matrix(
+        _ptq(p, po, q, qo, 0, 0), _ptq(p, po, q, qo, 0, 1), _ptq(p, po, q, qo, 0, 2),
+        _ptq(p, po, q, qo, 1, 0), _ptq(p, po, q, qo, 1, 1), _ptq(p, po, q, qo, 1, 2),
+        _ptq(p, po, q, qo, 2, 0), _ptq(p, po, q, qo, 2, 1), _ptq(p, po, q, qo, 2, 2))
+    return g.qlog(x, y, z, w)
+
+
+@njit(**_OPT)
+def _lift_range(kind, B, P, refs, y, lo, wts, cut, out, rmax, i0, i1, buf, acc):
+    """Pairs (a, b) = divmod(i, B) for i in i0 .. i1 - 1."""
+    n1 = y.shape[0]
+    r, U = wts.shape[1], wts.shape[2]
+    T = 3 if kind == SO3 else P
+    radius = math.pi if kind == SPHERE else (0.5 * math.pi if kind == QUAT else math.pi)
+    yf = y.reshape(y.size)
+    rf = refs.reshape(refs.size)
+    for i in range(i0, i1):
+        a = i // B
+        b = i - a * B
+        ro = (a * B + b) * P
+        for k in range(r):
+            for c in range(T):
+                acc[k, c] = 0.0
+        worst = 0.0
+        for p in range(U):
+            wmax = 0.0
+            for k in range(r):
+                wmax = max(wmax, abs(wts[a, k, p]))
+            if wmax == 0.0:
+                continue
+            j = min(lo[a] + p, n1 - 1)
+            yo = (j * B + b) * P
+            if kind == SO3:
+                w0, w1, w2 = _so3_body_log(rf, ro, yf, yo)
+                buf[0], buf[1], buf[2] = w0, w1, w2
+            elif kind == SPHERE and P == 3:
+                w0, w1, w2 = g.s2_log(rf[ro], rf[ro + 1], rf[ro + 2],
+                                      yf[yo], yf[yo + 1], yf[yo + 2])
+                buf[0], buf[1], buf[2] = w0, w1, w2
+            else:
+                g.sphere_log1(rf, ro, yf, yo, buf, 0, P, kind == QUAT)
+            if wmax > cut:
+                s = 0.0
+                for c in range(T):
+                    s += buf[c] * buf[c]
+                worst = max(worst, math.sqrt(s) / radius)
+            for k in range(r):
+                wk = wts[a, k, p]
+                for c in range(T):
+                    acc[k, c] += wk * buf[c]
+        rmax[i] = worst
+        if kind == SO3:
+            for k in range(r):
+                w0, w1, w2 = acc[k, 0], acc[k, 1], acc[k, 2]
+                for row in range(3):
+                    pa, pb, pc = rf[ro + 3 * row], rf[ro + 3 * row + 1], rf[ro + 3 * row + 2]
+                    out[a, k, b * 9 + 3 * row] = pb * w2 - pc * w1
+                    out[a, k, b * 9 + 3 * row + 1] = pc * w0 - pa * w2
+                    out[a, k, b * 9 + 3 * row + 2] = pa * w1 - pb * w0
+        else:
+            for k in range(r):
+                for c in range(P):
+                    out[a, k, b * P + c] = acc[k, c]
+
+
+@njit(**_OPT)
+def lift_serial(kind, B, P, refs, y, lo, wts, cut, out, rmax):
+    """refs (R, B*P), y (n1, B*P), lo (R,), wts (R, r, U); out (R, r, B*point size),
+    rmax (R*B,)."""
+    R = refs.shape[0]
+    _lift_range(kind, B, P, refs, y, lo, wts, cut, out, rmax, 0, R * B,
+                np.empty(P), np.empty((wts.shape[1], P)))
+
+
+@njit(parallel=True, **_OPT)
+def lift_parallel(kind, B, P, refs, y, lo, wts, cut, out, rmax, chunks):
+    R = refs.shape[0]
+    N = R * B
+    step = (N + chunks - 1) // chunks
+    for c in prange(chunks):
+        i0 = c * step
+        i1 = min(N, i0 + step)
+        if i0 < i1:
+            _lift_range(kind, B, P, refs, y, lo, wts, cut, out, rmax, i0, i1,
+                        np.empty(P), np.empty((wts.shape[1], P)))
+
+
+# ------------------------------------------- SO(3), references = the data
+# With the data as references (the dense lift of the blend), the body vectors are
+# antisymmetric: vee(log(y_a^T y_j)) = -vee(log(y_j^T y_a)), exactly in floating
+# point (y_j^T y_a is the transpose of y_a^T y_j entry for entry, and Shepperd's
+# quaternion of a transpose is the conjugate), except at an angle of exactly pi,
+# where the canonical sign does not flip: there both are computed.  Half the
+# logarithms.
+@njit(**_OPT)
+def _so3_body_log_w(p, po, q, qo):
+    """:func:`_so3_body_log` and whether the quaternion's scalar part is zero."""
+    x, y, z, w = g.quat_of_matrix(
+        _ptq(p, po, q, qo, 0, 0), _ptq(p, po, q, qo, 0, 1), _ptq(p, po, q, qo, 0, 2),
+        _ptq(p, po, q, qo, 1, 0), _ptq(p, po, q, qo, 1, 1), _ptq(p, po, q, qo, 1, 2),
+        _ptq(p, po, q, qo, 2, 0), _ptq(p, po, q, qo, 2, 1), _ptq(p, po, q, qo, 2, 2))
+    a, b, c = g.qlog(x, y, z, w)
+    return a, b, c, w == 0.0
+
+
+@njit(**_OPT)
+def _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, wb, acc):
+    n1 = y.shape[0]
+    r = wts.shape[1]
+    yf = y.reshape(y.size)
+    for b in range(b0, b1):
+        for a in range(n1):
+            ao = (a * B + b) * 9
+            for j in range(a, n1):
+                jo = (j * B + b) * 9
+                w0, w1, w2, tie = _so3_body_log_w(yf, ao, yf, jo)
+                wb[a, j, 0], wb[a, j, 1], wb[a, j, 2] = w0, w1, w2
+                if j == a:
+                    continue
+                if tie:
+                    v0, v1, v2 = _so3_body_log(yf, jo, yf, ao)
+                    wb[j, a, 0], wb[j, a, 1], wb[j, a, 2] = v0, v1, v2
+                else:
+                    wb[j, a, 0], wb[j, a, 1], wb[j, a, 2] = -w0, -w1, -w2
+        for a in range(n1):
+            for k in range(r):
+                for c in range(3):
+                    acc[k, c] = 0.0
+            worst = 0.0
+            for p in range(n1):
+                wmax = 0.0
+                for k in range(r):
+                    wmax = max(wmax, abs(wts[a, k, p]))
+                if wmax == 0.0:
+                    continue
+                if wmax > cut:
+                    s = wb[a, p, 0] * wb[a, p, 0] + wb[a, p, 1] * wb[a, p, 1] \
+                        + wb[a, p, 2] * wb[a, p, 2]
+                    worst = max(worst, math.sqrt(s) / math.pi)
+                for k in range(r):
+                    wk = wts[a, k, p]
+                    for c in range(3):
+                        acc[k, c] += wk * wb[a, p, c]
+            rmax[a * B + b] = worst
+            ro = (a * B + b) * 9
+            for k in range(r):
+                w0, w1, w2 = acc[k, 0], acc[k, 1], acc[k, 2]
+                for row in range(3):
+                    pa, pb, pc = yf[ro + 3 * row], yf[ro + 3 * row + 1], yf[ro + 3 * row + 2]
+                    out[a, k, b * 9 + 3 * row] = pb * w2 - pc * w1
+                    out[a, k, b * 9 + 3 * row + 1] = pc * w0 - pa * w2
+                    out[a, k, b * 9 + 3 * row + 2] = pa * w1 - pb * w0
+
+
+@njit(**_OPT)
+def so3_sym_serial(B, y, wts, cut, out, rmax):
+    """The dense lift of SO(3) data at the data themselves: y (n1, B*9), wts
+    (n1, r, n1); out (n1, r, B*9), rmax (n1*B,)."""
+    n1 = y.shape[0]
+    _so3_sym_range(B, y, wts, cut, out, rmax, 0, B, np.empty((n1, n1, 3)),
+                   np.empty((wts.shape[1], 3)))
+
+
+@njit(parallel=True, **_OPT)
+def so3_sym_parallel(B, y, wts, cut, out, rmax, chunks):
+    n1 = y.shape[0]
+    step = (B + chunks - 1) // chunks
+    for c in prange(chunks):
+        b0 = c * step
+        b1 = min(B, b0 + step)
+        if b0 < b1:
+            _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, np.empty((n1, n1, 3)),
+                           np.empty((wts.shape[1], 3)))
+
+
+# ------------------------------------- SO(3) by quaternions (windowed lift)
+# Away from a half turn the body vector of p^T q is the rotation vector of the
+# quaternion product conj(q_p) q_q (the points converted once), the same up to
+# rounding; near a half turn (|scalar part| < _NEAR_PI) the matrix path decides
+# the canonical sign as the NumPy code does.
+_NEAR_PI = 1e-6
+
+
+@njit(**_OPT)
+def quats(m, out):
+    """Unit quaternions (x, y, z, w) of the rotation matrices m (N, 9)."""
+    f = m.reshape(m.size)
+    for i in range(m.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = g.quat_of_block(f, 9 * i, 3)
+
+
+@njit(**_OPT)
+def _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1, acc):
+    n1 = y.shape[0]
+    r, U = wts.shape[1], wts.shape[2]
+    yf = y.reshape(y.size)
+    rf = refs.reshape(refs.size)
+    for i in range(i0, i1):
+        a = i // B
+        b = i - a * B
+        ro = (a * B + b) * 9
+        px, py, pz, pw = qr[a * B + b, 0], qr[a * B + b, 1], qr[a * B + b, 2], qr[a * B + b, 3]
+        for k in range(r):
+            for c in range(3):
+                acc[k, c] = 0.0
+        worst = 0.0
+        for p in range(U):
+            wmax = 0.0
+            for k in range(r):
+                wmax = max(wmax, abs(wts[a, k, p]))
+            if wmax == 0.0:
+                continue
+            j = min(lo[a] + p, n1 - 1)
+            jb = j * B + b
+            x, yy, z, w = g.qmul(-px, -py, -pz, pw, qy[jb, 0], qy[jb, 1], qy[jb, 2], qy[jb, 3])
+            if abs(w) < _NEAR_PI:
+                w0, w1, w2 = _so3_body_log(rf, ro, yf, jb * 9)
+            else:
+                w0, w1, w2 = g.qlog(x, yy, z, w)
+            if wmax > cut:
+                worst = max(worst, math.sqrt(w0 * w0 + w1 * w1 + w2 * w2) / math.pi)
+            for k in range(r):
+                wk = wts[a, k, p]
+                acc[k, 0] += wk * w0
+                acc[k, 1] += wk * w1
+                acc[k, 2] += wk * w2
+        rmax[i] = worst
+        for k in range(r):
+            w0, w1, w2 = acc[k, 0], acc[k, 1], acc[k, 2]
+            for row in range(3):
+                pa, pb, pc = rf[ro + 3 * row], rf[ro + 3 * row + 1], rf[ro + 3 * row + 2]
+                out[a, k, b * 9 + 3 * row] = pb * w2 - pc * w1
+                out[a, k, b * 9 + 3 * row + 1] = pc * w0 - pa * w2
+                out[a, k, b * 9 + 3 * row + 2] = pa * w1 - pb * w0
+
+
+@njit(**_OPT)
+def so3q_serial(B, refs, y, qr, qy, lo, wts, cut, out, rmax):
+    _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, 0, refs.shape[0] * B,
+                np.empty((wts.shape[1], 3)))
+
+
+@njit(parallel=True, **_OPT)
+def so3q_parallel(B, refs, y, qr, qy, lo, wts, cut, out, rmax, chunks):
+    N = refs.shape[0] * B
+    step = (N + chunks - 1) // chunks
+    for c in prange(chunks):
+        i0 = c * step
+        i1 = min(N, i0 + step)
+        if i0 < i1:
+            _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1,
+                        np.empty((wts.shape[1], 3)))
