@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import math
 
+from typing import Any
+
 import numpy as np
 from numba import njit, prange
 
@@ -22,7 +24,7 @@ from . import _geometry as g
 
 __all__ = []
 
-_OPT = dict(cache=True, nogil=True, error_model="numpy")
+_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 SPHERE, QUAT, SO3 = 0, 1, 2
 
 

@@ -12,12 +12,14 @@ windows and puts the truncated mass back on the row's own knot, as
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit, prange
 
 __all__ = []
 
-_OPT = dict(cache=True, nogil=True, error_model="numpy")
+_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 
 
 @njit(**_OPT)

@@ -16,7 +16,7 @@ import numpy as np
 
 from ...engine import bezier_eval, controls_from_rows
 from ...kernels import curve_eval
-from .._curve import ManifoldCurve, _readonly, _smoothstep
+from .._curve import ManifoldCurve, _smoothstep
 from .._derivatives import derivative
 from .._lift import tangent_controls
 
