@@ -83,8 +83,13 @@ Modules
 ``_windowed``
     :class:`WindowedWeights`, rows of the weight matrix on the windows of data
     they weigh (linear-time lifting);
+``_blocks``
+    the block factorisation of the saddle-point system and its selected
+    inverse (the hat diagonal, and the windowed rows for spread data);
 ``_hat``
-    the selected inverse behind the hat diagonal;
+    the Hutchinson–de Hoog selected inverse of the Reinsch form (at ``lam = 0``);
+``_scipy_gcv``
+    SciPy's own GCV score, operation for operation (``select_lam(lams="scipy")``);
 ``_blocktri``
     block-tridiagonal solves (the Gauss-Newton steps of ``"variational"``);
 ``_bezier``

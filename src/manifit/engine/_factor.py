@@ -88,10 +88,13 @@ class SplineFactor:
     diagonally dominant ``R``) and ``lam = inf`` (straight line) are solved
     directly.
 
-    The hat diagonal and the windowed weight rows use the Reinsch form
-    (:meth:`reinsch_factor`), whose banded Cholesky factor gives the selected
-    inverse of Hutchinson and de Hoog; that form is accurate for ordinary
-    spacings (see :meth:`hat_diagonal`).
+    The hat diagonal comes from the block :math:`LDL^T` factorisation of the same
+    saddle-point matrix grouped in 2 x 2 knot blocks (:meth:`blocks`,
+    :mod:`manifit.engine._blocks`: quasi-definite, so no pivoting is needed),
+    finite for any times the fit accepts.  The windowed weight rows use that
+    block factorisation when spacings or weights are spread (ratios above 1e3 or
+    1e6), and otherwise the Reinsch form's banded Cholesky factor
+    (:meth:`reinsch_factor`), as accurate there and about four times faster.
     """
 
     def __init__(self, t, w, lam):
