@@ -612,3 +612,24 @@ def test_check_point_shapes_and_nan(M):
 def test_docstring_and_repr(M):
     assert type(M).__doc__ and "Examples" in type(M).__doc__
     assert eval(repr(M), vars(sys.modules["manifit.manifolds"])) == M
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_so_transport_equals_the_pole_ladder(n):
+    """SO(n)'s closed-form transport m p^T v p^T m equals one rung of the pole
+    ladder (exact on symmetric spaces), is an isometry, and maps the edge to
+    minus the reverse edge."""
+    from manifit.methods.blended._chain import _pole_ladder
+
+    M = SO(n)
+    rng = np.random.default_rng(n)
+    p = M.random_point(rng, (20,))
+    q = M.exp(p, M.random_tangent(p, rng, 1.2))
+    v = M.random_tangent(p, rng)
+    u = M.transport(p, q, v)
+    m = M.exp(p, 0.5 * M.log(p, q))
+    np.testing.assert_allclose(u, _pole_ladder(M, p, q, m, v), atol=1e-12)
+    np.testing.assert_allclose(M.norm(q, u), M.norm(p, v), rtol=1e-12)
+    np.testing.assert_allclose(np.swapaxes(q, -1, -2) @ u + np.swapaxes(u, -1, -2) @ q, 0,
+                               atol=1e-12)
+    np.testing.assert_allclose(M.transport(p, q, M.log(p, q)), -M.log(q, p), atol=1e-12)

@@ -201,6 +201,48 @@ class SO(Manifold):
             return p @ _rotation_matrices(w)
         return p @ self._expm(_skew(m))
 
+    def transport(self, p: ArrayLike, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        r"""Parallel transport of `v` from :math:`T_p` to :math:`T_q` along the
+        minimizing geodesic.
+
+        With the bi-invariant metric the geodesic is :math:`p e^{tX}`,
+        :math:`X = p^T \log_p q`, and transport conjugates the body velocity by
+        :math:`e^{X/2}`: :math:`\mathrm{PT}(v) = p\,e^{X/2} (p^T v)\, e^{X/2}
+        = m\, p^T v\, p^T m` with :math:`m = p\,e^{X/2}` the geodesic midpoint
+        (one exp and one log; exact, an isometry of the tangent spaces).
+
+        Parameters
+        ----------
+        p, q : array_like, shape (..., n, n)
+            Rotations (broadcast).
+        v : array_like, shape (..., n, n)
+            Tangent vectors at `p` (leading axes broadcast against `p`).
+
+        Returns
+        -------
+        ndarray
+            The transported vectors, tangent at `q`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SO
+        >>> M = SO(3)
+        >>> p, q = M.random_point(0), M.random_point(1)
+        >>> v = M.random_tangent(p, 2)
+        >>> u = M.transport(p, q, v)
+        >>> bool(np.isclose(M.norm(q, u), M.norm(p, v)))            # an isometry
+        True
+        >>> bool(np.allclose(M.transport(p, q, M.log(p, q)), -M.log(q, p)))
+        True
+        """
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        m = self.exp(p, 0.5 * self.log(p, q))
+        pt = np.swapaxes(p, -1, -2)
+        return m @ (pt @ v) @ (pt @ m)
+
     def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "so3":
             return _kernels.manifold_op("so3", "log", p, q)
