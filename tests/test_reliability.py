@@ -189,3 +189,15 @@ def test_quaternion_curves_are_continuous_in_sign():
         # the same rotations as the data
         np.testing.assert_allclose(np.abs(np.sum(c(np.arange(60.0)) * q, axis=1)), 1.0,
                                    atol=0.05)
+
+
+def test_spacings_beyond_floating_point_are_one_clear_error():
+    """A spacing so small that the smoothing system cannot divide by it (here
+    subnormal) is refused naming the two times; 1e-9 gaps are still solved."""
+    from manifit.manifolds import Sphere
+
+    y = Sphere(2).projection(np.array([[0, 0, 1.0], [0, 0.1, 1], [0.1, 0, 1]]))
+    with pytest.raises(ValueError, match=r"`t` must have spacings within.*t\[0\] = 0.0"):
+        manifit.make_smoothing_spline(Sphere(2), [0.0, 2.2e-309, 1.0], y, lam=0.1)
+    c = manifit.make_smoothing_spline(Sphere(2), [0.0, 1e-9, 1.0], y, lam=0.1)
+    assert np.all(np.isfinite(c(np.linspace(0, 1, 5))))

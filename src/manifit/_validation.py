@@ -227,7 +227,7 @@ def _fit_checked(fitter, M, t, y, w, lam, tol):
             i = int(np.argmin(h)) if len(h) else 0
             raise ValueError(
                 f"`y` and `t` must give a fit in floating-point range; the fitted curve on {M!r} "
-                f"overflows (lam = {lam:g}; the closest times are t[{i}] = {t[i]!r} and "
-                f"t[{i + 1}] = {t[min(i + 1, len(t) - 1)]!r}): distinct data at nearly "
+                f"overflows (lam = {lam:g}; the closest times are t[{i}] = {float(t[i])!r} and "
+                f"t[{i + 1}] = {float(t[min(i + 1, len(t) - 1)])!r}): distinct data at nearly "
                 "coincident times need smoothing (a larger `lam`) or merging.")
     return curve

@@ -135,8 +135,8 @@ def check_state(cls_name, M, state, where):
     dt = np.diff(t)
     if np.any(dt <= 0):
         i = int(np.argmax(dt <= 0))
-        raise bad(f"has knots that are not strictly increasing; t[{i}] = {t[i]!r} >= "
-                  f"t[{i + 1}] = {t[i + 1]!r}")
+        raise bad(f"has knots that are not strictly increasing; t[{i}] = {float(t[i])!r} >= "
+                  f"t[{i + 1}] = {float(t[i + 1])!r}")
     h = state.get("_h")
     if not isinstance(h, np.ndarray) or h.shape != dt.shape or not np.array_equal(h, dt):
         raise bad("has a spacing array `_h` that is not diff(t)")

@@ -61,7 +61,7 @@ def _parse_times(arg, origin=None):
             a = np.asarray(a, dtype=float).ravel()
             if not np.all(np.isfinite(a)):
                 j = int(np.argmax(~np.isfinite(a)))
-                raise InputError(f"{arg}: time number {j + 1} is not finite ({a[j]!r})")
+                raise InputError(f"{arg}: time number {j + 1} is not finite ({float(a[j])!r})")
             return _Times(a)
         from .datafiles import _read_text, _split
 

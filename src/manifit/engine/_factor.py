@@ -25,6 +25,8 @@ __all__ = ["SplineFactor"]
 
 # Warn when eps * h_max / h_min (the relative accuracy of the solves) exceeds this.
 _SPREAD_WARN = 1e-6
+# Spacings spread more than this cannot be solved in floating point (1/h^3 overflows).
+_SPREAD_MAX = 1e100
 # lam is its limit 0 (inf) when its effect on the fit is below this relative size
 # (see effective_lam).
 _NEGLIGIBLE = 1e-20
@@ -44,9 +46,9 @@ def effective_lam(t, w, lam):
     if not 0.0 < lam < np.inf or len(t) < 3:
         return lam
     h = np.diff(t)
-    with np.errstate(over="ignore", under="ignore"):
-        small = lam * float(np.max(1.0 / w)) / float(np.min(h)) ** 3
-        big = float(t[-1] - t[0]) ** 3 * float(np.sum(w)) / lam
+    with np.errstate(over="ignore", under="ignore", divide="ignore"):
+        small = float(np.float64(lam) * np.max(1.0 / w) / np.min(h) ** 3)
+        big = float(np.float64(t[-1] - t[0]) ** 3 * np.sum(w) / lam)
     if small < _NEGLIGIBLE:
         return 0.0
     if big < _NEGLIGIBLE:
@@ -112,11 +114,19 @@ class SplineFactor:
         self._blocks = None
         self._hat = None
         if self.n >= 2:
-            spread = float(h.max() / h.min())
+            with np.errstate(over="ignore", divide="ignore"):
+                spread = float(h.max() / h.min())
+            if not spread <= _SPREAD_MAX:
+                i = int(np.argmin(h))
+                raise ValueError(
+                    f"`t` must have spacings within a factor {_SPREAD_MAX:.0e} of each other "
+                    f"(the smoothing system divides by them); t[{i}] = {float(t[i])!r} and "
+                    f"t[{i + 1}] = {float(t[i + 1])!r} are {float(h[i]):.3g} apart, the largest "
+                    f"spacing is {float(h.max()):.3g}: merge such times.")
             if spread * np.finfo(float).eps > _SPREAD_WARN:
                 i = int(np.argmin(h))
-                _warn(f"`t` has nearly coincident times (t[{i}] = {t[i]!r}, t[{i + 1}] = "
-                      f"{t[i + 1]!r}; largest / smallest spacing = {spread:.2e}): the fit is "
+                _warn(f"`t` has nearly coincident times (t[{i}] = {float(t[i])!r}, t[{i + 1}] = "
+                      f"{float(t[i + 1])!r}; largest / smallest spacing = {spread:.2e}): the fit is "
                       f"accurate to about {spread * np.finfo(float).eps:.0e} relative only; "
                       "merge such times (average their data, add their weights) for full "
                       "accuracy.", AccuracyWarning)
