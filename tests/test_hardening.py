@@ -220,9 +220,10 @@ def test_fit_to_stdout_and_lam_with_a_minus(tmp_path, capfdbinary):
 
 def test_eval_output_size_limit_and_force(good, tmp_path, capsys, monkeypatch):
     import manifit.apps.cli as cli
+    import manifit.apps.tables as tables
 
     monkeypatch.setattr(cli, "MAX_OUTPUT_BYTES", 10_000)
-    monkeypatch.setattr(cli, "_CHUNK", 7)
+    monkeypatch.setattr(tables, "_CHUNK", 7)            # many chunks of 7 rows
     o = tmp_path / "o.csv"
     assert main(["eval", str(good), "--at", "0:5:0.01", "-o", str(o)]) == 2
     assert "pass --force" in capsys.readouterr().err and not o.exists()

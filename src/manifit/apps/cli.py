@@ -14,13 +14,12 @@ import sys
 
 __all__ = ["main"]
 
-from .datafiles import (_NUMPY_ERRORS, InputError, _coord_names, _parse_number,  # noqa: E402,F401
-                        _read_csv_table, _regular_input)
+from .datafiles import InputError, _coord_names  # noqa: E402
 
 
 #: Largest estimated output of ``manifit eval`` without ``--force`` (bytes).
 MAX_OUTPUT_BYTES = 1 << 30
-from .tables import _CHUNK, _parse_times, _Times, _write_table  # noqa: E402,F401
+from .tables import _parse_times, _write_table  # noqa: E402
 
 
 # ------------------------------------------------------------------ commands

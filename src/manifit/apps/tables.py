@@ -103,9 +103,10 @@ class _Times:
         self.decimals = decimals         # a decimal grid 0:1:0.1 gives 0.3, not 0.30000000000000004
         self.size = len(values) if values is not None else count
 
-    def chunks(self, size=_CHUNK):
+    def chunks(self, size=None):
         import numpy as np
 
+        size = _CHUNK if size is None else size      # read at call time (tests shrink it)
         for i in range(0, self.size, size):
             j = min(i + size, self.size)
             if self.values is not None:

@@ -76,7 +76,8 @@ def _series(th, closed, coeffs):
     return np.where(small, poly, val)
 
 
-def _zero(x):
+def _or_zero(x):
+    """`x`, or 0 for a missing (None) direction."""
     return 0.0 if x is None else x
 
 
@@ -131,7 +132,7 @@ class _SphereJacobi(_Jacobi):
         q = M.exp(p, v)
         th = self._norm(p, v)
         c, s, c2 = self._cs(th)
-        dq = c * _zero(dp) + s * _zero(dv)
+        dq = c * _or_zero(dp) + s * _or_zero(dv)
         if dv is not None:
             vd = self._inner(v, dv)
             dq = dq + vd * (-self.sign * s * p + c2 * v)
@@ -153,7 +154,7 @@ class _SphereJacobi(_Jacobi):
         if dq is not None:
             dc = dc + self._inner(p, dq)
         dc = self.sign * dc
-        du = _zero(dq) - dc * p - c * _zero(dp)
+        du = _or_zero(dq) - dc * p - c * _or_zero(dp)
         dv = f * du - dc * self._g(th) * u
         return v, dv
 
@@ -283,17 +284,17 @@ class _SE3Jacobi(_Jacobi):
         return out
 
     def exp_jvp(self, p, v, dp, dv):
-        (rp, tp), (rv, tv) = self._split(p), self._split(v)
+        (rp, tp), (rv, _) = self._split(p), self._split(v)
         (dr, dt), (dvr, dvt) = self._split(dp), self._split(dv)
         _, drq = self._so3.exp_jvp(rp, rv, dr, dvr)
         q = self.M.exp(p, v)
-        return q, self._join(drq, _zero(dt) + _zero(dvt) + 0.0 * tp)
+        return q, self._join(drq, _or_zero(dt) + _or_zero(dvt) + 0.0 * tp)
 
     def log_jvp(self, p, q, dp, dq):
         (rp, tp), (rq, _) = self._split(p), self._split(q)
         (dr, dt), (dqr, dqt) = self._split(dp), self._split(dq)
         _, dw = self._so3.log_jvp(rp, rq, dr, dqr)
-        return self.M.log(p, q), self._join(dw, _zero(dqt) - _zero(dt) + 0.0 * tp)
+        return self.M.log(p, q), self._join(dw, _or_zero(dqt) - _or_zero(dt) + 0.0 * tp)
 
 
 # ------------------------------------------------------------------------ SPD

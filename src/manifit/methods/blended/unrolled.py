@@ -42,8 +42,8 @@ from ...engine import SplineFactor, junction
 from ...manifolds import as_manifold
 from ...manifolds._base import Manifold, ManifoldLike
 from .._curve import _readonly
-from ._chain import REACH_RTOL, _chain, _expand, _transport  # noqa: F401  (REACH_RTOL: docs)
-from ._development import FRAME_MAX_DIM, developed_lift, frame_dim, transported_lift  # noqa: F401
+from ._chain import _chain, _expand
+from ._development import developed_lift, frame_dim, transported_lift
 from ._pairwise import pairwise_lift
 from .blend import BlendedCubicSpline, blend_rows
 
