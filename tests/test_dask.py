@@ -111,3 +111,23 @@ def test_lam_none_refit_rule_matches_in_memory(client):
     assert curves.lam == pytest.approx(ref.lam, rel=1e-8)
     s = np.linspace(0, 5, 21)
     np.testing.assert_allclose(curves(s).compute(), ref(s), rtol=0, atol=1e-9)
+
+
+def test_datetime_times_equal_seconds(client):
+    M = Sphere(2)
+    sec = np.array([0.0, 0.7, 1.5, 2.0, 3.1, 4.0])
+    stamps = np.datetime64("2025-06-01T00:00:00", "ms") + np.round(sec * 1e3).astype(
+        "timedelta64[ms]")
+    y = _data(M, 6, 8, 3)
+    dy = da.from_array(y, chunks=(6, 4, 3))
+    s = np.linspace(0, 4, 9)
+    when = stamps[0] + np.round(s * 1e3).astype("timedelta64[ms]")
+    curves = mdask.fit(M, stamps, dy, lam=0.05)
+    assert curves.time_origin == stamps[0]
+    ref = manifit.make_smoothing_spline(M, sec, y, lam=0.05)(s)
+    np.testing.assert_allclose(curves(when).compute(), ref, rtol=0, atol=1e-12)
+    assert all(c.time_origin == stamps[0] for c in curves.compute_curves())
+    got = mdask.resample(M, stamps, dy, when, lam=0.05).compute()
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
+    with pytest.raises(TypeError, match="real numbers"):
+        mdask.fit(M, sec, dy, lam=0.05)(when)

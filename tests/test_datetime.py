@@ -95,3 +95,16 @@ def test_datetime_errors():
         plain(stamps[:2])
     with pytest.raises(TypeError, match="`s` must be array_like of real numbers"):
         curve("2024-03-01")
+
+
+def test_datetime_geodesic_regression_equals_seconds_fit():
+    stamps, sec, y = _data(9, seed=3)
+    a = manifit.geodesic_regression(Sphere(2), stamps, y)
+    b = manifit.geodesic_regression(Sphere(2), sec, y)
+    assert a.time_origin == stamps[0] and b.time_origin is None
+    assert a.t_ref == b.t_ref
+    np.testing.assert_array_equal(a.velocity, b.velocity)
+    np.testing.assert_allclose(a(stamps), b(sec), atol=1e-12)
+    with pytest.raises(ValueError, match=r"t\[2\] = NaT"):
+        manifit.geodesic_regression(Sphere(2), np.where(np.arange(9) == 2, np.datetime64("NaT"),
+                                                        stamps), y)

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._api import make_smoothing_spline
+from .._validation import _eval_times_to_seconds, _stamp_time_origin, _times_to_seconds
 from ..manifolds import Euclidean, as_manifold
 from ..manifolds._base import ManifoldLike
 from ..methods._curve import ManifoldCurve
@@ -106,8 +107,11 @@ class DaskCurves:
     ['BlendedCubicSpline', 'BlendedCubicSpline']
     """
 
-    def __init__(self, M, t, lam, method, delayed_curves, chunks, point_shape, tv_count):
+    def __init__(self, M, t, lam, method, delayed_curves, chunks, point_shape, tv_count,
+                 time_origin=None):
         self.manifold, self.t, self.lam, self.method = M, t, lam, method
+        #: The ``datetime64`` of time 0 when fitted to ``datetime64`` times, else None.
+        self.time_origin = time_origin
         self._curves = delayed_curves
         self.chunks = tuple(chunks)
         self._point_shape = tuple(point_shape)
@@ -147,7 +151,7 @@ class DaskCurves:
         True
         """
         dask, da = _require_dask()
-        s = np.asarray(s, dtype=float)
+        s = np.asarray(_eval_times_to_seconds(s, self.time_origin), dtype=float)
         parts = [da.from_delayed(dask.delayed(lambda c, s=s: c(s, nu=nu, extrapolate=extrapolate))(c),
                                  shape=s.shape + (b,) + self._point_shape, dtype=float)
                  for c, b in zip(self._curves, self.chunks)]
@@ -282,7 +286,8 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
     M : Manifold
         The manifold (see :func:`manifit.make_smoothing_spline`).
     t : array_like, shape (n,)
-        Data times.
+        Data times: real numbers or ``datetime64`` (then seconds from ``t[0]``,
+        and the curves are evaluated at ``datetime64`` times).
     y : dask.array.Array, shape (n, B, *point_shape)
         The data, chunked along ``B`` only (time and point axes in one chunk).
     w : array_like, shape (n,), optional
@@ -311,6 +316,7 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
     """
     dask, _ = _require_dask()
     M = as_manifold(M)
+    t, origin = _times_to_seconds(t)
     t = np.asarray(t, dtype=float)
     y = _as_dask(M, y, len(t))
     # Validate eagerly on a tiny slice so that bad input fails here, not at compute time.
@@ -320,10 +326,15 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
         lam = _choose_lam(dask, M, t, y, w, method, kwargs)
     fit_kw = {key: v for key, v in kwargs.items() if key not in ("criterion", "k", "lam_search")}
     blocks = y.to_delayed().reshape(-1)
-    fit_one = dask.delayed(make_smoothing_spline, pure=True)
-    curves = [fit_one(M, t, b, w, lam, method=method, **fit_kw) for b in blocks]
+    fit_one = dask.delayed(_fit_stamped, pure=True)
+    curves = [fit_one(origin, M, t, b, w, lam, method=method, **fit_kw) for b in blocks]
     return DaskCurves(M, t, float(lam), method, curves, y.chunks[1], M.point_shape,
-                      len(probe.tangent_vectors))
+                      len(probe.tangent_vectors), origin)
+
+
+def _fit_stamped(origin, *args, **kwargs):
+    """One chunk's curve, carrying the ``datetime64`` origin of the times."""
+    return _stamp_time_origin(make_smoothing_spline(*args, **kwargs), origin)
 
 
 def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike | None = None,
@@ -336,11 +347,12 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
     M : Manifold
         The manifold (see :func:`manifit.make_smoothing_spline`).
     t : array_like, shape (n,)
-        Data times.
+        Data times: real numbers or ``datetime64`` (then seconds from ``t[0]``,
+        and the curves are evaluated at ``datetime64`` times).
     y : dask.array.Array, shape (n, B, *point_shape)
         The data, chunked along ``B`` only.
     s : array_like
-        Evaluation times.
+        Evaluation times (``datetime64`` when `t` is).
     w : array_like, shape (n,), optional
         Weights (default ones).
     lam : float, optional
@@ -369,8 +381,9 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
     """
     dask, da = _require_dask()
     M = as_manifold(M)
+    t, origin = _times_to_seconds(t)
     t = np.asarray(t, dtype=float)
-    s = np.asarray(s, dtype=float)
+    s = np.asarray(_eval_times_to_seconds(s, origin), dtype=float)
     y = _as_dask(M, y, len(t))
     # Validate eagerly on one curve so that bad input fails here, not at compute time.
     make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam, method=method, **kwargs)

@@ -23,7 +23,8 @@ import warnings
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import check_data, check_times, check_weights, coerce_data
+from .._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_times,
+                           check_weights, coerce_data)
 from ..manifolds import SO, Euclidean, Sphere, as_manifold
 from ..manifolds._base import ManifoldLike
 from ..manifolds._so import _hat3 as _hat
@@ -440,7 +441,9 @@ def geodesic_regression(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLik
         a manifold without a closed-form differential must provide
         ``random_tangent``).
     t : array_like, shape (n+1,)
-        Strictly increasing times, at least two.
+        Strictly increasing times, at least two: real numbers or ``datetime64``
+        (then seconds from ``t[0]``; ``t_ref`` is in those seconds and the
+        curve is evaluated at ``datetime64`` times).
     y : array_like, shape (n+1, *batch, *M.point_shape)
         Data points; the batch axes are fitted independently, at once.
     w : array_like, shape (n+1,), optional
@@ -516,6 +519,7 @@ def geodesic_regression(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLik
     True
     """
     M = as_manifold(M)
+    t, origin = _times_to_seconds(t)
     t = check_times(t)
     y = check_data(M, coerce_data(M, y), len(t))
     w = check_weights(w, len(t))
@@ -547,4 +551,4 @@ def geodesic_regression(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLik
     p = P[sel].reshape(batch + ps)
     v = V[sel].reshape(batch + ps)
     cost = F[best, np.arange(B)].reshape(batch)
-    return GeodesicCurve(M, t, p, v, t_ref, cost)
+    return _stamp_time_origin(GeodesicCurve(M, t, p, v, t_ref, cost), origin)
