@@ -8,6 +8,7 @@ offending value or index.  Bad values raise ``ValueError``, wrong types
 from __future__ import annotations
 
 import numbers
+import weakref
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -73,10 +74,13 @@ def check_data(M: Manifold, y: ArrayLike, n: int, name: str = "y") -> NDArray[np
         raise ValueError(
             f"`{name}` must have shape (n, *batch, *point_shape) = ({n}, ..., "
             f"{', '.join(map(str, ps))}) to match `t` and the manifold; got {name}.shape = {y.shape}.")
-    finite = np.all(np.isfinite(y), axis=tuple(range(y.ndim - k, y.ndim))) if k else np.isfinite(y)
-    if not finite.all():
+    if not np.isfinite(y).all():
+        finite = np.all(np.isfinite(y), axis=tuple(range(y.ndim - k, y.ndim))) if k else \
+            np.isfinite(y)
         idx = _first_bad(~finite)
         raise ValueError(f"`{name}` must be finite; {name}{_fmt_index(idx)} contains NaN or inf.")
+    if _finite_only(M):      # its check_point checks finiteness only: done above
+        return y
     on = np.asarray(M.check_point(y, atol=ON_MANIFOLD_ATOL))
     if not on.all():
         idx = _first_bad(~on)
@@ -86,6 +90,14 @@ def check_data(M: Manifold, y: ArrayLike, n: int, name: str = "y") -> NDArray[np
     if align is not None:
         y = align(y)
     return y
+
+
+def _finite_only(M):
+    """Whether `M` is exactly :class:`manifit.manifolds.Euclidean`, whose points are
+    the finite arrays (subclasses and wrappers keep their own ``check_point``)."""
+    from .manifolds import Euclidean
+
+    return type(M) is Euclidean
 
 
 def check_weights(w: ArrayLike | None, n: int, name: str = "w") -> NDArray[np.float64]:
@@ -214,6 +226,17 @@ def _coerce_pose_data(M, y):
     return y
 
 
+# Curves whose fitting function has checked every array finite (see checked_finite).
+_FINITE: weakref.WeakSet[Any] = weakref.WeakSet()
+
+
+def checked_finite(curve):
+    """Record that every float array of `curve` is finite (its fitting function
+    checked them as it filled them), so that :func:`_fit_checked` does not scan
+    them again."""
+    _FINITE.add(curve)
+
+
 def _fit_checked(fitter, M, t, y, w, lam, tol):
     """Run `fitter` and make sure the curve it returns is finite: where the
     exponential or a lift overflows (interpolating distinct data at nearly
@@ -221,6 +244,9 @@ def _fit_checked(fitter, M, t, y, w, lam, tol):
     ``ValueError`` instead of numpy warnings and a curve of NaN."""
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         curve = fitter(M, t, y, w, lam, tol)
+    if curve in _FINITE:
+        _FINITE.discard(curve)
+        return curve
     for key, val in curve.__dict__.items():
         if isinstance(val, np.ndarray) and val.dtype.kind == "f" and not np.all(np.isfinite(val)):
             h = np.diff(t)

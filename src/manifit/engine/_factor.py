@@ -56,6 +56,30 @@ def effective_lam(t, w, lam):
     return lam
 
 
+def check_spacings(t, h):
+    """Refuse spacings spread beyond floating point (``ValueError``) and warn
+    (:class:`~manifit.AccuracyWarning`) when they limit the accuracy of the solves;
+    `h` = ``diff(t)``."""
+    if len(h) < 2:
+        return
+    with np.errstate(over="ignore", divide="ignore"):
+        spread = float(h.max() / h.min())
+    if not spread <= _SPREAD_MAX:
+        i = int(np.argmin(h))
+        raise ValueError(
+            f"`t` must have spacings within a factor {_SPREAD_MAX:.0e} of each other "
+            f"(the smoothing system divides by them); t[{i}] = {float(t[i])!r} and "
+            f"t[{i + 1}] = {float(t[i + 1])!r} are {float(h[i]):.3g} apart, the largest "
+            f"spacing is {float(h.max()):.3g}: merge such times.")
+    if spread * np.finfo(float).eps > _SPREAD_WARN:
+        i = int(np.argmin(h))
+        _warn(f"`t` has nearly coincident times (t[{i}] = {float(t[i])!r}, t[{i + 1}] = "
+              f"{float(t[i + 1])!r}; largest / smallest spacing = {spread:.2e}): the fit is "
+              f"accurate to about {spread * np.finfo(float).eps:.0e} relative only; "
+              "merge such times (average their data, add their weights) for full "
+              "accuracy.", AccuracyWarning)
+
+
 class SplineFactor:
     r"""The cubic smoothing spline for fixed times, weights and ``lam``.
 
@@ -113,23 +137,7 @@ class SplineFactor:
         self._reinsch = None
         self._blocks = None
         self._hat = None
-        if self.n >= 2:
-            with np.errstate(over="ignore", divide="ignore"):
-                spread = float(h.max() / h.min())
-            if not spread <= _SPREAD_MAX:
-                i = int(np.argmin(h))
-                raise ValueError(
-                    f"`t` must have spacings within a factor {_SPREAD_MAX:.0e} of each other "
-                    f"(the smoothing system divides by them); t[{i}] = {float(t[i])!r} and "
-                    f"t[{i + 1}] = {float(t[i + 1])!r} are {float(h[i]):.3g} apart, the largest "
-                    f"spacing is {float(h.max()):.3g}: merge such times.")
-            if spread * np.finfo(float).eps > _SPREAD_WARN:
-                i = int(np.argmin(h))
-                _warn(f"`t` has nearly coincident times (t[{i}] = {float(t[i])!r}, t[{i + 1}] = "
-                      f"{float(t[i + 1])!r}; largest / smallest spacing = {spread:.2e}): the fit is "
-                      f"accurate to about {spread * np.finfo(float).eps:.0e} relative only; "
-                      "merge such times (average their data, add their weights) for full "
-                      "accuracy.", AccuracyWarning)
+        check_spacings(t, h)
         if self.n >= 2 and 0.0 < lam < np.inf:
             self.kkt, self.pg, self.pc = _kkt_bands(h, w, 1.0 / lam)
             # LU with partial pivoting, once (LAPACK gbtrf needs 3 extra rows for fill-in).

@@ -19,6 +19,7 @@ from ...kernels import curve_eval
 from .._curve import ManifoldCurve, _smoothstep
 from .._derivatives import derivative
 from .._lift import tangent_controls
+from ._euclidean import eval_flat, fit_flat, is_flat, lazy_attribute, materialise
 
 __all__ = ["BlendedCubicSpline", "fit_blend", "blend_rows"]
 
@@ -33,6 +34,8 @@ def blend_rows(n):
 
 def fit_blend(M, t, y, w, lam, tol):
     """``method="blend"`` for validated arguments."""
+    if is_flat(M):            # exactly Euclidean: the spline itself, once (._euclidean)
+        return fit_flat(BlendedCubicSpline, M, t, y, w, lam)
     n = len(t) - 1
     rows, valid = blend_rows(n)
     tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol)
@@ -115,6 +118,8 @@ class BlendedCubicSpline(ManifoldCurve):
 
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
+        if out is None:
+            out = eval_flat(self, k, tau)    # exactly Euclidean, compiled (._euclidean)
         if out is not None:
             return out
         M = self._manifold
@@ -136,5 +141,16 @@ class BlendedCubicSpline(ManifoldCurve):
     def _control_points(self, i):
         """Control points of the left Bézier curve, exp at d_i of its control vectors."""
         return self._manifold.exp(self._d[i], self._left[i])
+
+    # A fit on exactly Euclidean data keeps the spline's controls and builds the
+    # arrays above on first use (._euclidean); curve files hold the arrays.
+    def __getattr__(self, name):
+        return lazy_attribute(self, name)
+
+    def _state(self):
+        materialise(self)
+        state = super()._state()
+        state.pop("_euclid_x", None)
+        return state
 
 

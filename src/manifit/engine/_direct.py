@@ -1,0 +1,116 @@
+r"""The smoothing spline of Euclidean data in one pass: knot values, second
+derivatives and the arrays of a blended spline, without a :class:`SplineFactor`.
+
+A fit on a Euclidean space needs the spline of the data once, not rows of the
+weight matrix.  :func:`smoothing_knots` solves for it in the Reinsch form with a
+compiled ``L D L^T`` recurrence (:func:`manifit.kernels._engine.reinsch_knots`):
+``R gamma = Q^T y`` (tridiagonal) for interpolation, and
+``(R + lam Q^T W^{-1} Q) gamma = Q^T y`` (pentadiagonal) for ordinary spacings
+and weights (ratios within 1e3 and 1e6, where the Reinsch form is as accurate as
+the saddle-point solve, see :mod:`manifit.engine._windowed`).  Otherwise, and when
+the kernels are switched off, it is :meth:`SplineFactor.knots` (LAPACK banded
+solves).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..kernels import engine_kernels
+from ._factor import SplineFactor, check_spacings, effective_lam
+
+__all__ = []
+
+# Spacings and weights within these ratios use the Reinsch form for 0 < lam < inf
+# (as manifit.engine._windowed does); beyond, the saddle-point solve.
+_REGULAR_SPACING = 1e3
+_REGULAR_WEIGHTS = 1e6
+
+
+def smoothing_knots(t, w, lam, y):
+    """Knot values ``g`` and second derivatives ``gamma`` (zero at both ends) of the
+    smoothing spline of `y` (shape (n+1, F)); equal to ``SplineFactor(t, w,
+    lam).knots(y)`` to rounding, with the same checks of the spacings.  For
+    interpolation `g` may be `y` itself (not a copy)."""
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    h = np.diff(t)
+    n = len(h)
+    kern = engine_kernels()
+    lam = effective_lam(t, w, lam)
+    if kern is None or n < 2 or np.isinf(lam):      # lam = inf: the straight line
+        return SplineFactor(t, w, lam).knots(y)
+    check_spacings(t, h)
+    d = 1.0 / w
+    if lam == 0.0:
+        alpha, beta, kg, kgam = 1.0, 0.0, 0.0, 1.0
+    else:
+        if not (h.max() <= _REGULAR_SPACING * h.min() and w.max() <= _REGULAR_WEIGHTS * w.min()):
+            return SplineFactor(t, w, lam).knots(y)
+        unit = float(np.mean(h) ** 3 / np.mean(d))
+        if lam <= unit:
+            alpha, beta, kg, kgam = 1.0, lam, lam, 1.0
+        else:
+            alpha, beta, kg, kgam = 1.0 / lam, 1.0, 1.0, 1.0 / lam
+    g = y if kg == 0.0 else np.empty(y.shape)       # interpolation: g = y (not copied)
+    gam = np.empty(y.shape)
+    with np.errstate(all="ignore"):
+        kern.reinsch_knots(h, d, alpha, beta, kg, kgam, y, g, gam)
+    if not (np.isfinite(np.sum(g)) and np.isfinite(np.sum(gam))):
+        return SplineFactor(t, w, lam).knots(y)     # its checks name the problem
+    return g, gam
+
+
+def spline_controls(t, g, gam):
+    """``(X, size)``: the Bézier controls (2n+2, F) of the spline with knot values
+    `g` and second derivatives `gam` (:func:`manifit.engine.controls_from_knots`,
+    compiled, same values) and the largest ``|X|`` (NaN where one is not finite);
+    None when the kernels are off or n < 2."""
+    kern = engine_kernels()
+    n = len(t) - 1
+    if kern is None or n < 2:
+        return None
+    X = np.empty((2 * n + 2, g.shape[1]))
+    with np.errstate(all="ignore"):
+        size = kern.controls_from_knots(np.ascontiguousarray(np.diff(t)), np.ascontiguousarray(g),
+                                        np.ascontiguousarray(gam), X)
+    return X, float(size)
+
+
+def blend_arrays(t, X, y):
+    """``(tv, tv_ref, left, right)`` of a blended spline on a Euclidean space from
+    the controls `X` (2n+2, F) of the smoothing spline of the data `y` (n+1, F), by
+    the compiled :func:`manifit.kernels._engine.blend_state` (the values of
+    ``BlendedCubicSpline(...)`` built from the rows ``X[2i-2 .. 2i+3] - y_i``);
+    None when the kernels are off or n < 2."""
+    kern = engine_kernels()
+    n = len(t) - 1
+    if kern is None or n < 2:
+        return None
+    F = y.shape[1]
+    tv = np.empty((6 * (n - 1) + 8, F))
+    tv_ref = np.empty(len(tv), dtype=np.int64)
+    left = np.empty((n, 4, F))
+    right = np.empty((n, 4, F))
+    with np.errstate(all="ignore"):
+        kern.blend_state(np.ascontiguousarray(np.diff(t)), np.ascontiguousarray(X),
+                         np.ascontiguousarray(y, dtype=np.float64), tv, tv_ref, left, right)
+    return tv, tv_ref, left, right
+
+
+def blend_eval_flat(h, d, k, tau, left=None, right=None, X=None):
+    """``L + w (R - L)`` of a blended spline on a Euclidean space (d (n+1, F)) at
+    segments `k`, local times `tau`, compiled: from its `left` and `right` controls
+    (n, 4, F), or from the spline's controls `X` (2n+2, F) (the same values, bit for
+    bit); None when the kernels are off or n < 2."""
+    kern = engine_kernels()
+    n = len(h)
+    if kern is None or n < 2:
+        return None
+    out = np.empty((len(k), d.shape[1]))
+    k = np.ascontiguousarray(k, dtype=np.int64)
+    tau = np.ascontiguousarray(tau, dtype=np.float64)
+    if X is not None:
+        kern.blend_eval_controls(h, X, d, k, tau, out)
+    else:
+        kern.blend_eval(d, left, right, k, tau, n, out)
+    return out

@@ -1,0 +1,133 @@
+r"""The blended spline on a Euclidean space, directly (``method="blend"``).
+
+On :math:`\mathbb R^d` the logarithm is a difference and the rows of the weight
+matrix sum to one, so the smoothing spline lifted into every tangent space is the
+Euclidean smoothing spline less the reference point: the left and right splines
+of a segment, and their blend, are that spline (the paper's Euclidean reduction).
+The fit solves for it once (:func:`manifit.engine.smoothing_knots`, O(n)) and
+keeps its Bézier controls ``X`` (``_euclid_x``, ``2n+2`` rows); the arrays of
+:class:`~manifit.BlendedCubicSpline` (``_tv``, ``_tv_ref``, ``_left``,
+``_right``, about 14 rows per knot) are filled from them on first use, with the
+values of the general construction (the same operations on the same controls),
+and curve files hold them, not ``X``.  Evaluation is one compiled loop over the
+times that computes a segment's left and right controls from ``X`` as the
+arrays hold them, so that a curve and its saved copy evaluate bit for bit alike.
+
+Only for the exact type :class:`manifit.manifolds.Euclidean`: subclasses,
+wrappers such as :class:`~manifit.CountingManifold` and user objects keep the
+general path (their ``exp`` and ``log`` are called as documented).  With the
+kernels switched off the fit builds the arrays at once (NumPy path).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..._validation import checked_finite
+from ...engine import (blend_arrays, blend_eval_flat, controls_from_knots, smoothing_knots,
+                       spline_controls)
+from ...manifolds import Euclidean
+from .._curve import ManifoldCurve
+
+__all__ = []
+
+# Controls and data below this size have finite differences and junctions.
+_SAFE = 1e307
+
+#: The arrays of a blended spline built from ``_euclid_x`` on first use.
+LAZY = ("_tv", "_tv_ref", "_left", "_right")
+
+
+def is_flat(M):
+    """Whether `M` is exactly :class:`manifit.manifolds.Euclidean` (not a subclass)."""
+    return type(M) is Euclidean
+
+
+def _rows(n):
+    """Rows ``2i-2 .. 2i+3`` of X kept at each data point (``blend_rows``) and the mask."""
+    rows = 2 * np.arange(n + 1)[:, None] - 2 + np.arange(6)
+    valid = (rows >= 0) & (rows <= 2 * n + 1)
+    return np.where(valid, rows, -1), valid
+
+
+def _construct(cls, M, t, lam, y, X):
+    """``cls(...)`` from the rows ``X[2i-2 .. 2i+3] - y_i`` (the NumPy path)."""
+    n = len(t) - 1
+    rows, valid = _rows(n)
+    T = X.reshape((2 * n + 2,) + y.shape[1:])[np.clip(rows, 0, None)]
+    T -= y[:, None]
+    T[~valid] = 0.0
+    return cls(M, t, lam, y, rows, T, valid)
+
+
+def fit_flat(cls, M, t, y, w, lam):
+    """The blended spline `cls` (:class:`~manifit.BlendedCubicSpline`) of data `y`
+    on the Euclidean space `M`, from one solve of the smoothing spline."""
+    n1 = len(t)
+    tail = y.shape[1:]
+    y2 = y.reshape(n1, -1)
+    g, gam = smoothing_knots(t, w, lam, y2)
+    ctrl = spline_controls(t, g, gam)
+    if ctrl is None:        # kernels off, or two points: the arrays at once
+        return _construct(cls, M, t, lam, y, controls_from_knots(t, g, gam))
+    X, size = ctrl
+    curve = cls.__new__(cls)
+    ManifoldCurve.__init__(curve, M, t, lam, tail[:len(tail) - M.point_ndim])
+    curve._d = y
+    curve._euclid_x = X
+    if size < _SAFE and -_SAFE < float(np.min(y2)) and float(np.max(y2)) < _SAFE:
+        checked_finite(curve)      # the arrays built from X (differences with y) are finite
+    return curve
+
+
+def materialise(curve):
+    """Build the arrays of :data:`LAZY` from ``_euclid_x`` if they are missing."""
+    d = curve.__dict__
+    X = d.get("_euclid_x")
+    if X is None or "_tv" in d:
+        return
+    y = d["_d"]
+    n = len(y) - 1
+    tail = y.shape[1:]
+    with np.errstate(over="ignore", invalid="ignore"):
+        arrays = blend_arrays(d["_t"], X, y.reshape(n + 1, -1))
+        if arrays is None:            # kernels off since the fit: the constructor's arrays
+            full = _construct(type(curve), curve._manifold, d["_t"], d["_lam"], y, X)
+            for key in LAZY:
+                d[key] = full.__dict__[key]
+            return
+    tv, tv_ref, left, right = arrays
+    tv = tv.reshape((len(tv),) + tail)
+    tv.setflags(write=False)
+    tv_ref.setflags(write=False)
+    d["_tv"], d["_tv_ref"] = tv, tv_ref
+    d["_left"] = left.reshape((n, 4) + tail)
+    d["_right"] = right.reshape((n, 4) + tail)
+
+
+def lazy_attribute(curve, name):
+    """``curve.name`` for an attribute that is not set: one of :data:`LAZY` of a
+    curve fitted on exactly Euclidean data (built now); AttributeError otherwise."""
+    if name in LAZY and "_euclid_x" in curve.__dict__:
+        materialise(curve)
+        return curve.__dict__[name]
+    raise AttributeError(f"{type(curve).__name__!r} object has no attribute {name!r}")
+
+
+def eval_flat(curve, k, tau):
+    """Values of a blended spline on exactly :class:`~manifit.manifolds.Euclidean`
+    at segments `k`, local times `tau` (compiled, the operations of the NumPy
+    path), or None (another manifold, or the kernels switched off)."""
+    if type(curve._manifold) is not Euclidean:
+        return None
+    d = curve.__dict__
+    y = d["_d"]
+    n = len(y) - 1
+    y2 = y.reshape(n + 1, -1)
+    X = d.get("_euclid_x")
+    if X is not None:
+        out = blend_eval_flat(curve._h, y2, k, tau, X=X)
+    else:
+        out = blend_eval_flat(curve._h, y2, k, tau, left=curve._left.reshape(n, 4, -1),
+                              right=curve._right.reshape(n, 4, -1))
+    return None if out is None else out.reshape((len(k),) + y.shape[1:])
