@@ -24,9 +24,10 @@ class General(Euclidean):
 LAMS = [0.0, 1e-3, 1.0, 1e3, np.inf]
 
 
-def _rel(a, b):
+def _rel(a, b, floor=1e-300):
+    """Largest difference relative to the largest entry of `b` (at least `floor`)."""
     a, b = np.asarray(a), np.asarray(b)
-    scale = max(float(np.max(np.abs(b))), 1e-300)
+    scale = max(float(np.max(np.abs(b))), floor)
     return float(np.max(np.abs(a - b))) / scale
 
 
@@ -64,8 +65,10 @@ def test_agrees_with_the_general_path(n, lam):
             assert val.shape == state_a[key].shape, key
             assert _rel(state_a[key], val) <= 1e-12, key
     s = np.linspace(t[0] - 1.0, t[-1] + 1.0, 301)
+    size = float(np.max(np.abs(y)))        # derivatives of a line: zero up to rounding
     for nu, tol in ((0, 1e-12), (1, 1e-11), (2, 1e-9)):
-        assert _rel(fast(s, nu=nu, extrapolate=True), slow(s, nu=nu, extrapolate=True)) <= tol
+        assert _rel(fast(s, nu=nu, extrapolate=True), slow(s, nu=nu, extrapolate=True),
+                    size) <= tol
     assert _rel(fast.control_points(n - 2), slow.control_points(n - 2)) <= 1e-12
 
 
@@ -218,3 +221,22 @@ def test_unrolled_on_euclidean_matches_the_blend():
         blend = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam)
         unrolled = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam, method="unrolled")
         assert _rel(unrolled(s), blend(s)) <= 1e-12
+
+
+def test_parallel_evaluation_is_the_serial_one(tmp_path):
+    rng = np.random.default_rng(11)
+    n = 300
+    t = _times(rng, n)
+    y = rng.standard_normal((n, 3))
+    curve = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.5)
+    s = np.linspace(t[0], t[-1], 100_003)
+    many = curve(s)
+    previous = kernels._STATE["threads"]
+    kernels.set_kernels(threads=1)
+    try:
+        one = curve(s)
+    finally:
+        kernels._STATE["threads"] = previous
+    assert np.array_equal(many, one)
+    manifit.save(curve, tmp_path / "c.npz")      # evaluated from the arrays
+    assert np.array_equal(manifit.load(tmp_path / "c.npz")(s), many)

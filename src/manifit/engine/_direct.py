@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kernels import engine_kernels
+from ..kernels import engine_kernels, parallel_launch, parallel_release
 from ._factor import SplineFactor, check_spacings, effective_lam
 
 __all__ = []
@@ -63,7 +63,7 @@ def smoothing_knots(t, w, lam, y):
 def spline_controls(t, g, gam):
     """``(X, size)``: the Bézier controls (2n+2, F) of the spline with knot values
     `g` and second derivatives `gam` (:func:`manifit.engine.controls_from_knots`,
-    compiled, same values) and the largest ``|X|`` (NaN where one is not finite);
+    compiled, equal to rounding) and the largest ``|X|`` (NaN where one is not finite);
     None when the kernels are off or n < 2."""
     kern = engine_kernels()
     n = len(t) - 1
@@ -109,8 +109,17 @@ def blend_eval_flat(h, d, k, tau, left=None, right=None, X=None):
     out = np.empty((len(k), d.shape[1]))
     k = np.ascontiguousarray(k, dtype=np.int64)
     tau = np.ascontiguousarray(tau, dtype=np.float64)
-    if X is not None:
-        kern.blend_eval_controls(h, X, d, k, tau, out)
-    else:
-        kern.blend_eval(d, left, right, k, tau, n, out)
+    nthreads = parallel_launch(out.size)
+    try:
+        if X is not None and nthreads:
+            kern.blend_eval_controls_parallel(h, X, d, k, tau, out, 4 * nthreads)
+        elif X is not None:
+            kern.blend_eval_controls(h, X, d, k, tau, out)
+        elif nthreads:
+            kern.blend_eval_parallel(d, left, right, k, tau, n, out, 4 * nthreads)
+        else:
+            kern.blend_eval(d, left, right, k, tau, n, out)
+    finally:
+        if nthreads:
+            parallel_release()
     return out

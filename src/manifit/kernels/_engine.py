@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 __all__ = []
 
@@ -243,11 +243,14 @@ def reinsch_knots(h, d, alpha, beta, kg, kgam, y, g, gam):
 
 @njit(**_OPT)
 def controls_from_knots(h, g, gam, X):
-    """:func:`manifit.engine._bezier.controls_from_knots` (same operations): the
-    Bézier controls X (2n+2, F) from knot values and second derivatives (n+1, F).
+    """:func:`manifit.engine._bezier.controls_from_knots` (its formula, with the
+    divisions by 3 and 18 as products): the Bézier controls X (2n+2, F) from knot
+    values and second derivatives (n+1, F).
     Returns the largest ``|X|`` (NaN if a control is not finite)."""
     n = h.shape[0]
     F = g.shape[1]
+    third = 1.0 / 3.0
+    r18 = 1.0 / 18.0
     acc = 0.0
     big = 0.0
     for c in range(F):
@@ -259,8 +262,8 @@ def controls_from_knots(h, g, gam, X):
         h2 = h[k] * h[k]
         for c in range(F):
             g0, g1, c0, c1 = g[k, c], g[k + 1, c], gam[k, c], gam[k + 1, c]
-            bp = (2.0 * g0 + g1) / 3.0 - h2 * (2.0 * c0 + c1) / 18.0
-            bm = (2.0 * g1 + g0) / 3.0 - h2 * (c0 + 2.0 * c1) / 18.0
+            bp = (2.0 * g0 + g1) * third - h2 * (2.0 * c0 + c1) * r18
+            bm = (2.0 * g1 + g0) * third - h2 * (c0 + 2.0 * c1) * r18
             X[2 * k + 1, c] = bp
             X[2 * k + 2, c] = bm
             acc += (bp + bm) * 0.0
@@ -320,15 +323,15 @@ def blend_state(h, X, y, tv, tv_ref, left, right):
 
 
 @njit(**_OPT)
-def blend_eval(d, left, right, k, tau, n, out):
+def _blend_eval(d, left, right, k, tau, n, out, lo, hi):
     """A blended spline on a Euclidean space at segments `k`, local times `tau`:
     ``L = d_k + x(tau)``, ``R = d_{k+1} + y(tau)`` (the Bézier curves of ``left``
     and ``right``, (n, 4, F)) and ``L + w (R - L)``, with the operations of the
     NumPy path (``bezier_eval``, ``Euclidean.exp``/``log``, ``_smoothstep``, the
-    weight held at 0 or 1 outside the domain).  d (n+1, F), out (m, F)."""
-    m = k.shape[0]
+    weight held at 0 or 1 outside the domain).  d (n+1, F), out (m, F); the
+    times ``lo .. hi-1``."""
     F = d.shape[1]
-    for i in range(m):
+    for i in range(lo, hi):
         kk = k[i]
         t = tau[i]
         s = 1.0 - t
@@ -355,15 +358,15 @@ def blend_eval(d, left, right, k, tau, n, out):
 
 
 @njit(**_OPT)
-def blend_eval_controls(h, X, d, k, tau, out):
+def _blend_eval_controls(h, X, d, k, tau, out, lo, hi):
     """:func:`blend_eval` with the left and right controls of each segment computed
     on the fly from the spline's controls ``X`` (2n+2, F) and the data ``d``
     (n+1, F) by the operations of :func:`blend_state`: the same values, bit for
-    bit, as the evaluation of the arrays that :func:`blend_state` fills; n >= 2."""
+    bit, as the evaluation of the arrays that :func:`blend_state` fills; n >= 2;
+    the times ``lo .. hi-1``."""
     n = h.shape[0]
-    m = k.shape[0]
     F = d.shape[1]
-    for i in range(m):
+    for i in range(lo, hi):
         kk = k[i]
         t = tau[i]
         s = 1.0 - t
@@ -405,3 +408,40 @@ def blend_eval_controls(h, X, d, k, tau, out):
             L = dl + xl
             R = dr + xr
             out[i, c] = L + wt * (R - L)
+
+
+@njit(**_OPT)
+def blend_eval(d, left, right, k, tau, n, out):
+    """:func:`_blend_eval` at every time."""
+    _blend_eval(d, left, right, k, tau, n, out, 0, k.shape[0])
+
+
+@njit(parallel=True, **_OPT)
+def blend_eval_parallel(d, left, right, k, tau, n, out, chunks):
+    """:func:`blend_eval` in `chunks` parallel ranges of times (the same values)."""
+    m = k.shape[0]
+    step = (m + chunks - 1) // chunks
+    for c in prange(chunks):
+        lo = c * step
+        hi = min(m, lo + step)
+        if lo < hi:
+            _blend_eval(d, left, right, k, tau, n, out, lo, hi)
+
+
+@njit(**_OPT)
+def blend_eval_controls(h, X, d, k, tau, out):
+    """:func:`_blend_eval_controls` at every time."""
+    _blend_eval_controls(h, X, d, k, tau, out, 0, k.shape[0])
+
+
+@njit(parallel=True, **_OPT)
+def blend_eval_controls_parallel(h, X, d, k, tau, out, chunks):
+    """:func:`blend_eval_controls` in `chunks` parallel ranges of times (the same
+    values)."""
+    m = k.shape[0]
+    step = (m + chunks - 1) // chunks
+    for c in prange(chunks):
+        lo = c * step
+        hi = min(m, lo + step)
+        if lo < hi:
+            _blend_eval_controls(h, X, d, k, tau, out, lo, hi)
