@@ -14,8 +14,11 @@ solves).
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
+from .._warnings import AccuracyWarning
 from ..kernels import engine_kernels, parallel_launch, parallel_release
 from ._factor import SplineFactor, check_spacings, effective_lam
 
@@ -39,7 +42,6 @@ def smoothing_knots(t, w, lam, y):
     lam = effective_lam(t, w, lam)
     if kern is None or n < 2 or np.isinf(lam):      # lam = inf: the straight line
         return SplineFactor(t, w, lam).knots(y)
-    check_spacings(t, h)
     d = 1.0 / w
     if lam == 0.0:
         alpha, beta, kg, kgam = 1.0, 0.0, 0.0, 1.0
@@ -51,12 +53,15 @@ def smoothing_knots(t, w, lam, y):
             alpha, beta, kg, kgam = 1.0, lam, lam, 1.0
         else:
             alpha, beta, kg, kgam = 1.0 / lam, 1.0, 1.0, 1.0 / lam
+    check_spacings(t, h)
     g = y if kg == 0.0 else np.empty(y.shape)       # interpolation: g = y (not copied)
     gam = np.empty(y.shape)
     with np.errstate(all="ignore"):
         kern.reinsch_knots(h, d, alpha, beta, kg, kgam, y, g, gam)
     if not (np.isfinite(np.sum(g)) and np.isfinite(np.sum(gam))):
-        return SplineFactor(t, w, lam).knots(y)     # its checks name the problem
+        with warnings.catch_warnings():              # (check_spacings has warned)
+            warnings.simplefilter("ignore", AccuracyWarning)
+            return SplineFactor(t, w, lam).knots(y)  # its checks name the problem
     return g, gam
 
 
