@@ -240,3 +240,29 @@ def test_parallel_evaluation_is_the_serial_one(tmp_path):
     assert np.array_equal(many, one)
     manifit.save(curve, tmp_path / "c.npz")      # evaluated from the arrays
     assert np.array_equal(manifit.load(tmp_path / "c.npz")(s), many)
+
+
+def test_direct_call_is_the_general_call(tmp_path):
+    rng = np.random.default_rng(12)
+    n = 50
+    t = _times(rng, n)
+    y = rng.standard_normal((n, 2, 3))
+    curve = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.2)
+    general = manifit.ManifoldCurve.__call__
+    samples = [np.linspace(t[0], t[-1], 2001), rng.uniform(t[0], t[-1], (7, 9)), t,
+               float(t[3]), [t[0], t[-1]], np.arange(11, 30), rng.permutation(t)]
+    for s in samples:
+        assert np.array_equal(curve(s), general(curve, s))
+        assert np.shape(curve(s)) == np.shape(s) + (2, 3)
+    far = np.linspace(t[0] - 5, t[-1] + 5, 301)
+    assert np.array_equal(curve(far, extrapolate=True), general(curve, far, extrapolate=True))
+    for bad in (far, [np.nan], [np.inf, 0.0]):          # the general messages
+        with pytest.raises(ValueError) as direct:
+            curve(bad)
+        with pytest.raises(ValueError) as ref:
+            general(curve, bad)
+        assert str(direct.value) == str(ref.value)
+    manifit.save(curve, tmp_path / "c.npz")
+    back = manifit.load(tmp_path / "c.npz")
+    assert np.array_equal(back(samples[0]), curve(samples[0]))
+    assert np.array_equal(back(samples[0]), general(back, samples[0]))

@@ -106,11 +106,12 @@ from ._bezier import (bernstein3, bezier_controls, bezier_eval, controls_from_kn
                       controls_from_rows, junction, segment_controls)
 from ._factor import (SplineFactor, fit_controls, knot_values_and_second, knot_values_and_slopes,
                       weight_matrix)
-from ._direct import blend_arrays, blend_eval_flat, smoothing_knots, spline_controls
+from ._direct import (blend_arrays, blend_call_flat, blend_eval_flat, smoothing_knots,
+                      spline_controls)
 from ._windowed import DEFAULT_TOL, WindowedWeights, reference_blocks
 
 __all__ = ["SplineFactor", "WindowedWeights", "reference_blocks", "DEFAULT_TOL",
            "fit_controls", "knot_values_and_second", "knot_values_and_slopes", "weight_matrix",
            "controls_from_knots", "bezier_controls", "controls_from_rows", "segment_controls",
            "junction", "bernstein3", "bezier_eval", "line_leverages", "smoothing_knots",
-           "spline_controls", "blend_arrays", "blend_eval_flat"]
+           "spline_controls", "blend_arrays", "blend_eval_flat", "blend_call_flat"]

@@ -128,3 +128,29 @@ def blend_eval_flat(h, d, k, tau, left=None, right=None, X=None):
         if nthreads:
             parallel_release()
     return out
+
+
+def blend_call_flat(t, h, d, s, clip, left=None, right=None, X=None):
+    """:func:`blend_eval_flat` at times `s` (1-D, finite), located in the compiled
+    loop as :meth:`manifit.ManifoldCurve._locate` locates them (clipped to the
+    domain when `clip`): the same values, bit for bit; None when the kernels are
+    off or n < 2."""
+    kern = engine_kernels()
+    n = len(h)
+    if kern is None or n < 2:
+        return None
+    out = np.empty((len(s), d.shape[1]))
+    empty = np.empty((0, 4, d.shape[1]))
+    args = (t, h, np.empty((0, d.shape[1])) if X is None else X, d,
+            empty if left is None else left, empty if right is None else right,
+            np.ascontiguousarray(s, dtype=np.float64), bool(clip), out)
+    nthreads = parallel_launch(out.size)
+    try:
+        if nthreads:
+            kern.blend_call_parallel(*args, 4 * nthreads)
+        else:
+            kern.blend_call(*args)
+    finally:
+        if nthreads:
+            parallel_release()
+    return out

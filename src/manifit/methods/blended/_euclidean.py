@@ -24,8 +24,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..._validation import checked_finite
-from ...engine import (blend_arrays, blend_eval_flat, controls_from_knots, smoothing_knots,
-                       spline_controls)
+from ...engine import (blend_arrays, blend_call_flat, blend_eval_flat, controls_from_knots,
+                       smoothing_knots, spline_controls)
 from ...manifolds import Euclidean
 from .._curve import ManifoldCurve
 
@@ -131,3 +131,46 @@ def eval_flat(curve, k, tau):
         out = blend_eval_flat(curve._h, y2, k, tau, left=curve._left.reshape(n, 4, -1),
                               right=curve._right.reshape(n, 4, -1))
     return None if out is None else out.reshape((len(k),) + y.shape[1:])
+
+
+def call_flat(curve, s, nu, extrapolate):
+    """``curve(s)`` on exactly :class:`~manifit.manifolds.Euclidean` in one compiled
+    loop (locating and evaluating; the values of :meth:`ManifoldCurve.__call__`, bit
+    for bit), or None where that method must run: derivatives, ``"geodesic"``
+    extrapolation, times that are not real numbers, not finite or (without
+    `extrapolate`) outside the domain (it raises), kernels off, values that may
+    not be finite."""
+    if (type(curve._manifold) is not Euclidean or isinstance(nu, (bool, np.bool_))
+            or not isinstance(nu, (int, np.integer)) or nu != 0
+            or not (extrapolate is None or isinstance(extrapolate, (bool, np.bool_)))
+            or isinstance(s, (str, bytes))):
+        return None
+    a = np.asarray(s)
+    if a.dtype.kind not in "fiu" or a.size == 0:
+        return None
+    flat = a.astype(float, copy=False).ravel()
+    t = curve._t
+    lo, hi = float(flat.min()), float(flat.max())
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return None
+    if not extrapolate:
+        fuzz = 1e-12 * (t[-1] - t[0])
+        if lo < t[0] - fuzz or hi > t[-1] + fuzz:
+            return None
+    d = curve.__dict__
+    y = d["_d"]
+    n = len(y) - 1
+    y2 = y.reshape(n + 1, -1)
+    X = d.get("_euclid_x")
+    if X is not None:
+        out = blend_call_flat(t, curve._h, y2, flat, not extrapolate, X=X)
+    else:
+        out = blend_call_flat(t, curve._h, y2, flat, not extrapolate,
+                              left=curve._left.reshape(n, 4, -1),
+                              right=curve._right.reshape(n, 4, -1))
+    if out is None:
+        return None
+    with np.errstate(over="ignore", invalid="ignore"):
+        if not np.isfinite(np.sum(out)):
+            return None              # (the general method names the times)
+    return out.reshape(a.shape + y.shape[1:])

@@ -19,7 +19,7 @@ from ...kernels import curve_eval
 from .._curve import ManifoldCurve, _smoothstep
 from .._derivatives import derivative
 from .._lift import tangent_controls
-from ._euclidean import eval_flat, fit_flat, is_flat, lazy_attribute, materialise
+from ._euclidean import call_flat, eval_flat, fit_flat, is_flat, lazy_attribute, materialise
 
 __all__ = ["BlendedCubicSpline", "fit_blend", "blend_rows"]
 
@@ -141,6 +141,12 @@ class BlendedCubicSpline(ManifoldCurve):
     def _control_points(self, i):
         """Control points of the left Bézier curve, exp at d_i of its control vectors."""
         return self._manifold.exp(self._d[i], self._left[i])
+
+    def __call__(self, s, nu=0, extrapolate=None):
+        out = call_flat(self, s, nu, extrapolate)     # exactly Euclidean (._euclidean)
+        return super().__call__(s, nu, extrapolate) if out is None else out
+
+    __call__.__doc__ = ManifoldCurve.__call__.__doc__
 
     # A fit on exactly Euclidean data keeps the spline's controls and builds the
     # arrays above on first use (._euclidean); curve files hold the arrays.
