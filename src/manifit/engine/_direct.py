@@ -65,6 +65,16 @@ def smoothing_knots(t, w, lam, y):
     return g, gam
 
 
+def _blend_kernels():
+    """The compiled kernels of the blended spline (:mod:`manifit.kernels._blend`), or
+    None when the kernels are off or numba is missing."""
+    if engine_kernels() is None:
+        return None
+    from ..kernels import _blend
+
+    return _blend
+
+
 def spline_controls(t, g, gam):
     """``(X, size)``: the Bézier controls (2n+2, F) of the spline with knot values
     `g` and second derivatives `gam` (:func:`manifit.engine.controls_from_knots`,
@@ -87,7 +97,7 @@ def blend_arrays(t, X, y):
     the compiled :func:`manifit.kernels._engine.blend_state` (the values of
     ``BlendedCubicSpline(...)`` built from the rows ``X[2i-2 .. 2i+3] - y_i``);
     None when the kernels are off or n < 2."""
-    kern = engine_kernels()
+    kern = _blend_kernels()
     n = len(t) - 1
     if kern is None or n < 2:
         return None
@@ -107,7 +117,7 @@ def blend_eval_flat(h, d, k, tau, left=None, right=None, X=None):
     segments `k`, local times `tau`, compiled: from its `left` and `right` controls
     (n, 4, F), or from the spline's controls `X` (2n+2, F) (the same values, bit for
     bit); None when the kernels are off or n < 2."""
-    kern = engine_kernels()
+    kern = _blend_kernels()
     n = len(h)
     if kern is None or n < 2:
         return None
@@ -135,7 +145,7 @@ def blend_call_flat(t, h, d, s, clip, left=None, right=None, X=None):
     loop as :meth:`manifit.ManifoldCurve._locate` locates them (clipped to the
     domain when `clip`): the same values, bit for bit; None when the kernels are
     off or n < 2."""
-    kern = engine_kernels()
+    kern = _blend_kernels()
     n = len(h)
     if kern is None or n < 2:
         return None
