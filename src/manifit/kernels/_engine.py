@@ -1,13 +1,16 @@
 """Compiled kernels of the Euclidean engine: the two O(n) recurrences of the block
 factorisation of the saddle-point matrix (:mod:`manifit.engine._blocks`), which
-are sequential and so cannot be vectorised in NumPy.  Same operations in the same
-order as the Python loops there (the reference), so the results are equal bit
-for bit."""
+are sequential and so cannot be vectorised in NumPy (same operations in the same
+order as the Python loops there, the reference, so the results are equal bit for
+bit); the Reinsch form's ``L D L^T`` solve with one refinement step and the
+Bézier controls of :mod:`manifit.engine._direct` (equal to the banded solves of
+:class:`~manifit.engine.SplineFactor` to rounding)."""
 
 from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 from numba import njit
 
 __all__ = []
@@ -87,3 +90,184 @@ def controls_from_rows(h, r4, k, out):
             a, b = hr / s, hl / s
             for c in range(F):
                 out[i, 3, c] = a * r4[i, 2, c] + b * r4[i, 3, c]
+
+
+@njit(**_OPT)
+def _ldl(h, ih, d, alpha, beta):
+    """``L D L^T`` of the pentadiagonal ``A = alpha R + beta Q^T diag(d) Q`` (the
+    bands of ``_system_bands``): 1/D and the two subdiagonals of L."""
+    n = h.shape[0]
+    m = n - 1
+    iD = np.empty(m)
+    l1 = np.zeros(m)
+    l2 = np.zeros(m)
+    D1 = 0.0                  # D[j-1], D[j-2], l1[j-1], l2[j-1], l2[j-2]
+    D2 = 0.0
+    p1 = 0.0
+    r1 = 0.0
+    r2 = 0.0
+    for j in range(m):        # row j of A: inner knot j + 1
+        qa = ih[j]
+        qc = ih[j + 1]
+        qb = -(qa + qc)
+        a = alpha * (h[j] + h[j + 1]) / 3.0
+        b = alpha * h[j + 1] / 6.0 if j + 1 < m else 0.0
+        c = 0.0
+        if beta != 0.0:
+            a += beta * (qa * qa * d[j] + qb * qb * d[j + 1] + qc * qc * d[j + 2])
+            if j + 1 < m:
+                qc1 = ih[j + 2]
+                b += beta * (qb * qc * d[j + 1] - qc * (qc + qc1) * d[j + 2])
+                if j + 2 < m:
+                    c = beta * qc * qc1 * d[j + 2]
+        a -= p1 * p1 * D1 + r2 * r2 * D2
+        ia = 1.0 / a
+        iD[j] = ia
+        b -= r1 * p1 * D1
+        lb = b * ia
+        lc = c * ia
+        l1[j] = lb
+        l2[j] = lc
+        D2 = D1
+        D1 = a
+        p1 = lb
+        r2 = r1
+        r1 = lc
+    return iD, l1, l2
+
+
+@njit(**_OPT)
+def _ldl_solve(iD, l1, l2, x):
+    """x <- A^-1 x in place from the factors of :func:`_ldl`; x (m, F)."""
+    m, F = x.shape
+    for j in range(1, m):                                # L z = x
+        for c in range(F):
+            r = x[j, c] - l1[j - 1] * x[j - 1, c]
+            if j >= 2:
+                r -= l2[j - 2] * x[j - 2, c]
+            x[j, c] = r
+    for j in range(m - 1, -1, -1):                       # D L^T x = z
+        for c in range(F):
+            r = x[j, c] * iD[j]
+            if j + 1 < m:
+                r -= l1[j] * x[j + 1, c]
+            if j + 2 < m:
+                r -= l2[j] * x[j + 2, c]
+            x[j, c] = r
+
+
+@njit(**_OPT)
+def _qt(ih, v, out):
+    """out = Q^T v (v (n+1, F), out (n-1, F))."""
+    m, F = out.shape
+    for j in range(m):
+        for c in range(F):
+            out[j, c] = (v[j + 2, c] - v[j + 1, c]) * ih[j + 1] - (v[j + 1, c] - v[j, c]) * ih[j]
+
+
+@njit(**_OPT)
+def _q(ih, x, out):
+    """out = Q x (x (n-1, F), out (n+1, F))."""
+    m, F = x.shape
+    n = m + 1
+    for c in range(F):
+        out[0, c] = x[0, c] * ih[0]
+        out[n, c] = x[m - 1, c] * ih[n - 1]
+    for i in range(1, n):
+        u = ih[i - 1] + ih[i]
+        for c in range(F):
+            v = -x[i - 1, c] * u
+            if i >= 2:
+                v += x[i - 2, c] * ih[i - 1]
+            if i <= m - 1:
+                v += x[i, c] * ih[i]
+            out[i, c] = v
+
+
+@njit(**_OPT)
+def reinsch_knots(h, d, alpha, beta, kg, kgam, y, g, gam):
+    """Knot values ``g`` and second derivatives ``gam`` (zero at both ends) of the
+    smoothing spline of `y` (n+1, F) from the Reinsch form: ``A x = Q^T y`` with the
+    pentadiagonal ``A = alpha R + beta Q^T diag(d) Q`` (tridiagonal for beta = 0),
+    factored ``L D L^T`` without pivoting (A is symmetric positive definite), then
+    ``g = y - kg diag(d) Q x`` and ``gam = kgam x``; for smoothing (kg > 0), one
+    step of iterative refinement on the saddle-point system ``W g + kg Q x = W y``,
+    ``Q^T g = kgam R x`` (solved with the same factors).  `g` is not written for
+    interpolation (kg = 0: g = y).  Needs n >= 2."""
+    n = h.shape[0]
+    m = n - 1
+    F = y.shape[1]
+    ih = np.empty(n)
+    for i in range(n):
+        ih[i] = 1.0 / h[i]
+    iD, l1, l2 = _ldl(h, ih, d, alpha, beta)
+    x = gam[1:n]                                         # solved in place
+    _qt(ih, y, x)
+    _ldl_solve(iD, l1, l2, x)
+    if kg != 0.0:
+        qx = np.empty((n + 1, F))
+        _q(ih, x, qx)
+        e = np.empty((n + 1, F))
+        for i in range(n + 1):
+            for c in range(F):
+                v = kg * d[i] * qx[i, c]
+                g[i, c] = y[i, c] - v
+                e[i, c] = (y[i, c] - g[i, c]) - v        # D times the first residual
+        # Right-hand side of the correction: Q^T e + (Q^T g - kgam R x).
+        rhs = np.empty((m, F))
+        qg = np.empty((m, F))
+        _qt(ih, e, rhs)
+        _qt(ih, g, qg)
+        for j in range(m):
+            for c in range(F):
+                rx = (h[j] + h[j + 1]) / 3.0 * x[j, c]
+                if j >= 1:
+                    rx += h[j] / 6.0 * x[j - 1, c]
+                if j + 1 < m:
+                    rx += h[j + 1] / 6.0 * x[j + 1, c]
+                rhs[j, c] += qg[j, c] - kgam * rx
+        _ldl_solve(iD, l1, l2, rhs)
+        _q(ih, rhs, qx)
+        for i in range(n + 1):
+            for c in range(F):
+                g[i, c] += e[i, c] - kg * d[i] * qx[i, c]
+        for j in range(m):
+            for c in range(F):
+                x[j, c] += rhs[j, c]
+    for c in range(F):
+        gam[0, c] = 0.0
+        gam[n, c] = 0.0
+    if kgam != 1.0:
+        for j in range(m):
+            for c in range(F):
+                x[j, c] *= kgam
+
+
+@njit(**_OPT)
+def controls_from_knots(h, g, gam, X):
+    """:func:`manifit.engine._bezier.controls_from_knots` (its formula, with the
+    divisions by 3 and 18 as products): the Bézier controls X (2n+2, F) from knot
+    values and second derivatives (n+1, F).
+    Returns the largest ``|X|`` (NaN if a control is not finite)."""
+    n = h.shape[0]
+    F = g.shape[1]
+    third = 1.0 / 3.0
+    r18 = 1.0 / 18.0
+    acc = 0.0
+    big = 0.0
+    for c in range(F):
+        X[0, c] = g[0, c]
+        X[2 * n + 1, c] = g[n, c]
+        acc += (g[0, c] + g[n, c]) * 0.0
+        big = max(big, abs(g[0, c]), abs(g[n, c]))
+    for k in range(n):
+        h2 = h[k] * h[k]
+        for c in range(F):
+            g0, g1, c0, c1 = g[k, c], g[k + 1, c], gam[k, c], gam[k + 1, c]
+            bp = (2.0 * g0 + g1) * third - h2 * (2.0 * c0 + c1) * r18
+            bm = (2.0 * g1 + g0) * third - h2 * (c0 + 2.0 * c1) * r18
+            X[2 * k + 1, c] = bp
+            X[2 * k + 2, c] = bm
+            acc += (bp + bm) * 0.0
+            big = max(big, abs(bp), abs(bm))
+    return big + acc
