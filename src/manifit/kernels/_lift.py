@@ -125,11 +125,16 @@ def lift_parallel(kind, B, P, refs, y, lo, wts, cut, out, rmax, chunks):
 
 # ------------------------------------------- SO(3), references = the data
 # With the data as references (the dense lift of the blend), the body vectors are
-# antisymmetric: vee(log(y_a^T y_j)) = -vee(log(y_j^T y_a)), exactly in floating
-# point (y_j^T y_a is the transpose of y_a^T y_j entry for entry, and Shepperd's
-# quaternion of a transpose is the conjugate), except at an angle of exactly pi,
-# where the canonical sign does not flip: there both are computed.  Half the
-# logarithms.
+# antisymmetric: vee(log(y_a^T y_j)) = -vee(log(y_j^T y_a)).  Each pair is taken
+# once, as the rotation vector of the quaternion product conj(q_a) q_j (the n1
+# quaternions of a batch element converted once, by Shepperd's method), and
+# negated for the other order; near a half turn (|scalar part| < _NEAR_PI) the
+# matrix path decides the canonical sign of both orders separately, as the
+# NumPy code does (at exactly pi the sign does not flip).  The weights that
+# matter are tabulated once per call (they do not depend on the batch element).
+_NEAR_PI = 1e-6
+
+
 @njit(**_OPT)
 def _so3_body_log_w(p, po, q, qo):
     """:func:`_so3_body_log` and whether the quaternion's scalar part is zero."""
@@ -142,73 +147,173 @@ def _so3_body_log_w(p, po, q, qo):
 
 
 @njit(**_OPT)
-def _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, wb, acc):
+def _weight_table(wts, cut):
+    """0 where no weight of the pair (a, p) is nonzero, 1 where some is, 2 where
+    one exceeds `cut` (the pairs the cut-locus screen measures)."""
+    R, r, U = wts.shape
+    use = np.zeros((R, U), dtype=np.int8)
+    for a in range(R):
+        for p in range(U):
+            wmax = 0.0
+            for k in range(r):
+                wmax = max(wmax, abs(wts[a, k, p]))
+            use[a, p] = 0 if wmax == 0.0 else (2 if wmax > cut else 1)
+    return use
+
+
+@njit(**_OPT)
+def _write(acc, rf, ro, out, a, b, r, body):
+    """The accumulated body vectors of reference (a, b): as they are (`body`,
+    out (R, r, B*3)) or as ``p hat(w)``, the rows ``p_i x w`` (out (R, r, B*9))."""
+    if body:
+        for k in range(r):
+            out[a, k, b * 3] = acc[k, 0]
+            out[a, k, b * 3 + 1] = acc[k, 1]
+            out[a, k, b * 3 + 2] = acc[k, 2]
+        return
+    for k in range(r):
+        _write_hat(acc[k, 0], acc[k, 1], acc[k, 2], rf, ro, out, a, k, b)
+
+
+@njit(**_OPT)
+def _write_hat(w0, w1, w2, rf, ro, out, a, k, b):
+    for row in range(3):
+        pa, pb, pc = rf[ro + 3 * row], rf[ro + 3 * row + 1], rf[ro + 3 * row + 2]
+        out[a, k, b * 9 + 3 * row] = pb * w2 - pc * w1
+        out[a, k, b * 9 + 3 * row + 1] = pc * w0 - pa * w2
+        out[a, k, b * 9 + 3 * row + 2] = pa * w1 - pb * w0
+
+
+@njit(**_OPT)
+def _qlog_unit(x, y, z, w):
+    """:func:`g.qlog` of a product of unit quaternions away from a half turn
+    (``w != 0``): the norm taken as 1 (it is, to rounding), and the half angle
+    ``atan2(|v|, w)`` by ``atan`` of the smaller ratio (a quarter cheaper)."""
+    if w < 0.0:
+        x, y, z, w = -x, -y, -z, -w
+    nv = math.sqrt(x * x + y * y + z * z)
+    if nv == 0.0:
+        return 2.0 * x, 2.0 * y, 2.0 * z
+    if nv < w:
+        half = math.atan(nv / w)
+    else:
+        half = 0.5 * math.pi - math.atan(w / nv)
+    f = 2.0 * half / nv
+    return f * x, f * y, f * z
+
+
+# Batch elements lifted together: the weighted sums run over this many at once
+# (contiguous, so that they vectorise).
+_NB = 16
+
+
+@njit(**_OPT)
+def _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, body):
     n1 = y.shape[0]
     r = wts.shape[1]
+    L = 3 * _NB
     yf = y.reshape(y.size)
-    for b in range(b0, b1):
+    use = _weight_table(wts, cut)
+    # Body vectors of the block's pairs, lane c * _NB + bb for component c of
+    # element blk + bb (stale lanes past the block's end are summed, not written).
+    wb = np.zeros((n1, n1, L))
+    qb = np.empty((n1, 4))
+    acc = np.empty(L)
+    worst = np.empty(_NB)
+    for blk in range(b0, b1, _NB):
+        nb = min(_NB, b1 - blk)
+        for bb in range(nb):
+            b = blk + bb
+            for a in range(n1):
+                qb[a, 0], qb[a, 1], qb[a, 2], qb[a, 3] = g.quat_of_block(yf, (a * B + b) * 9, 3)
+            for a in range(n1):
+                wb[a, a, bb], wb[a, a, _NB + bb], wb[a, a, 2 * _NB + bb] = 0.0, 0.0, 0.0
+                px, py, pz, pw = qb[a, 0], qb[a, 1], qb[a, 2], qb[a, 3]
+                for j in range(a + 1, n1):
+                    if use[a, j] == 0 and use[j, a] == 0:
+                        continue
+                    x, yy, z, w = g.qmul(-px, -py, -pz, pw,
+                                         qb[j, 0], qb[j, 1], qb[j, 2], qb[j, 3])
+                    if abs(w) < _NEAR_PI:
+                        ao, jo = (a * B + b) * 9, (j * B + b) * 9
+                        w0, w1, w2, tie = _so3_body_log_w(yf, ao, yf, jo)
+                        if tie:
+                            v0, v1, v2 = _so3_body_log(yf, jo, yf, ao)
+                        else:
+                            v0, v1, v2 = -w0, -w1, -w2
+                    else:
+                        w0, w1, w2 = _qlog_unit(x, yy, z, w)
+                        v0, v1, v2 = -w0, -w1, -w2
+                    wb[a, j, bb], wb[a, j, _NB + bb], wb[a, j, 2 * _NB + bb] = w0, w1, w2
+                    wb[j, a, bb], wb[j, a, _NB + bb], wb[j, a, 2 * _NB + bb] = v0, v1, v2
         for a in range(n1):
-            ao = (a * B + b) * 9
-            for j in range(a, n1):
-                jo = (j * B + b) * 9
-                w0, w1, w2, tie = _so3_body_log_w(yf, ao, yf, jo)
-                wb[a, j, 0], wb[a, j, 1], wb[a, j, 2] = w0, w1, w2
-                if j == a:
-                    continue
-                if tie:
-                    v0, v1, v2 = _so3_body_log(yf, jo, yf, ao)
-                    wb[j, a, 0], wb[j, a, 1], wb[j, a, 2] = v0, v1, v2
-                else:
-                    wb[j, a, 0], wb[j, a, 1], wb[j, a, 2] = -w0, -w1, -w2
-        for a in range(n1):
-            for k in range(r):
-                for c in range(3):
-                    acc[k, c] = 0.0
-            worst = 0.0
+            wa = wb[a]
+            # the largest |log| over the pairs the screen measures (squared: the
+            # square root and the division are monotone, so taken once)
+            for bb in range(_NB):
+                worst[bb] = 0.0
             for p in range(n1):
-                wmax = 0.0
-                for k in range(r):
-                    wmax = max(wmax, abs(wts[a, k, p]))
-                if wmax == 0.0:
-                    continue
-                if wmax > cut:
-                    s = wb[a, p, 0] * wb[a, p, 0] + wb[a, p, 1] * wb[a, p, 1] \
-                        + wb[a, p, 2] * wb[a, p, 2]
-                    worst = max(worst, math.sqrt(s) / math.pi)
-                for k in range(r):
-                    wk = wts[a, k, p]
-                    for c in range(3):
-                        acc[k, c] += wk * wb[a, p, c]
-            rmax[a * B + b] = worst
-            ro = (a * B + b) * 9
+                if use[a, p] == 2:
+                    wp = wa[p]
+                    for bb in range(_NB):
+                        s = wp[bb] * wp[bb] + wp[_NB + bb] * wp[_NB + bb] \
+                            + wp[2 * _NB + bb] * wp[2 * _NB + bb]
+                        worst[bb] = max(worst[bb], s)
+            for bb in range(nb):
+                rmax[a * B + blk + bb] = math.sqrt(worst[bb]) / math.pi
             for k in range(r):
-                w0, w1, w2 = acc[k, 0], acc[k, 1], acc[k, 2]
-                for row in range(3):
-                    pa, pb, pc = yf[ro + 3 * row], yf[ro + 3 * row + 1], yf[ro + 3 * row + 2]
-                    out[a, k, b * 9 + 3 * row] = pb * w2 - pc * w1
-                    out[a, k, b * 9 + 3 * row + 1] = pc * w0 - pa * w2
-                    out[a, k, b * 9 + 3 * row + 2] = pa * w1 - pb * w0
+                for lane in range(L):
+                    acc[lane] = 0.0
+                for p in range(n1):
+                    wk = wts[a, k, p]
+                    if wk == 0.0:
+                        continue
+                    wp = wa[p]
+                    for lane in range(L):
+                        acc[lane] += wk * wp[lane]
+                if body:
+                    for bb in range(nb):
+                        o = (blk + bb) * 3
+                        out[a, k, o], out[a, k, o + 1], out[a, k, o + 2] = \
+                            acc[bb], acc[_NB + bb], acc[2 * _NB + bb]
+                else:
+                    for bb in range(nb):
+                        b = blk + bb
+                        _write_hat(acc[bb], acc[_NB + bb], acc[2 * _NB + bb], yf,
+                                   (a * B + b) * 9, out, a, k, b)
 
 
 @njit(**_OPT)
 def so3_sym_serial(B, y, wts, cut, out, rmax):
     """The dense lift of SO(3) data at the data themselves: y (n1, B*9), wts
     (n1, r, n1); out (n1, r, B*9), rmax (n1*B,)."""
-    n1 = y.shape[0]
-    _so3_sym_range(B, y, wts, cut, out, rmax, 0, B, np.empty((n1, n1, 3)),
-                   np.empty((wts.shape[1], 3)))
+    _so3_sym_range(B, y, wts, cut, out, rmax, 0, B, False)
 
 
 @njit(parallel=True, **_OPT)
 def so3_sym_parallel(B, y, wts, cut, out, rmax, chunks):
-    n1 = y.shape[0]
     step = (B + chunks - 1) // chunks
     for c in prange(chunks):
         b0 = c * step
         b1 = min(B, b0 + step)
         if b0 < b1:
-            _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, np.empty((n1, n1, 3)),
-                           np.empty((wts.shape[1], 3)))
+            _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, False)
+
+
+@njit(**_OPT)
+def so3_sym_body_serial(B, y, wts, cut, out, rmax):
+    """:func:`so3_sym_serial` with the body vectors themselves: out (n1, r, B*3)."""
+    _so3_sym_range(B, y, wts, cut, out, rmax, 0, B, True)
+
+
+@njit(parallel=True, **_OPT)
+def so3_sym_body_parallel(B, y, wts, cut, out, rmax, chunks):
+    step = (B + chunks - 1) // chunks
+    for c in prange(chunks):
+        b0 = c * step
+        b1 = min(B, b0 + step)
+        if b0 < b1:
+            _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, True)
 
 
 # ------------------------------------- SO(3) by quaternions (windowed lift)
@@ -216,7 +321,6 @@ def so3_sym_parallel(B, y, wts, cut, out, rmax, chunks):
 # quaternion product conj(q_p) q_q (the points converted once), the same up to
 # rounding; near a half turn (|scalar part| < _NEAR_PI) the matrix path decides
 # the canonical sign as the NumPy code does.
-_NEAR_PI = 1e-6
 
 
 @njit(**_OPT)
@@ -228,11 +332,12 @@ def quats(m, out):
 
 
 @njit(**_OPT)
-def _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1, acc):
+def _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1, body):
     n1 = y.shape[0]
     r, U = wts.shape[1], wts.shape[2]
     yf = y.reshape(y.size)
     rf = refs.reshape(refs.size)
+    acc = np.empty((r, 3))
     for i in range(i0, i1):
         a = i // B
         b = i - a * B
@@ -263,19 +368,14 @@ def _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1, acc):
                 acc[k, 1] += wk * w1
                 acc[k, 2] += wk * w2
         rmax[i] = worst
-        for k in range(r):
-            w0, w1, w2 = acc[k, 0], acc[k, 1], acc[k, 2]
-            for row in range(3):
-                pa, pb, pc = rf[ro + 3 * row], rf[ro + 3 * row + 1], rf[ro + 3 * row + 2]
-                out[a, k, b * 9 + 3 * row] = pb * w2 - pc * w1
-                out[a, k, b * 9 + 3 * row + 1] = pc * w0 - pa * w2
-                out[a, k, b * 9 + 3 * row + 2] = pa * w1 - pb * w0
+        _write(acc, rf, ro, out, a, b, r, body)
 
 
 @njit(**_OPT)
 def so3q_serial(B, refs, y, qr, qy, lo, wts, cut, out, rmax):
-    _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, 0, refs.shape[0] * B,
-                np.empty((wts.shape[1], 3)))
+    """refs (R, B*9), y (n1, B*9), their quaternions qr (R*B, 4), qy (n1*B, 4);
+    out (R, r, B*9), rmax (R*B,)."""
+    _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, 0, refs.shape[0] * B, False)
 
 
 @njit(parallel=True, **_OPT)
@@ -286,5 +386,77 @@ def so3q_parallel(B, refs, y, qr, qy, lo, wts, cut, out, rmax, chunks):
         i0 = c * step
         i1 = min(N, i0 + step)
         if i0 < i1:
-            _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1,
-                        np.empty((wts.shape[1], 3)))
+            _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1, False)
+
+
+@njit(**_OPT)
+def so3q_body_serial(B, refs, y, qr, qy, lo, wts, cut, out, rmax):
+    """:func:`so3q_serial` with the body vectors themselves: out (R, r, B*3)."""
+    _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, 0, refs.shape[0] * B, True)
+
+
+@njit(parallel=True, **_OPT)
+def so3q_body_parallel(B, refs, y, qr, qy, lo, wts, cut, out, rmax, chunks):
+    N = refs.shape[0] * B
+    step = (N + chunks - 1) // chunks
+    for c in prange(chunks):
+        i0 = c * step
+        i1 = min(N, i0 + step)
+        if i0 < i1:
+            _so3q_range(B, refs, y, qr, qy, lo, wts, cut, out, rmax, i0, i1, True)
+
+
+@njit(parallel=True, **_OPT)
+def quats_parallel(m, out, chunks):
+    """:func:`quats` in `chunks` parallel ranges."""
+    N = m.shape[0]
+    f = m.reshape(m.size)
+    step = (N + chunks - 1) // chunks
+    for c in prange(chunks):
+        for i in range(c * step, min(N, c * step + step)):
+            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = g.quat_of_block(f, 9 * i, 3)
+
+
+def lift_body(refs, y, lo, wts, cut):
+    """:func:`manifit.kernels.lift` for ``SO(3)`` with the body rotation vectors
+    ``w`` (``log_p q = p hat(w)``) as the result: T (R, r, B*3) and rmax (R, B).
+
+    refs (R, *batch, 3, 3), y (n1, *batch, 3, 3), lo (R,), wts (R, r, U).  The
+    same kernels and launch rules as ``lift`` (data lifted at themselves with
+    dense weights: the antisymmetric kernel)."""
+    from . import _LIFT_PARALLEL_MIN, _PARALLEL_MIN, _SYM_MAX, _f64, parallel_launch, \
+        parallel_release
+
+    R, n1 = len(refs), len(y)
+    B = int(np.prod(y.shape[1:-2]))
+    a = _f64(refs).reshape(R, B * 9)
+    b = _f64(y).reshape(n1, B * 9)
+    lo = np.ascontiguousarray(lo, dtype=np.int64)
+    wts = _f64(wts)
+    out = np.empty((R, wts.shape[1], B * 3))
+    rmax = np.empty(R * B)
+    sym = refs is y and R <= _SYM_MAX and wts.shape[2] == n1 and not np.any(lo)
+    pairs = R * B * wts.shape[2] // (2 if sym else 1)
+    nthreads = parallel_launch(_PARALLEL_MIN * pairs // _LIFT_PARALLEL_MIN)
+    try:
+        if sym and nthreads:
+            so3_sym_body_parallel(B, b, wts, float(cut), out, rmax, 4 * nthreads)
+        elif sym:
+            so3_sym_body_serial(B, b, wts, float(cut), out, rmax)
+        else:
+            qr = np.empty((R * B, 4))
+            qy = qr if refs is y else np.empty((n1 * B, 4))
+            for m, q in ((a, qr), (b, qy)) if refs is not y else ((a, qr),):
+                if nthreads:
+                    quats_parallel(m.reshape(-1, 9), q, 4 * nthreads)
+                else:
+                    quats(m.reshape(-1, 9), q)
+            args = (B, a, b, qr, qy, lo, wts, float(cut), out, rmax)
+            if nthreads:
+                so3q_body_parallel(*args, 4 * nthreads)
+            else:
+                so3q_body_serial(*args)
+    finally:
+        if nthreads:
+            parallel_release()
+    return out, rmax.reshape(R, B)

@@ -112,6 +112,17 @@ def _logm_so3(r):
     return _hat3(_rotvec_from_matrix(r))
 
 
+def _check_so3(p, atol):
+    """:meth:`SO.check_point` for n = 3 by the compiled kernel (one pass, no
+    temporaries of the size of the data)."""
+    from ..kernels import _points
+
+    flat = np.ascontiguousarray(p).reshape(-1, 9)
+    out = np.empty(len(flat), dtype=bool)
+    _points.so3_check(flat, float(atol), out)
+    return out.reshape(p.shape[:-2])[()]
+
+
 class SO(Manifold):
     r"""The rotation group :math:`SO(n)` of n x n orthogonal matrices with det 1.
 
@@ -268,6 +279,8 @@ class SO(Manifold):
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         p = np.asarray(p, dtype=float)
+        if _kernels.kind(self) == "so3" and p.ndim >= 2 and p.shape[-2:] == (3, 3):
+            return _check_so3(p, atol)
         finite = np.all(np.isfinite(p), axis=(-2, -1))
         ps = np.where(finite[..., None, None], p, 0.0)
         err = np.max(np.abs(np.swapaxes(ps, -1, -2) @ ps - np.eye(self.n)), axis=(-2, -1))

@@ -112,7 +112,17 @@ class CutLocusCheck:
             _warn_branch(self.branch, self.branch_count)
 
 
-def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
+def _fused(M, refs, y, lo, wts, body):
+    """The fused lift of :mod:`manifit.kernels` (None: none for `M`); `body`:
+    the SO(3) body rotation vectors (the caller checked the kernel kind)."""
+    if body:
+        from ..kernels import _lift as lift_kernels
+
+        return lift_kernels.lift_body(refs, y, lo, wts, _CUT_WEIGHT)
+    return _kernels.lift(M, refs, y, lo, wts, _CUT_WEIGHT)
+
+
+def _lift_full(M, refs, y, W, rows, valid, check, ref_ids, body=False):
     """Dense weights: T[a, k] = W[rows[a, k]] @ log_{refs[a]}(y) (O(n^2))."""
     R, r = rows.shape
     n1 = len(y)
@@ -120,7 +130,7 @@ def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
     F = int(np.prod(tail))
     wsel = W[np.clip(rows, 0, None)] * valid[..., None]
     step = max(1, _BLOCK // max(1, n1 * F))
-    fused = _kernels.lift(M, refs, y, np.zeros(R, dtype=int), wsel, _CUT_WEIGHT)
+    fused = _fused(M, refs, y, np.zeros(R, dtype=int), wsel, body)
     if fused is not None:
         out, rmax = fused
         for a in range(0, R, step):
@@ -128,7 +138,7 @@ def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
             c = len(range(R)[sl])
             _screened_check(M, check, refs[sl], y, np.zeros(c, dtype=int), wsel[sl], rmax[sl],
                             ref_ids[sl])
-        return out.reshape((R, r) + tail)
+        return out.reshape((R, r) + (tail[:-2] + (3,) if body else tail))
     out = np.empty((R, r, F))
     for a in range(0, R, step):
         sl = slice(a, a + step)
@@ -154,18 +164,20 @@ def _screened_check(M, check, refs, y, lo, wts, rmax, ref_ids):
     check.add(check.ratio(refs, logs), np.abs(wts).max(axis=1) > _CUT_WEIGHT, ref_ids, j)
 
 
-def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
+def _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body=False):
     """Windowed weights: only the data each reference's rows weigh (O(n window))."""
     R, r = rows.shape
     tail = y.shape[1:]
     F = int(np.prod(tail))
-    out = np.empty((R, r, F))
+    if body:
+        tail = tail[:-2] + (3,)
+    out = np.empty((R, r, int(np.prod(tail))))
     step = max(1, _BLOCK // max(1, 4 * ww.width * F))
     for a in range(0, R, step):
         sl = slice(a, min(R, a + step))
         lo, wts = reference_blocks(ww, rows[sl])              # (c,), (c, r, U)
         c, _, U = wts.shape
-        fused = _kernels.lift(M, refs[sl], y, lo, wts, _CUT_WEIGHT)
+        fused = _fused(M, refs[sl], y, lo, wts, body)
         if fused is not None:                                 # no (c, U, ...) logs
             out[sl] = fused[0]
             _screened_check(M, check, refs[sl], y, lo, wts, fused[1], ref_ids[sl])
@@ -177,7 +189,7 @@ def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
     return out.reshape((R, r) + tail)
 
 
-def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
+def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
     """Tangent control vectors ``T[a, k] = sum_j W[rows[a, k], j] log_{refs[a]}(y_j)``.
 
     Three exact-or-controlled paths: Euclidean manifolds use the banded solve
@@ -187,6 +199,11 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
     ``lam = inf``, heavy smoothing, few data), the dense weight matrix.  Beyond
     1500 data the windowed rows are always used, spanning all data if they must,
     so memory stays bounded by the lifting blocks.
+
+    ``body=True`` (only where ``manifit.kernels.kind(M) == "so3"``, i.e. the
+    exact ``SO(3)`` with the kernels on) returns the body rotation vectors ``w``
+    of the controls, ``T = refs hat(w)``: shape ``(R, r, *batch, 3)``, from the
+    fused kernels (the same sums, without the 3 x 3 matrices).
     """
     rows = np.asarray(rows)
     valid = rows >= 0
@@ -209,9 +226,9 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
         if n1 <= dense_max and not good:
             ww = None   # few data, weights that do not decay, or very uneven times: dense
     if ww is not None:
-        T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids)
+        T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body)
     else:
-        T = _lift_full(M, refs, y, factor.weights(), rows, valid, check, ref_ids)
+        T = _lift_full(M, refs, y, factor.weights(), rows, valid, check, ref_ids, body)
     check.warn()
     return T
 

@@ -12,8 +12,11 @@ vectors and evaluates :math:`\exp` of both (see the errata page).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
+from ... import kernels as _kernels
 from ...engine import bezier_eval, controls_from_rows
 from ...kernels import curve_eval
 from .._curve import ManifoldCurve, _smoothstep
@@ -35,8 +38,30 @@ def fit_blend(M, t, y, w, lam, tol):
     """``method="blend"`` for validated arguments."""
     n = len(t) - 1
     rows, valid = blend_rows(n)
-    tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol)
-    return BlendedCubicSpline(M, t, lam, y, rows, tv, valid)
+    body = _kernels.kind(M) == "so3"    # SO(3), kernels on: body rotation vectors
+    tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol, body=body)
+    return BlendedCubicSpline(M, t, lam, y, rows, tv, valid, body=body)
+
+
+def _ambient(p, w):
+    """``p hat(w)``: the SO(3) tangent vectors at rotations `p` (..., 3, 3) of body
+    rotation vectors `w` (..., 3), row by row ``p_i x w`` (the operations of
+    ``SO(3).log`` and of the lift kernels, so the same bits)."""
+    return np.cross(p, np.asarray(w)[..., None, :])
+
+
+def _ambient_rows(p, w, out):
+    """``out[i] = p[i] hat(w[i])`` one leading index at a time (bounded temporaries);
+    `p` (m, *batch, 3, 3), `w` (m, j, *batch, 3), `out` (m, j, *batch, 3, 3)."""
+    for i in range(len(w)):
+        out[i] = _ambient(p[i], w[i])
+    out.setflags(write=False)
+    return out
+
+
+# The attributes of the compact SO(3) storage (not in the curve files, which keep
+# the ambient arrays).
+_BODY_KEYS = ("_tv_body", "_tv_valid", "_left_body", "_right_body")
 
 
 class BlendedCubicSpline(ManifoldCurve):
@@ -78,6 +103,23 @@ class BlendedCubicSpline(ManifoldCurve):
         Those rows applied to ``log_{d_i}(d_j)``: the control vectors at ``d_i``.
     valid : ndarray of bool, shape (n+1, 6)
         Which of the six rows exist.
+    body : bool, optional
+        `tv` holds body rotation vectors, shape ``(n+1, 6, *batch_shape, 3)``
+        (``SO(3)`` with the compiled kernels; ``log_{d_i} = d_i hat(tv)``).
+
+    Notes
+    -----
+    Storage.  On the exact ``SO(3)`` with the compiled kernels on, the curve keeps
+    its tangent controls as body rotation vectors ``w`` (3 numbers, the vector
+    ``d hat(w)``, a third of the 3 x 3 matrices): the private attributes
+    ``_tv_body`` ``(n+1, 6, *batch, 3)`` (zero in the missing slots, mask
+    ``_tv_valid``), ``_left_body`` and ``_right_body`` ``(n, 4, *batch, 3)``, the
+    body vectors at ``d_k`` and ``d_{k+1}`` of the Bézier controls of each
+    segment.  The ambient arrays :attr:`tangent_vectors` (``_tv``), ``_left`` and
+    ``_right`` are then computed on first access and cached (read-only); the
+    curve files store them, and a loaded curve keeps the ambient form.  Elsewhere
+    (other manifolds, the NumPy path) ``_tv``, ``_left`` and ``_right`` are stored
+    and the ``*_body`` attributes are None.
 
     Examples
     --------
@@ -99,27 +141,86 @@ class BlendedCubicSpline(ManifoldCurve):
 
     method = "blend"
 
-    def __init__(self, manifold, t, lam, y, rows, tv, valid):
+    # The compact SO(3) storage (see Notes); None: the ambient arrays are stored.
+    _tv_body = None
+    _tv_valid = None
+    _left_body = None
+    _right_body = None
+
+    def __init__(self, manifold, t, lam, y, rows, tv, valid, body=False):
         super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
         n = len(t) - 1
         self._d = y
-        self._tv = tv[valid]                  # a fresh float array (boolean index)
-        self._tv.setflags(write=False)
         self._tv_ref = np.repeat(np.arange(n + 1), valid.sum(axis=1))
         self._tv_ref.setflags(write=False)
         k = np.arange(n)
         # Left controls of segment k: rows 2k..2k+3 at d_k (slots 2..5);
         # right controls: the same rows at d_{k+1} (slots 0..3).
-        self._left = controls_from_rows(self._t, tv[:n, 2:6], k)     # views: k = 0 .. n-1
-        self._right = controls_from_rows(self._t, tv[1:, 0:4], k)
+        left = controls_from_rows(self._t, tv[:n, 2:6], k)     # views: k = 0 .. n-1
+        right = controls_from_rows(self._t, tv[1:, 0:4], k)
+        if body:
+            # Kept whole (no packed copy); _tv is derived from it on demand.
+            self._tv_body = tv
+            self._tv_valid = np.array(valid, dtype=bool)
+            for a in (tv, self._tv_valid, left, right):
+                a.setflags(write=False)
+            self._left_body, self._right_body = left, right
+            return
+        self._tv = tv[valid]                  # a fresh float array (boolean index)
+        self._tv.setflags(write=False)
+        self._left, self._right = left, right
+
+    # The ambient arrays of the compact storage, on first access (cached_property:
+    # where __init__ or a curve file stored them, the stored arrays are used).
+    @functools.cached_property
+    def _tv(self):
+        w, valid, d = self._tv_body, self._tv_valid, self._d
+        out = np.empty((int(valid.sum()),) + w.shape[2:] + (3,))
+        pos = 0
+        for i in range(len(w)):
+            m = int(valid[i].sum())
+            out[pos:pos + m] = _ambient(d[i], w[i][valid[i]])
+            pos += m
+        out.setflags(write=False)
+        return out
+
+    @functools.cached_property
+    def _left(self):
+        w = self._left_body
+        return _ambient_rows(self._d[:-1], w, np.empty(w.shape + (3,)))
+
+    @functools.cached_property
+    def _right(self):
+        w = self._right_body
+        return _ambient_rows(self._d[1:], w, np.empty(w.shape + (3,)))
+
+    def _state(self):
+        if self._left_body is None:
+            return super()._state()
+        # The curve files keep the ambient arrays (materialised, not cached here).
+        plain = object.__new__(type(self))
+        plain.__dict__.update((key, val) for key, val in self.__dict__.items()
+                              if key not in _BODY_KEYS)
+        for key in ("_tv", "_left", "_right"):
+            if key not in plain.__dict__:
+                plain.__dict__[key] = getattr(type(self), key).func(self)
+        return super(BlendedCubicSpline, plain)._state()
+
+    def _tangents(self, k, tau):
+        """The two Bézier curves of segments `k` at `tau` in T_{d_k} and T_{d_{k+1}}."""
+        if self._left_body is None:
+            return bezier_eval(self._left, k, tau), bezier_eval(self._right, k, tau)
+        return (_ambient(self._d[k], bezier_eval(self._left_body, k, tau)),
+                _ambient(self._d[k + 1], bezier_eval(self._right_body, k, tau)))
 
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
         if out is not None:
             return out
         M = self._manifold
-        L = M.exp(self._d[k], bezier_eval(self._left, k, tau))
-        R = M.exp(self._d[k + 1], bezier_eval(self._right, k, tau))
+        xl, xr = self._tangents(k, tau)
+        L = M.exp(self._d[k], xl)
+        R = M.exp(self._d[k + 1], xr)
         # Outside the domain the weight stays at 0 or 1 (the end's tangent cubic
         # continues); inside, tau stays unclipped so that the segment formula is
         # smooth across the knots for the finite-difference stencils.
@@ -135,6 +236,8 @@ class BlendedCubicSpline(ManifoldCurve):
 
     def _control_points(self, i):
         """Control points of the left Bézier curve, exp at d_i of its control vectors."""
-        return self._manifold.exp(self._d[i], self._left[i])
+        if self._left_body is None:
+            return self._manifold.exp(self._d[i], self._left[i])
+        return self._manifold.exp(self._d[i], _ambient(self._d[i], self._left_body[i]))
 
 
