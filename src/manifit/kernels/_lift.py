@@ -9,6 +9,10 @@ Alongside, the largest ratio of a log's length to the injectivity radius over
 the pairs whose weight matters (``max_k |wts| > cut``) is returned per
 (reference, batch element), so that the caller can run its cut-locus checks
 only where they can fire.
+
+The SO(3) kernels can return the body rotation vectors themselves (``*_body_*``,
+driven by :func:`lift_body`): the compact storage of the blended spline on
+SO(3), a third of the 3 x 3 matrices.
 """
 
 from __future__ import annotations

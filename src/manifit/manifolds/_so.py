@@ -279,7 +279,7 @@ class SO(Manifold):
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         p = np.asarray(p, dtype=float)
-        if _kernels.kind(self) == "so3" and p.ndim >= 2 and p.shape[-2:] == (3, 3):
+        if _kernels.kind(self) == "so3" and p.shape[-2:] == (3, 3) and np.ndim(atol) == 0:
             return _check_so3(p, atol)
         finite = np.all(np.isfinite(p), axis=(-2, -1))
         ps = np.where(finite[..., None, None], p, 0.0)
