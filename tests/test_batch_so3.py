@@ -152,7 +152,7 @@ def test_half_turns_in_the_antisymmetric_body_lift():
 
 
 def test_parallel_body_lift_equals_the_serial_one():
-    from manifit.kernels import _lift
+    from manifit.methods import _lift
 
     rng = np.random.default_rng(7)
     y = walks(20, (900,), rng)

@@ -11,7 +11,7 @@ the pairs whose weight matters (``max_k |wts| > cut``) is returned per
 only where they can fire.
 
 The SO(3) kernels can return the body rotation vectors themselves (``*_body_*``,
-driven by :func:`lift_body`): the compact storage of the blended spline on
+driven by ``manifit.methods._lift``): the compact storage of the blended spline on
 SO(3), a third of the 3 x 3 matrices.
 """
 
@@ -419,48 +419,3 @@ def quats_parallel(m, out, chunks):
     for c in prange(chunks):
         for i in range(c * step, min(N, c * step + step)):
             out[i, 0], out[i, 1], out[i, 2], out[i, 3] = g.quat_of_block(f, 9 * i, 3)
-
-
-def lift_body(refs, y, lo, wts, cut):
-    """:func:`manifit.kernels.lift` for ``SO(3)`` with the body rotation vectors
-    ``w`` (``log_p q = p hat(w)``) as the result: T (R, r, B*3) and rmax (R, B).
-
-    refs (R, *batch, 3, 3), y (n1, *batch, 3, 3), lo (R,), wts (R, r, U).  The
-    same kernels and launch rules as ``lift`` (data lifted at themselves with
-    dense weights: the antisymmetric kernel)."""
-    from . import _LIFT_PARALLEL_MIN, _PARALLEL_MIN, _SYM_MAX, _f64, parallel_launch, \
-        parallel_release
-
-    R, n1 = len(refs), len(y)
-    B = int(np.prod(y.shape[1:-2]))
-    a = _f64(refs).reshape(R, B * 9)
-    b = _f64(y).reshape(n1, B * 9)
-    lo = np.ascontiguousarray(lo, dtype=np.int64)
-    wts = _f64(wts)
-    out = np.empty((R, wts.shape[1], B * 3))
-    rmax = np.empty(R * B)
-    sym = refs is y and R <= _SYM_MAX and wts.shape[2] == n1 and not np.any(lo)
-    pairs = R * B * wts.shape[2] // (2 if sym else 1)
-    nthreads = parallel_launch(_PARALLEL_MIN * pairs // _LIFT_PARALLEL_MIN)
-    try:
-        if sym and nthreads:
-            so3_sym_body_parallel(B, b, wts, float(cut), out, rmax, 4 * nthreads)
-        elif sym:
-            so3_sym_body_serial(B, b, wts, float(cut), out, rmax)
-        else:
-            qr = np.empty((R * B, 4))
-            qy = qr if refs is y else np.empty((n1 * B, 4))
-            for m, q in ((a, qr), (b, qy)) if refs is not y else ((a, qr),):
-                if nthreads:
-                    quats_parallel(m.reshape(-1, 9), q, 4 * nthreads)
-                else:
-                    quats(m.reshape(-1, 9), q)
-            args = (B, a, b, qr, qy, lo, wts, float(cut), out, rmax)
-            if nthreads:
-                so3q_body_parallel(*args, 4 * nthreads)
-            else:
-                so3q_body_serial(*args)
-    finally:
-        if nthreads:
-            parallel_release()
-    return out, rmax.reshape(R, B)
