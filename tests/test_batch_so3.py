@@ -53,15 +53,17 @@ def fit(t, y, lam=0.1, **kw):
     return manifit.make_smoothing_spline(M, t, y, lam=lam, **kw)
 
 
-@pytest.mark.parametrize("n, batch, lam", [(12, (7,), 0.1), (20, (3, 2), 0.0),
-                                           (1600, (2,), 2.0)])
-def test_body_storage_agrees_with_the_numpy_path(n, batch, lam):
-    """Dense (few data) and windowed (n > 1500) lifts: stored body vectors, the
-    ambient arrays derived from them, values, velocities and control points."""
+@pytest.mark.parametrize("n, batch, lam, tol", [(12, (7,), 0.1, 1e-15), (20, (3, 2), 0.0, 1e-15),
+                                                (9, (), 0.3, 1e-15), (600, (), 0.1, 0.0),
+                                                (1600, (2,), 2.0, 1e-15)])
+def test_body_storage_agrees_with_the_numpy_path(n, batch, lam, tol):
+    """Dense lifts (antisymmetric; beyond 512 data by quaternion pairs) and
+    windowed ones (n > 1500): stored body vectors, the ambient arrays derived
+    from them, values, velocities and control points."""
     rng = np.random.default_rng(1)
     y = walks(n, batch, rng)
     t = np.cumsum(rng.uniform(0.5, 1.5, n))
-    c, ref = fit(t, y, lam), numpy_path(fit, t, y, lam)
+    c, ref = fit(t, y, lam, tol=tol), numpy_path(fit, t, y, lam, tol=tol)
     assert ref._left_body is None and ref._tv_body is None
     assert c._tv_body.shape == (n, 6) + batch + (3,)
     assert c._left_body.shape == c._right_body.shape == (n - 1, 4) + batch + (3,)
