@@ -112,7 +112,61 @@ class CutLocusCheck:
             _warn_branch(self.branch, self.branch_count)
 
 
-def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
+def _fused(M, refs, y, lo, wts, body):
+    """The fused lift of :mod:`manifit.kernels` (None: none for `M`); `body`:
+    the SO(3) body rotation vectors (the caller checked the kernel kind)."""
+    if body:
+        return lift_body(refs, y, lo, wts, _CUT_WEIGHT)
+    return _kernels.lift(M, refs, y, lo, wts, _CUT_WEIGHT)
+
+
+def lift_body(refs, y, lo, wts, cut):
+    """:func:`manifit.kernels.lift` for ``SO(3)`` with the body rotation vectors
+    ``w`` (``log_p q = p hat(w)``) as the result: T (R, r, B*3) and rmax (R, B).
+
+    refs (R, *batch, 3, 3), y (n1, *batch, 3, 3), lo (R,), wts (R, r, U); only
+    where ``manifit.kernels.kind(M) == "so3"``.  The kernels and launch rules of
+    ``lift`` (data lifted at themselves with dense weights: the antisymmetric
+    kernel)."""
+    from ..kernels import _lift as k
+
+    R, n1 = len(refs), len(y)
+    B = int(np.prod(y.shape[1:-2]))
+    a = _kernels._f64(refs).reshape(R, B * 9)
+    b = _kernels._f64(y).reshape(n1, B * 9)
+    lo = np.ascontiguousarray(lo, dtype=np.int64)
+    wts = _kernels._f64(wts)
+    out = np.empty((R, wts.shape[1], B * 3))
+    rmax = np.empty(R * B)
+    sym = refs is y and R <= _kernels._SYM_MAX and wts.shape[2] == n1 and not np.any(lo)
+    pairs = R * B * wts.shape[2] // (2 if sym else 1)
+    nthreads = _kernels.parallel_launch(_kernels._PARALLEL_MIN * pairs
+                                        // _kernels._LIFT_PARALLEL_MIN)
+    try:
+        if sym and nthreads:
+            k.so3_sym_body_parallel(B, b, wts, float(cut), out, rmax, 4 * nthreads)
+        elif sym:
+            k.so3_sym_body_serial(B, b, wts, float(cut), out, rmax)
+        else:
+            qr = np.empty((R * B, 4))
+            qy = qr if refs is y else np.empty((n1 * B, 4))
+            for m, q in ((a, qr), (b, qy)) if refs is not y else ((a, qr),):
+                if nthreads:
+                    k.quats_parallel(m.reshape(-1, 9), q, 4 * nthreads)
+                else:
+                    k.quats(m.reshape(-1, 9), q)
+            args = (B, a, b, qr, qy, lo, wts, float(cut), out, rmax)
+            if nthreads:
+                k.so3q_body_parallel(*args, 4 * nthreads)
+            else:
+                k.so3q_body_serial(*args)
+    finally:
+        if nthreads:
+            _kernels.parallel_release()
+    return out, rmax.reshape(R, B)
+
+
+def _lift_full(M, refs, y, W, rows, valid, check, ref_ids, body=False):
     """Dense weights: T[a, k] = W[rows[a, k]] @ log_{refs[a]}(y) (O(n^2))."""
     R, r = rows.shape
     n1 = len(y)
@@ -120,7 +174,7 @@ def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
     F = int(np.prod(tail))
     wsel = W[np.clip(rows, 0, None)] * valid[..., None]
     step = max(1, _BLOCK // max(1, n1 * F))
-    fused = _kernels.lift(M, refs, y, np.zeros(R, dtype=int), wsel, _CUT_WEIGHT)
+    fused = _fused(M, refs, y, np.zeros(R, dtype=int), wsel, body)
     if fused is not None:
         out, rmax = fused
         for a in range(0, R, step):
@@ -128,7 +182,7 @@ def _lift_full(M, refs, y, W, rows, valid, check, ref_ids):
             c = len(range(R)[sl])
             _screened_check(M, check, refs[sl], y, np.zeros(c, dtype=int), wsel[sl], rmax[sl],
                             ref_ids[sl])
-        return out.reshape((R, r) + tail)
+        return out.reshape((R, r) + (tail[:-2] + (3,) if body else tail))
     out = np.empty((R, r, F))
     for a in range(0, R, step):
         sl = slice(a, a + step)
@@ -154,18 +208,20 @@ def _screened_check(M, check, refs, y, lo, wts, rmax, ref_ids):
     check.add(check.ratio(refs, logs), np.abs(wts).max(axis=1) > _CUT_WEIGHT, ref_ids, j)
 
 
-def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
+def _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body=False):
     """Windowed weights: only the data each reference's rows weigh (O(n window))."""
     R, r = rows.shape
     tail = y.shape[1:]
     F = int(np.prod(tail))
-    out = np.empty((R, r, F))
+    if body:
+        tail = tail[:-2] + (3,)
+    out = np.empty((R, r, int(np.prod(tail))))
     step = max(1, _BLOCK // max(1, 4 * ww.width * F))
     for a in range(0, R, step):
         sl = slice(a, min(R, a + step))
         lo, wts = reference_blocks(ww, rows[sl])              # (c,), (c, r, U)
         c, _, U = wts.shape
-        fused = _kernels.lift(M, refs[sl], y, lo, wts, _CUT_WEIGHT)
+        fused = _fused(M, refs[sl], y, lo, wts, body)
         if fused is not None:                                 # no (c, U, ...) logs
             out[sl] = fused[0]
             _screened_check(M, check, refs[sl], y, lo, wts, fused[1], ref_ids[sl])
@@ -177,7 +233,7 @@ def _lift_windowed(M, refs, y, ww, rows, check, ref_ids):
     return out.reshape((R, r) + tail)
 
 
-def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
+def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
     """Tangent control vectors ``T[a, k] = sum_j W[rows[a, k], j] log_{refs[a]}(y_j)``.
 
     Three exact-or-controlled paths: Euclidean manifolds use the banded solve
@@ -187,6 +243,11 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
     ``lam = inf``, heavy smoothing, few data), the dense weight matrix.  Beyond
     1500 data the windowed rows are always used, spanning all data if they must,
     so memory stays bounded by the lifting blocks.
+
+    ``body=True`` (only where ``manifit.kernels.kind(M) == "so3"``, i.e. the
+    exact ``SO(3)`` with the kernels on) returns the body rotation vectors ``w``
+    of the controls, ``T = refs hat(w)``: shape ``(R, r, *batch, 3)``, from the
+    fused kernels (the same sums, without the 3 x 3 matrices).
     """
     rows = np.asarray(rows)
     valid = rows >= 0
@@ -209,9 +270,9 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol):
         if n1 <= dense_max and not good:
             ww = None   # few data, weights that do not decay, or very uneven times: dense
     if ww is not None:
-        T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids)
+        T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body)
     else:
-        T = _lift_full(M, refs, y, factor.weights(), rows, valid, check, ref_ids)
+        T = _lift_full(M, refs, y, factor.weights(), rows, valid, check, ref_ids, body)
     check.warn()
     return T
 
