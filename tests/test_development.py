@@ -127,7 +127,11 @@ def test_frames_are_transported_along_the_chain(M):
         Fi = _transport(M, q[i], q[i + 1], m[i], Fi, cont[i])
         assert np.max(np.abs(Fi - F[:, i + 1])) <= 1e-12 * np.max(np.abs(F[:, i + 1]))
     Gram = np.asarray(M.inner(q, F[:, None], F[None]))
-    assert np.max(np.abs(Gram - np.eye(M.dim)[..., None])) <= 1e-12
+    tol = 1e-12
+    if isinstance(M, SPD):
+        # The affine metric rounds at cond(p) eps (eigh of p).
+        tol *= max(1.0, float(np.max(np.linalg.cond(q))) / 10.0)
+    assert np.max(np.abs(Gram - np.eye(M.dim)[..., None])) <= tol
     # The developed references are the edges in frame coordinates, accumulated.
     eps = np.moveaxis(np.asarray(M.inner(q[:-1], F[:, :-1], e)), 0, -1)
     assert np.max(np.abs(np.diff(P, axis=0) - eps)) <= 1e-13

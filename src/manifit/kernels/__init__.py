@@ -1,8 +1,9 @@
 """Compiled kernels (numba) for the hot paths, with the NumPy code as the reference.
 
-The kernels cover the exponential, logarithm and distance of ``Sphere(n)``,
-``SO(3)``, ``Quaternions()`` and ``SE3()``, and the fused per-time evaluation
-of the curve classes on the sphere, SO(3) and the quaternions.  They are chosen
+The kernels cover the exponential, logarithm, distance and parallel transport
+of ``Sphere(n)``, ``SO(3)``, ``Quaternions()`` and ``SE3()``, the fused per-time
+evaluation of the curve classes on the sphere, SO(3) and the quaternions, and
+the developed lift of the unrolled spline on the sphere and SO(3).  They are chosen
 by the *exact* type of the manifold (a class attribute ``_kernel`` in the
 class's own namespace), so that subclasses, wrappers such as
 :class:`manifit.CountingManifold` and any user object with ``exp``/``log`` keep
@@ -138,6 +139,17 @@ def engine_kernels():
     return _engine
 
 
+def develop_kernels():
+    """The compiled developed lift of the unrolled spline
+    (:mod:`manifit.kernels._develop`), or None when the kernels are switched off
+    or numba is missing."""
+    if not _STATE["enabled"] or _impl() is None:
+        return None
+    from . import _develop
+
+    return _develop
+
+
 def kind(M):
     """The kernel kind of manifold `M` ("sphere", "quat", "so3", "se3") or None
     (exact type only; None also when the kernels are switched off)."""
@@ -207,6 +219,23 @@ def manifold_op(k, op, p, q):
         return out.reshape(shape[:len(shape) - ndim])[()]
     out = np.empty(a.shape)
     fn(a, b, out)
+    return out.reshape(shape)
+
+
+def manifold_transport(k, p, q, v):
+    """Parallel transport of `v` from `p` to `q` by the kernel of kind `k` (NumPy
+    semantics: `p`, `q`, `v` broadcast, float64 output of the broadcast shape)."""
+    geo = _impl()[0]
+    ndim = _POINT_NDIM[k]
+    p = np.asarray(p, dtype=np.float64)
+    q = np.asarray(q, dtype=np.float64)
+    v = np.asarray(v, dtype=np.float64)
+    shape = np.broadcast_shapes(p.shape, q.shape, v.shape)
+    size = int(np.prod(shape[len(shape) - ndim:]))
+    a, b, c = (_f64(x if x.shape == shape else np.broadcast_to(x, shape)).reshape(-1, size)
+               for x in (p, q, v))
+    out = np.empty(c.shape)
+    geo.OPS[(k, "transport")](a, b, c, out)
     return out.reshape(shape)
 
 

@@ -1,4 +1,4 @@
-"""numba kernels of the manifold maps: the sphere, SO(3) (quaternions inside),
+"""numba kernels of the manifold maps (exp, log, dist, transport): the sphere, SO(3) (quaternions inside),
 the unit quaternions and SE(3).
 
 Each formula follows the NumPy code of the manifold it accelerates (the
@@ -412,8 +412,145 @@ def se3_dist(p, q, out):
         out[i] = math.sqrt(d)
 
 
+# ---------------------------------------------------------------- transport
+@njit(**_INL)
+def sphere_transport1(p, q, v, out, o, n, flip):
+    """Transport of v from p to q along the great circle of ``log_p(q)`` (its
+    antipodal choice included): the rotation of the plane (p, u), u the unit
+    direction of the log, by the angle; of the quaternions when `flip` (q
+    replaced by -q where <p, q> < 0, the result by its negative there)."""
+    sgn = 1.0
+    if flip:
+        dot = 0.0
+        for i in range(n):
+            dot += p[o + i] * q[o + i]
+        if dot < 0.0:
+            sgn = -1.0
+    nd = 0.0
+    ns = 0.0
+    pd = 0.0
+    for i in range(n):
+        d = sgn * q[o + i] - p[o + i]
+        s = sgn * q[o + i] + p[o + i]
+        nd += d * d
+        ns += s * s
+        pd += p[o + i] * d
+    theta = 2.0 * math.atan2(math.sqrt(nd), math.sqrt(ns))
+    nu = 0.0
+    for i in range(n):
+        u = (sgn * q[o + i] - p[o + i]) - pd * p[o + i]
+        nu += u * u
+    nu = math.sqrt(nu)
+    anti = nu <= _CUT and theta > 0.5 * math.pi
+    j = 0
+    pe = 0.0
+    if anti:
+        for i in range(1, n):
+            if abs(p[o + i]) < abs(p[o + j]):
+                j = i
+        pe = p[o + j]
+        nu = 0.0
+        for i in range(n):
+            u = (1.0 if i == j else 0.0) - pe * p[o + i]
+            nu += u * u
+        nu = math.sqrt(nu)
+    if nu == 0.0:
+        for i in range(n):
+            out[o + i] = sgn * v[o + i]
+        return
+    vu = 0.0
+    vp = 0.0
+    for i in range(n):
+        if anti:
+            u = (1.0 if i == j else 0.0) - pe * p[o + i]
+        else:
+            u = (sgn * q[o + i] - p[o + i]) - pd * p[o + i]
+        vu += v[o + i] * u
+        vp += v[o + i] * p[o + i]
+    vu /= nu
+    c1 = math.cos(theta) - 1.0
+    sn = math.sin(theta)
+    for i in range(n):
+        if anti:
+            u = ((1.0 if i == j else 0.0) - pe * p[o + i]) / nu
+        else:
+            u = ((sgn * q[o + i] - p[o + i]) - pd * p[o + i]) / nu
+        pi_ = p[o + i]
+        out[o + i] = sgn * (v[o + i] + vu * (c1 * u - sn * pi_) + vp * (c1 * pi_ + sn * u))
+
+
+@njit(**_INL)
+def _mm3(a, b):
+    """Product of 3 x 3 matrices given as row-major 9-tuples."""
+    return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+            a[0] * b[2] + a[1] * b[5] + a[2] * b[8], a[3] * b[0] + a[4] * b[3] + a[5] * b[6],
+            a[3] * b[1] + a[4] * b[4] + a[5] * b[7], a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+            a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+            a[6] * b[2] + a[7] * b[5] + a[8] * b[8])
+
+
+@njit(**_INL)
+def so3_transport1(p, q, v, out, o, st):
+    """p E (p^T v) E with E = exp(hat(x) / 2), x the rotation vector of log_p(q)
+    (the closed form of ``SO(n).transport``), on the 3 x 3 blocks at offset o."""
+    w0, w1, w2 = so3_rel_rotvec(p, q, o, st)
+    x, y, z, w = qexp(0.5 * w0, 0.5 * w1, 0.5 * w2)
+    x2, y2, z2, w2_ = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    E = (x2 - y2 - z2 + w2_, 2.0 * (xy - zw), 2.0 * (xz + yw),
+         2.0 * (xy + zw), -x2 + y2 - z2 + w2_, 2.0 * (yz - xw),
+         2.0 * (xz - yw), 2.0 * (yz + xw), -x2 - y2 + z2 + w2_)
+    A = (_ptv(p, v, o, st, 0, 0), _ptv(p, v, o, st, 0, 1), _ptv(p, v, o, st, 0, 2),
+         _ptv(p, v, o, st, 1, 0), _ptv(p, v, o, st, 1, 1), _ptv(p, v, o, st, 1, 2),
+         _ptv(p, v, o, st, 2, 0), _ptv(p, v, o, st, 2, 1), _ptv(p, v, o, st, 2, 2))
+    b = _mm3(_mm3(E, A), E)
+    for i in range(3):
+        a0, a1, a2 = p[o + i * st], p[o + i * st + 1], p[o + i * st + 2]
+        for j in range(3):
+            out[o + i * st + j] = a0 * b[j] + a1 * b[3 + j] + a2 * b[6 + j]
+
+
+@njit(**_OPT)
+def _sphere_transport(p, q, v, out, flip):
+    n = p.shape[1]
+    a, b, c, o = p.reshape(p.size), q.reshape(q.size), v.reshape(v.size), out.reshape(out.size)
+    for i in range(p.shape[0]):
+        sphere_transport1(a, b, c, o, i * n, n, flip)
+
+
+@njit(**_OPT)
+def sphere_transport(p, q, v, out):
+    _sphere_transport(p, q, v, out, False)
+
+
+@njit(**_OPT)
+def quat_transport(p, q, v, out):
+    _sphere_transport(p, q, v, out, True)
+
+
+@njit(**_OPT)
+def so3_transport(p, q, v, out):
+    a, b, c, o = p.reshape(p.size), q.reshape(q.size), v.reshape(v.size), out.reshape(out.size)
+    for i in range(p.shape[0]):
+        so3_transport1(a, b, c, o, 9 * i, 3)
+
+
+@njit(**_OPT)
+def se3_transport(p, q, v, out):
+    """The rotation block as SO(3), the translation column kept, bottom row 0."""
+    a, b, c, o = p.reshape(p.size), q.reshape(q.size), v.reshape(v.size), out.reshape(out.size)
+    for i in range(p.shape[0]):
+        so3_transport1(a, b, c, o, 16 * i, 4)
+        for j in range(3):
+            out[i, 4 * j + 3] = v[i, 4 * j + 3]
+        for j in range(12, 16):
+            out[i, j] = 0.0
+
+
 OPS = {("sphere", "exp"): sphere_exp, ("sphere", "log"): sphere_log,
        ("sphere", "dist"): sphere_dist,
        ("quat", "exp"): sphere_exp, ("quat", "log"): quat_log, ("quat", "dist"): quat_dist,
        ("so3", "exp"): so3_exp, ("so3", "log"): so3_log, ("so3", "dist"): so3_dist,
-       ("se3", "exp"): se3_exp, ("se3", "log"): se3_log, ("se3", "dist"): se3_dist}
+       ("se3", "exp"): se3_exp, ("se3", "log"): se3_log, ("se3", "dist"): se3_dist,
+       ("sphere", "transport"): sphere_transport, ("quat", "transport"): quat_transport,
+       ("so3", "transport"): so3_transport, ("se3", "transport"): se3_transport}

@@ -243,6 +243,42 @@ class Quaternions(Manifold):
         q = _nearest(p, np.asarray(q, dtype=float))
         return self._sphere.log(p, q)
 
+    def transport(self, p: ArrayLike, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        r"""Parallel transport of `v` from :math:`T_p` to :math:`T_q` along the
+        minimizing geodesic: the sphere's transport towards the representative
+        :math:`\pm q` nearest to `p`, negated where that is :math:`-q` (the
+        antipodal map, an isometry, has differential :math:`-1`).
+
+        Parameters
+        ----------
+        p, q : array_like, shape (..., 4)
+            Unit quaternions (broadcast).
+        v : array_like, shape (..., 4)
+            Tangent vectors at `p` (leading axes broadcast against `p`).
+
+        Returns
+        -------
+        ndarray
+            The transported vectors, tangent at `q`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Quaternions
+        >>> M = Quaternions()
+        >>> p, q = M.random_point(0), M.random_point(1)
+        >>> bool(np.allclose(M.transport(p, q, M.log(p, q)), -M.log(q, p)))
+        True
+        >>> bool(np.allclose(M.transport(p, -q, M.log(p, q)), M.log(q, p)))
+        True
+        """
+        if _kernels.kind(self) == "quat":
+            return _kernels.manifold_transport("quat", p, q, v)
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        sgn = np.where(np.sum(p * q, axis=-1, keepdims=True) < 0, -1.0, 1.0)
+        return sgn * self._sphere.transport(p, sgn * q, v)
+
     def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return self._sphere.inner(p, u, v)
 

@@ -113,6 +113,40 @@ class SE3(Manifold):
         v = _tangent(w, q[..., :3, 3] - p[..., :3, 3])
         return np.where(np.all(p == q, axis=(-2, -1))[..., None, None], 0.0, v)
 
+    def transport(self, p: ArrayLike, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        r"""Parallel transport of `v` from :math:`T_p` to :math:`T_q` along the
+        minimizing geodesic: ``SO(3).transport`` of the rotation block, the
+        translation block kept (the metric is the product one).
+
+        Parameters
+        ----------
+        p, q : array_like, shape (..., 4, 4)
+            Rigid motions (broadcast).
+        v : array_like, shape (..., 4, 4)
+            Tangent vectors at `p` (leading axes broadcast against `p`).
+
+        Returns
+        -------
+        ndarray
+            The transported vectors, tangent at `q` (bottom row 0).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SE3
+        >>> M = SE3()
+        >>> p, q = M.random_point(0), M.random_point(1)
+        >>> bool(np.allclose(M.transport(p, q, M.log(p, q)), -M.log(q, p)))
+        True
+        """
+        if _kernels.kind(self) == "se3":
+            return _kernels.manifold_transport("se3", p, q, v)
+        p = np.asarray(p, dtype=float)
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        w = _SO3.transport(p[..., :3, :3], q[..., :3, :3], v[..., :3, :3])
+        return _tangent(w, v[..., :3, 3])
+
     def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         u = np.asarray(u, dtype=float)[..., :3, :]
         v = np.asarray(v, dtype=float)[..., :3, :]

@@ -236,6 +236,8 @@ class SO(Manifold):
         >>> bool(np.allclose(M.transport(p, q, M.log(p, q)), -M.log(q, p)))
         True
         """
+        if _kernels.kind(self) == "so3":
+            return _kernels.manifold_transport("so3", p, q, v)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)

@@ -97,6 +97,56 @@ class Sphere(Manifold):
             v[cut] = np.pi * e / _norm(e)
         return v
 
+    def transport(self, p: ArrayLike, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        r"""Parallel transport of `v` from :math:`T_p` to :math:`T_q` along the
+        great circle of :math:`\log_p q` (its antipodal choice included).
+
+        With :math:`\theta u = \log_p q` (:math:`|u| = 1`) the transport is the
+        rotation of the plane :math:`(p, u)` by :math:`\theta`,
+
+        .. math::
+
+            \mathrm{PT}(v) = v + \langle v, u\rangle \big((\cos\theta - 1) u
+            - \sin\theta\, p\big) + \langle v, p\rangle \big((\cos\theta - 1) p
+            + \sin\theta\, u\big)
+
+        (the last term vanishes for tangent `v`); the identity where ``q = p``.
+
+        Parameters
+        ----------
+        p, q : array_like, shape (..., n+1)
+            Points (broadcast).
+        v : array_like, shape (..., n+1)
+            Tangent vectors at `p` (leading axes broadcast against `p`).
+
+        Returns
+        -------
+        ndarray
+            The transported vectors, tangent at `q`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> M = Sphere(2)
+        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
+        >>> M.transport(p, q, np.array([0., 1., 0.]))      # the geodesic's velocity
+        array([-1.,  0.,  0.])
+        >>> M.transport(p, q, np.array([0., 0., 1.]))      # normal to the circle: kept
+        array([0., 0., 1.])
+        """
+        if _kernels.kind(self) == "sphere":
+            return _kernels.manifold_transport("sphere", p, q, v)
+        p = np.asarray(p, dtype=float)
+        v = np.asarray(v, dtype=float)
+        e = self.log(p, q)
+        theta = _norm(e)
+        u = e / np.where(theta > 0.0, theta, 1.0)
+        c1, s = np.cos(theta) - 1.0, np.sin(theta)
+        vu = np.einsum("...i,...i->...", v, u)[..., None]
+        vp = np.einsum("...i,...i->...", v, np.broadcast_to(p, v.shape))[..., None]
+        return v + vu * (c1 * u - s * p) + vp * (c1 * p + s * u)
+
     def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         u, v = np.broadcast_arrays(np.asarray(u, dtype=float), np.asarray(v, dtype=float))
         return np.einsum("...i,...i->...", u, v)

@@ -16,7 +16,13 @@ What this is, per method:
     the data, choose ``lam``, fit (moving the references onto the curve),
     develop along the new references, choose again, until ``lam`` settles
     (relative change below 1 %, at most :data:`OUTER_MAX` rounds; every fit
-    starts from the data, so the curve is the fit at the returned ``lam``).  At a fixed point of the
+    starts from the data, so the curve is the fit at the returned ``lam``).  A
+    later round first scores its development at ``lam`` and ``lam (1 -+ 1 %)``
+    only: where ``lam`` is the least of the three, ``lam`` has settled (3 scores
+    instead of a search).  From :data:`COARSE_MIN` points on, the first round
+    scans every 4th value of the default grid (2 decades apart) before the bounded
+    search refines in the bracket of the best (about 25 scores instead of 57).
+    At a fixed point of the
     reference updates the tangent residual is the manifold residual,
     :math:`\|D_i - g_i\| = \|\log_{q_i} d_i\| = \operatorname{dist}(B(t_i), d_i)`
     (the curve passes through :math:`q_i` at :math:`t_i`), so the GCV score is
@@ -51,21 +57,55 @@ __all__ = []
 OUTER_MAX = 4
 # lam has settled when it changes by less than this, relatively.
 _SETTLE = 1e-2
+#: From this many data points on, the first scan of the default grid takes every
+#: ``COARSE_STEP``-th value (the bounded search then refines in the bracket of the
+#: best one); below it every value is scored.
+COARSE_MIN = 5000
+#: Stride of the coarse scan (the default grid has 2 values a decade: 2 decades).
+COARSE_STEP = 4
+
+
+class _Memo:
+    """A score that remembers its values (the searches revisit lams)."""
+
+    def __init__(self, score):
+        self.score, self.seen = score, {}
+
+    def __getattr__(self, name):
+        return getattr(self.score, name)
+
+    def __call__(self, lam):
+        key = float(lam)
+        if key not in self.seen:
+            self.seen[key] = self.score(lam)
+        return self.seen[key]
+
+
+def _local_min(score, lam):
+    """True where `lam` scores no worse than ``lam (1 -+ _SETTLE)``: then (the
+    score unimodal there) its minimiser moved by less than ``_SETTLE``."""
+    s0 = score(lam)
+    return bool(np.isfinite(s0) and s0 <= score(lam * (1.0 - _SETTLE))
+                and s0 <= score(lam * (1.0 + _SETTLE)))
 
 
 def developed_data(M, t, y, q=None):
     """The data developed along the chain of `q` (default: the data), shape
     (n+1, batch * dim), or None where the manifold has no frames."""
     from ..methods.blended._chain import _chain
-    from ..methods.blended._development import develop, develop_along, frame_dim
+    from ..methods.blended._development import (compiled_develop, compiled_kind, develop,
+                                                develop_along, frame_dim)
 
     if isinstance(M, Euclidean):
         return y.reshape(len(t), -1)
     d = frame_dim(M)
     if d is None:
         return None
+    k = compiled_kind(M)
     if q is None:
         D = develop_along(M, t, y)
+    elif k is not None:
+        D = compiled_develop(k, M, t, q, y)[2]
     else:
         D = develop(M, q, M.log(q, y), _chain(M, q, t), d)[3]
     return D.reshape(len(t), -1)
@@ -82,8 +122,15 @@ def choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, search, fit, pr
         return None
 
     def choose(D, near=None):
-        score = _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k)
+        score = _Memo(_Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k))
+        if near is None and lams is None and len(t) >= COARSE_MIN:
+            # The first round on many points: every COARSE_STEP-th grid value (the
+            # ends kept), then the bounded search in the bracket of the best.
+            coarse = np.unique(np.concatenate([grid[::COARSE_STEP], grid[-1:]]))
+            return search(score, coarse)
         if near is not None and lams is None and 0 < near < np.inf:
+            if _local_min(score, near):
+                return near, None, None             # settled: kept with no search
             # Later rounds: a local grid around the last choice (3 decades), the
             # full grid only if the best value lands on its edge.
             local = near * np.logspace(-1.5, 1.5, 7)
@@ -100,9 +147,11 @@ def choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, search, fit, pr
     curve = fit(lam)
     for r in range(OUTER_MAX - 1):
         D = developed_data(M, t, y, curve.reference_points)
-        new, g, s = choose(D, lam)
+        new, g2, s2 = choose(D, lam)
         if progress is not None:
             progress(r + 2, OUTER_MAX + 1, f"lam = {new:.3g}")
+        if g2 is not None:
+            g, s = g2, s2
         settled = new == lam or (lam > 0 and np.isfinite(lam) and abs(new / lam - 1) < _SETTLE)
         if settled:
             break

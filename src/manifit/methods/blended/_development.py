@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ... import kernels as _kernels
 from ...manifolds import SO, Euclidean, Sphere
 from ...manifolds._base import Manifold, _UserManifold
 from ._chain import _chain, _transport
@@ -198,6 +199,9 @@ def develop_along(M, t, y):
     d = frame_dim(M)
     if d is None:
         return None
+    k = compiled_kind(M)
+    if k is not None:
+        return compiled_develop(k, M, t, y, y)[2]
     return develop(M, y, np.zeros_like(y), _chain(M, y, t), d)[3]
 
 
@@ -215,6 +219,74 @@ def developed_lift(M, t, q, diag, factor, rows, valid, chain, d):
     Gf = G.reshape(G.shape[:G.ndim - len(ps)] + (-1,))                 # (d, n+1, *b, A)
     T = np.einsum("ji...a,ir...j->ir...a", Gf, coef)
     return T.reshape(T.shape[:-1] + tuple(ps)), D, P
+
+
+# ------------------------------------------------------------- compiled kernels
+def compiled_kind(M):
+    """"so3" or "sphere" where the compiled developed lift
+    (:mod:`manifit.kernels._develop`) applies to `M` (exact type), else None."""
+    k = _kernels.kind(M)
+    return k if k in ("so3", "sphere") and _kernels.develop_kernels() is not None else None
+
+
+def compiled_develop(k, M, t, q, y):
+    """The chain, frames and developed data by the compiled kernel of kind `k`.
+
+    Returns ``(frames, P, D, cont, ratio, dratio)``: the frames in the kernel's
+    own form (body rotations on SO(3), ambient vectors on spheres), the developed
+    references and data (n+1, *batch, d), the continued edges and principal edge
+    ratios (n, *batch) and the datum-log ratios (n+1, *batch), as
+    :func:`develop` with :func:`~._chain._chain` (the frames at ``q_0`` are
+    :func:`tangent_frames`, so P and D agree with it to rounding).
+    """
+    mod = _kernels.develop_kernels()
+    ps = tuple(M.point_shape)
+    n1 = len(q)
+    batch = q.shape[1:q.ndim - len(ps)]
+    B, A = int(np.prod(batch)), int(np.prod(ps))
+    qf = np.ascontiguousarray(q, dtype=float).reshape(n1, B, A)
+    yf = np.ascontiguousarray(y, dtype=float).reshape(n1, B, A)
+    h = np.ascontiguousarray(np.diff(t), dtype=float)
+    d = 3 if k == "so3" else A - 1
+    P = np.empty((n1, B, d))
+    D = np.empty((n1, B, d))
+    cont = np.zeros((n1 - 1, B), dtype=bool)
+    ratio = np.empty((n1 - 1, B))
+    dratio = np.empty((n1, B))
+    if k == "so3":
+        frames = np.empty((n1, B, 9))
+        mod.so3_develop(qf, yf, h, P, D, frames, cont, ratio, dratio)
+    else:
+        F0 = np.ascontiguousarray(np.moveaxis(_sphere_frames(qf[0]), 0, 1))   # (B, d, A)
+        frames = np.empty((n1, B, d, A))
+        mod.sphere_develop(qf, yf, h, F0, P, D, frames, cont, ratio, dratio)
+    return (frames, P.reshape((n1,) + batch + (d,)), D.reshape((n1,) + batch + (d,)),
+            cont.reshape((n1 - 1,) + batch), ratio.reshape((n1 - 1,) + batch),
+            dratio.reshape((n1,) + batch))
+
+
+def compiled_lift(k, M, t, q, y, factor, rows, valid):
+    """Tangent controls (n+1, 6, *batch, *ps) of the developed lift by the compiled
+    kernels (:func:`developed_lift`'s result), with ``cont``, ``ratio`` and
+    ``dratio`` of :func:`compiled_develop`."""
+    frames, P, D, cont, ratio, dratio = compiled_develop(k, M, t, q, y)
+    mod = _kernels.develop_kernels()
+    ps = tuple(M.point_shape)
+    n1, d = len(q), D.shape[-1]
+    batch = D.shape[1:-1]
+    B, A = int(np.prod(batch)), int(np.prod(ps))
+    X = factor.controls(D.reshape(n1, -1)).reshape(2 * n1, B, d)
+    X = np.ascontiguousarray(X, dtype=float)
+    Pf = P.reshape(n1, B, d)
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    valid = np.ascontiguousarray(valid, dtype=np.bool_)
+    T = np.empty((n1, 6, B, A))
+    if k == "so3":
+        qf = np.ascontiguousarray(q, dtype=float).reshape(n1, B, A)
+        mod.so3_controls(qf, frames, Pf, X, rows, valid, T)
+    else:
+        mod.sphere_controls(frames, Pf, X, rows, valid, T)
+    return T.reshape((n1, 6) + batch + ps), cont, ratio, dratio
 
 
 # ------------------------------------------------------- transported banded solve

@@ -43,7 +43,8 @@ from ...manifolds import as_manifold
 from ...manifolds._base import Manifold, ManifoldLike
 from .._curve import _readonly
 from ._chain import _chain, _expand
-from ._development import developed_lift, frame_dim, transported_lift
+from ._development import (compiled_kind, compiled_lift, developed_lift, frame_dim,
+                           transported_lift)
 from ._pairwise import pairwise_lift
 from .blend import BlendedCubicSpline, blend_rows
 
@@ -85,6 +86,8 @@ class UnrollingConvergenceWarning(ManifitWarning):
 def _lift_unrolled(M, t, q, y, ctx):
     """One pass: the chain, the tangent control vectors (n+1, 6, *batch, *ps)
     of the data unrolled into every T_{q_i}, and the cut-locus ratios."""
+    if ctx.path == "compiled":
+        return compiled_lift(ctx.kind, M, t, q, y, ctx.factor, ctx.rows, ctx.valid)
     chain = _chain(M, q, t)
     diag = M.log(q, y)                                         # V[k, k]
     inj = np.asarray(M.injectivity_radius(q), dtype=float)
@@ -270,6 +273,9 @@ class _Context:
         self.d = frame_dim(M)
         if path == "auto":
             path = "frames" if self.d is not None else "transported"
+        self.kind = compiled_kind(M) if path == "frames" else None
+        if self.kind is not None:
+            path = "compiled"       # the frames' lift by the compiled kernels
         self.path = path
         if path == "pairwise":
             W = self.factor.weights()
