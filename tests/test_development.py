@@ -172,3 +172,120 @@ def test_non_symmetric_manifold_interpolates():
     y = _walk(M, rng, 8, 0.2)
     c = fit_unrolled(M, np.arange(8.0), y, lam=0.0)
     assert np.max(M.dist(c(np.arange(8.0)), y)) <= 1e-10
+
+
+# ------------------------------------------------------------ compiled kernels
+from manifit import kernels  # noqa: E402
+from manifit.methods.blended._chain import _pole_ladder  # noqa: E402
+from manifit.methods.blended._development import compiled_develop, compiled_kind  # noqa: E402
+
+needs_kernels = pytest.mark.skipif(not kernels.kernels_enabled(),
+                                   reason="numba is not available (NumPy path only)")
+COMPILED = [Sphere(1), Sphere(2), Sphere(5), SO(3)]
+
+
+def _numpy_path(fn, *args, **kwargs):
+    old = kernels.set_kernels(False)
+    try:
+        return fn(*args, **kwargs)
+    finally:
+        kernels.set_kernels(old)
+
+
+def _pairs(M, rng, size=40):
+    """Points p, q = exp_p(v) at distances 0, 1e-9 ... up to the injectivity
+    radius (the cut locus included), tangent vectors x at p."""
+    p = M.random_point(rng, size)
+    v = M.random_tangent(p, rng)
+    v = v / M.norm(p, v).reshape((size,) + (1,) * M.point_ndim)
+    r = float(np.max(M.injectivity_radius(p[:1])))
+    s = np.concatenate([[0.0, 1e-9, 1e-7, 1e-3], rng.uniform(0, r, size - 6),
+                        r * (1 - np.array([1e-6, 0.0]))])
+    q = M.exp(p, v * s.reshape((size,) + (1,) * M.point_ndim))
+    return p, q, M.random_tangent(p, rng)
+
+
+@pytest.mark.parametrize("M", [Sphere(1), Sphere(2), Sphere(5), SO(3), Quaternions(), SE3()],
+                         ids=repr)
+def test_transport_closed_forms(M):
+    """Kernel = NumPy closed form (1e-13), = the pole ladder away from the cut
+    locus, an isometry, and the edge goes to minus the reverse edge."""
+    rng = np.random.default_rng(zlib.crc32(repr(M).encode()))
+    p, q, x = _pairs(M, rng)
+    if isinstance(M, Quaternions):
+        q[::3] *= -1.0                       # the other representative
+    a = M.transport(p, q, x)
+    b = _numpy_path(M.transport, p, q, x)
+    assert a.shape == b.shape == x.shape and np.all(np.isfinite(a))
+    assert np.max(np.abs(M.norm(q, a) - M.norm(p, x))) <= 1e-12
+    # Near the cut locus the direction of the geodesic is ill-conditioned (both
+    # paths round it at eps / (r - dist)): agreement to 1e-13 short of it.
+    ok = np.asarray(M.dist(p, q)) < 0.999 * np.asarray(M.injectivity_radius(p))
+    assert np.max(np.abs(a[ok] - b[ok])) <= 1e-13 * max(1.0, np.max(np.abs(b)))
+    far = np.asarray(M.dist(p, q)) < 0.9 * np.asarray(M.injectivity_radius(p))
+    m = M.exp(p[far], 0.5 * M.log(p[far], q[far]))
+    lad = _numpy_path(_pole_ladder, M, p[far], q[far], m, x[far])
+    assert np.max(np.abs(a[far] - lad)) <= 1e-11
+    e = M.log(p[far], q[far])
+    assert np.max(np.abs(M.transport(p[far], q[far], e) + M.log(q[far], p[far]))) <= 1e-11
+    # leading axes of v broadcast against p (several vectors at once)
+    both = M.transport(p, q, np.stack([x, 2.0 * x]))
+    assert np.max(np.abs(both[1] - 2.0 * a)) <= 1e-13 * max(1.0, np.max(np.abs(a)))
+
+
+@needs_kernels
+@pytest.mark.parametrize("M", COMPILED, ids=repr)
+@pytest.mark.parametrize("step", [0.4, 2.5])
+def test_compiled_development_agrees_with_numpy(M, step):
+    """The compiled chain, developed references and data equal the NumPy
+    develop() with the vectorised chain (1e-13), continued edges included."""
+    rng = np.random.default_rng(zlib.crc32(f"{M!r}{step}".encode()))
+    q = _walk(M, rng, 40, step, batch=(3,))
+    y = M.exp(q, M.random_tangent(q, rng, 0.3))
+    t = np.cumsum(rng.uniform(0.5, 1.5, 40))
+    k = compiled_kind(M)
+    assert k is not None
+    _, P, D, cont, ratio, dratio = compiled_develop(k, M, t, q, y)
+
+    def ref():
+        chain = _chain(M, q, t)
+        out = develop(M, q, M.log(q, y), chain, M.dim)
+        inj = np.asarray(M.injectivity_radius(q))
+        return out[2], out[3], chain[3], chain[4], np.asarray(M.norm(q, M.log(q, y))) / inj
+
+    P0, D0, cont0, ratio0, dratio0 = _numpy_path(ref)
+    assert np.array_equal(cont, cont0)
+    assert step < 1 or cont.any() or isinstance(M, SO)
+    scale = max(1.0, np.max(np.abs(D0)))
+    assert np.max(np.abs(P - P0)) <= 1e-13 * scale
+    assert np.max(np.abs(D - D0)) <= 1e-13 * scale
+    assert np.max(np.abs(ratio - ratio0)) <= 1e-13
+    assert np.max(np.abs(dratio - dratio0)) <= 1e-13
+
+
+@needs_kernels
+@pytest.mark.parametrize("M", COMPILED, ids=repr)
+@pytest.mark.parametrize("lam", LAMS)
+def test_compiled_lift_agrees_with_numpy_and_the_sweep(M, lam):
+    rng = np.random.default_rng(zlib.crc32(f"{M!r}{lam}c".encode()))
+    y = _walk(M, rng, 11, 0.4, batch=(2,))
+    t = np.cumsum(rng.uniform(0.5, 1.5, 11))
+    w = rng.uniform(0.5, 2.0, 11)
+    for passes in (0, 3):
+        c = fit_unrolled(M, t, y, w, lam=lam, passes=passes)
+        ref = _numpy_path(fit_unrolled, M, t, y, w, lam=lam, passes=passes)
+        sweep = _numpy_path(fit_unrolled, M, t, y, w, lam=lam, passes=passes,
+                            _lift="pairwise")
+        assert _rel(c._tv, ref._tv) <= 1e-13 and _rel(c._tv, sweep._tv) <= 1e-12
+        assert _rel(c.reference_points, ref.reference_points) <= 1e-13
+
+
+@needs_kernels
+def test_compiled_lift_is_for_the_exact_types():
+    class MySphere(Sphere):
+        pass
+
+    assert compiled_kind(Sphere(2)) == "sphere" and compiled_kind(SO(3)) == "so3"
+    assert compiled_kind(MySphere(2)) is None and compiled_kind(SO(4)) is None
+    assert compiled_kind(Quaternions()) is None
+    assert _numpy_path(compiled_kind, Sphere(2)) is None

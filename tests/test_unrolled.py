@@ -434,3 +434,23 @@ def test_cut_locus_warning():
     y = np.array([[1.0, 0.0], [-1.0, 0.0], [1.0, 0.0]])
     with pytest.warns(manifit.CutLocusWarning, match="cut locus"):
         fit_unrolled(S1, np.arange(3.0), y, lam=0.1)
+
+
+def test_lam_none_coarse_first_scan_finds_the_full_scan_choice():
+    """From COARSE_MIN points on, lam=None scans every 4th grid value first and
+    settles with 3 scores; the choice is the one of the full default grid."""
+    from manifit.selection import _developed
+    from manifit.selection._search import _default_grid
+
+    rng = np.random.default_rng(21)
+    n1 = _developed.COARSE_MIN + 500
+    t = np.arange(float(n1))
+    a = np.cumsum(rng.normal(0.0, 0.02, (n1, 2)), axis=0)
+    y = np.stack([np.cos(a[:, 0]) * np.cos(a[:, 1]), np.cos(a[:, 0]) * np.sin(a[:, 1]),
+                  np.sin(a[:, 0])], -1)
+    y = S2.projection(y + 0.01 * rng.standard_normal(y.shape))
+    lam, lams, scores = manifit.select_lam(S2, t, y, method="unrolled")
+    full, _, _ = manifit.select_lam(S2, t, y, method="unrolled",
+                                    lams=_default_grid(t, np.ones(n1)))
+    assert lams.shape == scores.shape and lams[0] <= lam <= lams[-1]
+    assert abs(lam / full - 1.0) <= 2e-2
