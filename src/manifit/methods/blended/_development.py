@@ -40,6 +40,12 @@ blocked, O(n dim^3)), so that no step loops over the chain.  Cost per pass: the
 chain (n log, 2n exp, n transports), n+1 datum logs, ``n dim`` transports of the
 frame vectors and the banded solve; memory O(n dim^2 + n dim * ambient).
 
+On ``SO(3)`` and ``Sphere(n)`` (exact types, kernels on) the chain, the
+transported frames and the developed data come from one compiled sweep along the
+chain (:func:`compiled_develop`, :mod:`manifit.kernels._develop`; on SO(3) the
+frames are 3 x 3 rotations of body vectors, transported by :math:`R(-x/2)`), and
+the tangent controls from one compiled loop (:func:`compiled_lift`).
+
 Manifolds of dimension above :data:`FRAME_MAX_DIM`, and user manifolds without
 ``random_tangent``, use :func:`transported_lift` instead: the same spline solved
 in the Reinsch form with every unknown in its own tangent space and the banded

@@ -421,8 +421,8 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     steps.
 
     *Transport.*  ``M.transport(p, q, v)`` if the manifold provides it (along the
-    minimizing geodesic), else :func:`_pole_ladder` (2 exp + 2 log, exact on
-    symmetric spaces).
+    minimizing geodesic: closed forms on spheres, SO(n), the quaternions and
+    SE(3)), else :func:`_pole_ladder` (2 exp + 2 log, exact on symmetric spaces).
 
     *Cost.*  Each pass is O(n) at every ``lam``: the chain (n logs, 2n exps,
     n transports, vectorised with the branch choice as a prefix scan), n+1
@@ -437,8 +437,12 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     equal the pairwise sweep of the definition above to rounding where the
     transports are linear isometries inverse to each other (symmetric spaces);
     on FixedRankPSD, where the pole ladder is not linear, they differ from it by
-    that ladder's error.  Measured on 2 cores: about 1.5 s for 1e5 points on
-    S^2 at any ``lam``.  The default (3 updates, 4 passes) costs 4 passes.
+    that ladder's error.  On ``SO(3)`` and ``Sphere(n)`` (exact types) with the
+    compiled kernels on, the chain, the frames and the developed data are one
+    compiled sweep (:mod:`manifit.kernels._develop`; body rotations as the
+    frames of SO(3)), leaving the banded solve and the reference update.
+    Measured on 2 cores: about 0.5 s for 1e5 points on S^2 or SO(3) at any
+    ``lam``.  The default (3 updates, 4 passes) costs 4 passes.
 
     References
     ----------
