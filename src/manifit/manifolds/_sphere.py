@@ -130,9 +130,9 @@ class Sphere(Manifold):
         >>> from manifit.manifolds import Sphere
         >>> M = Sphere(2)
         >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
-        >>> M.transport(p, q, np.array([0., 1., 0.]))      # the geodesic's velocity
+        >>> M.transport(p, q, np.array([0., 1., 0.])).round(12)   # the geodesic's velocity
         array([-1.,  0.,  0.])
-        >>> M.transport(p, q, np.array([0., 0., 1.]))      # normal to the circle: kept
+        >>> M.transport(p, q, np.array([0., 0., 1.])).round(12)   # normal to it: kept
         array([0., 0., 1.])
         """
         if _kernels.kind(self) == "sphere":
