@@ -57,7 +57,8 @@ __all__ = []
 OUTER_MAX = 4
 # lam has settled when it changes by less than this, relatively.
 _SETTLE = 1e-2
-#: From this many data points on, the first scan of the default grid takes every
+#: From this many data points on, the first scan of the default grid for
+#: ``method="unrolled"`` takes every
 #: ``COARSE_STEP``-th value (the bounded search then refines in the bracket of the
 #: best one); below it every value is scored.
 COARSE_MIN = 5000
@@ -123,7 +124,7 @@ def choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, search, fit, pr
 
     def choose(D, near=None):
         score = _Memo(_Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k))
-        if near is None and lams is None and len(t) >= COARSE_MIN:
+        if near is None and lams is None and method == "unrolled" and len(t) >= COARSE_MIN:
             # The first round on many points: every COARSE_STEP-th grid value (the
             # ends kept), then the bounded search in the bracket of the best.
             coarse = np.unique(np.concatenate([grid[::COARSE_STEP], grid[-1:]]))
