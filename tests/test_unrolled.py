@@ -437,7 +437,7 @@ def test_cut_locus_warning():
 
 
 def test_lam_none_coarse_first_scan_finds_the_full_scan_choice():
-    """From COARSE_MIN points on, lam=None scans every 6th grid value first and
+    """From COARSE_MIN points on, lam=None scans every 8th grid value first and
     settles with 3 scores; the choice is the one of the full default grid."""
     from manifit.selection import _developed
     from manifit.selection._search import _default_grid

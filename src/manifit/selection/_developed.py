@@ -20,8 +20,8 @@ What this is, per method:
     later round first scores its development at ``lam`` and ``lam (1 -+ 1 %)``
     only: where ``lam`` is the least of the three, ``lam`` has settled (3 scores
     instead of a search).  From :data:`COARSE_MIN` points on, the first round
-    scans every 6th value of the default grid (3 decades apart) before the bounded
-    search refines in the bracket of the best (about 19 scores instead of 57).
+    scans every 8th value of the default grid (4 decades apart) before the bounded
+    search refines in the bracket of the best (about 17 scores instead of 57).
     At a fixed point of the
     reference updates the tangent residual is the manifold residual,
     :math:`\|D_i - g_i\| = \|\log_{q_i} d_i\| = \operatorname{dist}(B(t_i), d_i)`
@@ -62,8 +62,8 @@ _SETTLE = 1e-2
 #: ``COARSE_STEP``-th value (the bounded search then refines in the bracket of the
 #: best one); below it every value is scored.
 COARSE_MIN = 5000
-#: Stride of the coarse scan (the default grid has 2 values a decade: 3 decades).
-COARSE_STEP = 6
+#: Stride of the coarse scan (the default grid has 2 values a decade: 4 decades).
+COARSE_STEP = 8
 
 
 class _Memo:
