@@ -441,8 +441,9 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     compiled kernels on, the chain, the frames and the developed data are one
     compiled sweep (:mod:`manifit.kernels._develop`; body rotations as the
     frames of SO(3)), leaving the banded solve and the reference update.
-    Measured on 2 cores: about 0.5 s for 1e5 points on S^2 or SO(3) at any
-    ``lam``.  The default (3 updates, 4 passes) costs 4 passes.
+    Measured on 2 cores: about 0.6 s for 1e5 points on S^2 and 1 s on SO(3) at
+    ``lam > 0`` (a third of that at ``lam = 0``, where 2 passes settle).  The
+    default (3 updates, 4 passes) costs 4 passes.
 
     References
     ----------
