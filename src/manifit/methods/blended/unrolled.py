@@ -43,7 +43,8 @@ from ...manifolds import as_manifold
 from ...manifolds._base import Manifold, ManifoldLike
 from .._curve import _readonly
 from ._chain import _chain, _expand
-from ._development import developed_lift, frame_dim, transported_lift
+from ._development import (compiled_kind, compiled_lift, developed_lift, frame_dim,
+                           transported_lift)
 from ._pairwise import pairwise_lift
 from .blend import BlendedCubicSpline, blend_rows
 
@@ -85,6 +86,8 @@ class UnrollingConvergenceWarning(ManifitWarning):
 def _lift_unrolled(M, t, q, y, ctx):
     """One pass: the chain, the tangent control vectors (n+1, 6, *batch, *ps)
     of the data unrolled into every T_{q_i}, and the cut-locus ratios."""
+    if ctx.path == "compiled":
+        return compiled_lift(ctx.kind, M, t, q, y, ctx.factor, ctx.rows, ctx.valid)
     chain = _chain(M, q, t)
     diag = M.log(q, y)                                         # V[k, k]
     inj = np.asarray(M.injectivity_radius(q), dtype=float)
@@ -270,6 +273,9 @@ class _Context:
         self.d = frame_dim(M)
         if path == "auto":
             path = "frames" if self.d is not None else "transported"
+        self.kind = compiled_kind(M) if path == "frames" else None
+        if self.kind is not None:
+            path = "compiled"       # the frames' lift by the compiled kernels
         self.path = path
         if path == "pairwise":
             W = self.factor.weights()
@@ -415,8 +421,8 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     steps.
 
     *Transport.*  ``M.transport(p, q, v)`` if the manifold provides it (along the
-    minimizing geodesic), else :func:`_pole_ladder` (2 exp + 2 log, exact on
-    symmetric spaces).
+    minimizing geodesic: closed forms on spheres, SO(n), the quaternions and
+    SE(3)), else :func:`_pole_ladder` (2 exp + 2 log, exact on symmetric spaces).
 
     *Cost.*  Each pass is O(n) at every ``lam``: the chain (n logs, 2n exps,
     n transports, vectorised with the branch choice as a prefix scan), n+1
@@ -431,8 +437,13 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     equal the pairwise sweep of the definition above to rounding where the
     transports are linear isometries inverse to each other (symmetric spaces);
     on FixedRankPSD, where the pole ladder is not linear, they differ from it by
-    that ladder's error.  Measured on 2 cores: about 1.5 s for 1e5 points on
-    S^2 at any ``lam``.  The default (3 updates, 4 passes) costs 4 passes.
+    that ladder's error.  On ``SO(3)`` and ``Sphere(n)`` (exact types) with the
+    compiled kernels on, the chain, the frames and the developed data are one
+    compiled sweep (:mod:`manifit.kernels._develop`; body rotations as the
+    frames of SO(3)), leaving the banded solve and the reference update.
+    Measured on 2 cores: about 0.6 s for 1e5 points on S^2 and 1 s on SO(3) at
+    ``lam > 0`` (a third of that at ``lam = 0``, where 2 passes settle).  The
+    default (3 updates, 4 passes) costs 4 passes.
 
     References
     ----------
