@@ -71,7 +71,11 @@ def test_spd_interpolation_at_nearly_coincident_random_times():
                 assert "floating-point range" in str(exc), (method, exc)
                 continue
         assert np.all(np.isfinite(v)) and np.all(M.check_point(v)), method
-        np.testing.assert_allclose(curve(t), y, rtol=1e-6, atol=1e-9, err_msg=method)
+        # "bezier-midpoint" finds d_i as a point of the geodesic between its inner
+        # control points, here up to 20.5 apart on SPD(2) (eigenvalues e^{+-10}):
+        # about 4e-7 relative (depending on LAPACK's rounding), the others ~1e-15.
+        rtol = 1e-5 if method == "bezier-midpoint" else 1e-6
+        np.testing.assert_allclose(curve(t), y, rtol=rtol, atol=1e-9, err_msg=method)
 
 
 def _gcv_check(n, K=40, seed=0):
