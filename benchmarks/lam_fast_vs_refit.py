@@ -6,7 +6,10 @@ For each of 100 small datasets (S^2 and SO(3); smooth random-walk curves sampled
 n <= 300 uneven times, with noise), every other point is held out; lam is chosen on
 the remaining points by each search, and the held-out error is the mean squared
 distance from the fitted curve to the held-out data.  Reported: the mean ratio
-(developed / refit) of the held-out errors, its median and worst, and the speed-up.
+(developed / refit) of the held-out errors, its median, extremes and geometric mean,
+how many sets are worse or better by more than 5 %, and the speed-up (the
+developed search includes the fit a decade below its choice that checks it by the
+method's own criterion, see :mod:`manifit.selection`).
 
 Usage: ``python benchmarks/lam_fast_vs_refit.py [--quick] [--method blend|unrolled]``.
 """
@@ -69,6 +72,8 @@ def summary(rows):
     speed = np.array([r[7] / r[6] for r in rows])
     return {"mean_ratio": float(ratio.mean()), "median_ratio": float(np.median(ratio)),
             "worst_ratio": float(ratio.max()), "best_ratio": float(ratio.min()),
+            "geomean_ratio": float(np.exp(np.mean(np.log(ratio)))),
+            "worse_by_5pct": int(np.sum(ratio > 1.05)), "better_by_5pct": int(np.sum(ratio < 0.95)),
             "median_speedup": float(np.median(speed)), "sets": len(rows)}
 
 
@@ -81,7 +86,9 @@ def main():
     s = summary(rows)
     print(f"{s['sets']} datasets, method={args.method}: held-out error developed / refit: "
           f"mean {s['mean_ratio']:.4f}, median {s['median_ratio']:.4f}, "
-          f"best {s['best_ratio']:.4f}, worst {s['worst_ratio']:.4f}; "
+          f"best {s['best_ratio']:.4f}, worst {s['worst_ratio']:.4f}, geometric mean "
+          f"{s['geomean_ratio']:.4f}, {s['worse_by_5pct']} sets worse and "
+          f"{s['better_by_5pct']} better by > 5 %; "
           f"median speed-up of the search {s['median_speedup']:.1f}x")
 
 

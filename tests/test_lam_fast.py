@@ -1,5 +1,5 @@
 """lam=None on the developed data, the spin and the circle by "unrolled", the branch warning and
-the cut-locus threshold, progress reports."""
+the cut-locus threshold, progress reports, the check of the developed choice."""
 
 import warnings
 
@@ -105,3 +105,68 @@ def test_progress_callback_and_validation():
     assert len(calls) > 10
     with pytest.raises(TypeError, match="`progress` must be None, a bool or a callable"):
         manifit.make_smoothing_spline(S2, t, y, lam=1.0, progress="yes")
+
+
+def _turning_curve(seed, n, noise):
+    """A curve turning by more than its sampling resolves (benchmarks/lam_fast_vs_refit.py)."""
+    rng = np.random.default_rng(seed)
+    t = np.cumsum(rng.uniform(0.5, 1.5, n))
+    p = S2.random_point(rng)
+    v = S2.random_tangent(p, rng, 0.15)
+    pts = [p]
+    for _ in range(n - 1):
+        q = S2.exp(p, v + S2.random_tangent(p, rng, 0.03))
+        v, p = -S2.log(q, p), q
+        pts.append(p)
+    truth = np.array(pts)
+    return t, S2.exp(truth, S2.random_tangent(truth, rng, noise))
+
+
+def test_developed_choice_is_checked_by_the_methods_own_score(monkeypatch):
+    """The developed minimum lies too high for the blend; the check a decade below
+    (one fit) keeps the better by the blend's own GCV, and here halves the held-out error."""
+    from manifit.selection import _search
+    from manifit.selection._criteria import _Criterion
+
+    t, y = _turning_curve(11, 121, 0.01)
+    tr, te = np.arange(0, 121, 2), np.arange(1, 120, 2)
+    checked = manifit.make_smoothing_spline(S2, t[tr], y[tr])
+    monkeypatch.setattr(_search, "REFINE_STEPS", ())
+    plain = manifit.make_smoothing_spline(S2, t[tr], y[tr])
+    assert checked.lam == pytest.approx(plain.lam / 10, rel=1e-12)
+    own = _Criterion(S2, t[tr], y[tr], np.ones(len(tr)), "blend", "gcv", 5)
+    assert own(checked.lam) < own(plain.lam)
+    np.testing.assert_array_equal(checked.lam_search[1], plain.lam_search[1])  # developed scores
+
+    def err(c):
+        return float(np.mean(S2.dist(c(t[te]), y[te]) ** 2))
+
+    assert err(checked) < 0.6 * err(plain)
+
+
+@pytest.mark.parametrize("case", ["euclidean", "kfold", "lams"])
+def test_no_check_where_the_developed_score_is_exact_or_costly(monkeypatch, case):
+    from manifit.manifolds import Euclidean
+    from manifit.selection import _search
+
+    calls = []
+    real = _search._refine
+
+    def spy(score, out, fit, progress=None):
+        calls.append(score.euclid)
+        return real(score, out, fit, progress)
+
+    monkeypatch.setattr(_search, "_refine", spy)
+    t, y = _turning_curve(4, 41, 0.01)
+    if case == "euclidean":
+        E = Euclidean(3)
+        a = manifit.make_smoothing_spline(E, t, y)
+        monkeypatch.setattr(_search, "REFINE_STEPS", ())
+        assert manifit.make_smoothing_spline(E, t, y).lam == a.lam
+        assert calls == [True, True]                  # called, returns at once
+    elif case == "kfold":
+        manifit.make_smoothing_spline(S2, t, y, criterion="kfold")
+        assert calls == []
+    else:
+        manifit.select_lam(S2, t, y, lams=np.logspace(-3, 3, 13))
+        assert calls == []

@@ -18,7 +18,8 @@ from numpy.typing import ArrayLike
 
 from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, check_data, check_lam,
                           check_times, check_weights, coerce_data)
-from ._progress import make_progress
+from ._progress import close as close_progress
+from ._progress import fit_rounds, lam_relative, make_progress, reporting, search_rounds
 from .manifolds import as_manifold
 from .methods import METHODS, check_method, get_fitter
 from .manifolds._base import ManifoldLike
@@ -87,12 +88,22 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         ``"unrolled"`` alternated with the reference updates, for the other
         methods an approximation of their own criterion, see
         :mod:`manifit.selection._developed`), or by fitting the method for every
-        candidate (``"refit"``, for small n).
+        candidate (``"refit"``, for small n).  With the default range and
+        ``criterion="gcv"`` or ``"loo"``, the developed choice is then checked:
+        the method's own criterion (that of ``"refit"``) is scored at the chosen
+        ``lam`` and at ten times less (one more fit), where the approximation
+        errs, and the better is kept; ``curve.lam_search`` holds the developed
+        scores.
     progress : None, bool or callable, optional
-        Progress reports of a long search: ``None`` (default) shows a
-        :mod:`tqdm` bar, if installed, when the search is expected to take more
-        than about 2 s; ``True`` always, ``False`` never; a callable is called as
-        ``progress(done, total, message)``.
+        Progress reports of a long fit or search: ``None`` (default) shows a
+        :mod:`tqdm` bar, if installed, when the work is *estimated* (from the
+        number of data, the batch, the dimension and the method, not timed) to
+        take more than about 2 s; ``True`` always (tqdm, or lines on stderr),
+        ``False`` never; a callable is called as ``progress(done, total,
+        message)`` (``total`` may be None).  A fixed-``lam`` fit reports its
+        start, then the steps of its long loops (``"variational"``: each
+        Levenberg-Marquardt iteration); ``lam=None`` reports each round of the
+        search and the checking fit (``lam_search="refit"``: each candidate).
 
     Returns
     -------
@@ -154,7 +165,17 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     Section 7.1 reaches the exact optimum); it costs O(n) exp/log per pass at
     every ``lam`` (one Euclidean spline of the developed data).  Cost of
     ``lam=None``: O(n) per candidate ``lam`` on the developed data (about 40
-    candidates, one to four fits of the method).
+    candidates), one to four fits of the method, and one fit that checks the
+    choice by the method's own criterion (see `lam_search`).  Measured costs
+    (O(n) each; S^2, 5000 data, 2 shared cores): a blend fit takes 0.2 s at
+    ``lam = 0.01 lam_u`` (``lam_u = mean(h)^3 / mean(1/w)``), growing about like
+    ``1 + 2 sqrt(lam / lam_u)`` with the window of its lifts (the other
+    direct-log methods alike); ``"unrolled"`` about 4.5 such fits at any
+    ``lam``; ``"variational"`` about 100 (Levenberg-Marquardt iterations of
+    O(n) each); the developed search of ``lam=None`` about 7 such fits besides
+    its fits; ``lam_search="refit"`` one fit per candidate (about 50, and ``n``
+    fits per candidate for ``"loo"`` up to 40 points, ``k`` for ``"kfold"``).
+    These estimates decide when ``progress=None`` shows a bar.
     The paper's construction costs ``n(n+1)`` logarithms (every datum in every
     tangent space).  With ``tol > 0`` only the data whose weights exceed ``tol``
     are lifted: a window of about 50 data at ``lam = 0``, growing like
@@ -201,15 +222,24 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
             raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
                              f"cross-validation (`lam=None`); got {len(t)}.  Pass `lam`.")
         k = _check_k(k, len(t)) if criterion == "kfold" else k
-        progress = make_progress(progress, M, y, len(t), "manifit lam search", rounds=8)
-        curve, chosen, grid, scores = _choose(M, t, y, w, method, criterion, k, None,
-                                              _check_lam_search(lam_search), tol, progress)
+        progress = make_progress(progress, M, y, len(t), "manifit lam search",
+                                 rounds=search_rounds(method))
+        try:
+            curve, chosen, grid, scores = _choose(M, t, y, w, method, criterion, k, None,
+                                                  _check_lam_search(lam_search), tol, progress)
+        finally:
+            close_progress(progress)
         curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
         curve._lam_criterion = criterion
         return _stamp_time_origin(curve, origin)
     lam = check_lam(lam)
-    make_progress(progress, M, y, len(t), "manifit fit")   # validates `progress`
-    return _stamp_time_origin(_fit_checked(get_fitter(method), M, t, y, w, lam, tol), origin)
+    bar = make_progress(progress, M, y, len(t), f"manifit fit ({method})",
+                        rounds=fit_rounds(method, lam_relative(t, w, lam)))
+    with reporting(bar):
+        if bar is not None:
+            bar(0, None, f"{method}, {len(t)} data, lam = {lam:.3g}")
+        curve = _fit_checked(get_fitter(method), M, t, y, w, lam, tol)
+    return _stamp_time_origin(curve, origin)
 
 
 def _check_tol(tol):

@@ -4,23 +4,51 @@
 the work is expected to take more than about 2 s), ``False`` (never), ``True``
 (always: the tqdm bar, or one line per step on stderr without tqdm), or a
 callable ``progress(done, total, message)`` (``total`` may be None).
+
+"Expected" is an estimate from the size of the problem, not a clock:
+:func:`expected_seconds` (data x batch x dimension x the method's cost in
+units of one blend fit, :data:`FIT_COST`), compared with ``_AUTO_ABOVE``.
+
+Fit functions report the steps of their long loops through :func:`report`,
+which forwards to the progress of the innermost :func:`reporting` block of the
+current thread (context) and does nothing outside one: a loop needs one line,
+``report(done, total, message)``, and no ``progress`` argument.
 """
 
 from __future__ import annotations
 
+import contextvars
 import math
 import sys
+from contextlib import contextmanager
+from typing import Any, Callable, Iterator, Optional
 
-__all__ = []
+__all__: list[str] = []
 
 # Expected seconds per datum, per batch element and per tangent dimension of one
-# unrolled fit, and the rounds of a lam search (measured on 2 cores: 1.5 s for
-# 1e5 points on S^2).
-_PER_POINT = 5e-6
+# blend fit at small lam (measured on 2 shared cores, load about 2.5, S^2, 5000
+# data: 0.2 s at lam = 0.01 lam_u, 0.5 s at lam_u, 3.6 s at 100 lam_u; unrolled
+# 0.7-0.9 s at any lam, variational 18 s; the developed scores of lam=None about
+# 5e-6 s per datum each, some 50 of them).
+_PER_POINT = 3.3e-5
 _AUTO_ABOVE = 2.0
+#: Cost of a fixed-``lam`` fit of each method, in blend fits at small ``lam``
+#: (the others: 1, times the window factor of :func:`fit_rounds`).
+FIT_COST = {"unrolled": 4.5, "variational": 110.0, "tangent": 0.2, "unwrap": 0.2}
+# Methods whose lift is windowed by the weights: their cost grows with lam.
+_WINDOWED = ("blend", "bezier", "bezier-midpoint", "bl1", "bl2")
+# lam / lam_u beyond which the window factor no longer grows (the full weights).
+_LAM_REL_MAX = 2500.0
+# Cost of the developed lam search apart from the fits (O(n) Euclidean scores).
+_SEARCH_ROUNDS = 7.5
+
+Progress = Callable[[int, Optional[int], str], Any]
+_ACTIVE: "contextvars.ContextVar[Optional[Progress]]" = contextvars.ContextVar(
+    "manifit_progress", default=None)
 
 
-def expected_seconds(M, y, n1, rounds=1):
+def expected_seconds(M, y, n1, rounds=1.0):
+    """Estimated seconds of `rounds` blend fits of `n1` data `y` on `M`."""
     try:
         dim = int(M.dim)
     except (NotImplementedError, AttributeError, TypeError):
@@ -29,16 +57,39 @@ def expected_seconds(M, y, n1, rounds=1):
     return _PER_POINT * n1 * batch * max(1.0, dim / 2.0) * rounds
 
 
+def lam_relative(t, w, lam):
+    """``lam`` in units of ``lam_u = mean(h)^3 / mean(1/w)`` (the unit of the default range)."""
+    import numpy as np
+
+    if len(t) < 2:
+        return 0.0
+    unit = float(np.mean(np.diff(t)) ** 3 / np.mean(1.0 / np.asarray(w)))
+    return min(float(lam) / unit, _LAM_REL_MAX) if unit > 0 else _LAM_REL_MAX
+
+
+def fit_rounds(method, lam_rel=1.0):
+    """Cost of one fixed-``lam`` fit of `method` at ``lam = lam_rel * lam_u``, in blend
+    fits at small ``lam``: the windowed lifts grow with ``lam`` (measured: about
+    ``1 + 2 sqrt(lam_rel)``), the unrolled and variational fits do not."""
+    base = FIT_COST.get(method, 1.0)
+    if method in _WINDOWED:
+        base *= 1.0 + 2.0 * math.sqrt(min(max(lam_rel, 0.0), _LAM_REL_MAX))
+    return base
+
+
+def search_rounds(method, checks=1):
+    """Cost of ``lam=None`` with `method`, in blend fits: the developed scores, the
+    fits of the search (up to 4 for ``"unrolled"``) and `checks` checking fits,
+    at a typical ``lam = lam_u``."""
+    fits = (4 if method == "unrolled" else 1) + checks
+    return _SEARCH_ROUNDS + fits * fit_rounds(method, 1.0)
+
+
 class _Bar:
     def __init__(self, label, use_tqdm):
         self.label, self.bar = label, None
         if use_tqdm:
-            try:
-                from tqdm.auto import tqdm
-            except ImportError:
-                tqdm = None
-            if tqdm is not None:
-                self.bar = tqdm(desc=label, leave=False)
+            self.bar = _tqdm(label)
 
     def __call__(self, done, total, message):
         if self.bar is not None:
@@ -50,9 +101,23 @@ class _Bar:
             tot = "" if total is None else f"/{total}"
             print(f"{self.label}: {done}{tot} {message}", file=sys.stderr, flush=True)
 
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
 
-def make_progress(progress, M, y, n1, label, rounds=1):
-    """A callable ``(done, total, message)`` or None."""
+
+def _tqdm(label):
+    """A tqdm bar, or None where tqdm is not installed."""
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None
+    return tqdm(desc=label, leave=False)
+
+
+def make_progress(progress, M, y, n1, label, rounds=1.0):
+    """A callable ``(done, total, message)`` or None; `rounds` is the expected cost
+    in blend fits (:func:`fit_rounds`, :func:`search_rounds`)."""
     if progress is None:
         if expected_seconds(M, y, n1, rounds) <= _AUTO_ABOVE:
             return None
@@ -65,3 +130,28 @@ def make_progress(progress, M, y, n1, label, rounds=1):
     if callable(progress):
         return progress
     raise TypeError(f"`progress` must be None, a bool or a callable; got {type(progress).__name__}.")
+
+
+@contextmanager
+def reporting(progress: Progress | None) -> Iterator[Progress | None]:
+    """Within the block, :func:`report` forwards to `progress` (None: silences the
+    reports of an outer block); a bar is closed at the end."""
+    token = _ACTIVE.set(progress)
+    try:
+        yield progress
+    finally:
+        _ACTIVE.reset(token)
+        close(progress)
+
+
+def close(progress: Progress | None) -> None:
+    """Close the bar of :func:`make_progress` (a user's callable is left alone)."""
+    if isinstance(progress, _Bar):
+        progress.close()
+
+
+def report(done: int, total: int | None, message: str) -> None:
+    """Report a step of a long loop to the active progress, if any (else nothing)."""
+    progress = _ACTIVE.get()
+    if progress is not None:
+        progress(done, total, message)

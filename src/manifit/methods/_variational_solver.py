@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._progress import report
 from ..engine._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
 
 __all__ = ["levenberg_marquardt"]
@@ -126,6 +127,8 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
         active &= ~(grel <= prob.gstop)
         if not active.any() or it == max_iter:
             break
+        report(it + 1, max_iter, f"iteration {it + 1}, {int(active.sum())} curves active, "
+               f"objective {float(np.max(E)):.6g}")
         if can_newton:
             newton |= active & (it >= 2) & (gabs > _SLOW * prev)
         prev = gabs

@@ -121,6 +121,36 @@ not scale-equivariant (times in milliseconds need ``lam`` ~ 1e9 times larger,
 outside its interval).  ``lams="scipy"`` replays that search exactly, so that
 ``lam`` matches SciPy's to rounding.
 
+The check
+---------
+``lam_search="developed"`` (the default of ``lam=None``) runs this search on the
+scores of the data developed along the chain of references
+(:mod:`manifit.selection._developed`), O(n) per candidate.  What is
+approximated: for the direct-log methods (``"blend"``, ``"bezier"``, ...) the
+residuals are those of the Euclidean spline of the developed data, not
+:math:`\operatorname{dist}(B(t_i), d_i)` of the method's curve; on a curved
+manifold that curve degrades faster with ``lam`` than the developed spline (its
+tangent spaces see ever wider windows of data through the logarithm, with
+errors of order curvature x residual x window^2), so the developed score
+underestimates the method's own the more the larger ``lam``, and its minimum
+lies above the method's: 4 to 50 times above on the curves of
+``benchmarks/lam_fast_vs_refit.py`` that turn by more than their sampling
+resolves.  For ``"unrolled"`` the score of a round is exact only at the ``lam``
+whose references it developed along; where the reference updates have not
+settled (strong smoothing of a curve turning on the sphere) the fixed point of
+the rounds can again lie above the minimum of the method's own criterion.  The
+error is thus one-sided, and for ``"gcv"`` and ``"loo"`` with the default range
+the developed choice :math:`\mathrm{lam}_d` is checked on that side: the
+method's own criterion (that of ``lam_search="refit"``) is scored at
+:math:`\mathrm{lam}_d` (with the fit made there anyway) and at
+:math:`\mathrm{lam}_d / 10` (one more fit), and the better is returned (ties
+keep :math:`\mathrm{lam}_d`).  Not checked: Euclidean data (the developed score
+is then the method's own), ``"kfold"`` (its own score costs ``k`` fits per
+value), a ``lams`` given by the user, and ``lam`` at 0 or ``inf``.  On the 100
+datasets of the benchmark the mean held-out error of the checked choice is
+below that of ``lam_search="refit"``, whose search of the whole range with the
+method's own score sometimes lands on the line or on interpolation.
+
 Degenerate data: if every score is zero to rounding (constant data, data on one
 straight line or geodesic), every ``lam`` fits equally and the largest value of
 the grid is returned.  Cross-validation needs at least 5 points (as SciPy); the

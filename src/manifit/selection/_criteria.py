@@ -155,9 +155,20 @@ class _Criterion:
         d2 = np.asarray(self.M.dist(p, q)) ** 2
         return d2.reshape(len(d2), -1).sum(axis=1)
 
-    def _fit_residuals(self, lam):
-        curve = self._fit(slice(None), lam)
+    def _fit_residuals(self, lam, curve=None):
+        if curve is None:
+            curve = self._fit(slice(None), lam)
         return self._sq_dist(curve(self.t), self.y)
+
+    def of_curve(self, curve, lam):
+        """The score at `lam` with `curve`, the method's fit of all the data at `lam`,
+        used for the residuals (GCV and approximate leave-one-out: no refit; the
+        criteria made of refits refit as ``self(lam)`` does)."""
+        try:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return float(self._score(float(lam), curve))
+        except np.linalg.LinAlgError:
+            return np.nan
 
     def _heldout(self, lam, folds):
         """Mean squared distance of held-out points to fits without them."""
@@ -175,7 +186,7 @@ class _Criterion:
                                                     self.y[f])))
         return total / self.N
 
-    def _score(self, lam):
+    def _score(self, lam, curve=None):
         N = self.N
         if self.criterion == "gcv":
             if self.euclid:
@@ -187,7 +198,7 @@ class _Criterion:
                 if lam == 0.0:
                     return np.nan
                 c = SplineFactor(self.t, self.w, lam).complement()
-                num = float(np.sum(self._fit_residuals(lam)))
+                num = float(np.sum(self._fit_residuals(lam, curve)))
             den = float(np.sum(c))
             return N * num / den ** 2 if den > 0 else np.nan
         if self.criterion == "loo":
@@ -201,7 +212,8 @@ class _Criterion:
             if lam == 0.0:
                 return np.nan
             c = SplineFactor(self.t, self.w, lam).complement()
-            return float(np.mean(self._fit_residuals(lam) / c ** 2)) if np.all(c > 0) else np.nan
+            res = self._fit_residuals(lam, curve)
+            return float(np.mean(res / c ** 2)) if np.all(c > 0) else np.nan
         return self._heldout(lam, [np.arange(j, N, self.k) for j in range(self.k)])
 
 

@@ -22,6 +22,13 @@ __all__ = ["cross_validate", "select_lam"]
 #: How ``lam=None`` scores a candidate: on the developed data (O(n), default) or
 #: by refitting the method (one manifold fit per candidate).
 LAM_SEARCHES = ("developed", "refit")
+#: The developed choice ``lam`` is checked against the method's own criterion at
+#: ``lam * REFINE_STEPS`` (and at ``lam``, with the fit made there anyway): below
+#: only, where the approximation errs (see "The check" in :mod:`manifit.selection`).
+REFINE_STEPS = (0.1,)
+#: The criteria whose developed choice is so checked (their own score of a fit
+#: costs no further fit; ``"kfold"`` would cost ``k`` fits per value).
+REFINED = ("gcv", "loo")
 
 
 # --------------------------------------------------------------------------- search
@@ -196,7 +203,11 @@ def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None 
         :mod:`manifit.selection._developed` for what is approximated);
         ``"refit"`` fits the method for every candidate and scores its own
         curve (O(n) per candidate too, with the constant of a manifold fit;
-        ``"loo"`` then costs ``n`` fits up to 40 points).
+        ``"loo"`` then costs ``n`` fits up to 40 points).  With the default
+        range and ``"gcv"`` or ``"loo"``, the developed choice is checked by
+        the method's own criterion at ``lam`` and ``lam / 10`` (one more fit;
+        see "The check" in :mod:`manifit.selection`); the returned
+        ``lams`` and ``scores`` are those of the developed search.
 
     Returns
     -------
@@ -235,10 +246,14 @@ def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None 
     :math:`\mathrm{lam}_u = \bar h^3 / \overline{w^{-1}}`, two values per decade;
     the best is refined by bounded Brent minimisation in :math:`\log\mathrm{lam}`
     between its neighbours.  If every score is zero to rounding (constant data),
-    the largest value searched is returned.  On Euclidean data the scores cost
-    O(n) each; on other manifolds each costs a fit (linear in n with the
-    windowed weights, but with a large constant: about 2 s at n = 1e5 on S^2),
-    and ``"loo"`` costs ``n`` fits up to 40 points.  The derivation is in :mod:`manifit.selection`.
+    the largest value searched is returned.  Cost: on Euclidean data, and with
+    ``lam_search="developed"`` on other manifolds, the scores cost O(n) each (one
+    hat diagonal, no manifold fit; ``"kfold"``: ``k`` Euclidean refits), plus one
+    to four fits of the method (``"unrolled"``: one per round) and the checking
+    fit; with ``"refit"`` each score costs a fit (linear in n with the windowed
+    weights, but with a large constant: about 2 s at n = 1e5 on S^2), and
+    ``"loo"`` costs ``n`` fits up to 40 points.  The derivation is in
+    :mod:`manifit.selection`.
 
     References
     ----------
@@ -285,12 +300,41 @@ def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="dev
         out = choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, _run_search, fit,
                              progress)
         if out is not None:
+            if lams is None and criterion in REFINED:
+                out = _refine(_Criterion(M, t, y, w, method, criterion, k), out, fit, progress)
             return out
     score = _Criterion(M, t, y, w, method, criterion, k)
     if progress is not None:
         score = _Counted(score, progress)
     lam, grid, scores = _run_search(score, grid)
     return fit(lam), lam, grid, scores
+
+
+def _refine(score, out, fit, progress=None):
+    """The check of the developed choice by the method's own criterion.
+
+    `out` is ``(curve, lam, grid, scores)`` from the developed search; the
+    method's own score (``lam_search="refit"``) is taken of `curve` (no extra
+    fit) and of the fit at ``lam * REFINE_STEPS`` (one fit), and the better is
+    returned (ties keep the developed choice).  Skipped where the
+    developed score is the method's own (Euclidean data) and at ``lam = 0`` or
+    ``inf``.
+    """
+    curve, lam, grid, scores = out
+    if score.euclid or not 0.0 < lam < np.inf:
+        return out
+    best, best_v = (curve, lam), score.of_curve(curve, lam)
+    for i, f in enumerate(REFINE_STEPS):
+        try:
+            c = fit(lam * f)
+        except ValueError:                  # a fit out of floating-point range
+            continue
+        v = score.of_curve(c, lam * f)
+        if progress is not None:
+            progress(i + 1, len(REFINE_STEPS), f"check lam = {lam * f:.3g}")
+        if np.isfinite(v) and not v >= best_v:
+            best, best_v = (c, lam * f), v
+    return best[0], best[1], grid, scores
 
 
 class _Counted:
