@@ -133,3 +133,19 @@ def test_bad_progress_is_rejected():
     t, y = _data()
     with pytest.raises(TypeError, match="`progress` must be None, a bool or a callable"):
         manifit.make_smoothing_spline(S2, t, y, lam=1.0, progress=3)
+
+
+def test_unrolled_reports_each_lift():
+    """The hook of the unrolled pass loop (methods/blended/unrolled.py), once it is there."""
+    import inspect
+
+    from manifit.methods.blended import unrolled
+
+    if "report(" not in inspect.getsource(unrolled.fit_unrolled):
+        pytest.skip("the unrolled pass loop has no progress hook yet")
+    t, y = _data()
+    calls = []
+    manifit.make_smoothing_spline(S2, t, y, lam=0.1, method="unrolled",
+                                  progress=lambda *a: calls.append(a))
+    lifts = [a for a in calls if a[0] >= 1]
+    assert 1 <= len(lifts) <= 4 and [a[0] for a in lifts] == list(range(1, len(lifts) + 1))
