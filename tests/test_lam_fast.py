@@ -170,3 +170,27 @@ def test_no_check_where_the_developed_score_is_exact_or_costly(monkeypatch, case
     else:
         manifit.select_lam(S2, t, y, lams=np.logspace(-3, 3, 13))
         assert calls == []
+
+
+def test_warnings_of_a_discarded_checking_fit_are_not_issued(monkeypatch):
+    from manifit.selection import _search
+
+    t, y = _turning_curve(4, 41, 0.01)
+    real_fit = manifit.methods.get_fitter("blend")
+    lams = []
+
+    def noisy(M, t, y, w, lam, tol):
+        lams.append(lam)
+        if len(lams) == 2:                           # the checking fit
+            import warnings as w_
+            w_.warn("from the checking fit", manifit.CutLocusWarning)
+        return real_fit(M, t, y, w, lam, tol)
+
+    monkeypatch.setattr(manifit.methods, "get_fitter", lambda m: noisy)
+    monkeypatch.setattr(_search, "REFINE_STEPS", (1.0,))   # a tie: the developed fit is kept
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        manifit.make_smoothing_spline(S2, t, y)
+    assert len(lams) == 2 and lams[1] == lams[0]

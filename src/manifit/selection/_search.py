@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import operator
+import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -316,24 +317,29 @@ def _refine(score, out, fit, progress=None):
     `out` is ``(curve, lam, grid, scores)`` from the developed search; the
     method's own score (``lam_search="refit"``) is taken of `curve` (no extra
     fit) and of the fit at ``lam * REFINE_STEPS`` (one fit), and the better is
-    returned (ties keep the developed choice).  Skipped where the
-    developed score is the method's own (Euclidean data) and at ``lam = 0`` or
-    ``inf``.
+    returned (ties keep the developed choice); the warnings of a checking fit
+    are issued only if it is kept.  Skipped where the developed score is the
+    method's own (Euclidean data) and at ``lam = 0`` or ``inf``.
     """
     curve, lam, grid, scores = out
     if score.euclid or not 0.0 < lam < np.inf:
         return out
     best, best_v = (curve, lam), score.of_curve(curve, lam)
+    kept: list = []
     for i, f in enumerate(REFINE_STEPS):
-        try:
-            c = fit(lam * f)
-        except ValueError:                  # a fit out of floating-point range
-            continue
+        with warnings.catch_warnings(record=True) as caught:    # only the kept fit's count
+            warnings.simplefilter("always")
+            try:
+                c = fit(lam * f)
+            except ValueError:              # a fit out of floating-point range
+                continue
         v = score.of_curve(c, lam * f)
         if progress is not None:
             progress(i + 1, len(REFINE_STEPS), f"check lam = {lam * f:.3g}")
         if np.isfinite(v) and not v >= best_v:
-            best, best_v = (c, lam * f), v
+            best, best_v, kept = (c, lam * f), v, caught
+    for wm in kept:
+        warnings.warn_explicit(wm.message, wm.category, wm.filename, wm.lineno)
     return best[0], best[1], grid, scores
 
 
