@@ -136,13 +136,7 @@ def test_bad_progress_is_rejected():
 
 
 def test_unrolled_reports_each_lift():
-    """The hook of the unrolled pass loop (methods/blended/unrolled.py), once it is there."""
-    import inspect
-
-    from manifit.methods.blended import unrolled
-
-    if "report(" not in inspect.getsource(unrolled.fit_unrolled):
-        pytest.skip("the unrolled pass loop has no progress hook yet")
+    """The unrolled pass loop reports each lift along the chain."""
     t, y = _data()
     calls = []
     manifit.make_smoothing_spline(S2, t, y, lam=0.1, method="unrolled",

@@ -101,8 +101,8 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         take more than about 2 s; ``True`` always (tqdm, or lines on stderr),
         ``False`` never; a callable is called as ``progress(done, total,
         message)`` (``total`` may be None).  A fixed-``lam`` fit reports its
-        start, then the steps of its long loops (``"variational"``: each
-        Levenberg-Marquardt iteration); ``lam=None`` reports each round of the
+        start, then the steps of its long loops (``"unrolled"``: each lift
+        along the chain; ``"variational"``: each Levenberg-Marquardt iteration); ``lam=None`` reports each round of the
         search and the checking fit (``lam_search="refit"``: each candidate).
 
     Returns

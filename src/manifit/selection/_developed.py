@@ -37,7 +37,9 @@ What this is, per method:
     spline methods exactly) and differ, on curved ones, by terms of order
     curvature x residual x (distance along the chain)^2; unlike the direct
     logarithms, the development does not wrap far data the short way round, so
-    the choice is not thrown off by data that go round a closed geodesic.
+    the choice is not thrown off by data that go round a closed geodesic.  The
+    choice is then checked by the method's own criterion a decade below
+    (:mod:`manifit.selection`, "The check").
     ``lam_search="refit"`` scores the method's own curve instead (one fit per
     candidate; for small n).
 

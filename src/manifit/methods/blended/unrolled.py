@@ -35,6 +35,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..._progress import report
 from ..._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
                              check_times, check_weights, coerce_data)
 from ..._warnings import CutLocusWarning, ManifitWarning
@@ -498,6 +499,7 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     history: list[Any] = []          # (q^j, F(q^j)) of the last updates
     while True:
         T, cont, ratio, dratio = _lift_unrolled(M, t, q, y, ctx)
+        report(len(steps) + 1, max_updates + 1, f"unrolled lift {len(steps) + 1}")
         if len(steps) == max_updates or (steps and steps[-1] < tol):
             break
         P = _knot_values(t, T)
