@@ -30,6 +30,7 @@ from .._validation import _eval_times_to_seconds, _stamp_time_origin, _times_to_
 from ..manifolds import Euclidean, as_manifold
 from ..manifolds._base import ManifoldLike
 from ..methods._curve import ManifoldCurve
+from ..selection._search import REFINE_STEPS, REFINED
 from ._core import (_SETTLE, _ZERO_FACTOR, OUTER_MAX, _Criterion, _default_grid, _search,
                     developed_data)
 
@@ -211,17 +212,30 @@ def _choose_lam(dask, M, t, y, w, method, kwargs):
     """One lam for the whole batch, by the in-memory rule of ``lam_search``:
     ``"developed"`` (default) scores the Euclidean criterion of the developed data,
     chunk by chunk (for ``"unrolled"`` alternating with the reference updates, as in
-    memory); ``"refit"`` sums the chunks' refit scores.  Both then search the same
+    memory), then checks the choice by the sum of the chunks' own scores a decade
+    below; ``"refit"`` sums the chunks' refit scores.  Both then search the same
     grid with the same refinement."""
     criterion, k = kwargs.get("criterion", "gcv"), kwargs.get("k", 5)
     ww = np.ones(len(t)) if w is None else np.asarray(w, dtype=float)
     blocks = y.to_delayed().reshape(-1)
+    developed = None
     if kwargs.get("lam_search", "developed") == "developed":
-        lam = _choose_developed(dask, M, t, blocks, ww, method, criterion, k, kwargs)
-        if lam is not None:
-            return lam
+        developed = _choose_developed(dask, M, t, blocks, ww, method, criterion, k, kwargs)
+        if developed is not None and not (criterion in REFINED and 0.0 < developed < np.inf
+                                          and not isinstance(M, Euclidean)):
+            return developed
     crits = dask.persist(*[dask.delayed(_Criterion)(M, t, b, ww, method, criterion, k)
                            for b in blocks])
+    if developed is not None:
+        # The check of the developed choice, as in memory: the batch's own score
+        # (the sum of the chunks' refit scores) at lam and lam * REFINE_STEPS.
+        score = _BatchScore(dask, crits, 0.0, len(t), criterion)
+        best, best_v = developed, score(developed)
+        for f in REFINE_STEPS:
+            v = score(developed * f)
+            if np.isfinite(v) and not v >= best_v:
+                best, best_v = developed * f, v
+        return best
     flat = y.reshape((y.shape[0], -1)).astype(float)
     rows = float((flat * flat).sum(axis=1).max().compute())
     zero = (_ZERO_FACTOR * np.finfo(float).eps) ** 2 * rows
