@@ -82,10 +82,19 @@ for M in (SO(3), Sphere(2)):
     out.append(time.perf_counter() - t0)
     a = np.linspace(0, 1, 10).reshape((10,) + (1,) * M.point_ndim)
     y = M.exp(p[0], a * v[0])
-    c = manifit.make_interp_spline(M, np.arange(10.0), y)
     s = np.linspace(0, 9, 1000)
-    t0 = time.perf_counter(); c(s); out.append(time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    c = manifit.make_interp_spline(M, np.arange(10.0), y); c(s)
+    out.append(time.perf_counter() - t0)
     t0 = time.perf_counter(); c(s[:1]); out.append(time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    manifit.make_smoothing_spline(M, np.arange(10.0), y, lam=0.1, method="unrolled")
+    out.append(time.perf_counter() - t0)
+from manifit.manifolds import Euclidean
+t0 = time.perf_counter()
+c = manifit.make_smoothing_spline(Euclidean(3), np.arange(10.0), rng.normal(size=(10, 3)), lam=0.1)
+c(np.linspace(0, 9, 100))
+out.append(time.perf_counter() - t0)
 print(*out)
 """
 
@@ -103,8 +112,10 @@ def bench_kernels_cold():
                 print(res.stderr, flush=True)
                 return
             runs.append([float(x) for x in res.stdout.split()])
-    labels = ["SO(3) exp+log+dist", "SO(3) blend eval", "SO(3) blend eval, 1 time (warm)",
-              "S^2 exp+log+dist", "S^2 blend eval", "S^2 blend eval, 1 time (warm)"]
+    labels = ["SO(3) exp+log+dist", "SO(3) fit + blend eval", "SO(3) blend eval, 1 time (warm)",
+              "SO(3) unrolled fit (development)", "S^2 exp+log+dist", "S^2 fit + blend eval",
+              "S^2 blend eval, 1 time (warm)", "S^2 unrolled fit (development)",
+              "R^3 fit + eval (Reinsch, blend)"]
     for lab, cold, cached in zip(labels, *runs):
         line = f"kernels: {lab:<36} compile {cold * 1e3:9.1f} ms   from cache {cached * 1e3:8.1f} ms"
         ROWS.append(line)
