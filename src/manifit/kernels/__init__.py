@@ -2,7 +2,8 @@
 
 The kernels cover the exponential, logarithm and distance of ``Sphere(n)``,
 ``SO(3)``, ``Quaternions()`` and ``SE3()``, and the fused per-time evaluation
-of the curve classes on the sphere, SO(3) and the quaternions.  They are chosen
+of the curve classes on the sphere, SO(3) and the quaternions (with the location
+of the times and the checks of ``curve(s)`` in the same pass).  They are chosen
 by the *exact* type of the manifold (a class attribute ``_kernel`` in the
 class's own namespace), so that subclasses, wrappers such as
 :class:`manifit.CountingManifold` and any user object with ``exp``/``log`` keep
@@ -211,32 +212,66 @@ def manifold_op(k, op, p, q):
 
 
 # --------------------------------------------------------------------- curves
+def _prepared(curve):
+    """The :class:`~manifit.kernels._curves.Prepared` kernel of `curve`, or None
+    when there is none for its class and manifold."""
+    kk = kind(curve._manifold)
+    if kk not in ("sphere", "quat", "so3"):
+        return None
+    prep = _PREPARED.get(curve)
+    if prep is None:
+        prep = _impl()[1].prepare(curve, kk)
+        if prep is None:
+            return None
+        _PREPARED[curve] = prep
+    return prep
+
+
+def _run(curve, prep, k, tau, s=None, mode=0):
+    out = np.empty((len(k),) + curve._batch_shape + tuple(curve._manifold.point_shape))
+    nthreads = _parallel(out.size)
+    try:
+        err = prep.run(k, tau, out, nthreads, s, mode)
+    finally:
+        if nthreads:
+            _PARALLEL.release()
+    return out, err
+
+
 def curve_eval(curve, k, tau):
     """Values of `curve` at segments `k`, local times `tau` from a compiled kernel,
     or None when there is none for its class and manifold (then the caller runs
     its NumPy formula)."""
-    M = curve._manifold
-    kk = kind(M)
-    if kk not in ("sphere", "quat", "so3"):
-        return None
-    curves = _impl()[1]
-    prep = _PREPARED.get(curve)
+    prep = _prepared(curve)
     if prep is None:
-        prep = curves.prepare(curve, kk)
-        if prep is None:
-            return None
-        _PREPARED[curve] = prep
+        return None
     k = np.ascontiguousarray(k, dtype=np.int64)
-    tau = _f64(tau)
-    out = np.empty((len(k),) + curve._batch_shape + tuple(M.point_shape))
-    flat = out.reshape(len(k), -1)
-    nthreads = _parallel(flat.size)
-    try:
-        prep.run(k, tau, flat, nthreads)
-    finally:
-        if nthreads:
-            _PARALLEL.release()
-    return out
+    return _run(curve, prep, k, _f64(tau))[0]
+
+
+def _first(col):
+    hit = np.flatnonzero(col >= 0)
+    return int(col[hit[0]]) if hit.size else -1
+
+
+def curve_locate_eval(curve, s, extrapolate):
+    """Locate the flat float64 times `s` and evaluate `curve` there in one
+    compiled pass, or None when there is no kernel for it.
+
+    Returns ``(out, k, tau, nonfinite, outside, bad)``: the values (``(m,
+    *batch_shape, *point_shape)``), the segments and local times of
+    :meth:`ManifoldCurve._locate`, the first index of a non-finite time and of a
+    time outside the domain (checked without `extrapolate` only; -1: none) and
+    the number of times with a non-finite value.
+    """
+    prep = _prepared(curve)
+    if prep is None:
+        return None
+    s = _f64(s)
+    k = np.empty(s.size, dtype=np.int64)
+    tau = np.empty(s.size)
+    out, err = _run(curve, prep, k, tau, s, 2 if extrapolate else 1)
+    return out, k, tau, _first(err[:, 0]), _first(err[:, 1]), int(err[:, 2].sum())
 
 
 # ---------------------------------------------------------------------- lift

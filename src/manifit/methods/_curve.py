@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import _as_float_array, _eval_times_to_seconds, _time_origin
+from ..kernels import curve_locate_eval
 from ._rigid import RigidMotionMixin
 
 __all__ = ["ManifoldCurve"]
@@ -37,6 +38,16 @@ _LAGRANGE = np.linalg.inv(np.vander(_NODES, 4, increasing=True)).T   # (node, po
 def _smoothstep(tau):
     """Blending weight w(tau) = 3 tau^2 - 2 tau^3 (the paper's Remark 5.2)."""
     return tau * tau * (3.0 - 2.0 * tau)
+
+
+def _not_finite(flat, i):
+    return ValueError(f"`s` must be finite; s.flat[{i}] = {flat[i]}.")
+
+
+def _outside(t, flat, i):
+    return ValueError(
+        f"`s` must lie in the domain [{float(t[0])!r}, {float(t[-1])!r}] of the "
+        f"curve (or pass extrapolate=True); s.flat[{i}] = {float(flat[i])!r}.")
 
 
 def _readonly(a):
@@ -175,26 +186,58 @@ class ManifoldCurve(RigidMotionMixin):
     def _eval(self, k, tau):  # pragma: no cover - abstract
         raise NotImplementedError(f"{type(self).__name__}._eval is not implemented.")
 
+    def _times(self, s):
+        """The evaluation times as a float array (seconds for ``datetime64``)."""
+        return _as_float_array(_eval_times_to_seconds(s, self.time_origin), "s")
+
     def _locate(self, s, extrapolate):
         t = self._t
-        s = _as_float_array(_eval_times_to_seconds(s, self.time_origin), "s")
+        s = self._times(s)
         flat = s.ravel()
         bad = ~np.isfinite(flat)
         if bad.any():
-            i = int(np.argmax(bad))
-            raise ValueError(f"`s` must be finite; s.flat[{i}] = {flat[i]}.")
+            raise _not_finite(flat, int(np.argmax(bad)))
         if not extrapolate:
             fuzz = 1e-12 * (t[-1] - t[0])
             out = (flat < t[0] - fuzz) | (flat > t[-1] + fuzz)
             if out.any():
-                i = int(np.argmax(out))
-                raise ValueError(
-                    f"`s` must lie in the domain [{float(t[0])!r}, {float(t[-1])!r}] of the "
-                    f"curve (or pass extrapolate=True); s.flat[{i}] = {float(flat[i])!r}.")
+                raise _outside(t, flat, int(np.argmax(out)))
             flat = np.clip(flat, t[0], t[-1])
         k = np.clip(np.searchsorted(t, flat, side="right") - 1, 0, len(t) - 2)
         tau = (flat - t[k]) / self._h[k]
         return s.shape, k, tau
+
+    def _overflow(self, k, tau, bad):
+        """The error for the times `bad` (a mask) where the values are not finite."""
+        flat = (self._t[k] + tau * self._h[k])
+        first = flat[bad][:3]
+        return ValueError(
+            f"the curve leaves floating-point range at {int(bad.sum())} of the "
+            f"evaluation times (first: s = {', '.join(f'{x:.6g}' for x in first)}): "
+            f"the exponential of {self._manifold!r} overflows there (far extrapolation "
+            "on a manifold of negative curvature, or a tangent-space spline that "
+            "overshoots between nearly coincident or noisy data); evaluate closer to "
+            "the data, use extrapolate='geodesic', or smooth more (larger `lam`).")
+
+    def _fused(self, s, extrapolate):
+        """Points at the times `s` from one compiled pass (location, evaluation and
+        the checks of :meth:`_locate` and :meth:`__call__`, the same errors), or
+        None when the curve has no kernel (or is a class defined outside manifit,
+        whose ``_eval`` may differ)."""
+        if not type(self).__module__.startswith("manifit."):
+            return None
+        s = self._times(s)
+        res = curve_locate_eval(self, s.ravel(), extrapolate)
+        if res is None:
+            return None
+        out, k, tau, nonfinite, outside, bad = res
+        if nonfinite >= 0:
+            raise _not_finite(s.ravel(), nonfinite)
+        if outside >= 0:
+            raise _outside(self._t, s.ravel(), outside)
+        if bad:
+            raise self._overflow(k, tau, ~np.isfinite(out.reshape(len(k), -1)).all(axis=1))
+        return out.reshape(s.shape + out.shape[1:])
 
     def __call__(self, s: ArrayLike, nu: int = 0,
                  extrapolate: bool | str | None = None) -> NDArray[np.float64]:
@@ -274,6 +317,10 @@ class ManifoldCurve(RigidMotionMixin):
                                                                        (bool, np.bool_)):
             raise TypeError("`extrapolate` must be a bool or None (or 'geodesic'); got "
                             f"{extrapolate!r}.")
+        if nu == 0 and not geodesic:
+            fused = self._fused(s, bool(extrapolate))
+            if fused is not None:
+                return fused
         shape, k, tau = self._locate(s, bool(extrapolate))
         m = k.size
         per = max(1, int(np.prod(self._batch_shape + tuple(self._manifold.point_shape))))
@@ -288,25 +335,17 @@ class ManifoldCurve(RigidMotionMixin):
                     out[sl] = self._eval_derivative(k[sl], tau[sl], nu)
                 if outside.any():
                     out[outside] = self._geodesic_extension(k[outside], tau[outside], nu)
-            bad = ~np.isfinite(out.reshape(m, -1)).all(axis=1)
+            bad = ~np.isfinite(out.reshape(m, int(np.prod(out.shape[1:])))).all(axis=1)
         except np.linalg.LinAlgError:
             # a decomposition of overflowed values: the finite differences of
             # nu = 1, 2 take logs of points that are not finite
             with np.errstate(over="ignore", invalid="ignore"):
                 val = self._eval(k, tau)
-            bad = ~np.isfinite(val.reshape(m, -1)).all(axis=1)
+            bad = ~np.isfinite(val.reshape(m, int(np.prod(val.shape[1:])))).all(axis=1)
             if not bad.any():
                 raise
         if bad.any():
-            flat = (self._t[k] + tau * self._h[k])
-            first = flat[bad][:3]
-            raise ValueError(
-                f"the curve leaves floating-point range at {int(bad.sum())} of the "
-                f"evaluation times (first: s = {', '.join(f'{x:.6g}' for x in first)}): "
-                f"the exponential of {self._manifold!r} overflows there (far extrapolation "
-                "on a manifold of negative curvature, or a tangent-space spline that "
-                "overshoots between nearly coincident or noisy data); evaluate closer to "
-                "the data, use extrapolate='geodesic', or smooth more (larger `lam`).")
+            raise self._overflow(k, tau, bad)
         return out.reshape(shape + out.shape[1:])
 
     def _geodesic_extension(self, k, tau, nu):
