@@ -209,3 +209,17 @@ def test_data_off_the_manifold_give_the_same_message():
             fn()
         msgs.append(str(exc.value))
     assert msgs[0] == msgs[1]
+
+
+def test_kernel_evaluation_reads_the_body_vectors():
+    """The evaluation kernel takes the body rotation vectors as they are stored:
+    no 3 x 3 controls are materialised, and the values equal the NumPy path's."""
+    rng = np.random.default_rng(11)
+    t = np.arange(15.0)
+    y = walks(15, (4,), rng)
+    curve = fit(t, y)
+    s = np.linspace(0.0, 14.0, 301)
+    got = curve(s)
+    assert "_left" not in curve.__dict__ and "_right" not in curve.__dict__
+    assert_agree(got, numpy_path(curve, s))
+    assert_agree(got, numpy_path(fit, t, y)(s))

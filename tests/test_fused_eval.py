@@ -83,8 +83,13 @@ def test_errors_are_the_numpy_path_errors(M, method):
 
 def test_values_out_of_range_raise_the_numpy_path_error():
     c = _curve(SO(3), "blend", n=8)
-    c.__dict__["_left"] = np.array(c._left)
-    c._left[3, 1] = np.nan                    # segment 3 is not finite
+    if c._left_body is not None:              # the compact SO(3) storage
+        c._left_body = np.array(c._left_body)
+        c._left_body[3, 1] = np.nan           # segment 3 is not finite
+        c.__dict__.pop("_left", None)
+    else:
+        c.__dict__["_left"] = np.array(c._left)
+        c._left[3, 1] = np.nan
     kernels._PREPARED.pop(c, None)
     s = np.linspace(c.t[0], c.t[-1], 101)
     with pytest.raises(ValueError, match="leaves floating-point range") as fused:
