@@ -215,23 +215,24 @@ _NB = 16
 def _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, body):
     n1 = y.shape[0]
     r = wts.shape[1]
-    L = 3 * _NB
+    NB = min(_NB, b1 - b0)      # lanes per component (fewer for a small batch)
+    L = 3 * NB
     yf = y.reshape(y.size)
     use = _weight_table(wts, cut)
-    # Body vectors of the block's pairs, lane c * _NB + bb for component c of
+    # Body vectors of the block's pairs, lane c * NB + bb for component c of
     # element blk + bb (stale lanes past the block's end are summed, not written).
     wb = np.zeros((n1, n1, L))
     qb = np.empty((n1, 4))
     acc = np.empty(L)
-    worst = np.empty(_NB)
-    for blk in range(b0, b1, _NB):
-        nb = min(_NB, b1 - blk)
+    worst = np.empty(NB)
+    for blk in range(b0, b1, NB):
+        nb = min(NB, b1 - blk)
         for bb in range(nb):
             b = blk + bb
             for a in range(n1):
                 qb[a, 0], qb[a, 1], qb[a, 2], qb[a, 3] = g.quat_of_block(yf, (a * B + b) * 9, 3)
             for a in range(n1):
-                wb[a, a, bb], wb[a, a, _NB + bb], wb[a, a, 2 * _NB + bb] = 0.0, 0.0, 0.0
+                wb[a, a, bb], wb[a, a, NB + bb], wb[a, a, 2 * NB + bb] = 0.0, 0.0, 0.0
                 px, py, pz, pw = qb[a, 0], qb[a, 1], qb[a, 2], qb[a, 3]
                 for j in range(a + 1, n1):
                     if use[a, j] == 0 and use[j, a] == 0:
@@ -248,20 +249,20 @@ def _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, body):
                     else:
                         w0, w1, w2 = _qlog_unit(x, yy, z, w)
                         v0, v1, v2 = -w0, -w1, -w2
-                    wb[a, j, bb], wb[a, j, _NB + bb], wb[a, j, 2 * _NB + bb] = w0, w1, w2
-                    wb[j, a, bb], wb[j, a, _NB + bb], wb[j, a, 2 * _NB + bb] = v0, v1, v2
+                    wb[a, j, bb], wb[a, j, NB + bb], wb[a, j, 2 * NB + bb] = w0, w1, w2
+                    wb[j, a, bb], wb[j, a, NB + bb], wb[j, a, 2 * NB + bb] = v0, v1, v2
         for a in range(n1):
             wa = wb[a]
             # the largest |log| over the pairs the screen measures (squared: the
             # square root and the division are monotone, so taken once)
-            for bb in range(_NB):
+            for bb in range(NB):
                 worst[bb] = 0.0
             for p in range(n1):
                 if use[a, p] == 2:
                     wp = wa[p]
-                    for bb in range(_NB):
-                        s = wp[bb] * wp[bb] + wp[_NB + bb] * wp[_NB + bb] \
-                            + wp[2 * _NB + bb] * wp[2 * _NB + bb]
+                    for bb in range(NB):
+                        s = wp[bb] * wp[bb] + wp[NB + bb] * wp[NB + bb] \
+                            + wp[2 * NB + bb] * wp[2 * NB + bb]
                         worst[bb] = max(worst[bb], s)
             for bb in range(nb):
                 rmax[a * B + blk + bb] = math.sqrt(worst[bb]) / math.pi
@@ -273,17 +274,23 @@ def _so3_sym_range(B, y, wts, cut, out, rmax, b0, b1, body):
                     if wk == 0.0:
                         continue
                     wp = wa[p]
-                    for lane in range(L):
-                        acc[lane] += wk * wp[lane]
+                    if nb == NB:
+                        for lane in range(L):
+                            acc[lane] += wk * wp[lane]
+                    else:       # a partial block (few curves): its lanes only
+                        for c3 in range(3):
+                            o3 = c3 * NB
+                            for bb in range(nb):
+                                acc[o3 + bb] += wk * wp[o3 + bb]
                 if body:
                     for bb in range(nb):
                         o = (blk + bb) * 3
                         out[a, k, o], out[a, k, o + 1], out[a, k, o + 2] = \
-                            acc[bb], acc[_NB + bb], acc[2 * _NB + bb]
+                            acc[bb], acc[NB + bb], acc[2 * NB + bb]
                 else:
                     for bb in range(nb):
                         b = blk + bb
-                        _write_hat(acc[bb], acc[_NB + bb], acc[2 * _NB + bb], yf,
+                        _write_hat(acc[bb], acc[NB + bb], acc[2 * NB + bb], yf,
                                    (a * B + b) * 9, out, a, k, b)
 
 
