@@ -95,8 +95,9 @@ Modules
 ``_bezier``
     the Bézier form: controls from knots, C¹ junctions, evaluation;
 ``_direct``
-    the spline of Euclidean data in one compiled pass (Reinsch form), and the
-    arrays and evaluation of a blended spline on a Euclidean space.
+    the spline of Euclidean data in one compiled pass (Reinsch form), the
+    pieces of the GCV and leave-one-out scores in one compiled pass (block form),
+    and the arrays and evaluation of a blended spline on a Euclidean space.
 
 No other part of manifit factors a banded matrix.
 """
@@ -106,12 +107,12 @@ from ._bezier import (bernstein3, bezier_controls, bezier_eval, controls_from_kn
                       controls_from_rows, junction, segment_controls)
 from ._factor import (SplineFactor, fit_controls, knot_values_and_second, knot_values_and_slopes,
                       weight_matrix)
-from ._direct import (blend_arrays, blend_call_flat, blend_eval_flat, smoothing_knots,
-                      spline_controls)
+from ._direct import (blend_arrays, blend_call_flat, blend_eval_flat, score_parts,
+                      smoothing_knots, spline_controls)
 from ._windowed import DEFAULT_TOL, WindowedWeights, reference_blocks
 
 __all__ = ["SplineFactor", "WindowedWeights", "reference_blocks", "DEFAULT_TOL",
            "fit_controls", "knot_values_and_second", "knot_values_and_slopes", "weight_matrix",
            "controls_from_knots", "bezier_controls", "controls_from_rows", "segment_controls",
            "junction", "bernstein3", "bezier_eval", "line_leverages", "smoothing_knots",
-           "spline_controls", "blend_arrays", "blend_eval_flat", "blend_call_flat"]
+           "spline_controls", "blend_arrays", "blend_eval_flat", "blend_call_flat", "score_parts"]

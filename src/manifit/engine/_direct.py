@@ -164,3 +164,44 @@ def blend_call_flat(t, h, d, s, clip, left=None, right=None, X=None):
         if nthreads:
             parallel_release()
     return out
+
+
+#: Fewest points for which :func:`score_parts` uses the compiled pass (below, the
+#: exact path costs little).
+SCORE_FAST_MIN = 64
+
+
+def score_parts(t, w, lam, y=None, refine=1):
+    """``(rr, c)``: the squared residual norms ``sum_k (y - S y)_ik^2`` (shape (n+1,))
+    and ``diag(I - S)`` of the smoothing spline of `y` (n+1, F) at `lam`, in one
+    compiled O(n F) pass (:func:`manifit.kernels._engine.score_parts`: the block
+    factorisation of :meth:`SplineFactor.complement`, so `c` is equal bit for bit,
+    and the residuals of :meth:`SplineFactor.residual_parts` to rounding); `rr` is
+    None for ``y=None``.  None where the exact path is to be taken: the kernels off,
+    fewer than :data:`SCORE_FAST_MIN` points, ``lam`` (effectively) 0 or inf,
+    spacings or weights spread beyond the ratios of the Reinsch path, or a pivot
+    out of floating-point range (the exact path then names the problem)."""
+    kern = engine_kernels()
+    n = len(t) - 1
+    if kern is None or n + 1 < SCORE_FAST_MIN:
+        return None
+    lam = effective_lam(t, w, lam)
+    if not 0.0 < lam < np.inf:
+        return None
+    h = np.ascontiguousarray(np.diff(t), dtype=np.float64)
+    w = np.ascontiguousarray(w, dtype=np.float64)
+    if not (h.max() <= _REGULAR_SPACING * h.min() and w.max() <= _REGULAR_WEIGHTS * w.min()):
+        return None
+    yc = (np.empty((n + 1, 0)) if y is None
+          else np.ascontiguousarray(np.asarray(y, dtype=np.float64).reshape(n + 1, -1)))
+    rr = np.empty(n + 1)
+    c = np.empty(n + 1)
+    with np.errstate(all="ignore"):
+        ok = kern.score_parts(h, w, 1.0 / lam, yc, int(refine), rr, c)
+    if not (ok and np.isfinite(np.sum(c))):
+        return None
+    if y is None:
+        return None, c
+    if not np.isfinite(np.sum(rr)):
+        return None
+    return rr, c

@@ -271,3 +271,126 @@ def controls_from_knots(h, g, gam, X):
             acc += (bp + bm) * 0.0
             big = max(big, abs(bp), abs(bm))
     return big + acc
+
+
+@njit(**_OPT)
+def _block_solve(E, p, rhs, x):
+    """x <- K^-1 rhs from the block L D L^T of :func:`block_factor` (pivot inverses E,
+    couplings p = E_i K_{i,i+1} flattened); rhs, x (n+1, 2, F)."""
+    n1, F = rhs.shape[0], rhs.shape[2]
+    for c in range(F):                                   # L z = rhs, z kept in x
+        x[0, 0, c] = rhs[0, 0, c]
+        x[0, 1, c] = rhs[0, 1, c]
+    for i in range(n1 - 1):
+        p00, p01, p10, p11 = p[i, 0], p[i, 1], p[i, 2], p[i, 3]
+        for c in range(F):
+            z0, z1 = x[i, 0, c], x[i, 1, c]
+            x[i + 1, 0, c] = rhs[i + 1, 0, c] - (p00 * z0 + p10 * z1)
+            x[i + 1, 1, c] = rhs[i + 1, 1, c] - (p01 * z0 + p11 * z1)
+    i = n1 - 1                                           # D L^T x = z
+    for c in range(F):
+        z0, z1 = x[i, 0, c], x[i, 1, c]
+        x[i, 0, c] = E[i, 0] * z0 + E[i, 1] * z1
+        x[i, 1, c] = E[i, 1] * z0 + E[i, 2] * z1
+    for i in range(n1 - 2, -1, -1):
+        p00, p01, p10, p11 = p[i, 0], p[i, 1], p[i, 2], p[i, 3]
+        for c in range(F):
+            z0, z1 = x[i, 0, c], x[i, 1, c]
+            u0 = E[i, 0] * z0 + E[i, 1] * z1
+            u1 = E[i, 1] * z0 + E[i, 2] * z1
+            x[i, 0, c] = u0 - (p00 * x[i + 1, 0, c] + p01 * x[i + 1, 1, c])
+            x[i, 1, c] = u1 - (p10 * x[i + 1, 0, c] + p11 * x[i + 1, 1, c])
+
+
+@njit(**_OPT)
+def score_parts(h, w, alpha, y, refine, rr, comp):
+    """The pieces of the GCV and leave-one-out scores of the smoothing spline of `y`
+    (n+1, F) for ``0 < lam = 1/alpha < inf``, n >= 2, in one pass over the block
+    factorisation of the saddle-point matrix (:mod:`manifit.engine._blocks`):
+    ``comp = diag(I - S)`` (the operations of ``hat_parts``: equal bit for bit) and
+    ``rr_i = sum_c r_ic^2``, the residuals ``r = W^-1 Q eta`` from the block solve
+    of ``K (g, eta) = (W y, 0)`` with `refine` steps of iterative refinement (F = 0:
+    `comp` only).  Returns False where a pivot left floating-point range."""
+    n = h.shape[0]
+    n1 = n + 1
+    F = y.shape[1]
+    inv = np.empty(n)
+    for i in range(n):
+        inv[i] = 1.0 / h[i]
+    k01 = np.zeros(n1)
+    k11 = np.full(n1, -1.0)
+    for i in range(1, n):
+        k01[i] = -(inv[i - 1] + inv[i])
+        k11[i] = -alpha * (h[i - 1] + h[i]) / 3.0
+    b = inv.copy()
+    c = inv.copy()
+    q = np.empty(n)
+    for i in range(n):
+        q[i] = -alpha * h[i] / 6.0
+    c[0] = 0.0
+    q[0] = 0.0
+    b[n - 1] = 0.0
+    q[n - 1] = 0.0
+    E = np.empty((n1, 3))
+    block_factor(w, k01, k11, b, c, q, E)
+    for i in range(n1):
+        if not (np.isfinite(E[i, 0]) and np.isfinite(E[i, 1]) and np.isfinite(E[i, 2])):
+            return False
+    p = np.empty((n, 4))                                 # _couplings
+    for i in range(n):
+        e00, e01, e11 = E[i, 0], E[i, 1], E[i, 2]
+        p[i, 0] = e01 * c[i]
+        p[i, 1] = e00 * b[i] + e01 * q[i]
+        p[i, 2] = e11 * c[i]
+        p[i, 3] = e01 * b[i] + e11 * q[i]
+    S = np.empty((n1, 3))
+    So = np.empty((n, 4))
+    selected_inverse(E, p, S, So)
+    for i in range(n1):                                  # hat_parts' complement
+        v = k01[i] * S[i, 1]
+        if i >= 1:
+            v += c[i - 1] * So[i - 1, 2]
+        if i < n:
+            v += b[i] * So[i, 1]
+        comp[i] = v
+    if F == 0:
+        return True
+    rhs = np.zeros((n1, 2, F))
+    for i in range(n1):
+        for f in range(F):
+            rhs[i, 0, f] = w[i] * y[i, f]
+    x = np.empty((n1, 2, F))
+    _block_solve(E, p, rhs, x)
+    res = np.empty((n1, 2, F))
+    dx = np.empty((n1, 2, F))
+    for _ in range(refine):
+        for i in range(n1):                              # res = rhs - K x
+            for f in range(F):
+                g0, e0 = x[i, 0, f], x[i, 1, f]
+                rg = w[i] * g0 + k01[i] * e0
+                re = k01[i] * g0 + k11[i] * e0
+                if i >= 1:
+                    rg += c[i - 1] * x[i - 1, 1, f]
+                    re += b[i - 1] * x[i - 1, 0, f] + q[i - 1] * x[i - 1, 1, f]
+                if i < n:
+                    rg += b[i] * x[i + 1, 1, f]
+                    re += c[i] * x[i + 1, 0, f] + q[i] * x[i + 1, 1, f]
+                res[i, 0, f] = rhs[i, 0, f] - rg
+                res[i, 1, f] = -re
+        _block_solve(E, p, res, dx)
+        for i in range(n1):
+            for f in range(F):
+                x[i, 0, f] += dx[i, 0, f]
+                x[i, 1, f] += dx[i, 1, f]
+    for i in range(n1):
+        s = 0.0
+        for f in range(F):
+            v = k01[i] * x[i, 1, f]
+            if i >= 1:
+                v += c[i - 1] * x[i - 1, 1, f]
+            if i < n:
+                v += b[i] * x[i + 1, 1, f]
+            r = v / w[i]
+            s += r * r
+        rr[i] = s
+    return True

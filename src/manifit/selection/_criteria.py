@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_lam, check_times, check_weights
-from ..engine import SplineFactor, line_leverages
+from ..engine import SplineFactor, line_leverages, score_parts
 from ..manifolds import Euclidean
 from ..methods import get_fitter
 
@@ -123,6 +123,23 @@ def _curve_predict(M, curve, s):
 
 
 # ------------------------------------------------------------------------- criteria
+def _residual_parts(t, w, lam, y):
+    """``(rr, c)``: squared residual norms per point (N,) and ``diag(I - S)``; the
+    compiled pass (:func:`manifit.engine.score_parts`) where it applies, else
+    :meth:`SplineFactor.residual_parts` (the limits ``r/lam``, ``c/lam`` at 0)."""
+    fast = score_parts(t, w, lam, y)
+    if fast is not None:
+        return fast
+    r, c = SplineFactor(t, w, lam).residual_parts(y)
+    return np.sum(r * r, axis=1), c
+
+
+def _complement(t, w, lam):
+    """``diag(I - S)``, by the compiled pass where it applies."""
+    fast = score_parts(t, w, lam)
+    return fast[1] if fast is not None else SplineFactor(t, w, lam).complement()
+
+
 class _Criterion:
     """Score of one criterion as a function of lam, for validated data."""
 
@@ -190,28 +207,28 @@ class _Criterion:
         N = self.N
         if self.criterion == "gcv":
             if self.euclid:
-                r, c = SplineFactor(self.t, self.w, lam).residual_parts(self.yf)
-                num = float(np.sum(r * r))
+                rr, c = _residual_parts(self.t, self.w, lam, self.yf)
+                num = float(np.sum(rr))
                 if lam > 0 and num <= self.zero:   # data the fit reproduces to rounding
                     num = 0.0
             else:
                 if lam == 0.0:
                     return np.nan
-                c = SplineFactor(self.t, self.w, lam).complement()
+                c = _complement(self.t, self.w, lam)
                 num = float(np.sum(self._fit_residuals(lam, curve)))
             den = float(np.sum(c))
             return N * num / den ** 2 if den > 0 else np.nan
         if self.criterion == "loo":
             if self.spline:
-                r, c = SplineFactor(self.t, self.w, lam).residual_parts(self.yf)
-                if lam > 0 and float(np.sum(r * r)) <= self.zero:
+                rr, c = _residual_parts(self.t, self.w, lam, self.yf)
+                if lam > 0 and float(np.sum(rr)) <= self.zero:
                     return 0.0
-                return float(np.mean(np.sum(r * r, axis=1) / c ** 2)) if np.all(c > 0) else np.nan
+                return float(np.mean(rr / c ** 2)) if np.all(c > 0) else np.nan
             if N <= _LOO_EXACT_MAX:
                 return self._heldout(lam, [np.array([i]) for i in range(N)])
             if lam == 0.0:
                 return np.nan
-            c = SplineFactor(self.t, self.w, lam).complement()
+            c = _complement(self.t, self.w, lam)
             res = self._fit_residuals(lam, curve)
             return float(np.mean(res / c ** 2)) if np.all(c > 0) else np.nan
         return self._heldout(lam, [np.arange(j, N, self.k) for j in range(self.k)])
