@@ -172,15 +172,61 @@ SCORE_FAST_MIN = 64
 
 
 def score_parts(t, w, lam, y=None, refine=1):
-    """``(rr, c)``: the squared residual norms ``sum_k (y - S y)_ik^2`` (shape (n+1,))
-    and ``diag(I - S)`` of the smoothing spline of `y` (n+1, F) at `lam`, in one
-    compiled O(n F) pass (:func:`manifit.kernels._engine.score_parts`: the block
-    factorisation of :meth:`SplineFactor.complement`, so `c` is equal bit for bit,
-    and the residuals of :meth:`SplineFactor.residual_parts` to rounding); `rr` is
-    None for ``y=None``.  None where the exact path is to be taken: the kernels off,
-    fewer than :data:`SCORE_FAST_MIN` points, ``lam`` (effectively) 0 or inf,
-    spacings or weights spread beyond the ratios of the Reinsch path, or a pivot
-    out of floating-point range (the exact path then names the problem)."""
+    r"""The pieces of the GCV and leave-one-out scores in one compiled O(n) pass.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n+1,)
+        Strictly increasing times (validated by the caller).
+    w : ndarray, shape (n+1,)
+        Positive weights.
+    lam : float
+        Roughness weight, ``0 <= lam <= inf``.
+    y : ndarray, shape (n+1, F), optional
+        Data; None for the complement alone.
+    refine : int, optional
+        Steps of iterative refinement of the solve (default 1).
+
+    Returns
+    -------
+    (rr, c) or None
+        ``rr[i] = sum_k (y - S y)_ik^2`` (None for ``y=None``) and
+        ``c = diag(I - S)``, both shape (n+1,); None where the exact path of
+        :meth:`SplineFactor.residual_parts` is to be taken: the kernels off,
+        fewer than :data:`SCORE_FAST_MIN` points, ``lam`` (effectively) 0 or
+        inf, spacings or weights spread beyond the ratios of the Reinsch path
+        (1e3, 1e6), or a pivot out of floating-point range (the exact path then
+        names the problem).
+
+    Notes
+    -----
+    :func:`manifit.kernels._engine.score_parts` runs the block factorisation
+    of the saddle-point matrix and its selected inverse
+    (:mod:`manifit.engine._blocks`, the operations of
+    :meth:`SplineFactor.complement`: `c` is equal bit for bit), then solves
+    :math:`K (g, \eta) = (W y, 0)` with the same block factors plus `refine`
+    steps of iterative refinement, and forms the residuals
+    :math:`W^{-1} Q \eta` without cancellation against `y`.  The scores
+    (sums) agree with those of :meth:`SplineFactor.residual_parts` to about
+    1e-13 relative for ``lam / lam_u`` up to 1e8 and within 1e-9 at 1e20
+    (both are refined solves; the difference is the conditioning of the
+    problem).  About 8 times faster at n = 1e5 (no LAPACK band storage, one
+    pass, no Python loop over the pieces).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.engine import SplineFactor, score_parts
+    >>> rng = np.random.default_rng(0)
+    >>> t = np.cumsum(rng.uniform(0.5, 1.5, 200))
+    >>> w = np.ones(200)
+    >>> y = np.sin(t / 10)[:, None] + 0.1 * rng.standard_normal((200, 1))
+    >>> parts = score_parts(t, w, 2.0, y)
+    >>> r, c = SplineFactor(t, w, 2.0).residual_parts(y)
+    >>> parts is None or bool(np.allclose(parts[0], (r * r)[:, 0], rtol=1e-12)
+    ...                       and np.array_equal(parts[1], c))
+    True
+    """
     kern = engine_kernels()
     n = len(t) - 1
     if kern is None or n + 1 < SCORE_FAST_MIN:

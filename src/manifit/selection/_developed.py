@@ -5,9 +5,11 @@ The developed data :math:`D \in \mathbb R^{(n+1) \times \dim}` of
 chain of references into one Euclidean space by transported frames.  Every
 criterion (GCV, leave-one-out, k-fold) is scored as SciPy would score the
 Euclidean smoothing spline of :math:`D` with the same times and weights: GCV and
-leave-one-out with one O(n) hat diagonal per ``lam``
-(:meth:`manifit.engine.SplineFactor.residual_parts`), k-fold with ``k`` O(n)
-Euclidean refits.  No manifold fit is made per candidate.
+leave-one-out with one O(n) hat diagonal per ``lam`` (residuals and
+:math:`\operatorname{diag}(I - S)` in one compiled pass,
+:func:`manifit.engine.score_parts`, or
+:meth:`manifit.engine.SplineFactor.residual_parts` where it does not apply),
+k-fold with ``k`` O(n) Euclidean refits.  No manifold fit is made per candidate.
 
 What this is, per method:
 
