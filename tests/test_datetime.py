@@ -108,3 +108,14 @@ def test_datetime_geodesic_regression_equals_seconds_fit():
     with pytest.raises(ValueError, match=r"t\[2\] = NaT"):
         manifit.geodesic_regression(Sphere(2), np.where(np.arange(9) == 2, np.datetime64("NaT"),
                                                         stamps), y)
+
+
+def test_datetime_select_lam_and_cross_validate_equal_seconds():
+    stamps, sec, y = _data(14, seed=4)
+    a = manifit.select_lam(Sphere(2), stamps, y)
+    b = manifit.select_lam(Sphere(2), sec, y)
+    assert a[0] == b[0]
+    np.testing.assert_array_equal(a[2], b[2])
+    lams = np.array([1e-3, 1e-1, 10.0])
+    np.testing.assert_array_equal(manifit.cross_validate(Sphere(2), stamps, y, lams=lams),
+                                  manifit.cross_validate(Sphere(2), sec, y, lams=lams))

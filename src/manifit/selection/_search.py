@@ -8,10 +8,9 @@ import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize_scalar
 
 from .._validation import _as_float_array, check_data, check_lam, check_times, check_weights
-from .._validation import coerce_data
+from .._validation import _times_to_seconds, coerce_data
 from ..manifolds import as_manifold
 from ..manifolds._base import ManifoldLike
 from ..methods import check_method
@@ -75,6 +74,8 @@ def _search(score, grid):
             v = score(lam * np.exp(x))
             return v if np.isfinite(v) else np.inf
 
+        from scipy.optimize import minimize_scalar   # not at import manifit
+
         res = minimize_scalar(f, bounds=(np.log(grid[i - 1] / lam), np.log(grid[i + 1] / lam)),
                               method="bounded", options={"xatol": _XATOL})
         if np.isfinite(res.fun) and res.fun <= scores[i]:
@@ -109,6 +110,8 @@ def _search_scipy(score):
             v = score(lam)
             seen[float(lam)] = v
             return v if np.isfinite(v) else np.inf
+
+    from scipy.optimize import minimize_scalar
 
     res = minimize_scalar(f, bounds=(0, score.N), method="bounded")
     if not res.success:  # pragma: no cover - SciPy raises the same way
@@ -157,7 +160,7 @@ def _prepare(M, t, y, w, method, criterion, k):
     M = as_manifold(M)
     method = check_method(method)
     criterion = _check_criterion(criterion)
-    t = check_times(t)
+    t = check_times(_times_to_seconds(t)[0])      # datetime64: seconds from t[0]
     if len(t) < MIN_POINTS:
         raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
                          f"cross-validation (`lam=None`); got {len(t)}.")
@@ -179,7 +182,8 @@ def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None 
     M : Manifold
         The manifold of the data.
     t : array_like, shape (n+1,)
-        Strictly increasing times, at least 5.
+        Strictly increasing times, at least 5: real numbers or ``datetime64``
+        (then seconds from ``t[0]``, the unit of ``lam`` as in the fit).
     y : array_like, shape (n+1, *batch, *M.point_shape)
         Data; one ``lam`` is chosen for the whole batch (the scores sum over it).
     w : array_like, shape (n+1,), optional
@@ -374,7 +378,8 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
     M : Manifold
         The manifold of the data.
     t : array_like, shape (n+1,)
-        Strictly increasing times, at least 5.
+        Strictly increasing times, at least 5: real numbers or ``datetime64``
+        (then seconds from ``t[0]``, the unit of ``lam`` as in the fit).
     y : array_like, shape (n+1, *batch, *M.point_shape)
         Data; the scores sum over the batch.
     w : array_like, shape (n+1,), optional
