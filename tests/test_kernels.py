@@ -154,9 +154,10 @@ def test_environment_switch_and_lazy_import():
                          check=True).stdout.split()
     assert out == ["False", "False"]
     env["MANIFIT_KERNELS"] = "1"
-    out = subprocess.run([sys.executable, "-c", code.replace(", kernels.kernels_enabled()", "")],
+    out = subprocess.run([sys.executable, "-c", code.replace(
+        ", kernels.kernels_enabled()", ", 'scipy.optimize' in sys.modules")],
                          capture_output=True, text=True, env=env, check=True).stdout.split()
-    assert out == ["False"]          # nothing imported (nor compiled) at `import manifit`
+    assert out == ["False", "False"]  # nothing imported (nor compiled) at `import manifit`
 
 
 def _path(M, n, rng, step):
