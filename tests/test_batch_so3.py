@@ -116,7 +116,7 @@ def test_body_curve_files_keep_the_ambient_arrays():
     y = walks(7, (3,), rng)
     c = fit(np.arange(7.0), y)
     state = c._state()
-    assert not {"_tv_body", "_tv_valid", "_left_body", "_right_body"} & set(state)
+    assert {"_tv_body", "_tv_valid", "_left_body", "_right_body"} <= set(state)
     assert "_left" not in c.__dict__                 # saving does not cache them
     for key in ("_tv", "_left", "_right"):
         assert np.array_equal(state[key], getattr(c, key))
@@ -124,9 +124,9 @@ def test_body_curve_files_keep_the_ambient_arrays():
         path = os.path.join(tmp, "c.npz")
         manifit.save(c, path)
         back = manifit.load(path)
-    assert back._left_body is None
+    assert back._left_body is not None
     s = np.linspace(0.0, 6.0, 25)
-    assert_agree(back(s), c(s))
+    assert np.array_equal(back(s), c(s))
     assert np.array_equal(back.tangent_vectors, c.tangent_vectors)
 
 
@@ -223,3 +223,26 @@ def test_kernel_evaluation_reads_the_body_vectors():
     assert "_left" not in curve.__dict__ and "_right" not in curve.__dict__
     assert_agree(got, numpy_path(curve, s))
     assert_agree(got, numpy_path(fit, t, y)(s))
+
+
+def test_curve_files_round_trip_the_body_vectors_bit_for_bit():
+    from manifit.apps.io import CurveFileError
+
+    rng = np.random.default_rng(12)
+    t = np.arange(9.0)
+    curve = fit(t, walks(9, (3,), rng))
+    s = np.linspace(0.0, 8.0, 97)
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "c.npz")
+        manifit.save(curve, path)
+        back = manifit.load(path)
+        assert back._left_body is not None and not back._left_body.flags.writeable
+        assert np.array_equal(back(s), curve(s))
+        assert np.array_equal(numpy_path(back, s), numpy_path(curve, s))
+        assert np.array_equal(back.tangent_vectors, curve.tangent_vectors)
+        # a partial compact storage is refused, naming what is missing
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files if k != "state/_right_body"}
+        np.savez(path, **arrays)
+        with pytest.raises(CurveFileError, match="state/_right_body"):
+            manifit.load(path)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._validation import ON_MANIFOLD_ATOL
+from ..manifolds import SO
 
 __all__ = ["check_state", "CurveFileError"]
 
@@ -75,6 +76,14 @@ _RULES = {
 }
 
 
+# Arrays a class may have (all of a group or none): the compact SO(3) storage of
+# the blend, body rotation vectors (trailing axes: the batch and 3).
+_OPTIONAL_OF = {"BlendedCubicSpline": {"_tv_body": (("n+1", 6), "B3", "f", "any"),
+                                       "_tv_valid": (("n+1", 6), "", "b", "any"),
+                                       "_left_body": (("n", 4), "B3", "f", "any"),
+                                       "_right_body": (("n", 4), "B3", "f", "any")}}
+
+
 # Arrays a class may lack (the BezierLike variants store either *_pt or *_tr).
 _EITHER = {"BezierLikeCurve": ({"_bplus_pt", "_bminus_pt"}, {"_bplus_tr", "_bminus_tr"})}
 
@@ -83,6 +92,7 @@ def _rules(cls_name):
     r = dict(_COMMON)
     r.update(_OPTIONAL)
     r.update(_RULES.get(cls_name, {}))
+    r.update(_OPTIONAL_OF.get(cls_name, {}))
     return r
 
 
@@ -91,7 +101,7 @@ def _expected_shape(rule, n, c, batch, point):
     dims = []
     for d in lead:
         dims.append({"n": n, "n+1": n + 1, "c": c, "*": None}.get(d, d))
-    dims += list(batch) + (list(point) if trail == "BP" else [])
+    dims += list(batch) + (list(point) if trail == "BP" else [3] if trail == "B3" else [])
     if trail == "":
         dims = dims[:len(lead)]
     return tuple(dims)
@@ -164,6 +174,12 @@ def check_state(cls_name, M, state, where):
     for key in sorted(required):
         if not isinstance(state.get(key), np.ndarray):
             raise bad(f"lacks the array {'state/' + key!r}")
+    group = set(_OPTIONAL_OF.get(cls_name, {}))
+    have = group & set(state)
+    if have and (have != group or not (isinstance(M, SO) and M.n == 3)):
+        missing = sorted(group - have)
+        raise bad(f"has a partial compact SO(3) storage (lacks {missing})" if missing else
+                  f"has the compact SO(3) storage (body rotation vectors) for {M!r}")
     for key, a in state.items():
         if not isinstance(a, np.ndarray):
             continue

@@ -443,7 +443,8 @@ class ManifoldCurve(RigidMotionMixin):
         for key, val in state.items():
             if isinstance(val, np.ndarray):
                 val = np.array(val)
-                if key in ("_t", "_tv", "_tv_ref", "_angles"):
+                if key in ("_t", "_tv", "_tv_ref", "_angles", "_tv_body", "_tv_valid",
+                           "_left_body", "_right_body"):
                     val.setflags(write=False)
             obj.__dict__[key] = tuple(val) if key == "_batch_shape" else val
         return obj

@@ -62,11 +62,6 @@ def _ambient_rows(p, w, out):
     return out
 
 
-# The attributes of the compact SO(3) storage (not in the curve files, which keep
-# the ambient arrays).
-_BODY_KEYS = ("_tv_body", "_tv_valid", "_left_body", "_right_body")
-
-
 class BlendedCubicSpline(ManifoldCurve):
     r"""Blended cubic spline (Definition 5.5; Algorithms 3 and 4, corrected).
 
@@ -120,8 +115,8 @@ class BlendedCubicSpline(ManifoldCurve):
     body vectors at ``d_k`` and ``d_{k+1}`` of the Bézier controls of each
     segment.  The ambient arrays :attr:`tangent_vectors` (``_tv``), ``_left`` and
     ``_right`` are then computed on first access and cached (read-only); the
-    curve files store them, and a loaded curve keeps the ambient form.  Elsewhere
-    (other manifolds, the NumPy path) ``_tv``, ``_left`` and ``_right`` are stored
+    curve files store them with the body vectors, and a loaded curve keeps both
+    (the same values, bit for bit).  Elsewhere (other manifolds, the NumPy path) ``_tv``, ``_left`` and ``_right`` are stored
     and the ``*_body`` attributes are None.
 
     Examples
@@ -252,10 +247,11 @@ class BlendedCubicSpline(ManifoldCurve):
 
     def _state(self):
         if self._left_body is not None:
-            # The curve files keep the ambient arrays (materialised, not cached here).
+            # The curve files keep the ambient arrays (materialised, not cached
+            # here) and the body vectors, so that a loaded curve evaluates to the
+            # same bits.
             plain = object.__new__(type(self))
-            plain.__dict__.update((key, val) for key, val in self.__dict__.items()
-                                  if key not in _BODY_KEYS)
+            plain.__dict__.update(self.__dict__)
             for key in ("_tv", "_left", "_right"):
                 if key not in plain.__dict__:
                     plain.__dict__[key] = getattr(type(self), key).func(self)
