@@ -31,6 +31,11 @@ Manifolds without closed-form differentials (:func:`._jacobi.jacobi` gives
 ``None``: products, Grassmann, user manifolds, wrappers such as
 ``CountingManifold``) keep the finite differences of
 ``ManifoldCurve._fd_derivative``.
+
+On Sphere(2) and SO(3) the methods ``"blend"``, ``"unrolled"``, ``"tangent"``
+and ``"bl2"`` run the same chain rule in one compiled pass per time
+(:func:`manifit.kernels.curve_velocity`, values and velocities together) when
+the kernels are on; ``manifit.set_kernels(False)`` keeps this NumPy code.
 """
 
 from __future__ import annotations
@@ -190,6 +195,19 @@ def _frozen(c, k, tau):
     return np.where(out, _smoothstep(np.clip(tau, 0.0, 1.0)), np.nan)
 
 
+def _velocities(curve, J, vel, k, tau, frozen):
+    """Values and velocities per unit of local time (no direction axis): the
+    compiled kernel where there is one, else `vel`."""
+    from .. import kernels
+
+    out = kernels.curve_velocity(curve, k, tau, frozen)
+    if out is not None:
+        B, V = out
+        return B, V * _col(curve._h[k], V.ndim)
+    B, dB = vel(curve, J, k, tau, frozen)
+    return B, dB[0]
+
+
 def derivative(curve, k, tau, nu):
     """``d^nu B / ds^nu`` (nu = 1: velocity, 2: covariant acceleration) at
     segments `k`, local times `tau` from the exact velocity, or ``None`` where
@@ -205,6 +223,11 @@ def derivative(curve, k, tau, nu):
     frozen = _frozen(curve, k, tau)
     h = curve._h[k]
     if nu == 1:
+        from .. import kernels
+
+        out = kernels.curve_velocity(curve, k, tau, frozen)
+        if out is not None:
+            return out[1]
         _, dB = vel(curve, J, k, tau, frozen)
         return dB[0] / _col(h, dB.ndim - 1)
     d = ACCEL_STEP
@@ -212,8 +235,8 @@ def derivative(curve, k, tau, nu):
     m = len(k)
     kk = np.tile(k, 5)
     tt = (tau[None, :] + offs[:, None]).ravel()
-    B, dB = vel(curve, J, kk, tt, np.tile(frozen, 5))
-    V = dB[0].reshape((5, m) + dB.shape[2:])
+    B, V = _velocities(curve, J, vel, kk, tt, np.tile(frozen, 5))
+    V = V.reshape((5, m) + V.shape[1:])
     a = (V[1] - 8.0 * V[2] + 8.0 * V[3] - V[4]) / (12.0 * d)
     acc = _covariant(J, B[:m], V[0], a)
     return acc / _col(h * h, acc.ndim)
