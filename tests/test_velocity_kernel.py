@@ -83,15 +83,18 @@ def test_kernel_agrees_with_numpy(name, method, step):
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("name", list(MANIFOLDS))
 def test_tiny_segments(name, method):
-    """Segments of geodesic length 1e-6.  The blend ``exp_L(w log_L R)`` of two
-    points L, R that the rounding of their exponentials (absolute ``eps``) puts
-    ``~1e-8`` apart carries ``eps / (step * speed)`` of it in either
-    implementation: the bound is 1e-13 plus that rounding floor."""
+    """Segments of geodesic length 1e-6.  The blend ``exp_L(w log_L R)`` takes
+    the difference of two points L, R that nearly coincide, each rounded to
+    ``eps`` (absolute) by its exponential, in either implementation: the two
+    agree to ``~eps / step`` relative to the speed (measured 1e-10 .. 8e-9; the
+    NumPy path against the exact geodesic speed has the same floor,
+    tests/test_derivatives.py), to 1e-15 for "tangent" (one exponential)."""
     curve, rng = _curve(name, method, 1e-6)
     s = rng.uniform(curve.t[0] - 0.3, curve.t[-1] + 0.3, 400)
     got = curve(s, nu=1, extrapolate=True)
     want = _numpy(curve, s, nu=1, extrapolate=True)
-    assert _err(got, want, s.size) <= 1e-13 + 0.05 * EPS / 1e-6 * 1e3
+    tol = 1e-13 if method == "tangent" else 1e-13 + 100 * EPS / 1e-6
+    assert _err(got, want, s.size) <= tol
 
 
 @pytest.mark.parametrize("method", METHODS)

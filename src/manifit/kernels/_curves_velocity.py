@@ -52,18 +52,14 @@ def _comb(a, s, b, t):
 
 
 @njit(**_OPT)
-def _sinc(n):
-    return 1.0 if n == 0.0 else math.sin(n) / n
-
-
-@njit(**_OPT)
-def _gfun(n):
-    """``(n cos n - sin n) / n^3``: ``d sinc(n) / dn = n g(n)``."""
+def _gfun(n, c, sn):
+    """``(n cos n - sin n) / n^3`` from ``c = cos n``, ``sn = sin n``:
+    ``d sinc(n) / dn = n g(n)``."""
     if n < 0.1:
         n2 = n * n
         return -1.0 / 3.0 + n2 * (1.0 / 30.0 + n2 * (-1.0 / 840.0 + n2 * (
             1.0 / 45360.0 - n2 / 3991680.0)))
-    return (n * math.cos(n) - math.sin(n)) / (n * n * n)
+    return (n * c - sn) / (n * n * n)
 
 
 @njit(**_OPT)
@@ -71,10 +67,11 @@ def _exp_d(p, dp, v, dv):
     """``exp_p(v)`` (normalised) and its derivative for moving `p`, `v`."""
     n = math.sqrt(_dot(v, v))
     c = math.cos(n)
-    s = _sinc(n)
+    sn = math.sin(n)
+    s = 1.0 if n == 0.0 else sn / n
     vd = _dot(v, dv)
     x = _comb(p, c, v, s)
-    dx = _comb(_comb(dp, c, p, -s * vd), 1.0, _comb(dv, s, v, _gfun(n) * vd), 1.0)
+    dx = _comb(_comb(dp, c, p, -s * vd), 1.0, _comb(dv, s, v, _gfun(n, c, sn) * vd), 1.0)
     r = 1.0 / math.sqrt(_dot(x, x))
     x = _comb(x, r, x, 0.0)
     return x, _comb(dx, r, x, -r * _dot(x, dx))
@@ -95,13 +92,14 @@ def _log_d(p, dp, q, dq):
     dP = _comb(_comb(dD, 1.0, p, -(_dot(dp, D) + _dot(p, dD))), 1.0, dp, -ld)
     # F = theta / sin(theta) (= theta / |P| up to rounding, but not where the
     # rounding of p and q leaves D along p: |P| << theta ~ eps)
-    sc = _sinc(theta)
+    sth = math.sin(theta)
+    sc = 1.0 if theta == 0.0 else sth / theta
     F = 1.0 / sc
-    # theta dtheta = (theta / a) (b a da - a^2 db) / 2, theta / a = 1 / sinc(theta / 2)
+    # theta dtheta = (theta / a) (b a da - a^2 db) / 2 (theta / a -> 1 as a -> 0)
     tdt = 0.0
     if b > 0.0:
-        tdt = 0.5 / _sinc(0.5 * theta) * (b * _dot(D, dD) - a * a * _dot(S, dS) / b)
-    dF = -_gfun(theta) / (sc * sc) * tdt
+        tdt = 0.5 * (theta / a if a > 0.0 else 1.0) * (b * _dot(D, dD) - a * a * _dot(S, dS) / b)
+    dF = -_gfun(theta, math.cos(theta), sth) / (sc * sc) * tdt
     return _comb(P, F, P, 0.0), _comb(P, dF, dP, F)
 
 
