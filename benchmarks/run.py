@@ -279,7 +279,8 @@ def bench_gcv(quick):
 def bench_unrolled(sizes, repeat):
     """Unrolled fits (developed lift) against the blend's lam=0 fit of the same
     data (peer column: ratio > 1/3 meets the "<= 3x" target), and lam=None
-    against a fixed-lam fit of the same method; fitted exponent across sizes."""
+    against a fixed-lam fit of the same method (unrolled and blend); fitted
+    exponent across sizes."""
     rng = np.random.default_rng(7)
     for M in (Sphere(2), SO(3)):
         times = {}
@@ -299,6 +300,11 @@ def bench_unrolled(sizes, repeat):
             fixed, _ = timeit(lambda: manifit.make_smoothing_spline(
                 M, t, y, lam=lam_c, method="unrolled"), repeat)
             row(f"unrolled {M!r} n={n} lam=None", none, fixed, "unrolled fixed lam",
+                extra=f"(target ratio >= 0.2)")
+            none, _ = timeit(lambda: manifit.make_smoothing_spline(M, t, y, progress=False), 1)
+            lam_c = manifit.make_smoothing_spline(M, t, y, progress=False).lam
+            fixed, _ = timeit(lambda: manifit.make_smoothing_spline(M, t, y, lam=lam_c), repeat)
+            row(f"blend {M!r} n={n} lam=None", none, fixed, "blend fixed lam",
                 extra=f"(target ratio >= 0.2)")
         if len(sizes) > 1:
             for lam, ts in times.items():
