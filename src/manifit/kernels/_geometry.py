@@ -49,9 +49,10 @@ def sphere_exp1(p, po, v, vo, out, oo, n):
 
 
 @njit(**_INL)
-def sphere_log1(p, po, q, qo, out, oo, n, flip):
-    """log_p(q) of the sphere (of the quaternions when `flip`: q replaced by -q
-    where <p, q> < 0), with the antipodal choice of :class:`Sphere`."""
+def _sphere_angle(p, po, q, qo, n, flip):
+    """``(sgn, <p, q' - p>, angle)`` of p and q' = sgn q (sgn = -1 for the
+    quaternions' `flip` where <p, q> < 0): the angle by ``2 atan2(|q'-p|, |q'+p|)``,
+    accurate near 0 and pi; the shared start of the log and the transport."""
     sgn = 1.0
     if flip:
         dot = 0.0
@@ -69,6 +70,14 @@ def sphere_log1(p, po, q, qo, out, oo, n, flip):
         ns += s * s
         pd += p[po + i] * d
     theta = 2.0 * math.atan2(math.sqrt(nd), math.sqrt(ns))
+    return sgn, pd, theta
+
+
+@njit(**_INL)
+def sphere_log1(p, po, q, qo, out, oo, n, flip):
+    """log_p(q) of the sphere (of the quaternions when `flip`: q replaced by -q
+    where <p, q> < 0), with the antipodal choice of :class:`Sphere`."""
+    sgn, pd, theta = _sphere_angle(p, po, q, qo, n, flip)
     nu = 0.0
     for i in range(n):
         u = (sgn * q[qo + i] - p[po + i]) - pd * p[po + i]
@@ -419,23 +428,7 @@ def sphere_transport1(p, q, v, out, o, n, flip):
     antipodal choice included): the rotation of the plane (p, u), u the unit
     direction of the log, by the angle; of the quaternions when `flip` (q
     replaced by -q where <p, q> < 0, the result by its negative there)."""
-    sgn = 1.0
-    if flip:
-        dot = 0.0
-        for i in range(n):
-            dot += p[o + i] * q[o + i]
-        if dot < 0.0:
-            sgn = -1.0
-    nd = 0.0
-    ns = 0.0
-    pd = 0.0
-    for i in range(n):
-        d = sgn * q[o + i] - p[o + i]
-        s = sgn * q[o + i] + p[o + i]
-        nd += d * d
-        ns += s * s
-        pd += p[o + i] * d
-    theta = 2.0 * math.atan2(math.sqrt(nd), math.sqrt(ns))
+    sgn, pd, theta = _sphere_angle(p, o, q, o, n, flip)
     nu = 0.0
     for i in range(n):
         u = (sgn * q[o + i] - p[o + i]) - pd * p[o + i]
