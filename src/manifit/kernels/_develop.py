@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._geometry import _OPT, qexp, qlog, quat_of_matrix, sphere_log1
+from ._geometry import _OPT, qexp, so3_body_log, sphere_log1
 
 __all__ = []
 
@@ -40,20 +40,7 @@ _TWO_PI = 2.0 * math.pi
 
 
 # -------------------------------------------------------------------- SO(3)
-@njit(**_OPT)
-def _atb(a, ao, b, bo, i, j):
-    """Entry (i, j) of a^T b for the 3 x 3 blocks of flat a, b at offsets ao, bo."""
-    return a[ao + i] * b[bo + j] + a[ao + 3 + i] * b[bo + 3 + j] + a[ao + 6 + i] * b[bo + 6 + j]
-
-
-@njit(**_OPT)
-def _rel_rotvec(a, ao, b, bo):
-    """Principal rotation vector of a^T b (as ``SO(3).log``'s kernel)."""
-    x, y, z, w = quat_of_matrix(
-        _atb(a, ao, b, bo, 0, 0), _atb(a, ao, b, bo, 0, 1), _atb(a, ao, b, bo, 0, 2),
-        _atb(a, ao, b, bo, 1, 0), _atb(a, ao, b, bo, 1, 1), _atb(a, ao, b, bo, 1, 2),
-        _atb(a, ao, b, bo, 2, 0), _atb(a, ao, b, bo, 2, 1), _atb(a, ao, b, bo, 2, 2))
-    return qlog(x, y, z, w)
+_rel_rotvec = so3_body_log      # principal rotation vector of a^T b
 
 
 @njit(**_OPT)

@@ -251,18 +251,28 @@ def matrix_of_quat(x, y, z, w, out, o, st):
     out[o + 2 * st + 2] = -x2 - y2 + z2 + w2
 
 
+# Small helpers take no index arguments that are constants at the call sites:
+# numba compiles a function once per literal value of such an argument.
 @njit(**_INL)
-def _ptv(p, v, o, st, i, j):
-    """Entry (i, j) of p^T v for 3 x 3 blocks."""
-    return p[o + i] * v[o + j] + p[o + st + i] * v[o + st + j] + p[o + 2 * st + i] * v[o + 2 * st + j]
+def ptq9(p, po, q, qo, st):
+    """The entries of p^T q, row by row, for the 3 x 3 blocks of flat p, q at
+    offsets po, qo (row stride st)."""
+    p0, p1, p2 = p[po], p[po + 1], p[po + 2]
+    p3, p4, p5 = p[po + st], p[po + st + 1], p[po + st + 2]
+    p6, p7, p8 = p[po + 2 * st], p[po + 2 * st + 1], p[po + 2 * st + 2]
+    q0, q1, q2 = q[qo], q[qo + 1], q[qo + 2]
+    q3, q4, q5 = q[qo + st], q[qo + st + 1], q[qo + st + 2]
+    q6, q7, q8 = q[qo + 2 * st], q[qo + 2 * st + 1], q[qo + 2 * st + 2]
+    return (p0 * q0 + p3 * q3 + p6 * q6, p0 * q1 + p3 * q4 + p6 * q7, p0 * q2 + p3 * q5 + p6 * q8,
+            p1 * q0 + p4 * q3 + p7 * q6, p1 * q1 + p4 * q4 + p7 * q7, p1 * q2 + p4 * q5 + p7 * q8,
+            p2 * q0 + p5 * q3 + p8 * q6, p2 * q1 + p5 * q4 + p8 * q7, p2 * q2 + p5 * q5 + p8 * q8)
 
 
 @njit(**_INL)
 def body_rotvec(p, v, o, st):
     """Rotation vector of the skew part of p^T v (the tangent vector v at p)."""
-    return (0.5 * (_ptv(p, v, o, st, 2, 1) - _ptv(p, v, o, st, 1, 2)),
-            0.5 * (_ptv(p, v, o, st, 0, 2) - _ptv(p, v, o, st, 2, 0)),
-            0.5 * (_ptv(p, v, o, st, 1, 0) - _ptv(p, v, o, st, 0, 1)))
+    a = ptq9(p, o, v, o, st)
+    return 0.5 * (a[7] - a[5]), 0.5 * (a[2] - a[6]), 0.5 * (a[3] - a[1])
 
 
 @njit(**_INL)
@@ -283,12 +293,25 @@ def so3_exp1(p, v, out, o, st):
 
 
 @njit(**_INL)
+def so3_rel_quat(p, po, q, qo, st):
+    """Quaternion of p^T q (Shepperd's, canonical sign) for the 3 x 3 blocks of
+    flat p, q at offsets po, qo (row stride st)."""
+    a = ptq9(p, po, q, qo, st)
+    return quat_of_matrix(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8])
+
+
+@njit(**_INL)
 def so3_rel_rotvec(p, q, o, st):
     """Principal rotation vector of p^T q (3 x 3 blocks at offset `o`)."""
-    x, y, z, w = quat_of_matrix(
-        _ptv(p, q, o, st, 0, 0), _ptv(p, q, o, st, 0, 1), _ptv(p, q, o, st, 0, 2),
-        _ptv(p, q, o, st, 1, 0), _ptv(p, q, o, st, 1, 1), _ptv(p, q, o, st, 1, 2),
-        _ptv(p, q, o, st, 2, 0), _ptv(p, q, o, st, 2, 1), _ptv(p, q, o, st, 2, 2))
+    x, y, z, w = so3_rel_quat(p, o, q, o, st)
+    return qlog(x, y, z, w)
+
+
+@njit(**_OPT)
+def so3_body_log(p, po, q, qo):
+    """Principal rotation vector of p^T q for the 3 x 3 blocks of flat p, q at
+    offsets po, qo (rows contiguous): the body vector of ``log_p(q)``."""
+    x, y, z, w = so3_rel_quat(p, po, q, qo, 3)
     return qlog(x, y, z, w)
 
 
@@ -493,9 +516,7 @@ def so3_transport1(p, q, v, out, o, st):
     E = (x2 - y2 - z2 + w2_, 2.0 * (xy - zw), 2.0 * (xz + yw),
          2.0 * (xy + zw), -x2 + y2 - z2 + w2_, 2.0 * (yz - xw),
          2.0 * (xz - yw), 2.0 * (yz + xw), -x2 - y2 + z2 + w2_)
-    A = (_ptv(p, v, o, st, 0, 0), _ptv(p, v, o, st, 0, 1), _ptv(p, v, o, st, 0, 2),
-         _ptv(p, v, o, st, 1, 0), _ptv(p, v, o, st, 1, 1), _ptv(p, v, o, st, 1, 2),
-         _ptv(p, v, o, st, 2, 0), _ptv(p, v, o, st, 2, 1), _ptv(p, v, o, st, 2, 2))
+    A = ptq9(p, o, v, o, st)
     b = _mm3(_mm3(E, A), E)
     for i in range(3):
         a0, a1, a2 = p[o + i * st], p[o + i * st + 1], p[o + i * st + 2]

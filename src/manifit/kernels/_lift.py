@@ -32,19 +32,7 @@ _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 SPHERE, QUAT, SO3 = 0, 1, 2
 
 
-@njit(**_OPT)
-def _ptq(p, po, q, qo, i, j):
-    """Entry (i, j) of p^T q for the 3 x 3 blocks at offsets po, qo."""
-    return p[po + i] * q[qo + j] + p[po + 3 + i] * q[qo + 3 + j] + p[po + 6 + i] * q[qo + 6 + j]
-
-
-@njit(**_OPT)
-def _so3_body_log(p, po, q, qo):
-    x, y, z, w = g.quat_of_matrix(
-        _ptq(p, po, q, qo, 0, 0), _ptq(p, po, q, qo, 0, 1), _ptq(p, po, q, qo, 0, 2),
-        _ptq(p, po, q, qo, 1, 0), _ptq(p, po, q, qo, 1, 1), _ptq(p, po, q, qo, 1, 2),
-        _ptq(p, po, q, qo, 2, 0), _ptq(p, po, q, qo, 2, 1), _ptq(p, po, q, qo, 2, 2))
-    return g.qlog(x, y, z, w)
+_so3_body_log = g.so3_body_log
 
 
 @njit(**_OPT)
@@ -142,10 +130,7 @@ _NEAR_PI = 1e-6
 @njit(**_OPT)
 def _so3_body_log_w(p, po, q, qo):
     """:func:`_so3_body_log` and whether the quaternion's scalar part is zero."""
-    x, y, z, w = g.quat_of_matrix(
-        _ptq(p, po, q, qo, 0, 0), _ptq(p, po, q, qo, 0, 1), _ptq(p, po, q, qo, 0, 2),
-        _ptq(p, po, q, qo, 1, 0), _ptq(p, po, q, qo, 1, 1), _ptq(p, po, q, qo, 1, 2),
-        _ptq(p, po, q, qo, 2, 0), _ptq(p, po, q, qo, 2, 1), _ptq(p, po, q, qo, 2, 2))
+    x, y, z, w = g.so3_rel_quat(p, po, q, qo, 3)
     a, b, c = g.qlog(x, y, z, w)
     return a, b, c, w == 0.0
 
