@@ -71,53 +71,23 @@ def plain_time(fn, repeat):
         manifit.set_kernels(old)
 
 
-_COLD = """
-import time, numpy as np, manifit
-from manifit.manifolds import SO, Sphere
-rng = np.random.default_rng(0)
-out = []
-for M in (SO(3), Sphere(2)):
-    p = M.random_point(rng, size=10); v = M.random_tangent(p, rng, 0.3)
-    t0 = time.perf_counter(); M.exp(p, v); M.log(p, p); M.dist(p, p)
-    out.append(time.perf_counter() - t0)
-    a = np.linspace(0, 1, 10).reshape((10,) + (1,) * M.point_ndim)
-    y = M.exp(p[0], a * v[0])
-    s = np.linspace(0, 9, 1000)
-    t0 = time.perf_counter()
-    c = manifit.make_interp_spline(M, np.arange(10.0), y); c(s)
-    out.append(time.perf_counter() - t0)
-    t0 = time.perf_counter(); c(s[:1]); out.append(time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    manifit.make_smoothing_spline(M, np.arange(10.0), y, lam=0.1, method="unrolled")
-    out.append(time.perf_counter() - t0)
-from manifit.manifolds import Euclidean
-t0 = time.perf_counter()
-c = manifit.make_smoothing_spline(Euclidean(3), np.arange(10.0), rng.normal(size=(10, 3)), lam=0.1)
-c(np.linspace(0, 9, 100))
-out.append(time.perf_counter() - t0)
-print(*out)
-"""
-
-
 def bench_kernels_cold():
-    """Cold start of the kernels (empty numba cache), then first calls from the cache."""
+    """Cold start of the kernels, family by family (``benchmarks/cold.py``): the first
+    call of each action compiling into an empty numba cache, then loading from it."""
+    script = str(Path(__file__).resolve().with_name("cold.py"))
     with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache,
-                   PYTHONPATH=str(Path(__file__).resolve().parents[1] / "src"))
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         runs = []
         for _ in range(2):
-            res = subprocess.run([sys.executable, "-c", _COLD], env=env, capture_output=True,
+            res = subprocess.run([sys.executable, script], env=env, capture_output=True,
                                  text=True)
             if res.returncode:
                 print(res.stderr, flush=True)
                 return
-            runs.append([float(x) for x in res.stdout.split()])
-    labels = ["SO(3) exp+log+dist", "SO(3) fit + blend eval", "SO(3) blend eval, 1 time (warm)",
-              "SO(3) unrolled fit (development)", "S^2 exp+log+dist", "S^2 fit + blend eval",
-              "S^2 blend eval, 1 time (warm)", "S^2 unrolled fit (development)",
-              "R^3 fit + eval (Reinsch, blend)"]
-    for lab, cold, cached in zip(labels, *runs):
-        line = f"kernels: {lab:<36} compile {cold * 1e3:9.1f} ms   from cache {cached * 1e3:8.1f} ms"
+            runs.append([line.split("\t") for line in res.stdout.splitlines()])
+    for (cold, label), (cached, _) in zip(*runs):
+        line = (f"kernels: {label:<40} compile {float(cold) * 1e3:9.1f} ms   "
+                f"from cache {float(cached) * 1e3:8.1f} ms")
         ROWS.append(line)
         print(line, flush=True)
 

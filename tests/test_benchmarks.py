@@ -29,3 +29,16 @@ def test_benchmark_functions_run(bench, capsys):
     out = capsys.readouterr().out
     assert "make_smoothing_spline" in out and "RotationSpline" in out
     assert "fitted exponent" in out and "x exp/log floor" in out
+
+
+def test_cold_start_script_runs(capsys):
+    """benchmarks/cold.py times every family's first call (here from the cache)."""
+    spec = importlib.util.spec_from_file_location("manifit_cold", PATH.with_name("cold.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.main()
+    lines = capsys.readouterr().out.splitlines()
+    labels = [line.split("\t")[1] for line in lines]
+    assert labels[0].startswith("numba start") and len(labels) == 1 + len(mod.actions())
+    assert "SO(3) blend derivative" in labels and "R^3 evaluation" in labels
+    assert all(float(line.split("\t")[0]) >= 0 for line in lines)
