@@ -268,28 +268,90 @@ def ptq9(p, po, q, qo, st):
             p2 * q0 + p5 * q3 + p8 * q6, p2 * q1 + p5 * q4 + p8 * q7, p2 * q2 + p5 * q5 + p8 * q8)
 
 
-@njit(**_INL)
-def body_rotvec(p, v, o, st):
-    """Rotation vector of the skew part of p^T v (the tangent vector v at p)."""
-    a = ptq9(p, o, v, o, st)
-    return 0.5 * (a[7] - a[5]), 0.5 * (a[2] - a[6]), 0.5 * (a[3] - a[1])
+@njit(**_OPT)
+def load9(a, o, st):
+    """The 3 x 3 block of flat `a` at offset `o` (row stride `st`) as a 9-tuple."""
+    return (a[o], a[o + 1], a[o + 2], a[o + st], a[o + st + 1], a[o + st + 2],
+            a[o + 2 * st], a[o + 2 * st + 1], a[o + 2 * st + 2])
+
+
+@njit(**_OPT)
+def store9(out, o, st, r):
+    """Write the 9-tuple `r` into the 3 x 3 block of flat `out` at offset `o`."""
+    out[o], out[o + 1], out[o + 2] = r[0], r[1], r[2]
+    out[o + st], out[o + st + 1], out[o + st + 2] = r[3], r[4], r[5]
+    out[o + 2 * st], out[o + 2 * st + 1], out[o + 2 * st + 2] = r[6], r[7], r[8]
+
+
+@njit(**_OPT)
+def mtm9(p, q):
+    """p^T q of 9-tuples (the order of operations of :func:`ptq9`)."""
+    return (p[0] * q[0] + p[3] * q[3] + p[6] * q[6], p[0] * q[1] + p[3] * q[4] + p[6] * q[7],
+            p[0] * q[2] + p[3] * q[5] + p[6] * q[8], p[1] * q[0] + p[4] * q[3] + p[7] * q[6],
+            p[1] * q[1] + p[4] * q[4] + p[7] * q[7], p[1] * q[2] + p[4] * q[5] + p[7] * q[8],
+            p[2] * q[0] + p[5] * q[3] + p[8] * q[6], p[2] * q[1] + p[5] * q[4] + p[8] * q[7],
+            p[2] * q[2] + p[5] * q[5] + p[8] * q[8])
+
+
+@njit(**_OPT)
+def mm9(a, b):
+    """a b of 9-tuples."""
+    return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+            a[0] * b[2] + a[1] * b[5] + a[2] * b[8], a[3] * b[0] + a[4] * b[3] + a[5] * b[6],
+            a[3] * b[1] + a[4] * b[4] + a[5] * b[7], a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+            a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+            a[6] * b[2] + a[7] * b[5] + a[8] * b[8])
+
+
+@njit(**_OPT)
+def rot9(x, y, z, w):
+    """The rotation matrix of a unit quaternion (SciPy's as_matrix) as a 9-tuple."""
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    return (x2 - y2 - z2 + w2, 2.0 * (xy - zw), 2.0 * (xz + yw),
+            2.0 * (xy + zw), -x2 + y2 - z2 + w2, 2.0 * (yz - xw),
+            2.0 * (xz - yw), 2.0 * (yz + xw), -x2 - y2 + z2 + w2)
+
+
+@njit(**_OPT)
+def rel_rotvec9(p, q):
+    """Principal rotation vector of p^T q (9-tuples)."""
+    a = mtm9(p, q)
+    x, y, z, w = quat_of_matrix(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8])
+    return qlog(x, y, z, w)
+
+
+@njit(**_OPT)
+def so3_exp9(p, v):
+    """exp_p(v) = p exp(skew(p^T v)) of 9-tuples."""
+    a = mtm9(p, v)
+    x, y, z, w = qexp(0.5 * (a[7] - a[5]), 0.5 * (a[2] - a[6]), 0.5 * (a[3] - a[1]))
+    return mm9(p, rot9(x, y, z, w))
+
+
+@njit(**_OPT)
+def so3_log9(p, q):
+    """log_p(q) = p hat(w) of 9-tuples: row i is p_i x w."""
+    w0, w1, w2 = rel_rotvec9(p, q)
+    return (p[1] * w2 - p[2] * w1, p[2] * w0 - p[0] * w2, p[0] * w1 - p[1] * w0,
+            p[4] * w2 - p[5] * w1, p[5] * w0 - p[3] * w2, p[3] * w1 - p[4] * w0,
+            p[7] * w2 - p[8] * w1, p[8] * w0 - p[6] * w2, p[6] * w1 - p[7] * w0)
+
+
+@njit(**_OPT)
+def so3_transport9(p, q, v):
+    """p E (p^T v) E with E = exp(hat(x) / 2), x the rotation vector of log_p(q)
+    (the closed form of ``SO(n).transport``), of 9-tuples."""
+    w0, w1, w2 = rel_rotvec9(p, q)
+    x, y, z, w = qexp(0.5 * w0, 0.5 * w1, 0.5 * w2)
+    E = rot9(x, y, z, w)
+    return mm9(p, mm9(mm9(E, mtm9(p, v)), E))
 
 
 @njit(**_INL)
 def so3_exp1(p, v, out, o, st):
-    """exp_p(v) = p exp(skew(p^T v)) on the 3 x 3 blocks at offset `o`."""
-    wx, wy, wz = body_rotvec(p, v, o, st)
-    x, y, z, w = qexp(wx, wy, wz)
-    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
-    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
-    r00, r01, r02 = x2 - y2 - z2 + w2, 2.0 * (xy - zw), 2.0 * (xz + yw)
-    r10, r11, r12 = 2.0 * (xy + zw), -x2 + y2 - z2 + w2, 2.0 * (yz - xw)
-    r20, r21, r22 = 2.0 * (xz - yw), 2.0 * (yz + xw), -x2 - y2 + z2 + w2
-    for i in range(3):
-        a, b, c = p[o + i * st], p[o + i * st + 1], p[o + i * st + 2]
-        out[o + i * st] = a * r00 + b * r10 + c * r20
-        out[o + i * st + 1] = a * r01 + b * r11 + c * r21
-        out[o + i * st + 2] = a * r02 + b * r12 + c * r22
+    """exp_p(v) on the 3 x 3 blocks at offset `o` of flat p, v, out."""
+    store9(out, o, st, so3_exp9(load9(p, o, st), load9(v, o, st)))
 
 
 @njit(**_INL)
@@ -298,13 +360,6 @@ def so3_rel_quat(p, po, q, qo, st):
     flat p, q at offsets po, qo (row stride st)."""
     a = ptq9(p, po, q, qo, st)
     return quat_of_matrix(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8])
-
-
-@njit(**_INL)
-def so3_rel_rotvec(p, q, o, st):
-    """Principal rotation vector of p^T q (3 x 3 blocks at offset `o`)."""
-    x, y, z, w = so3_rel_quat(p, o, q, o, st)
-    return qlog(x, y, z, w)
 
 
 @njit(**_OPT)
@@ -317,13 +372,8 @@ def so3_body_log(p, po, q, qo):
 
 @njit(**_INL)
 def so3_log1(p, q, out, o, st):
-    """log_p(q) = p hat(w): row i is p_i x w."""
-    w0, w1, w2 = so3_rel_rotvec(p, q, o, st)
-    for i in range(3):
-        a, b, c = p[o + i * st], p[o + i * st + 1], p[o + i * st + 2]
-        out[o + i * st] = b * w2 - c * w1
-        out[o + i * st + 1] = c * w0 - a * w2
-        out[o + i * st + 2] = a * w1 - b * w0
+    """log_p(q) on the 3 x 3 blocks at offset `o` of flat p, q, out."""
+    store9(out, o, st, so3_log9(load9(p, o, st), load9(q, o, st)))
 
 
 # --------------------------------------------------------- array-level maps
@@ -391,7 +441,7 @@ def so3_log(p, q, out):
 def so3_dist(p, q, out):
     a, b = p.reshape(p.size), q.reshape(q.size)
     for i in range(p.shape[0]):
-        w0, w1, w2 = so3_rel_rotvec(a, b, 9 * i, 3)
+        w0, w1, w2 = rel_rotvec9(load9(a, 9 * i, 3), load9(b, 9 * i, 3))
         out[i] = math.sqrt(2.0 * (w0 * w0 + w1 * w1 + w2 * w2))
 
 
@@ -436,7 +486,7 @@ def se3_dist(p, q, out):
         if _equal(a, b, 16 * i):
             out[i] = 0.0
             continue
-        w0, w1, w2 = so3_rel_rotvec(a, b, 16 * i, 4)
+        w0, w1, w2 = rel_rotvec9(load9(a, 16 * i, 4), load9(b, 16 * i, 4))
         d = 2.0 * (w0 * w0 + w1 * w1 + w2 * w2)
         for j in range(3):
             t = q[i, 4 * j + 3] - p[i, 4 * j + 3]
@@ -496,32 +546,9 @@ def sphere_transport1(p, q, v, out, o, n, flip):
 
 
 @njit(**_INL)
-def _mm3(a, b):
-    """Product of 3 x 3 matrices given as row-major 9-tuples."""
-    return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
-            a[0] * b[2] + a[1] * b[5] + a[2] * b[8], a[3] * b[0] + a[4] * b[3] + a[5] * b[6],
-            a[3] * b[1] + a[4] * b[4] + a[5] * b[7], a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
-            a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
-            a[6] * b[2] + a[7] * b[5] + a[8] * b[8])
-
-
-@njit(**_INL)
 def so3_transport1(p, q, v, out, o, st):
-    """p E (p^T v) E with E = exp(hat(x) / 2), x the rotation vector of log_p(q)
-    (the closed form of ``SO(n).transport``), on the 3 x 3 blocks at offset o."""
-    w0, w1, w2 = so3_rel_rotvec(p, q, o, st)
-    x, y, z, w = qexp(0.5 * w0, 0.5 * w1, 0.5 * w2)
-    x2, y2, z2, w2_ = x * x, y * y, z * z, w * w
-    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
-    E = (x2 - y2 - z2 + w2_, 2.0 * (xy - zw), 2.0 * (xz + yw),
-         2.0 * (xy + zw), -x2 + y2 - z2 + w2_, 2.0 * (yz - xw),
-         2.0 * (xz - yw), 2.0 * (yz + xw), -x2 - y2 + z2 + w2_)
-    A = ptq9(p, o, v, o, st)
-    b = _mm3(_mm3(E, A), E)
-    for i in range(3):
-        a0, a1, a2 = p[o + i * st], p[o + i * st + 1], p[o + i * st + 2]
-        for j in range(3):
-            out[o + i * st + j] = a0 * b[j] + a1 * b[3 + j] + a2 * b[6 + j]
+    """The transport of v from p to q on the 3 x 3 blocks at offset `o`."""
+    store9(out, o, st, so3_transport9(load9(p, o, st), load9(q, o, st), load9(v, o, st)))
 
 
 @njit(**_OPT)
