@@ -377,6 +377,9 @@ def so3_log1(p, q, out, o, st):
 
 
 # --------------------------------------------------------- array-level maps
+# The sphere's and the quaternions' maps are one kernel each, `flip` passed at
+# run time from Python (a literal argument from a compiled caller would compile
+# one specialisation per value).
 # p, q, v, out are 2-d (N, point size); they are read through flat views (no
 # array view per row: those cost a reference count each).
 @njit(**_OPT)
@@ -395,12 +398,10 @@ def _sphere_log(p, q, out, flip):
         sphere_log1(a, i * n, b, i * n, o, i * n, n, flip)
 
 
-@njit(**_OPT)
 def sphere_log(p, q, out):
     _sphere_log(p, q, out, False)
 
 
-@njit(**_OPT)
 def quat_log(p, q, out):
     _sphere_log(p, q, out, True)
 
@@ -413,12 +414,10 @@ def _sphere_dist(p, q, out, flip):
         out[i] = sphere_dist1(a, i * n, b, i * n, n, flip)
 
 
-@njit(**_OPT)
 def sphere_dist(p, q, out):
     _sphere_dist(p, q, out, False)
 
 
-@njit(**_OPT)
 def quat_dist(p, q, out):
     _sphere_dist(p, q, out, True)
 
@@ -559,12 +558,10 @@ def _sphere_transport(p, q, v, out, flip):
         sphere_transport1(a, b, c, o, i * n, n, flip)
 
 
-@njit(**_OPT)
 def sphere_transport(p, q, v, out):
     _sphere_transport(p, q, v, out, False)
 
 
-@njit(**_OPT)
 def quat_transport(p, q, v, out):
     _sphere_transport(p, q, v, out, True)
 
