@@ -334,61 +334,43 @@ _LIFT_KIND = {"sphere": 0, "quat": 1, "so3": 2}
 _SYM_MAX = 512
 
 
-def lift(M, refs, y, lo, wts, cut):
+def lift(M, refs, y, lo, wts, cut, body=False):
     """``T[a, k] = sum_p wts[a, k, p] log_{refs[a]}(y[lo[a] + p])`` without the
     (c, U, ...) block of logarithms, or None when `M` has no kernel for it.
 
     refs (R, *batch, *ps), y (n1, *batch, *ps), lo (R,), wts (R, r, U).
     Returns ``(T, rmax)``: T (R, r, batch size * point size) and rmax (R, batch
     size), the largest ``|log| / injectivity radius`` over the pairs with
-    ``max_k |wts[a, k, p]| > cut``.
+    ``max_k |wts[a, k, p]| > cut``.  `body` (SO(3) only): T holds the body
+    rotation vectors ``w`` of ``log_p = p hat(w)``, (R, r, batch size * 3).
     """
     kk = kind(M)
     code = _LIFT_KIND.get(kk)
     if code is None:
         return None
-    lift_mod = _lift_module()
     ps = tuple(M.point_shape)
     P = int(np.prod(ps))
     R, n1 = len(refs), len(y)
     B = int(np.prod(y.shape[1:len(y.shape) - len(ps)]))
     if code == 0 and (P < 2 or len(ps) != 1) or code == 2 and ps != (3, 3):
         return None
+    lift_mod = _lift_module()
     a = _f64(refs).reshape(R, B * P)
     b = _f64(y).reshape(n1, B * P)
     lo = np.ascontiguousarray(lo, dtype=np.int64)
     wts = _f64(wts)
-    out = np.empty((R, wts.shape[1], B * P))
+    body = bool(body) and code == 2
+    out = np.empty((R, wts.shape[1], B * (3 if body else P)))
     rmax = np.empty(R * B)
-    # about 50 ns a logarithm: threads for at least _LIFT_PARALLEL_MIN of them
-    # (a parallel launch costs more than a few thousand)
-    # (a parallel launch costs more than a few thousand).  SO(3) data lifted
-    # at themselves (the dense path): half the logarithms, by antisymmetry.
-    sym = (code == 2 and refs is y and R <= _SYM_MAX and wts.shape[2] == n1
-           and not np.any(lo))
+    # About 50 ns a logarithm: threads for at least _LIFT_PARALLEL_MIN of them
+    # (a parallel launch costs more than a few thousand).  SO(3) data lifted at
+    # themselves (the dense path): half the logarithms, by antisymmetry.
+    sym = code == 2 and lift_mod.so3_sym(refs is y, lo, wts, _SYM_MAX)
     pairs = R * B * wts.shape[2] // (2 if sym else 1)
     nthreads = _parallel(_PARALLEL_MIN * pairs // _LIFT_PARALLEL_MIN)
     try:
-        if sym and nthreads:
-            lift_mod.so3_sym_parallel(B, b, wts, float(cut), out, rmax, 4 * nthreads)
-        elif sym:
-            lift_mod.so3_sym_serial(B, b, wts, float(cut), out, rmax)
-        elif code == 2:
-            qr = np.empty((R * B, 4))
-            lift_mod.quats(a.reshape(R * B, 9), qr)
-            qy = qr if refs is y else np.empty((n1 * B, 4))
-            if refs is not y:
-                lift_mod.quats(b.reshape(n1 * B, 9), qy)
-            args = (B, a, b, qr, qy, lo, wts, float(cut), out, rmax)
-            if nthreads:
-                lift_mod.so3q_parallel(*args, 4 * nthreads)
-            else:
-                lift_mod.so3q_serial(*args)
-        elif nthreads:
-            lift_mod.lift_parallel(code, B, P, a, b, lo, wts, float(cut), out, rmax,
-                                   4 * nthreads)
-        else:
-            lift_mod.lift_serial(code, B, P, a, b, lo, wts, float(cut), out, rmax)
+        lift_mod.run(code, sym, refs is y, B, P, a, b, lo, wts, cut, out, rmax, not body,
+                     nthreads)
     finally:
         if nthreads:
             _PARALLEL.release()
@@ -396,6 +378,8 @@ def lift(M, refs, y, lo, wts, cut):
 
 
 def _lift_module():
+    """:mod:`manifit.kernels._lift` (numba imported and its kernels loaded on
+    first use)."""
     from . import _lift
 
     return _lift

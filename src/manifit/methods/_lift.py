@@ -23,7 +23,7 @@ from .. import kernels as _kernels
 from .._warnings import BranchWarning, CutLocusWarning
 from .._warnings import warn as _warn
 from ..engine import SplineFactor, reference_blocks
-from ..manifolds import Euclidean
+from ..manifolds import SO, Euclidean
 
 __all__ = []
 
@@ -48,6 +48,9 @@ _DENSE_MAX = 1500
 
 # Lifting is done in blocks of about this many scalar entries.
 _BLOCK = 1 << 22
+
+# The manifold of the body-vector lift.
+_SO3 = SO(3)
 
 
 class CutLocusCheck:
@@ -115,9 +118,7 @@ class CutLocusCheck:
 def _fused(M, refs, y, lo, wts, body):
     """The fused lift of :mod:`manifit.kernels` (None: none for `M`); `body`:
     the SO(3) body rotation vectors (the caller checked the kernel kind)."""
-    if body:
-        return lift_body(refs, y, lo, wts, _CUT_WEIGHT)
-    return _kernels.lift(M, refs, y, lo, wts, _CUT_WEIGHT)
+    return _kernels.lift(M, refs, y, lo, wts, _CUT_WEIGHT, body=body)
 
 
 def lift_body(refs, y, lo, wts, cut):
@@ -128,42 +129,7 @@ def lift_body(refs, y, lo, wts, cut):
     where ``manifit.kernels.kind(M) == "so3"``.  The kernels and launch rules of
     ``lift`` (data lifted at themselves with dense weights: the antisymmetric
     kernel)."""
-    from ..kernels import _lift as k
-
-    R, n1 = len(refs), len(y)
-    B = int(np.prod(y.shape[1:-2]))
-    a = _kernels._f64(refs).reshape(R, B * 9)
-    b = _kernels._f64(y).reshape(n1, B * 9)
-    lo = np.ascontiguousarray(lo, dtype=np.int64)
-    wts = _kernels._f64(wts)
-    out = np.empty((R, wts.shape[1], B * 3))
-    rmax = np.empty(R * B)
-    sym = refs is y and R <= _kernels._SYM_MAX and wts.shape[2] == n1 and not np.any(lo)
-    pairs = R * B * wts.shape[2] // (2 if sym else 1)
-    nthreads = _kernels.parallel_launch(_kernels._PARALLEL_MIN * pairs
-                                        // _kernels._LIFT_PARALLEL_MIN)
-    try:
-        if sym and nthreads:
-            k.so3_sym_body_parallel(B, b, wts, float(cut), out, rmax, 4 * nthreads)
-        elif sym:
-            k.so3_sym_body_serial(B, b, wts, float(cut), out, rmax)
-        else:
-            qr = np.empty((R * B, 4))
-            qy = qr if refs is y else np.empty((n1 * B, 4))
-            for m, q in ((a, qr), (b, qy)) if refs is not y else ((a, qr),):
-                if nthreads:
-                    k.quats_parallel(m.reshape(-1, 9), q, 4 * nthreads)
-                else:
-                    k.quats(m.reshape(-1, 9), q)
-            args = (B, a, b, qr, qy, lo, wts, float(cut), out, rmax)
-            if nthreads:
-                k.so3q_body_parallel(*args, 4 * nthreads)
-            else:
-                k.so3q_body_serial(*args)
-    finally:
-        if nthreads:
-            _kernels.parallel_release()
-    return out, rmax.reshape(R, B)
+    return _kernels.lift(_SO3, refs, y, lo, wts, cut, body=True)
 
 
 def _lift_full(M, refs, y, W, rows, valid, check, ref_ids, body=False):
