@@ -206,12 +206,13 @@ def quats_parallel(m, out, chunks):
 
 
 @njit(**_OPT)
-def so3q_lift(B, refs, y, qr, qy, lo, wts, cut, hat, out, rmax, acc, i0, i1):
+def so3q_lift(B, refs, y, qr, qy, lo, wts, cut, hat, out, rmax, i0, i1):
     """refs (R, B*9), y (n1, B*9), their quaternions qr (R*B, 4), qy (n1*B, 4);
-    out (R, r, B*9) with `hat`, else the body vectors (R, r, B*3); rmax (R*B,),
-    acc (r, 3) scratch; the items i0 <= i < i1 as in :func:`s2_lift`."""
+    out (R, r, B*9) with `hat`, else the body vectors (R, r, B*3); rmax (R*B,);
+    the items i0 <= i < i1 as in :func:`s2_lift`."""
     n1 = y.shape[0]
     r, U = wts.shape[1], wts.shape[2]
+    acc = np.empty((r, 3))  # local: provably apart from the other arrays
     yf = y.reshape(y.size)
     rf = refs.reshape(refs.size)
     for i in range(i0, i1):
@@ -270,8 +271,7 @@ def so3q_lift_parallel(B, refs, y, qr, qy, lo, wts, cut, hat, out, rmax, chunks)
         i0 = c * step
         i1 = min(N, i0 + step)
         if i0 < i1:
-            so3q_lift(B, refs, y, qr, qy, lo, wts, cut, hat, out, rmax,
-                      np.empty((wts.shape[1], 3)), i0, i1)
+            so3q_lift(B, refs, y, qr, qy, lo, wts, cut, hat, out, rmax, i0, i1)
 
 
 # ------------------------------------------- SO(3), references = the data
@@ -299,18 +299,19 @@ def weight_use(wts, cut):
 
 
 @njit(**_OPT)
-def so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, wb, qb, acc, worst):
+def so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, wb, qb, worst):
     """The dense lift of SO(3) data at the data themselves: y (n1, B*9), wts
     (n1, r, n1), use (n1, n1) of :func:`weight_use`; out (n1, r, B*9) with `hat`,
     else the body vectors (n1, r, B*3); rmax (n1*B,); the batch elements
-    b0 <= b < b1.  Scratch: wb (n1 * n1 * L,) zeros, L = 3 NB for the NB <= b1 - b0
-    elements lifted together, qb (n1, 4), acc (L,), worst (n1,)."""
+    b0 <= b < b1.  Scratch: wb (n1, n1, L) zeros, L = 3 NB for the NB <= b1 - b0
+    elements lifted together, qb (n1, 4), worst (NB,)."""
     n1 = y.shape[0]
     r = wts.shape[1]
-    L = acc.shape[0]
+    L = wb.shape[2]
     NB = L // 3
+    acc = np.empty(L)       # local: provably apart from the other arrays (vectorised sums)
     yf = y.reshape(y.size)
-    # Body vectors of the block's pairs (a, j) at wb[(a n1 + j) L + c NB + bb] for
+    # Body vectors of the block's pairs (a, j) at wb[a, j, c NB + bb] for
     # component c of element blk + bb (stale lanes past the block's end are
     # summed, not written; the diagonal stays zero).
     for blk in range(b0, b1, NB):
@@ -324,7 +325,6 @@ def so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, wb, qb, acc, worst):
                 qb[a, 0], qb[a, 1], qb[a, 2], qb[a, 3] = g.quat_of_matrix(
                     yf[o], yf[o + 1], yf[o + 2], yf[o + 3], yf[o + 4], yf[o + 5],
                     yf[o + 6], yf[o + 7], yf[o + 8])
-                worst[a] = 0.0
             for a in range(n1):
                 px, py, pz, pw = qb[a, 0], qb[a, 1], qb[a, 2], qb[a, 3]
                 for j in range(a + 1, n1):
@@ -339,23 +339,24 @@ def so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, wb, qb, acc, worst):
                     else:
                         w0, w1, w2 = _qlog_unit(x, yy, z, w)
                         v0, v1, v2 = -w0, -w1, -w2
-                    o = (a * n1 + j) * L + bb
-                    wb[o], wb[o + NB], wb[o + 2 * NB] = w0, w1, w2
-                    o = (j * n1 + a) * L + bb
-                    wb[o], wb[o + NB], wb[o + 2 * NB] = v0, v1, v2
-                    # the largest |log| over the pairs the screen measures
-                    # (squared: the square root and the division are monotone)
-                    if use[a, j] == 2:
-                        s = w0 * w0 + w1 * w1 + w2 * w2
-                        if s > worst[a]:
-                            worst[a] = s
-                    if use[j, a] == 2:
-                        s = v0 * v0 + v1 * v1 + v2 * v2
-                        if s > worst[j]:
-                            worst[j] = s
-            for a in range(n1):
-                rmax[a * B + b] = math.sqrt(worst[a]) / math.pi
+                    wb[a, j, bb], wb[a, j, NB + bb], wb[a, j, 2 * NB + bb] = w0, w1, w2
+                    wb[j, a, bb], wb[j, a, NB + bb], wb[j, a, 2 * NB + bb] = v0, v1, v2
         for a in range(n1):
+            wa = wb[a]
+            # the largest |log| over the pairs the screen measures (squared: the
+            # square root and the division are monotone, so taken once)
+            for bb in range(NB):
+                worst[bb] = 0.0
+            for p in range(n1):
+                if use[a, p] == 2:
+                    wp = wa[p]
+                    for bb in range(NB):
+                        s = wp[bb] * wp[bb] + wp[NB + bb] * wp[NB + bb] \
+                            + wp[2 * NB + bb] * wp[2 * NB + bb]
+                        if s > worst[bb]:
+                            worst[bb] = s
+            for bb in range(nb):
+                rmax[a * B + blk + bb] = math.sqrt(worst[bb]) / math.pi
             for k in range(r):
                 for lane in range(L):
                     acc[lane] = 0.0
@@ -363,15 +364,18 @@ def so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, wb, qb, acc, worst):
                     wk = wts[a, k, p]
                     if wk == 0.0:
                         continue
-                    o = (a * n1 + p) * L
+                    wp = wa[p]
                     for lane in range(L):
-                        acc[lane] += wk * wb[o + lane]
+                        acc[lane] += wk * wp[lane]
+                if not hat:
+                    for bb in range(nb):
+                        o = (blk + bb) * 3
+                        out[a, k, o], out[a, k, o + 1], out[a, k, o + 2] = \
+                            acc[bb], acc[NB + bb], acc[2 * NB + bb]
+                    continue
                 for bb in range(nb):
                     b = blk + bb
                     w0, w1, w2 = acc[bb], acc[NB + bb], acc[2 * NB + bb]
-                    if not hat:
-                        out[a, k, b * 3], out[a, k, b * 3 + 1], out[a, k, b * 3 + 2] = w0, w1, w2
-                        continue
                     ro = (a * B + b) * 9
                     for row in range(3):        # the rows p_i x w of p hat(w)
                         pa, pb, pc = yf[ro + 3 * row], yf[ro + 3 * row + 1], yf[ro + 3 * row + 2]
@@ -390,8 +394,8 @@ def so3_sym_lift_parallel(B, y, wts, use, hat, out, rmax, chunks):
         b1 = min(B, b0 + step)
         if b0 < b1:
             L = 3 * min(_NB, b1 - b0)
-            so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, np.zeros(n1 * n1 * L),
-                         np.empty((n1, 4)), np.empty(L), np.empty(n1))
+            so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, np.zeros((n1, n1, L)),
+                         np.empty((n1, 4)), np.empty(L // 3))
 
 
 # ------------------------------------------------------------------ driver
@@ -417,8 +421,8 @@ def run(code, sym, same, B, P, a, b, lo, wts, cut, out, rmax, hat, nthreads):
             so3_sym_lift_parallel(B, b, wts, use, hat, out, rmax, chunks)
         else:
             L = 3 * min(_NB, B)
-            so3_sym_lift(B, b, wts, use, hat, out, rmax, 0, B, np.zeros(n1 * n1 * L),
-                         np.empty((n1, 4)), np.empty(L), np.empty(n1))
+            so3_sym_lift(B, b, wts, use, hat, out, rmax, 0, B, np.zeros((n1, n1, L)),
+                         np.empty((n1, 4)), np.empty(L // 3))
     elif code == SO3:
         qr = np.empty((R * B, 4))
         qy = qr if same else np.empty((n1 * B, 4))
@@ -430,7 +434,7 @@ def run(code, sym, same, B, P, a, b, lo, wts, cut, out, rmax, hat, nthreads):
         if nthreads:
             so3q_lift_parallel(B, a, b, qr, qy, lo, wts, cut, hat, out, rmax, chunks)
         else:
-            so3q_lift(B, a, b, qr, qy, lo, wts, cut, hat, out, rmax, np.empty((r, 3)), 0, R * B)
+            so3q_lift(B, a, b, qr, qy, lo, wts, cut, hat, out, rmax, 0, R * B)
     elif P == 3 and code == SPHERE:
         if nthreads:
             s2_lift_parallel(B, a, b, lo, wts, cut, out, rmax, chunks)
