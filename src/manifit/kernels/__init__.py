@@ -227,7 +227,8 @@ def manifold_op(k, op, p, q):
 def manifold_transport(k, p, q, v):
     """Parallel transport of `v` from `p` to `q` by the kernel of kind `k` (NumPy
     semantics: `p`, `q`, `v` broadcast, float64 output of the broadcast shape)."""
-    geo = _impl()[0]
+    from . import _transport
+
     ndim = _POINT_NDIM[k]
     p = np.asarray(p, dtype=np.float64)
     q = np.asarray(q, dtype=np.float64)
@@ -237,7 +238,7 @@ def manifold_transport(k, p, q, v):
     a, b, c = (_f64(x if x.shape == shape else np.broadcast_to(x, shape)).reshape(-1, size)
                for x in (p, q, v))
     out = np.empty(c.shape)
-    geo.OPS[(k, "transport")](a, b, c, out)
+    _transport.TRANSPORT[k](a, b, c, out)
     return out.reshape(shape)
 
 
