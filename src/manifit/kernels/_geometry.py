@@ -251,23 +251,13 @@ def matrix_of_quat(x, y, z, w, out, o, st):
     out[o + 2 * st + 2] = -x2 - y2 + z2 + w2
 
 
-# Small helpers take no index arguments that are constants at the call sites:
-# numba compiles a function once per literal value of such an argument.
-@njit(**_INL)
-def ptq9(p, po, q, qo, st):
-    """The entries of p^T q, row by row, for the 3 x 3 blocks of flat p, q at
-    offsets po, qo (row stride st)."""
-    p0, p1, p2 = p[po], p[po + 1], p[po + 2]
-    p3, p4, p5 = p[po + st], p[po + st + 1], p[po + st + 2]
-    p6, p7, p8 = p[po + 2 * st], p[po + 2 * st + 1], p[po + 2 * st + 2]
-    q0, q1, q2 = q[qo], q[qo + 1], q[qo + 2]
-    q3, q4, q5 = q[qo + st], q[qo + st + 1], q[qo + st + 2]
-    q6, q7, q8 = q[qo + 2 * st], q[qo + 2 * st + 1], q[qo + 2 * st + 2]
-    return (p0 * q0 + p3 * q3 + p6 * q6, p0 * q1 + p3 * q4 + p6 * q7, p0 * q2 + p3 * q5 + p6 * q8,
-            p1 * q0 + p4 * q3 + p7 * q6, p1 * q1 + p4 * q4 + p7 * q7, p1 * q2 + p4 * q5 + p7 * q8,
-            p2 * q0 + p5 * q3 + p8 * q6, p2 * q1 + p5 * q4 + p8 * q7, p2 * q2 + p5 * q5 + p8 * q8)
-
-
+# The SO(3) maps are computed on 9-tuples (3 x 3 matrices, row-major) by
+# functions of scalars only, compiled once and inlined by LLVM into every
+# caller; the kernels only load the blocks and store the results (by functions
+# that are not inlined by numba either: an inlined call site costs ~0.1 s of
+# compilation, however small the function).  Helpers that are not inlined take
+# no arguments that are constants at the call sites: numba compiles such a
+# function once per literal value.
 @njit(**_OPT)
 def load9(a, o, st):
     """The 3 x 3 block of flat `a` at offset `o` (row stride `st`) as a 9-tuple."""
@@ -285,7 +275,7 @@ def store9(out, o, st, r):
 
 @njit(**_OPT)
 def mtm9(p, q):
-    """p^T q of 9-tuples (the order of operations of :func:`ptq9`)."""
+    """p^T q of 9-tuples."""
     return (p[0] * q[0] + p[3] * q[3] + p[6] * q[6], p[0] * q[1] + p[3] * q[4] + p[6] * q[7],
             p[0] * q[2] + p[3] * q[5] + p[6] * q[8], p[1] * q[0] + p[4] * q[3] + p[7] * q[6],
             p[1] * q[1] + p[4] * q[4] + p[7] * q[7], p[1] * q[2] + p[4] * q[5] + p[7] * q[8],
@@ -344,20 +334,14 @@ def so3_exp1(p, v, out, o, st):
     store9(out, o, st, so3_exp9(load9(p, o, st), load9(v, o, st)))
 
 
-@njit(**_INL)
-def so3_rel_quat(p, po, q, qo, st):
-    """Quaternion of p^T q (Shepperd's, canonical sign) for the 3 x 3 blocks of
-    flat p, q at offsets po, qo (row stride st)."""
-    a = ptq9(p, po, q, qo, st)
-    return quat_of_matrix(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8])
-
-
 @njit(**_OPT)
 def so3_body_log(p, po, q, qo):
     """Principal rotation vector of p^T q for the 3 x 3 blocks of flat p, q at
     offsets po, qo (rows contiguous): the body vector of ``log_p(q)``."""
-    x, y, z, w = so3_rel_quat(p, po, q, qo, 3)
-    return qlog(x, y, z, w)
+    return rel_rotvec9((p[po], p[po + 1], p[po + 2], p[po + 3], p[po + 4], p[po + 5],
+                        p[po + 6], p[po + 7], p[po + 8]),
+                       (q[qo], q[qo + 1], q[qo + 2], q[qo + 3], q[qo + 4], q[qo + 5],
+                        q[qo + 6], q[qo + 7], q[qo + 8]))
 
 
 @njit(**_INL)
