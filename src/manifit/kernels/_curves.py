@@ -18,25 +18,41 @@ reference), operation for operation where the order matters.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
-from numba import njit
 
 from . import _curves_rows, _curves_scalar
-from . import _geometry as g
+from ._curves_drive import _check, _locate
 
 __all__ = []
 
-_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 SPHERE, QUAT, SO3 = 0, 1, 2
 
 
-@njit(**_OPT)
-def quats_of_matrices(r, out):
-    """Unit quaternions (Shepperd) of the flattened 3 x 3 matrices r (N, 9)."""
-    for i in range(r.shape[0]):
-        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = g.quat_of_block(r[i], 0, 3)
+def quats_of_matrices(r):
+    """Unit quaternions (N, 4) of the flattened 3 x 3 matrices r (N, 9): Shepperd's
+    method of :func:`manifit.kernels._geometry.quat_of_matrix` in NumPy, the same
+    operations (so the same values), nothing to compile."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r.T
+    tr = r00 + r11 + r22
+    c = np.zeros(len(r), dtype=np.int64)
+    best = r00
+    hit = r11 > best
+    c[hit], best = 1, np.where(hit, r11, best)
+    hit = r22 > best
+    c[hit], best = 2, np.where(hit, r22, best)
+    c[tr > best] = 3
+    d01, d02, d12 = r01 + r10, r02 + r20, r12 + r21
+    e0, e1, e2 = r21 - r12, r02 - r20, r10 - r01
+    q = np.empty((len(r), 4))
+    for case, vals in enumerate(((1.0 - tr + 2.0 * r00, d01, d02, e0),
+                                 (d01, 1.0 - tr + 2.0 * r11, d12, e1),
+                                 (d02, d12, 1.0 - tr + 2.0 * r22, e2),
+                                 (e0, e1, e2, 1.0 + tr))):
+        hit = c == case
+        for col, v in enumerate(vals):
+            q[hit, col] = v[hit]
+    x, y, z, w = q.T
+    return q / np.sqrt(x * x + y * y + z * z + w * w)[:, None]
 
 
 # ---------------------------------------------------------------- preparation
@@ -46,7 +62,7 @@ class Prepared:
 
     def __init__(self, curve, family, args, Q):
         mod = _curves_rows if family in _GENERIC else _curves_scalar
-        self.serial = getattr(mod, family + "_serial")
+        self.rows = getattr(mod, family + "_rows")
         self.parallel = getattr(mod, family + "_parallel")
         self.args = args
         t = np.array(curve._t, dtype=np.float64)
@@ -62,10 +78,21 @@ class Prepared:
         `s` into `k`, `tau` first (mode 1: clipped to the domain, 2: extrapolated)
         and check the values; returns the (blocks, 3) error table of the drivers."""
         out = out.reshape(-1)
-        err = np.empty((-(-k.size // self.step), 3), dtype=np.int64)
-        fn = self.parallel if nthreads else self.serial
-        fn(self.args, self.loc + (mode,), _NO_TIMES if s is None else s, k, tau, out, err,
-           self.step, self.W)
+        if nthreads:
+            err = np.empty((-(-k.size // self.step), 3), dtype=np.int64)
+            self.parallel(self.args, self.loc + (mode,), _NO_TIMES if s is None else s, k,
+                          tau, out, err, self.step, self.W)
+            return err
+        # serial: one block, the rows function called directly (no driver to compile)
+        err = np.array([[-1, -1, 0]], dtype=np.int64)
+        m = k.size
+        if mode == 0:
+            self.rows(*self.args, k, tau, out, 0, m)
+            return err
+        loc = self.loc + (mode,)
+        _locate(loc, s, k, tau, max(m, 1), err, 0)
+        self.rows(*self.args, k, tau, out, 0, m)
+        _check(loc, out, self.W, 0, m, err, 0)
         return err
 
 
@@ -87,9 +114,7 @@ def prepare(curve, kind):
         shape = a.shape[:lead]
         if code != SO3:
             return np.ascontiguousarray(a.reshape(shape + (B, -1)))
-        flat = np.array(a.reshape(-1, 9), dtype=np.float64)
-        q = np.empty((flat.shape[0], 4))
-        quats_of_matrices(flat, q)
+        q = quats_of_matrices(a.reshape(-1, 9))
         return q.reshape(shape + (B, 4))
 
     def vecs(v, base, lead):

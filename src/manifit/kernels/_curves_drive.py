@@ -1,45 +1,49 @@
-"""The location of the evaluation times and the check of the values, inlined into
-the serial and parallel drivers of the curve rows (at the end of
-:mod:`manifit.kernels._curves_rows` and :mod:`manifit.kernels._curves_scalar`,
-in the module of their rows: numba's cache of a function follows its own file).
+"""The location of the evaluation times and the check of the values of the
+fused curve evaluation, compiled once for every curve family: the serial
+evaluation (:meth:`manifit.kernels._curves.Prepared.run`) calls them around the
+rows function of its family, the parallel drivers (at the end of
+:mod:`manifit.kernels._curves_rows` and :mod:`manifit.kernels._curves_scalar`)
+once per block.
 
-Every driver walks the evaluation times in blocks of `step` (block ``b`` covers
-``b step <= i < (b + 1) step``) and runs, per block: the location of the times
-(``mode`` 1 or 2: finite check, domain check and clip (mode 1), the segment by
-binary search, the local time; ``mode`` 0: `k` and `tau` are given), the rows
-function of its curve family, and (modes 1 and 2) the finiteness check of the
-values.  The parallel driver runs the same blocks in a ``prange``, so that its
-values equal the serial ones bit for bit; each block writes only its own rows
-and its own line of `err`: ``[first non-finite time, first time outside the
-domain (-1: none), rows with a non-finite value]``.
+The evaluation times are walked in blocks of `step` (block ``b`` covers ``b
+step <= i < (b + 1) step``; the serial evaluation is one block) and, per block:
+the location of the times (``mode`` 1 or 2: finite check, domain check and
+clip (mode 1), the segment by binary search, the local time; ``mode`` 0: `k`
+and `tau` are given), the rows function of the curve family, and (modes 1 and
+2) the finiteness check of the values.  The parallel driver runs the blocks in
+a ``prange``; every value is computed by the same rows function whatever the
+blocks, so that the parallel values equal the serial ones bit for bit.  Each
+block writes only its own rows and its own line of `err`: ``[first non-finite
+time, first time outside the domain (-1: none), rows with a non-finite value]``.
 
 ``loc = (t, h, lo, hi, mode)``: the knots, their spacings and the domain bounds
 with their tolerance (``t[0] - fuzz``, ``t[-1] + fuzz``); ``a`` the family's
 arrays (see :func:`manifit.kernels._curves.prepare`); ``W`` the values per time.
-A driver is ``family_serial(a, loc, s, k, tau, out, err, step, W)`` (and
-``family_parallel``).
+A parallel driver is ``family_parallel(a, loc, s, k, tau, out, err, step, W)``.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
+import math
+
 from numba import njit
 
 
 __all__ = []
 
 _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
-_INL: dict[str, Any] = dict(_OPT, inline="always")
 
 
-@njit(**_INL)
+@njit(**_OPT)
 def _locate(loc, s, k, tau, step, err, b):
     """Segments and local times of the block `b`; returns its range of times."""
     t, h, lo, hi, mode = loc
     i0 = b * step
-    i1 = min(k.size, i0 + step)
+    i1 = i0 + step
+    if i1 > k.size:
+        i1 = k.size
     err[b, 0] = -1
     err[b, 1] = -1
     err[b, 2] = 0
@@ -49,7 +53,7 @@ def _locate(loc, s, k, tau, step, err, b):
     t0, tn = t[0], t[n]
     for i in range(i0, i1):
         x = s[i]
-        if not np.isfinite(x):
+        if not math.isfinite(x):
             if err[b, 0] < 0:
                 err[b, 0] = i
             k[i] = 0
@@ -58,7 +62,10 @@ def _locate(loc, s, k, tau, step, err, b):
         if mode == 1:
             if (x < lo or x > hi) and err[b, 1] < 0:
                 err[b, 1] = i
-            x = min(max(x, t0), tn)
+            if x < t0:
+                x = t0
+            elif x > tn:
+                x = tn
         # searchsorted(t, x, side="right") - 1, clipped to [0, n - 1]: the
         # last knot <= x (branch-free halving)
         j, size = 0, n + 1
@@ -67,13 +74,14 @@ def _locate(loc, s, k, tau, step, err, b):
             if t[j + half] <= x:
                 j += half
             size -= half
-        j = min(j, n - 1)
+        if j > n - 1:
+            j = n - 1
         k[i] = j
         tau[i] = (x - t[j]) / h[j]
     return i0, i1
 
 
-@njit(**_INL)
+@njit(**_OPT)
 def _check(loc, out, W, i0, i1, err, b):
     """Count the times of the block with a non-finite value."""
     if loc[4] == 0:
@@ -81,7 +89,7 @@ def _check(loc, out, W, i0, i1, err, b):
     bad = 0
     for i in range(i0, i1):
         for c in range(i * W, (i + 1) * W):
-            if not np.isfinite(out[c]):
+            if not math.isfinite(out[c]):
                 bad += 1
                 break
     err[b, 2] = bad

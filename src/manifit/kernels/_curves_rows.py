@@ -202,30 +202,14 @@ def bl1_rows(kind, B, P, T, d, p, bp, bm, bpp, bmp, k, tau, out, i0, i1):
             _emit(kind, P, x, out, (i * B + j) * Q)
 
 
-# Serial and parallel drivers (see :mod:`manifit.kernels._curves_drive`): the
-# same blocks in a range or a prange, so that the values agree bit for bit.
-
-@njit(**_OPT)
-def blend_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        blend_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
+# Parallel drivers (see :mod:`manifit.kernels._curves_drive`); the serial
+# evaluation calls the rows functions directly.
 
 @njit(parallel=True, **_OPT)
 def blend_parallel(a, loc, s, k, tau, out, err, step, W):
     for b in prange(err.shape[0]):
         i0, i1 = _locate(loc, s, k, tau, step, err, b)
         blend_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
-@njit(**_OPT)
-def tangent_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        tangent_rows(*a, k, tau, out, i0, i1)
         _check(loc, out, W, i0, i1, err, b)
 
 
@@ -237,14 +221,6 @@ def tangent_parallel(a, loc, s, k, tau, out, err, step, W):
         _check(loc, out, W, i0, i1, err, b)
 
 
-@njit(**_OPT)
-def bezier_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        bezier_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
 @njit(parallel=True, **_OPT)
 def bezier_parallel(a, loc, s, k, tau, out, err, step, W):
     for b in prange(err.shape[0]):
@@ -253,27 +229,11 @@ def bezier_parallel(a, loc, s, k, tau, out, err, step, W):
         _check(loc, out, W, i0, i1, err, b)
 
 
-@njit(**_OPT)
-def bl2_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        bl2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
 @njit(parallel=True, **_OPT)
 def bl2_parallel(a, loc, s, k, tau, out, err, step, W):
     for b in prange(err.shape[0]):
         i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bl2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
-@njit(**_OPT)
-def bl1_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        bl1_rows(*a, k, tau, out, i0, i1)
         _check(loc, out, W, i0, i1, err, b)
 
 

@@ -26,35 +26,21 @@ _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 _CUT = 16 * np.finfo(np.float64).eps
 
 
-@njit(**_OPT)
-def bez3(c, o, st, b0, b1, b2, b3):
-    """Cubic Bezier of 4 three-vectors at flat offset `o` (stride `st` between them)."""
-    return ((c[o] * b0 + c[o + st] * b1 + c[o + 2 * st] * b2 + c[o + 3 * st] * b3),
-            (c[o + 1] * b0 + c[o + st + 1] * b1 + c[o + 2 * st + 1] * b2
-             + c[o + 3 * st + 1] * b3),
-            (c[o + 2] * b0 + c[o + st + 2] * b1 + c[o + 2 * st + 2] * b2
-             + c[o + 3 * st + 2] * b3))
-
+# Weights are tuples indexed in short loops (LLVM unrolls them), sums start from
+# -0.0 (exact: -0.0 + x == x), so that a Bezier sum is the left-to-right sum of
+# its terms without one copy of the formula per component and per side.
 
 @njit(**_OPT)
-def _quad3(c, o, st, c0, c1, c2):
-    """Quadratic Bezier of 3 three-vectors (as the generic bl2 loop sums them)."""
-    return (c[o] * c0 + c[o + st] * c1 + c[o + 2 * st] * c2,
-            c[o + 1] * c0 + c[o + st + 1] * c1 + c[o + 2 * st + 1] * c2,
-            c[o + 2] * c0 + c[o + st + 2] * c1 + c[o + 2 * st + 2] * c2)
-
-
-@njit(**_OPT)
-def _bern(t):
-    s = 1.0 - t
-    return s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t
-
-
-@njit(**_OPT)
-def _blend_weight(kk, n, t):
-    """smoothstep(tau), tau clipped to [0, 1] outside the domain."""
-    tc = min(max(t, 0.0), 1.0) if (kk == 0 and t < 0.0) or (kk == n - 1 and t > 1.0) else t
-    return tc * tc * (3.0 - 2.0 * tc)
+def q_mat(x, y, z, w):
+    """The rotation matrix (row by row) of the normalised quaternion
+    (:func:`manifit.kernels._geometry.matrix_of_quat`, same operations)."""
+    nq = math.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / nq, y / nq, z / nq, w / nq
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    return (x2 - y2 - z2 + w2, 2.0 * (xy - zw), 2.0 * (xz + yw),
+            2.0 * (xy + zw), -x2 + y2 - z2 + w2, 2.0 * (yz - xw),
+            2.0 * (xz - yw), 2.0 * (yz + xw), -x2 - y2 + z2 + w2)
 
 
 # ----------------------------------------------------------------------- S^2
@@ -97,30 +83,56 @@ def s2_geo(px, py, pz, qx, qy, qz, t):
 @njit(**_OPT)
 def blend_s2_rows(B, d, left, right, k, tau, out, i0, i1):
     n = left.size // (12 * B)
+    st = 3 * B
     for i in range(i0, i1):
         kk = k[i]
         t = tau[i]
-        b0, b1, b2, b3 = _bern(t)
-        w = _blend_weight(kk, n, t)
+        s = 1.0 - t
+        bb = (s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t)
+        # smoothstep(tau), tau clipped to [0, 1] outside the domain
+        tc = t
+        if kk == 0 and t < 0.0:
+            tc = 0.0
+        elif kk == n - 1 and t > 1.0:
+            tc = 1.0
+        w = tc * tc * (3.0 - 2.0 * tc)
         for j in range(B):
-            o = (4 * kk * B + j) * 3
-            po = (kk * B + j) * 3
-            ax, ay, az = bez3(left, o, 3 * B, b0, b1, b2, b3)
-            lx, ly, lz = s2_exp(d[po], d[po + 1], d[po + 2], ax, ay, az)
-            ax, ay, az = bez3(right, o, 3 * B, b0, b1, b2, b3)
-            po += 3 * B
-            rx, ry, rz = s2_exp(d[po], d[po + 1], d[po + 2], ax, ay, az)
+            lx = ly = lz = x = y = z = 0.0
+            for side in range(2):
+                c = left if side == 0 else right
+                o = (4 * kk * B + j) * 3
+                ax = ay = az = -0.0
+                for r in range(4):
+                    br = bb[r]
+                    ax += c[o] * br
+                    ay += c[o + 1] * br
+                    az += c[o + 2] * br
+                    o += st
+                po = ((kk + side) * B + j) * 3
+                x, y, z = s2_exp(d[po], d[po + 1], d[po + 2], ax, ay, az)
+                if side == 0:
+                    lx, ly, lz = x, y, z
             oo = (i * B + j) * 3
-            out[oo], out[oo + 1], out[oo + 2] = s2_geo(lx, ly, lz, rx, ry, rz, w)
+            out[oo], out[oo + 1], out[oo + 2] = s2_geo(lx, ly, lz, x, y, z, w)
 
 
 @njit(**_OPT)
 def tangent_s2_rows(B, ref, ctrl, k, tau, out, i0, i1):
+    st = 3 * B
     for i in range(i0, i1):
         kk = k[i]
-        b0, b1, b2, b3 = _bern(tau[i])
+        t = tau[i]
+        s = 1.0 - t
+        bb = (s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t)
         for j in range(B):
-            ax, ay, az = bez3(ctrl, (4 * kk * B + j) * 3, 3 * B, b0, b1, b2, b3)
+            o = (4 * kk * B + j) * 3
+            ax = ay = az = -0.0
+            for r in range(4):
+                br = bb[r]
+                ax += ctrl[o] * br
+                ay += ctrl[o + 1] * br
+                az += ctrl[o + 2] * br
+                o += st
             oo = (i * B + j) * 3
             out[oo], out[oo + 1], out[oo + 2] = s2_exp(ref[3 * j], ref[3 * j + 1],
                                                          ref[3 * j + 2], ax, ay, az)
@@ -154,18 +166,26 @@ def bl2_s2_rows(B, d, xl, xr, k, tau, out, i0, i1):
         kk = k[i]
         t = tau[i]
         s = 1.0 - t
-        c0, c1, c2 = s * s, 2.0 * s * t, t * t
+        cc = (s * s, 2.0 * s * t, t * t)
         w = t * t * (3.0 - 2.0 * t)
         for j in range(B):
-            o = (3 * kk * B + j) * 3
-            po = (kk * B + j) * 3
-            ax, ay, az = _quad3(xl, o, st, c0, c1, c2)
-            lx, ly, lz = s2_exp(d[po], d[po + 1], d[po + 2], ax, ay, az)
-            ax, ay, az = _quad3(xr, o, st, c0, c1, c2)
-            po += st
-            rx, ry, rz = s2_exp(d[po], d[po + 1], d[po + 2], ax, ay, az)
+            lx = ly = lz = x = y = z = 0.0
+            for side in range(2):
+                c = xl if side == 0 else xr
+                o = (3 * kk * B + j) * 3
+                ax = ay = az = -0.0
+                for r in range(3):
+                    cr = cc[r]
+                    ax += c[o] * cr
+                    ay += c[o + 1] * cr
+                    az += c[o + 2] * cr
+                    o += st
+                po = ((kk + side) * B + j) * 3
+                x, y, z = s2_exp(d[po], d[po + 1], d[po + 2], ax, ay, az)
+                if side == 0:
+                    lx, ly, lz = x, y, z
             oo = (i * B + j) * 3
-            out[oo], out[oo + 1], out[oo + 2] = s2_geo(lx, ly, lz, rx, ry, rz, w)
+            out[oo], out[oo + 1], out[oo + 2] = s2_geo(lx, ly, lz, x, y, z, w)
 
 
 @njit(**_OPT)
@@ -198,7 +218,9 @@ def circle_rows(B, ctrl, k, tau, out, i0, i1):
     Bezier angle a; ctrl (n, 4, B), out (m, B, 2)."""
     for i in range(i0, i1):
         kk = k[i]
-        b0, b1, b2, b3 = _bern(tau[i])
+        t = tau[i]
+        s = 1.0 - t
+        b0, b1, b2, b3 = s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t
         for j in range(B):
             o = 4 * kk * B + j
             a = ctrl[o] * b0 + ctrl[o + B] * b1 + ctrl[o + 2 * B] * b2 + ctrl[o + 3 * B] * b3
@@ -208,13 +230,6 @@ def circle_rows(B, ctrl, k, tau, out, i0, i1):
 
 
 # ------------------------------------------------------------------ SO(3)
-@njit(**_OPT)
-def q_exp(p, po, ax, ay, az):
-    """exp_p(omega) = p qexp(omega), p the quaternion at flat offset `po`."""
-    ex, ey, ez, ew = g.qexp(ax, ay, az)
-    return g.qmul(p[po], p[po + 1], p[po + 2], p[po + 3], ex, ey, ez, ew)
-
-
 @njit(**_OPT)
 def q_geo(px, py, pz, pw, qx, qy, qz, qw, t):
     """exp_p(t log_p(q)) on unit quaternions (SO(3)): ``p r`` with ``r`` the
@@ -233,39 +248,67 @@ def q_geo(px, py, pz, pw, qx, qy, qz, qw, t):
 
 
 @njit(**_OPT)
-def q_emit(x, y, z, w, out, oo):
-    """The rotation matrix of the (normalised) quaternion into `out` at `oo`."""
-    nq = math.sqrt(x * x + y * y + z * z + w * w)
-    g.matrix_of_quat(x / nq, y / nq, z / nq, w / nq, out, oo, 3)
-
-
-@njit(**_OPT)
 def blend_so3_rows(B, d, left, right, k, tau, out, i0, i1):
     n = left.size // (12 * B)
+    st = 3 * B
     for i in range(i0, i1):
         kk = k[i]
         t = tau[i]
-        b0, b1, b2, b3 = _bern(t)
-        w = _blend_weight(kk, n, t)
+        s = 1.0 - t
+        bb = (s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t)
+        # smoothstep(tau), tau clipped to [0, 1] outside the domain
+        tc = t
+        if kk == 0 and t < 0.0:
+            tc = 0.0
+        elif kk == n - 1 and t > 1.0:
+            tc = 1.0
+        w = tc * tc * (3.0 - 2.0 * tc)
         for j in range(B):
-            o = (4 * kk * B + j) * 3
-            ax, ay, az = bez3(left, o, 3 * B, b0, b1, b2, b3)
-            lx, ly, lz, lw = q_exp(d, (kk * B + j) * 4, ax, ay, az)
-            ax, ay, az = bez3(right, o, 3 * B, b0, b1, b2, b3)
-            rx, ry, rz, rw = q_exp(d, ((kk + 1) * B + j) * 4, ax, ay, az)
-            x, y, z, q = q_geo(lx, ly, lz, lw, rx, ry, rz, rw, w)
-            q_emit(x, y, z, q, out, (i * B + j) * 9)
+            lx = ly = lz = lw = x = y = z = q = 0.0
+            for side in range(2):
+                c = left if side == 0 else right
+                o = (4 * kk * B + j) * 3
+                ax = ay = az = -0.0
+                for r in range(4):
+                    br = bb[r]
+                    ax += c[o] * br
+                    ay += c[o + 1] * br
+                    az += c[o + 2] * br
+                    o += st
+                po = ((kk + side) * B + j) * 4
+                ex, ey, ez, ew = g.qexp(ax, ay, az)
+                x, y, z, q = g.qmul(d[po], d[po + 1], d[po + 2], d[po + 3], ex, ey, ez, ew)
+                if side == 0:
+                    lx, ly, lz, lw = x, y, z, q
+            m = q_mat(*q_geo(lx, ly, lz, lw, x, y, z, q, w))
+            oo = (i * B + j) * 9
+            for c9 in range(9):
+                out[oo + c9] = m[c9]
 
 
 @njit(**_OPT)
 def tangent_so3_rows(B, ref, ctrl, k, tau, out, i0, i1):
+    st = 3 * B
     for i in range(i0, i1):
         kk = k[i]
-        b0, b1, b2, b3 = _bern(tau[i])
+        t = tau[i]
+        s = 1.0 - t
+        bb = (s * s * s, 3.0 * s * s * t, 3.0 * s * t * t, t * t * t)
         for j in range(B):
-            ax, ay, az = bez3(ctrl, (4 * kk * B + j) * 3, 3 * B, b0, b1, b2, b3)
-            x, y, z, q = q_exp(ref, 4 * j, ax, ay, az)
-            q_emit(x, y, z, q, out, (i * B + j) * 9)
+            o = (4 * kk * B + j) * 3
+            ax = ay = az = -0.0
+            for r in range(4):
+                br = bb[r]
+                ax += ctrl[o] * br
+                ay += ctrl[o + 1] * br
+                az += ctrl[o + 2] * br
+                o += st
+            ex, ey, ez, ew = g.qexp(ax, ay, az)
+            m = q_mat(*g.qmul(ref[4 * j], ref[4 * j + 1], ref[4 * j + 2], ref[4 * j + 3],
+                              ex, ey, ez, ew))
+            oo = (i * B + j) * 9
+            for c9 in range(9):
+                out[oo + c9] = m[c9]
 
 
 @njit(**_OPT)
@@ -288,8 +331,10 @@ def bezier_so3_rows(B, ctrl, k, tau, out, i0, i1):
             x2, y2, z2, w2 = q_geo(x2, y2, z2, w2, x3, y3, z3, w3, t)
             x0, y0, z0, w0 = q_geo(x0, y0, z0, w0, x1, y1, z1, w1, t)
             x1, y1, z1, w1 = q_geo(x1, y1, z1, w1, x2, y2, z2, w2, t)
-            x0, y0, z0, w0 = q_geo(x0, y0, z0, w0, x1, y1, z1, w1, t)
-            q_emit(x0, y0, z0, w0, out, (i * B + j) * 9)
+            m = q_mat(*q_geo(x0, y0, z0, w0, x1, y1, z1, w1, t))
+            oo = (i * B + j) * 9
+            for c9 in range(9):
+                out[oo + c9] = m[c9]
 
 
 @njit(**_OPT)
@@ -299,16 +344,29 @@ def bl2_so3_rows(B, d, xl, xr, k, tau, out, i0, i1):
         kk = k[i]
         t = tau[i]
         s = 1.0 - t
-        c0, c1, c2 = s * s, 2.0 * s * t, t * t
+        cc = (s * s, 2.0 * s * t, t * t)
         w = t * t * (3.0 - 2.0 * t)
         for j in range(B):
-            o = (3 * kk * B + j) * 3
-            ax, ay, az = _quad3(xl, o, st, c0, c1, c2)
-            lx, ly, lz, lw = q_exp(d, (kk * B + j) * 4, ax, ay, az)
-            ax, ay, az = _quad3(xr, o, st, c0, c1, c2)
-            rx, ry, rz, rw = q_exp(d, ((kk + 1) * B + j) * 4, ax, ay, az)
-            x, y, z, q = q_geo(lx, ly, lz, lw, rx, ry, rz, rw, w)
-            q_emit(x, y, z, q, out, (i * B + j) * 9)
+            lx = ly = lz = lw = x = y = z = q = 0.0
+            for side in range(2):
+                c = xl if side == 0 else xr
+                o = (3 * kk * B + j) * 3
+                ax = ay = az = -0.0
+                for r in range(3):
+                    cr = cc[r]
+                    ax += c[o] * cr
+                    ay += c[o + 1] * cr
+                    az += c[o + 2] * cr
+                    o += st
+                po = ((kk + side) * B + j) * 4
+                ex, ey, ez, ew = g.qexp(ax, ay, az)
+                x, y, z, q = g.qmul(d[po], d[po + 1], d[po + 2], d[po + 3], ex, ey, ez, ew)
+                if side == 0:
+                    lx, ly, lz, lw = x, y, z, q
+            m = q_mat(*q_geo(lx, ly, lz, lw, x, y, z, q, w))
+            oo = (i * B + j) * 9
+            for c9 in range(9):
+                out[oo + c9] = m[c9]
 
 
 @njit(**_OPT)
@@ -319,47 +377,34 @@ def bl1_so3_rows(B, d, p, bp, bm, bpp, bmp, k, tau, out, i0, i1):
         w = t * t * (3.0 - 2.0 * t)
         for j in range(B):
             o, o1 = (kk * B + j) * 3, ((kk + 1) * B + j) * 3
-            po = (kk * B + j) * 4
-            ax = p[o] + t * (bp[o] - p[o])
-            ay = p[o + 1] + t * (bp[o + 1] - p[o + 1])
-            az = p[o + 2] + t * (bp[o + 2] - p[o + 2])
-            x0, y0, z0, w0 = q_exp(d, po, ax, ay, az)
+            po, po1 = (kk * B + j) * 4, ((kk + 1) * B + j) * 4
+            ex, ey, ez, ew = g.qexp(p[o] + t * (bp[o] - p[o]),
+                                    p[o + 1] + t * (bp[o + 1] - p[o + 1]),
+                                    p[o + 2] + t * (bp[o + 2] - p[o + 2]))
+            x0, y0, z0, w0 = g.qmul(d[po], d[po + 1], d[po + 2], d[po + 3], ex, ey, ez, ew)
             x1, y1, z1, w1 = q_geo(bpp[po], bpp[po + 1], bpp[po + 2], bpp[po + 3],
                                    bmp[po], bmp[po + 1], bmp[po + 2], bmp[po + 3], t)
-            ax = bm[o] + t * (p[o1] - bm[o])
-            ay = bm[o + 1] + t * (p[o1 + 1] - bm[o + 1])
-            az = bm[o + 2] + t * (p[o1 + 2] - bm[o + 2])
-            x2, y2, z2, w2 = q_exp(d, ((kk + 1) * B + j) * 4, ax, ay, az)
+            ex, ey, ez, ew = g.qexp(bm[o] + t * (p[o1] - bm[o]),
+                                    bm[o + 1] + t * (p[o1 + 1] - bm[o + 1]),
+                                    bm[o + 2] + t * (p[o1 + 2] - bm[o + 2]))
+            x2, y2, z2, w2 = g.qmul(d[po1], d[po1 + 1], d[po1 + 2], d[po1 + 3],
+                                    ex, ey, ez, ew)
             x0, y0, z0, w0 = q_geo(x0, y0, z0, w0, x1, y1, z1, w1, w)
             x1, y1, z1, w1 = q_geo(x1, y1, z1, w1, x2, y2, z2, w2, w)
-            x0, y0, z0, w0 = q_geo(x0, y0, z0, w0, x1, y1, z1, w1, w)
-            q_emit(x0, y0, z0, w0, out, (i * B + j) * 9)
+            m = q_mat(*q_geo(x0, y0, z0, w0, x1, y1, z1, w1, w))
+            oo = (i * B + j) * 9
+            for c9 in range(9):
+                out[oo + c9] = m[c9]
 
 
-# Serial and parallel drivers (see :mod:`manifit.kernels._curves_drive`): the
-# same blocks in a range or a prange, so that the values agree bit for bit.
-
-@njit(**_OPT)
-def blend_s2_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        blend_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
+# Parallel drivers (see :mod:`manifit.kernels._curves_drive`); the serial
+# evaluation calls the rows functions directly.
 
 @njit(parallel=True, **_OPT)
 def blend_s2_parallel(a, loc, s, k, tau, out, err, step, W):
     for b in prange(err.shape[0]):
         i0, i1 = _locate(loc, s, k, tau, step, err, b)
         blend_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
-@njit(**_OPT)
-def tangent_s2_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        tangent_s2_rows(*a, k, tau, out, i0, i1)
         _check(loc, out, W, i0, i1, err, b)
 
 
@@ -371,27 +416,11 @@ def tangent_s2_parallel(a, loc, s, k, tau, out, err, step, W):
         _check(loc, out, W, i0, i1, err, b)
 
 
-@njit(**_OPT)
-def bezier_s2_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        bezier_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
 @njit(parallel=True, **_OPT)
 def bezier_s2_parallel(a, loc, s, k, tau, out, err, step, W):
     for b in prange(err.shape[0]):
         i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bezier_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
-@njit(**_OPT)
-def bl2_s2_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        bl2_s2_rows(*a, k, tau, out, i0, i1)
         _check(loc, out, W, i0, i1, err, b)
 
 
@@ -403,27 +432,11 @@ def bl2_s2_parallel(a, loc, s, k, tau, out, err, step, W):
         _check(loc, out, W, i0, i1, err, b)
 
 
-@njit(**_OPT)
-def bl1_s2_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        bl1_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
 @njit(parallel=True, **_OPT)
 def bl1_s2_parallel(a, loc, s, k, tau, out, err, step, W):
     for b in prange(err.shape[0]):
         i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bl1_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
-@njit(**_OPT)
-def blend_so3_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        blend_so3_rows(*a, k, tau, out, i0, i1)
         _check(loc, out, W, i0, i1, err, b)
 
 
@@ -435,27 +448,11 @@ def blend_so3_parallel(a, loc, s, k, tau, out, err, step, W):
         _check(loc, out, W, i0, i1, err, b)
 
 
-@njit(**_OPT)
-def tangent_so3_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        tangent_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
 @njit(parallel=True, **_OPT)
 def tangent_so3_parallel(a, loc, s, k, tau, out, err, step, W):
     for b in prange(err.shape[0]):
         i0, i1 = _locate(loc, s, k, tau, step, err, b)
         tangent_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
-@njit(**_OPT)
-def bezier_so3_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        bezier_so3_rows(*a, k, tau, out, i0, i1)
         _check(loc, out, W, i0, i1, err, b)
 
 
@@ -467,14 +464,6 @@ def bezier_so3_parallel(a, loc, s, k, tau, out, err, step, W):
         _check(loc, out, W, i0, i1, err, b)
 
 
-@njit(**_OPT)
-def bl2_so3_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        bl2_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
 @njit(parallel=True, **_OPT)
 def bl2_so3_parallel(a, loc, s, k, tau, out, err, step, W):
     for b in prange(err.shape[0]):
@@ -483,27 +472,11 @@ def bl2_so3_parallel(a, loc, s, k, tau, out, err, step, W):
         _check(loc, out, W, i0, i1, err, b)
 
 
-@njit(**_OPT)
-def bl1_so3_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        bl1_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
 @njit(parallel=True, **_OPT)
 def bl1_so3_parallel(a, loc, s, k, tau, out, err, step, W):
     for b in prange(err.shape[0]):
         i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bl1_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
-@njit(**_OPT)
-def circle_serial(a, loc, s, k, tau, out, err, step, W):
-    for b in range(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        circle_rows(*a, k, tau, out, i0, i1)
         _check(loc, out, W, i0, i1, err, b)
 
 
