@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _curves_rows, _curves_scalar
-from ._curves_drive import _check, _locate
+from ._curves_drive import _block
 
 __all__ = []
 
@@ -90,9 +90,10 @@ class Prepared:
             self.rows(*self.args, k, tau, out, 0, m)
             return err
         loc = self.loc + (mode,)
-        _locate(loc, s, k, tau, max(m, 1), err, 0)
+        step = max(m, 1)
+        _block(loc, s, k, tau, out, self.W, step, err, 0, False)
         self.rows(*self.args, k, tau, out, 0, m)
-        _check(loc, out, self.W, 0, m, err, 0)
+        _block(loc, s, k, tau, out, self.W, step, err, 0, True)
         return err
 
 

@@ -37,31 +37,45 @@ _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 
 
 @njit(**_OPT)
-def _locate(loc, s, k, tau, step, err, b):
-    """Segments and local times of the block `b`; returns its range of times."""
+def _block(loc, s, k, tau, out, W, step, err, b, after):
+    """The block `b`: its range of times and, before its rows (`after` False),
+    the location of its times, after them (`after` True) the check of its values.
+    One function for both (a run-time switch, not a literal): one compilation."""
     t, h, lo, hi, mode = loc
     i0 = b * step
     i1 = i0 + step
     if i1 > k.size:
         i1 = k.size
-    err[b, 0] = -1
-    err[b, 1] = -1
-    err[b, 2] = 0
+    if not after:
+        err[b, 0] = -1
+        err[b, 1] = -1
+        err[b, 2] = 0
     if mode == 0:
         return i0, i1
+    if after:
+        bad = 0
+        for i in range(i0, i1):
+            for c in range(i * W, (i + 1) * W):
+                if not math.isfinite(out[c]):
+                    bad += 1
+                    break
+        err[b, 2] = bad
+        return i0, i1
+    first = -1
+    outside = -1
     n = t.size - 1
     t0, tn = t[0], t[n]
     for i in range(i0, i1):
         x = s[i]
         if not math.isfinite(x):
-            if err[b, 0] < 0:
-                err[b, 0] = i
+            if first < 0:
+                first = i
             k[i] = 0
             tau[i] = 0.0
             continue
         if mode == 1:
-            if (x < lo or x > hi) and err[b, 1] < 0:
-                err[b, 1] = i
+            if (x < lo or x > hi) and outside < 0:
+                outside = i
             if x < t0:
                 x = t0
             elif x > tn:
@@ -78,18 +92,6 @@ def _locate(loc, s, k, tau, step, err, b):
             j = n - 1
         k[i] = j
         tau[i] = (x - t[j]) / h[j]
+    err[b, 0] = first
+    err[b, 1] = outside
     return i0, i1
-
-
-@njit(**_OPT)
-def _check(loc, out, W, i0, i1, err, b):
-    """Count the times of the block with a non-finite value."""
-    if loc[4] == 0:
-        return
-    bad = 0
-    for i in range(i0, i1):
-        for c in range(i * W, (i + 1) * W):
-            if not math.isfinite(out[c]):
-                bad += 1
-                break
-    err[b, 2] = bad

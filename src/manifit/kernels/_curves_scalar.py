@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import _geometry as g
-from ._curves_drive import _check, _locate
+from ._curves_drive import _block
 
 __all__ = []
 
@@ -402,87 +402,98 @@ def bl1_so3_rows(B, d, p, bp, bm, bpp, bmp, k, tau, out, i0, i1):
 
 @njit(parallel=True, **_OPT)
 def blend_s2_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         blend_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def tangent_s2_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         tangent_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def bezier_s2_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         bezier_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def bl2_s2_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         bl2_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def bl1_s2_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         bl1_s2_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def blend_so3_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         blend_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def tangent_so3_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         tangent_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def bezier_so3_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         bezier_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def bl2_so3_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         bl2_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def bl1_so3_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         bl1_so3_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
 
 
 @njit(parallel=True, **_OPT)
 def circle_parallel(a, loc, s, k, tau, out, err, step, W):
+    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
         circle_rows(*a, k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
+        _block(loc, s, k, tau, out, W, step, err, b, not before)
