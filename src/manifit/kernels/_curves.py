@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _curves_rows, _curves_scalar
-from ._curves_drive import _block
+from ._curves_drive import _locate
 
 __all__ = []
 
@@ -89,11 +89,11 @@ class Prepared:
         if mode == 0:
             self.rows(*self.args, k, tau, out, 0, m)
             return err
-        loc = self.loc + (mode,)
-        step = max(m, 1)
-        _block(loc, s, k, tau, out, self.W, step, err, 0, False)
+        _locate(self.loc + (mode,), s, k, tau, max(m, 1), err, 0)
         self.rows(*self.args, k, tau, out, 0, m)
-        _block(loc, s, k, tau, out, self.W, step, err, 0, True)
+        # the finiteness check in NumPy (one compiled function less to build)
+        if m and not np.isfinite(out).all():
+            err[0, 2] = m - int(np.isfinite(out.reshape(m, -1)).all(axis=1).sum())
         return err
 
 

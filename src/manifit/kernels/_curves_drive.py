@@ -37,29 +37,17 @@ _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 
 
 @njit(**_OPT)
-def _block(loc, s, k, tau, out, W, step, err, b, after):
-    """The block `b`: its range of times and, before its rows (`after` False),
-    the location of its times, after them (`after` True) the check of its values.
-    One function for both (a run-time switch, not a literal): one compilation."""
+def _locate(loc, s, k, tau, step, err, b):
+    """Segments and local times of the block `b`; returns its range of times."""
     t, h, lo, hi, mode = loc
     i0 = b * step
     i1 = i0 + step
     if i1 > k.size:
         i1 = k.size
-    if not after:
-        err[b, 0] = -1
-        err[b, 1] = -1
-        err[b, 2] = 0
+    err[b, 0] = -1
+    err[b, 1] = -1
+    err[b, 2] = 0
     if mode == 0:
-        return i0, i1
-    if after:
-        bad = 0
-        for i in range(i0, i1):
-            for c in range(i * W, (i + 1) * W):
-                if not math.isfinite(out[c]):
-                    bad += 1
-                    break
-        err[b, 2] = bad
         return i0, i1
     first = -1
     outside = -1
@@ -95,3 +83,23 @@ def _block(loc, s, k, tau, out, W, step, err, b, after):
     err[b, 0] = first
     err[b, 1] = outside
     return i0, i1
+
+
+@njit(**_OPT)
+def _check(loc, out, W, i0, i1, err, b):
+    """Count the times of the block with a non-finite value (the parallel
+    drivers; the serial evaluation checks in NumPy)."""
+    if loc[4] == 0:
+        return
+    bad = 0
+    acc = 0.0
+    left = W
+    for c in range(i0 * W, i1 * W):
+        acc += out[c] * 0.0           # +-0, or NaN from a non-finite value on
+        left -= 1
+        if left == 0:
+            if acc != 0.0:
+                bad += 1
+            acc = 0.0
+            left = W
+    err[b, 2] = bad

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import _geometry as g
-from ._curves_drive import _block
+from ._curves_drive import _check, _locate
 
 __all__ = []
 
@@ -196,44 +196,39 @@ def bl1_rows(kind, B, P, T, d, p, bp, bm, bpp, bmp, k, tau, out, i0, i1):
 
 @njit(parallel=True, **_OPT)
 def blend_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         blend_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def tangent_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         tangent_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def bezier_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bezier_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def bl2_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bl2_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def bl1_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bl1_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import _geometry as g
-from ._curves_drive import _block
+from ._curves_drive import _check, _locate
 
 __all__ = []
 
@@ -402,98 +402,87 @@ def bl1_so3_rows(B, d, p, bp, bm, bpp, bmp, k, tau, out, i0, i1):
 
 @njit(parallel=True, **_OPT)
 def blend_s2_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         blend_s2_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def tangent_s2_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         tangent_s2_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def bezier_s2_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bezier_s2_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def bl2_s2_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bl2_s2_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def bl1_s2_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bl1_s2_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def blend_so3_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         blend_so3_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def tangent_so3_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         tangent_so3_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def bezier_so3_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bezier_so3_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def bl2_so3_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bl2_so3_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def bl1_so3_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         bl1_so3_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
 
 
 @njit(parallel=True, **_OPT)
 def circle_parallel(a, loc, s, k, tau, out, err, step, W):
-    before = step < 0      # run-time False (a literal would compile _block twice)
     for b in prange(err.shape[0]):
-        i0, i1 = _block(loc, s, k, tau, out, W, step, err, b, before)
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
         circle_rows(*a, k, tau, out, i0, i1)
-        _block(loc, s, k, tau, out, W, step, err, b, not before)
+        _check(loc, out, W, i0, i1, err, b)
