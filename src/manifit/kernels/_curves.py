@@ -1,13 +1,13 @@
 """Fused per-time evaluation of the curve classes on the sphere, the quaternions
-and SO(3): one loop over the evaluation times, every exp and log of the segment
-formula inline, no intermediate arrays; with the location of the times (finite
-and domain checks, segment, local time) and the finiteness check of the values
-in the same compiled pass (:mod:`manifit.kernels._curves_drive`).
+and SO(3): one loop over the evaluation times, no intermediate arrays; with the
+location of the times (finite and domain checks, segment, local time) compiled
+once for every method, and the finiteness check of the values
+(:mod:`manifit.kernels._curves_drive`; in NumPy for the serial evaluation).
 
-The generic loops (:mod:`manifit.kernels._curves_rows`) serve every sphere S^n,
-the quaternions and SO(3) through an integer `kind`: 0 the sphere S^n, 1 the
-unit quaternions (the sphere log after the nearest-representative flip), 2
-SO(3); S^2 and SO(3) have loops on scalars (:mod:`manifit.kernels._curves_scalar`).
+The generic loops (:mod:`manifit.kernels._curves_rows`) serve every sphere S^n
+and the quaternions through an integer `kind`: 0 the sphere S^n, 1 the unit
+quaternions (the sphere log after the nearest-representative flip); S^2 and
+SO(3) have loops on scalars (:mod:`manifit.kernels._curves_scalar`).
 For SO(3) the points are carried as unit quaternions and the tangent vectors as
 body rotation vectors ``vee(p^T v)`` (prepared once per curve), so that
 ``exp_p(v) = p exp(omega)`` is a quaternion product and ``log_p(q)`` the

@@ -1,9 +1,9 @@
 """The location of the evaluation times and the check of the values of the
 fused curve evaluation, compiled once for every curve family: the serial
-evaluation (:meth:`manifit.kernels._curves.Prepared.run`) calls them around the
-rows function of its family, the parallel drivers (at the end of
-:mod:`manifit.kernels._curves_rows` and :mod:`manifit.kernels._curves_scalar`)
-once per block.
+evaluation (:meth:`manifit.kernels._curves.Prepared.run`) calls the location
+before the rows function of its family (and checks the values in NumPy), the
+parallel drivers (at the end of :mod:`manifit.kernels._curves_rows` and
+:mod:`manifit.kernels._curves_scalar`) call both once per block.
 
 The evaluation times are walked in blocks of `step` (block ``b`` covers ``b
 step <= i < (b + 1) step``; the serial evaluation is one block) and, per block:

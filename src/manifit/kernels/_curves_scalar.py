@@ -1,7 +1,7 @@
 """The curve families of :mod:`manifit.kernels._curves` on scalars for S^2
-(3-vectors) and SO(3) (unit quaternions, body rotation vectors): the same
-formulas as the generic rows, operation for operation, without the per-point
-buffers and offsets of the generic loops; and the circle's lifted spline.
+(3-vectors) and SO(3) (unit quaternions, body rotation vectors), without the
+per-point buffers and offsets of the generic loops (the S^2 loops compute what
+the generic ones do, operation for operation); and the circle's lifted spline.
 
 Every rows function evaluates the times ``i0 <= i < i1`` of the segment indices
 `k` and local times `tau` into the flat output (``(m, B, 3)`` points for S^2,
