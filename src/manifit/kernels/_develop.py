@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._geometry import _OPT, qexp, so3_body_log, sphere_log1
+from ._geometry import _OPT, qexp, s2_log, so3_body_log, sphere_log1
 
 __all__ = []
 
@@ -41,22 +41,6 @@ _TWO_PI = 2.0 * math.pi
 
 # -------------------------------------------------------------------- SO(3)
 _rel_rotvec = so3_body_log      # principal rotation vector of a^T b
-
-
-@njit(**_OPT)
-def _rotate_frame(U, o, x0, x1, x2):
-    """U <- R(x) U for the 3 x 3 block of flat U at offset o (R = exp(hat x))."""
-    x, y, z, w = qexp(x0, x1, x2)
-    x2_, y2, z2, w2 = x * x, y * y, z * z, w * w
-    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
-    r00, r01, r02 = x2_ - y2 - z2 + w2, 2.0 * (xy - zw), 2.0 * (xz + yw)
-    r10, r11, r12 = 2.0 * (xy + zw), -x2_ + y2 - z2 + w2, 2.0 * (yz - xw)
-    r20, r21, r22 = 2.0 * (xz - yw), 2.0 * (yz + xw), -x2_ - y2 + z2 + w2
-    for j in range(3):
-        a, b, c = U[o + j], U[o + 3 + j], U[o + 6 + j]
-        U[o + j] = r00 * a + r01 * b + r02 * c
-        U[o + 3 + j] = r10 * a + r11 * b + r12 * c
-        U[o + 6 + j] = r20 * a + r21 * b + r22 * c
 
 
 @njit(**_OPT)
@@ -108,15 +92,24 @@ def so3_develop(q, y, h, P, D, U, cont, ratio, dratio):
             v0, v1, v2 = x0 / hi, x1 / hi, x2 / hi
             # the edge's frame coordinates (the same before and after transport)
             on = oi + 9 * B
-            for j in range(9):
-                Uf[on + j] = Uf[oi + j]
             c0 = Uf[oi] * x0 + Uf[oi + 3] * x1 + Uf[oi + 6] * x2
             c1 = Uf[oi + 1] * x0 + Uf[oi + 4] * x1 + Uf[oi + 7] * x2
             c2 = Uf[oi + 2] * x0 + Uf[oi + 5] * x1 + Uf[oi + 8] * x2
             p0 += _SQ2 * c0
             p1 += _SQ2 * c1
             p2 += _SQ2 * c2
-            _rotate_frame(Uf, on, -0.5 * x0, -0.5 * x1, -0.5 * x2)
+            # U_{i+1} = R(-x/2) U_i (R = exp(hat x), the matrix of its quaternion)
+            x, y_, z, w = qexp(-0.5 * x0, -0.5 * x1, -0.5 * x2)
+            xx, yy, zz, ww = x * x, y_ * y_, z * z, w * w
+            xy, zw, xz, yw, yz, xw = x * y_, z * w, x * z, y_ * w, y_ * z, x * w
+            r00, r01, r02 = xx - yy - zz + ww, 2.0 * (xy - zw), 2.0 * (xz + yw)
+            r10, r11, r12 = 2.0 * (xy + zw), -xx + yy - zz + ww, 2.0 * (yz - xw)
+            r20, r21, r22 = 2.0 * (xz - yw), 2.0 * (yz + xw), -xx - yy + zz + ww
+            for j in range(3):
+                f0, f1, f2 = Uf[oi + j], Uf[oi + 3 + j], Uf[oi + 6 + j]
+                Uf[on + j] = r00 * f0 + r01 * f1 + r02 * f2
+                Uf[on + 3 + j] = r10 * f0 + r11 * f1 + r12 * f2
+                Uf[on + 6 + j] = r20 * f0 + r21 * f1 + r22 * f2
 
 
 @njit(**_OPT)
@@ -150,9 +143,91 @@ def so3_controls(q, U, P, X, rows, valid, T):
 
 
 # ------------------------------------------------------------------ spheres
-@njit(**_OPT)
 def sphere_develop(q, y, h, F0, P, D, F, cont, ratio, dratio):
     """The chain, frames and developed data of Sphere(n) curves.
+
+    q, y (n1, B, m1); h (n,); F0 (B, d, m1) the frames at q_0.  Writes P, D
+    (n1, B, d), F (n1, B, d, m1) the transported frames, cont, ratio (n, B),
+    dratio (n1, B).  S^2 has its own kernel on scalars (the same operations
+    in the same order), so that it compiles neither the loops over n nor the
+    logarithm of every n.
+    """
+    fn = _s2_develop if q.shape[2] == 3 else _sphere_develop
+    fn(q, y, h, F0, P, D, F, cont, ratio, dratio)
+
+
+@njit(**_OPT)
+def _s2_develop(q, y, h, F0, P, D, F, cont, ratio, dratio):
+    """:func:`sphere_develop` on S^2: the two frame vectors (a, c) and the
+    previous chosen edge over its spacing (v) are kept in scalars."""
+    n1, B = q.shape[0], q.shape[1]
+    n = n1 - 1
+    for b in range(B):
+        a0, a1, a2 = F0[b, 0, 0], F0[b, 0, 1], F0[b, 0, 2]
+        c0, c1, c2 = F0[b, 1, 0], F0[b, 1, 1], F0[b, 1, 2]
+        p0 = p1 = 0.0
+        v0 = v1 = v2 = 0.0
+        for i in range(n1):
+            F[i, b, 0, 0], F[i, b, 0, 1], F[i, b, 0, 2] = a0, a1, a2
+            F[i, b, 1, 0], F[i, b, 1, 1], F[i, b, 1, 2] = c0, c1, c2
+            P[i, b, 0], P[i, b, 1] = p0, p1
+            x0, x1, x2 = q[i, b, 0], q[i, b, 1], q[i, b, 2]
+            g0, g1, g2 = s2_log(x0, x1, x2, y[i, b, 0], y[i, b, 1], y[i, b, 2])
+            dratio[i, b] = math.sqrt(0.0 + g0 * g0 + g1 * g1 + g2 * g2) / math.pi
+            D[i, b, 0] = p0 + (0.0 + a0 * g0 + a1 * g1 + a2 * g2)
+            D[i, b, 1] = p1 + (0.0 + c0 * g0 + c1 * g1 + c2 * g2)
+            if i == n:
+                break
+            e0, e1, e2 = s2_log(x0, x1, x2, q[i + 1, b, 0], q[i + 1, b, 1], q[i + 1, b, 2])
+            th = math.sqrt(0.0 + e0 * e0 + e1 * e1 + e2 * e2)
+            ratio[i, b] = th / math.pi
+            hi = h[i]
+            c = False
+            if i >= 1 and th > 0.0:
+                s = 1.0 - _TWO_PI / th
+                ap = 0.0 + (e0 / hi - v0) ** 2 + (e1 / hi - v1) ** 2 + (e2 / hi - v2) ** 2
+                aa = (0.0 + (s * e0 / hi - v0) ** 2 + (s * e1 / hi - v1) ** 2
+                      + (s * e2 / hi - v2) ** 2)
+                c = math.sqrt(aa) < math.sqrt(ap)
+            scale = 1.0 - _TWO_PI / th if c else 1.0
+            cont[i, b] = c
+            ea = 0.0 + a0 * e0 + a1 * e1 + a2 * e2
+            ec = 0.0 + c0 * e0 + c1 * e1 + c2 * e2
+            p0 = p0 + scale * ea
+            p1 = p1 + scale * ec
+            # rotation of the plane (q_i, u), u = e / th, by the angle th
+            ct, st = math.cos(th), math.sin(th)
+            u0 = u1 = u2 = 0.0
+            if th > 0.0:
+                ea /= th
+                ec /= th
+                u0, u1, u2 = e0 / th, e1 / th, e2 / th
+            else:
+                ea = ec = 0.0
+            pa = 0.0 + a0 * x0 + a1 * x1 + a2 * x2
+            pc = 0.0 + c0 * x0 + c1 * x1 + c2 * x2
+            cm = ct - 1.0
+            r0, r1, r2 = cm * u0 - st * x0, cm * u1 - st * x1, cm * u2 - st * x2
+            s0, s1, s2 = cm * x0 + st * u0, cm * x1 + st * u1, cm * x2 + st * u2
+            a0, a1, a2 = a0 + ea * r0 + pa * s0, a1 + ea * r1 + pa * s1, a2 + ea * r2 + pa * s2
+            c0, c1, c2 = c0 + ec * r0 + pc * s0, c1 + ec * r1 + pc * s1, c2 + ec * r2 + pc * s2
+            # the transported chosen edge over h: -ebar / h = scale PT(e) / h
+            tst = th * st
+            v0 = scale * (ct * e0 - tst * x0) / hi
+            v1 = scale * (ct * e1 - tst * x1) / hi
+            v2 = scale * (ct * e2 - tst * x2) / hi
+
+
+@njit(**_OPT)
+def _log_into(p, po, q, qo, out, n):
+    """log_p(q) of Sphere(n - 1) into out[0:n] (flat p, q at offsets po, qo)."""
+    sphere_log1(p, po, q, qo, out, 0, n, False)
+
+
+# ------------------------------------------------------------------ spheres
+@njit(**_OPT)
+def _sphere_develop(q, y, h, F0, P, D, F, cont, ratio, dratio):
+    """:func:`sphere_develop` for any n (the logarithms by :func:`_log_into`).
 
     q, y (n1, B, m1); h (n,); F0 (B, d, m1) the frames at q_0.  Writes P, D
     (n1, B, d), F (n1, B, d, m1) the transported frames, cont, ratio (n, B),
@@ -173,7 +248,7 @@ def sphere_develop(q, y, h, F0, P, D, F, cont, ratio, dratio):
             P[0, b, j] = 0.0
         for i in range(n1):
             oi = (i * B + b) * m1
-            sphere_log1(qf, oi, yf, oi, g, 0, m1, False)
+            _log_into(qf, oi, yf, oi, g, m1)
             nd = 0.0
             for k in range(m1):
                 nd += g[k] * g[k]
@@ -185,7 +260,7 @@ def sphere_develop(q, y, h, F0, P, D, F, cont, ratio, dratio):
                 D[i, b, j] = P[i, b, j] + acc
             if i == n:
                 break
-            sphere_log1(qf, oi, qf, oi + B * m1, e, 0, m1, False)
+            _log_into(qf, oi, qf, oi + B * m1, e, m1)
             th = 0.0
             for k in range(m1):
                 th += e[k] * e[k]
