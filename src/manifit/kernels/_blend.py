@@ -155,9 +155,9 @@ def _blend_eval_controls(h, X, d, k, tau, out, lo, hi):
             out[i, c] = L + wt * (R - L)
 
 
-@njit(**_OPT)
 def blend_eval(d, left, right, k, tau, n, out):
-    """:func:`_blend_eval` at every time."""
+    """:func:`_blend_eval` at every time (a Python call: a compiled wrapper would
+    compile the kernel's code a second time)."""
     _blend_eval(d, left, right, k, tau, n, out, 0, k.shape[0])
 
 
@@ -173,9 +173,8 @@ def blend_eval_parallel(d, left, right, k, tau, n, out, chunks):
             _blend_eval(d, left, right, k, tau, n, out, lo, hi)
 
 
-@njit(**_OPT)
 def blend_eval_controls(h, X, d, k, tau, out):
-    """:func:`_blend_eval_controls` at every time."""
+    """:func:`_blend_eval_controls` at every time (a Python call)."""
     _blend_eval_controls(h, X, d, k, tau, out, 0, k.shape[0])
 
 
@@ -193,54 +192,49 @@ def blend_eval_controls_parallel(h, X, d, k, tau, out, chunks):
 
 
 @njit(**_OPT)
-def _segment(t, x, hint):
-    """``clip(searchsorted(t, x, "right") - 1, 0, n - 1)`` for one finite `x`,
-    trying the segment `hint` (the previous time's) first."""
-    n = t.shape[0] - 1
-    if x < t[1]:
-        return 0
-    if x >= t[n - 1]:
-        return n - 1
-    if t[hint] <= x:               # the previous time's segment or the next one
-        if x < t[hint + 1]:
-            return hint
-        if hint + 2 <= n and x < t[hint + 2]:
-            return hint + 1
-    lo, hi = 1, n - 1              # t[lo] <= x < t[hi]
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if t[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    return lo
-
-
-@njit(**_OPT)
-def _blend_call(t, h, X, d, left, right, s, clip, out, lo, hi):
+def _blend_call(t, h, X, d, left, right, s, clip, out, lo, hi, cc):
     """Times ``s[lo:hi]`` located as ``ManifoldCurve._locate`` does (clipped to the
-    domain when `clip`) and evaluated as :func:`_blend_eval_controls` (X given,
-    with rows) or :func:`_blend_eval` do: the same operations, with a segment's
-    left and right controls computed once for consecutive times in it."""
+    domain when `clip`; a binary search after trying the previous time's segment)
+    and evaluated as :func:`_blend_eval_controls` (X given) or :func:`_blend_eval`
+    (X with no rows: `left` and `right` given) do: the same operations, with a
+    segment's left and right controls computed once for consecutive times in it
+    (into the workspace cc (8, F): left, then right)."""
     n = h.shape[0]
     F = d.shape[1]
     rows = X.shape[0] == 0
-    cl = np.empty((4, F))          # the current segment's left and right controls
-    cr = np.empty((4, F))
     kc = -1
     for i in range(lo, hi):
         x = s[i]
         if clip:
             x = min(max(x, t[0]), t[n])
-        kk = _segment(t, x, max(kc, 0))
+        # kk = clip(searchsorted(t, x, "right") - 1, 0, n - 1), trying the
+        # previous time's segment and the next one first
+        hint = max(kc, 0)
+        if x < t[1]:
+            kk = 0
+        elif x >= t[n - 1]:
+            kk = n - 1
+        elif t[hint] <= x and x < t[hint + 1]:
+            kk = hint
+        elif t[hint] <= x and hint + 2 <= n and x < t[hint + 2]:
+            kk = hint + 1
+        else:
+            a, b = 1, n - 1                 # t[a] <= x < t[b]
+            while b - a > 1:
+                mid = (a + b) // 2
+                if t[mid] <= x:
+                    a = mid
+                else:
+                    b = mid
+            kk = a
         tt = (x - t[kk]) / h[kk]
         if kk != kc:
             kc = kk
             if rows:
                 for j in range(4):
                     for c in range(F):
-                        cl[j, c] = left[kk, j, c]
-                        cr[j, c] = right[kk, j, c]
+                        cc[j, c] = left[kk, j, c]
+                        cc[4 + j, c] = right[kk, j, c]
             else:
                 a0 = b0 = a3 = b3 = 0.0
                 if kk > 0:
@@ -252,17 +246,17 @@ def _blend_call(t, h, X, d, left, right, s, clip, out, lo, hi):
                     sm = hl + hr
                     a3, b3 = hr / sm, hl / sm
                 for side in range(2):
-                    cc = cl if side == 0 else cr
+                    o = 4 * side
                     for c in range(F):
                         dd = d[kk + side, c]
                         x0 = X[2 * kk, c] - dd
                         x1 = X[2 * kk + 1, c] - dd
                         x2 = X[2 * kk + 2, c] - dd
                         x3 = X[2 * kk + 3, c] - dd
-                        cc[0, c] = x0 if kk == 0 else a0 * x0 + b0 * x1
-                        cc[1, c] = x1
-                        cc[2, c] = x2
-                        cc[3, c] = x3 if kk + 1 == n else a3 * x2 + b3 * x3
+                        cc[o, c] = x0 if kk == 0 else a0 * x0 + b0 * x1
+                        cc[o + 1, c] = x1
+                        cc[o + 2, c] = x2
+                        cc[o + 3, c] = x3 if kk + 1 == n else a3 * x2 + b3 * x3
         q = 1.0 - tt
         w0 = q * q * q
         w1 = 3.0 * q * q * tt
@@ -273,23 +267,23 @@ def _blend_call(t, h, X, d, left, right, s, clip, out, lo, hi):
             u = min(max(tt, 0.0), 1.0)
         wt = u * u * (3.0 - 2.0 * u)
         for c in range(F):
-            xl = cl[0, c] * w0
-            xl += cl[1, c] * w1
-            xl += cl[2, c] * w2
-            xl += cl[3, c] * w3
-            xr = cr[0, c] * w0
-            xr += cr[1, c] * w1
-            xr += cr[2, c] * w2
-            xr += cr[3, c] * w3
+            xl = cc[0, c] * w0
+            xl += cc[1, c] * w1
+            xl += cc[2, c] * w2
+            xl += cc[3, c] * w3
+            xr = cc[4, c] * w0
+            xr += cc[5, c] * w1
+            xr += cc[6, c] * w2
+            xr += cc[7, c] * w3
             L = d[kk, c] + xl
             R = d[kk + 1, c] + xr
             out[i, c] = L + wt * (R - L)
 
 
-@njit(**_OPT)
 def blend_call(t, h, X, d, left, right, s, clip, out):
-    """:func:`_blend_call` at every time."""
-    _blend_call(t, h, X, d, left, right, s, clip, out, 0, s.shape[0])
+    """:func:`_blend_call` at every time (a Python call: a compiled wrapper would
+    compile the kernel's code a second time)."""
+    _blend_call(t, h, X, d, left, right, s, clip, out, 0, s.shape[0], np.empty((8, d.shape[1])))
 
 
 @njit(parallel=True, **_OPT)
@@ -301,4 +295,4 @@ def blend_call_parallel(t, h, X, d, left, right, s, clip, out, chunks):
         lo = c * step
         hi = min(m, lo + step)
         if lo < hi:
-            _blend_call(t, h, X, d, left, right, s, clip, out, lo, hi)
+            _blend_call(t, h, X, d, left, right, s, clip, out, lo, hi, np.empty((8, d.shape[1])))
