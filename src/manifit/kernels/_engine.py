@@ -62,45 +62,61 @@ def selected_inverse(E, p, S, So):
 def controls_from_rows(h, r4, k, out):
     """:func:`manifit.engine._bezier.controls_from_rows` for n > 1: r4, out
     (m, 4, F); the C^1 junctions ``(h_i b^- + h_{i-1} b^+) / (h_{i-1} + h_i)``
-    with the operations of ``junction``, the end points kept."""
+    with the operations of ``junction``, the end points kept (one loop over the
+    two ends of a segment: the first control at knot k, the last at k + 1)."""
     n = h.shape[0]
     m, F = r4.shape[0], r4.shape[2]
     for i in range(m):
-        kk = k[i]
         for c in range(F):
             out[i, 1, c] = r4[i, 1, c]
             out[i, 2, c] = r4[i, 2, c]
-        if kk == 0:
-            for c in range(F):
-                out[i, 0, c] = r4[i, 0, c]
-        else:
-            ki = min(max(kk, 1), n - 1)
-            hl, hr = h[ki - 1], h[ki]
-            s = hl + hr
-            a, b = hr / s, hl / s
-            for c in range(F):
-                out[i, 0, c] = a * r4[i, 0, c] + b * r4[i, 1, c]
-        if kk + 1 == n:
-            for c in range(F):
-                out[i, 3, c] = r4[i, 3, c]
-        else:
-            kj = min(max(kk + 1, 1), n - 1)
+        for e in range(2):
+            j = k[i] + e                   # the knot of this end
+            col = 3 * e                    # its control, and the junction's rows
+            if j == e * n:                 # the first knot, the last one
+                for c in range(F):
+                    out[i, col, c] = r4[i, col, c]
+                continue
+            kj = 1 if j < 1 else (n - 1 if j > n - 1 else j)       # clip(j, 1, n - 1)
             hl, hr = h[kj - 1], h[kj]
-            s = hl + hr
-            a, b = hr / s, hl / s
+            sm = hl + hr
+            a, b = hr / sm, hl / sm
             for c in range(F):
-                out[i, 3, c] = a * r4[i, 2, c] + b * r4[i, 3, c]
+                out[i, col, c] = a * r4[i, 2 * e, c] + b * r4[i, 2 * e + 1, c]
+
+
+def reinsch_knots(h, d, alpha, beta, kg, kgam, y, g, gam):
+    """Knot values ``g`` and second derivatives ``gam`` (zero at both ends) of the
+    smoothing spline of `y` (n+1, F) from the Reinsch form: ``A x = Q^T y`` with the
+    pentadiagonal ``A = alpha R + beta Q^T diag(d) Q`` (tridiagonal for beta = 0),
+    factored ``L D L^T`` without pivoting (A is symmetric positive definite), then
+    ``g = y - kg diag(d) Q x`` and ``gam = kgam x``; for smoothing (kg > 0), one
+    step of iterative refinement on the saddle-point system ``W g + kg Q x = W y``,
+    ``Q^T g = kgam R x`` (solved with the same factors).  `g` is not written for
+    interpolation (kg = 0: g = y).  Needs n >= 2.
+
+    Two kernels (the solve, and the refinement that only smoothing runs), so that
+    an interpolation compiles the first alone; the workspace is allocated here."""
+    n = h.shape[0]
+    ih, iD, l1, l2 = np.empty(n), np.empty(n - 1), np.zeros(n - 1), np.zeros(n - 1)
+    _reinsch_solve(h, d, alpha, beta, y, gam, ih, iD, l1, l2)
+    if kg != 0.0:
+        F = y.shape[1]
+        _reinsch_refine(h, d, kg, kgam, y, g, gam, ih, iD, l1, l2, np.empty((n + 1, F)),
+                        np.empty((n + 1, F)), np.empty((n - 1, F)))
 
 
 @njit(**_OPT)
-def _ldl(h, ih, d, alpha, beta):
-    """``L D L^T`` of the pentadiagonal ``A = alpha R + beta Q^T diag(d) Q`` (the
-    bands of ``_system_bands``): 1/D and the two subdiagonals of L."""
+def _reinsch_solve(h, d, alpha, beta, y, gam, ih, iD, l1, l2):
+    """``gam[1:n] = A^-1 Q^T y``, ``gam[0] = gam[n] = 0``, and the ``L D L^T`` of the
+    pentadiagonal ``A = alpha R + beta Q^T diag(d) Q`` (the bands of
+    ``_system_bands``): 1/D into iD and the two subdiagonals of L into l1, l2
+    (zero-filled); ih <- 1 / h."""
     n = h.shape[0]
     m = n - 1
-    iD = np.empty(m)
-    l1 = np.zeros(m)
-    l2 = np.zeros(m)
+    F = y.shape[1]
+    for i in range(n):
+        ih[i] = 1.0 / h[i]
     D1 = 0.0                  # D[j-1], D[j-2], l1[j-1], l2[j-1], l2[j-2]
     D2 = 0.0
     p1 = 0.0
@@ -133,12 +149,33 @@ def _ldl(h, ih, d, alpha, beta):
         p1 = lb
         r2 = r1
         r1 = lc
-    return iD, l1, l2
+    x = gam[1:n]                                         # solved in place
+    for j in range(m):                                   # x = Q^T y
+        for c in range(F):
+            x[j, c] = (y[j + 2, c] - y[j + 1, c]) * ih[j + 1] - (y[j + 1, c] - y[j, c]) * ih[j]
+    for j in range(1, m):                                # L z = x
+        for c in range(F):
+            r = x[j, c] - l1[j - 1] * x[j - 1, c]
+            if j >= 2:
+                r -= l2[j - 2] * x[j - 2, c]
+            x[j, c] = r
+    for j in range(m - 1, -1, -1):                       # D L^T x = z
+        for c in range(F):
+            r = x[j, c] * iD[j]
+            if j + 1 < m:
+                r -= l1[j] * x[j + 1, c]
+            if j + 2 < m:
+                r -= l2[j] * x[j + 2, c]
+            x[j, c] = r
+    for c in range(F):
+        gam[0, c] = 0.0
+        gam[n, c] = 0.0
 
 
 @njit(**_OPT)
 def _ldl_solve(iD, l1, l2, x):
-    """x <- A^-1 x in place from the factors of :func:`_ldl`; x (m, F)."""
+    """x <- A^-1 x in place from the factors of :func:`_reinsch_solve` (the
+    substitutions that it runs on Q^T y); x (m, F)."""
     m, F = x.shape
     for j in range(1, m):                                # L z = x
         for c in range(F):
@@ -154,15 +191,6 @@ def _ldl_solve(iD, l1, l2, x):
             if j + 2 < m:
                 r -= l2[j] * x[j + 2, c]
             x[j, c] = r
-
-
-@njit(**_OPT)
-def _qt(ih, v, out):
-    """out = Q^T v (v (n+1, F), out (n-1, F))."""
-    m, F = out.shape
-    for j in range(m):
-        for c in range(F):
-            out[j, c] = (v[j + 2, c] - v[j + 1, c]) * ih[j + 1] - (v[j + 1, c] - v[j, c]) * ih[j]
 
 
 @njit(**_OPT)
@@ -185,58 +213,39 @@ def _q(ih, x, out):
 
 
 @njit(**_OPT)
-def reinsch_knots(h, d, alpha, beta, kg, kgam, y, g, gam):
-    """Knot values ``g`` and second derivatives ``gam`` (zero at both ends) of the
-    smoothing spline of `y` (n+1, F) from the Reinsch form: ``A x = Q^T y`` with the
-    pentadiagonal ``A = alpha R + beta Q^T diag(d) Q`` (tridiagonal for beta = 0),
-    factored ``L D L^T`` without pivoting (A is symmetric positive definite), then
-    ``g = y - kg diag(d) Q x`` and ``gam = kgam x``; for smoothing (kg > 0), one
-    step of iterative refinement on the saddle-point system ``W g + kg Q x = W y``,
-    ``Q^T g = kgam R x`` (solved with the same factors).  `g` is not written for
-    interpolation (kg = 0: g = y).  Needs n >= 2."""
+def _reinsch_refine(h, d, kg, kgam, y, g, gam, ih, iD, l1, l2, qx, e, rhs):
+    """The smoothing part of :func:`reinsch_knots` after :func:`_reinsch_solve`:
+    ``g = y - kg diag(d) Q x``, one step of iterative refinement, ``x *= kgam``
+    (x = gam[1:n]); qx, e (n+1, F) and rhs (n-1, F) are workspace."""
     n = h.shape[0]
     m = n - 1
     F = y.shape[1]
-    ih = np.empty(n)
-    for i in range(n):
-        ih[i] = 1.0 / h[i]
-    iD, l1, l2 = _ldl(h, ih, d, alpha, beta)
-    x = gam[1:n]                                         # solved in place
-    _qt(ih, y, x)
-    _ldl_solve(iD, l1, l2, x)
-    if kg != 0.0:
-        qx = np.empty((n + 1, F))
-        _q(ih, x, qx)
-        e = np.empty((n + 1, F))
-        for i in range(n + 1):
-            for c in range(F):
-                v = kg * d[i] * qx[i, c]
-                g[i, c] = y[i, c] - v
-                e[i, c] = (y[i, c] - g[i, c]) - v        # D times the first residual
-        # Right-hand side of the correction: Q^T e + (Q^T g - kgam R x).
-        rhs = np.empty((m, F))
-        qg = np.empty((m, F))
-        _qt(ih, e, rhs)
-        _qt(ih, g, qg)
-        for j in range(m):
-            for c in range(F):
-                rx = (h[j] + h[j + 1]) / 3.0 * x[j, c]
-                if j >= 1:
-                    rx += h[j] / 6.0 * x[j - 1, c]
-                if j + 1 < m:
-                    rx += h[j + 1] / 6.0 * x[j + 1, c]
-                rhs[j, c] += qg[j, c] - kgam * rx
-        _ldl_solve(iD, l1, l2, rhs)
-        _q(ih, rhs, qx)
-        for i in range(n + 1):
-            for c in range(F):
-                g[i, c] += e[i, c] - kg * d[i] * qx[i, c]
-        for j in range(m):
-            for c in range(F):
-                x[j, c] += rhs[j, c]
-    for c in range(F):
-        gam[0, c] = 0.0
-        gam[n, c] = 0.0
+    x = gam[1:n]
+    _q(ih, x, qx)
+    for i in range(n + 1):
+        for c in range(F):
+            v = kg * d[i] * qx[i, c]
+            g[i, c] = y[i, c] - v
+            e[i, c] = (y[i, c] - g[i, c]) - v            # D times the first residual
+    # Right-hand side of the correction: Q^T e + (Q^T g - kgam R x).
+    for j in range(m):
+        for c in range(F):
+            qe = (e[j + 2, c] - e[j + 1, c]) * ih[j + 1] - (e[j + 1, c] - e[j, c]) * ih[j]
+            qg = (g[j + 2, c] - g[j + 1, c]) * ih[j + 1] - (g[j + 1, c] - g[j, c]) * ih[j]
+            rx = (h[j] + h[j + 1]) / 3.0 * x[j, c]
+            if j >= 1:
+                rx += h[j] / 6.0 * x[j - 1, c]
+            if j + 1 < m:
+                rx += h[j + 1] / 6.0 * x[j + 1, c]
+            rhs[j, c] = qe + (qg - kgam * rx)
+    _ldl_solve(iD, l1, l2, rhs)
+    _q(ih, rhs, qx)
+    for i in range(n + 1):
+        for c in range(F):
+            g[i, c] += e[i, c] - kg * d[i] * qx[i, c]
+    for j in range(m):
+        for c in range(F):
+            x[j, c] += rhs[j, c]
     if kgam != 1.0:
         for j in range(m):
             for c in range(F):
