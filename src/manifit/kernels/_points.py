@@ -34,7 +34,11 @@ def so3_check(p, atol, out):
         for a in range(3):
             for b in range(3):
                 s = p[i, a] * p[i, b] + p[i, 3 + a] * p[i, 3 + b] + p[i, 6 + a] * p[i, 6 + b]
-                err = max(err, abs(s - (1.0 if a == b else 0.0)))
+                if a == b:
+                    s -= 1.0
+                e = abs(s)
+                if e > err:                  # max(err, e)
+                    err = e
         det = (p[i, 0] * (p[i, 4] * p[i, 8] - p[i, 5] * p[i, 7])
                - p[i, 1] * (p[i, 3] * p[i, 8] - p[i, 5] * p[i, 6])
                + p[i, 2] * (p[i, 3] * p[i, 7] - p[i, 4] * p[i, 6]))
