@@ -43,7 +43,6 @@ _TWO_PI = 2.0 * math.pi
 _rel_rotvec = so3_body_log      # principal rotation vector of a^T b
 
 
-@njit(**_OPT)
 def so3_develop(q, y, h, P, D, U, cont, ratio, dratio):
     """The chain, frames and developed data of SO(3) curves.
 
@@ -51,11 +50,18 @@ def so3_develop(q, y, h, P, D, U, cont, ratio, dratio):
     the developed references and data, U (n1, B, 9) the body frames (row-major
     3 x 3, columns the frame vectors), cont (n, B) the continued edges, ratio
     (n, B) the principal edge lengths over the injectivity radius and dratio
-    (n1, B) those of the datum logarithms.
+    (n1, B) those of the datum logarithms.  q, y and U C-contiguous: the kernel
+    reads them through flat views (made here, not in the kernel, where each
+    reshape costs compile time).
     """
-    n1, B = q.shape[0], q.shape[1]
+    _so3_develop(q.reshape(-1), y.reshape(-1), h, P, D, U.reshape(-1), cont, ratio, dratio)
+
+
+@njit(**_OPT)
+def _so3_develop(qf, yf, h, P, D, Uf, cont, ratio, dratio):
+    """:func:`so3_develop` on the flat views qf, yf, Uf."""
+    n1, B = P.shape[0], P.shape[1]
     n = n1 - 1
-    qf, yf, Uf = q.reshape(q.size), y.reshape(y.size), U.reshape(U.size)
     for b in range(B):
         o = 9 * b
         for k in range(9):
