@@ -49,13 +49,13 @@ def _row_terms1(h, n, r):
     return c0, c1, cc0, cc1, e0, e1, ec0, ec1
 
 
-@njit(**_OPT)
 def reinsch_rows(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths):
     """Rows `rows` of W into ``band`` (N, B, zero-filled) and ``lo``, the width
     of each into ``widths`` (-1: wider than B).  l0 (the reciprocal diagonal),
     l1, l2: the bands of the Cholesky factor padded by `pad` identity entries on
     each side (the padded factor of ``WindowedWeights._solve``; multiplying by
-    the reciprocal keeps the sequential substitutions off the divider)."""
+    the reciprocal keeps the sequential substitutions off the divider).  A Python
+    call of :func:`rows_range` (a compiled wrapper would compile its code twice)."""
     rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths,
                0, rows.shape[0])
 
