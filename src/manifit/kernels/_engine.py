@@ -173,73 +173,64 @@ def _reinsch_solve(h, d, alpha, beta, y, gam, ih, iD, l1, l2):
 
 
 @njit(**_OPT)
-def _ldl_solve(iD, l1, l2, x):
-    """x <- A^-1 x in place from the factors of :func:`_reinsch_solve` (the
-    substitutions that it runs on Q^T y); x (m, F)."""
-    m, F = x.shape
-    for j in range(1, m):                                # L z = x
-        for c in range(F):
-            r = x[j, c] - l1[j - 1] * x[j - 1, c]
-            if j >= 2:
-                r -= l2[j - 2] * x[j - 2, c]
-            x[j, c] = r
-    for j in range(m - 1, -1, -1):                       # D L^T x = z
-        for c in range(F):
-            r = x[j, c] * iD[j]
-            if j + 1 < m:
-                r -= l1[j] * x[j + 1, c]
-            if j + 2 < m:
-                r -= l2[j] * x[j + 2, c]
-            x[j, c] = r
-
-
-@njit(**_OPT)
-def _q(ih, x, out):
-    """out = Q x (x (n-1, F), out (n+1, F))."""
-    m, F = x.shape
-    n = m + 1
-    for c in range(F):
-        out[0, c] = x[0, c] * ih[0]
-        out[n, c] = x[m - 1, c] * ih[n - 1]
-    for i in range(1, n):
-        u = ih[i - 1] + ih[i]
-        for c in range(F):
-            v = -x[i - 1, c] * u
-            if i >= 2:
-                v += x[i - 2, c] * ih[i - 1]
-            if i <= m - 1:
-                v += x[i, c] * ih[i]
-            out[i, c] = v
-
-
-@njit(**_OPT)
 def _reinsch_refine(h, d, kg, kgam, y, g, gam, ih, iD, l1, l2, qx, e, rhs):
     """The smoothing part of :func:`reinsch_knots` after :func:`_reinsch_solve`:
     ``g = y - kg diag(d) Q x``, one step of iterative refinement, ``x *= kgam``
-    (x = gam[1:n]); qx, e (n+1, F) and rhs (n-1, F) are workspace."""
+    (x = gam[1:n]); qx, e (n+1, F) and rhs (n-1, F) are workspace.  One kernel:
+    the two products by Q in one loop, the substitutions of the correction
+    written out (each helper kernel would be compiled, and its code compiled
+    again into this one)."""
     n = h.shape[0]
     m = n - 1
     F = y.shape[1]
     x = gam[1:n]
-    _q(ih, x, qx)
-    for i in range(n + 1):
+    for it in range(2):
+        v = x if it == 0 else rhs
+        # qx = Q v (v (n-1, F), qx (n+1, F))
         for c in range(F):
-            v = kg * d[i] * qx[i, c]
-            g[i, c] = y[i, c] - v
-            e[i, c] = (y[i, c] - g[i, c]) - v            # D times the first residual
-    # Right-hand side of the correction: Q^T e + (Q^T g - kgam R x).
-    for j in range(m):
-        for c in range(F):
-            qe = (e[j + 2, c] - e[j + 1, c]) * ih[j + 1] - (e[j + 1, c] - e[j, c]) * ih[j]
-            qg = (g[j + 2, c] - g[j + 1, c]) * ih[j + 1] - (g[j + 1, c] - g[j, c]) * ih[j]
-            rx = (h[j] + h[j + 1]) / 3.0 * x[j, c]
-            if j >= 1:
-                rx += h[j] / 6.0 * x[j - 1, c]
-            if j + 1 < m:
-                rx += h[j + 1] / 6.0 * x[j + 1, c]
-            rhs[j, c] = qe + (qg - kgam * rx)
-    _ldl_solve(iD, l1, l2, rhs)
-    _q(ih, rhs, qx)
+            qx[0, c] = v[0, c] * ih[0]
+            qx[n, c] = v[m - 1, c] * ih[n - 1]
+        for i in range(1, n):
+            u = ih[i - 1] + ih[i]
+            for c in range(F):
+                r = -v[i - 1, c] * u
+                if i >= 2:
+                    r += v[i - 2, c] * ih[i - 1]
+                if i <= m - 1:
+                    r += v[i, c] * ih[i]
+                qx[i, c] = r
+        if it == 1:
+            break
+        for i in range(n + 1):
+            for c in range(F):
+                r = kg * d[i] * qx[i, c]
+                g[i, c] = y[i, c] - r
+                e[i, c] = (y[i, c] - g[i, c]) - r        # D times the first residual
+        # Right-hand side of the correction: Q^T e + (Q^T g - kgam R x).
+        for j in range(m):
+            for c in range(F):
+                qe = (e[j + 2, c] - e[j + 1, c]) * ih[j + 1] - (e[j + 1, c] - e[j, c]) * ih[j]
+                qg = (g[j + 2, c] - g[j + 1, c]) * ih[j + 1] - (g[j + 1, c] - g[j, c]) * ih[j]
+                rx = (h[j] + h[j + 1]) / 3.0 * x[j, c]
+                if j >= 1:
+                    rx += h[j] / 6.0 * x[j - 1, c]
+                if j + 1 < m:
+                    rx += h[j + 1] / 6.0 * x[j + 1, c]
+                rhs[j, c] = qe + (qg - kgam * rx)
+        for j in range(1, m):                            # L z = rhs
+            for c in range(F):
+                r = rhs[j, c] - l1[j - 1] * rhs[j - 1, c]
+                if j >= 2:
+                    r -= l2[j - 2] * rhs[j - 2, c]
+                rhs[j, c] = r
+        for j in range(m - 1, -1, -1):                   # D L^T rhs = z
+            for c in range(F):
+                r = rhs[j, c] * iD[j]
+                if j + 1 < m:
+                    r -= l1[j] * rhs[j + 1, c]
+                if j + 2 < m:
+                    r -= l2[j] * rhs[j + 2, c]
+                rhs[j, c] = r
     for i in range(n + 1):
         for c in range(F):
             g[i, c] += e[i, c] - kg * d[i] * qx[i, c]
