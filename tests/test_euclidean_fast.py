@@ -266,3 +266,38 @@ def test_direct_call_is_the_general_call(tmp_path):
     back = manifit.load(tmp_path / "c.npz")
     assert np.array_equal(back(samples[0]), curve(samples[0]))
     assert np.array_equal(back(samples[0]), general(back, samples[0]))
+
+
+@pytest.mark.parametrize("method", ["blend", "unrolled", "bezier", "bezier-midpoint", "tangent"])
+def test_many_time_derivatives_equal_the_per_time_path(method):
+    """At least one time per segment: the derivatives of the cubic segments by
+    SciPy's PPoly; fewer: per time.  The two agree, batches, extrapolation and
+    the shape of `s` included."""
+    rng = np.random.default_rng(11)
+    n = 12
+    t = np.cumsum(rng.uniform(0.2, 1.5, n))
+    y = rng.standard_normal((n, 2, 3))
+    c = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.1, method=method)
+    s = np.concatenate([rng.uniform(t[0] - 1, t[-1] + 1, 40), t])
+    for nu in (1, 2):
+        many = c(s.reshape(-1, 2), nu, extrapolate=True)
+        few = np.stack([c(s[i:i + 2], nu, extrapolate=True) for i in range(0, len(s), 2)])
+        assert many.shape == (len(s) // 2, 2, 2, 3)
+        assert _rel(many, few) <= 1e-11
+    with pytest.raises(ValueError, match=r"domain .* s.flat\[2\]"):
+        c(s, 1)
+    bad = s.copy()
+    bad[5] = np.nan
+    with pytest.raises(ValueError, match=r"finite; s.flat\[5\] = nan"):
+        c(bad, 2, extrapolate=True)
+
+
+def test_many_time_derivatives_against_cubicspline():
+    rng = np.random.default_rng(12)
+    t = _times(rng, 300)
+    y = rng.standard_normal((300, 3))
+    ref = CubicSpline(t, y, bc_type="natural")
+    c = manifit.make_interp_spline(Euclidean(3), t, y)
+    s = np.sort(rng.uniform(t[0], t[-1], 5000))
+    for nu in (1, 2):
+        assert _rel(c(s, nu), ref(s, nu)) <= 1e-9
