@@ -120,6 +120,14 @@ def bench_euclidean(sizes, repeat):
         peer, _ = timeit(lambda: CubicSpline(t, y, bc_type="natural"), repeat)
         plain = plain_time(lambda: manifit.make_interp_spline(Euclidean(3), t, y), repeat)
         row(f"R^3 interpolation fit, n={n:.0e}", ours, peer, "CubicSpline(natural)", plain=plain)
+    # evaluation of the last interpolant and its derivatives at 10 times per knot
+    c = manifit.make_interp_spline(Euclidean(3), t, y)
+    ref = CubicSpline(t, y, bc_type="natural")
+    s = np.sort(rng.uniform(t[0], t[-1], 10 * n))
+    for nu in (0, 1, 2):
+        ours, _ = timeit(lambda: c(s, nu), repeat)
+        peer, _ = timeit(lambda: ref(s, nu), repeat)
+        row(f"R^3 evaluation nu={nu}, {10 * n:.0e} times", ours, peer, "CubicSpline(s, nu)")
 
 
 def bench_so3(keys, m_eval, repeat):

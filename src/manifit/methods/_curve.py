@@ -479,8 +479,9 @@ class ManifoldCurve(RigidMotionMixin):
             vals = bezier_eval(ctrl, seg, np.tile(_NODES, n))
         else:
             vals = self._eval(seg, np.tile(_NODES, n))
-        vals = vals.reshape((n, 4) + vals.shape[1:])
-        return np.einsum("ip,ni...->pn...", _LAGRANGE, vals)
+        tail = vals.shape[1:]
+        nodes = np.moveaxis(vals.reshape((n, 4, -1)), 1, 0).reshape(4, -1)  # (node, ...)
+        return (_LAGRANGE.T @ nodes).reshape((4, n) + tail)
 
     def _fd_derivative(self, k, tau, nu):
         M = self._manifold
