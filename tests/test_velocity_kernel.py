@@ -150,14 +150,16 @@ def test_parallel_equals_serial(name, method):
     assert np.array_equal(serial, par)
     _, k, tau = curve._locate(s, True)
     frozen = _derivatives._frozen(curve, k, tau)
+    if method == "bl2":
+        frozen[:] = np.nan          # the smoothstep everywhere, as curve_velocity passes
     prep = kernels._prepared(curve)
-    a = prep.args
-    a = (a[0], a[1], a[2], a[3] if len(a) > 3 else a[2])
-    fam = kernels._VELOCITY_FAMILY[method]
+    args = cv.velocity_args(prep, method, name == "SO(3)")
+    rows, par = (cv.so3_rows, cv.so3_parallel) if name == "SO(3)" else (cv.s2_rows,
+                                                                          cv.s2_parallel)
     outs = []
-    for fn in (cv.velocity_serial, cv.velocity_parallel):
+    for run in (lambda *a: rows(*a, 0, k.size), lambda *a: par(*a, 512)):
         vals, vel = np.empty(serial.size), np.empty(serial.size)
-        fn(fam, name == "SO(3)", a, prep.loc[1], k, tau, frozen, vals, vel, 512)
+        run(*args, prep.loc[1], k, tau, frozen, vals, vel)
         outs.append((vals, vel))
     assert np.array_equal(outs[0][0], outs[1][0]) and np.array_equal(outs[0][1], outs[1][1])
     assert np.array_equal(outs[0][1].reshape(serial.shape), serial)

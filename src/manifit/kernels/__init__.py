@@ -402,9 +402,6 @@ def _lift_module():
 
 
 # ------------------------------------------------------------------ velocity
-_VELOCITY_FAMILY = {"blend": 0, "unrolled": 0, "tangent": 1, "bl2": 2}
-
-
 def curve_velocity(curve, k, tau, frozen):
     """Values and exact velocities (ambient, per unit of `s`) of `curve` at
     segments `k`, local times `tau` from a compiled kernel
@@ -412,28 +409,34 @@ def curve_velocity(curve, k, tau, frozen):
     its method and manifold (S^2 and SO(3); "blend", "unrolled", "tangent",
     "bl2").  `frozen`: the blending weight held outside the domain, NaN inside.
     Returns ``(values, velocities)``, both ``(m, *batch_shape, *point_shape)``."""
-    fam = _VELOCITY_FAMILY.get(curve.method)
     M = curve._manifold
     kk = kind(M)
-    if fam is None or not (kk == "so3" or kk == "sphere" and tuple(M.point_shape) == (3,)):
+    if curve.method not in ("blend", "unrolled", "tangent", "bl2") or not (
+            kk == "so3" or kk == "sphere" and tuple(M.point_shape) == (3,)):
         return None
     prep = _prepared(curve)
     if prep is None:
         return None
     from . import _curves_velocity as cv
 
-    a = prep.args
-    a = (a[0], a[1], a[2], a[3] if len(a) > 3 else a[2])
+    so3 = kk == "so3"
     k = np.ascontiguousarray(k, dtype=np.int64)
     shape = (len(k),) + curve._batch_shape + tuple(M.point_shape)
     vals = np.empty(shape)
     vel = np.empty(shape)
-    step = prep.step
+    if curve.method == "bl2":
+        # its weight is the smoothstep outside the domain too
+        frozen = np.full(len(k), np.nan)
+    args = cv.velocity_args(prep, curve.method, so3) + (
+        prep.loc[1], k, _f64(tau), _f64(frozen), vals.reshape(-1), vel.reshape(-1))
+    # one kernel per manifold (each compiles only its own code); the serial
+    # path runs the rows in one block
     nthreads = _parallel(vel.size)
     try:
-        fn = cv.velocity_parallel if nthreads else cv.velocity_serial
-        fn(fam, kk == "so3", a, prep.loc[1], k, _f64(tau), _f64(frozen), vals.reshape(-1),
-           vel.reshape(-1), step)
+        if nthreads:
+            (cv.so3_parallel if so3 else cv.s2_parallel)(*args, prep.step)
+        else:
+            (cv.so3_rows if so3 else cv.s2_rows)(*args, 0, len(k))
     finally:
         if nthreads:
             _PARALLEL.release()
