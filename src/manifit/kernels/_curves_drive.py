@@ -34,6 +34,8 @@ from numba import njit
 __all__ = []
 
 _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
+# Called from compiled code only: no Python (or C) entry point to compile.
+_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
 @njit(**_OPT)
@@ -85,7 +87,7 @@ def _locate(loc, s, k, tau, step, err, b):
     return i0, i1
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def _check(loc, out, W, i0, i1, err, b):
     """Count the times of the block with a non-finite value (the parallel
     drivers; the serial evaluation checks in NumPy)."""

@@ -23,6 +23,8 @@ from ._curves_drive import _check, _locate
 __all__ = []
 
 _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
+# Called from compiled code only: no Python (or C) entry point to compile.
+_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 _CUT = 16 * np.finfo(np.float64).eps
 
 
@@ -30,7 +32,7 @@ _CUT = 16 * np.finfo(np.float64).eps
 # -0.0 (exact: -0.0 + x == x), so that a Bezier sum is the left-to-right sum of
 # its terms without one copy of the formula per component and per side.
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def q_mat(x, y, z, w):
     """The rotation matrix (row by row) of the normalised quaternion
     (:func:`manifit.kernels._geometry.matrix_of_quat`, same operations)."""
@@ -55,7 +57,7 @@ def s2_exp(px, py, pz, vx, vy, vz):
     return x * r, y * r, z * r
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def s2_geo(px, py, pz, qx, qy, qz, t):
     """exp_p(t log_p(q)) on S^2: the logarithm of :func:`manifit.kernels._geometry.s2_log`
     (its angle, its antipodal choice) and the exponential in one, ``cos(t theta) p +
@@ -230,7 +232,7 @@ def circle_rows(B, ctrl, k, tau, out, i0, i1):
 
 
 # ------------------------------------------------------------------ SO(3)
-@njit(**_OPT)
+@njit(**_HELPER)
 def q_geo(px, py, pz, pw, qx, qy, qz, qw, t):
     """exp_p(t log_p(q)) on unit quaternions (SO(3)): ``p r`` with ``r`` the
     rotation of :func:`manifit.kernels._geometry.qlog` ``(p^-1 q)`` scaled by

@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._geometry import _OPT, qexp, s2_log, so3_body_log, sphere_log1
+from ._geometry import _HELPER, _OPT, qexp, s2_log, so3_body_log, sphere_log1
 
 __all__ = []
 
@@ -224,7 +224,7 @@ def _s2_develop(q, y, h, F0, P, D, F, cont, ratio, dratio):
             v2 = scale * (ct * e2 - tst * x2) / hi
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def _log_into(p, po, q, qo, out, n):
     """log_p(q) of Sphere(n - 1) into out[0:n] (flat p, q at offsets po, qo)."""
     sphere_log1(p, po, q, qo, out, 0, n, False)

@@ -16,6 +16,8 @@ from numba import njit
 __all__ = []
 
 _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
+# Called from compiled code only: no Python (or C) entry point to compile.
+_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
 @njit(**_OPT)
@@ -273,7 +275,7 @@ def controls_from_knots(h, g, gam, X):
     return big + acc
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def _block_solve(E, p, rhs, x):
     """x <- K^-1 rhs from the block L D L^T of :func:`block_factor` (pivot inverses E,
     couplings p = E_i K_{i,i+1} flattened); rhs, x (n+1, 2, F)."""

@@ -25,6 +25,9 @@ _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 # The per-point maps are inlined into the loops that call them (numba IR
 # inlining: a call per point with array arguments costs as much as the map).
 _INL: dict[str, Any] = dict(_OPT, inline="always")
+# Helpers called from compiled code only: no Python (or C) entry point to
+# generate and cache (about 0.06 s of compilation each).
+_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
 # ----------------------------------------------------------------- the sphere
@@ -126,7 +129,7 @@ def sphere_dist1(p, po, q, qo, n, flip):
     return 2.0 * math.atan2(math.sqrt(nd), math.sqrt(ns))
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def s2_exp(px, py, pz, vx, vy, vz):
     """:func:`sphere_exp1` for S^2 on scalars."""
     nv = math.sqrt(vx * vx + vy * vy + vz * vz)
@@ -137,7 +140,7 @@ def s2_exp(px, py, pz, vx, vy, vz):
     return x / nq, y / nq, z / nq
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def s2_log(px, py, pz, qx, qy, qz):
     """:func:`sphere_log1` for S^2 on scalars (same operations, same order)."""
     dx, dy, dz = qx - px, qy - py, qz - pz
@@ -166,7 +169,7 @@ def s2_log(px, py, pz, qx, qy, qz):
 
 
 # ------------------------------------------------------------ quaternions of SO(3)
-@njit(**_OPT)
+@njit(**_HELPER)
 def qexp(wx, wy, wz):
     """Unit quaternion (x, y, z, w) of the rotation vector (SciPy's from_rotvec)."""
     a = math.sqrt(wx * wx + wy * wy + wz * wz)
@@ -178,7 +181,7 @@ def qexp(wx, wy, wz):
     return s * wx, s * wy, s * wz, math.cos(0.5 * a)
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def qmul(ax, ay, az, aw, bx, by, bz, bw):
     """Hamilton product a b of scalar-last quaternions."""
     return (aw * bx + ax * bw + ay * bz - az * by,
@@ -187,7 +190,7 @@ def qmul(ax, ay, az, aw, bx, by, bz, bw):
             aw * bw - ax * bx - ay * by - az * bz)
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def qlog(x, y, z, w):
     """Principal rotation vector (angle in [0, pi]) of a unit quaternion, with the
     canonical sign of :func:`manifit.manifolds.quaternion_from_matrix`."""
@@ -201,7 +204,7 @@ def qlog(x, y, z, w):
     return f * x, f * y, f * z
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def quat_of_matrix(r00, r01, r02, r10, r11, r12, r20, r21, r22):
     """Shepperd's unit quaternion of a rotation matrix (the sign is left as
     computed; :func:`qlog` makes it canonical)."""
@@ -258,14 +261,14 @@ def matrix_of_quat(x, y, z, w, out, o, st):
 # compilation, however small the function).  Helpers that are not inlined take
 # no arguments that are constants at the call sites: numba compiles such a
 # function once per literal value.
-@njit(**_OPT)
+@njit(**_HELPER)
 def load9(a, o, st):
     """The 3 x 3 block of flat `a` at offset `o` (row stride `st`) as a 9-tuple."""
     return (a[o], a[o + 1], a[o + 2], a[o + st], a[o + st + 1], a[o + st + 2],
             a[o + 2 * st], a[o + 2 * st + 1], a[o + 2 * st + 2])
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def store9(out, o, st, r):
     """Write the 9-tuple `r` into the 3 x 3 block of flat `out` at offset `o`."""
     out[o], out[o + 1], out[o + 2] = r[0], r[1], r[2]
@@ -273,7 +276,7 @@ def store9(out, o, st, r):
     out[o + 2 * st], out[o + 2 * st + 1], out[o + 2 * st + 2] = r[6], r[7], r[8]
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def mtm9(p, q):
     """p^T q of 9-tuples."""
     return (p[0] * q[0] + p[3] * q[3] + p[6] * q[6], p[0] * q[1] + p[3] * q[4] + p[6] * q[7],
@@ -283,7 +286,7 @@ def mtm9(p, q):
             p[2] * q[2] + p[5] * q[5] + p[8] * q[8])
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def mm9(a, b):
     """a b of 9-tuples."""
     return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
@@ -293,7 +296,7 @@ def mm9(a, b):
             a[6] * b[2] + a[7] * b[5] + a[8] * b[8])
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def rot9(x, y, z, w):
     """The rotation matrix of a unit quaternion (SciPy's as_matrix) as a 9-tuple."""
     x2, y2, z2, w2 = x * x, y * y, z * z, w * w
@@ -303,7 +306,7 @@ def rot9(x, y, z, w):
             2.0 * (xz - yw), 2.0 * (yz + xw), -x2 - y2 + z2 + w2)
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def rel_rotvec9(p, q):
     """Principal rotation vector of p^T q (9-tuples)."""
     a = mtm9(p, q)
@@ -311,7 +314,7 @@ def rel_rotvec9(p, q):
     return qlog(x, y, z, w)
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def so3_exp9(p, v):
     """exp_p(v) = p exp(skew(p^T v)) of 9-tuples."""
     a = mtm9(p, v)
@@ -319,7 +322,7 @@ def so3_exp9(p, v):
     return mm9(p, rot9(x, y, z, w))
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def so3_log9(p, q):
     """log_p(q) = p hat(w) of 9-tuples: row i is p_i x w."""
     w0, w1, w2 = rel_rotvec9(p, q)
@@ -334,7 +337,7 @@ def so3_exp1(p, v, out, o, st):
     store9(out, o, st, so3_exp9(load9(p, o, st), load9(v, o, st)))
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def so3_body_log(p, po, q, qo):
     """Principal rotation vector of p^T q for the 3 x 3 blocks of flat p, q at
     offsets po, qo (rows contiguous): the body vector of ``log_p(q)``."""
@@ -418,7 +421,7 @@ def so3_dist(p, q, out):
         out[i] = math.sqrt(2.0 * (w0 * w0 + w1 * w1 + w2 * w2))
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def _equal(a, b, o):
     for j in range(16):
         if a[o + j] != b[o + j]:

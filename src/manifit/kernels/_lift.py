@@ -37,6 +37,8 @@ from . import _geometry as g
 __all__ = []
 
 _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
+# Called from compiled code only: no Python (or C) entry point to compile.
+_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 SPHERE, QUAT, SO3 = 0, 1, 2
 
 
@@ -164,7 +166,7 @@ _NEAR_PI = 1e-6
 _body_log = g.so3_body_log
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def _qlog_unit(x, y, z, w):
     """:func:`g.qlog` of a product of unit quaternions away from a half turn
     (``w != 0``): the norm taken as 1 (it is, to rounding), and the half angle

@@ -11,13 +11,13 @@ import math
 
 from numba import njit
 
-from ._geometry import _CUT, _INL, _OPT, _sphere_angle, load9, mm9, mtm9, qexp, rel_rotvec9, \
+from ._geometry import _CUT, _HELPER, _INL, _OPT, _sphere_angle, load9, mm9, mtm9, qexp, rel_rotvec9, \
     rot9, store9
 
 __all__ = []
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def so3_transport9(p, q, v):
     """p E (p^T v) E with E = exp(hat(x) / 2), x the rotation vector of log_p(q)
     (the closed form of ``SO(n).transport``), of 9-tuples."""

@@ -20,9 +20,11 @@ from numba import njit, prange
 __all__ = []
 
 _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
+# Called from compiled code only: no Python (or C) entry point to compile.
+_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
-@njit(**_OPT)
+@njit(**_HELPER)
 def _row_terms1(h, n, r):
     """(c0, c1, cc0, cc1, e0, e1, ec0, ec1) of row r (``_row_terms``)."""
     c0 = c1 = e0 = e1 = 0
