@@ -8,6 +8,8 @@ time in seconds.  Run it with an empty ``NUMBA_CACHE_DIR`` to time the
 compilation, and again with the same directory to time the loading from the
 cache (``benchmarks/run.py`` does both).  The first line is numba's own start
 (its first compilation of a trivial function), which any first kernel pays once.
+``python benchmarks/cold.py S^2 R^3`` runs only the actions of those spaces (the
+families share helpers: a space timed alone pays for its own).
 """
 
 from __future__ import annotations
@@ -70,8 +72,10 @@ def actions():
     return out
 
 
-def main():
+def main(argv=None):
     import warnings
+
+    spaces = sys.argv[1:] if argv is None else argv
 
     warnings.simplefilter("ignore")
     t0 = time.perf_counter()
@@ -80,6 +84,8 @@ def main():
     njit(lambda x: x + 1)(1.0)
     print(f"{time.perf_counter() - t0:.4f}\tnumba start (first compilation of anything)")
     for label, fn in actions():
+        if spaces and not any(label.startswith(x + " ") for x in spaces):
+            continue
         t0 = time.perf_counter()
         fn()
         print(f"{time.perf_counter() - t0:.4f}\t{label}", flush=True)

@@ -36,7 +36,7 @@ def test_cold_start_script_runs(capsys):
     spec = importlib.util.spec_from_file_location("manifit_cold", PATH.with_name("cold.py"))
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    mod.main()
+    mod.main([])
     lines = capsys.readouterr().out.splitlines()
     labels = [line.split("\t")[1] for line in lines]
     assert labels[0].startswith("numba start") and len(labels) == 1 + len(mod.actions())

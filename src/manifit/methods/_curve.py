@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import _as_float_array, _eval_times_to_seconds, _time_origin
 from ..kernels import curve_locate_eval
+from . import _cubic
 from ._rigid import RigidMotionMixin
 
 __all__ = ["ManifoldCurve"]
@@ -26,25 +27,6 @@ __all__ = ["ManifoldCurve"]
 _FD_STEP = {1: 1e-3, 2: 5e-3}
 # Evaluation is done in blocks of this many scalar entries to bound memory.
 _BLOCK = 1 << 21
-# Methods whose segments are cubic polynomials on a Euclidean manifold (the
-# smoothing spline itself): exact derivatives from four values per segment.
-_CUBIC_ON_FLAT = ("blend", "unrolled", "bezier", "bezier-midpoint", "tangent")
-# d^nu/dtau^nu of the Lagrange basis on tau = 0, 1/3, 2/3, 1, as power-basis
-# coefficients: row j is the polynomial of node j.
-_NODES = np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
-_LAGRANGE = np.linalg.inv(np.vander(_NODES, 4, increasing=True)).T   # (node, power)
-
-
-def _cubic_at(coef, h, k, tau, nu):
-    """Derivative `nu` (1 or 2) in the curve's time of the cubic segments with power
-    coefficients `coef` (4, n_segments, ...) at segments `k`, local times `tau`."""
-    t = tau.reshape((len(k),) + (1,) * (coef.ndim - 2))
-    hk = h[k].reshape(t.shape)
-    if nu == 1:
-        return (coef[1][k] + t * (2.0 * coef[2][k] + t * (3.0 * coef[3][k]))) / hk
-    return (2.0 * coef[2][k] + t * (6.0 * coef[3][k])) / (hk * hk)
-
-
 def _smoothstep(tau):
     """Blending weight w(tau) = 3 tau^2 - 2 tau^3 (the paper's Remark 5.2)."""
     return tau * tau * (3.0 - 2.0 * tau)
@@ -249,41 +231,6 @@ class ManifoldCurve(RigidMotionMixin):
             raise self._overflow(k, tau, ~np.isfinite(out.reshape(len(k), -1)).all(axis=1))
         return out.reshape(s.shape + out.shape[1:])
 
-    def _flat_derivative(self, s, nu, extrapolate):
-        """Derivative `nu` (1 or 2) of a method with cubic segments on a Euclidean
-        space at many times (at least one per segment), by SciPy's evaluation of
-        the segments as a piecewise polynomial (:class:`scipy.interpolate.PPoly`,
-        whose intervals are those of :meth:`_locate`); None where the general
-        path must run (other curves, few times, or times it reports)."""
-        if not self._cubic_on_flat() or not type(self).__module__.startswith("manifit."):
-            return None
-        s = self._times(s)
-        flat = s.ravel()
-        n = self.n_segments
-        if flat.size < n:
-            return None
-        t = self._t
-        with np.errstate(invalid="ignore"):
-            lo, hi = float(np.min(flat)), float(np.max(flat))
-        if not (np.isfinite(lo) and np.isfinite(hi)):
-            return None
-        if not extrapolate:
-            fuzz = 1e-12 * (t[-1] - t[0])
-            if lo < t[0] - fuzz or hi > t[-1] + fuzz:
-                return None
-            flat = np.clip(flat, t[0], t[-1])
-        from scipy.interpolate import PPoly
-
-        coef = self._cubic_coefficients()                  # (power, segment, ...)
-        # powers of the local time tau = (s - t_k) / h_k to powers of s - t_k, highest first
-        scale = (self._h[None, :] ** np.arange(4.0)[:, None]).reshape(
-            (4, n) + (1,) * (coef.ndim - 2))
-        with np.errstate(over="ignore", invalid="ignore"):
-            out = PPoly((coef / scale)[::-1], t, extrapolate=True)(flat, nu)
-            if not np.isfinite(np.sum(out)):
-                return None                          # (the general path names the times)
-        return out.reshape(s.shape + out.shape[1:])
-
     def __call__(self, s: ArrayLike, nu: int = 0,
                  extrapolate: bool | str | None = None) -> NDArray[np.float64]:
         """Evaluate the curve, its velocity or its acceleration.
@@ -369,7 +316,7 @@ class ManifoldCurve(RigidMotionMixin):
             if fused is not None:
                 return fused
         elif not geodesic:
-            flat = self._flat_derivative(s, nu, bool(extrapolate))
+            flat = _cubic.call(self, s, nu, bool(extrapolate))
             if flat is not None:
                 return flat
         shape, k, tau = self._locate(s, bool(extrapolate))
@@ -382,12 +329,13 @@ class ManifoldCurve(RigidMotionMixin):
         try:
             with np.errstate(over="ignore", invalid="ignore"):
                 coef = None
-                if nu and len(inside) >= self.n_segments and self._cubic_on_flat():
-                    coef = self._cubic_coefficients()     # once for every block
+                if nu and len(inside) >= self.n_segments and _cubic.on_flat(self):
+                    # once for every block
+                    coef = _cubic.coefficients(self, np.arange(self.n_segments))
                 for a in range(0, len(inside), block):
                     sl = inside[a:a + block]
                     out[sl] = (self._eval_derivative(k[sl], tau[sl], nu) if coef is None
-                               else _cubic_at(coef, self._h, k[sl], tau[sl], nu))
+                               else _cubic.at(coef, self._h, k[sl], tau[sl], nu))
                 if outside.any():
                     out[outside] = self._geodesic_extension(k[outside], tau[outside], nu)
             bad = ~np.isfinite(out.reshape(m, int(np.prod(out.shape[1:])))).all(axis=1)
@@ -431,57 +379,9 @@ class ManifoldCurve(RigidMotionMixin):
     def _eval_derivative(self, k, tau, nu):
         if nu == 0:
             return self._eval(k, tau)
-        if self._cubic_on_flat():
-            return self._cubic_derivative(k, tau, nu)
+        if _cubic.on_flat(self):
+            return _cubic.derivative(self, k, tau, nu)
         return self._fd_derivative(k, tau, nu)
-
-    def _cubic_on_flat(self):
-        """Whether the segments are cubic polynomials (a method of
-        :data:`_CUBIC_ON_FLAT` on a Euclidean space)."""
-        from ..manifolds import Euclidean
-
-        return self.method in _CUBIC_ON_FLAT and isinstance(self._manifold, Euclidean)
-
-    def _cubic_derivative(self, k, tau, nu):
-        """Exact derivative of a cubic segment from its values at the four nodes
-        (for ``"tangent"``: of its tangent-space polynomial, which carries no
-        offset of the data)."""
-        m = len(k)
-        ctrl = self.__dict__.get("_ctrl") if self.method == "tangent" else None
-        if m >= self.n_segments:
-            return _cubic_at(self._cubic_coefficients(), self._h, k, tau, nu)
-        if ctrl is not None:
-            from ..engine import bezier_eval
-
-            vals = bezier_eval(ctrl, np.repeat(k, 4), np.tile(_NODES, m))
-        else:
-            vals = self._eval(np.repeat(k, 4), np.tile(_NODES, m))
-        vals = vals.reshape((m, 4) + vals.shape[1:])
-        one = np.ones_like(tau)
-        if nu == 1:
-            powers = np.stack([0 * one, one, 2.0 * tau, 3.0 * tau * tau], -1)
-        else:
-            powers = np.stack([0 * one, 0 * one, 2.0 * one, 6.0 * tau], -1)
-        wts = powers @ _LAGRANGE.T                                   # (m, 4)
-        h = self._h[k].reshape((m,) + (1,) * (vals.ndim - 2))
-        return np.einsum("mj,mj...->m...", wts, vals) / h ** nu
-
-    def _cubic_coefficients(self):
-        """The power coefficients (4, n_segments, ...) of the cubic segments of a
-        method in :data:`_CUBIC_ON_FLAT` on a Euclidean space, from each segment's
-        values at :data:`_NODES`."""
-        n = self.n_segments
-        seg = np.repeat(np.arange(n), 4)
-        ctrl = self.__dict__.get("_ctrl") if self.method == "tangent" else None
-        if ctrl is not None:
-            from ..engine import bezier_eval
-
-            vals = bezier_eval(ctrl, seg, np.tile(_NODES, n))
-        else:
-            vals = self._eval(seg, np.tile(_NODES, n))
-        tail = vals.shape[1:]
-        nodes = np.moveaxis(vals.reshape((n, 4, -1)), 1, 0).reshape(4, -1)  # (node, ...)
-        return (_LAGRANGE.T @ nodes).reshape((4, n) + tail)
 
     def _fd_derivative(self, k, tau, nu):
         M = self._manifold

@@ -1,0 +1,102 @@
+"""Exact derivatives of the methods whose segments are cubic polynomials on a
+Euclidean space (the smoothing spline itself): ``"blend"``, ``"unrolled"``,
+``"bezier"``, ``"bezier-midpoint"`` and ``"tangent"``.
+
+Each segment's power coefficients in its local time ``tau`` come from its values
+at ``tau = 0, 1/3, 2/3, 1`` (exact for a cubic; rounding about
+``eps * |B| / h**nu``, as for the coefficients of a B-spline).  At many times
+(at least one per segment) the derivative is evaluated as a piecewise
+polynomial by :class:`scipy.interpolate.PPoly`, whose intervals are those of
+:meth:`manifit.ManifoldCurve._locate` (the right-hand segment at a knot).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__: list[str] = []
+
+CUBIC_ON_FLAT = ("blend", "unrolled", "bezier", "bezier-midpoint", "tangent")
+NODES = np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
+# Power-basis coefficients of the Lagrange basis on NODES: row j is node j's polynomial.
+LAGRANGE = np.linalg.inv(np.vander(NODES, 4, increasing=True)).T   # (node, power)
+
+
+def on_flat(curve):
+    """Whether the segments of `curve` are cubic polynomials (a method of
+    :data:`CUBIC_ON_FLAT` on a Euclidean space)."""
+    from ..manifolds import Euclidean
+
+    return curve.method in CUBIC_ON_FLAT and isinstance(curve._manifold, Euclidean)
+
+
+def coefficients(curve, seg):
+    """The power coefficients (4, len(seg), ...) of the segments `seg` (for
+    ``"tangent"``: of its tangent-space polynomial, which carries no offset of the
+    data)."""
+    m = len(seg)
+    kk = np.repeat(seg, 4)
+    ctrl = curve.__dict__.get("_ctrl") if curve.method == "tangent" else None
+    if ctrl is not None:
+        from ..engine import bezier_eval
+
+        vals = bezier_eval(ctrl, kk, np.tile(NODES, m))
+    else:
+        vals = curve._eval(kk, np.tile(NODES, m))
+    tail = vals.shape[1:]
+    nodes = np.moveaxis(vals.reshape((m, 4, -1)), 1, 0).reshape(4, -1)   # (node, ...)
+    return (LAGRANGE.T @ nodes).reshape((4, m) + tail)
+
+
+def at(coef, h, k, tau, nu):
+    """Derivative `nu` (1 or 2) in the curve's time of the cubic segments with
+    power coefficients `coef` (4, segments, ...) and lengths `h`, at segments `k`,
+    local times `tau`."""
+    t = tau.reshape((len(k),) + (1,) * (coef.ndim - 2))
+    hk = h[k].reshape(t.shape)
+    if nu == 1:
+        return (coef[1][k] + t * (2.0 * coef[2][k] + t * (3.0 * coef[3][k]))) / hk
+    return (2.0 * coef[2][k] + t * (6.0 * coef[3][k])) / (hk * hk)
+
+
+def derivative(curve, k, tau, nu):
+    """Derivative `nu` at segments `k`, local times `tau`: from every segment's
+    coefficients when there are at least as many times, else from those of `k`."""
+    m = len(k)
+    if m >= curve.n_segments:
+        return at(coefficients(curve, np.arange(curve.n_segments)), curve._h, k, tau, nu)
+    return at(coefficients(curve, k), curve._h[k], np.arange(m), tau, nu)
+
+
+def call(curve, s, nu, extrapolate):
+    """``curve(s, nu)`` for nu = 1, 2 at many times (at least one per segment) by
+    :class:`scipy.interpolate.PPoly`; None where the general path must run
+    (other curves, few times, or times it reports: not finite or outside)."""
+    if not on_flat(curve) or not type(curve).__module__.startswith("manifit."):
+        return None
+    s = curve._times(s)
+    flat = s.ravel()
+    n = curve.n_segments
+    if flat.size < n:
+        return None
+    t = curve._t
+    with np.errstate(invalid="ignore"):
+        lo, hi = float(np.min(flat)), float(np.max(flat))
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return None
+    if not extrapolate:
+        fuzz = 1e-12 * (t[-1] - t[0])
+        if lo < t[0] - fuzz or hi > t[-1] + fuzz:
+            return None
+        flat = np.clip(flat, t[0], t[-1])
+    from scipy.interpolate import PPoly
+
+    coef = coefficients(curve, np.arange(n))
+    # powers of tau = (s - t_k) / h_k to powers of s - t_k, the highest first
+    scale = (curve._h[None, :] ** np.arange(4.0)[:, None]).reshape(
+        (4, n) + (1,) * (coef.ndim - 2))
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = PPoly((coef / scale)[::-1], t, extrapolate=True)(flat, nu)
+        if not np.isfinite(np.sum(out)):
+            return None                          # (the general path names the times)
+    return out.reshape(s.shape + out.shape[1:])
