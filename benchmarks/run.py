@@ -127,7 +127,9 @@ def bench_euclidean(sizes, repeat):
     for nu in (0, 1, 2):
         ours, _ = timeit(lambda: c(s, nu), repeat)
         peer, _ = timeit(lambda: ref(s, nu), repeat)
-        row(f"R^3 evaluation nu={nu}, {10 * n:.0e} times", ours, peer, "CubicSpline(s, nu)")
+        plain = plain_time(lambda: c(s, nu), repeat)
+        row(f"R^3 evaluation nu={nu}, {10 * n:.0e} times", ours, peer, "CubicSpline(s, nu)",
+            plain=plain)
 
 
 def bench_so3(keys, m_eval, repeat):

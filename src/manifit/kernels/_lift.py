@@ -11,7 +11,9 @@ For SO(3) the weighted sum is taken over the body rotation vectors ``w`` of
 ``p^T q`` and written either as they are (the compact storage of the blended
 spline on SO(3), a third of the 3 x 3 matrices) or, with `hat`, mapped once to
 ``p hat(sum w)`` (``log`` is linear in ``w`` at a fixed ``p``); `hat` is a
-run-time switch, so that both callers share one compiled kernel.  Alongside,
+run-time switch of :func:`so3q_lift`, so that both callers share one compiled
+kernel, and :func:`so3_sym_lift` writes the body vectors only (:func:`run`
+makes the ``p hat(w)`` rows from them in NumPy).  Alongside,
 the largest ratio of a log's length to the injectivity radius over the pairs
 whose weight matters (``max_k |wts| > cut``) is returned per (reference, batch
 element), so that the caller can run its cut-locus checks only where they can
@@ -301,10 +303,11 @@ def weight_use(wts, cut):
 
 
 @njit(**_OPT)
-def so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, wb, qb, worst):
+def so3_sym_lift(B, y, wts, use, out, rmax, b0, b1, wb, qb, worst):
     """The dense lift of SO(3) data at the data themselves: y (n1, B*9), wts
-    (n1, r, n1), use (n1, n1) of :func:`weight_use`; out (n1, r, B*9) with `hat`,
-    else the body vectors (n1, r, B*3); rmax (n1*B,); the batch elements
+    (n1, r, n1), use (n1, n1) of :func:`weight_use`; out the body vectors
+    (n1, r, B*3) (the ``p hat(w)`` form is made from them by :func:`run`); rmax
+    (n1*B,); the batch elements
     b0 <= b < b1.  Scratch: wb (n1, n1, L) zeros, L = 3 NB for the NB <= b1 - b0
     elements lifted together, qb (n1, 4), worst (NB,)."""
     n1 = y.shape[0]
@@ -369,26 +372,14 @@ def so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, wb, qb, worst):
                     wp = wa[p]
                     for lane in range(L):
                         acc[lane] += wk * wp[lane]
-                if not hat:
-                    for bb in range(nb):
-                        o = (blk + bb) * 3
-                        out[a, k, o], out[a, k, o + 1], out[a, k, o + 2] = \
-                            acc[bb], acc[NB + bb], acc[2 * NB + bb]
-                    continue
                 for bb in range(nb):
-                    b = blk + bb
-                    w0, w1, w2 = acc[bb], acc[NB + bb], acc[2 * NB + bb]
-                    ro = (a * B + b) * 9
-                    for row in range(3):        # the rows p_i x w of p hat(w)
-                        pa, pb, pc = yf[ro + 3 * row], yf[ro + 3 * row + 1], yf[ro + 3 * row + 2]
-                        o = b * 9 + 3 * row
-                        out[a, k, o] = pb * w2 - pc * w1
-                        out[a, k, o + 1] = pc * w0 - pa * w2
-                        out[a, k, o + 2] = pa * w1 - pb * w0
+                    o = (blk + bb) * 3
+                    out[a, k, o], out[a, k, o + 1], out[a, k, o + 2] = \
+                        acc[bb], acc[NB + bb], acc[2 * NB + bb]
 
 
 @njit(parallel=True, **_OPT)
-def so3_sym_lift_parallel(B, y, wts, use, hat, out, rmax, chunks):
+def so3_sym_lift_parallel(B, y, wts, use, out, rmax, chunks):
     n1 = y.shape[0]
     step = (B + chunks - 1) // chunks
     for c in prange(chunks):
@@ -396,7 +387,7 @@ def so3_sym_lift_parallel(B, y, wts, use, hat, out, rmax, chunks):
         b1 = min(B, b0 + step)
         if b0 < b1:
             L = 3 * min(_NB, b1 - b0)
-            so3_sym_lift(B, y, wts, use, hat, out, rmax, b0, b1, np.zeros((n1, n1, L)),
+            so3_sym_lift(B, y, wts, use, out, rmax, b0, b1, np.zeros((n1, n1, L)),
                          np.empty((n1, 4)), np.empty(L // 3))
 
 
@@ -419,12 +410,17 @@ def run(code, sym, same, B, P, a, b, lo, wts, cut, out, rmax, hat, nthreads):
     chunks = 4 * nthreads
     if sym:
         use = weight_use(wts, cut)
+        body = np.empty((n1, r, B * 3)) if hat else out
         if nthreads:
-            so3_sym_lift_parallel(B, b, wts, use, hat, out, rmax, chunks)
+            so3_sym_lift_parallel(B, b, wts, use, body, rmax, chunks)
         else:
             L = 3 * min(_NB, B)
-            so3_sym_lift(B, b, wts, use, hat, out, rmax, 0, B, np.zeros((n1, n1, L)),
+            so3_sym_lift(B, b, wts, use, body, rmax, 0, B, np.zeros((n1, n1, L)),
                          np.empty((n1, 4)), np.empty(L // 3))
+        if hat:
+            # p hat(w): its rows are p_i x w (the operations of the NumPy path)
+            out.reshape(n1, r, B, 3, 3)[...] = np.cross(b.reshape(n1, 1, B, 3, 3),
+                                                       body.reshape(n1, r, B, 1, 3))
     elif code == SO3:
         qr = np.empty((R * B, 4))
         qy = qr if same else np.empty((n1 * B, 4))
