@@ -26,13 +26,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 def actions():
     """(label, callable) pairs, in the order a session meets them."""
     import manifit
-    from manifit.manifolds import SO, Euclidean, Sphere
+    from manifit.manifolds import SO, Euclidean, Quaternions, Sphere
 
     rng = np.random.default_rng(0)
     out = []
     t = np.arange(10.0)
     s = np.linspace(0, 9, 1000)
-    for name, M in (("SO(3)", SO(3)), ("S^2", Sphere(2))):
+    for name, M in (("SO(3)", SO(3)), ("S^2", Sphere(2)), ("Quaternions", Quaternions())):
         p = M.random_point(rng, size=10)
         v = M.random_tangent(p, rng, 0.3)
         a = np.linspace(0, 1, 10).reshape((10,) + (1,) * M.point_ndim)
