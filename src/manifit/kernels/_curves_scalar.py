@@ -35,14 +35,9 @@ _CUT = 16 * np.finfo(np.float64).eps
 @njit(**_HELPER)
 def q_mat(x, y, z, w):
     """The rotation matrix (row by row) of the normalised quaternion
-    (:func:`manifit.kernels._geometry.matrix_of_quat`, same operations)."""
+    (:func:`manifit.kernels._geometry.rot9`)."""
     nq = math.sqrt(x * x + y * y + z * z + w * w)
-    x, y, z, w = x / nq, y / nq, z / nq, w / nq
-    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
-    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
-    return (x2 - y2 - z2 + w2, 2.0 * (xy - zw), 2.0 * (xz + yw),
-            2.0 * (xy + zw), -x2 + y2 - z2 + w2, 2.0 * (yz - xw),
-            2.0 * (xz - yw), 2.0 * (yz + xw), -x2 - y2 + z2 + w2)
+    return g.rot9(x / nq, y / nq, z / nq, w / nq)
 
 
 # ----------------------------------------------------------------------- S^2

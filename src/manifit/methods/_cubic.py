@@ -68,6 +68,18 @@ def derivative(curve, k, tau, nu):
     return at(coefficients(curve, k), curve._h[k], np.arange(m), tau, nu)
 
 
+def in_domain(t, flat, extrapolate):
+    """Whether the times `flat` (1-D, not empty) are finite and, without
+    `extrapolate`, within the domain of the knots `t` up to the tolerance of
+    :meth:`manifit.ManifoldCurve._locate` (else the general path reports them)."""
+    with np.errstate(invalid="ignore"):
+        lo, hi = float(np.min(flat)), float(np.max(flat))
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return False
+    fuzz = 1e-12 * (t[-1] - t[0])
+    return bool(extrapolate) or (lo >= t[0] - fuzz and hi <= t[-1] + fuzz)
+
+
 def call(curve, s, nu, extrapolate):
     """``curve(s, nu)`` for nu = 1, 2 at many times (at least one per segment) by
     :class:`scipy.interpolate.PPoly`; None where the general path must run
@@ -80,14 +92,9 @@ def call(curve, s, nu, extrapolate):
     if flat.size < n:
         return None
     t = curve._t
-    with np.errstate(invalid="ignore"):
-        lo, hi = float(np.min(flat)), float(np.max(flat))
-    if not (np.isfinite(lo) and np.isfinite(hi)):
+    if not in_domain(t, flat, extrapolate):
         return None
     if not extrapolate:
-        fuzz = 1e-12 * (t[-1] - t[0])
-        if lo < t[0] - fuzz or hi > t[-1] + fuzz:
-            return None
         flat = np.clip(flat, t[0], t[-1])
     from scipy.interpolate import PPoly
 

@@ -27,6 +27,7 @@ from ..._validation import checked_finite
 from ...engine import (blend_arrays, blend_call_flat, blend_eval_flat, controls_from_knots,
                        smoothing_knots, spline_controls)
 from ...manifolds import Euclidean
+from .._cubic import in_domain
 from .._curve import ManifoldCurve
 
 __all__ = []
@@ -150,13 +151,8 @@ def call_flat(curve, s, nu, extrapolate):
         return None
     flat = a.astype(float, copy=False).ravel()
     t = curve._t
-    lo, hi = float(flat.min()), float(flat.max())
-    if not (np.isfinite(lo) and np.isfinite(hi)):
+    if not in_domain(t, flat, extrapolate):
         return None
-    if not extrapolate:
-        fuzz = 1e-12 * (t[-1] - t[0])
-        if lo < t[0] - fuzz or hi > t[-1] + fuzz:
-            return None
     d = curve.__dict__
     y = d["_d"]
     n = len(y) - 1
