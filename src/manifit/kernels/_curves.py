@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _curves_rows, _curves_scalar
+from . import _curves_quat, _curves_rows, _curves_scalar
 from ._curves_drive import _locate
 
 __all__ = []
@@ -61,7 +61,8 @@ class Prepared:
     knots for locating the times."""
 
     def __init__(self, curve, family, args, Q):
-        mod = _curves_rows if family in _GENERIC else _curves_scalar
+        mod = (_curves_rows if family in _GENERIC else
+               _curves_quat if family.endswith("_quat") else _curves_scalar)
         self.rows = getattr(mod, family + "_rows")
         self.parallel = getattr(mod, family + "_parallel")
         self.args = args
@@ -98,6 +99,8 @@ class Prepared:
 
 
 _GENERIC = ("blend", "tangent", "bezier", "bl2", "bl1")
+# The methods with quaternion loops on scalars (:mod:`manifit.kernels._curves_quat`).
+_QUAT = ("blend", "unrolled", "tangent", "bezier", "bezier-midpoint", "bl2", "bl1")
 # Times per block of the drivers: about this many values.
 _BLOCK = 4096
 _NO_TIMES = np.empty(0)
@@ -133,16 +136,18 @@ def prepare(curve, kind):
     P = 4 if code == SO3 else ps[-1]
     T = 3 if code == SO3 else ps[-1]
 
-    # S^2 and SO(3) have loops on scalars; the other spheres and the quaternions
-    # the generic loops, which also take the kind and the point sizes
+    # S^2, SO(3) and the quaternions have loops on scalars; the other spheres the
+    # generic loops, which also take the kind and the point sizes
+    method = curve.method
     sfx = "_so3" if code == SO3 else ("_s2" if code == SPHERE and P == 3 else "")
+    if code == QUAT and method in _QUAT:
+        sfx = "_quat"
 
     def flat(*arrays):
         # copies: writeable (one compiled specialisation) and owned by the kernel
         head = (B,) if sfx else (code, B, P, T)
         return head + tuple(np.array(a, dtype=np.float64).reshape(-1) for a in arrays)
 
-    method = curve.method
     n = len(curve._t) - 1
     if method in ("blend", "unrolled"):
         d = curve._d
