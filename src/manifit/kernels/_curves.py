@@ -5,9 +5,10 @@ once for every method, and the finiteness check of the values
 (:mod:`manifit.kernels._curves_drive`; in NumPy for the serial evaluation).
 
 The generic loops (:mod:`manifit.kernels._curves_rows`) serve every sphere S^n
-and the quaternions through an integer `kind`: 0 the sphere S^n, 1 the unit
-quaternions (the sphere log after the nearest-representative flip); S^2 and
-SO(3) have loops on scalars (:mod:`manifit.kernels._curves_scalar`).
+through an integer `kind` (0 the sphere S^n; 1, the unit quaternions, the
+sphere log after the nearest-representative flip, is what the quaternion loops
+on scalars of :mod:`manifit.kernels._curves_quat` compute); S^2 and SO(3) have
+loops on scalars (:mod:`manifit.kernels._curves_scalar`).
 For SO(3) the points are carried as unit quaternions and the tangent vectors as
 body rotation vectors ``vee(p^T v)`` (prepared once per curve), so that
 ``exp_p(v) = p exp(omega)`` is a quaternion product and ``log_p(q)`` the
