@@ -231,29 +231,6 @@ def quat_of_matrix(r00, r01, r02, r10, r11, r12, r20, r21, r22):
     return x / n, y / n, z / n, w / n
 
 
-@njit(**_INL)
-def quat_of_block(r, o, st):
-    """:func:`quat_of_matrix` of the 3 x 3 block of flat `r` at offset `o`, row stride `st`."""
-    return quat_of_matrix(r[o], r[o + 1], r[o + 2], r[o + st], r[o + st + 1], r[o + st + 2],
-                          r[o + 2 * st], r[o + 2 * st + 1], r[o + 2 * st + 2])
-
-
-@njit(**_INL)
-def matrix_of_quat(x, y, z, w, out, o, st):
-    """Rotation matrix of a unit quaternion (SciPy's as_matrix) into flat `out`."""
-    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
-    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
-    out[o] = x2 - y2 - z2 + w2
-    out[o + 1] = 2.0 * (xy - zw)
-    out[o + 2] = 2.0 * (xz + yw)
-    out[o + st] = 2.0 * (xy + zw)
-    out[o + st + 1] = -x2 + y2 - z2 + w2
-    out[o + st + 2] = 2.0 * (yz - xw)
-    out[o + 2 * st] = 2.0 * (xz - yw)
-    out[o + 2 * st + 1] = 2.0 * (yz + xw)
-    out[o + 2 * st + 2] = -x2 - y2 + z2 + w2
-
-
 # The SO(3) maps are computed on 9-tuples (3 x 3 matrices, row-major) by
 # functions of scalars only, compiled once and inlined by LLVM into every
 # caller; the kernels only load the blocks and store the results (by functions
