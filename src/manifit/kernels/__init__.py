@@ -390,39 +390,53 @@ def _lift_module():
 def curve_velocity(curve, k, tau, frozen):
     """Values and exact velocities (ambient, per unit of `s`) of `curve` at
     segments `k`, local times `tau` from a compiled kernel
-    (:mod:`manifit.kernels._curves_velocity`), or None when there is none for
-    its method and manifold (S^2 and SO(3); "blend", "unrolled", "tangent",
-    "bl2").  `frozen`: the blending weight held outside the domain, NaN inside.
+    (:mod:`manifit.kernels._curves_velocity` for "blend", "unrolled",
+    "tangent", "bl2"; :mod:`manifit.kernels._curves_velocity_bezier` for
+    "bezier", "bezier-midpoint", "bl1"), or None when there is none for its
+    method and manifold (S^2 and SO(3)).  `frozen`: the blending weight held
+    outside the domain, NaN inside (the Bezier methods and "bl1" take none).
     Returns ``(values, velocities)``, both ``(m, *batch_shape, *point_shape)``."""
     M = curve._manifold
     kk = kind(M)
-    if curve.method not in ("blend", "unrolled", "tangent", "bl2") or not (
+    if curve.method not in _VELOCITY_METHODS or not (
             kk == "so3" or kk == "sphere" and tuple(M.point_shape) == (3,)):
         return None
     prep = _prepared(curve)
     if prep is None:
         return None
-    from . import _curves_velocity as cv
-
     so3 = kk == "so3"
     k = np.ascontiguousarray(k, dtype=np.int64)
     shape = (len(k),) + curve._batch_shape + tuple(M.point_shape)
     vals = np.empty(shape)
     vel = np.empty(shape)
-    if curve.method == "bl2":
-        # its weight is the smoothstep outside the domain too
-        frozen = np.full(len(k), np.nan)
-    args = cv.velocity_args(prep, curve.method, so3) + (
-        prep.loc[1], k, _f64(tau), _f64(frozen), vals.reshape(-1), vel.reshape(-1))
+    tail = (prep.loc[1], k, _f64(tau))
+    if curve.method in ("bezier", "bezier-midpoint", "bl1"):
+        # one kernel per method and manifold, in a module of its own
+        from . import _curves_velocity_bezier as cb
+
+        rows, par = cb.KERNELS[("bl1" if curve.method == "bl1" else "bezier", so3)]
+        args = prep.args + tail + (vals.reshape(-1), vel.reshape(-1))
+    else:
+        from . import _curves_velocity as cv
+
+        if curve.method == "bl2":
+            # its weight is the smoothstep outside the domain too
+            frozen = np.full(len(k), np.nan)
+        rows, par = (cv.so3_rows, cv.so3_parallel) if so3 else (cv.s2_rows, cv.s2_parallel)
+        args = cv.velocity_args(prep, curve.method, so3) + tail + (
+            _f64(frozen), vals.reshape(-1), vel.reshape(-1))
     # one kernel per manifold (each compiles only its own code); the serial
     # path runs the rows in one block
     nthreads = _parallel(vel.size)
     try:
         if nthreads:
-            (cv.so3_parallel if so3 else cv.s2_parallel)(*args, prep.step)
+            par(*args, prep.step)
         else:
-            (cv.so3_rows if so3 else cv.s2_rows)(*args, 0, len(k))
+            rows(*args, 0, len(k))
     finally:
         if nthreads:
             _PARALLEL.release()
     return vals, vel
+
+
+_VELOCITY_METHODS = ("blend", "unrolled", "tangent", "bl2", "bezier", "bezier-midpoint", "bl1")
