@@ -170,11 +170,12 @@ def _STATE_THREADS():
 
 
 def test_other_manifolds_and_methods_keep_numpy():
-    """No kernel for other spheres, the quaternions, the Bezier methods, or with
-    the kernels off: curve_velocity says None and the NumPy chain rule runs."""
+    """No kernel for other spheres, the quaternions, or with the kernels off:
+    curve_velocity says None and the NumPy chain rule runs (the Bezier methods
+    and "bl1": tests/test_velocity_kernel_bezier.py)."""
     rng = np.random.default_rng(5)
-    for M, method in ((Sphere(3), "blend"), (Quaternions(), "blend"), (Sphere(2), "bezier"),
-                      (SO(3), "bl1")):
+    for M, method in ((Sphere(3), "blend"), (Quaternions(), "blend"), (Sphere(3), "bl2"),
+                      (Quaternions(), "tangent")):
         y = _walk(M, rng, 5, 0.3)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", manifit.ManifitWarning)
