@@ -155,7 +155,7 @@ def test_parallel_equals_serial(name, method):
     outs = []
     for run in (lambda *a: rows(*a, 0, k.size), lambda *a: par(*a, 512)):
         vals, vel = np.empty(serial.size), np.empty(serial.size)
-        run(*prep.args, prep.loc[1], k, tau, vals, vel)
+        run(*cb.velocity_args(prep, method, name == "SO(3)"), prep.loc[1], k, tau, vals, vel)
         outs.append((vals, vel))
     assert np.array_equal(outs[0][0], outs[1][0]) and np.array_equal(outs[0][1], outs[1][1])
     assert np.array_equal(outs[0][1].reshape(serial.shape), serial)

@@ -415,7 +415,8 @@ def curve_velocity(curve, k, tau, frozen):
         from . import _curves_velocity_bezier as cb
 
         rows, par = cb.KERNELS[("bl1" if curve.method == "bl1" else "bezier", so3)]
-        args = prep.args + tail + (vals.reshape(-1), vel.reshape(-1))
+        args = cb.velocity_args(prep, curve.method, so3) + tail + (
+            vals.reshape(-1), vel.reshape(-1))
     else:
         from . import _curves_velocity as cv
 
