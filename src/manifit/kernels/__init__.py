@@ -4,7 +4,8 @@ The kernels cover the exponential, logarithm, distance and parallel transport
 of ``Sphere(n)``, ``SO(3)``, ``Quaternions()`` and ``SE3()``, the fused per-time
 evaluation of the curve classes on the sphere, SO(3) and the quaternions (with the
 location of the times and the checks of ``curve(s)`` in the same pass), the exact
-velocities of the blend, unrolled, tangent and bl2 curves on S^2 and SO(3), and the
+velocities of the blend, unrolled, tangent, bl1, bl2, bezier and
+bezier-midpoint curves on S^2 and SO(3), and the
 developed lift of the unrolled spline on the sphere and SO(3).  They are chosen
 by the *exact* type of the manifold (a class attribute ``_kernel`` in the
 class's own namespace), so that subclasses, wrappers such as

@@ -19,8 +19,9 @@ The arrays are made once per curve by :func:`velocity_args` from those of
 De Casteljau level, bl1's ``x1``) get their logarithm ``V = log_a b`` there
 (the formula of ``_geo_d``, in NumPy), so that the kernel computes
 ``exp_a(tau V)`` with derivative ``V``; bl1's tangent lines as start and
-direction, SO(3)'s body rotation vectors halved (exact).  The velocity leaves the kernel in ambient coordinates,
-divided by the knot spacing, as in :mod:`manifit.kernels._curves_velocity`.
+direction, SO(3)'s body rotation vectors halved (exact).  The velocity leaves
+the kernel in ambient coordinates, divided by the knot spacing, as in
+:mod:`manifit.kernels._curves_velocity`.
 
 Compile time: one rows kernel per method and manifold (a separate module, so
 that the blend's derivative kernel compiles none of this), the serial path a

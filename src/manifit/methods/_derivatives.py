@@ -32,8 +32,9 @@ Manifolds without closed-form differentials (:func:`._jacobi.jacobi` gives
 ``CountingManifold``) keep the finite differences of
 ``ManifoldCurve._fd_derivative``.
 
-On Sphere(2) and SO(3) the methods ``"blend"``, ``"unrolled"``, ``"tangent"``
-and ``"bl2"`` run the same chain rule in one compiled pass per time
+On Sphere(2) and SO(3) the methods ``"blend"``, ``"unrolled"``, ``"tangent"``,
+``"bl2"``, ``"bezier"``, ``"bezier-midpoint"`` and ``"bl1"`` run the same chain
+rule in one compiled pass per time
 (:func:`manifit.kernels.curve_velocity`, values and velocities together) when
 the kernels are on; ``manifit.set_kernels(False)`` keeps this NumPy code.
 """
