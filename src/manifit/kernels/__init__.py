@@ -14,7 +14,10 @@ the NumPy path.
 
 Nothing is compiled, and numba is not even imported, at ``import manifit``: the
 first call of a kernel imports numba and compiles it (or loads it from numba's
-on-disk cache, ``cache=True``).  Without numba every call takes the NumPy path.
+on-disk cache, ``cache=True``).  Each user action compiles only the kernels of
+its own manifold and method (0.3 to 2 s on a 2-core machine; ``benchmarks/cold.py``
+times them); later sessions load them in milliseconds.  Without numba every
+call takes the NumPy path.
 
 Switches
 --------
