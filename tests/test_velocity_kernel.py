@@ -57,11 +57,12 @@ def test_tiny_segments(name, method):
     assert _err(got, want, s.size) <= tol
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", METHODS + ["bezier", "bezier-midpoint", "bl1"])
 @pytest.mark.parametrize("name", list(MANIFOLDS))
 def test_float32_times_and_tangency(name, method):
     """float32 times evaluate as their float64 values; the velocity is tangent
-    at the point (S^2: orthogonal to it; SO(3): ``B^T V`` antisymmetric)."""
+    at the point (S^2: orthogonal to it; SO(3): ``B^T V`` antisymmetric); every
+    method with a velocity kernel (``_curves_velocity_bezier`` too)."""
     curve, rng = _curve(name, method, 0.4)
     s = rng.uniform(curve.t[0], curve.t[-1], 200).astype(np.float32)
     got = curve(s, nu=1)

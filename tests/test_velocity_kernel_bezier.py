@@ -2,9 +2,9 @@
 methods "bezier", "bezier-midpoint" and "bl1"
 (:mod:`manifit.kernels._curves_velocity_bezier`) against the NumPy chain rule
 of :mod:`manifit.methods._derivatives` (``manifit.set_kernels(False)``):
-random curves, long segments, batches, the knots, float32 times,
-extrapolation; a finite difference of the values; the parallel driver against
-the serial one bit for bit."""
+random curves, long segments, batches, the knots, extrapolation; a finite
+difference of the values; the parallel driver against the serial one bit for
+bit (float32 times and tangency: tests/test_velocity_kernel.py)."""
 
 import warnings
 
@@ -56,24 +56,6 @@ def test_tiny_segments(name, method):
     got = curve(s, nu=1, extrapolate=True)
     want = _numpy(curve, s, nu=1, extrapolate=True)
     assert _err(got, want, s.size) <= 1e-13 + 100 * EPS / 1e-6
-
-
-@pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("name", list(MANIFOLDS))
-def test_float32_times_and_tangency(name, method):
-    """float32 times evaluate as their float64 values; the velocity is tangent
-    at the point (S^2: orthogonal to it; SO(3): ``B^T V`` antisymmetric)."""
-    curve, rng = _curve(name, method, 0.4)
-    s = rng.uniform(curve.t[0], curve.t[-1], 200).astype(np.float32)
-    got = curve(s, nu=1)
-    assert np.array_equal(got, curve(s.astype(np.float64), nu=1))
-    assert _err(got, _numpy(curve, s, nu=1), s.size) <= 1e-13
-    B = curve(s)
-    if name == "SO(3)":
-        a = np.swapaxes(B, -1, -2) @ got
-        assert np.abs(a + np.swapaxes(a, -1, -2)).max() <= 1e-13 * np.abs(got).max()
-    else:
-        assert np.abs(np.sum(B * got, axis=-1)).max() <= 1e-13 * np.abs(got).max()
 
 
 @pytest.mark.parametrize("method", METHODS)
