@@ -2,21 +2,27 @@
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
+# Every install is held to the versions of constraints.txt (see its header).
+PIP    := $(BIN)/python -m pip install -q -c constraints.txt
 
-.PHONY: demo test test-slow bench reproduce docs test-docs clean
+.PHONY: demo test test-slow bench reproduce docs test-docs constraints clean
 
-$(VENV)/.base: pyproject.toml
+$(VENV)/.base: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q -e '.[plot]'
+	$(PIP) -e '.[plot]'
 	touch $@
 
 $(VENV)/.test: $(VENV)/.base
-	$(BIN)/python -m pip install -q -e '.[test]'
+	$(PIP) -e '.[test]'
 	touch $@
 
 $(VENV)/.docs: $(VENV)/.base
-	$(BIN)/python -m pip install -q -e '.[docs]'
+	$(PIP) -e '.[docs]'
+	touch $@
+
+$(VENV)/.docs-test: $(VENV)/.docs
+	$(PIP) -e '.[docs-test]'
 	touch $@
 
 demo: $(VENV)/.base
@@ -39,8 +45,19 @@ docs: $(VENV)/.docs
 	cd docs && MPLBACKEND=agg ../$(BIN)/python -m sphinx -W --keep-going -b html . _build/html
 
 # The built site in headless Chromium (skipped without chromium).
-test-docs: $(VENV)/.docs $(VENV)/.test
+test-docs: $(VENV)/.docs-test $(VENV)/.test
 	$(BIN)/python -m pytest tests/test_docs.py -m docs
+
+# constraints.txt anew from today's newest releases (then run `make test` and `make docs`).
+constraints:
+	rm -rf .venv-constraints
+	$(PYTHON) -m venv .venv-constraints
+	.venv-constraints/bin/python -m pip install -q --upgrade pip
+	.venv-constraints/bin/python -m pip install -q -e '.[plot,test,docs,docs-test,dask]'
+	{ sed -n '/^#/p' constraints.txt; .venv-constraints/bin/python -m pip freeze --exclude-editable \
+		| grep -v '^#' | sed 's/$$/ ; python_version >= "3.11"/'; } > constraints.new
+	mv constraints.new constraints.txt
+	rm -rf .venv-constraints
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache manifit-demo manifit-reproduce \

@@ -168,7 +168,11 @@ class Product(Manifold):
         return self.join(self._map(lambda f, a, b: f.log(a, b), p, q))
 
     def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
-        return sum(self._map(lambda f, a, b, c: f.inner(a, b, c), p, u, v))
+        parts = self._map(lambda f, a, b, c: f.inner(a, b, c), p, u, v)
+        out = np.asarray(parts[0], dtype=float)
+        for part in parts[1:]:
+            out = out + part
+        return out
 
     def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         d = self._map(lambda f, a, b: f.dist(a, b), p, q)
