@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernels import blocktri_kernels
+
 __all__ = ["block_tridiagonal_solve", "block_tridiagonal_matvec"]
 
 
@@ -50,6 +52,35 @@ def block_tridiagonal_solve(D, U, b):
     >>> bool(np.allclose(block_tridiagonal_matvec(D, U, x), b))
     True
     """
+    kern = blocktri_kernels()
+    if kern is not None and D.ndim >= 3:
+        x = _compiled_solve(kern, D, U, b)
+        if x is not None:
+            return x
+    return _cyclic_reduction(D, U, b)
+
+
+def _compiled_solve(kern, D, U, b):
+    """The block Cholesky solve of :mod:`manifit.kernels._blocktri` (batch flattened),
+    or None where a curve's matrix is not positive definite to rounding."""
+    N, s = D.shape[0], D.shape[-1]
+    batch = D.shape[1:-2]
+    B = int(np.prod(batch, dtype=np.int64))
+    Df = np.ascontiguousarray(D, dtype=np.float64).reshape(N, B, s, s)
+    Uf = np.ascontiguousarray(U, dtype=np.float64).reshape(max(N - 1, 0), B, s, s)
+    if N == 1:
+        Uf = np.zeros((1, B, s, s))
+    bf = np.ascontiguousarray(b, dtype=np.float64).reshape(N, B, s)
+    x = np.empty((N, B, s))
+    ok = np.empty(B, dtype=np.int64)
+    kern.solve(Df, Uf, bf, x, ok)
+    if not ok.all():
+        return None
+    return x.reshape(b.shape)
+
+
+def _cyclic_reduction(D, U, b):
+    """Odd-even reduction (the NumPy reference of :func:`block_tridiagonal_solve`)."""
     N = len(D)
     if N == 1:
         return np.linalg.solve(D[0], b[0][..., None])[None, ..., 0]
@@ -78,7 +109,7 @@ def block_tridiagonal_solve(D, U, b):
     b2[1:] -= (Ul @ ib[:ne - 1][..., None])[..., 0]
     U2 = -(Uk[:ne - 1] @ iR[:ne - 1])                    # A'_{k,k+2} = -A_{k,k+1} D^{-1} A_{k+1,k+2}
     D2 = 0.5 * (D2 + _t(D2))
-    xe = block_tridiagonal_solve(D2, U2, b2)
+    xe = _cyclic_reduction(D2, U2, b2)
     x = np.empty_like(b)
     x[0::2] = xe
     xo = ib - (iL @ xe[:no][..., None])[..., 0]

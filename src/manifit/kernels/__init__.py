@@ -169,6 +169,29 @@ def kind(M):
     return "so3" if k == "so" else k
 
 
+def blocktri_kernels():
+    """The compiled block-tridiagonal solver and selected inversion
+    (:mod:`manifit.kernels._blocktri`), or None."""
+    if not _STATE["enabled"] or _impl() is None:
+        return None
+    from . import _blocktri
+
+    return _blocktri
+
+
+def variational_kernels(M):
+    """``(segments, data, bases)`` of the compiled variational linearisation
+    (:mod:`manifit.kernels._variational`) for `M` (the sphere and the unit
+    quaternions, exact types), or None."""
+    k = kind(M)
+    if k not in ("sphere", "quat"):
+        return None
+    from . import _variational
+
+    P = int(M.point_shape[-1])
+    return _variational.kernels_for(P, k == "quat")
+
+
 def _parallel(size):
     """Whether to launch the parallel kernel for `size` scalar results (and with
     how many threads); acquires the launch lock when it says yes."""

@@ -14,22 +14,26 @@ so that segment :math:`i` has the cubic Bézier control points
 :math:`v_i = 3 \log_{p_i}(r_i) / h_i`.  Every update is an exponential map of a
 point: no parallel transport is needed.
 
-The roughness of segment :math:`i` is the Gauss–Legendre rule with two nodes
-:math:`g_\pm = 1/2 \pm \sqrt3/6` applied to geodesic second differences of the
-segment's points (De Casteljau) at spacing :math:`\delta = g_-`,
+The roughness of segment :math:`i` is the three-node Gauss–Legendre rule
+(nodes :math:`g_1 = 1/2 - \sqrt{15}/10`, :math:`1/2`, :math:`g_3 = 1 - g_1`, weights
+:math:`5/18, 8/18, 5/18`) applied to geodesic second differences of the segment's
+points (De Casteljau) at spacing :math:`\delta = g_1`,
 
 .. math::
 
-    \int_{t_i}^{t_{i+1}} \|D^2 B\|^2 dt \approx \frac{1}{2 h_i^3} \sum_\pm
-    \Big\|\frac{\log_{B(g_\pm)} B(g_\pm - \delta) + \log_{B(g_\pm)} B(g_\pm + \delta)}
+    \int_{t_i}^{t_{i+1}} \|D^2 B\|^2 dt \approx \frac{1}{h_i^3} \sum_j \omega_j
+    \Big\|\frac{\log_{B(g_j)} B(g_j - \delta) + \log_{B(g_j)} B(g_j + \delta)}
     {\delta^2}\Big\|^2 ,
 
 exact for Euclidean cubics (a central second difference of a cubic is its second
-derivative, and the squared second derivative is quadratic, which the two-node
-rule integrates exactly); on a manifold it tends to the covariant acceleration
-integral of the curve as :math:`\delta \to 0`.  The nodes reuse the knot points:
-with :math:`\delta = g_-` the stencils are :math:`(0, g_-, 2g_-)` and
-:math:`(1 - 2g_-, g_+, 1)`.
+derivative, and the squared second derivative is quadratic, which the rule
+integrates exactly); on a manifold it tends to the covariant acceleration
+integral of the curve as :math:`\delta \to 0`.  With :math:`\delta = g_1` the
+stencils :math:`(0, g_1, 2g_1)`, :math:`(1/2 - g_1, 1/2, 1/2 + g_1)`,
+:math:`(1 - 2g_1, g_3, 1)` reuse the knot points: seven De Casteljau points per
+segment.  (A five-point difference at the same nodes costs thirteen; on spread data
+its minimiser's objective (1) differs from this rule's by under 4e-5 relative, the
+error of a discretisation entering the minimum only at second order.)
 
 The objective :math:`E = \sum_i w_i d^2(p_i, y_i) + \mathrm{lam}\sum_i(\dots)`
 is a sum of squared tangent vectors, each touching at most two neighbouring
@@ -50,6 +54,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernels import variational_kernels
 from ._jacobi import jacobi
 from .geodesic_regression import _model
 
@@ -59,7 +64,9 @@ __all__ = ["Problem", "GAUSS_DELTA"]
 GAUSS_DELTA = 0.5 - np.sqrt(15.0) / 10.0
 _NODES = np.array([GAUSS_DELTA, 0.5, 1.0 - GAUSS_DELTA])
 _WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
-_DELTA, _ORDER = GAUSS_DELTA, 4
+# Three-point second differences at the spacing of the lowest node: the stencils
+# (0, g, 2g), (1/2 - g, 1/2, 1/2 + g), (1 - 2g, 1 - g, 1) start and end at the knots.
+_DELTA, _ORDER = GAUSS_DELTA, 2
 # Finite-difference step along unit tangent directions (radians on unit-scale manifolds).
 _FD_EPS = 1e-5
 # Relative gradient at which the iteration stops: the finite-difference noise level.
@@ -88,6 +95,8 @@ class Problem:
         self.fixed = bool(fixed)
         self.nd = M.point_ndim
         self.model = _model(M)
+        # the compiled linearisation (spheres, quaternions), or None
+        self.kern = variational_kernels(M)
         self._Ey = None if fixed else self.basis(y)
         n = len(self.h)
         # The residuals are linear in the perturbations on a flat manifold: exact slopes.
@@ -112,11 +121,42 @@ class Problem:
         self._nq, self._ns = len(nodes), len(offs)
         self._scale = (np.sqrt(self.lam * np.asarray(weights)[:, None] / self.h ** 3)
                        / delta ** 2)                                       # (nq, n)
+        self._table()
+
+    def _table(self):
+        """The stencils as rows of the compiled kernels' point table: rows 0 and 1
+        are the segment's ends (local times 0 and 1, to rounding), row 2 + m the
+        De Casteljau point at ``_ktaus[m]`` (each interior time once)."""
+        taus = self._taus.reshape(self._nq, self._ns)
+        inner, rows = [], np.empty(taus.shape, dtype=np.int64)
+        for q, stencil in enumerate(taus):
+            for o, tau in enumerate(stencil):
+                if abs(tau) <= 1e-12:
+                    rows[q, o] = 0
+                elif abs(tau - 1.0) <= 1e-12:
+                    rows[q, o] = 1
+                else:
+                    hit = [m for m, x in enumerate(inner) if abs(x - tau) <= 1e-12]
+                    if not hit:
+                        inner.append(float(tau))
+                        hit = [len(inner) - 1]
+                    rows[q, o] = 2 + hit[0]
+        mid = self._ns // 2
+        self._ktaus = np.array(inner)
+        self._cen = np.ascontiguousarray(rows[:, mid])
+        self._nbr = np.ascontiguousarray(np.delete(rows, mid, axis=1))
+        self._kcoef = np.asarray(self._coef, dtype=float)
 
     # geometry --------------------------------------------------------------------
     def basis(self, x):
         """Orthonormal bases of the tangent spaces at `x` (shape ``(*lead, *ps)``):
         shape ``(d, *lead, *ps)``."""
+        if self.kern is not None:
+            P = x.shape[-1]
+            xf = np.ascontiguousarray(x, dtype=float).reshape(-1, P)
+            E = np.empty((len(xf), P - 1, P))
+            self.kern[2](xf, E)
+            return np.moveaxis(E, 1, 0).reshape((P - 1,) + x.shape)
         lead = x.shape[:x.ndim - self.nd]
         flat = x.reshape((-1,) + x.shape[x.ndim - self.nd:])
         E = self.model.basis(flat)
@@ -170,8 +210,63 @@ class Problem:
 
     def total(self, p, r):
         """The objective per curve of the batch, shape ``(B,)``."""
+        if self.kern is not None:
+            return self._compiled(p, r, False)[0]
         data, rough = self.energy(p, r)
         return data.sum(axis=0) + rough.sum(axis=0)
+
+    def _compiled(self, p, r, jac):
+        """The compiled pass (:mod:`manifit.kernels._variational`): the objective per
+        curve and, with `jac`, the Gauss-Newton blocks ``(D, U, g)`` and the bases."""
+        segments, data, bases = self.kern
+        N, n = len(p), len(self.h)
+        P = p.shape[-1]
+        lead = p.shape[1:-1]
+        B = int(np.prod(lead, dtype=np.int64))
+        d = P - 1
+        s = d if self.fixed else 2 * d
+        pf = np.ascontiguousarray(p, dtype=float).reshape(N * B, P)
+        rf = np.ascontiguousarray(r, dtype=float).reshape(N * B, P)
+        if jac:
+            Ep = np.empty((N * B, d, P))
+            Er = np.empty((N * B, d, P))
+            bases(pf, Ep)
+            bases(rf, Er)
+            DL, U, DR = (np.empty((n * B, s, s)) for _ in range(3))
+            gL, gR = np.empty((n * B, s)), np.empty((n * B, s))
+        else:
+            Ep = Er = np.zeros((1, 1, 1))
+            DL = U = DR = np.zeros((1, 1, 1))
+            gL = gR = np.zeros((1, 1))
+        rough = np.empty(n * B)
+        segments(pf, rf, Ep, Er, B, n, self._ratio, self._ktaus, self._cen, self._nbr,
+                 self._kcoef, self._scale, self.fixed, jac, DL, U, DR, gL, gR, rough)
+        E = rough.reshape(n, B).sum(axis=0)
+        if not self.fixed:
+            yf = np.ascontiguousarray(self.y, dtype=float).reshape(N * B, P)
+            en = np.empty(N * B)
+            if jac:
+                Dd, gd = np.empty((N * B, d, d)), np.empty((N * B, d))
+            else:
+                Dd, gd = np.zeros((1, 1, 1)), np.zeros((1, 1))
+            data(yf, pf, Ep, self.w, B, jac, Dd, gd, en)
+            E = E + en.reshape(N, B).sum(axis=0)
+        E = E.reshape(lead)
+        if not jac:
+            return (E,)
+        D = np.zeros((N, B, s, s))
+        D[:-1] += DL.reshape(n, B, s, s)
+        D[1:] += DR.reshape(n, B, s, s)
+        g = np.zeros((N, B, s))
+        g[:-1] += gL.reshape(n, B, s)
+        g[1:] += gR.reshape(n, B, s)
+        if not self.fixed:
+            D[..., :d, :d] += Dd.reshape(N, B, d, d)
+            g[..., :d] += gd.reshape(N, B, d)
+        E_p = np.moveaxis(Ep.reshape(N, B, d, P), 2, 0).reshape((d,) + p.shape)
+        E_r = np.moveaxis(Er.reshape(N, B, d, P), 2, 0).reshape((d,) + p.shape)
+        return (E, D.reshape((N,) + lead + (s, s)), U.reshape((n,) + lead + (s, s)),
+                g.reshape((N,) + lead + (s,)), E_p, E_r)
 
     def move(self, p, r, E_p, E_r, step):
         """``p_i <- exp(p_i, sum_j step_j E_p[j])``, same for `r` (step ``(n+1, B, k d)``)."""
@@ -188,9 +283,18 @@ class Problem:
         """Gauss–Newton blocks ``(D, U)``, the gradient ``g`` of ``E/2`` (shape
         ``(n+1, B, k d)``) and the bases: closed-form differentials where
         :func:`._jacobi.jacobi` has them, finite differences otherwise."""
+        if self.kern is not None:
+            return self._compiled(p, r, True)[1:]
         if self.jac is not None:
             return self._linearise_exact(p, r)
         return self._linearise_fd(p, r)
+
+    def evaluate(self, p, r):
+        """``(E, D, U, g, E_p, E_r)``: the objective per curve and :meth:`linearise`,
+        in one compiled pass where the kernels apply."""
+        if self.kern is not None:
+            return self._compiled(p, r, True)
+        return (self.total(p, r),) + tuple(self.linearise(p, r))
 
     def _controls_jvp(self, p, r, E_p, E_r):
         """Controls ``(n, 4, B, *ps)`` and their derivatives ``(K, n, 4, B, *ps)`` along

@@ -111,9 +111,12 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
     """
     lead = p.shape[1:p.ndim - prob.nd]
     axes = (0,) + tuple(range(p.ndim - prob.nd, p.ndim))
-    mu = np.full(lead, _MU0)
+    # a flat problem is quadratic: Gauss-Newton is Newton, undamped
+    mu = np.full(lead, 0.0 if prob.floor == 0 else _MU0)
     nu = np.full(lead, 2.0)
-    E = prob.total(p, r)
+    # the objective and the linearisation at the current point (each trial point is
+    # linearised at once: an accepted step needs no second pass)
+    E, D, U, g, E_p, E_r = prob.evaluate(p, r)
     active = np.ones(lead, dtype=bool)
     iters = np.zeros(lead, dtype=int)
     nsteps = np.zeros(lead, dtype=int)
@@ -122,7 +125,6 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
     nround = np.zeros(lead, dtype=int)
     can_newton = prob.jac is not None and prob.floor > 0
     for it in range(max_iter + 1):
-        D, U, g, E_p, E_r = prob.linearise(p, r)
         grel, gabs = _relative_gradient(D, g, E)
         active &= ~(grel <= prob.gstop)
         if not active.any() or it == max_iter:
@@ -147,7 +149,8 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
             pred = -np.sum(step * g, axis=(0, -1)) - 0.5 * np.sum(
                 step * block_tridiagonal_matvec(Dm, Um, step), axis=(0, -1))
             p1, r1 = prob.move(p, r, E_p, E_r, step)
-            E1 = prob.total(p1, r1)
+            trial = prob.evaluate(p1, r1)
+            E1 = trial[0]
             ok = active & (E1 < E)
             # Below the rounding of E the objective cannot rank the steps: trust the
             # model's decrease (exact on flat spaces; at most _ROUND times elsewhere).
@@ -161,17 +164,22 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
             if ok.any():
                 rho = np.where(pred > 0, (E - E1) / np.maximum(2 * pred, 1e-300), 0.5)
                 fac = np.maximum(0.1, 1.0 - (2.0 * np.minimum(rho, 1.0) - 1.0) ** 3)
-                mu = np.where(ok, np.maximum(mu * fac, 1e-15), mu)
+                mu = np.where(ok, np.where(mu > 0, np.maximum(mu * fac, 1e-15), 0.0), mu)
                 nu = np.where(ok, 2.0, nu)
                 sel = _ex(ok, prob.nd)[None]
                 p, r = np.where(sel, p1, p), np.where(sel, r1, r)
                 E = np.where(ok, E1, E)
+                D = np.where(_ex(ok, 2)[None], trial[1], D)
+                U = np.where(_ex(ok, 2)[None], trial[2], U)
+                g = np.where(_ex(ok, 1)[None], trial[3], g)
+                E_p = np.where(sel[None], trial[4], E_p)
+                E_r = np.where(sel[None], trial[5], E_r)
                 iters += ok
                 nsteps += ok & newton
                 small = ok & (np.max(np.abs(step), axis=(0, -1)) <= xtol * size)
                 active &= ~small
             fail = active & ~ok & ~stuck & ~tiny
-            mu = np.where(fail, mu * nu, mu)
+            mu = np.where(fail, np.where(mu > 0, mu * nu, _MU0), mu)
             nu = np.where(fail, 2.0 * nu, nu)
             active &= ~(stuck | tiny)
             if ok.any() or not fail.any():

@@ -318,6 +318,13 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
     yf = y.reshape((N, -1) + ps)
     if np.isinf(lam):
         return _fit_geodesic(M, t, y, w, batch)
+    if type(M).__name__ == "Euclidean" and start is None:
+        # the minimiser in R^m is the cubic smoothing spline: solved by the engine,
+        # better conditioned than Gauss-Newton on the squared system
+        from ..engine import SplineFactor
+
+        g, dg = SplineFactor(t, w, lam).slopes(yf.reshape(N, -1))
+        start = (g.reshape(yf.shape), dg.reshape(yf.shape))
     if start is None:
         start = "unrolled" if N <= START_UNROLLED_MAX else "data"
     if isinstance(start, str):
