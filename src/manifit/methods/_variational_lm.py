@@ -58,7 +58,7 @@ from ..kernels import variational_kernels
 from ._jacobi import jacobi
 from .geodesic_regression import _model
 
-__all__ = ["Problem", "GAUSS_DELTA"]
+__all__ = ["Problem", "GAUSS_DELTA", "NOISE"]
 
 #: Lowest 3-point Gauss–Legendre node on [0, 1], also the difference spacing.
 GAUSS_DELTA = 0.5 - np.sqrt(15.0) / 10.0
@@ -71,6 +71,9 @@ _DELTA, _ORDER = GAUSS_DELTA, 2
 _FD_EPS = 1e-5
 # Relative gradient at which the iteration stops: the finite-difference noise level.
 _GSTOP = 1e-12
+#: Residuals below this fraction of the data's steps count as rounding (see
+#: ``Problem.efloor``): the gradient's noise is then of its order.
+NOISE = 1e-6
 # Manifolds whose metric is the ambient inner product (up to a constant).
 _AMBIENT = ("Euclidean", "Sphere", "SO")
 
@@ -104,6 +107,15 @@ class Problem:
         self.eps = 1.0 if flat else _FD_EPS
         self.gstop = 1e-15 if flat else _GSTOP
         self.floor = 0.0 if flat else 1e-15
+        # The size of the objective the data imply (the squared steps between
+        # consecutive data, as data misfit and as roughness): below NOISE^2 times it
+        # the objective is rounding, and the gradient is judged against that level,
+        # not against the objective itself (exact data: an exact curve is converged).
+        step = np.asarray(M.dist(y[:-1], y[1:]), dtype=float) ** 2          # (n, B)
+        hh = _ex(self.h, step.ndim - 1)
+        rough = np.sum(step / hh ** 3, axis=0) * self.lam
+        self.escale = rough if fixed else rough + np.sum(step, axis=0) * float(np.max(self.w))
+        self.efloor = (NOISE ** 2) * self.escale
         # With the ambient metric, coordinates in the unperturbed bases differentiate
         # to the covariant derivative, and J^T r is the exact gradient.
         self.ambient = type(M).__name__ in _AMBIENT

@@ -46,10 +46,14 @@ def _ex(a, nd):
     return a.reshape(a.shape + (1,) * nd)
 
 
-def _relative_gradient(D, g, E):
+def _relative_gradient(D, g, E, floor=0.0):
+    """``|g| / (|J|_F sqrt(max(E, floor)))`` (and ``|g|``): at most 1 by Cauchy-Schwarz;
+    `floor`, the objective's rounding level, keeps an exact fit from measuring its
+    rounding against a zero objective."""
     trace = np.einsum("n...ii->...", D)
     gabs = np.sqrt(np.sum(g ** 2, axis=(0, -1)))
-    return gabs / np.maximum(np.sqrt(np.maximum(trace, 0) * np.maximum(E, 0)), 1e-300), gabs
+    den = np.sqrt(np.maximum(trace, 0) * np.maximum(np.maximum(E, floor), 0))
+    return gabs / np.maximum(den, 1e-300), gabs
 
 
 def _transported(prob, p, r, E_p, E_r, g1, E_p1, E_r1):
@@ -125,7 +129,7 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
     nround = np.zeros(lead, dtype=int)
     can_newton = prob.jac is not None and prob.floor > 0
     for it in range(max_iter + 1):
-        grel, gabs = _relative_gradient(D, g, E)
+        grel, gabs = _relative_gradient(D, g, E, prob.efloor)
         active &= ~(grel <= prob.gstop)
         if not active.any() or it == max_iter:
             break
