@@ -1,5 +1,6 @@
 """The package's shape: no import circle, modules of bounded size, one Euclidean
-engine, the applications apart from the core, every public name importable."""
+engine, the applications apart from the core, every public name importable, and
+no code outside the manifolds (and their kernels) that asks for a manifold's class."""
 
 import ast
 import importlib
@@ -142,3 +143,62 @@ def test_every_method_has_a_family():
     assert set(REGISTRY) == set(manifit.METHODS)
     for name, fam in REGISTRY.items():
         assert fam in FAMILIES and name in fam.FITTERS and name in fam.METHODS
+
+
+# ------------------------------------------------------------ one home per manifold
+#: The concrete manifold classes (what the core must not ask for).
+CONCRETE = {name for name in manifit.manifolds.__all__
+            if isinstance(getattr(manifit.manifolds, name), type)
+            and issubclass(getattr(manifit.manifolds, name), manifit.manifolds.Manifold)
+            and name != "Manifold"}
+# Where a manifold's class may be asked for: its own home, its compiled kernels,
+# and the applications (kept apart, with their own owners).
+_TYPE_HOMES = ("manifit.manifolds", "manifit.kernels", "manifit.apps")
+
+
+def _names(node):
+    if isinstance(node, ast.Tuple):
+        return [x for e in node.elts for x in _names(e)]
+    if isinstance(node, ast.Name):
+        return [node.id]
+    if isinstance(node, ast.Attribute):
+        return [node.attr]
+    return []
+
+
+def _is_type_call(node):
+    return (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+            and node.func.id == "type")
+
+
+def type_checks(tree):
+    """``isinstance(x, C)``, ``issubclass``, ``type(x) is C`` and ``type(x).__name__``
+    comparisons in `tree` for a concrete manifold class C, as (line, source)."""
+    out = []
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+                and node.func.id in ("isinstance", "issubclass") and len(node.args) == 2
+                and set(_names(node.args[1])) & CONCRETE):
+            out.append((node.lineno, ast.unparse(node)))
+        elif isinstance(node, ast.Compare):
+            parts = [node.left, *node.comparators]
+            by_name = any(isinstance(p, ast.Attribute) and p.attr == "__name__"
+                          and _is_type_call(p.value) for p in parts)
+            by_type = (any(_is_type_call(p) for p in parts)
+                       and any(set(_names(p)) & CONCRETE for p in parts))
+            if by_name or by_type:
+                out.append((node.lineno, ast.unparse(node)))
+    return out
+
+
+def test_no_concrete_manifold_type_checks_in_the_core():
+    found = {name: type_checks(ast.parse(path.read_text()))
+             for name, (path, _) in MODULES.items() if not name.startswith(_TYPE_HOMES)}
+    found = {k: v for k, v in found.items() if v}
+    assert not found, found
+
+
+def test_type_check_detection_can_fail():
+    src = ("isinstance(M, (Euclidean, Sphere))\ntype(M) is SO\n"
+           "type(M).__name__ == 'Euclidean'\nisinstance(M, Manifold)\n")
+    assert [line for line, _ in type_checks(ast.parse(src))] == [1, 2, 3]

@@ -18,7 +18,7 @@ from manifit.manifolds import (SE3, SO, SPD, Euclidean, FixedRankPSD, Grassmann,
                                Kendall, Product, Quaternions, Sphere)
 from manifit.methods.blended._chain import _chain, _transport
 from manifit.methods.blended._development import (FRAME_MAX_DIM, _prefix_products, develop,
-                                                  frame_dim, tangent_frames)
+                                                  frame_dim)
 from manifit.methods.blended._pairwise import chain_loop
 from manifit.methods.blended.unrolled import fit_unrolled
 
@@ -101,7 +101,7 @@ def test_vectorised_chain_equals_edge_by_edge(seed):
 def test_frames_are_orthonormal_tangent_frames(M):
     rng = np.random.default_rng(5)
     p = M.random_point(rng, (4,))
-    F = tangent_frames(M, p)
+    F = M.tangent_basis(p)
     d = M.dim
     assert F.shape == (d,) + p.shape
     G = np.asarray(M.inner(p, F[:, None], F[None]))                  # (d, d, 4)

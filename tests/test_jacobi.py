@@ -1,10 +1,14 @@
-"""Closed-form differentials of exp and log (methods/_jacobi.py) against finite differences."""
+"""Closed-form differentials of exp and log (``M.jacobi()``, manifolds/_jacobi.py and the
+manifolds' modules) against finite differences."""
 
 import numpy as np
 import pytest
 
 from manifit.manifolds import SE3, SO, SPD, Hyperbolic, Quaternions, Sphere
-from manifit.methods._jacobi import jacobi
+
+
+def jacobi(M):
+    return M.jacobi()
 
 MANIFOLDS = [Sphere(2), Sphere(3), Quaternions(), Hyperbolic(2), SO(3), SE3(), SPD(3)]
 IDS = [repr(M) for M in MANIFOLDS]

@@ -21,7 +21,9 @@ import pytest
 from scipy.interpolate import make_smoothing_spline as scipy_smoothing_spline
 
 import manifit
-from manifit.methods.geodesic_regression import _sphere_pt, _SO3Model, geodesic_regression
+from manifit.manifolds._so3 import SO3Model as _SO3Model
+from manifit.manifolds._sphere import _transported as _sphere_pt
+from manifit.methods.geodesic_regression import geodesic_regression
 from manifit.methods.blended._chain import _pole_ladder
 from manifit.methods.blended.unrolled import (MAX_PASSES, UnrolledBlendedSpline,
                                UnrollingConvergenceWarning, fit_unrolled)

@@ -265,6 +265,10 @@ class CountingManifold(Manifold):
     def dim(self):
         return self.base.dim
 
+    @property
+    def rotation_kind(self):
+        return self.base.rotation_kind
+
     def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return self.base.inner(p, u, v)
 

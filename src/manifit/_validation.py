@@ -79,13 +79,12 @@ def check_data(M: Manifold, y: ArrayLike, n: int, name: str = "y") -> NDArray[np
             np.isfinite(y)
         idx = _first_bad(~finite)
         raise ValueError(f"`{name}` must be finite; {name}{_fmt_index(idx)} contains NaN or inf.")
-    if _finite_only(M):      # its check_point checks finiteness only: done above
-        return y
-    on = np.asarray(M.check_point(y, atol=ON_MANIFOLD_ATOL))
-    if not on.all():
-        idx = _first_bad(~on)
-        raise ValueError(f"`{name}` must lie on {M!r} (to within {ON_MANIFOLD_ATOL:g}); "
-                         f"{name}{_fmt_index(idx)} does not.")
+    if not _finite_only(M):      # (else its check_point checks finiteness only: done above)
+        on = np.asarray(M.check_point(y, atol=ON_MANIFOLD_ATOL))
+        if not on.all():
+            idx = _first_bad(~on)
+            raise ValueError(f"`{name}` must lie on {M!r} (to within {ON_MANIFOLD_ATOL:g}); "
+                             f"{name}{_fmt_index(idx)} does not.")
     align = getattr(M, "sign_continuous", None)    # q ~ -q: representatives along t
     if align is not None:
         y = align(y)
@@ -93,11 +92,11 @@ def check_data(M: Manifold, y: ArrayLike, n: int, name: str = "y") -> NDArray[np
 
 
 def _finite_only(M):
-    """Whether `M` is exactly :class:`manifit.manifolds.Euclidean`, whose points are
-    the finite arrays (subclasses and wrappers keep their own ``check_point``)."""
-    from .manifolds import Euclidean
+    """Whether the ``check_point`` of `M` is the interface's own, which checks
+    finiteness only (a manifold or wrapper with its own is asked)."""
+    from .manifolds import Manifold
 
-    return type(M) is Euclidean
+    return getattr(M.check_point, "__func__", None) is Manifold.check_point
 
 
 def check_weights(w: ArrayLike | None, n: int, name: str = "w") -> NDArray[np.float64]:
@@ -134,9 +133,9 @@ def coerce_data(M, y):
     except ImportError:  # pragma: no cover
         return y
     if isinstance(y, Rotation):
-        from .manifolds import Quaternions, from_rotation
+        from .manifolds import from_rotation
 
-        if isinstance(M, Quaternions):
+        if M.rotation_kind == "quat":
             return from_rotation(y)
         if tuple(M.point_shape) == (3, 3):
             return y.as_matrix()
@@ -219,7 +218,7 @@ def _coerce_pose_data(M, y):
 
     from .manifolds import SE3
 
-    if not (isinstance(y, tuple) and len(y) == 2 and isinstance(getattr(M, 'base', M), SE3)):
+    if not (isinstance(y, tuple) and len(y) == 2 and M.rotation_kind == "se3"):
         return y
     if isinstance(y[0], Rotation) or np.ndim(y[0]) >= 2 and np.shape(y[0])[-2:] == (3, 3):
         return SE3.from_rotation_translation(*y)

@@ -7,8 +7,8 @@ location of the times and the checks of ``curve(s)`` in the same pass), the exac
 velocities of the blend, unrolled, tangent, bl1, bl2, bezier and
 bezier-midpoint curves on S^2 and SO(3), and the
 developed lift of the unrolled spline on the sphere and SO(3).  They are chosen
-by the *exact* type of the manifold (a class attribute ``_kernel`` in the
-class's own namespace), so that subclasses, wrappers such as
+by the kind the manifold's class declares for itself (``Manifold.kernel_kind``,
+not inherited), so that subclasses, wrappers such as
 :class:`manifit.CountingManifold` and any user object with ``exp``/``log`` keep
 the NumPy path.
 
@@ -42,6 +42,8 @@ import weakref
 from typing import Any
 
 import numpy as np
+
+from ._kinds import KIND_CODES
 
 __all__ = ["set_kernels", "kernels_enabled"]
 
@@ -157,16 +159,15 @@ def develop_kernels():
 
 
 def kind(M):
-    """The kernel kind of manifold `M` ("sphere", "quat", "so3", "se3") or None
-    (exact type only; None also when the kernels are switched off)."""
+    """The kernel kind that manifold `M` declares (``M.kernel_kind``: "sphere",
+    "quat", "so3", "se3", "euclidean"; a class declares it for itself, not its
+    subclasses), or None (also when the kernels are switched off)."""
     if not _STATE["enabled"]:
         return None
-    k = type(M).__dict__.get("_kernel")
-    if k == "so" and getattr(M, "n", None) != 3:
-        return None
+    k = getattr(M, "kernel_kind", None)
     if k is None or _impl() is None:
         return None
-    return "so3" if k == "so" else k
+    return k
 
 
 def _parallel(size):
@@ -332,7 +333,6 @@ def parallel_release():
 
 
 _LIFT_PARALLEL_MIN = 1 << 17
-_LIFT_KIND = {"sphere": 0, "quat": 1, "so3": 2}
 
 
 # The antisymmetric SO(3) lift keeps an (n1, n1, 3) table per thread.
@@ -350,7 +350,7 @@ def lift(M, refs, y, lo, wts, cut, body=False):
     rotation vectors ``w`` of ``log_p = p hat(w)``, (R, r, batch size * 3).
     """
     kk = kind(M)
-    code = _LIFT_KIND.get(kk)
+    code = KIND_CODES.get(kk)
     if code is None:
         return None
     ps = tuple(M.point_shape)

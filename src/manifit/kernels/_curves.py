@@ -22,11 +22,12 @@ from __future__ import annotations
 import numpy as np
 
 from . import _curves_quat, _curves_rows, _curves_scalar
+from ._kinds import KIND_CODES
 from ._curves_drive import _locate
 
 __all__ = []
 
-SPHERE, QUAT, SO3 = 0, 1, 2
+SPHERE, QUAT, SO3 = KIND_CODES["sphere"], KIND_CODES["quat"], KIND_CODES["so3"]
 
 
 def quats_of_matrices(r):
@@ -109,7 +110,7 @@ _NO_TIMES = np.empty(0)
 
 def prepare(curve, kind):
     """A :class:`Prepared` for `curve` on a manifold of kernel `kind`, or None."""
-    code = {"sphere": SPHERE, "quat": QUAT, "so3": SO3}[kind]
+    code = KIND_CODES[kind]
     B = int(np.prod(curve._batch_shape, dtype=np.int64))
     ps = tuple(curve._manifold.point_shape)
 

@@ -16,12 +16,13 @@ import numpy as np
 from numba import njit, prange
 
 from . import _geometry as g
+from ._kinds import KIND_CODES
 from ._curves_drive import _check, _locate
 
 __all__ = []
 
 _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
-SPHERE, QUAT = 0, 1
+SPHERE, QUAT = KIND_CODES["sphere"], KIND_CODES["quat"]
 _INL: dict[str, Any] = dict(_OPT, inline="always")
 
 # ------------------------------------------------------------ generic maps

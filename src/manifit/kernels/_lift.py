@@ -35,13 +35,14 @@ import numpy as np
 from numba import njit, prange
 
 from . import _geometry as g
+from ._kinds import KIND_CODES
 
 __all__ = []
 
 _OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 # Called from compiled code only: no Python (or C) entry point to compile.
 _HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-SPHERE, QUAT, SO3 = 0, 1, 2
+SPHERE, QUAT, SO3 = KIND_CODES["sphere"], KIND_CODES["quat"], KIND_CODES["so3"]
 
 
 # ---------------------------------------------------------------- spheres

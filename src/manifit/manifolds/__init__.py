@@ -4,7 +4,7 @@ Points and tangent vectors are plain ndarrays of shape ``(*batch, *point_shape)`
 every operation broadcasts along the leading axes, base point first.
 """
 
-from ._base import Manifold, as_manifold
+from ._base import Manifold
 from ._euclidean import Euclidean
 from ._fixed_rank import FixedRankPSD, covariance_from_factor, factor_from_covariance
 from ._geomstats import from_geomstats
@@ -23,6 +23,7 @@ from ._se3 import SE3
 from ._so import SO
 from ._spd import SPD
 from ._sphere import Sphere
+from ._user import as_manifold
 
 __all__ = [
     "Manifold",

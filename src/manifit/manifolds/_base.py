@@ -11,6 +11,12 @@ required; everything else has a default built from them (``dist = norm(log)``,
 ``geodesic = exp(t log)``, ...).  There are no checks inside ``exp`` and
 ``log`` (they are the hot path): the fitting functions validate their input once,
 at the API boundary, with :meth:`Manifold.check_point`.
+
+What the fitting methods may know of a manifold beyond its maps -- its
+closed-form differentials, tangent bases, regression model, flatness, what its
+points are as rotations and the compiled layout of a point -- is declared by its
+class (the "geometry" section of :class:`Manifold`) and read off the manifold
+itself: no code outside :mod:`manifit.manifolds` asks for a manifold's class.
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ from typing import Any, Protocol, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Manifold", "as_manifold"]
+__all__ = ["Manifold"]
 
 
 class Manifold(abc.ABC):
@@ -368,6 +374,127 @@ class Manifold(abc.ABC):
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[: p.ndim - self.point_ndim], np.inf)
 
+    # ------------------------------------------------------------- geometry
+    # Declarations a class makes about its geometry, read off the manifold by the
+    # methods (``M.is_flat``, ``M.jacobi()``, ...).  They are inherited, like exp
+    # and log, except the compiled layout ``kernel_kind``: compiled code stands in
+    # for the class's own methods, so it serves that class and no subclass.
+
+    #: True where ``exp(p, v) = p + v`` and ``log(p, q) = q - p`` with the ambient
+    #: inner product (Euclidean space): the fits are the Euclidean spline itself.
+    is_flat: bool = False
+    #: True where the metric is the ambient inner product, up to a constant factor
+    #: (an embedded manifold with the induced metric, or a flat one).
+    ambient_metric: bool = False
+    #: What the points are as rotations: ``"so3"`` (3 x 3 rotation matrices),
+    #: ``"quat"`` (unit quaternions ``(x, y, z, w)``), ``"se3"`` (4 x 4 rigid
+    #: motions), or None.
+    rotation_kind: str | None = None
+    #: The layout of a point for the compiled kernels (:mod:`manifit.kernels`):
+    #: ``"sphere"``, ``"quat"``, ``"so3"``, ``"se3"`` or ``"euclidean"`` (flat
+    #: arrays, the blend's direct path), or None: the NumPy path.  Declared by a
+    #: class for itself: a subclass, which may redefine any method, gets None.
+    kernel_kind: str | None = None
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "kernel_kind" not in cls.__dict__:
+            cls.kernel_kind = None
+
+    def jacobi(self) -> Any:
+        """The closed-form differentials of :meth:`exp` and :meth:`log`, or None.
+
+        Returns
+        -------
+        object or None
+            An object with ``exp_jvp(p, v, dp, dv)``, ``log_jvp(p, q, dp, dq)``,
+            ``geodesic_jvp``, ``covariant`` and ``acceleration`` (see
+            :mod:`manifit.manifolds._jacobi`); None (the default) where the
+            manifold has none, and the callers take finite differences.
+
+        Examples
+        --------
+        >>> from manifit.manifolds import SO, Sphere
+        >>> Sphere(2).jacobi() is not None, SO(4).jacobi()
+        (True, None)
+        """
+        return None
+
+    def regression_model(self) -> Any:
+        """The Jacobi fields of geodesic regression in closed form, or None.
+
+        Returns
+        -------
+        object or None
+            An object with ``basis(p)``, ``columns(p, v, tau, E, gam)`` and
+            ``update(p, v, xi, eta)`` (see
+            :func:`manifit.geodesic_regression`); None (the default): central
+            finite differences and transport by the pole ladder.
+        """
+        return None
+
+    @property
+    def basis_dim(self) -> int | None:
+        """The number of vectors of :meth:`tangent_basis` (the dimension) where it
+        is known without a point, else None (no ``dim``, or no ``random_tangent``
+        to build the generic basis from)."""
+        try:
+            d = int(self.dim)
+        except (NotImplementedError, AttributeError, TypeError):
+            return None
+        return None if type(self).random_tangent is Manifold.random_tangent else d
+
+    def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
+        """Orthonormal bases of the tangent spaces at `p`.
+
+        Generic: ``d + 2`` tangent vectors :meth:`random_tangent` (fixed seed)
+        orthonormalised with :meth:`inner` by the eigen-decomposition of their
+        Gram matrix; without `d` (and ``dim``) the rank is found numerically
+        (eigenvalues above 1e-10 of the largest).  Subclasses with closed forms
+        override it.  The bases need not vary smoothly with `p`.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+            Base points.
+        d : int, optional
+            The number of vectors (default ``dim``; where that is unknown, the
+            numerical rank).
+
+        Returns
+        -------
+        ndarray, shape=[d, ..., *point_shape]
+            ``E[j]`` the j-th basis vector at each point.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SPD
+        >>> M, p = SPD(2), np.eye(2)
+        >>> E = M.tangent_basis(p)
+        >>> G = [[float(M.inner(p, a, b)) for b in E] for a in E]
+        >>> E.shape, bool(np.allclose(G, np.eye(3)))
+        ((3, 2, 2), True)
+        """
+        p = np.asarray(p, dtype=float)
+        if d is None:
+            try:
+                d = int(self.dim)
+            except (NotImplementedError, AttributeError, TypeError):
+                d = None
+        K = (d if d is not None else math.prod(self.point_shape)) + 2
+        rng = np.random.default_rng(12345)
+        c = np.stack([np.asarray(self.random_tangent(p, rng), dtype=float) for _ in range(K)])
+        G = np.stack([np.asarray(self.inner(p, c[a][None], c)) for a in range(K)])  # (K, K, ...)
+        G = np.moveaxis(G, (0, 1), (-2, -1))
+        lam, U = np.linalg.eigh(0.5 * (G + np.swapaxes(G, -1, -2)))
+        if d is None:
+            d = int(np.min(np.sum(lam > 1e-10 * lam[..., -1:], axis=-1)))
+        lam, U = lam[..., -d:], U[..., -d:]
+        coef = U / np.sqrt(lam)[..., None, :]                               # (..., K, d)
+        cf = c.reshape(c.shape[:c.ndim - self.point_ndim] + (-1,))          # (K, ..., A)
+        return np.einsum("k...a,...kj->j...a", cf, coef).reshape((d,) + p.shape)
+
     # ------------------------------------------------------------- conveniences
     def __eq__(self, other):
         return type(self) is type(other) and self.__dict__ == other.__dict__
@@ -378,105 +505,6 @@ class Manifold(abc.ABC):
     def __repr__(self):
         args = ", ".join(repr(v) for k, v in self.__dict__.items() if k != "point_shape")
         return f"{type(self).__name__}({args})"
-
-
-class _UserManifold(Manifold):
-    """Adapter for a user object that provides ``exp``, ``log`` and ``point_shape``.
-
-    Optional methods the object provides (``inner``, ``dist``, ``check_point``,
-    ``injectivity_radius``, ...) are used; the others fall back to the defaults
-    of :class:`Manifold` (Euclidean ambient inner product, infinite injectivity
-    radius, finiteness check only).
-    """
-
-    _OPTIONAL = ("inner", "norm", "dist", "geodesic", "check_point", "projection",
-                 "random_point", "random_tangent", "injectivity_radius", "transport")
-
-    def __init__(self, obj):
-        self.obj = obj
-        self.point_shape = tuple(int(s) for s in obj.point_shape)
-        for name in self._OPTIONAL:
-            if callable(getattr(obj, name, None)):
-                setattr(self, "_user_" + name, getattr(obj, name))
-
-    def exp(self, p, v):
-        return np.asarray(self.obj.exp(p, v), dtype=float)
-
-    def log(self, p, q):
-        return np.asarray(self.obj.log(p, q), dtype=float)
-
-    @property
-    def dim(self):
-        if hasattr(self.obj, "dim"):
-            return int(self.obj.dim)
-        return math.prod(self.point_shape)
-
-    def __getattribute__(self, name):
-        if name in _UserManifold._OPTIONAL:
-            d = object.__getattribute__(self, "__dict__")
-            if "_user_" + name in d:
-                return d["_user_" + name]
-        return object.__getattribute__(self, name)
-
-    def __eq__(self, other):
-        return isinstance(other, _UserManifold) and other.obj is self.obj
-
-    def __hash__(self):
-        return id(self.obj)
-
-    def __repr__(self):
-        return f"as_manifold({self.obj!r})"
-
-
-def as_manifold(obj: Any) -> Manifold:
-    """Return `obj` as a :class:`Manifold`.
-
-    A :class:`Manifold` is returned unchanged; any other object with ``exp``,
-    ``log`` and ``point_shape`` is wrapped so that every fitting method accepts it.
-
-    Parameters
-    ----------
-    obj : Manifold or object
-        A manifold, or an object with ``exp(p, v)``, ``log(p, q)`` and
-        ``point_shape``; its optional methods (``inner``, ``dist``,
-        ``check_point``, ``injectivity_radius``, ...) are used where present.
-
-    Returns
-    -------
-    Manifold
-        `obj` itself, or an adapter whose missing methods fall back to the
-        defaults of :class:`Manifold`.
-
-    Raises
-    ------
-    TypeError
-        If `obj` lacks ``exp``, ``log`` or ``point_shape``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from manifit.manifolds import as_manifold
-    >>> class Line:
-    ...     point_shape = (1,)
-    ...     def exp(self, p, v):
-    ...         return np.asarray(p) + v
-    ...     def log(self, p, q):
-    ...         return np.asarray(q) - p
-    >>> M = as_manifold(Line())
-    >>> float(M.dist(np.array([1.0]), np.array([4.0])))
-    3.0
-    >>> as_manifold(M) is M
-    True
-    """
-    if isinstance(obj, Manifold):
-        return obj
-    missing = [a for a in ("exp", "log", "point_shape") if not hasattr(obj, a)]
-    if missing:
-        raise TypeError(
-            f"`M` must be a manifit Manifold or provide exp, log and point_shape; "
-            f"{type(obj).__name__!r} lacks {', '.join(missing)}."
-        )
-    return _UserManifold(obj)
 
 
 class _SupportsExpLog(Protocol):

@@ -41,6 +41,11 @@ class Euclidean(Manifold):
             raise ValueError(f"`shape` must be positive; got {shape!r}.")
         self.point_shape = shape
 
+    # geometry (see Manifold)
+    is_flat = True
+    ambient_metric = True
+    kernel_kind = "euclidean"
+
     def __repr__(self):
         return f"Euclidean({', '.join(map(str, self.point_shape))})"
 
@@ -71,3 +76,33 @@ class Euclidean(Manifold):
         rng = np.random.default_rng(rng)
         p = np.asarray(p, dtype=float)
         return scale * rng.standard_normal(p.shape)
+
+    def regression_model(self):
+        return EuclideanModel(self)
+
+    def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
+        """The unit vectors of the ambient coordinates."""
+        p = np.asarray(p, dtype=float)
+        ps = self.point_shape
+        D = math.prod(ps)
+        E = np.eye(D).reshape((D,) + (1,) * (p.ndim - len(ps)) + tuple(ps))
+        return np.broadcast_to(E, (D,) + p.shape).copy()
+
+
+class EuclideanModel:
+    """Geodesic regression on a Euclidean space: the straight line ``p + tau v``,
+    exactly linear in its parameters."""
+
+    def __init__(self, M):
+        self.M = M
+
+    def basis(self, p):
+        return self.M.tangent_basis(p)
+
+    def columns(self, p, v, tau, E, gam):
+        tt = np.asarray(tau).reshape(np.shape(tau) + (1,) * (p.ndim + 1))
+        a = np.broadcast_to(E[None], (len(tau),) + E.shape)
+        return np.concatenate([a, tt * E[None]], axis=1)
+
+    def update(self, p, v, xi, eta):
+        return p + xi, v + eta

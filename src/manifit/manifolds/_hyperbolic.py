@@ -6,7 +6,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _check_int, _size_tuple
+from ._jacobi import _series
 from ._linalg import _finite_or_zero, _require_point_shape
+from ._sphere import SphereJacobi
 
 __all__ = ["Hyperbolic"]
 
@@ -107,6 +109,9 @@ class Hyperbolic(Manifold):
     @property
     def dim(self) -> int:
         return self.n
+
+    def jacobi(self):
+        return HyperbolicJacobi(self)
 
     @staticmethod
     def _lift(xs):
@@ -291,3 +296,34 @@ class Hyperbolic(Manifold):
         ps, p0 = p[..., 1:], p[..., :1]
         a = np.sum(ps * g, axis=-1, keepdims=True)
         return scale * np.concatenate([a, g + ps * (a / (1.0 + p0))], axis=-1)
+
+
+class HyperbolicJacobi(SphereJacobi):
+    """The differentials of :class:`~manifit.manifolds._sphere.SphereJacobi`
+    with cosh/sinh and the Minkowski product (curvature -1)."""
+
+    sign = -1.0
+
+    def _inner(self, a, b):
+        return _minkowski(a, b)[..., None]
+
+    def _norm(self, p, v):
+        return _tangent_norm(p, v)[..., None]
+
+    def _cs(self, th):
+        c = np.cosh(th)
+        s = _series(th, lambda x: np.sinh(x) / x, (1.0, 1 / 6, 1 / 120))
+        c2 = _series(th, lambda x: (np.cosh(x) - np.sinh(x) / x) / (x * x), (1 / 3, 1 / 30))
+        return c, s, c2
+
+    def _g(self, th):
+        """``(th cosh th - sinh th) / sinh^3 th``."""
+        return _series(th, lambda x: (x * np.cosh(x) - np.sinh(x)) / np.sinh(x) ** 3,
+                       (1 / 3, -2 / 15, 2 / 63))
+
+    def _f(self, th):
+        s = _series(th, lambda x: np.sinh(x) / x, (1.0, 1 / 6, 1 / 120))
+        return 1.0 / s, s
+
+    def _project(self, q, dq):
+        return dq + self._inner(q, dq) * q

@@ -10,8 +10,9 @@ from numpy.typing import ArrayLike, NDArray
 from .. import kernels as _kernels
 from ._base import Manifold
 from ._linalg import _finite_or_zero, _require_point_shape
-from ._so import _quat_from_matrix
-from ._sphere import Sphere
+from ._jacobi import _dot
+from ._so3 import _quat_from_matrix
+from ._sphere import Sphere, SphereJacobi
 
 __all__ = [
     "Quaternions",
@@ -219,7 +220,8 @@ class Quaternions(Manifold):
     """
 
     _sphere = Sphere(3)
-    _kernel = "quat"   # compiled kernels for this exact type (manifit.kernels)
+    rotation_kind = "quat"
+    kernel_kind = "quat"
 
     def __init__(self):
         self.point_shape = (4,)
@@ -230,6 +232,9 @@ class Quaternions(Manifold):
     @property
     def dim(self):
         return 3
+
+    def jacobi(self):
+        return QuaternionJacobi(self)
 
     def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "quat":
@@ -419,3 +424,11 @@ class Quaternions(Manifold):
         out = y.copy()
         out[1:] *= flips[..., None]
         return out
+
+
+class QuaternionJacobi(SphereJacobi):
+    """The sphere's differentials with the nearest representative of ``q``."""
+
+    def log_jvp(self, p, q, dp, dq):
+        flip = np.where(_dot(p, q) < 0, -1.0, 1.0)
+        return super().log_jvp(p, flip * q, dp, None if dq is None else flip * dq)

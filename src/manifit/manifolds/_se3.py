@@ -11,7 +11,9 @@ from numpy.typing import ArrayLike, NDArray
 from .. import kernels as _kernels
 from ._base import Manifold, _size_tuple
 from ._linalg import _finite_or_zero, _require_point_shape
+from ._jacobi import Jacobi, _or_zero
 from ._so import SO
+from ._so3 import SO3Jacobi
 
 __all__ = ["SE3"]
 
@@ -84,7 +86,8 @@ class SE3(Manifold):
     True
     """
 
-    _kernel = "se3"   # compiled kernels for this exact type (manifit.kernels)
+    rotation_kind = "se3"
+    kernel_kind = "se3"
 
     def __init__(self):
         self.point_shape = (4, 4)
@@ -95,6 +98,9 @@ class SE3(Manifold):
     @property
     def dim(self):
         return 6
+
+    def jacobi(self):
+        return SE3Jacobi(self)
 
     def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "se3":
@@ -401,3 +407,40 @@ class SE3(Manifold):
 
             r = Rotation.from_matrix(r)
         return r, p
+
+
+class SE3Jacobi(Jacobi):
+    """SO(3)'s differentials on the rotation block, the identity on the translation."""
+
+    _so3 = SO3Jacobi(SO(3))
+
+    @staticmethod
+    def _split(x):
+        return (None, None) if x is None else (x[..., :3, :3], x[..., :3, 3])
+
+    @staticmethod
+    def _join(r, t):
+        out = np.zeros(np.broadcast_shapes(r.shape[:-2], t.shape[:-1]) + (4, 4))
+        out[..., :3, :3] = r
+        out[..., :3, 3] = t
+        return out
+
+    def acceleration(self, p, v, a):
+        """SO(3)'s on the rotation block; the translation's ambient derivative."""
+        out = np.zeros_like(a)
+        out[..., :3, :3] = self._so3.acceleration(p[..., :3, :3], None, a[..., :3, :3])
+        out[..., :3, 3] = a[..., :3, 3]
+        return out
+
+    def exp_jvp(self, p, v, dp, dv):
+        (rp, tp), (rv, _) = self._split(p), self._split(v)
+        (dr, dt), (dvr, dvt) = self._split(dp), self._split(dv)
+        _, drq = self._so3.exp_jvp(rp, rv, dr, dvr)
+        q = self.M.exp(p, v)
+        return q, self._join(drq, _or_zero(dt) + _or_zero(dvt) + 0.0 * tp)
+
+    def log_jvp(self, p, q, dp, dq):
+        (rp, tp), (rq, _) = self._split(p), self._split(q)
+        (dr, dt), (dqr, dqt) = self._split(dp), self._split(dq)
+        _, dw = self._so3.log_jvp(rp, rq, dr, dqr)
+        return self.M.log(p, q), self._join(dw, _or_zero(dqt) - _or_zero(dt) + 0.0 * tp)

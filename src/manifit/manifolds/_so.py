@@ -8,119 +8,14 @@ import scipy.linalg
 
 from .. import kernels as _kernels
 from ._base import Manifold, _check_int, _size_tuple
+from ._so3 import (SO3Jacobi, SO3Model, _check_so3, _expm_so3, _logm_so3, _rodrigues,
+                   _rotation_matrices, _rotvec_from_matrix)
 
 __all__ = ["SO"]
 
 
 def _skew(a):
     return 0.5 * (a - np.swapaxes(a, -1, -2))
-
-
-def _hat3(w):
-    z = np.zeros(w.shape[:-1])
-    x, y, t = w[..., 0], w[..., 1], w[..., 2]
-    return np.stack([np.stack([z, -t, y], -1),
-                     np.stack([t, z, -x], -1),
-                     np.stack([-y, x, z], -1)], -2)
-
-
-def _vee3(a):
-    return np.stack([a[..., 2, 1], a[..., 0, 2], a[..., 1, 0]], axis=-1)
-
-
-def _rodrigues(w):
-    """Rotation matrices exp(hat(w)) for rotation vectors w (..., 3), written entry by
-    entry: R = cos(th) I + sinc(th) hat(w) + (1 - cos th)/th^2 w w^T, with
-    (1 - cos th)/th^2 = sinc(th/2)^2 / 2 so that no branch is needed near 0."""
-    th = np.sqrt(np.sum(w * w, axis=-1))
-    a = np.sinc(th / np.pi)
-    b = 0.5 * np.sinc(th / (2.0 * np.pi)) ** 2
-    c = np.cos(th)
-    x, y, z = w[..., 0], w[..., 1], w[..., 2]
-    r = np.empty(w.shape[:-1] + (3, 3))
-    bx, by, bz = b * x, b * y, b * z
-    ax, ay, az = a * x, a * y, a * z
-    r[..., 0, 0] = c + bx * x
-    r[..., 1, 1] = c + by * y
-    r[..., 2, 2] = c + bz * z
-    r[..., 0, 1] = bx * y - az
-    r[..., 1, 0] = bx * y + az
-    r[..., 0, 2] = bx * z + ay
-    r[..., 2, 0] = bx * z - ay
-    r[..., 1, 2] = by * z - ax
-    r[..., 2, 1] = by * z + ax
-    return r
-
-
-def _rotation_matrices(w):
-    """exp(hat(w)) through scipy's compiled Rodrigues formula (about twice as fast
-    as the NumPy one for large batches); elementwise, so a batch gives bit for bit
-    the values of its members computed one by one."""
-    w = np.asarray(w, dtype=float)
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_rotvec(w.reshape(-1, 3)).as_matrix().reshape(w.shape[:-1] + (3, 3))
-
-
-def _expm_so3(omega_hat):
-    """Matrix exponential of skew matrices (Rodrigues)."""
-    return _rodrigues(_vee3(omega_hat))
-
-
-def _quat_from_matrix(r):
-    """Unit quaternions (x, y, z, w), w >= 0, of rotation matrices (Shepperd's
-    method: build the quaternion from the largest of trace and diagonal, which
-    keeps it accurate for every angle, including angles near pi)."""
-    r = np.asarray(r, dtype=float)
-    r00, r11, r22 = r[..., 0, 0], r[..., 1, 1], r[..., 2, 2]
-    tr = r00 + r11 + r22
-    s21, s12 = r[..., 2, 1], r[..., 1, 2]
-    s02, s20 = r[..., 0, 2], r[..., 2, 0]
-    s10, s01 = r[..., 1, 0], r[..., 0, 1]
-    choice = np.argmax(np.stack([r00, r11, r22, tr]), axis=0)
-    c0, c1, c2 = choice == 0, choice == 1, choice == 2
-    d01, d02, d12 = s01 + s10, s02 + s20, s12 + s21        # 4xy, 4xz, 4yz
-    e0, e1, e2 = s21 - s12, s02 - s20, s10 - s01           # 4wx, 4wy, 4wz
-
-    def pick(a0, a1, a2, a3):
-        return np.where(c0, a0, np.where(c1, a1, np.where(c2, a2, a3)))
-
-    q = np.stack([pick(1 - tr + 2 * r00, d01, d02, e0),
-                  pick(d01, 1 - tr + 2 * r11, d12, e1),
-                  pick(d02, d12, 1 - tr + 2 * r22, e2),
-                  pick(e0, e1, e2, 1 + tr)], axis=-1)
-    q = q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
-    # Canonical sign: w >= 0; at w == 0 (angle exactly pi) the first nonzero
-    # component of the vector part is made positive.
-    vec = q[..., :3]
-    first = np.take_along_axis(vec, np.argmax(vec != 0, axis=-1)[..., None], -1)[..., 0]
-    flip = (q[..., 3] < 0) | ((q[..., 3] == 0) & (first < 0))
-    return np.where(flip[..., None], -q, q)
-
-
-def _rotvec_from_matrix(r):
-    """Principal rotation vectors (angle in [0, pi]) of rotation matrices."""
-    q = _quat_from_matrix(r)
-    vec, w = q[..., :3], q[..., 3]
-    half = np.arctan2(np.sqrt(np.sum(vec * vec, axis=-1)), w)  # theta / 2 in [0, pi/2]
-    # omega = vec * theta / sin(theta / 2) = 2 vec / sinc(half / pi)
-    return vec * (2.0 / np.sinc(half / np.pi))[..., None]
-
-
-def _logm_so3(r):
-    """Principal logarithm of rotation matrices as skew matrices (angle in [0, pi])."""
-    return _hat3(_rotvec_from_matrix(r))
-
-
-def _check_so3(p, atol):
-    """:meth:`SO.check_point` for n = 3 by the compiled kernel (one pass, no
-    temporaries of the size of the data)."""
-    from ..kernels import _points
-
-    flat = np.ascontiguousarray(p).reshape(-1, 9)
-    out = np.empty(len(flat), dtype=bool)
-    _points.so3_check(flat, float(atol), out)
-    return out.reshape(p.shape[:-2])[()]
 
 
 class SO(Manifold):
@@ -165,7 +60,7 @@ class SO(Manifold):
     True
     """
 
-    _kernel = "so"   # compiled kernels for this exact type and n = 3 (manifit.kernels)
+    ambient_metric = True
 
     def __init__(self, n):
         self.n = n = _check_int(n, "n", 2)
@@ -174,6 +69,32 @@ class SO(Manifold):
     @property
     def dim(self):
         return self.n * (self.n - 1) // 2
+
+    # geometry (see Manifold): closed forms for n = 3, the compiled kernels too
+    @property
+    def kernel_kind(self):
+        return "so3" if self.n == 3 else None
+
+    @property
+    def rotation_kind(self):
+        return "so3" if self.n == 3 else None
+
+    def jacobi(self):
+        return SO3Jacobi(self) if self.n == 3 else None
+
+    def regression_model(self):
+        return SO3Model(self) if self.n == 3 else None
+
+    def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
+        """``p (E_ba - E_ab) / sqrt(2)`` for ``a < b``."""
+        n = self.n
+        E = []
+        for a in range(n):
+            for b in range(a + 1, n):
+                x = np.zeros((n, n))
+                x[b, a], x[a, b] = 1.0 / np.sqrt(2.0), -1.0 / np.sqrt(2.0)
+                E.append(x)
+        return np.stack([np.asarray(p, dtype=float) @ x for x in E])
 
     # Lie-algebra maps ---------------------------------------------------------
     def _expm(self, omega):

@@ -7,6 +7,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _check_int, _size_tuple
+from ._jacobi import Jacobi, _series
 from ._linalg import _finite_or_zero, _mT, _require_point_shape, _sym
 
 __all__ = ["SPD"]
@@ -154,6 +155,9 @@ class SPD(Manifold):
     @property
     def dim(self) -> int:
         return self.n * (self.n + 1) // 2
+
+    def jacobi(self):
+        return SPDJacobi(self) if self.metric == "affine" else None
 
     # -------------------------------------------------------------- helpers
     @staticmethod
@@ -359,3 +363,68 @@ class SPD(Manifold):
         else:
             v = u @ ((_mT(u) @ s @ u) / _log_divided_difference(lam)) @ _mT(u)
         return scale * _sym(v)
+
+
+def _exp_divided_difference(s):
+    """``(e^a - e^b) / (a - b) = e^{(a+b)/2} sinh(x)/x``, ``x = (a - b)/2``."""
+    x = 0.5 * (s[..., :, None] - s[..., None, :])
+    ax = np.abs(x)
+    shc = _series(ax, lambda y: np.sinh(y) / y, (1.0, 1 / 6, 1 / 120))
+    return np.exp(0.5 * (s[..., :, None] + s[..., None, :])) * shc
+
+
+class SPDJacobi(Jacobi):
+    """Affine-invariant metric: ``exp_P(V) = P expm(P^{-1} V)``, ``log_P(Q) = P logm(P^{-1} Q)``
+    differentiated by the Daleckii–Krein formula (divided differences of ``exp`` and
+    ``log``): with ``P = G G^T`` and ``G^{-1} X G^{-T} = W diag(s) W^T``, ``K = G W``,
+    every derivative is ``K (F o (Ki dX Ki^T) + H o (Ki dP Ki^T)) K^T`` (``Ki = K^{-1}``)."""
+
+    @staticmethod
+    def _factor(p):
+        lam, u = np.linalg.eigh(_sym(p))
+        lam = np.maximum(lam, np.finfo(float).tiny)
+        return u * np.sqrt(lam)[..., None, :], _mT(u) / np.sqrt(lam)[..., :, None]
+
+    @staticmethod
+    def _eig(gi, x):
+        s, w = np.linalg.eigh(_sym(gi @ x @ _mT(gi)))
+        return s, w
+
+    def _apply(self, K, Ki, F, H, dx, dp):
+        inner = 0.0
+        if dx is not None:
+            inner = inner + F * (Ki @ dx @ _mT(Ki))
+        if dp is not None:
+            inner = inner + H * (Ki @ dp @ _mT(Ki))
+        inner = inner + np.zeros_like(K)
+        return _sym(K @ inner @ _mT(K))
+
+    def exp_jvp(self, p, v, dp, dv):
+        g, gi = self._factor(p)
+        s, w = self._eig(gi, v)
+        K, Ki = g @ w, _mT(w) @ gi
+        F = _exp_divided_difference(s)
+        H = np.exp(s)[..., None, :] - s[..., None, :] * F
+        e = K * np.exp(0.5 * s)[..., None, :]
+        return _sym(e @ _mT(e)), self._apply(K, Ki, F, H, dv, dp)
+
+    def log_jvp(self, p, q, dp, dq):
+        g, gi = self._factor(p)
+        mu, w = self._eig(gi, q)
+        mu = np.maximum(mu, np.finfo(float).tiny)
+        K, Ki = g @ w, _mT(w) @ gi
+        L = _log_divided_difference(mu)
+        H = np.log(mu)[..., None, :] - mu[..., None, :] * L
+        return self.M.log(p, q), self._apply(K, Ki, L, H, dq, dp)
+
+    def covariant(self, c, dc, s, ds):
+        """``Ds = ds - (dc c^{-1} s + s c^{-1} dc) / 2`` (Levi-Civita connection)."""
+        if dc is None:
+            return ds
+        cis = np.linalg.solve(c, s)                                     # c^{-1} s
+        a = dc @ cis
+        return ds - 0.5 * (a + _mT(a))
+
+    def acceleration(self, p, v, a):
+        """The Levi-Civita correction ``a - (v p^{-1} v + v p^{-1} v) / 2``."""
+        return self.covariant(p, v, v, a)

@@ -7,6 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import kernels as _kernels
 from ._base import Manifold, _check_int, _size_tuple
+from ._jacobi import Jacobi, _dot, _or_zero, _series
 
 __all__ = ["Sphere"]
 
@@ -55,7 +56,8 @@ class Sphere(Manifold):
     True
     """
 
-    _kernel = "sphere"   # compiled kernels for this exact type (manifit.kernels)
+    ambient_metric = True
+    kernel_kind = "sphere"
 
     def __init__(self, n):
         self.n = n = _check_int(n, "n", 1)
@@ -208,3 +210,136 @@ class Sphere(Manifold):
     def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[:-1], np.pi)
+
+    # geometry (see Manifold)
+    def jacobi(self):
+        return SphereJacobi(self)
+
+    def regression_model(self):
+        return SphereModel(self)
+
+    def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
+        """Householder frames of ``p^perp``: the columns ``l != j`` of
+        ``H = I - 2 u u^T / |u|^2``, ``u = p + sign(p_j) e_j``, ``j = argmax |p_l|``."""
+        p = np.asarray(p, dtype=float)
+        m1 = p.shape[-1]
+        j = np.argmax(np.abs(p), axis=-1)
+        u = p.copy()
+        pj = np.take_along_axis(p, j[..., None], axis=-1)[..., 0]
+        sgn = np.where(pj >= 0, 1.0, -1.0)
+        np.put_along_axis(u, j[..., None], (pj + sgn)[..., None], axis=-1)
+        uu = np.sum(u * u, axis=-1)
+        others = (j[..., None] + 1 + np.arange(m1 - 1)) % m1              # (..., m)
+        ul = np.take_along_axis(u, others, axis=-1)                        # (..., m)
+        eye = np.eye(m1)[others]                                           # (..., m, m1)
+        H = eye - 2.0 * (ul / uu[..., None])[..., None] * u[..., None, :]
+        return np.moveaxis(H, -2, 0)                                       # (m, ..., m1)
+
+
+class SphereJacobi(Jacobi):
+    """Differentials on the unit sphere, from ``q = cos|v| p + sinc|v| v`` and
+    ``log_p q = theta/sin(theta) (q - <p, q> p)`` (curvature +1); the
+    hyperboloid (:mod:`._hyperbolic`) and the quaternions reuse them."""
+
+    sign = 1.0      # curvature
+
+    def _inner(self, a, b):
+        return _dot(a, b)
+
+    def _norm(self, p, v):
+        return np.sqrt(np.maximum(_dot(v, v), 0.0))
+
+    def _cs(self, th):
+        """``cos th``, ``sin th / th``, ``(cos th - sinc th) / th^2``."""
+        c = np.cos(th)
+        s = np.sinc(th / np.pi)
+        c2 = _series(th, lambda x: (np.cos(x) - np.sin(x) / x) / (x * x), (-1 / 3, 1 / 30))
+        return c, s, c2
+
+    def _g(self, th):
+        """``(sin th - th cos th) / sin^3 th`` (the log's radial coefficient)."""
+        return _series(th, lambda x: (np.sin(x) - x * np.cos(x)) / np.sin(x) ** 3,
+                       (1 / 3, 2 / 15, 2 / 63))
+
+    def _f(self, th):
+        """``th / sin th`` and ``sin th / th``."""
+        s = np.sinc(th / np.pi)
+        return 1.0 / s, s
+
+    def _project(self, q, dq):
+        return dq - _dot(q, dq) * q
+
+    def acceleration(self, p, v, a):
+        """The tangent part at `p` of the ambient derivative `a` (induced metric)."""
+        return self._project(p, a)
+
+    def exp_jvp(self, p, v, dp, dv):
+        M = self.M
+        q = M.exp(p, v)
+        th = self._norm(p, v)
+        c, s, c2 = self._cs(th)
+        dq = c * _or_zero(dp) + s * _or_zero(dv)
+        if dv is not None:
+            vd = self._inner(v, dv)
+            dq = dq + vd * (-self.sign * s * p + c2 * v)
+        return q, self._project(q, dq + 0.0 * q)
+
+    def _log_parts(self, p, q):
+        v = self.M.log(p, q)
+        th = self._norm(p, v)
+        f, s = self._f(th)
+        return v, th, f, s * v                        # u = q - <p, q> p  (sin th / th) v
+
+    def log_jvp(self, p, q, dp, dq):
+        v, th, f, u = self._log_parts(p, q)
+        # c = cos th = <p, q> (sphere) or cosh th = -<p, q>_L (hyperboloid); u = q - c p
+        c = self.sign * self._inner(p, q)
+        dc = 0.0
+        if dp is not None:
+            dc = dc + self._inner(dp, q)
+        if dq is not None:
+            dc = dc + self._inner(p, dq)
+        dc = self.sign * dc
+        du = _or_zero(dq) - dc * p - c * _or_zero(dp)
+        dv = f * du - dc * self._g(th) * u
+        return v, dv
+
+
+def _transported(p, v, s, x):
+    """Transport of x along s' -> exp_p(s' v), s' in [0, s] (s per data time)."""
+    nv = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))
+    u = np.where(nv > 0, v / np.where(nv > 0, nv, 1.0), 0.0)
+    th = s * nv
+    ux = np.sum(u * x, axis=-1, keepdims=True)
+    return x + ux * ((np.cos(th) - 1.0) * u - np.sin(th) * p)
+
+
+class SphereModel:
+    r"""Geodesic regression on the unit sphere: Jacobi fields in closed form
+    (curvature 1).  With :math:`u = v/|v|`, the components of a direction along
+    :math:`u` move rigidly (:math:`J = \xi_\parallel + \tau \eta_\parallel`), the
+    normal ones as :math:`\cos(\tau|v|)\,\xi_\perp + \sin(\tau|v|)/|v|\,\eta_\perp`,
+    all transported along the geodesic."""
+
+    def __init__(self, M):
+        self.M = M
+
+    def basis(self, p):
+        return self.M.tangent_basis(p)
+
+    def columns(self, p, v, tau, E, gam):
+        nv = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))         # (B, 1)
+        u = np.where(nv > 0, v / np.where(nv > 0, nv, 1.0), 0.0)
+        ue = np.sum(u[None] * E, axis=-1, keepdims=True)            # (d, B, 1)
+        par = ue * u[None]
+        perp = E - par
+        s = tau.reshape(-1, 1, 1, 1)                                 # (n+1, 1, 1, 1)
+        th = s * nv[None, None]
+        c, sn = np.cos(th), s * np.sinc(th / np.pi)                 # sin(s|v|)/|v|
+        ja = par[None] + c * perp[None]                              # (n+1, d, B, m)
+        jb = s * par[None] + sn * perp[None]
+        cols = np.concatenate([ja, jb], axis=1)
+        return _transported(p[None, None], v[None, None], s, cols)
+
+    def update(self, p, v, xi, eta):
+        return self.M.exp(p, xi), _transported(p, xi, 1.0, v + eta)

@@ -24,10 +24,8 @@ LAGRANGE = np.linalg.inv(np.vander(NODES, 4, increasing=True)).T   # (node, powe
 
 def on_flat(curve):
     """Whether the segments of `curve` are cubic polynomials (a method of
-    :data:`CUBIC_ON_FLAT` on a Euclidean space)."""
-    from ..manifolds import Euclidean
-
-    return curve.method in CUBIC_ON_FLAT and isinstance(curve._manifold, Euclidean)
+    :data:`CUBIC_ON_FLAT` on a flat manifold, ``M.is_flat``)."""
+    return curve.method in CUBIC_ON_FLAT and curve._manifold.is_flat
 
 
 def coefficients(curve, seg):

@@ -1,5 +1,5 @@
 r"""Exact velocities of the fitted curves by the chain rule through the
-differentials of ``exp`` and ``log`` (:mod:`._jacobi`).
+differentials of ``exp`` and ``log`` (``M.jacobi()``, :mod:`manifit.manifolds._jacobi`).
 
 Every segment formula of the curve families is a composition of cubic (or
 linear, quadratic) polynomials in tangent spaces, exponentials, logarithms and
@@ -27,7 +27,7 @@ Levi-Civita correction ``- V B^{-1} V`` for affine SPD): relative error about
 ``1e-11`` (truncation ``delta^4 / 30`` of the fifth derivative, rounding
 ``eps / delta``), against ``1e-8`` for the second difference of points.
 
-Manifolds without closed-form differentials (:func:`._jacobi.jacobi` gives
+Manifolds without closed-form differentials (``M.jacobi()`` gives
 ``None``: products, Grassmann, user manifolds, wrappers such as
 ``CountingManifold``) keep the finite differences of
 ``ManifoldCurve._fd_derivative``.
@@ -44,7 +44,6 @@ from __future__ import annotations
 import numpy as np
 
 from ._curve import _smoothstep
-from ._jacobi import _SE3Jacobi, _SO3Jacobi, _SPDJacobi, jacobi
 
 __all__ = ["derivative"]
 
@@ -76,7 +75,7 @@ def _col(a, ndim):
 
 # ------------------------------------------------------------ dual operations
 # A "dual" is (value, derivative) with the derivative carrying one leading
-# direction axis of length 1 (the convention of ._jacobi), or None when zero.
+# direction axis of length 1 (the convention of manifolds._jacobi), or None when zero.
 def _exp(J, p, dp, v, dv):
     """``exp_p(v)`` and its derivative."""
     if dp is None and dv is None:
@@ -167,26 +166,6 @@ _VELOCITY = {"tangent": _tangent_velocity, "blend": _blend_velocity,
 
 
 # ------------------------------------------------------------ acceleration
-def _skew(a):
-    return 0.5 * (a - np.swapaxes(a, -1, -2))
-
-
-def _covariant(J, p, v, a):
-    """Covariant derivative at `p` of a velocity field with value `v` whose
-    ambient derivative is `a` (all without direction axis)."""
-    if isinstance(J, _SO3Jacobi):
-        return p @ _skew(np.swapaxes(p, -1, -2) @ a)
-    if isinstance(J, _SE3Jacobi):
-        r = p[..., :3, :3]
-        out = np.zeros_like(a)
-        out[..., :3, :3] = r @ _skew(np.swapaxes(r, -1, -2) @ a[..., :3, :3])
-        out[..., :3, 3] = a[..., :3, 3]
-        return out
-    if isinstance(J, _SPDJacobi):
-        return J.covariant(p, v, v, a)
-    return J._project(p, a)            # Sphere, Quaternions, Hyperbolic
-
-
 def _frozen(c, k, tau):
     """The blending weight that ``_eval`` holds outside the domain (0 before it,
     1 after it), NaN inside.  A difference stencil takes its centre's value, so
@@ -215,7 +194,7 @@ def derivative(curve, k, tau, nu):
     there is no closed form (the caller falls back to finite differences)."""
     if nu not in (1, 2):
         return None
-    J = jacobi(curve._manifold)
+    J = curve._manifold.jacobi()
     vel = _VELOCITY.get(curve.method)
     if J is None or vel is None:
         return None
@@ -239,6 +218,6 @@ def derivative(curve, k, tau, nu):
     B, V = _velocities(curve, J, vel, kk, tt, np.tile(frozen, 5))
     V = V.reshape((5, m) + V.shape[1:])
     a = (V[1] - 8.0 * V[2] + 8.0 * V[3] - V[4]) / (12.0 * d)
-    acc = _covariant(J, B[:m], V[0], a)
+    acc = J.acceleration(B[:m], V[0], a)
     return acc / _col(h * h, acc.ndim)
 

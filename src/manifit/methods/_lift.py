@@ -23,7 +23,7 @@ from .. import kernels as _kernels
 from .._warnings import BranchWarning, CutLocusWarning
 from .._warnings import warn as _warn
 from ..engine import SplineFactor, reference_blocks
-from ..manifolds import SO, Euclidean
+from ..manifolds import SO
 
 __all__ = []
 
@@ -219,7 +219,7 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
     valid = rows >= 0
     n1 = len(t)
     factor = SplineFactor(t, w, lam)
-    if isinstance(M, Euclidean):
+    if M.is_flat:
         x = factor.controls(y.reshape(n1, -1)).reshape((2 * n1,) + y.shape[1:])
         T = x[np.clip(rows, 0, None)]                  # a fresh gather, updated in place
         T -= refs[:, None]

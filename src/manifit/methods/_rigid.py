@@ -31,17 +31,8 @@ _FRAMES = ("body", "space")
 
 def _rotation_kind(M):
     """``"so3"``, ``"quat"`` or ``"se3"`` for the manifolds whose points are
-    rotations or rigid motions (also when wrapped by CountingManifold), else None."""
-    from ..manifolds import SE3, SO, Quaternions
-
-    base = getattr(M, "base", M)
-    if isinstance(base, SO) and base.n == 3:
-        return "so3"
-    if isinstance(base, Quaternions):
-        return "quat"
-    if isinstance(base, SE3):
-        return "se3"
-    return None
+    rotations or rigid motions (``M.rotation_kind``), else None."""
+    return M.rotation_kind
 
 
 def _require_kind(curve, what):

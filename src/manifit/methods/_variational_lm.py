@@ -34,7 +34,7 @@ with :math:`\delta = g_-` the stencils are :math:`(0, g_-, 2g_-)` and
 The objective :math:`E = \sum_i w_i d^2(p_i, y_i) + \mathrm{lam}\sum_i(\dots)`
 is a sum of squared tangent vectors, each touching at most two neighbouring
 knots, so the Gauss–Newton matrix is block tridiagonal (blocks of size
-:math:`2\dim M`) and each iteration costs O(n).  Where :func:`._jacobi.jacobi`
+:math:`2\dim M`) and each iteration costs O(n).  Where ``M.jacobi()``
 has closed-form differentials of exp and log, the Jacobians follow by the chain
 rule through the De Casteljau geodesics (all directions of a segment at once)
 and the gradient is exactly :math:`J^T r` (covariant derivative of the residual
@@ -50,7 +50,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jacobi import jacobi
 from .geodesic_regression import _model
 
 __all__ = ["Problem", "GAUSS_DELTA"]
@@ -64,8 +63,6 @@ _DELTA, _ORDER = GAUSS_DELTA, 4
 _FD_EPS = 1e-5
 # Relative gradient at which the iteration stops: the finite-difference noise level.
 _GSTOP = 1e-12
-# Manifolds whose metric is the ambient inner product (up to a constant).
-_AMBIENT = ("Euclidean", "Sphere", "SO")
 
 
 def _ex(a, nd):
@@ -91,15 +88,15 @@ class Problem:
         self._Ey = None if fixed else self.basis(y)
         n = len(self.h)
         # The residuals are linear in the perturbations on a flat manifold: exact slopes.
-        flat = type(M).__name__ == "Euclidean"
+        flat = M.is_flat
         self.eps = 1.0 if flat else _FD_EPS
         self.gstop = 1e-15 if flat else _GSTOP
         self.floor = 0.0 if flat else 1e-15
         # With the ambient metric, coordinates in the unperturbed bases differentiate
         # to the covariant derivative, and J^T r is the exact gradient.
-        self.ambient = type(M).__name__ in _AMBIENT
+        self.ambient = M.ambient_metric
         self.set_rule(_NODES, _WEIGHTS, _DELTA, _ORDER)
-        self.jac = jacobi(M)
+        self.jac = M.jacobi()
         self._ratio = self.h[:-1] / self.h[1:] if n > 1 else np.zeros(0)
 
     def set_rule(self, nodes, weights, delta, order=2):
@@ -187,7 +184,7 @@ class Problem:
     def linearise(self, p, r):
         """Gauss–Newton blocks ``(D, U)``, the gradient ``g`` of ``E/2`` (shape
         ``(n+1, B, k d)``) and the bases: closed-form differentials where
-        :func:`._jacobi.jacobi` has them, finite differences otherwise."""
+        ``M.jacobi()`` has them, finite differences otherwise."""
         if self.jac is not None:
             return self._linearise_exact(p, r)
         return self._linearise_fd(p, r)

@@ -216,7 +216,7 @@ def fit_circle(M, t, y, w, lam):
     """Fit ``method="unwrap"`` on ``Sphere(1)``; y has shape (n+1, *batch, 2)."""
     from ..manifolds import Sphere
 
-    if not (isinstance(M, Sphere) and M.n == 1):
+    if M != Sphere(1):
         raise ValueError(f"`method` 'unwrap' is the exact minimiser on the circle and "
                          f"requires M = Sphere(1); got M = {M!r}.")
     theta = np.arctan2(y[..., 1], y[..., 0])           # (n+1, *batch)

@@ -25,10 +25,8 @@ from numpy.typing import ArrayLike
 
 from .._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_times,
                            check_weights, coerce_data)
-from ..manifolds import SO, Euclidean, Sphere, as_manifold
+from ..manifolds import as_manifold
 from ..manifolds._base import ManifoldLike
-from ..manifolds._so import _hat3 as _hat
-from ..manifolds._so import _rodrigues
 from ._curve import ManifoldCurve, _readonly
 
 __all__ = ["geodesic_regression", "GeodesicCurve"]
@@ -56,9 +54,10 @@ class _Model:
     ``columns`` returns, for every data time, the images of the ``2d`` basis
     directions ``(E_j, 0)`` and ``(0, E_j)`` as ambient tangent vectors at
     ``gamma(tau_i)``; at ``(xi, eta) = 0`` they are the Jacobi fields with
-    ``J(0) = E_j, J'(0) = 0`` and ``J(0) = 0, J'(0) = E_j``.  Generic version:
-    central finite differences along the tangent space, transport by the pole
-    ladder (or ``M.transport``).
+    ``J(0) = E_j, J'(0) = 0`` and ``J(0) = 0, J'(0) = E_j``.  Generic version,
+    for manifolds without a closed form (``M.regression_model()``): central
+    finite differences along the tangent space, transport by the pole ladder
+    (or ``M.transport``), the bases of ``M.tangent_basis``.
     """
 
     def __init__(self, M):
@@ -68,35 +67,17 @@ class _Model:
         except (NotImplementedError, AttributeError):
             self.d = None
 
-    # basis of T_p ---------------------------------------------------------------
     def basis(self, p):
-        r"""Orthonormal basis of :math:`T_p`, shape ``(d, B, *ps)``.
-
-        Generic: ``K`` random tangent vectors (``M.random_tangent`` with a fixed
-        seed, ``K = d + 2``, or the ambient size + 2 when ``M.dim`` is unknown)
-        are orthonormalised with ``M.inner`` through the eigen-decomposition of
-        their Gram matrix; eigenvalues below 1e-10 of the largest are dropped, so
-        the rank (the dimension) is found numerically when it is not known.
-        """
-        M = self.M
-        K = (self.d if self.d is not None else int(np.prod(M.point_shape))) + 2
-        rng = np.random.default_rng(12345)
+        """Orthonormal basis of :math:`T_p`, shape ``(d, B, *ps)``: ``M.tangent_basis``
+        with ``d`` vectors (None: the rank, found numerically, kept for the next call)."""
         try:
-            c = np.stack([np.asarray(M.random_tangent(p, rng), dtype=float) for _ in range(K)])
+            E = self.M.tangent_basis(p, self.d)
         except NotImplementedError:
             raise TypeError(
                 f"`M` must provide random_tangent (or be a manifold with a closed-form "
-                f"differential) for geodesic_regression; {M!r} does not.") from None
-        G = np.asarray(M.inner(p, c[:, None], c[None]))             # (K, K, B)
-        G = np.moveaxis(G, (0, 1), (-2, -1))
-        lam, U = np.linalg.eigh(0.5 * (G + np.swapaxes(G, -1, -2)))
-        d = self.d
-        if d is None:
-            d = int(np.min(np.sum(lam > 1e-10 * lam[..., -1:], axis=-1)))
-            self.d = d
-        lam, U = lam[..., -d:], U[..., -d:]                          # (B, K, d)
-        coef = U / np.sqrt(lam)[..., None, :]
-        return np.einsum("kb...,bkj->jb...", c, coef)
+                f"differential) for geodesic_regression; {self.M!r} does not.") from None
+        self.d = len(E)
+        return E
 
     def transport(self, p, xi, v):
         """Parallel transport of `v` along ``s -> exp_p(s xi)``, s in [0, 1]."""
@@ -127,123 +108,10 @@ class _Model:
         return self.transport(p, xi, v + eta)
 
 
-class _EuclideanModel(_Model):
-    def basis(self, p):
-        ps = self.M.point_shape
-        d = int(np.prod(ps))
-        self.d = d
-        E = np.eye(d).reshape((d,) + (1,) * (p.ndim - len(ps)) + tuple(ps))
-        return np.broadcast_to(E, (d,) + p.shape).copy()
-
-    def columns(self, p, v, tau, E, gam):
-        tt = _expand(tau, p.ndim + 1)
-        a = np.broadcast_to(E[None], (len(tau),) + E.shape)
-        return np.concatenate([a, tt * E[None]], axis=1)
-
-    def update(self, p, v, xi, eta):
-        return p + xi, v + eta
-
-
-def _sphere_pt(p, v, s, x):
-    """Transport of x along s' -> exp_p(s' v), s' in [0, s] (s per data time)."""
-    nv = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))
-    u = np.where(nv > 0, v / np.where(nv > 0, nv, 1.0), 0.0)
-    th = s * nv
-    ux = np.sum(u * x, axis=-1, keepdims=True)
-    return x + ux * ((np.cos(th) - 1.0) * u - np.sin(th) * p)
-
-
-class _SphereModel(_Model):
-    r"""Unit sphere: Jacobi fields in closed form (curvature 1).  With
-    :math:`u = v/|v|`, the components of a direction along :math:`u` move
-    rigidly (:math:`J = \xi_\parallel + \tau \eta_\parallel`), the normal ones as
-    :math:`\cos(\tau|v|)\,\xi_\perp + \sin(\tau|v|)/|v|\,\eta_\perp`, all
-    transported along the geodesic."""
-
-    def basis(self, p):
-        n1 = p.shape[-1]
-        proj = np.eye(n1) - p[..., :, None] * p[..., None, :]
-        _, U = np.linalg.eigh(proj)                                  # eigenvalues 0, 1, ..., 1
-        self.d = n1 - 1
-        return np.moveaxis(U[..., :, 1:], -1, 0)                     # (d, B, n+1)
-
-    def columns(self, p, v, tau, E, gam):
-        nv = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))         # (B, 1)
-        u = np.where(nv > 0, v / np.where(nv > 0, nv, 1.0), 0.0)
-        ue = np.sum(u[None] * E, axis=-1, keepdims=True)            # (d, B, 1)
-        par = ue * u[None]
-        perp = E - par
-        s = tau.reshape(-1, 1, 1, 1)                                 # (n+1, 1, 1, 1)
-        th = s * nv[None, None]
-        c, sn = np.cos(th), s * np.sinc(th / np.pi)                 # sin(s|v|)/|v|
-        ja = par[None] + c * perp[None]                              # (n+1, d, B, m)
-        jb = s * par[None] + sn * perp[None]
-        cols = np.concatenate([ja, jb], axis=1)
-        return _sphere_pt(p[None, None], v[None, None], s, cols)
-
-    def update(self, p, v, xi, eta):
-        return self.M.exp(p, xi), _sphere_pt(p, xi, 1.0, v + eta)
-
-
-def _vee(a):
-    """Rotation vector of the skew part of 3x3 matrices."""
-    return 0.5 * np.stack([a[..., 2, 1] - a[..., 1, 2], a[..., 0, 2] - a[..., 2, 0],
-                           a[..., 1, 0] - a[..., 0, 1]], axis=-1)
-
-
-def _right_jacobian(x):
-    r"""Right Jacobian of SO(3), :math:`\sum_k (-\mathrm{ad}_x)^k/(k+1)!`:
-    ``I - (1 - cos th)/th^2 [x] + (th - sin th)/th^3 [x]^2`` (series below 1e-3)."""
-    th = np.sqrt(np.sum(x * x, axis=-1))[..., None, None]
-    X = _hat(x)
-    a = 0.5 * np.sinc(th / (2 * np.pi)) ** 2
-    small = th < 1e-3
-    ths = np.where(small, 1.0, th)
-    b = np.where(small, 1.0 / 6.0 - th * th / 120.0, (ths - np.sin(ths)) / ths ** 3)
-    return np.eye(3) - a * X + b * (X @ X)
-
-
-class _SO3Model(_Model):
-    r"""SO(3) with the Frobenius metric (bi-invariant): with :math:`\Omega = p^T v`,
-    :math:`\gamma(\tau) = p \exp(\tau\Omega)`, and in the body frame at
-    :math:`\gamma(\tau)` the direction :math:`(p\hat a, p\hat b)` maps to
-    :math:`R(\tau\omega)^T a + \tau J_r(\tau\omega)(b - \tfrac12 a \times \omega)`,
-    where :math:`J_r` is the right Jacobian and the term :math:`-\tfrac12 a\times\omega`
-    comes from transporting `v` (:math:`\mathrm{PT}(p\Omega) = p'\,\mathrm{Ad}_{\exp(-A/2)}\Omega`)."""
-
-    def basis(self, p):
-        self.d = 3
-        E = _hat(np.eye(3)) / np.sqrt(2.0)                           # (3, 3, 3)
-        return np.stack([p @ E[j] for j in range(3)])
-
-    def columns(self, p, v, tau, E, gam):
-        om = _vee(np.swapaxes(p, -1, -2) @ v)                         # (B, 3)
-        a = _vee(np.swapaxes(p, -1, -2)[None] @ E)                    # (d, B, 3)
-        x = tau.reshape(-1, 1, 1) * om[None]                          # (n+1, B, 3)
-        Rt = np.swapaxes(_rodrigues(x), -1, -2)[:, None]              # (n+1, 1, B, 3, 3)
-        Jr = _right_jacobian(x)[:, None]
-        s = tau.reshape(-1, 1, 1, 1)
-        da = (Rt @ a[None, ..., None])[..., 0] - 0.5 * s * (Jr @ np.cross(a, om[None])[None, ..., None])[..., 0]
-        db = s * (Jr @ a[None, ..., None])[..., 0]
-        body = np.concatenate([da, db], axis=1)                       # (n+1, 2d, B, 3)
-        return gam[:, None] @ _hat(body)
-
-    def update(self, p, v, xi, eta):
-        A = _vee(np.swapaxes(p, -1, -2) @ xi)
-        W = np.swapaxes(p, -1, -2) @ (v + eta)
-        p1 = p @ _rodrigues(A)
-        half = _rodrigues(-0.5 * A)
-        return p1, p1 @ (half @ W @ np.swapaxes(half, -1, -2))
-
-
 def _model(M):
-    if type(M) is Euclidean:
-        return _EuclideanModel(M)
-    if type(M) is Sphere:
-        return _SphereModel(M)
-    if type(M) is SO and M.n == 3:
-        return _SO3Model(M)
-    return _Model(M)
+    """The manifold's closed-form model (``M.regression_model()``), else the generic one."""
+    model = M.regression_model()
+    return _Model(M) if model is None else model
 
 
 # ------------------------------------------------------------------------ solver

@@ -276,7 +276,7 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
     exact for Euclidean cubics.  Levenberg–Marquardt steps on the product of
     the tangent spaces (orthonormal bases, exponential map retraction) solve a
     block-tridiagonal system by cyclic reduction: O(n) per iteration.  The
-    Jacobians are closed-form (Jacobi fields, :mod:`._jacobi`) on Sphere,
+    Jacobians are closed-form (Jacobi fields, ``M.jacobi()``) on Sphere,
     Quaternions, Hyperbolic, SO(3), SE3 and affine SPD, central finite
     differences (step 1e-5) along the bases elsewhere.  Where Gauss–Newton
     converges slowly (large residuals on a curved space) the iteration switches

@@ -7,7 +7,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_lam, check_times, check_weights
 from ..engine import SplineFactor, line_leverages, score_parts
-from ..manifolds import Euclidean
 from ..methods import get_fitter
 
 __all__ = ["hat_diagonal"]
@@ -147,7 +146,7 @@ class _Criterion:
         self.M, self.t, self.y, self.w = M, t, y, w
         self.method, self.criterion, self.k = method, criterion, k
         self.N = len(t)
-        self.euclid = isinstance(M, Euclidean) and method != "unwrap"
+        self.euclid = M.is_flat and method != "unwrap"
         self.spline = self.euclid and method in _SPLINE_METHODS
         if self.euclid:
             self.yf = y.reshape(self.N, -1)

@@ -101,7 +101,7 @@ def developed_data(M, t, y, q=None):
     from ..methods.blended._development import (compiled_develop, compiled_kind, develop,
                                                 develop_along, frame_dim)
 
-    if isinstance(M, Euclidean):
+    if M.is_flat:
         return y.reshape(len(t), -1)
     d = frame_dim(M)
     if d is None:

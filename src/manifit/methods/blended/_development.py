@@ -31,7 +31,7 @@ edge inverts the one forward: exactly on symmetric spaces (spheres, SO(n),
 SPD with the affine or log-Euclidean metric, Grassmann, hyperbolic spaces and
 their products), where the pole ladder is parallel transport.
 
-The frames are built per reference point by :func:`tangent_frames` (closed forms
+The frames are built per reference point by ``M.tangent_basis`` (closed forms
 on Euclidean spaces, spheres and SO(n); otherwise ``M.random_tangent`` vectors
 orthonormalised with ``M.inner``), and the transported frame is recovered from
 them by the prefix product of the ``dim x dim`` matrices
@@ -58,8 +58,6 @@ from __future__ import annotations
 import numpy as np
 
 from ... import kernels as _kernels
-from ...manifolds import SO, Euclidean, Sphere
-from ...manifolds._base import Manifold, _UserManifold
 from ._chain import _chain, _transport
 
 __all__ = []
@@ -70,80 +68,11 @@ FRAME_MAX_DIM = 32
 
 
 # ------------------------------------------------------------------------ frames
-def _sphere_frames(p):
-    """Householder frames of ``p^perp``: the columns ``l != j`` of
-    ``H = I - 2 u u^T / |u|^2``, ``u = p + sign(p_j) e_j``, ``j = argmax |p_l|``."""
-    m1 = p.shape[-1]
-    j = np.argmax(np.abs(p), axis=-1)
-    u = p.copy()
-    pj = np.take_along_axis(p, j[..., None], axis=-1)[..., 0]
-    sgn = np.where(pj >= 0, 1.0, -1.0)
-    np.put_along_axis(u, j[..., None], (pj + sgn)[..., None], axis=-1)
-    uu = np.sum(u * u, axis=-1)
-    others = (j[..., None] + 1 + np.arange(m1 - 1)) % m1              # (..., m)
-    ul = np.take_along_axis(u, others, axis=-1)                        # (..., m)
-    eye = np.eye(m1)[others]                                           # (..., m, m1)
-    H = eye - 2.0 * (ul / uu[..., None])[..., None] * u[..., None, :]
-    return np.moveaxis(H, -2, 0)                                       # (m, ..., m1)
-
-
-def _so_frames(M, p):
-    n = M.n
-    E = []
-    for a in range(n):
-        for b in range(a + 1, n):
-            x = np.zeros((n, n))
-            x[b, a], x[a, b] = 1.0 / np.sqrt(2.0), -1.0 / np.sqrt(2.0)
-            E.append(x)
-    return np.stack([p @ x for x in E])
-
-
 def frame_dim(M):
-    """The frame size used for `M`, or None where :func:`transported_lift` is used."""
-    try:
-        d = int(M.dim)
-    except (NotImplementedError, AttributeError, TypeError):
-        return None
-    if d > FRAME_MAX_DIM or d < 1:
-        return None
-    if isinstance(M, (Euclidean, Sphere, SO)):
-        return d
-    if type(M).random_tangent is Manifold.random_tangent or isinstance(M, _UserManifold):
-        return None      # no tangent vectors to build frames from (or an unverified dim)
-    return d
-
-
-def tangent_frames(M, p, d=None):
-    r"""Orthonormal frames of :math:`T_p\mathcal M`, shape ``(d, *p.shape)``.
-
-    Closed forms on Euclidean spaces (the unit vectors), spheres (Householder
-    reflections) and SO(n) (:math:`p\,(E_{ba} - E_{ab})/\sqrt2`).  Otherwise
-    ``d + 2`` tangent vectors ``M.random_tangent`` (fixed seed) orthonormalised
-    with ``M.inner`` by the eigen-decomposition of their Gram matrix (the frames
-    need not vary smoothly with `p`: the transported frame is recovered from
-    them, :func:`developed_lift`).
-    """
-    p = np.asarray(p, dtype=float)
-    if isinstance(M, Euclidean):
-        ps = M.point_shape
-        D = int(np.prod(ps))
-        E = np.eye(D).reshape((D,) + (1,) * (p.ndim - len(ps)) + tuple(ps))
-        return np.broadcast_to(E, (D,) + p.shape).copy()
-    if isinstance(M, Sphere):
-        return _sphere_frames(p)
-    if isinstance(M, SO):
-        return _so_frames(M, p)
-    d = int(M.dim) if d is None else d
-    K = d + 2
-    rng = np.random.default_rng(12345)
-    c = np.stack([np.asarray(M.random_tangent(p, rng), dtype=float) for _ in range(K)])
-    G = np.stack([np.asarray(M.inner(p, c[a][None], c)) for a in range(K)])   # (K, K, ...)
-    G = np.moveaxis(G, (0, 1), (-2, -1))
-    lam, U = np.linalg.eigh(0.5 * (G + np.swapaxes(G, -1, -2)))
-    lam, U = lam[..., -d:], U[..., -d:]
-    coef = U / np.sqrt(lam)[..., None, :]                              # (..., K, d)
-    cf = c.reshape(c.shape[:c.ndim - M.point_ndim] + (-1,))            # (K, ..., A)
-    return np.einsum("k...a,...kj->j...a", cf, coef).reshape((d,) + p.shape)
+    """The frame size used for `M` (``M.basis_dim`` up to :data:`FRAME_MAX_DIM`), or
+    None where :func:`transported_lift` is used."""
+    d = M.basis_dim
+    return d if d is not None and 1 <= d <= FRAME_MAX_DIM else None
 
 
 def _coords(M, p, F, v):
@@ -184,7 +113,7 @@ def develop(M, q, diag, chain, d):
     developed references P and data D, shape (n+1, *b, d).
     """
     e, m, _, cont, _ = chain
-    G = tangent_frames(M, q, d)
+    G = M.tangent_basis(q, d)
     n = len(q) - 1
     Gt = _transport(M, q[:-1], q[1:], m, G[:, :-1], cont)              # PT_i G_i, (d, n, ...)
     A = np.stack([np.asarray(M.inner(q[1:], G[j, 1:], Gt)) for j in range(d)])  # (j, l, n, *b)
@@ -243,7 +172,7 @@ def compiled_develop(k, M, t, q, y):
     references and data (n+1, *batch, d), the continued edges and principal edge
     ratios (n, *batch) and the datum-log ratios (n+1, *batch), as
     :func:`develop` with :func:`~._chain._chain` (the frames at ``q_0`` are
-    :func:`tangent_frames`, so P and D agree with it to rounding).
+    ``M.tangent_basis``, so P and D agree with it to rounding).
     """
     mod = _kernels.develop_kernels()
     ps = tuple(M.point_shape)
@@ -263,7 +192,7 @@ def compiled_develop(k, M, t, q, y):
         frames = np.empty((n1, B, 9))
         mod.so3_develop(qf, yf, h, P, D, frames, cont, ratio, dratio)
     else:
-        F0 = np.ascontiguousarray(np.moveaxis(_sphere_frames(qf[0]), 0, 1))   # (B, d, A)
+        F0 = np.ascontiguousarray(np.moveaxis(M.tangent_basis(qf[0]), 0, 1))   # (B, d, A)
         frames = np.empty((n1, B, d, A))
         mod.sphere_develop(qf, yf, h, F0, P, D, frames, cont, ratio, dratio)
     return (frames, P.reshape((n1,) + batch + (d,)), D.reshape((n1,) + batch + (d,)),

@@ -26,7 +26,6 @@ import numpy as np
 from ..._validation import checked_finite
 from ...engine import (blend_arrays, blend_call_flat, blend_eval_flat, controls_from_knots,
                        smoothing_knots, spline_controls)
-from ...manifolds import Euclidean
 from .._cubic import in_domain
 from .._curve import ManifoldCurve
 
@@ -40,8 +39,10 @@ LAZY = ("_tv", "_tv_ref", "_left", "_right")
 
 
 def is_flat(M):
-    """Whether `M` is exactly :class:`manifit.manifolds.Euclidean` (not a subclass)."""
-    return type(M) is Euclidean
+    """Whether `M` declares the flat layout of the compiled blend
+    (``M.kernel_kind == "euclidean"``: exactly :class:`manifit.manifolds.Euclidean`,
+    not a subclass)."""
+    return M.kernel_kind == "euclidean"
 
 
 def _rows(n):
@@ -119,7 +120,7 @@ def eval_flat(curve, k, tau):
     """Values of a blended spline on exactly :class:`~manifit.manifolds.Euclidean`
     at segments `k`, local times `tau` (compiled, the operations of the NumPy
     path), or None (another manifold, or the kernels switched off)."""
-    if type(curve._manifold) is not Euclidean:
+    if not is_flat(curve._manifold):
         return None
     d = curve.__dict__
     y = d["_d"]
@@ -141,7 +142,7 @@ def call_flat(curve, s, nu, extrapolate):
     extrapolation, times that are not real numbers, not finite or (without
     `extrapolate`) outside the domain (it raises), kernels off, values that may
     not be finite."""
-    if (type(curve._manifold) is not Euclidean or isinstance(nu, (bool, np.bool_))
+    if (not is_flat(curve._manifold) or isinstance(nu, (bool, np.bool_))
             or not isinstance(nu, (int, np.integer)) or nu != 0
             or not (extrapolate is None or isinstance(extrapolate, (bool, np.bool_)))
             or isinstance(s, (str, bytes))):
