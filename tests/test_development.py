@@ -16,9 +16,9 @@ import pytest
 
 from manifit.manifolds import (SE3, SO, SPD, Euclidean, FixedRankPSD, Grassmann, Hyperbolic,
                                Kendall, Product, Quaternions, Sphere)
-from manifit.methods.blended._chain import _chain, _transport
-from manifit.methods.blended._development import (FRAME_MAX_DIM, _prefix_products, develop,
-                                                  frame_dim)
+from manifit.methods._chain import chain as _chain
+from manifit.methods._chain import transport as _transport
+from manifit.methods._development import FRAME_MAX_DIM, _prefix_products, develop, frame_dim
 from manifit.methods.blended._pairwise import chain_loop
 from manifit.methods.blended.unrolled import fit_unrolled
 
@@ -176,8 +176,8 @@ def test_non_symmetric_manifold_interpolates():
 
 # ------------------------------------------------------------ compiled kernels
 from manifit import kernels  # noqa: E402
-from manifit.methods.blended._chain import _pole_ladder  # noqa: E402
-from manifit.methods.blended._development import compiled_develop, compiled_kind  # noqa: E402
+from manifit.methods._chain import pole_ladder as _pole_ladder  # noqa: E402
+from manifit.methods._development import compiled_develop, compiled_kind  # noqa: E402
 
 needs_kernels = pytest.mark.skipif(not kernels.kernels_enabled(),
                                    reason="numba is not available (NumPy path only)")

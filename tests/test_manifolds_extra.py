@@ -619,7 +619,7 @@ def test_so_transport_equals_the_pole_ladder(n):
     """SO(n)'s closed-form transport m p^T v p^T m equals one rung of the pole
     ladder (exact on symmetric spaces), is an isometry, and maps the edge to
     minus the reverse edge."""
-    from manifit.methods.blended._chain import _pole_ladder
+    from manifit.methods._chain import pole_ladder as _pole_ladder
 
     M = SO(n)
     rng = np.random.default_rng(n)

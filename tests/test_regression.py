@@ -13,7 +13,7 @@ import pytest
 import manifit
 from manifit.methods.geodesic_regression import (GeodesicCurve, _gradient, _model, _Model,
                                  geodesic_regression)
-from manifit.methods.blended._chain import _pole_ladder
+from manifit.methods._chain import pole_ladder as _pole_ladder
 from manifit.manifolds import SO, SPD, Euclidean, Hyperbolic, Sphere
 
 S1, S2, S5, SO3 = Sphere(1), Sphere(2), Sphere(5), SO(3)

@@ -24,7 +24,7 @@ import manifit
 from manifit.manifolds._so3 import SO3Model as _SO3Model
 from manifit.manifolds._sphere import _transported as _sphere_pt
 from manifit.methods.geodesic_regression import geodesic_regression
-from manifit.methods.blended._chain import _pole_ladder
+from manifit.methods._chain import pole_ladder as _pole_ladder
 from manifit.methods.blended.unrolled import (MAX_PASSES, UnrolledBlendedSpline,
                                UnrollingConvergenceWarning, fit_unrolled)
 from manifit.manifolds import SO, SPD, Euclidean, Sphere

@@ -4,8 +4,9 @@ transported along it and the developed data, in one sequential sweep per curve
 of the batch; and the tangent controls from the Euclidean spline of the
 developed data.
 
-They follow :mod:`manifit.methods.blended._chain` and
-:mod:`manifit.methods.blended._development` (the NumPy reference):
+They follow :mod:`manifit.methods._chain`,
+:mod:`manifit.methods._development` and
+:mod:`manifit.methods.blended._developed_lift` (the NumPy reference):
 
 * ``SO(3)``: a tangent vector at ``q`` is ``q hat(w)`` (body coordinates ``w``);
   the transport along ``q -> q exp(hat(x))`` maps ``w`` to ``R(-x/2) w``, so the

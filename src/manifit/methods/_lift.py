@@ -86,7 +86,7 @@ class CutLocusCheck:
         if self.dev is None and self._t is not None and np.any(rel & (ratio >= 0.9)):
             # Far data whose weight matters (0.9 of the injectivity radius): develop
             # the data along their chain once (O(n)), to compare branches.
-            from .blended._development import develop_along
+            from ._development import develop_along
 
             self.dev = develop_along(self.M, self._t, self._y)
             if self.dev is None:

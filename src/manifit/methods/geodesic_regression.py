@@ -27,6 +27,7 @@ from .._validation import (_stamp_time_origin, _times_to_seconds, check_data, ch
                            check_weights, coerce_data)
 from ..manifolds import as_manifold
 from ..manifolds._base import ManifoldLike
+from ._chain import transport
 from ._curve import ManifoldCurve, _readonly
 
 __all__ = ["geodesic_regression", "GeodesicCurve"]
@@ -81,12 +82,10 @@ class _Model:
 
     def transport(self, p, xi, v):
         """Parallel transport of `v` along ``s -> exp_p(s xi)``, s in [0, 1]."""
-        from .blended._chain import _transport
-
         M = self.M
         p1 = M.exp(p, xi)
         m = M.exp(p, 0.5 * xi)
-        return p1, _transport(M, p, p1, m, v, np.zeros(np.shape(M.norm(p, xi)), dtype=bool))
+        return p1, transport(M, p, p1, m, v, np.zeros(np.shape(M.norm(p, xi)), dtype=bool))
 
     def columns(self, p, v, tau, E, gam):
         M = self.M

@@ -1,7 +1,7 @@
 r"""``lam=None`` in O(n) per candidate: the criteria scored on the developed data.
 
 The developed data :math:`D \in \mathbb R^{(n+1) \times \dim}` of
-:mod:`manifit.methods.blended._development` are the data carried along the
+:mod:`manifit.methods._development` are the data carried along the
 chain of references into one Euclidean space by transported frames.  Every
 criterion (GCV, leave-one-out, k-fold) is scored as SciPy would score the
 Euclidean smoothing spline of :math:`D` with the same times and weights: GCV and
@@ -54,6 +54,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..manifolds import Euclidean
+from ..methods._development import develop_along
 
 __all__ = []
 
@@ -97,23 +98,10 @@ def _local_min(score, lam):
 def developed_data(M, t, y, q=None):
     """The data developed along the chain of `q` (default: the data), shape
     (n+1, batch * dim), or None where the manifold has no frames."""
-    from ..methods.blended._chain import _chain
-    from ..methods.blended._development import (compiled_develop, compiled_kind, develop,
-                                                develop_along, frame_dim)
-
     if M.is_flat:
         return y.reshape(len(t), -1)
-    d = frame_dim(M)
-    if d is None:
-        return None
-    k = compiled_kind(M)
-    if q is None:
-        D = develop_along(M, t, y)
-    elif k is not None:
-        D = compiled_develop(k, M, t, q, y)[2]
-    else:
-        D = develop(M, q, M.log(q, y), _chain(M, q, t), d)[3]
-    return D.reshape(len(t), -1)
+    D = develop_along(M, t, y, q)
+    return None if D is None else D.reshape(len(t), -1)
 
 
 def choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, search, fit, progress=None):

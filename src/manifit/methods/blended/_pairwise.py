@@ -3,17 +3,17 @@ reference point by ``n (n + 1)`` transports, O(n^2) per pass.
 
 Kept as the reference implementation of :func:`manifit.fit_unrolled`'s lift
 (``_lift="pairwise"``, used by the tests); the fitting path is the developed lift
-of :mod:`._development`, equal to it in exact arithmetic where the transports are
+of :mod:`._developed_lift`, equal to it in exact arithmetic where the transports are
 linear isometries inverse to each other (symmetric spaces).  Also here, for the
 tests, the edge-by-edge chain with branch continuation that
-:func:`._chain._chain` vectorises.
+:func:`manifit.methods._chain.chain` vectorises.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._chain import REACH_RTOL, _expand, _transport
+from .._chain import REACH_RTOL, _expand, transport
 
 __all__ = []
 
@@ -29,19 +29,19 @@ def pairwise_lift(M, t, q, y, wsel, chain):
     V = None
     for i in range(n - 1, -1, -1):
         src = diag[i + 1][None] if V is None else np.concatenate([diag[i + 1][None], V])
-        V = e[i] + _transport(M, q[i + 1], q[i], m[i], src, cont[i])
+        V = e[i] + transport(M, q[i + 1], q[i], m[i], src, cont[i])
         T[i] += np.tensordot(wsel[i][:, i + 1:], V, axes=(1, 0))
     # Forward sweep: V[i, k] = ebar_{i-1} + PT_{i-1 -> i}(V[i-1, k]) for k < i.
     V = None
     for i in range(1, n + 1):
         src = diag[i - 1][None] if V is None else np.concatenate([V, diag[i - 1][None]])
-        V = ebar[i - 1] + _transport(M, q[i - 1], q[i], m[i - 1], src, cont[i - 1])
+        V = ebar[i - 1] + transport(M, q[i - 1], q[i], m[i - 1], src, cont[i - 1])
         T[i] += np.tensordot(wsel[i][:, :i], V, axes=(1, 0))
     return T
 
 
 def chain_loop(M, q, t):
-    """The chain of :func:`._chain._chain`, edge by edge (reference)."""
+    """The chain of :func:`manifit.methods._chain.chain`, edge by edge (reference)."""
     k = M.point_ndim
     n = len(q) - 1
     h = np.diff(t)
@@ -53,7 +53,7 @@ def chain_loop(M, q, t):
     cont = np.zeros(e.shape[: e.ndim - k], dtype=bool)
     no = np.zeros(cont.shape[1:], dtype=bool)
     ebar = np.empty_like(e)
-    ebar[0] = -_transport(M, q[0], q[1], m[0], e[0], no)
+    ebar[0] = -transport(M, q[0], q[1], m[0], e[0], no)
     finite = np.isfinite(inj)
     for i in range(1, n):
         if np.any(finite[i]):
@@ -72,5 +72,5 @@ def chain_loop(M, q, t):
                 ue = _expand(use, k)
                 e[i] = np.where(ue, alt, e[i])
                 m[i] = np.where(ue, M.exp(q[i], 0.5 * e[i]), m[i])
-        ebar[i] = -_transport(M, q[i], q[i + 1], m[i], e[i], cont[i])
+        ebar[i] = -transport(M, q[i], q[i + 1], m[i], e[i], cont[i])
     return e, m, ebar, cont, ratio

@@ -42,10 +42,10 @@ from ..._warnings import CutLocusWarning, ManifitWarning
 from ...engine import SplineFactor, junction
 from ...manifolds import as_manifold
 from ...manifolds._base import Manifold, ManifoldLike
+from .._chain import _expand, chain
 from .._curve import _readonly
-from ._chain import _chain, _expand
-from ._development import (compiled_kind, compiled_lift, developed_lift, frame_dim,
-                           transported_lift)
+from .._development import compiled_kind, frame_dim
+from ._developed_lift import compiled_lift, developed_lift, transported_lift
 from ._pairwise import pairwise_lift
 from .blend import BlendedCubicSpline, blend_rows
 
@@ -89,17 +89,17 @@ def _lift_unrolled(M, t, q, y, ctx):
     of the data unrolled into every T_{q_i}, and the cut-locus ratios."""
     if ctx.path == "compiled":
         return compiled_lift(ctx.kind, M, t, q, y, ctx.factor, ctx.rows, ctx.valid)
-    chain = _chain(M, q, t)
+    links = chain(M, q, t)
     diag = M.log(q, y)                                         # V[k, k]
     inj = np.asarray(M.injectivity_radius(q), dtype=float)
     dratio = np.asarray(M.norm(q, diag)) / inj
     if ctx.path == "pairwise":
-        T = pairwise_lift(M, t, q, y, ctx.wsel, chain)
+        T = pairwise_lift(M, t, q, y, ctx.wsel, links)
     elif ctx.path == "frames":
-        T = developed_lift(M, t, q, diag, ctx.factor, ctx.rows, ctx.valid, chain, ctx.d)[0]
+        T = developed_lift(M, t, q, diag, ctx.factor, ctx.rows, ctx.valid, links, ctx.d)[0]
     else:
-        T = transported_lift(M, t, q, diag, ctx.factor, chain)
-    return T, chain[3], chain[4], dratio
+        T = transported_lift(M, t, q, diag, ctx.factor, links)
+    return T, links[3], links[4], dratio
 
 
 def _knot_values(t, T):
@@ -431,7 +431,7 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     ``FRAME_MAX_DIM = 32`` with frames (all of the zoo: spheres, SO(n), SPD,
     Grassmann, hyperbolic, Kendall, SE(3), quaternions, products) the lift is
     one Euclidean smoothing spline of the data developed with transported frames
-    (``n dim`` transports, no loop over n; :mod:`._development`); above it
+    (``n dim`` transports, no loop over n; :mod:`._developed_lift`); above it
     (e.g. ``FixedRankPSD(3024, 20)``, dim ~ 6e4) and on user manifolds without
     ``random_tangent``, the same spline solved with the banded substitutions
     carried by transport (about 8n transports, one Python step per knot).  Both

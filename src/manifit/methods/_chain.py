@@ -1,6 +1,10 @@
-r"""The chain of reference points of the unrolled spline: edges with branch
-continuation, and parallel transport along them (the manifold's own transport, or
-the pole ladder).  See :func:`manifit.fit_unrolled` for the construction."""
+r"""The chain of reference points: edges with branch continuation, and parallel
+transport along them (the manifold's own transport, or the pole ladder).
+
+Shared by the unrolled spline (:func:`manifit.fit_unrolled`, where the
+construction is explained), the development of the data
+(:mod:`manifit.methods._development`) and geodesic regression (transport of
+its velocity)."""
 
 from __future__ import annotations
 
@@ -25,7 +29,7 @@ def _expand(a, ndim):
     return a.reshape(a.shape + (1,) * ndim)
 
 
-def _pole_ladder(M, a, b, m, x):
+def pole_ladder(M, a, b, m, x):
     r"""Parallel transport of `x` from :math:`T_a\mathcal M` to :math:`T_b\mathcal M`
     by one rung of the pole ladder through the midpoint `m` of the geodesic from
     `a` to `b` (Lorenzi & Pennec 2014; Pennec 2018).
@@ -77,7 +81,7 @@ def _manifold_transport(M):
     return tr if callable(tr) else None
 
 
-def _transport(M, a, b, m, x, continued):
+def transport(M, a, b, m, x, continued):
     """Transport along the chain edge from `a` to `b` (midpoint `m`).
 
     ``M.transport(a, b, x)`` (along the minimizing geodesic) is used when the
@@ -87,10 +91,10 @@ def _transport(M, a, b, m, x, continued):
     """
     tr = _manifold_transport(M)
     if tr is None:
-        return _pole_ladder(M, a, b, m, x)
+        return pole_ladder(M, a, b, m, x)
     out = np.asarray(tr(a, b, x), dtype=float)
     if np.any(continued):
-        lad = _pole_ladder(M, a, b, m, x)
+        lad = pole_ladder(M, a, b, m, x)
         out = np.where(_expand(continued, M.point_ndim), lad, out)
     return out
 
@@ -118,7 +122,7 @@ def _compose_choices(f0, f1):
     return a0
 
 
-def _chain(M, q, t):
+def chain(M, q, t):
     """Edges of the chain of references, with branch continuation.
 
     Returns ``e`` (edges in T_{q_i}), ``m`` (midpoints), ``ebar`` (reverse edges in
@@ -138,7 +142,7 @@ def _chain(M, q, t):
     ratio = ne / inj
     m = M.exp(a, 0.5 * e)
     cont = np.zeros(e.shape[: e.ndim - k], dtype=bool)
-    ebar = -_transport(M, a, b, m, e, cont)
+    ebar = -transport(M, a, b, m, e, cont)
     if n < 2 or not np.any(np.isfinite(inj[1:])):
         return e, m, ebar, cont, ratio
     # The other way round the closed geodesic through the principal direction
@@ -154,7 +158,7 @@ def _chain(M, q, t):
     if not np.any(cand):
         return e, m, ebar, cont, ratio
     ma = M.exp(a, 0.5 * alt)
-    ebar_a = -_transport(M, a, b, ma, alt, cand)
+    ebar_a = -transport(M, a, b, ma, alt, cand)
     hh = _expand(h, e.ndim - 1)
     ei, ai, qi = e[1:] / hh[1:], alt[1:] / hh[1:], q[1:-1]
     f = []
