@@ -202,3 +202,45 @@ def test_type_check_detection_can_fail():
     src = ("isinstance(M, (Euclidean, Sphere))\ntype(M) is SO\n"
            "type(M).__name__ == 'Euclidean'\nisinstance(M, Manifold)\n")
     assert [line for line, _ in type_checks(ast.parse(src))] == [1, 2, 3]
+
+
+# ---------------------------------------------------------- one home per method
+#: Method-name literals of the compiled kernels today: a kernel factory that reads
+#: the curve classes' declarations (``kernel_family``, ``_velocity``) instead of
+#: ``if method in (...)`` removes them.  The counts may only fall.
+KERNEL_METHOD_LITERALS = {"manifit.kernels._curves": 25, "manifit.kernels": 14,
+                          "manifit.kernels._curves_velocity_bezier": 5,
+                          "manifit.kernels._curves_velocity": 3}
+#: Method names written outside the families (methods/) and the applications.
+MAX_METHOD_LITERALS = 5
+
+
+def method_literals(tree):
+    """String constants of `tree` that are a registered method name (docstrings
+    are not: they never equal a name)."""
+    return [node.lineno for node in ast.walk(tree)
+            if isinstance(node, ast.Constant) and node.value in manifit.METHODS]
+
+
+def test_a_method_is_named_in_its_family():
+    counts = {name: len(method_literals(ast.parse(path.read_text())))
+              for name, (path, _) in MODULES.items()
+              if not name.startswith(("manifit.methods", "manifit.apps"))}
+    grown = {m: c for m, c in counts.items() if c > KERNEL_METHOD_LITERALS.get(m, c)}
+    assert not grown, grown
+    beyond = sum(c - KERNEL_METHOD_LITERALS.get(m, 0) for m, c in counts.items())
+    assert beyond <= MAX_METHOD_LITERALS, {m: c for m, c in counts.items() if c}
+
+
+def test_method_literal_detection_can_fail():
+    assert method_literals(ast.parse('x = "blend"\ny = "blender"\nz = ("bl1", "bl2")')) == [1, 3, 3]
+
+
+def test_every_method_has_its_curve_class():
+    from manifit.methods import REGISTRY, curve_class
+    from manifit.methods._curve import ManifoldCurve
+
+    for name, fam in REGISTRY.items():
+        cls = curve_class(name)
+        assert issubclass(cls, ManifoldCurve) and name in fam.CURVES
+        assert cls.method in (name, None)          # None: the instance says which

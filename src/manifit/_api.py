@@ -21,19 +21,11 @@ from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, c
 from ._progress import close as close_progress
 from ._progress import fit_rounds, lam_relative, make_progress, reporting, search_rounds
 from .manifolds import as_manifold
-from .methods import METHODS, check_method, get_fitter
+from .methods import DEFAULT_METHOD, METHODS, check_method, get_fitter
 from .manifolds._base import ManifoldLike
 from .methods._curve import ManifoldCurve
 
 __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
-
-
-#: The method of :func:`make_smoothing_spline` and :func:`make_interp_spline`
-#: when none is named.  ``"unrolled"`` does not yet meet the bar for the default
-#: (``benchmarks/default_method.py``: its objective is <= the blend's on 91 % of
-#: 540 random datasets, not 95 %, and 331 fits have not settled after the
-#: default 3 reference updates).
-DEFAULT_METHOD = "blend"
 
 
 def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,

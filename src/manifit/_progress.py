@@ -7,21 +7,23 @@ callable ``progress(done, total, message)`` (``total`` may be None).
 
 "Expected" is an estimate from the size of the problem, not a clock:
 :func:`expected_seconds` (data x batch x dimension x the method's cost in
-units of one blend fit, :data:`FIT_COST`), compared with ``_AUTO_ABOVE``.
+units of one blend fit, which its curve class declares: ``fit_cost``,
+``windowed_lift``, ``moving_references``), compared with ``_AUTO_ABOVE``.
 
-Fit functions report the steps of their long loops through :func:`report`,
-which forwards to the progress of the innermost :func:`reporting` block of the
-current thread (context) and does nothing outside one: a loop needs one line,
-``report(done, total, message)``, and no ``progress`` argument.
+Fit functions report the steps of their long loops through
+:func:`manifit._report.report`, which forwards to the progress of the innermost
+:func:`reporting` block of the current thread (context).
 """
 
 from __future__ import annotations
 
-import contextvars
 import math
 import sys
 from contextlib import contextmanager
-from typing import Any, Callable, Iterator, Optional
+from typing import Iterator
+
+from ._report import ACTIVE, Progress, report  # noqa: F401 (report: the loops' channel)
+from .methods import curve_class
 
 __all__: list[str] = []
 
@@ -32,19 +34,13 @@ __all__: list[str] = []
 # 5e-6 s per datum each, some 50 of them).
 _PER_POINT = 3.3e-5
 _AUTO_ABOVE = 2.0
-#: Cost of a fixed-``lam`` fit of each method, in blend fits at small ``lam``
-#: (the others: 1, times the window factor of :func:`fit_rounds`).
-FIT_COST = {"unrolled": 4.5, "variational": 110.0, "tangent": 0.2, "unwrap": 0.2}
-# Methods whose lift is windowed by the weights: their cost grows with lam.
-_WINDOWED = ("blend", "bezier", "bezier-midpoint", "bl1", "bl2")
 # lam / lam_u beyond which the window factor no longer grows (the full weights).
 _LAM_REL_MAX = 2500.0
 # Cost of the developed lam search apart from the fits (O(n) Euclidean scores).
 _SEARCH_ROUNDS = 7.5
-
-Progress = Callable[[int, Optional[int], str], Any]
-_ACTIVE: "contextvars.ContextVar[Optional[Progress]]" = contextvars.ContextVar(
-    "manifit_progress", default=None)
+# Rounds of the developed search for a method whose references move
+# (manifit.selection._developed.OUTER_MAX).
+_MOVING_ROUNDS = 4
 
 
 def expected_seconds(M, y, n1, rounds=1.0):
@@ -69,19 +65,20 @@ def lam_relative(t, w, lam):
 
 def fit_rounds(method, lam_rel=1.0):
     """Cost of one fixed-``lam`` fit of `method` at ``lam = lam_rel * lam_u``, in blend
-    fits at small ``lam``: the windowed lifts grow with ``lam`` (measured: about
-    ``1 + 2 sqrt(lam_rel)``), the unrolled and variational fits do not."""
-    base = FIT_COST.get(method, 1.0)
-    if method in _WINDOWED:
+    fits at small ``lam`` (its curve class's ``fit_cost``): the windowed lifts grow
+    with ``lam`` (measured: about ``1 + 2 sqrt(lam_rel)``), the others do not."""
+    cls = curve_class(method)
+    base = cls.fit_cost
+    if cls.windowed_lift:
         base *= 1.0 + 2.0 * math.sqrt(min(max(lam_rel, 0.0), _LAM_REL_MAX))
     return base
 
 
 def search_rounds(method, checks=1):
     """Cost of ``lam=None`` with `method`, in blend fits: the developed scores, the
-    fits of the search (up to 4 for ``"unrolled"``) and `checks` checking fits,
-    at a typical ``lam = lam_u``."""
-    fits = (4 if method == "unrolled" else 1) + checks
+    fits of the search (one per round where the references move: up to 4) and
+    `checks` checking fits, at a typical ``lam = lam_u``."""
+    fits = (_MOVING_ROUNDS if curve_class(method).moving_references else 1) + checks
     return _SEARCH_ROUNDS + fits * fit_rounds(method, 1.0)
 
 
@@ -136,11 +133,11 @@ def make_progress(progress, M, y, n1, label, rounds=1.0):
 def reporting(progress: Progress | None) -> Iterator[Progress | None]:
     """Within the block, :func:`report` forwards to `progress` (None: silences the
     reports of an outer block); a bar is closed at the end."""
-    token = _ACTIVE.set(progress)
+    token = ACTIVE.set(progress)
     try:
         yield progress
     finally:
-        _ACTIVE.reset(token)
+        ACTIVE.reset(token)
         close(progress)
 
 
@@ -148,10 +145,3 @@ def close(progress: Progress | None) -> None:
     """Close the bar of :func:`make_progress` (a user's callable is left alone)."""
     if isinstance(progress, _Bar):
         progress.close()
-
-
-def report(done: int, total: int | None, message: str) -> None:
-    """Report a step of a long loop to the active progress, if any (else nothing)."""
-    progress = _ACTIVE.get()
-    if progress is not None:
-        progress(done, total, message)

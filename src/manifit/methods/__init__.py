@@ -14,31 +14,41 @@ family (module)               methods                          paper
 ============================  ===============================  ======================
 
 Each family module owns its fit functions, its curve class and its options, and
-declares ``METHODS`` (name -> description) and ``FITTERS`` (name -> function
-``fit(M, t, y, w, lam, tol)`` for validated arguments).  :data:`REGISTRY` maps
-every method name to its family; a new method plugs in by adding a module with
-these two dictionaries to :data:`FAMILIES`.
+declares ``METHODS`` (name -> description), ``FITTERS`` (name -> function
+``fit(M, t, y, w, lam, truncation)`` for checked arguments) and ``CURVES``
+(name -> curve class); the curve class declares what the shared machinery needs
+(its cost, exact velocity, cubic segments on flat data, moving references, its
+compiled kernels: the class attributes of :class:`~._curve.ManifoldCurve`).
+:data:`REGISTRY` maps every method name to its family, in the order of
+:data:`FAMILIES`; a new method plugs in by adding a module with these three
+dictionaries to :data:`FAMILIES`.
 """
 
 from __future__ import annotations
 
 from . import bezier_like, blended, circle, composite_bezier, tangent_space, variational
 
-__all__ = ["FAMILIES", "METHODS", "REGISTRY", "get_fitter", "check_method"]
+__all__ = ["FAMILIES", "METHODS", "REGISTRY", "DEFAULT_METHOD", "get_fitter", "curve_class",
+           "check_method"]
 
 #: The family modules, in the order their methods are listed.
 FAMILIES = (blended, composite_bezier, bezier_like, tangent_space, circle, variational)
 
+#: The method of :func:`manifit.make_smoothing_spline`, :func:`manifit.make_interp_spline`,
+#: :func:`manifit.select_lam` and :func:`manifit.cross_validate` when none is named.
+#: ``"unrolled"`` does not yet meet the bar for the default
+#: (``benchmarks/default_method.py``: its objective is <= the blend's on 91 % of
+#: 540 random datasets, not 95 %, and 331 fits have not settled after the
+#: default 3 reference updates).
+DEFAULT_METHOD = "blend"
+
 
 def _build():
     methods, registry = {}, {}
-    order = ("blend", "bezier", "bezier-midpoint", "bl1", "bl2", "tangent", "unwrap", "unrolled",
-             "variational")
     for fam in FAMILIES:
         for name in fam.FITTERS:
             registry[name] = fam
-    for name in order + tuple(n for n in registry if n not in order):
-        methods[name] = registry[name].METHODS[name]
+            methods[name] = fam.METHODS[name]
     return methods, registry
 
 
@@ -48,8 +58,13 @@ METHODS, REGISTRY = _build()
 
 
 def get_fitter(method):
-    """The fit function ``fit(M, t, y, w, lam, tol)`` of `method` (validated name)."""
+    """The fit function ``fit(M, t, y, w, lam, truncation)`` of `method` (checked name)."""
     return REGISTRY[method].FITTERS[method]
+
+
+def curve_class(method):
+    """The curve class of `method` (checked name), which declares its parts."""
+    return REGISTRY[method].CURVES[method]
 
 
 def check_method(method):

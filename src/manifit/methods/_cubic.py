@@ -1,6 +1,7 @@
-"""Exact derivatives of the methods whose segments are cubic polynomials on a
-Euclidean space (the smoothing spline itself): ``"blend"``, ``"unrolled"``,
-``"bezier"``, ``"bezier-midpoint"`` and ``"tangent"``.
+"""Exact derivatives of the curves whose segments are cubic polynomials on a
+flat manifold (the smoothing spline itself; their classes declare
+``cubic_on_flat``): ``"blend"``, ``"unrolled"``, ``"bezier"``,
+``"bezier-midpoint"`` and ``"tangent"``.
 
 Each segment's power coefficients in its local time ``tau`` come from its values
 at ``tau = 0, 1/3, 2/3, 1`` (exact for a cubic; rounding about
@@ -16,31 +17,25 @@ import numpy as np
 
 __all__: list[str] = []
 
-CUBIC_ON_FLAT = ("blend", "unrolled", "bezier", "bezier-midpoint", "tangent")
 NODES = np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
 # Power-basis coefficients of the Lagrange basis on NODES: row j is node j's polynomial.
 LAGRANGE = np.linalg.inv(np.vander(NODES, 4, increasing=True)).T   # (node, power)
 
 
 def on_flat(curve):
-    """Whether the segments of `curve` are cubic polynomials (a method of
-    :data:`CUBIC_ON_FLAT` on a flat manifold, ``M.is_flat``)."""
-    return curve.method in CUBIC_ON_FLAT and curve._manifold.is_flat
+    """Whether the segments of `curve` are cubic polynomials (its class declares
+    ``cubic_on_flat``, on a flat manifold, ``M.is_flat``)."""
+    return curve.cubic_on_flat and curve._manifold.is_flat
 
 
 def coefficients(curve, seg):
-    """The power coefficients (4, len(seg), ...) of the segments `seg` (for
-    ``"tangent"``: of its tangent-space polynomial, which carries no offset of the
-    data)."""
+    """The power coefficients (4, len(seg), ...) of the segments `seg`, from the
+    curve's ``_cubic_values`` (its values, or a polynomial that differs from them
+    by a constant: ``"tangent"``'s in its tangent space, without the offset of the
+    reference point)."""
     m = len(seg)
     kk = np.repeat(seg, 4)
-    ctrl = curve.__dict__.get("_ctrl") if curve.method == "tangent" else None
-    if ctrl is not None:
-        from ..engine import bezier_eval
-
-        vals = bezier_eval(ctrl, kk, np.tile(NODES, m))
-    else:
-        vals = curve._eval(kk, np.tile(NODES, m))
+    vals = curve._cubic_values(kk, np.tile(NODES, m))
     tail = vals.shape[1:]
     nodes = np.moveaxis(vals.reshape((m, 4, -1)), 1, 0).reshape(4, -1)   # (node, ...)
     return (LAGRANGE.T @ nodes).reshape((4, m) + tail)

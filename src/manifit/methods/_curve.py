@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import _as_float_array, _eval_times_to_seconds, _time_origin
 from ..kernels import curve_locate_eval
 from . import _cubic
+from ._derivatives import derivative
 from ._rigid import RigidMotionMixin
 
 __all__ = ["ManifoldCurve"]
@@ -102,6 +103,27 @@ class ManifoldCurve(RigidMotionMixin):
 
     #: The fitting method (the name given to ``method=``); set by each subclass.
     method: str | None = None
+
+    # What a family declares for the shared machinery (class attributes of its
+    # curve class; the defaults are those of a plain curve).
+    #: Cost of a fixed-``lam`` fit in blend fits at small ``lam`` (progress estimates).
+    fit_cost: float = 1.0
+    #: The fit lifts the data with the windowed weight rows: its cost grows with ``lam``.
+    windowed_lift: bool = False
+    #: On a flat manifold (``M.is_flat``) the curve is the cubic smoothing spline of
+    #: the data: cubic segments (exact derivatives, ``PPoly``) and the O(n)
+    #: cross-validation identities.
+    cubic_on_flat: bool = False
+    #: The fit moves its reference points onto the curve (``lam=None`` alternates
+    #: choosing ``lam`` with the fits, :mod:`manifit.selection._developed`).
+    moving_references: bool = False
+    #: The family of compiled curve kernels that evaluate it (:mod:`manifit.kernels`)
+    #: on the manifolds that declare a ``kernel_kind``, or None.
+    kernel_family: str | None = None
+    #: ``_velocity(J, k, tau, frozen)``: the values and exact tau-velocities (a
+    #: direction axis of length 1) of the segment formula by the chain rule through
+    #: the differentials ``J = M.jacobi()`` (:mod:`._derivatives`); None: none.
+    _velocity: Any = None
 
     if TYPE_CHECKING:
         # Attached at import by :mod:`manifit` (the core never imports the
@@ -351,6 +373,11 @@ class ManifoldCurve(RigidMotionMixin):
             raise self._overflow(k, tau, bad)
         return out.reshape(shape + out.shape[1:])
 
+    def _cubic_values(self, k, tau):
+        """Values whose derivatives are the curve's, on a flat manifold with cubic
+        segments (:mod:`._cubic`): the curve's own by default."""
+        return self._eval(k, tau)
+
     def _geodesic_extension(self, k, tau, nu):
         """The geodesic leaving the nearer end with the end velocity."""
         M = self._manifold
@@ -377,11 +404,16 @@ class ManifoldCurve(RigidMotionMixin):
         return (up - dn) / (2.0 * d)
 
     def _eval_derivative(self, k, tau, nu):
+        """Derivative `nu` at segments `k`, local times `tau`: exact for cubic
+        segments on a flat manifold, by the chain rule where the family writes
+        its velocity and the manifold has closed-form differentials, else by
+        finite differences."""
         if nu == 0:
             return self._eval(k, tau)
         if _cubic.on_flat(self):
             return _cubic.derivative(self, k, tau, nu)
-        return self._fd_derivative(k, tau, nu)
+        out = derivative(self, k, tau, nu)       # None: no closed form
+        return self._fd_derivative(k, tau, nu) if out is None else out
 
     def _fd_derivative(self, k, tau, nu):
         M = self._manifold

@@ -6,7 +6,9 @@ linear, quadratic) polynomials in tangent spaces, exponentials, logarithms and
 geodesics.  Given the closed-form differentials of ``exp_p(v)`` and
 ``log_p(q)`` (Sphere(n), Quaternions, SO(3), SE(3), Hyperbolic(n),
 affine-invariant SPD(n)), the velocity ``dB/dtau`` of a segment is propagated
-forward along the evaluation, one tangent (dual) number per intermediate point:
+forward along the evaluation, one tangent (dual) number per intermediate point
+(each family writes its segment formula so, as its curve class's ``_velocity``,
+with the dual operations of this module):
 
 * ``"tangent"``: ``B = exp_ref(x(tau))``, ``B' = d exp_ref(x)[x']``;
 * ``"blend"``, ``"unrolled"``, ``"bl2"``: ``B = exp_L(w log_L R)`` with
@@ -43,9 +45,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._curve import _smoothstep
-
-__all__ = ["derivative"]
+__all__ = ["derivative", "bezier_dual", "exp_dual", "log_dual", "geodesic_dual", "column"]
 
 #: Step of the central difference of exact velocities (nu = 2), in local time.
 ACCEL_STEP = 2e-3
@@ -59,8 +59,9 @@ def _bernstein(ctrl, k, weights):
     return sum(wj.reshape(shp) * c[:, j] for j, wj in enumerate(weights))
 
 
-def _cubic(ctrl, k, tau):
-    """A cubic Bézier curve of tangent vectors and its tau-derivative."""
+def bezier_dual(ctrl, k, tau):
+    """A cubic Bézier curve of tangent vectors (controls ``ctrl[k]``) and its
+    tau-derivative."""
     s = 1.0 - tau
     val = _bernstein(ctrl, k, (s ** 3, 3 * s * s * tau, 3 * s * tau * tau, tau ** 3))
     der = _bernstein(ctrl, k, (-3 * s * s, 3 * s * s - 6 * s * tau, 6 * s * tau - 3 * tau * tau,
@@ -68,7 +69,7 @@ def _cubic(ctrl, k, tau):
     return val, der
 
 
-def _col(a, ndim):
+def column(a, ndim):
     """Per-time scalars shaped to broadcast against (m, ...) arrays of `ndim` axes."""
     return np.asarray(a, dtype=float).reshape((len(a),) + (1,) * (ndim - 1))
 
@@ -76,93 +77,29 @@ def _col(a, ndim):
 # ------------------------------------------------------------ dual operations
 # A "dual" is (value, derivative) with the derivative carrying one leading
 # direction axis of length 1 (the convention of manifolds._jacobi), or None when zero.
-def _exp(J, p, dp, v, dv):
+def exp_dual(J, p, dp, v, dv):
     """``exp_p(v)`` and its derivative."""
     if dp is None and dv is None:
         return J.M.exp(p, v), None
     return J.exp_jvp(p, v, dp, dv)
 
 
-def _log(J, p, dp, q, dq):
+def log_dual(J, p, dp, q, dq):
     """``log_p(q)`` and its derivative."""
     if dp is None and dq is None:
         return J.M.log(p, q), None
     return J.log_jvp(p, q, dp, dq)
 
 
-def _geodesic(J, a, da, b, db, t, dt):
+def geodesic_dual(J, a, da, b, db, t, dt):
     """``exp_a(t log_a b)`` and its derivative; `t`, `dt` per time, shaped (m, 1, ...)."""
-    v, dv = _log(J, a, da, b, db)
+    v, dv = log_dual(J, a, da, b, db)
     arg = dt * v
     if dv is not None:
         arg = arg + t * dv
     else:
         arg = arg[None]
-    return _exp(J, a, da, t * v, arg)
-
-
-# ------------------------------------------------------------------ velocities
-def _tangent_velocity(c, J, k, tau, frozen):
-    x, dx = _cubic(c._ctrl, k, tau)
-    return _exp(J, c._ref, None, x, dx[None])
-
-
-def _blend_weight(c, k, tau, frozen):
-    """The blending weight as ``_eval`` takes it, and its tau-derivative
-    (`frozen`: the weight held outside the domain, NaN inside)."""
-    held = ~np.isnan(frozen)
-    w = np.where(held, frozen, _smoothstep(tau))
-    dw = np.where(held, 0.0, 6.0 * tau * (1.0 - tau))
-    return w, dw
-
-
-def _blend_velocity(c, J, k, tau, frozen):
-    xl, dxl = _cubic(c._left, k, tau)
-    xr, dxr = _cubic(c._right, k, tau)
-    L, dL = _exp(J, c._d[k], None, xl, dxl[None])
-    R, dR = _exp(J, c._d[k + 1], None, xr, dxr[None])
-    w, dw = _blend_weight(c, k, tau, frozen)
-    return _geodesic(J, L, dL, R, dR, _col(w, L.ndim), _col(dw, L.ndim))
-
-
-def _casteljau_velocity(c, J, k, tau, frozen):
-    ndim = c._ctrl.ndim - 1
-    t, one = _col(tau, ndim), np.ones((len(k),) + (1,) * (ndim - 1))
-    x = [(c._ctrl[k, j], None) for j in range(4)]
-    for level in range(3):
-        x = [_geodesic(J, *x[j], *x[j + 1], t, one) for j in range(3 - level)]
-    return x[0]
-
-
-def _bezier_like_velocity(c, J, k, tau, frozen):
-    ndim = c._d.ndim
-    t, one = _col(tau, ndim), np.ones((len(k),) + (1,) * (ndim - 1))
-    w, dw = _col(_smoothstep(tau), ndim), _col(6.0 * tau * (1.0 - tau), ndim)
-    d0, d1 = c._d[k], c._d[k + 1]
-    if c.method == "bl1":
-        p0, bp, bm, p1 = c._p[k], c._bplus[k], c._bminus[k], c._p[k + 1]
-        x0 = _exp(J, d0, None, p0 + t * (bp - p0), (bp - p0)[None])
-        x1 = _geodesic(J, c._bplus_pt[k], None, c._bminus_pt[k], None, t, one)
-        x2 = _exp(J, d1, None, bm + t * (p1 - bm), (p1 - bm)[None])
-        y0 = _geodesic(J, *x0, *x1, w, dw)
-        y1 = _geodesic(J, *x1, *x2, w, dw)
-        return _geodesic(J, *y0, *y1, w, dw)
-    s = 1.0 - t
-    a0, a1, a2 = c._p[k], c._bplus[k], c._bminus_tr[k]
-    b0, b1, b2 = c._bplus_tr[k], c._bminus[k], c._p[k + 1]
-    xl = s * s * a0 + 2 * s * t * a1 + t * t * a2
-    xr = s * s * b0 + 2 * s * t * b1 + t * t * b2
-    dxl = 2 * s * (a1 - a0) + 2 * t * (a2 - a1)
-    dxr = 2 * s * (b1 - b0) + 2 * t * (b2 - b1)
-    L = _exp(J, d0, None, xl, dxl[None])
-    R = _exp(J, d1, None, xr, dxr[None])
-    return _geodesic(J, *L, *R, w, dw)
-
-
-_VELOCITY = {"tangent": _tangent_velocity, "blend": _blend_velocity,
-             "unrolled": _blend_velocity, "bezier": _casteljau_velocity,
-             "bezier-midpoint": _casteljau_velocity, "bl1": _bezier_like_velocity,
-             "bl2": _bezier_like_velocity}
+    return exp_dual(J, a, da, t * v, arg)
 
 
 # ------------------------------------------------------------ acceleration
@@ -172,31 +109,31 @@ def _frozen(c, k, tau):
     that it never straddles the switch."""
     n = c.n_segments
     out = ((k == 0) & (tau < 0.0)) | ((k == n - 1) & (tau > 1.0))
-    return np.where(out, _smoothstep(np.clip(tau, 0.0, 1.0)), np.nan)
+    return np.where(out, np.where(tau > 1.0, 1.0, 0.0), np.nan)
 
 
-def _velocities(curve, J, vel, k, tau, frozen):
+def _velocities(curve, J, k, tau, frozen):
     """Values and velocities per unit of local time (no direction axis): the
-    compiled kernel where there is one, else `vel`."""
+    compiled kernel where there is one, else the curve's ``_velocity``."""
     from .. import kernels
 
     out = kernels.curve_velocity(curve, k, tau, frozen)
     if out is not None:
         B, V = out
-        return B, V * _col(curve._h[k], V.ndim)
-    B, dB = vel(curve, J, k, tau, frozen)
+        return B, V * column(curve._h[k], V.ndim)
+    B, dB = curve._velocity(J, k, tau, frozen)
     return B, dB[0]
 
 
 def derivative(curve, k, tau, nu):
     """``d^nu B / ds^nu`` (nu = 1: velocity, 2: covariant acceleration) at
-    segments `k`, local times `tau` from the exact velocity, or ``None`` where
-    there is no closed form (the caller falls back to finite differences)."""
-    if nu not in (1, 2):
+    segments `k`, local times `tau` from the exact velocity (the curve class's
+    ``_velocity``), or ``None`` where there is no closed form (the caller falls
+    back to finite differences)."""
+    if nu not in (1, 2) or type(curve)._velocity is None:
         return None
     J = curve._manifold.jacobi()
-    vel = _VELOCITY.get(curve.method)
-    if J is None or vel is None:
+    if J is None:
         return None
     k = np.asarray(k)
     tau = np.asarray(tau, dtype=float)
@@ -208,16 +145,15 @@ def derivative(curve, k, tau, nu):
         out = kernels.curve_velocity(curve, k, tau, frozen)
         if out is not None:
             return out[1]
-        _, dB = vel(curve, J, k, tau, frozen)
-        return dB[0] / _col(h, dB.ndim - 1)
+        _, dB = curve._velocity(J, k, tau, frozen)
+        return dB[0] / column(h, dB.ndim - 1)
     d = ACCEL_STEP
     offs = np.array([0.0, -2.0, -1.0, 1.0, 2.0]) * d
     m = len(k)
     kk = np.tile(k, 5)
     tt = (tau[None, :] + offs[:, None]).ravel()
-    B, V = _velocities(curve, J, vel, kk, tt, np.tile(frozen, 5))
+    B, V = _velocities(curve, J, kk, tt, np.tile(frozen, 5))
     V = V.reshape((5, m) + V.shape[1:])
     a = (V[1] - 8.0 * V[2] + 8.0 * V[3] - V[4]) / (12.0 * d)
     acc = J.acceleration(B[:m], V[0], a)
-    return acc / _col(h * h, acc.ndim)
-
+    return acc / column(h * h, acc.ndim)

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._progress import report
+from .._report import report
 from ..engine._blocktri import block_tridiagonal_matvec, block_tridiagonal_solve
 
 __all__ = ["levenberg_marquardt"]

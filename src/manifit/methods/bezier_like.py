@@ -9,7 +9,7 @@ import numpy as np
 from ..engine import junction
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly, _smoothstep
-from ._derivatives import derivative
+from ._derivatives import column, exp_dual, geodesic_dual
 from ._lift import pair_controls
 
 __all__ = ["BezierLikeCurve", "fit_bezier_like"]
@@ -91,6 +91,13 @@ class BezierLikeCurve(ManifoldCurve):
     True
     """
 
+    windowed_lift = True
+
+    @property
+    def kernel_family(self):
+        """The compiled kernels of its type, ``"bl1"`` or ``"bl2"``."""
+        return self.method
+
     def __init__(self, manifold, t, lam, y, tv, method):
         super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
         M = manifold
@@ -141,9 +148,31 @@ class BezierLikeCurve(ManifoldCurve):
         xr = s * s * self._bplus_tr[k] + 2 * s * tt * self._bminus[k] + tt * tt * self._p[k + 1]
         return M.geodesic(M.exp(d0, xl), M.exp(d1, xr), wb)
 
-    def _eval_derivative(self, k, tau, nu):
-        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
-        return super()._eval_derivative(k, tau, nu) if out is None else out
+    def _velocity(self, J, k, tau, frozen):
+        """The segment formula of ``_eval`` as dual numbers: its tangent-space
+        polynomials, exponentials and geodesics, the weight ``w(tau)`` moving."""
+        ndim = self._d.ndim
+        t, one = column(tau, ndim), np.ones((len(k),) + (1,) * (ndim - 1))
+        w, dw = column(_smoothstep(tau), ndim), column(6.0 * tau * (1.0 - tau), ndim)
+        d0, d1 = self._d[k], self._d[k + 1]
+        if self.method == "bl1":
+            p0, bp, bm, p1 = self._p[k], self._bplus[k], self._bminus[k], self._p[k + 1]
+            x0 = exp_dual(J, d0, None, p0 + t * (bp - p0), (bp - p0)[None])
+            x1 = geodesic_dual(J, self._bplus_pt[k], None, self._bminus_pt[k], None, t, one)
+            x2 = exp_dual(J, d1, None, bm + t * (p1 - bm), (p1 - bm)[None])
+            y0 = geodesic_dual(J, *x0, *x1, w, dw)
+            y1 = geodesic_dual(J, *x1, *x2, w, dw)
+            return geodesic_dual(J, *y0, *y1, w, dw)
+        s = 1.0 - t
+        a0, a1, a2 = self._p[k], self._bplus[k], self._bminus_tr[k]
+        b0, b1, b2 = self._bplus_tr[k], self._bminus[k], self._p[k + 1]
+        xl = s * s * a0 + 2 * s * t * a1 + t * t * a2
+        xr = s * s * b0 + 2 * s * t * b1 + t * t * b2
+        dxl = 2 * s * (a1 - a0) + 2 * t * (a2 - a1)
+        dxr = 2 * s * (b1 - b0) + 2 * t * (b2 - b1)
+        L = exp_dual(J, d0, None, xl, dxl[None])
+        R = exp_dual(J, d1, None, xr, dxr[None])
+        return geodesic_dual(J, *L, *R, w, dw)
 
     def _control_points(self, i):
         M = self._manifold
@@ -152,3 +181,5 @@ class BezierLikeCurve(ManifoldCurve):
                          M.exp(d1, self._bminus[i]), M.exp(d1, self._p[i + 1])])
 
 
+#: Method names of this family and their curve classes.
+CURVES = {"bl1": BezierLikeCurve, "bl2": BezierLikeCurve}

@@ -272,6 +272,8 @@ class CircleSpline(ManifoldCurve):
     """
 
     method = "unwrap"
+    fit_cost = 0.2
+    kernel_family = "circle"
 
     def __init__(self, manifold, t, lam, angles, x):
         super().__init__(manifold, t, lam, angles.shape[1:])
@@ -319,3 +321,5 @@ def _fit_unwrap(M, t, y, w, lam, tol):
 
 
 FITTERS = {"unwrap": _fit_unwrap}
+#: Method names of this family and their curve classes.
+CURVES = {"unwrap": CircleSpline}

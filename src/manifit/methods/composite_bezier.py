@@ -13,7 +13,7 @@ import numpy as np
 from ..engine import junction
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
-from ._derivatives import derivative
+from ._derivatives import column, geodesic_dual
 from ._lift import pair_controls
 
 __all__ = ["CompositeBezierCurve", "fit_bezier"]
@@ -94,6 +94,10 @@ class CompositeBezierCurve(ManifoldCurve):
     True
     """
 
+    windowed_lift = True
+    cubic_on_flat = True
+    kernel_family: str | None = "bezier"
+
     def __init__(self, manifold, t, lam, y, tv, method):
         super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
         M = manifold
@@ -128,11 +132,19 @@ class CompositeBezierCurve(ManifoldCurve):
             x = [M.geodesic(x[j], x[j + 1], tt) for j in range(3 - level)]
         return x[0]
 
-    def _eval_derivative(self, k, tau, nu):
-        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
-        return super()._eval_derivative(k, tau, nu) if out is None else out
+    def _velocity(self, J, k, tau, frozen):
+        """The De Casteljau levels, each a geodesic ``exp_a(t log_a b)`` whose end
+        points and parameter all move."""
+        ndim = self._ctrl.ndim - 1
+        t, one = column(tau, ndim), np.ones((len(k),) + (1,) * (ndim - 1))
+        x = [(self._ctrl[k, j], None) for j in range(4)]
+        for level in range(3):
+            x = [geodesic_dual(J, *x[j], *x[j + 1], t, one) for j in range(3 - level)]
+        return x[0]
 
     def _control_points(self, i):
         return self._ctrl[i]
 
 
+#: Method names of this family and their curve classes.
+CURVES = {"bezier": CompositeBezierCurve, "bezier-midpoint": CompositeBezierCurve}

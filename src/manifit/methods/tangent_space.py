@@ -9,7 +9,7 @@ import numpy as np
 from ..engine import SplineFactor, bezier_eval, segment_controls
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
-from ._derivatives import derivative
+from ._derivatives import bezier_dual, exp_dual
 from ._lift import CutLocusCheck
 
 __all__ = ["TangentSpaceSpline", "fit_tangent"]
@@ -80,6 +80,9 @@ class TangentSpaceSpline(ManifoldCurve):
     """
 
     method = "tangent"
+    fit_cost = 0.2
+    cubic_on_flat = True
+    kernel_family = "tangent"
 
     def __init__(self, manifold, t, lam, ref, x):
         super().__init__(manifold, t, lam, ref.shape[:ref.ndim - manifold.point_ndim])
@@ -100,11 +103,18 @@ class TangentSpaceSpline(ManifoldCurve):
             return out
         return self._manifold.exp(self._ref, bezier_eval(self._ctrl, k, tau))
 
-    def _eval_derivative(self, k, tau, nu):
-        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
-        return super()._eval_derivative(k, tau, nu) if out is None else out
+    def _velocity(self, J, k, tau, frozen):
+        """``B = exp_ref(x(tau))``, ``B' = d exp_ref(x)[x']``."""
+        x, dx = bezier_dual(self._ctrl, k, tau)
+        return exp_dual(J, self._ref, None, x, dx[None])
+
+    def _cubic_values(self, k, tau):
+        """The tangent-space polynomial (no offset of the reference point)."""
+        return bezier_eval(self._ctrl, k, tau)
 
     def _control_points(self, i):
         return self._manifold.exp(self._ref, self._ctrl[i])
 
 
+#: Method names of this family and their curve classes.
+CURVES = {"tangent": TangentSpaceSpline}

@@ -156,6 +156,11 @@ class VariationalSpline(CompositeBezierCurve):
     """
 
     method = "variational"
+    fit_cost = 110.0
+    # Not the composite Bézier family's: derivatives by finite differences, no kernels.
+    windowed_lift = cubic_on_flat = False
+    kernel_family = None
+    _velocity = ManifoldCurve._velocity         # (None)
 
     def __init__(self, manifold, t, lam, batch_shape, ctrl, knots, velocities, info):
         ManifoldCurve.__init__(self, manifold, t, lam, batch_shape)
@@ -364,6 +369,8 @@ def _fit(M, t, y, w, lam, tol):
 
 
 FITTERS = {"variational": _fit}
+#: Method names of this family and their curve classes.
+CURVES = {"variational": VariationalSpline}
 
 
 # ------------------------------------------------------------------ measuring the others

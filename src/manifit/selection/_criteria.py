@@ -7,7 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_lam, check_times, check_weights
 from ..engine import SplineFactor, line_leverages, score_parts
-from ..methods import get_fitter
+from ..methods import curve_class, get_fitter
 
 __all__ = ["hat_diagonal"]
 
@@ -23,8 +23,6 @@ _PER_DECADE = 2
 _XATOL = 1e-4
 # Leave-one-out by exact refits on manifolds up to this many points.
 _LOO_EXACT_MAX = 40
-# Methods that are exactly the cubic smoothing spline on Euclidean data.
-_SPLINE_METHODS = ("blend", "bezier", "bezier-midpoint", "tangent")
 # Scores below (this * eps)^2 times the data's squared size count as zero.
 _ZERO_FACTOR = 1e3
 
@@ -140,14 +138,17 @@ def _complement(t, w, lam):
 
 
 class _Criterion:
-    """Score of one criterion as a function of lam, for validated data."""
+    """Score of one criterion as a function of lam, for checked data: of the
+    curves of `method`, or (``method=None``) of the Euclidean smoothing spline of
+    data on a flat manifold (the developed data)."""
 
     def __init__(self, M, t, y, w, method, criterion, k):
         self.M, self.t, self.y, self.w = M, t, y, w
         self.method, self.criterion, self.k = method, criterion, k
         self.N = len(t)
-        self.euclid = M.is_flat and method != "unwrap"
-        self.spline = self.euclid and method in _SPLINE_METHODS
+        self.euclid = M.is_flat
+        # the fits are the cubic smoothing spline itself: its O(n) identities hold
+        self.spline = self.euclid and (method is None or curve_class(method).cubic_on_flat)
         if self.euclid:
             self.yf = y.reshape(self.N, -1)
         flat = y.reshape(self.N, -1)

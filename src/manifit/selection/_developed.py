@@ -11,9 +11,9 @@ leave-one-out with one O(n) hat diagonal per ``lam`` (residuals and
 :meth:`manifit.engine.SplineFactor.residual_parts` where it does not apply),
 k-fold with ``k`` O(n) Euclidean refits.  No manifold fit is made per candidate.
 
-What this is, per method:
+What this is, per method (as its curve class declares ``moving_references``):
 
-``"unrolled"``
+``"unrolled"`` (references that move)
     The choice of ``lam`` alternates with the reference updates: develop along
     the data, choose ``lam``, fit (moving the references onto the curve),
     develop along the new references, choose again, until ``lam`` settles
@@ -30,7 +30,7 @@ What this is, per method:
     (the curve passes through :math:`q_i` at :math:`t_i`), so the GCV score is
     the manifold GCV of the returned curve there, and the hat matrix is the
     Euclidean one the fit applies in frame coordinates.
-``"blend"``, ``"bezier"``, ``"bezier-midpoint"``, ``"bl1"``, ``"bl2"``, ``"tangent"``, ``"unwrap"``
+``"blend"``, ``"bezier"``, ``"bezier-midpoint"``, ``"bl1"``, ``"bl2"``, ``"tangent"``, ``"unwrap"``, ``"variational"``
     The data are developed once, along the chain of the data themselves, and the
     Euclidean criterion of that development is minimised; the method is then fitted
     at the chosen ``lam``.  Approximated: the residuals are those of the
@@ -54,6 +54,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..manifolds import Euclidean
+from ..methods import curve_class
 from ..methods._development import develop_along
 
 __all__ = []
@@ -113,10 +114,11 @@ def choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, search, fit, pr
     D = developed_data(M, t, y)
     if D is None:
         return None
+    moving = curve_class(method).moving_references     # rounds of (choose, fit)
 
     def choose(D, near=None):
-        score = _Memo(_Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k))
-        if near is None and lams is None and method == "unrolled" and len(t) >= COARSE_MIN:
+        score = _Memo(_Criterion(Euclidean(D.shape[1]), t, D, w, None, criterion, k))
+        if near is None and lams is None and moving and len(t) >= COARSE_MIN:
             # The first round on many points: every COARSE_STEP-th grid value (the
             # ends kept), then the bounded search in the bracket of the best.
             coarse = np.unique(np.concatenate([grid[::COARSE_STEP], grid[-1:]]))
@@ -134,8 +136,8 @@ def choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, search, fit, pr
 
     lam, g, s = choose(D)
     if progress is not None:
-        progress(1, OUTER_MAX + 1 if method == "unrolled" else 2, f"lam = {lam:.3g}")
-    if method != "unrolled":
+        progress(1, OUTER_MAX + 1 if moving else 2, f"lam = {lam:.3g}")
+    if not moving:
         return fit(lam), lam, g, s
     curve = fit(lam)
     for r in range(OUTER_MAX - 1):

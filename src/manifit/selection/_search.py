@@ -13,7 +13,7 @@ from .._validation import _as_float_array, check_data, check_lam, check_times, c
 from .._validation import _times_to_seconds, coerce_data
 from ..manifolds import as_manifold
 from ..manifolds._base import ManifoldLike
-from ..methods import check_method
+from ..methods import DEFAULT_METHOD, check_method
 from ._developed import choose_and_fit
 from ._criteria import _LAM_HI_CAP, _LAM_LO, _PER_DECADE, _XATOL, CRITERIA, MIN_POINTS, _Criterion
 
@@ -172,7 +172,7 @@ def _prepare(M, t, y, w, method, criterion, k):
 
 # ------------------------------------------------------------------------ public API
 def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-               method: str = "blend", criterion: str = "gcv", k: int = 5,
+               method: str = DEFAULT_METHOD, criterion: str = "gcv", k: int = 5,
                lams: ArrayLike | str | None = None,
                lam_search: str = "developed") -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     r"""Choose the smoothing parameter by cross-validation.
@@ -369,7 +369,7 @@ def _check_lam_search(lam_search):
 
 
 def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-                   lams: ArrayLike | None = None, method: str = "blend", criterion: str = "gcv",
+                   lams: ArrayLike | None = None, method: str = DEFAULT_METHOD, criterion: str = "gcv",
                    k: int = 5, lam_search: str = "developed") -> NDArray[np.float64]:
     r"""Cross-validation scores of the smoothing parameter, for plotting.
 
@@ -435,7 +435,7 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
 
         D = developed_data(M, t, y)
         if D is not None:
-            score = _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k)
+            score = _Criterion(Euclidean(D.shape[1]), t, D, w, None, criterion, k)
     if score is None:
         score = _Criterion(M, t, y, w, method, criterion, k)
     return np.array([score(lam) for lam in lams])

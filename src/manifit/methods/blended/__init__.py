@@ -20,3 +20,5 @@ def _fit_unrolled(M, t, y, w, lam, tol):
 
 
 FITTERS = {"blend": fit_blend, "unrolled": _fit_unrolled}
+#: Method names of this family and their curve classes.
+CURVES = {"blend": BlendedCubicSpline, "unrolled": UnrolledBlendedSpline}

@@ -20,7 +20,7 @@ from ... import kernels as _kernels
 from ...engine import bezier_eval, controls_from_rows
 from ...kernels import curve_eval
 from .._curve import ManifoldCurve, _smoothstep
-from .._derivatives import derivative
+from .._derivatives import bezier_dual, column, exp_dual, geodesic_dual
 from .._lift import tangent_controls
 from ._euclidean import call_flat, eval_flat, fit_flat, is_flat, lazy_attribute, materialise
 
@@ -138,6 +138,9 @@ class BlendedCubicSpline(ManifoldCurve):
     """
 
     method = "blend"
+    windowed_lift = True
+    cubic_on_flat = True
+    kernel_family = "blend"
 
     # The compact SO(3) storage (see Notes); None: the ambient arrays are stored.
     _tv_body = None
@@ -224,9 +227,19 @@ class BlendedCubicSpline(ManifoldCurve):
         w = w.reshape((len(k),) + (1,) * (L.ndim - 1))
         return M.exp(L, w * M.log(L, R))
 
-    def _eval_derivative(self, k, tau, nu):
-        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
-        return super()._eval_derivative(k, tau, nu) if out is None else out
+    def _velocity(self, J, k, tau, frozen):
+        """``B = exp_L(w log_L R)`` with ``L = exp_{d_k}(x(tau))``, ``R =
+        exp_{d_{k+1}}(y(tau))``: ``v' = d log(L, R)[L', R']``, ``B' = d exp(L, w
+        v)[L', w' v + w v']`` (the weight held at 0 or 1 outside the domain, where
+        ``_eval`` clamps it: ``w' = 0`` there)."""
+        xl, dxl = bezier_dual(self._left, k, tau)
+        xr, dxr = bezier_dual(self._right, k, tau)
+        L, dL = exp_dual(J, self._d[k], None, xl, dxl[None])
+        R, dR = exp_dual(J, self._d[k + 1], None, xr, dxr[None])
+        held = ~np.isnan(frozen)
+        w = np.where(held, frozen, _smoothstep(tau))
+        dw = np.where(held, 0.0, 6.0 * tau * (1.0 - tau))
+        return geodesic_dual(J, L, dL, R, dR, column(w, L.ndim), column(dw, L.ndim))
 
     def _control_points(self, i):
         """Control points of the left Bézier curve, exp at d_i of its control vectors."""

@@ -35,7 +35,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..._progress import report
+from ..._report import report
 from ..._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
                              check_times, check_weights, coerce_data)
 from ..._warnings import CutLocusWarning, ManifitWarning
@@ -217,6 +217,9 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
     """
 
     method = "unrolled"
+    fit_cost = 4.5
+    windowed_lift = False
+    moving_references = True
 
     def __init__(self, manifold, t, lam, q, rows, tv, valid, steps, continued):
         super().__init__(manifold, t, lam, q, rows, tv, valid)
