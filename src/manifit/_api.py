@@ -16,11 +16,9 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, check_data, check_lam,
-                          check_times, check_weights, coerce_data)
 from ._progress import close as close_progress
 from ._progress import fit_rounds, lam_relative, make_progress, reporting, search_rounds
-from .manifolds import as_manifold
+from ._validation import check_problem, fit_checked
 from .methods import DEFAULT_METHOD, METHODS, check_method, get_fitter
 from .manifolds._base import ManifoldLike
 from .methods._curve import ManifoldCurve
@@ -198,48 +196,42 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     >>> bool(np.allclose(curve(1.7), [np.cos(0.68), np.sin(0.68), 0]))   # geodesic data
     True
     """
-    M = as_manifold(M)
     method = check_method(method)
-    t, origin = _times_to_seconds(t)
-    t = check_times(t)
-    y = check_data(M, coerce_data(M, y), len(t))
-    w = check_weights(w, len(t))
-    tol = _check_tol(tol)
-    if lam is None:
-        from .selection import MIN_POINTS, _check_criterion, _check_k
-        from .selection._search import _check_lam_search, _choose
-
-        criterion = _check_criterion(criterion)
-        if len(t) < MIN_POINTS:
-            raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
-                             f"cross-validation (`lam=None`); got {len(t)}.  Pass `lam`.")
-        k = _check_k(k, len(t)) if criterion == "kfold" else k
-        progress = make_progress(progress, M, y, len(t), "manifit lam search",
-                                 rounds=search_rounds(method))
-        try:
-            curve, chosen, grid, scores = _choose(M, t, y, w, method, criterion, k, None,
-                                                  _check_lam_search(lam_search), tol, progress)
-        finally:
-            close_progress(progress)
-        curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
-        curve._lam_criterion = criterion
-        return _stamp_time_origin(curve, origin)
-    lam = check_lam(lam)
-    bar = make_progress(progress, M, y, len(t), f"manifit fit ({method})",
-                        rounds=fit_rounds(method, lam_relative(t, w, lam)))
+    p = check_problem(M, t, y, w, lam, truncation=tol)
+    if p.lam is None:
+        return p.stamp(_choose_lam(p, method, criterion, k, lam_search, progress))
+    bar = make_progress(progress, p.M, p.y, len(p.t), f"manifit fit ({method})",
+                        rounds=fit_rounds(method, lam_relative(p.t, p.w, p.lam)))
     with reporting(bar):
         if bar is not None:
-            bar(0, None, f"{method}, {len(t)} data, lam = {lam:.3g}")
-        curve = _fit_checked(get_fitter(method), M, t, y, w, lam, tol)
-    return _stamp_time_origin(curve, origin)
+            bar(0, None, f"{method}, {len(p.t)} data, lam = {p.lam:.3g}")
+        curve = fit_checked(get_fitter(method), p.M, p.t, p.y, p.w, p.lam, p.truncation)
+    return p.stamp(curve)
 
 
-def _check_tol(tol):
-    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.floating, np.integer)):
-        raise TypeError(f"`tol` must be a real number; got {type(tol).__name__}.")
-    if not (0.0 <= tol < 1.0):
-        raise ValueError(f"`tol` must be in [0, 1); got tol = {tol}.")
-    return float(tol)
+def _choose_lam(p, method, criterion, k, lam_search, progress):
+    """The curve of ``lam=None``: `lam` chosen by `criterion` (the search records its
+    scores on the curve, ``curve.lam_search``)."""
+    from .selection import MIN_POINTS, _check_criterion, _check_k
+    from .selection._search import _check_lam_search, _choose
+
+    criterion = _check_criterion(criterion)
+    n1 = len(p.t)
+    if n1 < MIN_POINTS:
+        raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
+                         f"cross-validation (`lam=None`); got {n1}.  Pass `lam`.")
+    k = _check_k(k, n1) if criterion == "kfold" else k
+    lam_search = _check_lam_search(lam_search)
+    progress = make_progress(progress, p.M, p.y, n1, "manifit lam search",
+                             rounds=search_rounds(method))
+    try:
+        curve, chosen, grid, scores = _choose(p.M, p.t, p.y, p.w, method, criterion, k, None,
+                                              lam_search, p.truncation, progress)
+    finally:
+        close_progress(progress)
+    curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
+    curve._lam_criterion = criterion
+    return curve
 
 
 def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,

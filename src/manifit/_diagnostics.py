@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_data, check_lam, check_times, check_weights
+from ._validation import check_problem
 from .manifolds import Manifold, as_manifold
 from .methods._curve import ManifoldCurve
 
@@ -187,11 +187,9 @@ def objective(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
     True
     """
     _check_curve(curve)
-    M = curve.manifold
-    t = check_times(t)
-    y = check_data(M, y, len(t))
-    w = check_weights(w, len(t))
-    lam = curve.lam if lam is None else check_lam(lam)
+    p = check_problem(curve.manifold, t, y, w, lam, origin=curve.time_origin)
+    M, t, y, w = p.M, p.t, p.y, p.w
+    lam = curve.lam if p.lam is None else p.lam
     d2 = M.dist(curve(t), y) ** 2
     fit = np.tensordot(w, d2, axes=(0, 0))
     if lam == 0:

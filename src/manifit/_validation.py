@@ -1,4 +1,17 @@
-"""Input checking shared by every factory of manifit (one helper per argument).
+"""Input checking shared by every entry point of manifit.
+
+:func:`check_problem` checks a fitting problem once, at the API boundary (the
+manifold, the times, the data, the weights, ``lam`` and the options every fit
+shares), and returns it as a :class:`Problem`; below the boundary the functions
+take checked arguments and check nothing again.  One helper per argument does
+the work (:func:`check_times`, :func:`check_data`, ...).
+
+Two tolerances have two names: the *truncation* of the Euclidean weights
+(the ``tol`` of :func:`manifit.make_smoothing_spline`: weights below ``tol``
+times the largest of their row are dropped, in ``[0, 1)``,
+:func:`check_truncation`) and a *convergence* tolerance of an iteration (the
+``tol`` of :func:`manifit.fit_unrolled`, on the reference steps, ``>= 0``,
+:func:`check_convergence`).
 
 Messages follow one template: the argument in backticks, "must", and the
 offending value or index.  Bad values raise ``ValueError``, wrong types
@@ -8,8 +21,7 @@ offending value or index.  Bad values raise ``ValueError``, wrong types
 from __future__ import annotations
 
 import numbers
-import weakref
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,6 +33,58 @@ __all__ = []
 
 #: Tolerance of the on-manifold check applied to data at the API boundary.
 ON_MANIFOLD_ATOL = 1e-6
+
+
+class Problem(NamedTuple):
+    """A checked fitting problem (:func:`check_problem`)."""
+
+    #: The manifold (a :class:`~manifit.manifolds.Manifold`).
+    M: Any
+    #: Strictly increasing finite times, in seconds for ``datetime64`` times.
+    t: NDArray[np.float64]
+    #: Finite data on `M`, shape ``(n+1, *batch, *M.point_shape)``.
+    y: NDArray[np.float64]
+    #: Positive finite weights, shape ``(n+1,)``.
+    w: NDArray[np.float64]
+    #: The smoothing parameter ``>= 0`` (None: not given).
+    lam: float | None
+    #: The ``datetime64`` of time 0 for ``datetime64`` times, else None.
+    origin: Any = None
+    #: The truncation of the Euclidean weights (None: not asked).
+    truncation: float | None = None
+
+    def stamp(self, curve):
+        """`curve` with the time origin of the problem recorded on it."""
+        from ._times import stamp_time_origin
+
+        return stamp_time_origin(curve, self.origin)
+
+
+def check_problem(M: Any, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
+                  lam: Any = None, *, need_lam: bool = False, truncation: Any = None,
+                  origin: Any = "t[0]") -> Problem:
+    """The checked problem of an entry point, in the order of its arguments.
+
+    `M` becomes a manifold (:func:`~manifit.manifolds.as_manifold`); `t` may be
+    ``datetime64``: seconds from `origin` (by default ``t[0]``; a fitted curve's
+    ``time_origin``, where None refuses them); `y` may be
+    ``scipy`` rotations (:func:`coerce_data`); ``w = None`` gives ones; `lam`
+    may be None unless `need_lam`; `truncation` (when given) is the weights'
+    ``tol`` (:func:`check_truncation`).
+    """
+    from ._times import times_to_seconds
+    from .manifolds import as_manifold
+
+    M = as_manifold(M)
+    t, origin = times_to_seconds(t, origin=origin)
+    t = check_times(t)
+    y = check_data(M, coerce_data(M, y), len(t))
+    w = check_weights(w, len(t))
+    if truncation is not None:
+        truncation = check_truncation(truncation)
+    if lam is not None or need_lam:
+        lam = check_lam(lam)
+    return Problem(M, t, y, w, lam, origin, truncation)
 
 
 def _as_float_array(x, name):
@@ -126,6 +190,25 @@ def check_lam(lam: Any, name: str = "lam") -> float:
     if np.isnan(lam) or lam < 0:
         raise ValueError(f"`{name}` must be >= 0; got {name} = {lam}.")
     return lam
+def check_truncation(tol: Any, name: str = "tol") -> float:
+    """The truncation of the Euclidean weights, relative to the largest of a row: in [0, 1)."""
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.floating, np.integer)):
+        raise TypeError(f"`{name}` must be a real number; got {type(tol).__name__}.")
+    if not (0.0 <= tol < 1.0):
+        raise ValueError(f"`{name}` must be in [0, 1); got {name} = {tol}.")
+    return float(tol)
+
+
+def check_convergence(tol: Any, name: str = "tol") -> float:
+    """A convergence tolerance of an iteration: a real number >= 0."""
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real):
+        raise TypeError(f"`{name}` must be a real number; got {type(tol).__name__}.")
+    tol = float(tol)
+    if not tol >= 0:
+        raise ValueError(f"`{name}` must be >= 0; got {name} = {tol}.")
+    return tol
+
+
 def coerce_data(M, y):
     """Accept scipy Rotation objects as data on SO(3) (or manifolds that convert them)."""
     try:
@@ -148,69 +231,6 @@ def coerce_data(M, y):
 
 
 
-def _times_to_seconds(t, name="t"):
-    """``datetime64`` times as float seconds from the first one, and that origin.
-
-    Returns ``(seconds, origin)`` with `origin` the first time as a
-    ``datetime64``; any other input is returned unchanged with ``origin = None``
-    (:func:`check_times` checks it next).
-    """
-    if isinstance(t, (str, bytes)):
-        return t, None
-    try:
-        a = np.asarray(t)
-    except Exception:                     # ragged input: check_times reports it
-        return t, None
-    if a.dtype.kind != "M":
-        return t, None
-    if a.ndim != 1:
-        raise ValueError(f"`{name}` must be 1-D; got {name}.shape = {a.shape}.")
-    if a.size == 0:
-        return np.empty(0), None          # check_times reports the size
-    nat = np.isnat(a)
-    if nat.any():
-        i = int(np.argmax(nat))
-        raise ValueError(f"`{name}` must not contain NaT; {name}[{i}] = NaT.")
-    origin = a[0]
-    return (a - origin) / np.timedelta64(1, "s"), origin
-
-
-def _stamp_time_origin(curve, origin):
-    """Record a ``datetime64`` time origin on `curve` (plain scalars, so that
-    curve files keep it: the count since the epoch and the unit)."""
-    if origin is not None:
-        unit = np.datetime_data(origin.dtype)[0]
-        curve._t_origin_count = int(origin.astype(np.int64))
-        curve._t_origin_unit = str(unit)
-    return curve
-
-
-def _time_origin(curve):
-    """The ``datetime64`` origin of a curve's times, or None."""
-    d = curve.__dict__
-    if "_t_origin_count" not in d:
-        return None
-    return np.datetime64(d["_t_origin_count"], d["_t_origin_unit"])
-
-
-def _eval_times_to_seconds(s, origin):
-    """Evaluation times: ``datetime64`` ones become seconds from `origin` (which
-    must exist); others are returned unchanged."""
-    if isinstance(s, (str, bytes)):
-        return s
-    a = np.asarray(s)
-    if a.dtype.kind != "M":
-        return s
-    if origin is None:
-        raise TypeError("`s` must be real numbers for a curve fitted to float times; got "
-                        f"dtype {a.dtype} (fit with datetime64 times to evaluate at them).")
-    nat = np.isnat(a)
-    if nat.any():
-        i = int(np.argmax(nat.ravel()))
-        raise ValueError(f"`s` must not contain NaT; s.flat[{i}] = NaT.")
-    return (a - origin) / np.timedelta64(1, "s")
-
-
 def _coerce_pose_data(M, y):
     """``(rotations, translations)`` data for SE3() as (n, ..., 4, 4) matrices
     (:meth:`SE3.from_rotation_translation`); anything else is returned unchanged."""
@@ -225,27 +245,13 @@ def _coerce_pose_data(M, y):
     return y
 
 
-# Curves whose fitting function has checked every array finite (see checked_finite).
-_FINITE: weakref.WeakSet[Any] = weakref.WeakSet()
-
-
-def checked_finite(curve):
-    """Record that every float array of `curve` is finite (its fitting function
-    checked them as it filled them), so that :func:`_fit_checked` does not scan
-    them again."""
-    _FINITE.add(curve)
-
-
-def _fit_checked(fitter, M, t, y, w, lam, tol):
-    """Run `fitter` and make sure the curve it returns is finite: where the
-    exponential or a lift overflows (interpolating distinct data at nearly
-    coincident times on a manifold of negative curvature, ...), a clear
+def fit_checked(fitter, M, t, y, w, lam, truncation):
+    """Run `fitter` on checked arguments and make sure the curve it returns is
+    finite: where the exponential or a lift overflows (interpolating distinct data
+    at nearly coincident times on a manifold of negative curvature, ...), a clear
     ``ValueError`` instead of numpy warnings and a curve of NaN."""
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        curve = fitter(M, t, y, w, lam, tol)
-    if curve in _FINITE:
-        _FINITE.discard(curve)
-        return curve
+        curve = fitter(M, t, y, w, lam, truncation)
     for key, val in curve.__dict__.items():
         if isinstance(val, np.ndarray) and val.dtype.kind == "f" and not np.all(np.isfinite(val)):
             h = np.diff(t)

@@ -26,7 +26,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._api import make_smoothing_spline
-from .._validation import _eval_times_to_seconds, _stamp_time_origin, _times_to_seconds
+from .._times import eval_times_to_seconds as _eval_times_to_seconds
+from .._times import stamp_time_origin as _stamp_time_origin
+from .._times import times_to_seconds as _times_to_seconds
 from ..manifolds import Euclidean, as_manifold
 from ..manifolds._base import ManifoldLike
 from ..methods._curve import ManifoldCurve

@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import _as_float_array, _eval_times_to_seconds, _time_origin
+from .._times import eval_times_to_seconds, time_origin
+from .._validation import _as_float_array
 from ..kernels import curve_locate_eval
 from . import _cubic
 from ._derivatives import derivative
@@ -162,7 +163,7 @@ class ManifoldCurve(RigidMotionMixin):
         """The ``datetime64`` of time 0 when the curve was fitted to ``datetime64``
         times (the knots are then seconds from it, and evaluation also takes
         ``datetime64``); ``None`` for float times."""
-        return _time_origin(self)
+        return time_origin(self)
 
     @property
     def domain(self) -> tuple[float, float]:
@@ -202,7 +203,7 @@ class ManifoldCurve(RigidMotionMixin):
 
     def _times(self, s):
         """The evaluation times as a float array (seconds for ``datetime64``)."""
-        return _as_float_array(_eval_times_to_seconds(s, self.time_origin), "s")
+        return _as_float_array(eval_times_to_seconds(s, self.time_origin), "s")
 
     def _locate(self, s, extrapolate):
         t = self._t

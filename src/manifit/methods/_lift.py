@@ -10,7 +10,8 @@ Every direct-log method of the paper computes, for reference points ``refs[a]``
 with the Euclidean weight matrix ``W`` of :class:`manifit.engine.SplineFactor`.
 :func:`tangent_controls` picks the path: Euclidean manifolds go through the
 banded solve directly (``log`` is a difference and the rows of ``W`` sum to one);
-otherwise the windowed rows (linear in n, truncated at ``tol``), or, for at most
+otherwise the windowed rows (linear in n, truncated at ``truncation``, the
+``tol`` of the fit), or, for at most
 1500 data whose weights do not decay, the dense weight matrix.  Logarithms that
 reach the cut locus are reported by one :class:`~manifit.CutLocusWarning`.
 """
@@ -199,13 +200,14 @@ def _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body=False):
     return out.reshape((R, r) + tail)
 
 
-def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
+def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, truncation, body=False):
     """Tangent control vectors ``T[a, k] = sum_j W[rows[a, k], j] log_{refs[a]}(y_j)``.
 
     Three exact-or-controlled paths: Euclidean manifolds use the banded solve
     directly (``log`` is a difference and the rows of W sum to one); otherwise the
-    windowed weights of :class:`manifit.engine.WindowedWeights` (linear in n, truncated at `tol`),
-    or, for at most 1500 data whose weights do not decay (``tol = 0``,
+    windowed weights of :class:`manifit.engine.WindowedWeights` (linear in n, truncated at
+    `truncation`),
+    or, for at most 1500 data whose weights do not decay (``truncation = 0``,
     ``lam = inf``, heavy smoothing, few data), the dense weight matrix.  Beyond
     1500 data the windowed rows are always used, spanning all data if they must,
     so memory stays bounded by the lifting blocks.
@@ -230,8 +232,8 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
     uneven = h.max() / h.min() if len(h) else 1.0
     dense_max = _DENSE_MAX if uneven <= 1e3 or lam == 0 else 2 * _DENSE_MAX
     ww = None
-    if n1 > dense_max or tol > 0:
-        ww = factor.windowed(tol)
+    if n1 > dense_max or truncation > 0:
+        ww = factor.windowed(truncation)
         good = ww.worthwhile and np.isfinite(lam) and (uneven <= 1e3 or lam == 0)
         if n1 <= dense_max and not good:
             ww = None   # few data, weights that do not decay, or very uneven times: dense
@@ -272,9 +274,9 @@ def _warn_branch(offenders, count):
         "data along the chain.", BranchWarning)
 
 
-def pair_controls(M, t, y, w, lam, tol):
+def pair_controls(M, t, y, w, lam, truncation):
     """Rows ``2i, 2i+1`` of the weight matrix lifted at ``d_i``: the ``2(n+1)``
     tangent vectors of Definitions 4.x and 6.x; shape (n+1, 2, *batch, *ps)."""
     n = len(t) - 1
     rows = 2 * np.arange(n + 1)[:, None] + np.arange(2)
-    return tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol)
+    return tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), truncation)

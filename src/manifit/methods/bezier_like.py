@@ -21,14 +21,14 @@ METHODS = {
 }
 
 
-def fit_bezier_like(M, t, y, w, lam, tol, method="bl1"):
-    """``method="bl1"`` or ``"bl2"`` for validated arguments."""
-    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol), method)
+def fit_bezier_like(M, t, y, w, lam, truncation, method="bl1"):
+    """``method="bl1"`` or ``"bl2"`` for checked arguments."""
+    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation), method)
 
 
 FITTERS = {
-    "bl1": lambda M, t, y, w, lam, tol: fit_bezier_like(M, t, y, w, lam, tol, "bl1"),
-    "bl2": lambda M, t, y, w, lam, tol: fit_bezier_like(M, t, y, w, lam, tol, "bl2"),
+    "bl1": lambda M, t, y, w, lam, truncation: fit_bezier_like(M, t, y, w, lam, truncation, "bl1"),
+    "bl2": lambda M, t, y, w, lam, truncation: fit_bezier_like(M, t, y, w, lam, truncation, "bl2"),
 }
 
 

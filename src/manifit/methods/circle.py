@@ -316,7 +316,7 @@ METHODS = {"unwrap": "exact minimiser on the circle Sphere(1) by optimal angle l
                      "(Opt, Section 7.1)"}
 
 
-def _fit_unwrap(M, t, y, w, lam, tol):
+def _fit_unwrap(M, t, y, w, lam, truncation):
     return fit_circle(M, t, y, w, lam)
 
 

@@ -27,15 +27,15 @@ METHODS = {
 }
 
 
-def fit_bezier(M, t, y, w, lam, tol, method="bezier"):
-    """``method="bezier"`` or ``"bezier-midpoint"`` for validated arguments."""
-    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol), method)
+def fit_bezier(M, t, y, w, lam, truncation, method="bezier"):
+    """``method="bezier"`` or ``"bezier-midpoint"`` for checked arguments."""
+    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation), method)
 
 
 FITTERS = {
-    "bezier": lambda M, t, y, w, lam, tol: fit_bezier(M, t, y, w, lam, tol, "bezier"),
-    "bezier-midpoint": lambda M, t, y, w, lam, tol: fit_bezier(M, t, y, w, lam, tol,
-                                                                "bezier-midpoint"),
+    "bezier": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation),
+    "bezier-midpoint": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation,
+                                                                       "bezier-midpoint"),
 }
 
 

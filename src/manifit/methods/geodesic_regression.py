@@ -23,9 +23,7 @@ import warnings
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_times,
-                           check_weights, coerce_data)
-from ..manifolds import as_manifold
+from .._validation import check_problem
 from ..manifolds._base import ManifoldLike
 from ._chain import transport
 from ._curve import ManifoldCurve, _readonly
@@ -277,12 +275,12 @@ class GeodesicCurve(ManifoldCurve):
 
 def _starts(M, t, y, w, t_ref):
     """Initial (p, v) for each start, shape (S, B, *ps)."""
-    from .blended import fit_blend, fit_unrolled
+    from .blended import fit_blend, unrolled_spline
 
     ps, vs = [], []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        for make in (lambda: fit_unrolled(M, t, y, w, np.inf, passes=None),
+        for make in (lambda: unrolled_spline(M, t, y, w, np.inf, passes=None),
                      lambda: fit_blend(M, t, y, w, np.inf, 1e-15)):
             try:
                 c = make()
@@ -385,18 +383,18 @@ def geodesic_regression(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLik
     >>> bool(np.allclose(curve(np.arange(5.0)), y))
     True
     """
-    M = as_manifold(M)
-    t, origin = _times_to_seconds(t)
-    t = check_times(t)
-    y = check_data(M, coerce_data(M, y), len(t))
-    w = check_weights(w, len(t))
+    p = check_problem(M, t, y, w)
     if isinstance(max_iter, (bool, np.bool_)) or not isinstance(max_iter, numbers.Integral):
         raise TypeError(f"`max_iter` must be an integer; got {type(max_iter).__name__}.")
     if max_iter < 0:
         raise ValueError(f"`max_iter` must be >= 0; got max_iter = {max_iter}.")
     if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real) or not tol >= 0:
         raise ValueError(f"`tol` must be a real number >= 0; got tol = {tol!r}.")
+    return p.stamp(least_squares_geodesic(p.M, p.t, p.y, p.w, int(max_iter), float(tol)))
 
+
+def least_squares_geodesic(M, t, y, w, max_iter=100, convergence=1e-12):
+    """:func:`geodesic_regression` for checked arguments (`convergence`: its `tol`)."""
     k = M.point_ndim
     n1 = len(t)
     batch = y.shape[1:y.ndim - k]
@@ -411,11 +409,11 @@ def geodesic_regression(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLik
     V = v0.reshape((S * B,) + ps)
     Y = np.broadcast_to(yb[:, None], (n1, S, B) + ps).reshape((n1, S * B) + ps)
     model = _model(M)
-    P, V, F = _lm(M, model, P, V, tau, w, Y, int(max_iter), float(tol))
+    P, V, F = _lm(M, model, P, V, tau, w, Y, max_iter, convergence)
     F = np.where(np.isfinite(F), F, np.inf).reshape(S, B)
     best = np.argmin(F, axis=0)
     sel = best * B + np.arange(B)
     p = P[sel].reshape(batch + ps)
     v = V[sel].reshape(batch + ps)
     cost = F[best, np.arange(B)].reshape(batch)
-    return _stamp_time_origin(GeodesicCurve(M, t, p, v, t_ref, cost), origin)
+    return GeodesicCurve(M, t, p, v, t_ref, cost)

@@ -18,7 +18,7 @@ __all__ = ["TangentSpaceSpline", "fit_tangent"]
 METHODS = {"tangent": "single tangent space at the middle data point (TS, Section 7)"}
 
 
-def fit_tangent(M, t, y, w, lam, tol):
+def fit_tangent(M, t, y, w, lam, truncation):
     """One tangent space: the control vectors are the Euclidean smoothing spline of
     the lifted data, solved directly by the banded engine (O(n))."""
     n = len(t) - 1

@@ -31,15 +31,13 @@ from __future__ import annotations
 
 import time
 import warnings
-from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_data, check_lam, check_times, check_weights, coerce_data
+from .._validation import check_problem
 from .._warnings import ManifitWarning
-from ..manifolds import as_manifold
-from ..manifolds._base import Manifold, ManifoldLike
+from ..manifolds._base import ManifoldLike
 from ._curve import ManifoldCurve, _readonly
 from ._variational_lm import Problem
 from ._variational_solver import levenberg_marquardt
@@ -186,11 +184,11 @@ class VariationalSpline(CompositeBezierCurve):
 
 
 def _start_unrolled(M, t, y, w, lam):
-    from .blended import fit_unrolled
+    from .blended import unrolled_spline
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ManifitWarning)
-        c = fit_unrolled(M, t, y, w, lam, _validated=True)
+        c = unrolled_spline(M, t, y, w, lam)
     return c(t), c(t, nu=1)
 
 
@@ -220,8 +218,7 @@ def _velocities(M, t, p, r):
 
 def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
                     lam: float | None = None, *, max_iter: int = 100,
-                    start: str | tuple[ArrayLike, ...] | None = None,
-                    _validated: bool = False) -> VariationalSpline:
+                    start: str | tuple[ArrayLike, ...] | None = None) -> VariationalSpline:
     r"""Fit the C^1 composite cubic Bézier curve that minimises the objective (1).
 
     Parameters
@@ -307,15 +304,12 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
     >>> bool(curve.converged) and bool(curve.gradient < 1e-8)
     True
     """
-    if not _validated:
-        M = as_manifold(M)
-        t = check_times(t)
-        y = check_data(M, coerce_data(M, y), len(t))
-        w = check_weights(w, len(t))
-        lam = check_lam(lam)
-    # Checked above or by the caller (``_validated``): a manifold and float arrays.
-    M, t, y, w = cast(Manifold, M), cast(Any, t), cast(Any, y), cast(Any, w)
-    lam = cast(float, lam)
+    p = check_problem(M, t, y, w, lam, need_lam=True)
+    return p.stamp(variational_spline(p.M, p.t, p.y, p.w, p.lam, max_iter=max_iter, start=start))
+
+
+def variational_spline(M, t, y, w, lam, *, max_iter=100, start=None):
+    """:func:`fit_variational` for checked arguments."""
     nd = M.point_ndim
     batch = y.shape[1:y.ndim - nd]
     ps = y.shape[y.ndim - nd:]
@@ -351,9 +345,9 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
 
 
 def _fit_geodesic(M, t, y, w, batch):
-    from .geodesic_regression import geodesic_regression
+    from .geodesic_regression import least_squares_geodesic
 
-    g = geodesic_regression(M, t, y, w)
+    g = least_squares_geodesic(M, t, y, w)
     n = len(t) - 1
     s = t[:-1, None] + np.diff(t)[:, None] * (np.arange(4) / 3.0)   # (n, 4)
     ctrl = g(s)
@@ -364,8 +358,8 @@ def _fit_geodesic(M, t, y, w, batch):
     return VariationalSpline(M, t, np.inf, batch, ctrl, knots, vel, info)
 
 
-def _fit(M, t, y, w, lam, tol):
-    return fit_variational(M, t, y, w, lam, _validated=True)
+def _fit(M, t, y, w, lam, truncation):
+    return variational_spline(M, t, y, w, lam)
 
 
 FITTERS = {"variational": _fit}
@@ -426,11 +420,9 @@ def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLi
     >>> bool(float(objective_value(c, t, y)) < 36 * 4 ** 3 / 3)   # below the cubic's own
     True
     """
-    M = curve.manifold
-    t = check_times(t)
-    y = check_data(M, coerce_data(M, y), len(t))
-    w = check_weights(w, len(t))
-    lam = curve.lam if lam is None else check_lam(lam)
+    p = check_problem(curve.manifold, t, y, w, lam, origin=curve.time_origin)
+    M, t, y, w = p.M, p.t, p.y, p.w
+    lam = curve.lam if p.lam is None else p.lam
     h = np.diff(t)
     x = 0.5 * (_GL_NODES + 1.0)
     s = (t[:-1, None] + h[:, None] * x).ravel()
@@ -490,13 +482,10 @@ def variational_gap_table(datasets, methods=("blend", "unrolled", "bezier", "bl1
                          f"got {unknown[0]!r}.")
     rows = []
     for label, M, t, y, w, lam in datasets:
-        M = as_manifold(M)
-        t = check_times(t)
-        y = check_data(M, coerce_data(M, y), len(t))
-        w = check_weights(w, len(t))
-        lam = check_lam(lam)
+        p = check_problem(M, t, y, w, lam, need_lam=True)
+        M, t, y, w, lam = p.M, p.t, p.y, p.w, p.lam
         t0 = time.perf_counter()
-        ref = fit_variational(M, t, y, w, lam, _validated=True)
+        ref = variational_spline(M, t, y, w, lam)
         sec = time.perf_counter() - t0
         e_ref = np.ravel(objective_value(ref, t, y, w, lam))
         rows.append({"dataset": label, "method": "variational", "median": 0.0, "worst": 0.0,

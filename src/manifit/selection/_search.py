@@ -9,9 +9,7 @@ import warnings
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import _as_float_array, check_data, check_lam, check_times, check_weights
-from .._validation import _times_to_seconds, coerce_data
-from ..manifolds import as_manifold
+from .._validation import _as_float_array, check_lam, check_problem, fit_checked
 from ..manifolds._base import ManifoldLike
 from ..methods import DEFAULT_METHOD, check_method
 from ._developed import choose_and_fit
@@ -157,17 +155,15 @@ def _check_lams(lams, allow_scipy=False):
 
 
 def _prepare(M, t, y, w, method, criterion, k):
-    M = as_manifold(M)
+    """The checked problem (datetime64 times: seconds from t[0]) and options."""
     method = check_method(method)
     criterion = _check_criterion(criterion)
-    t = check_times(_times_to_seconds(t)[0])      # datetime64: seconds from t[0]
-    if len(t) < MIN_POINTS:
+    p = check_problem(M, t, y, w)
+    if len(p.t) < MIN_POINTS:
         raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
-                         f"cross-validation (`lam=None`); got {len(t)}.")
-    y = check_data(M, coerce_data(M, y), len(t))
-    w = check_weights(w, len(t))
-    k = _check_k(k, len(t)) if criterion == "kfold" else k
-    return M, t, y, w, method, criterion, k
+                         f"cross-validation (`lam=None`); got {len(p.t)}.")
+    k = _check_k(k, len(p.t)) if criterion == "kfold" else k
+    return p.M, p.t, p.y, p.w, method, criterion, k
 
 
 # ------------------------------------------------------------------------ public API
@@ -292,13 +288,12 @@ def _select_lam(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search=
 
 
 def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="developed",
-            tol=1e-15, progress=None):
+            truncation=1e-15, progress=None):
     """``(curve, lam, grid, scores)``: the chosen lam and the method's curve there."""
-    from .._validation import _fit_checked
     from ..methods import get_fitter
 
     def fit(lam):
-        return _fit_checked(get_fitter(method), M, t, y, w, float(lam), tol)
+        return fit_checked(get_fitter(method), M, t, y, w, float(lam), truncation)
 
     grid = _default_grid(t, w) if lams is None else lams
     if lam_search == "developed":

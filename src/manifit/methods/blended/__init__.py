@@ -2,7 +2,7 @@
 blend with moving references (``"unrolled"``)."""
 
 from .blend import BlendedCubicSpline, fit_blend
-from .unrolled import UnrolledBlendedSpline, UnrollingConvergenceWarning, fit_unrolled
+from .unrolled import UnrolledBlendedSpline, UnrollingConvergenceWarning, fit_unrolled, unrolled_spline
 
 __all__ = ["BlendedCubicSpline", "fit_blend", "UnrolledBlendedSpline",
            "UnrollingConvergenceWarning", "fit_unrolled"]
@@ -15,8 +15,8 @@ METHODS = {
 }
 
 
-def _fit_unrolled(M, t, y, w, lam, tol):
-    return fit_unrolled(M, t, y, w, lam, _validated=True)
+def _fit_unrolled(M, t, y, w, lam, truncation):
+    return unrolled_spline(M, t, y, w, lam)
 
 
 FITTERS = {"blend": fit_blend, "unrolled": _fit_unrolled}

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..._validation import checked_finite
 from ...engine import (blend_arrays, blend_call_flat, blend_eval_flat, controls_from_knots,
                        smoothing_knots, spline_controls)
 from .._cubic import in_domain
@@ -77,8 +76,8 @@ def fit_flat(cls, M, t, y, w, lam):
     ManifoldCurve.__init__(curve, M, t, lam, tail[:len(tail) - M.point_ndim])
     curve._d = y
     curve._euclid_x = X
-    if size < _SAFE and -_SAFE < float(np.min(y2)) and float(np.max(y2)) < _SAFE:
-        checked_finite(curve)      # the arrays built from X (differences with y) are finite
+    if not (size < _SAFE and -_SAFE < float(np.min(y2)) and float(np.max(y2)) < _SAFE):
+        materialise(curve)     # (else the arrays built from X, differences with y, are finite)
     return curve
 
 

@@ -30,18 +30,16 @@ from __future__ import annotations
 
 import numbers
 import warnings
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ..._report import report
-from ..._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
-                             check_times, check_weights, coerce_data)
+from ..._validation import check_convergence, check_problem
 from ..._warnings import CutLocusWarning, ManifitWarning
 from ...engine import SplineFactor, junction
-from ...manifolds import as_manifold
-from ...manifolds._base import Manifold, ManifoldLike
+from ...manifolds._base import ManifoldLike
 from .._chain import _expand, chain
 from .._curve import _readonly
 from .._development import compiled_kind, frame_dim
@@ -258,15 +256,6 @@ def _check_passes(passes):
     return int(passes)
 
 
-def _check_tol(tol):
-    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real):
-        raise TypeError(f"`tol` must be a real number; got {type(tol).__name__}.")
-    tol = float(tol)
-    if not tol >= 0:
-        raise ValueError(f"`tol` must be >= 0; got tol = {tol}.")
-    return tol
-
-
 class _Context:
     """What every pass of one fit shares: the factor, the rows and the lift path."""
 
@@ -288,8 +277,7 @@ class _Context:
 
 def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
                  lam: float | None = None, *, passes: int | None = 3, tol: float = 1e-10,
-                 accelerate: bool = True, _validated: bool = False,
-                 _lift: str = "auto") -> UnrolledBlendedSpline:
+                 accelerate: bool = True, _lift: str = "auto") -> UnrolledBlendedSpline:
     r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
 
     Parameters
@@ -477,24 +465,21 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     >>> bool(np.allclose(curve(np.arange(5.0)), y, atol=1e-6))
     True
     """
-    origin = None
-    if not _validated:
-        M = as_manifold(M)
-        t, origin = _times_to_seconds(t)
-        t = check_times(t)
-        y = check_data(M, coerce_data(M, y), len(t))
-        w = check_weights(w, len(t))
-        lam = check_lam(lam)
-    # Checked above or by the caller (``_validated``): a manifold and float arrays.
-    M, t, y, w = cast(Manifold, M), cast(Any, t), cast(Any, y), cast(Any, w)
+    p = check_problem(M, t, y, w, lam, need_lam=True)
     passes = _check_passes(passes)
-    tol = _check_tol(tol)
+    tol = check_convergence(tol)
     if not isinstance(accelerate, (bool, np.bool_)):
         raise TypeError(f"`accelerate` must be a bool; got {type(accelerate).__name__}.")
+    return p.stamp(unrolled_spline(p.M, p.t, p.y, p.w, p.lam, passes, tol, accelerate, _lift))
+
+
+def unrolled_spline(M, t, y, w, lam, passes=3, convergence=1e-10, accelerate=True, lift="auto"):
+    """:func:`fit_unrolled` for checked arguments (`convergence`: its `tol`)."""
+    tol = convergence
     converge = passes is None
     max_updates = MAX_PASSES if converge else passes
 
-    ctx = _Context(M, t, w, lam, _lift)
+    ctx = _Context(M, t, w, lam, lift)
     rows, valid = ctx.rows, ctx.valid
 
     q = np.array(y, dtype=float, copy=True)
@@ -518,7 +503,6 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
             f"the reference points of the unrolled spline did not settle within "
             f"{MAX_PASSES} passes: the last step was {steps[-1]:.3g} >= tol = {tol:g}; "
             "the curve is still C^1 and well defined but depends on the number of passes.",
-            UnrollingConvergenceWarning, stacklevel=2)
+            UnrollingConvergenceWarning, stacklevel=3)
     T = T * valid.reshape(valid.shape + (1,) * (T.ndim - 2))
-    return _stamp_time_origin(
-        UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont), origin)
+    return UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont)
