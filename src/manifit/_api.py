@@ -38,8 +38,9 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     M : Manifold
         The manifold (or any object with ``exp``, ``log`` and ``point_shape``).
     t : array_like, shape (n+1,)
-        Strictly increasing times, at least two; ``datetime64`` times become
-        seconds from the first one (``curve.time_origin``).
+        Strictly increasing times, at least two; ``datetime64`` times (any unit,
+        years to attoseconds) become seconds from the first one
+        (``curve.time_origin``), ``timedelta64`` times durations in seconds.
     y : array_like, shape (n+1, *batch, *M.point_shape)
         Data points; several curves sharing the same times are fitted at once
         along the batch axes.  A :class:`scipy.spatial.transform.Rotation` is
@@ -65,7 +66,9 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         weights exceed it, which makes fitting linear in n (the weights decay
         exponentially away from the diagonal).  The curve then agrees with the
         full construction to about 1e-13 relative; ``tol=0`` uses every datum
-        in every tangent space (the paper's n(n+1) logarithms).
+        in every tangent space (the paper's n(n+1) logarithms).  (Not a
+        convergence tolerance: that is the ``tol`` of :func:`manifit.fit_unrolled`
+        and :func:`manifit.geodesic_regression`.)
     criterion : {"gcv", "loo", "kfold"}, optional
         How ``lam=None`` chooses ``lam`` (see :func:`manifit.select_lam`):
         generalized cross-validation (default, SciPy's criterion with manifold
