@@ -301,7 +301,8 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     tol : float, optional
         Convergence threshold on ``max_i d(q_i_new, q_i)`` (default 1e-10); not
         the truncation of the weights (the ``tol`` of
-        :func:`manifit.make_smoothing_spline`, 1e-15 here).
+        :func:`manifit.make_smoothing_spline`), which the unrolled lift has no
+        use for.
     accelerate : bool, optional
         If True (default), the reference updates after the first are
         Anderson-accelerated (depth ``ANDERSON_DEPTH = 3``, see Notes); if False,
