@@ -492,7 +492,7 @@ class Manifold(abc.ABC):
             d = int(np.min(np.sum(lam > 1e-10 * lam[..., -1:], axis=-1)))
         lam, U = lam[..., -d:], U[..., -d:]
         coef = U / np.sqrt(lam)[..., None, :]                               # (..., K, d)
-        cf = c.reshape(c.shape[:c.ndim - self.point_ndim] + (-1,))          # (K, ..., A)
+        cf = c.reshape(c.shape[:c.ndim - self.point_ndim] + (math.prod(self.point_shape),))
         return np.einsum("k...a,...kj->j...a", cf, coef).reshape((d,) + p.shape)
 
     # ------------------------------------------------------------- conveniences

@@ -153,7 +153,7 @@ class Product(Manifold):
             batch.append(a.shape[:a.ndim - k])
         shape = np.broadcast_shapes(*batch)
         return np.concatenate(
-            [np.broadcast_to(a, shape + f.point_shape).reshape(shape + (-1,))
+            [np.broadcast_to(a, shape + f.point_shape).reshape(shape + (math.prod(f.point_shape),))
              for a, f in zip(arrays, self.factors)], axis=-1)
 
     def _map(self, fun, *arrays):

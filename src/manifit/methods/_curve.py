@@ -334,14 +334,25 @@ class ManifoldCurve(RigidMotionMixin):
                                                                        (bool, np.bool_)):
             raise TypeError("`extrapolate` must be a bool or None (or 'geodesic'); got "
                             f"{extrapolate!r}.")
-        if nu == 0 and not geodesic:
-            fused = self._fused(s, bool(extrapolate))
-            if fused is not None:
-                return fused
-        elif not geodesic:
-            flat = _cubic.call(self, s, nu, bool(extrapolate))
-            if flat is not None:
-                return flat
+        tail = self._batch_shape + tuple(self._manifold.point_shape)
+        if 0 in self._batch_shape:                  # an empty batch: the times checked only
+            return np.empty(self._locate(s, bool(extrapolate))[0] + tail)
+        # The fast paths, in order, where they apply (None where not): the family's
+        # own, one compiled pass of the values, the piecewise cubic of flat data.
+        out = None if geodesic else self._direct(s, nu, bool(extrapolate))
+        if out is None and not geodesic:
+            out = (self._fused(s, bool(extrapolate)) if nu == 0
+                   else _cubic.call(self, s, nu, bool(extrapolate)))
+        return self._general(s, nu, extrapolate, geodesic) if out is None else out
+
+    def _direct(self, s, nu, extrapolate):
+        """The family's own evaluation of ``curve(s, nu)`` where it has one (the blend
+        on Euclidean data), else None."""
+        return None
+
+    def _general(self, s, nu, extrapolate, geodesic):
+        """``curve(s, nu, extrapolate)`` segment by segment, in blocks bounded in
+        memory (the reference path, for every curve)."""
         shape, k, tau = self._locate(s, bool(extrapolate))
         m = k.size
         per = max(1, int(np.prod(self._batch_shape + tuple(self._manifold.point_shape))))

@@ -220,6 +220,9 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, truncation, body=Fals
     rows = np.asarray(rows)
     valid = rows >= 0
     n1 = len(t)
+    if y.size == 0:                                   # an empty batch: no logarithms
+        tail = y.shape[1:-2] + (3,) if body else y.shape[1:]
+        return np.zeros(rows.shape + tail)
     factor = SplineFactor(t, w, lam)
     if M.is_flat:
         x = factor.controls(y.reshape(n1, -1)).reshape((2 * n1,) + y.shape[1:])

@@ -139,14 +139,14 @@ def _complement(t, w, lam):
 
 class _Criterion:
     """Score of one criterion as a function of lam, for checked data: of the
-    curves of `method`, or (``method=None``) of the Euclidean smoothing spline of
-    data on a flat manifold (the developed data)."""
+    curves of `method` on `M`, or (``M = method = None``) of the Euclidean
+    smoothing spline of the rows of `y` (the developed data)."""
 
     def __init__(self, M, t, y, w, method, criterion, k):
         self.M, self.t, self.y, self.w = M, t, y, w
         self.method, self.criterion, self.k = method, criterion, k
         self.N = len(t)
-        self.euclid = M.is_flat
+        self.euclid = M is None or M.is_flat
         # the fits are the cubic smoothing spline itself: its O(n) identities hold
         self.spline = self.euclid and (method is None or curve_class(method).cubic_on_flat)
         if self.euclid:

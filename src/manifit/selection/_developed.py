@@ -53,7 +53,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..manifolds import Euclidean
 from ..methods import curve_class
 from ..methods._development import develop_along
 
@@ -117,7 +116,7 @@ def choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, search, fit, pr
     moving = curve_class(method).moving_references     # rounds of (choose, fit)
 
     def choose(D, near=None):
-        score = _Memo(_Criterion(Euclidean(D.shape[1]), t, D, w, None, criterion, k))
+        score = _Memo(_Criterion(None, t, D, w, None, criterion, k))
         if near is None and lams is None and moving and len(t) >= COARSE_MIN:
             # The first round on many points: every COARSE_STEP-th grid value (the
             # ends kept), then the bounded search in the bracket of the best.

@@ -425,12 +425,11 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
         lams = _default_grid(t, w)
     score = None
     if _check_lam_search(lam_search) == "developed":
-        from ..manifolds import Euclidean
         from ._developed import developed_data
 
         D = developed_data(M, t, y)
         if D is not None:
-            score = _Criterion(Euclidean(D.shape[1]), t, D, w, None, criterion, k)
+            score = _Criterion(None, t, D, w, None, criterion, k)
     if score is None:
         score = _Criterion(M, t, y, w, method, criterion, k)
     return np.array([score(lam) for lam in lams])

@@ -46,7 +46,7 @@ def developed_lift(M, t, q, diag, factor, rows, valid, chain, d):
     Xs = np.where(valid.reshape(valid.shape + (1,) * (Xs.ndim - 2)), Xs, 0.0)
     coef = np.einsum("i...jl,ir...l->ir...j", C, Xs)                   # C_i c
     ps = M.point_shape
-    Gf = G.reshape(G.shape[:G.ndim - len(ps)] + (-1,))                 # (d, n+1, *b, A)
+    Gf = G.reshape(G.shape[:G.ndim - len(ps)] + (int(np.prod(ps)),))  # (d, n+1, *b, A)
     T = np.einsum("ji...a,ir...j->ir...a", Gf, coef)
     return T.reshape(T.shape[:-1] + tuple(ps)), D, P
 

@@ -76,7 +76,7 @@ def fit_flat(cls, M, t, y, w, lam):
     ManifoldCurve.__init__(curve, M, t, lam, tail[:len(tail) - M.point_ndim])
     curve._d = y
     curve._euclid_x = X
-    if not (size < _SAFE and -_SAFE < float(np.min(y2)) and float(np.max(y2)) < _SAFE):
+    if y2.size and not (size < _SAFE and -_SAFE < float(np.min(y2)) and float(np.max(y2)) < _SAFE):
         materialise(curve)     # (else the arrays built from X, differences with y, are finite)
     return curve
 

@@ -247,11 +247,8 @@ class BlendedCubicSpline(ManifoldCurve):
             return self._manifold.exp(self._d[i], self._left[i])
         return self._manifold.exp(self._d[i], _ambient(self._d[i], self._left_body[i]))
 
-    def __call__(self, s, nu=0, extrapolate=None):
-        out = call_flat(self, s, nu, extrapolate)     # exactly Euclidean (._euclidean)
-        return super().__call__(s, nu, extrapolate) if out is None else out
-
-    __call__.__doc__ = ManifoldCurve.__call__.__doc__
+    def _direct(self, s, nu, extrapolate):
+        return call_flat(self, s, nu, extrapolate)     # exactly Euclidean (._euclidean)
 
     # A fit on exactly Euclidean data keeps the spline's controls and builds the
     # arrays above on first use (._euclidean); curve files hold the arrays.

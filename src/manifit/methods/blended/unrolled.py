@@ -496,7 +496,7 @@ def unrolled_spline(M, t, y, w, lam, passes=3, convergence=1e-10, accelerate=Tru
         P = _knot_values(t, T)
         x = _anderson(M, q, P, history) if accelerate else P
         q_new = M.exp(q, x)
-        steps.append(float(np.max(M.dist(q_new, q))))
+        steps.append(float(np.max(M.dist(q_new, q), initial=0.0)))
         if accelerate:
             history = (history + [(q, M.exp(q, P))])[-ANDERSON_DEPTH:]
         q = q_new
