@@ -244,3 +244,61 @@ def test_every_method_has_its_curve_class():
         cls = curve_class(name)
         assert issubclass(cls, ManifoldCurve) and name in fam.CURVES
         assert cls.method in (name, None)          # None: the instance says which
+
+
+# ------------------------------------------------------------------ short functions
+MAX_FUNCTION_LINES = 80
+#: Functions longer than that today, which their owners split: the applications'
+#: and the compiled kernels'.  The core has none.  An entry that is no longer too
+#: long must leave the list.
+LONG_FUNCTIONS = {
+    "manifit.apps.reproduce.section74": {"section_74"},
+    "manifit.apps.reproduce.tables": {"section_tables"},
+    "manifit.apps.reproduce.section73": {"section_73"},
+    "manifit.apps._state": {"check_state"},
+    "manifit.apps.datafiles": {"read_data"},
+    "manifit.apps.cli": {"_parser"},
+    "manifit.apps.io": {"_load_archive"},
+    "manifit.kernels._engine": {"score_parts"},
+    "manifit.kernels._weights": {"rows_range"},
+    "manifit.kernels._curves_velocity": {"_rows_for"},
+}
+
+
+def function_lines(tree, lines):
+    """``{name: lines of code}`` of the functions of `tree` (nested ones too): their
+    lines less the docstring and the blank lines."""
+    out = {}
+    for node in ast.walk(tree):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        doc = range(0)
+        first = node.body[0]
+        if (isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant)
+                and isinstance(first.value.value, str)):
+            doc = range(first.lineno, first.end_lineno + 1)
+        count = sum(1 for i in range(node.lineno, node.end_lineno + 1)
+                    if i not in doc and lines[i - 1].strip())
+        out[node.name] = max(count, out.get(node.name, 0))
+    return out
+
+
+def test_functions_are_short():
+    too_long, stale = {}, {}
+    for name, (path, _) in MODULES.items():
+        src = path.read_text()
+        long = {f for f, n in function_lines(ast.parse(src), src.splitlines()).items()
+                if n > MAX_FUNCTION_LINES}
+        allowed = LONG_FUNCTIONS.get(name, set())
+        if long - allowed:
+            too_long[name] = sorted(long - allowed)
+        if allowed - long:
+            stale[name] = sorted(allowed - long)
+    assert not too_long, too_long
+    assert not stale, f"no longer too long, remove from LONG_FUNCTIONS: {stale}"
+
+
+def test_function_length_can_fail():
+    body = "\n".join(f"    x{i} = {i}" for i in range(81))
+    src = f'def f():\n    """Doc.\n\n    More."""\n\n{body}\n\ndef g():\n    return 1\n'
+    assert function_lines(ast.parse(src), src.splitlines()) == {"f": 82, "g": 2}
