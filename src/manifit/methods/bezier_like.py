@@ -56,18 +56,11 @@ class BezierLikeCurve(ManifoldCurve):
     points are ``(h_k b~^- + h_{k-1} b~^+)/(h_{k-1} + h_k)`` so that the
     tangent-space lines keep one velocity across each knot.
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     y : ndarray, shape (n+1, *batch_shape, *point_shape)
         The data points ``d_i``.
     tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)

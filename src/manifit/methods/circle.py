@@ -234,18 +234,11 @@ class CircleSpline(ManifoldCurve):
     (Section 7.1, "Opt"): the Euclidean smoothing spline of the optimal lift of
     the data angles to the real line, mapped back by ``(cos, sin)``.
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     angles : ndarray, shape (n+1, *batch_shape)
         The optimal lift of the data angles (radians).
     x : ndarray, shape (2n+2, *batch_shape)

@@ -58,18 +58,11 @@ class CompositeBezierCurve(ManifoldCurve):
     and 6 log of De Casteljau (Table 2 counts 10 exp and 6 log from the minimal
     representation of ``2(n+1)`` tangent vectors).
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     y : ndarray, shape (n+1, *batch_shape, *point_shape)
         The data points ``d_i``.
     tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)

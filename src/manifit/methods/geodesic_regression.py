@@ -193,16 +193,11 @@ class GeodesicCurve(ManifoldCurve):
     (``curve(s, nu=0, extrapolate=None)`` as every manifit curve; the acceleration
     ``nu=2`` is exactly zero).
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`, :func:`manifit.geodesic_regression`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
+    manifold, t
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand); ``lam`` is ``inf``.
     p : ndarray, shape (*batch_shape, *point_shape)
         The base point ``gamma(t_ref)``.
     v : ndarray, shape (*batch_shape, *point_shape)

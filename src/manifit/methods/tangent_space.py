@@ -46,18 +46,11 @@ class TangentSpaceSpline(ManifoldCurve):
     and ``d_{(n+1)/2}`` for odd n (by index, also for non-uniform times).
     1 exp and 0 log per time.
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     ref : ndarray, shape (*batch_shape, *point_shape)
         The reference point ``d_mid``.
     x : ndarray, shape (2n+2, *batch_shape, *point_shape)

@@ -99,18 +99,11 @@ class VariationalSpline(CompositeBezierCurve):
     and is evaluated by De Casteljau (6 exp and 6 log per time), as
     :class:`~manifit.methods.composite_bezier.CompositeBezierCurve`.
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`, :func:`manifit.fit_variational`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     batch_shape : tuple of int
         Shape of the batch of curves.
     ctrl : ndarray, shape (n, 4, *batch_shape, *point_shape)

@@ -80,18 +80,11 @@ class BlendedCubicSpline(ManifoldCurve):
     own control vectors: rows ``2i-2 .. 2i+3`` of the weight matrix applied to
     ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6(n-1) + 8`` in all).
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     y : ndarray, shape (n+1, *batch_shape, *point_shape)
         The data points ``d_i``, the reference points of the tangent spaces.
     rows : ndarray of int, shape (n+1, 6)

@@ -174,18 +174,11 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
     tangent space at ``q_i``.  Stored: ``6(n-1) + 8`` tangent vectors and the
     ``n + 1`` reference points.
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`, :func:`manifit.fit_unrolled`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     q : ndarray, shape (n+1, *batch_shape, *point_shape)
         The reference points ``q_i`` (points on the curve after the sweeps).
     rows, tv, valid : ndarray
