@@ -1,5 +1,6 @@
 """The package's shape: no import circle, modules of bounded size, one Euclidean
-engine, the applications apart from the core, every public name importable."""
+engine, the applications apart from the core, every public name importable, and
+no code outside the manifolds (and their kernels) that asks for a manifold's class."""
 
 import ast
 import importlib
@@ -142,3 +143,162 @@ def test_every_method_has_a_family():
     assert set(REGISTRY) == set(manifit.METHODS)
     for name, fam in REGISTRY.items():
         assert fam in FAMILIES and name in fam.FITTERS and name in fam.METHODS
+
+
+# ------------------------------------------------------------ one home per manifold
+#: The concrete manifold classes (what the core must not ask for).
+CONCRETE = {name for name in manifit.manifolds.__all__
+            if isinstance(getattr(manifit.manifolds, name), type)
+            and issubclass(getattr(manifit.manifolds, name), manifit.manifolds.Manifold)
+            and name != "Manifold"}
+# Where a manifold's class may be asked for: its own home, its compiled kernels,
+# and the applications (kept apart, with their own owners).
+_TYPE_HOMES = ("manifit.manifolds", "manifit.kernels", "manifit.apps")
+
+
+def _names(node):
+    if isinstance(node, ast.Tuple):
+        return [x for e in node.elts for x in _names(e)]
+    if isinstance(node, ast.Name):
+        return [node.id]
+    if isinstance(node, ast.Attribute):
+        return [node.attr]
+    return []
+
+
+def _is_type_call(node):
+    return (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+            and node.func.id == "type")
+
+
+def type_checks(tree):
+    """``isinstance(x, C)``, ``issubclass``, ``type(x) is C`` and ``type(x).__name__``
+    comparisons in `tree` for a concrete manifold class C, as (line, source)."""
+    out = []
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+                and node.func.id in ("isinstance", "issubclass") and len(node.args) == 2
+                and set(_names(node.args[1])) & CONCRETE):
+            out.append((node.lineno, ast.unparse(node)))
+        elif isinstance(node, ast.Compare):
+            parts = [node.left, *node.comparators]
+            by_name = any(isinstance(p, ast.Attribute) and p.attr == "__name__"
+                          and _is_type_call(p.value) for p in parts)
+            by_type = (any(_is_type_call(p) for p in parts)
+                       and any(set(_names(p)) & CONCRETE for p in parts))
+            if by_name or by_type:
+                out.append((node.lineno, ast.unparse(node)))
+    return out
+
+
+def test_no_concrete_manifold_type_checks_in_the_core():
+    found = {name: type_checks(ast.parse(path.read_text()))
+             for name, (path, _) in MODULES.items() if not name.startswith(_TYPE_HOMES)}
+    found = {k: v for k, v in found.items() if v}
+    assert not found, found
+
+
+def test_type_check_detection_can_fail():
+    src = ("isinstance(M, (Euclidean, Sphere))\ntype(M) is SO\n"
+           "type(M).__name__ == 'Euclidean'\nisinstance(M, Manifold)\n")
+    assert [line for line, _ in type_checks(ast.parse(src))] == [1, 2, 3]
+
+
+# ---------------------------------------------------------- one home per method
+#: Method-name literals of the compiled kernels today: a kernel factory that reads
+#: the curve classes' declarations (``kernel_family``, ``_velocity``) instead of
+#: ``if method in (...)`` removes them.  The counts may only fall.
+KERNEL_METHOD_LITERALS = {"manifit.kernels._curves": 25, "manifit.kernels": 14,
+                          "manifit.kernels._curves_velocity_bezier": 5,
+                          "manifit.kernels._curves_velocity": 3}
+#: Method names written outside the families (methods/) and the applications.
+MAX_METHOD_LITERALS = 5
+
+
+def method_literals(tree):
+    """String constants of `tree` that are a registered method name (docstrings
+    are not: they never equal a name)."""
+    return [node.lineno for node in ast.walk(tree)
+            if isinstance(node, ast.Constant) and node.value in manifit.METHODS]
+
+
+def test_a_method_is_named_in_its_family():
+    counts = {name: len(method_literals(ast.parse(path.read_text())))
+              for name, (path, _) in MODULES.items()
+              if not name.startswith(("manifit.methods", "manifit.apps"))}
+    grown = {m: c for m, c in counts.items() if c > KERNEL_METHOD_LITERALS.get(m, c)}
+    assert not grown, grown
+    beyond = sum(c - KERNEL_METHOD_LITERALS.get(m, 0) for m, c in counts.items())
+    assert beyond <= MAX_METHOD_LITERALS, {m: c for m, c in counts.items() if c}
+
+
+def test_method_literal_detection_can_fail():
+    assert method_literals(ast.parse('x = "blend"\ny = "blender"\nz = ("bl1", "bl2")')) == [1, 3, 3]
+
+
+def test_every_method_has_its_curve_class():
+    from manifit.methods import REGISTRY, curve_class
+    from manifit.methods._curve import ManifoldCurve
+
+    for name, fam in REGISTRY.items():
+        cls = curve_class(name)
+        assert issubclass(cls, ManifoldCurve) and name in fam.CURVES
+        assert cls.method in (name, None)          # None: the instance says which
+
+
+# ------------------------------------------------------------------ short functions
+MAX_FUNCTION_LINES = 80
+#: Functions longer than that today, which their owners split: the applications'
+#: and the compiled kernels'.  The core has none.  An entry that is no longer too
+#: long must leave the list.
+LONG_FUNCTIONS = {
+    "manifit.apps.reproduce.section74": {"section_74"},
+    "manifit.apps.reproduce.tables": {"section_tables"},
+    "manifit.apps.reproduce.section73": {"section_73"},
+    "manifit.apps._state": {"check_state"},
+    "manifit.apps.datafiles": {"read_data"},
+    "manifit.apps.cli": {"_parser"},
+    "manifit.apps.io": {"_load_archive"},
+    "manifit.kernels._engine": {"score_parts"},
+    "manifit.kernels._weights": {"rows_range"},
+    "manifit.kernels._curves_velocity": {"_rows_for"},
+}
+
+
+def function_lines(tree, lines):
+    """``{name: lines of code}`` of the functions of `tree` (nested ones too): their
+    lines less the docstring and the blank lines."""
+    out = {}
+    for node in ast.walk(tree):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        doc = range(0)
+        first = node.body[0]
+        if (isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant)
+                and isinstance(first.value.value, str)):
+            doc = range(first.lineno, first.end_lineno + 1)
+        count = sum(1 for i in range(node.lineno, node.end_lineno + 1)
+                    if i not in doc and lines[i - 1].strip())
+        out[node.name] = max(count, out.get(node.name, 0))
+    return out
+
+
+def test_functions_are_short():
+    too_long, stale = {}, {}
+    for name, (path, _) in MODULES.items():
+        src = path.read_text()
+        long = {f for f, n in function_lines(ast.parse(src), src.splitlines()).items()
+                if n > MAX_FUNCTION_LINES}
+        allowed = LONG_FUNCTIONS.get(name, set())
+        if long - allowed:
+            too_long[name] = sorted(long - allowed)
+        if allowed - long:
+            stale[name] = sorted(allowed - long)
+    assert not too_long, too_long
+    assert not stale, f"no longer too long, remove from LONG_FUNCTIONS: {stale}"
+
+
+def test_function_length_can_fail():
+    body = "\n".join(f"    x{i} = {i}" for i in range(81))
+    src = f'def f():\n    """Doc.\n\n    More."""\n\n{body}\n\ndef g():\n    return 1\n'
+    assert function_lines(ast.parse(src), src.splitlines()) == {"f": 82, "g": 2}

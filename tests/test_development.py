@@ -16,9 +16,9 @@ import pytest
 
 from manifit.manifolds import (SE3, SO, SPD, Euclidean, FixedRankPSD, Grassmann, Hyperbolic,
                                Kendall, Product, Quaternions, Sphere)
-from manifit.methods.blended._chain import _chain, _transport
-from manifit.methods.blended._development import (FRAME_MAX_DIM, _prefix_products, develop,
-                                                  frame_dim, tangent_frames)
+from manifit.methods._chain import chain as _chain
+from manifit.methods._chain import transport as _transport
+from manifit.methods._development import FRAME_MAX_DIM, _prefix_products, develop, frame_dim
 from manifit.methods.blended._pairwise import chain_loop
 from manifit.methods.blended.unrolled import fit_unrolled
 
@@ -101,7 +101,7 @@ def test_vectorised_chain_equals_edge_by_edge(seed):
 def test_frames_are_orthonormal_tangent_frames(M):
     rng = np.random.default_rng(5)
     p = M.random_point(rng, (4,))
-    F = tangent_frames(M, p)
+    F = M.tangent_basis(p)
     d = M.dim
     assert F.shape == (d,) + p.shape
     G = np.asarray(M.inner(p, F[:, None], F[None]))                  # (d, d, 4)
@@ -176,8 +176,8 @@ def test_non_symmetric_manifold_interpolates():
 
 # ------------------------------------------------------------ compiled kernels
 from manifit import kernels  # noqa: E402
-from manifit.methods.blended._chain import _pole_ladder  # noqa: E402
-from manifit.methods.blended._development import compiled_develop, compiled_kind  # noqa: E402
+from manifit.methods._chain import pole_ladder as _pole_ladder  # noqa: E402
+from manifit.methods._development import compiled_develop, compiled_kind  # noqa: E402
 
 needs_kernels = pytest.mark.skipif(not kernels.kernels_enabled(),
                                    reason="numba is not available (NumPy path only)")

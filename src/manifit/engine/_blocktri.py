@@ -18,7 +18,8 @@ import numpy as np
 
 from ..kernels import blocktri_kernels
 
-__all__ = ["block_tridiagonal_solve", "block_tridiagonal_matvec"]
+__all__ = ["block_tridiagonal_solve", "block_tridiagonal_matvec",
+           "block_tridiagonal_inverse_diagonal"]
 
 
 def _t(a):
@@ -124,3 +125,57 @@ def block_tridiagonal_matvec(D, U, x):
     y[:-1] += (U @ x[1:][..., None])[..., 0]
     y[1:] += (_t(U) @ x[:-1][..., None])[..., 0]
     return y
+
+
+def block_tridiagonal_inverse_diagonal(D, U):
+    r"""The diagonal blocks of :math:`A^{-1}` for a symmetric positive definite
+    block-tridiagonal `A` (the blocks of :func:`block_tridiagonal_solve`), in O(N).
+
+    The recurrence of the selected inversion: with the pivots of the block
+    elimination :math:`S_0 = D_0`, :math:`S_i = D_i - U_{i-1}^T S_{i-1}^{-1} U_{i-1}`,
+    :math:`\Sigma_{N-1} = S_{N-1}^{-1}` and
+    :math:`\Sigma_i = S_i^{-1} + S_i^{-1} U_i \Sigma_{i+1} U_i^T S_i^{-1}`.
+
+    Parameters
+    ----------
+    D : ndarray, shape (N, *batch, s, s)
+    U : ndarray, shape (N-1, *batch, s, s)
+
+    Returns
+    -------
+    ndarray, shape (N, *batch, s, s)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from manifit.engine._blocktri import block_tridiagonal_inverse_diagonal
+    >>> D = np.eye(2) * 4 + np.zeros((3, 2, 2)); U = np.full((2, 2, 2), 0.5)
+    >>> A = np.zeros((6, 6))
+    >>> for i in range(3): A[2*i:2*i+2, 2*i:2*i+2] = D[i]
+    >>> for i in range(2): A[2*i:2*i+2, 2*i+2:2*i+4] = U[i]; A[2*i+2:2*i+4, 2*i:2*i+2] = U[i].T
+    >>> bool(np.allclose(block_tridiagonal_inverse_diagonal(D, U)[1], np.linalg.inv(A)[2:4, 2:4]))
+    True
+    """
+    kern = blocktri_kernels()
+    N, s = D.shape[0], D.shape[-1]
+    batch = D.shape[1:-2]
+    if kern is not None:
+        B = int(np.prod(batch, dtype=np.int64))
+        Df = np.ascontiguousarray(D, dtype=np.float64).reshape(N, B, s, s)
+        Uf = (np.ascontiguousarray(U, dtype=np.float64).reshape(N - 1, B, s, s) if N > 1
+              else np.zeros((1, B, s, s)))
+        out = np.empty((N, B, s, s))
+        ok = np.empty(B, dtype=np.int64)
+        kern.inverse_diagonal(Df, Uf, out, ok)
+        if ok.all():
+            return out.reshape(D.shape)
+    S = np.empty_like(D)
+    S[0] = D[0]
+    for i in range(1, N):
+        S[i] = D[i] - _t(U[i - 1]) @ np.linalg.solve(S[i - 1], U[i - 1])
+    out = np.empty_like(D)
+    out[N - 1] = np.linalg.inv(S[N - 1])
+    for i in range(N - 2, -1, -1):
+        G = np.linalg.solve(S[i], U[i])                       # S_i^{-1} U_i
+        out[i] = np.linalg.inv(S[i]) + G @ out[i + 1] @ _t(G)
+    return out

@@ -13,7 +13,7 @@ import numpy as np
 from ..engine import junction
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
-from ._derivatives import derivative
+from ._derivatives import column, geodesic_dual
 from ._lift import pair_controls
 
 __all__ = ["CompositeBezierCurve", "fit_bezier"]
@@ -27,15 +27,15 @@ METHODS = {
 }
 
 
-def fit_bezier(M, t, y, w, lam, tol, method="bezier"):
-    """``method="bezier"`` or ``"bezier-midpoint"`` for validated arguments."""
-    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol), method)
+def fit_bezier(M, t, y, w, lam, truncation, method="bezier"):
+    """``method="bezier"`` or ``"bezier-midpoint"`` for checked arguments."""
+    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation), method)
 
 
 FITTERS = {
-    "bezier": lambda M, t, y, w, lam, tol: fit_bezier(M, t, y, w, lam, tol, "bezier"),
-    "bezier-midpoint": lambda M, t, y, w, lam, tol: fit_bezier(M, t, y, w, lam, tol,
-                                                                "bezier-midpoint"),
+    "bezier": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation),
+    "bezier-midpoint": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation,
+                                                                       "bezier-midpoint"),
 }
 
 
@@ -58,18 +58,11 @@ class CompositeBezierCurve(ManifoldCurve):
     and 6 log of De Casteljau (Table 2 counts 10 exp and 6 log from the minimal
     representation of ``2(n+1)`` tangent vectors).
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     y : ndarray, shape (n+1, *batch_shape, *point_shape)
         The data points ``d_i``.
     tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)
@@ -93,6 +86,10 @@ class CompositeBezierCurve(ManifoldCurve):
     >>> bool(np.allclose(b[0], curve(0.0)) and np.allclose(b[3], curve(t[1])))
     True
     """
+
+    windowed_lift = True
+    cubic_on_flat = True
+    kernel_family: str | None = "bezier"
 
     def __init__(self, manifold, t, lam, y, tv, method):
         super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
@@ -128,11 +125,19 @@ class CompositeBezierCurve(ManifoldCurve):
             x = [M.geodesic(x[j], x[j + 1], tt) for j in range(3 - level)]
         return x[0]
 
-    def _eval_derivative(self, k, tau, nu):
-        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
-        return super()._eval_derivative(k, tau, nu) if out is None else out
+    def _velocity(self, J, k, tau, frozen):
+        """The De Casteljau levels, each a geodesic ``exp_a(t log_a b)`` whose end
+        points and parameter all move."""
+        ndim = self._ctrl.ndim - 1
+        t, one = column(tau, ndim), np.ones((len(k),) + (1,) * (ndim - 1))
+        x = [(self._ctrl[k, j], None) for j in range(4)]
+        for level in range(3):
+            x = [geodesic_dual(J, *x[j], *x[j + 1], t, one) for j in range(3 - level)]
+        return x[0]
 
     def _control_points(self, i):
         return self._ctrl[i]
 
 
+#: Method names of this family and their curve classes.
+CURVES = {"bezier": CompositeBezierCurve, "bezier-midpoint": CompositeBezierCurve}

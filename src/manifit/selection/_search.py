@@ -9,11 +9,9 @@ import warnings
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import _as_float_array, check_data, check_lam, check_times, check_weights
-from .._validation import _times_to_seconds, coerce_data
-from ..manifolds import as_manifold
+from .._validation import _as_float_array, check_lam, check_problem, fit_checked
 from ..manifolds._base import ManifoldLike
-from ..methods import check_method
+from ..methods import DEFAULT_METHOD, check_method
 from ._developed import choose_and_fit
 from ._criteria import _LAM_HI_CAP, _LAM_LO, _PER_DECADE, _XATOL, CRITERIA, MIN_POINTS, _Criterion
 
@@ -157,22 +155,20 @@ def _check_lams(lams, allow_scipy=False):
 
 
 def _prepare(M, t, y, w, method, criterion, k):
-    M = as_manifold(M)
+    """The checked problem (datetime64 times: seconds from t[0]) and options."""
     method = check_method(method)
     criterion = _check_criterion(criterion)
-    t = check_times(_times_to_seconds(t)[0])      # datetime64: seconds from t[0]
-    if len(t) < MIN_POINTS:
+    p = check_problem(M, t, y, w)
+    if len(p.t) < MIN_POINTS:
         raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
-                         f"cross-validation (`lam=None`); got {len(t)}.")
-    y = check_data(M, coerce_data(M, y), len(t))
-    w = check_weights(w, len(t))
-    k = _check_k(k, len(t)) if criterion == "kfold" else k
-    return M, t, y, w, method, criterion, k
+                         f"cross-validation (`lam=None`); got {len(p.t)}.")
+    k = _check_k(k, len(p.t)) if criterion == "kfold" else k
+    return p.M, p.t, p.y, p.w, method, criterion, k
 
 
 # ------------------------------------------------------------------------ public API
 def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-               method: str = "blend", criterion: str = "gcv", k: int = 5,
+               method: str = DEFAULT_METHOD, criterion: str = "gcv", k: int = 5,
                lams: ArrayLike | str | None = None,
                lam_search: str = "developed") -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     r"""Choose the smoothing parameter by cross-validation.
@@ -292,13 +288,12 @@ def _select_lam(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search=
 
 
 def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="developed",
-            tol=1e-15, progress=None):
+            truncation=1e-15, progress=None):
     """``(curve, lam, grid, scores)``: the chosen lam and the method's curve there."""
-    from .._validation import _fit_checked
     from ..methods import get_fitter
 
     def fit(lam):
-        return _fit_checked(get_fitter(method), M, t, y, w, float(lam), tol)
+        return fit_checked(get_fitter(method), M, t, y, w, float(lam), truncation)
 
     grid = _default_grid(t, w) if lams is None else lams
     if lam_search == "developed":
@@ -369,7 +364,7 @@ def _check_lam_search(lam_search):
 
 
 def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-                   lams: ArrayLike | None = None, method: str = "blend", criterion: str = "gcv",
+                   lams: ArrayLike | None = None, method: str = DEFAULT_METHOD, criterion: str = "gcv",
                    k: int = 5, lam_search: str = "developed") -> NDArray[np.float64]:
     r"""Cross-validation scores of the smoothing parameter, for plotting.
 
@@ -430,12 +425,11 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
         lams = _default_grid(t, w)
     score = None
     if _check_lam_search(lam_search) == "developed":
-        from ..manifolds import Euclidean
         from ._developed import developed_data
 
         D = developed_data(M, t, y)
         if D is not None:
-            score = _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k)
+            score = _Criterion(None, t, D, w, None, criterion, k)
     if score is None:
         score = _Criterion(M, t, y, w, method, criterion, k)
     return np.array([score(lam) for lam in lams])

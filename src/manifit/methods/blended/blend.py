@@ -20,7 +20,7 @@ from ... import kernels as _kernels
 from ...engine import bezier_eval, controls_from_rows
 from ...kernels import curve_eval
 from .._curve import ManifoldCurve, _smoothstep
-from .._derivatives import derivative
+from .._derivatives import bezier_dual, column, exp_dual, geodesic_dual
 from .._lift import tangent_controls
 from ._euclidean import call_flat, eval_flat, fit_flat, is_flat, lazy_attribute, materialise
 
@@ -35,14 +35,14 @@ def blend_rows(n):
     return np.where(valid, rows, -1), valid
 
 
-def fit_blend(M, t, y, w, lam, tol):
-    """``method="blend"`` for validated arguments."""
+def fit_blend(M, t, y, w, lam, truncation):
+    """``method="blend"`` for checked arguments."""
     if is_flat(M):            # exactly Euclidean: the spline itself, once (._euclidean)
         return fit_flat(BlendedCubicSpline, M, t, y, w, lam)
     n = len(t) - 1
     rows, valid = blend_rows(n)
     body = _kernels.kind(M) == "so3"    # SO(3), kernels on: body rotation vectors
-    tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol, body=body)
+    tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), truncation, body=body)
     return BlendedCubicSpline(M, t, lam, y, rows, tv, valid, body=body)
 
 
@@ -80,18 +80,11 @@ class BlendedCubicSpline(ManifoldCurve):
     own control vectors: rows ``2i-2 .. 2i+3`` of the weight matrix applied to
     ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6(n-1) + 8`` in all).
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     y : ndarray, shape (n+1, *batch_shape, *point_shape)
         The data points ``d_i``, the reference points of the tangent spaces.
     rows : ndarray of int, shape (n+1, 6)
@@ -138,6 +131,9 @@ class BlendedCubicSpline(ManifoldCurve):
     """
 
     method = "blend"
+    windowed_lift = True
+    cubic_on_flat = True
+    kernel_family = "blend"
 
     # The compact SO(3) storage (see Notes); None: the ambient arrays are stored.
     _tv_body = None
@@ -224,9 +220,19 @@ class BlendedCubicSpline(ManifoldCurve):
         w = w.reshape((len(k),) + (1,) * (L.ndim - 1))
         return M.exp(L, w * M.log(L, R))
 
-    def _eval_derivative(self, k, tau, nu):
-        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
-        return super()._eval_derivative(k, tau, nu) if out is None else out
+    def _velocity(self, J, k, tau, frozen):
+        """``B = exp_L(w log_L R)`` with ``L = exp_{d_k}(x(tau))``, ``R =
+        exp_{d_{k+1}}(y(tau))``: ``v' = d log(L, R)[L', R']``, ``B' = d exp(L, w
+        v)[L', w' v + w v']`` (the weight held at 0 or 1 outside the domain, where
+        ``_eval`` clamps it: ``w' = 0`` there)."""
+        xl, dxl = bezier_dual(self._left, k, tau)
+        xr, dxr = bezier_dual(self._right, k, tau)
+        L, dL = exp_dual(J, self._d[k], None, xl, dxl[None])
+        R, dR = exp_dual(J, self._d[k + 1], None, xr, dxr[None])
+        held = ~np.isnan(frozen)
+        w = np.where(held, frozen, _smoothstep(tau))
+        dw = np.where(held, 0.0, 6.0 * tau * (1.0 - tau))
+        return geodesic_dual(J, L, dL, R, dR, column(w, L.ndim), column(dw, L.ndim))
 
     def _control_points(self, i):
         """Control points of the left Bézier curve, exp at d_i of its control vectors."""
@@ -234,11 +240,8 @@ class BlendedCubicSpline(ManifoldCurve):
             return self._manifold.exp(self._d[i], self._left[i])
         return self._manifold.exp(self._d[i], _ambient(self._d[i], self._left_body[i]))
 
-    def __call__(self, s, nu=0, extrapolate=None):
-        out = call_flat(self, s, nu, extrapolate)     # exactly Euclidean (._euclidean)
-        return super().__call__(s, nu, extrapolate) if out is None else out
-
-    __call__.__doc__ = ManifoldCurve.__call__.__doc__
+    def _direct(self, s, nu, extrapolate):
+        return call_flat(self, s, nu, extrapolate)     # exactly Euclidean (._euclidean)
 
     # A fit on exactly Euclidean data keeps the spline's controls and builds the
     # arrays above on first use (._euclidean); curve files hold the arrays.

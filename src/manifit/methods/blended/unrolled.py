@@ -30,22 +30,20 @@ from __future__ import annotations
 
 import numbers
 import warnings
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..._progress import report
-from ..._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
-                             check_times, check_weights, coerce_data)
+from ..._report import report
+from ..._validation import check_convergence, check_problem
 from ..._warnings import CutLocusWarning, ManifitWarning
 from ...engine import SplineFactor, junction
-from ...manifolds import as_manifold
-from ...manifolds._base import Manifold, ManifoldLike
+from ...manifolds._base import ManifoldLike
+from .._chain import _expand, chain
 from .._curve import _readonly
-from ._chain import _chain, _expand
-from ._development import (compiled_kind, compiled_lift, developed_lift, frame_dim,
-                           transported_lift)
+from .._development import compiled_kind, frame_dim
+from ._developed_lift import compiled_lift, developed_lift, transported_lift
 from ._pairwise import pairwise_lift
 from .blend import BlendedCubicSpline, blend_rows
 
@@ -89,17 +87,17 @@ def _lift_unrolled(M, t, q, y, ctx):
     of the data unrolled into every T_{q_i}, and the cut-locus ratios."""
     if ctx.path == "compiled":
         return compiled_lift(ctx.kind, M, t, q, y, ctx.factor, ctx.rows, ctx.valid)
-    chain = _chain(M, q, t)
+    links = chain(M, q, t)
     diag = M.log(q, y)                                         # V[k, k]
     inj = np.asarray(M.injectivity_radius(q), dtype=float)
     dratio = np.asarray(M.norm(q, diag)) / inj
     if ctx.path == "pairwise":
-        T = pairwise_lift(M, t, q, y, ctx.wsel, chain)
+        T = pairwise_lift(M, t, q, y, ctx.wsel, links)
     elif ctx.path == "frames":
-        T = developed_lift(M, t, q, diag, ctx.factor, ctx.rows, ctx.valid, chain, ctx.d)[0]
+        T = developed_lift(M, t, q, diag, ctx.factor, ctx.rows, ctx.valid, links, ctx.d)[0]
     else:
-        T = transported_lift(M, t, q, diag, ctx.factor, chain)
-    return T, chain[3], chain[4], dratio
+        T = transported_lift(M, t, q, diag, ctx.factor, links)
+    return T, links[3], links[4], dratio
 
 
 def _knot_values(t, T):
@@ -176,18 +174,11 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
     tangent space at ``q_i``.  Stored: ``6(n-1) + 8`` tangent vectors and the
     ``n + 1`` reference points.
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`, :func:`manifit.fit_unrolled`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     q : ndarray, shape (n+1, *batch_shape, *point_shape)
         The reference points ``q_i`` (points on the curve after the sweeps).
     rows, tv, valid : ndarray
@@ -217,6 +208,9 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
     """
 
     method = "unrolled"
+    fit_cost = 4.5
+    windowed_lift = False
+    moving_references = True
 
     def __init__(self, manifold, t, lam, q, rows, tv, valid, steps, continued):
         super().__init__(manifold, t, lam, q, rows, tv, valid)
@@ -255,15 +249,6 @@ def _check_passes(passes):
     return int(passes)
 
 
-def _check_tol(tol):
-    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real):
-        raise TypeError(f"`tol` must be a real number; got {type(tol).__name__}.")
-    tol = float(tol)
-    if not tol >= 0:
-        raise ValueError(f"`tol` must be >= 0; got tol = {tol}.")
-    return tol
-
-
 class _Context:
     """What every pass of one fit shares: the factor, the rows and the lift path."""
 
@@ -285,8 +270,7 @@ class _Context:
 
 def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
                  lam: float | None = None, *, passes: int | None = 3, tol: float = 1e-10,
-                 accelerate: bool = True, _validated: bool = False,
-                 _lift: str = "auto") -> UnrolledBlendedSpline:
+                 accelerate: bool = True, _lift: str = "auto") -> UnrolledBlendedSpline:
     r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
 
     Parameters
@@ -308,7 +292,10 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
         `tol` or more.  ``None`` iterates until that happens, at most
         ``MAX_PASSES = 20`` updates, and warns if it does not.
     tol : float, optional
-        Convergence threshold on ``max_i d(q_i_new, q_i)`` (default 1e-10).
+        Convergence threshold on ``max_i d(q_i_new, q_i)`` (default 1e-10); not
+        the truncation of the weights (the ``tol`` of
+        :func:`manifit.make_smoothing_spline`), which the unrolled lift has no
+        use for.
     accelerate : bool, optional
         If True (default), the reference updates after the first are
         Anderson-accelerated (depth ``ANDERSON_DEPTH = 3``, see Notes); if False,
@@ -431,7 +418,7 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     ``FRAME_MAX_DIM = 32`` with frames (all of the zoo: spheres, SO(n), SPD,
     Grassmann, hyperbolic, Kendall, SE(3), quaternions, products) the lift is
     one Euclidean smoothing spline of the data developed with transported frames
-    (``n dim`` transports, no loop over n; :mod:`._development`); above it
+    (``n dim`` transports, no loop over n; :mod:`._developed_lift`); above it
     (e.g. ``FixedRankPSD(3024, 20)``, dim ~ 6e4) and on user manifolds without
     ``random_tangent``, the same spline solved with the banded substitutions
     carried by transport (about 8n transports, one Python step per knot).  Both
@@ -474,24 +461,21 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     >>> bool(np.allclose(curve(np.arange(5.0)), y, atol=1e-6))
     True
     """
-    origin = None
-    if not _validated:
-        M = as_manifold(M)
-        t, origin = _times_to_seconds(t)
-        t = check_times(t)
-        y = check_data(M, coerce_data(M, y), len(t))
-        w = check_weights(w, len(t))
-        lam = check_lam(lam)
-    # Checked above or by the caller (``_validated``): a manifold and float arrays.
-    M, t, y, w = cast(Manifold, M), cast(Any, t), cast(Any, y), cast(Any, w)
+    p = check_problem(M, t, y, w, lam, need_lam=True)
     passes = _check_passes(passes)
-    tol = _check_tol(tol)
+    tol = check_convergence(tol)
     if not isinstance(accelerate, (bool, np.bool_)):
         raise TypeError(f"`accelerate` must be a bool; got {type(accelerate).__name__}.")
+    return p.stamp(unrolled_spline(p.M, p.t, p.y, p.w, p.lam, passes, tol, accelerate, _lift))
+
+
+def unrolled_spline(M, t, y, w, lam, passes=3, convergence=1e-10, accelerate=True, lift="auto"):
+    """:func:`fit_unrolled` for checked arguments (`convergence`: its `tol`)."""
+    tol = convergence
     converge = passes is None
     max_updates = MAX_PASSES if converge else passes
 
-    ctx = _Context(M, t, w, lam, _lift)
+    ctx = _Context(M, t, w, lam, lift)
     rows, valid = ctx.rows, ctx.valid
 
     q = np.array(y, dtype=float, copy=True)
@@ -505,7 +489,7 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
         P = _knot_values(t, T)
         x = _anderson(M, q, P, history) if accelerate else P
         q_new = M.exp(q, x)
-        steps.append(float(np.max(M.dist(q_new, q))))
+        steps.append(float(np.max(M.dist(q_new, q), initial=0.0)))
         if accelerate:
             history = (history + [(q, M.exp(q, P))])[-ANDERSON_DEPTH:]
         q = q_new
@@ -515,7 +499,6 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
             f"the reference points of the unrolled spline did not settle within "
             f"{MAX_PASSES} passes: the last step was {steps[-1]:.3g} >= tol = {tol:g}; "
             "the curve is still C^1 and well defined but depends on the number of passes.",
-            UnrollingConvergenceWarning, stacklevel=2)
+            UnrollingConvergenceWarning, stacklevel=3)
     T = T * valid.reshape(valid.shape + (1,) * (T.ndim - 2))
-    return _stamp_time_origin(
-        UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont), origin)
+    return UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont)
