@@ -39,8 +39,9 @@ from .._validation import check_problem
 from .._warnings import ManifitWarning
 from ..manifolds._base import ManifoldLike
 from ._curve import ManifoldCurve, _readonly
-from ._variational_lm import Problem
-from ._variational_solver import levenberg_marquardt
+from ._variational_fit import START_UNROLLED_MAX, fit_parts
+from ._variational_fit import hermite_points as _hermite_points  # noqa: F401 (tests)
+from ._variational_fit import start_data as _start_data  # noqa: F401 (tests)
 from .composite_bezier import CompositeBezierCurve
 
 __all__ = ["VariationalSpline", "fit_variational", "objective_value", "variational_gap_table",
@@ -51,11 +52,6 @@ METHODS = {
     "variational": "C^1 composite cubic Bezier curve whose control points minimise the "
                    "objective (1) (Riemannian Gauss-Newton from the unrolled spline)",
 }
-
-#: Largest number of data for which the iteration starts from the unrolled spline
-#: (a linear-time fit: 0.04 s at 1000 data and 0.25 s at 10^4 on S^2, a small
-#: part of the iteration; beyond, the data start keeps the memory bounded).
-START_UNROLLED_MAX = 100_000
 
 #: Relative gradient below which a curve counts as a first-order optimum.
 GTOL = 1e-8
@@ -176,39 +172,6 @@ class VariationalSpline(CompositeBezierCurve):
     converged = property(lambda self: self._converged.astype(bool), doc="``gradient <= 1e-8``.")
 
 
-def _start_unrolled(M, t, y, w, lam):
-    from .blended import unrolled_spline
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ManifitWarning)
-        c = unrolled_spline(M, t, y, w, lam)
-    return c(t), c(t, nu=1)
-
-
-def _start_data(M, t, y):
-    """Knots at the data, velocities by geodesic central differences (linear cost)."""
-    nd = y.ndim - 1
-    fwd = M.log(y[:-1], y[1:]) / _ex(np.diff(t), nd)              # (n, ...) at y[:-1]
-    bwd = -M.log(y[1:], y[:-1]) / _ex(np.diff(t), nd)             # (n, ...) at y[1:]
-    v = np.empty_like(y)
-    v[0], v[-1] = fwd[0], bwd[-1]
-    v[1:-1] = 0.5 * (fwd[1:] + bwd[:-1])
-    return y.copy(), v
-
-
-def _hermite_points(M, t, p, v):
-    """``r_i = exp(p_i, h_i v_i/3)`` (i < n), ``r_n = exp(p_n, -h_{n-1} v_n/3)``."""
-    h = np.diff(t)
-    a = np.concatenate([h, [-h[-1]]]) / 3.0
-    return M.exp(p, _ex(a, p.ndim - 1) * v)
-
-
-def _velocities(M, t, p, r):
-    h = np.diff(t)
-    a = 3.0 / np.concatenate([h, [-h[-1]]])
-    return _ex(a, p.ndim - 1) * M.log(p, r)
-
-
 def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
                     lam: float | None = None, *, max_iter: int = 100,
                     start: str | tuple[ArrayLike, ...] | None = None) -> VariationalSpline:
@@ -235,7 +198,7 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
         values and velocities at the knots; ``"data"``, the data with velocities
         by geodesic central differences (linear cost); or a tuple
         ``(knots, velocities)``, each of shape ``y.shape``.  ``None`` (default):
-        ``"unrolled"`` up to ``START_UNROLLED_MAX = 100_000`` data, ``"data"``
+        ``"unrolled"`` up to ``START_UNROLLED_MAX = 1_000_000`` data, ``"data"``
         beyond.
 
     Returns
@@ -310,38 +273,17 @@ def variational_spline(M, t, y, w, lam, *, max_iter=100, start=None):
     yf = y.reshape((N, -1) + ps)
     if np.isinf(lam):
         return _fit_geodesic(M, t, y, w, batch)
-    if type(M).__name__ == "Euclidean" and start is None:
-        # the minimiser in R^m is the cubic smoothing spline: solved by the engine,
-        # better conditioned than Gauss-Newton on the squared system
-        from ..engine import SplineFactor
-
-        g, dg = SplineFactor(t, w, lam).slopes(yf.reshape(N, -1))
-        start = (g.reshape(yf.shape), dg.reshape(yf.shape))
-    if start is None:
-        start = "unrolled" if N <= START_UNROLLED_MAX else "data"
-    if isinstance(start, str):
-        if start not in ("unrolled", "data"):
-            raise ValueError(f"`start` must be 'unrolled', 'data' or a tuple; got {start!r}.")
-        p0, v0 = (_start_unrolled(M, t, y, w, lam) if start == "unrolled"
-                  else _start_data(M, t, yf))
-    else:
-        p0, v0 = (np.asarray(a, dtype=float) for a in start)
-    p0, v0 = p0.reshape(yf.shape), v0.reshape(yf.shape)
-    fixed = lam == 0
-    if fixed:
-        p0 = yf.copy()
-    r0 = _hermite_points(M, t, p0, v0)
-    prob = Problem(M, t, yf, w, 1.0 if fixed else lam, fixed)
-    p, r, info = levenberg_marquardt(prob, p0, r0, max_iter=max_iter)
+    if start is not None and not isinstance(start, str):
+        start = tuple(np.asarray(a, dtype=float).reshape(yf.shape) for a in start)
+    ctrl, knots, vel, info = fit_parts(M, t, yf, w, lam, start, max_iter)
     if not np.all(info["converged"]):
         worst = float(np.max(info["gradient"]))
         warnings.warn(VariationalConvergenceWarning(
             f"method='variational' stopped at a relative gradient of {worst:.3g} (> {GTOL:g}) "
             f"after {int(np.max(info['iterations']))} iterations."), stacklevel=3)
-    ctrl = prob.controls(p, r)
     n = N - 1
     return VariationalSpline(M, t, lam, batch, ctrl.reshape((n, 4) + y.shape[1:]),
-                             p.reshape(y.shape), _velocities(M, t, p, r).reshape(y.shape), info)
+                             knots.reshape(y.shape), vel.reshape(y.shape), info)
 
 
 def _fit_geodesic(M, t, y, w, batch):
