@@ -202,6 +202,7 @@ def test_ellipses_colour_bar_and_se3_legend():
     plt.close(ax.figure)
     t, y, _ = measures.se3_example()
     ax = plot.frames(make_smoothing_spline(SE3(), t, y, lam=0.05), y)
-    texts = [x.get_text() for x in ax.get_legend().get_texts()]
+    assert ax.get_legend() is None and len(ax.figure.legends) == 1   # the figure's, outside
+    texts = [x.get_text() for x in ax.figure.legends[0].get_texts()]
     assert texts[0].startswith("fit") and texts[1].startswith("data")
     plt.close(ax.figure)

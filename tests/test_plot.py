@@ -121,8 +121,31 @@ def test_ellipses(tmp_path, n):
         y = y3
     c = manifit.make_smoothing_spline(SPD(n), t, y, lam=0.1)
     ax = plot.ellipses(c, y, num=9)
-    assert ax.name == ("3d" if n == 3 else "rectilinear")
+    assert ax.name == "rectilinear"
+    fits, data = ax.collections[:3 if n == 3 else 1], ax.collections[3 if n == 3 else 1:]
+    assert [len(col.get_offsets()) for col in data] == [len(t)] * len(fits)
+    s = np.linspace(t[0], t[-1], 9)
+    planes = [(0, 1), (0, 2), (1, 2)][:len(fits)]
+    for col, (i, j) in zip(fits, planes):       # each ellipse is its 2 x 2 block's
+        lam, U = np.linalg.eigh(c(s)[:, [i, j]][:, :, [i, j]])
+        np.testing.assert_allclose(col.get_offsets()[:, 0], s)
+        np.testing.assert_allclose(col.get_widths() / col.get_heights(),
+                                   np.sqrt(lam[:, 1] / lam[:, 0]), rtol=1e-12)
+        ang = np.radians(col.get_angles())
+        np.testing.assert_allclose(np.abs(np.cos(ang) * U[:, 0, 1] + np.sin(ang) * U[:, 1, 1]),
+                                   1.0, rtol=1e-12)
+    if n == 3:
+        assert [x.get_text() for x in ax.get_yticklabels()] == ["x-y", "x-z", "y-z"]
+        fig3d = plt_figure_3d()
+        with pytest.raises(ValueError, match="`ax` must be a 2-D Axes"):
+            plot.ellipses(c, ax=fig3d.add_subplot(projection="3d"))
     _png(ax.figure, tmp_path / f"spd{n}.png")
+
+
+def plt_figure_3d():
+    import matplotlib.pyplot as plt
+
+    return plt.figure()
 
 
 @pytest.mark.parametrize("nu", [0, 1, 2])
@@ -168,3 +191,193 @@ def test_errors():
     with pytest.raises(ValueError, match="`kind` must be"):
         plot.circle(manifit.make_smoothing_spline(Sphere(1), *circle_example(), lam=1),
                     kind="polar")
+
+
+# ------------------------------------------------------- figures fit their canvas
+def _se3_data():
+    from manifit.apps.measures import se3_example
+
+    return se3_example()[:2]
+
+
+def _spd3_data():
+    t, y, _ = spd_example()
+    y3 = np.zeros((len(t), 3, 3))
+    y3[:, :2, :2] = y
+    y3[:, 2, 2] = np.exp(0.3 * np.sin(t))
+    y3[:, 0, 2] = y3[:, 2, 0] = 0.2 * np.cos(t)
+    return t, y3
+
+
+def _grassmann_data():
+    rng = np.random.default_rng(0)
+    t = np.arange(6.0)
+    y, _ = np.linalg.qr(rng.standard_normal((6, 4, 2)) + 3 * np.eye(4, 2))
+    return t, y
+
+
+def _quat_data():
+    from scipy.spatial.transform import Rotation
+
+    t, y, _ = rotation_example()
+    return t, Rotation.from_matrix(y).as_quat()
+
+
+# (helper, manifold, data, keyword arguments): every helper on every manifold it draws
+_PICTURES = {
+    "sphere": (plot.sphere, lambda: Sphere(2), sphere_example, {}),
+    "sphere-controls": (plot.sphere, lambda: Sphere(2), sphere_example,
+                        {"control_points": True}),
+    "circle-angle": (plot.circle, lambda: Sphere(1), circle_example, {}),
+    "circle-plane": (plot.circle, lambda: Sphere(1), circle_example, {"kind": "plane"}),
+    "frames-so3": (plot.frames, lambda: SO(3), lambda: rotation_example()[:2], {}),
+    "frames-so3-no-data": (plot.frames, lambda: SO(3), lambda: rotation_example()[:2],
+                           {"data": None}),
+    "frames-quaternions": (plot.frames, lambda: manifolds.Quaternions(), _quat_data, {}),
+    "frames-se3": (plot.frames, lambda: manifolds.SE3(), _se3_data, {}),
+    "ellipses-spd2": (plot.ellipses, lambda: manifolds.SPD(2), lambda: spd_example()[:2], {}),
+    "ellipses-spd3": (plot.ellipses, lambda: manifolds.SPD(3), _spd3_data, {}),
+    "ellipses-spd3-log": (plot.ellipses, lambda: manifolds.SPD(3, metric="log-euclidean"),
+                          _spd3_data, {"num": 30}),
+    "components-so3": (plot.components, lambda: SO(3), lambda: rotation_example()[:2], {}),
+    "components-velocity": (plot.components, lambda: SO(3), lambda: rotation_example()[:2],
+                            {"nu": 1}),
+    "components-grassmann": (plot.components, lambda: manifolds.Grassmann(4, 2),
+                             _grassmann_data, {}),
+    "auto-euclidean": (plot.auto, lambda: Euclidean(3), sphere_example, {}),
+}
+
+
+def _escapes(fig, tol=1.0):
+    """The visible artists of `fig` whose drawn extent (clipped where they clip)
+    leaves the canvas by more than `tol` pixels, as text."""
+    from matplotlib.axis import Axis
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    W, H = fig.bbox.width, fig.bbox.height
+    out = []
+
+    def check(a, where):
+        if not a.get_visible() or (isinstance(a, Text) and not a.get_text()):
+            return
+        bb = a.get_tightbbox(r)
+        if bb is None or not np.all(np.isfinite(bb.extents)) or bb.width == bb.height == 0:
+            return
+        if bb.x0 < -tol or bb.y0 < -tol or bb.x1 > W + tol or bb.y1 > H + tol:
+            out.append(f"{where}{type(a).__name__} {getattr(a, 'get_text', str)()!r} at "
+                       f"{np.round(bb.extents, 1)} (canvas {W:g} x {H:g})")
+
+    for a in fig.legends + fig.texts:
+        check(a, "figure: ")
+    for ax in fig.axes:
+        where = f"{ax.name} Axes {fig.axes.index(ax)}: "
+        for a in (ax.title, ax._left_title, ax._right_title, *ax.get_children()):
+            if isinstance(a, Axis):        # its drawn ticks, tick labels and label
+                check(a, where)
+            elif a is not ax.patch:
+                check(a, where)
+    return out
+
+
+def _overlaps(fig):
+    """Pairs of text-bearing elements that overlap: each title, legend and colour
+    bar against every other Axes' tick labels and axis labels (and each other)."""
+    from matplotlib.axis import Axis
+
+    r = fig.canvas.get_renderer()
+    items = []
+    for k, ax in enumerate(fig.axes):
+        shown = getattr(ax, "_axis3don", ax.axison)          # set_axis_off hides them
+        axes_of = [a for a in ax.get_children() if isinstance(a, Axis) and a.get_visible()
+                   and shown]
+        for axis in axes_of:
+            bb = axis.get_tightbbox(r)
+            if bb is not None and bb.width > 0 and bb.height > 0:
+                items.append((f"Axes {k} {axis.axis_name} axis", k, bb))
+        if ax.title.get_text():
+            items.append((f"Axes {k} title", k, ax.title.get_window_extent(r)))
+        if ax.get_legend() is not None:
+            items.append((f"Axes {k} legend", None, ax.get_legend().get_window_extent(r)))
+    for leg in fig.legends:
+        items.append(("figure legend", None, leg.get_window_extent(r)))
+    bad = []
+    for i, (na, ka, a) in enumerate(items):
+        for nb, kb, b in items[i + 1:]:
+            if ka is not None and ka == kb:
+                continue                    # one Axes' own axes meet at its corner
+            if a.overlaps(b) and (min(a.x1, b.x1) - max(a.x0, b.x0) > 1
+                                  and min(a.y1, b.y1) - max(a.y0, b.y0) > 1):
+                bad.append(f"{na} / {nb}")
+    return bad
+
+
+@pytest.mark.parametrize("name", sorted(_PICTURES))
+def test_every_picture_fits_its_canvas(name):
+    """Every helper, on every manifold it draws, in the figure it makes: no artist
+    off the canvas, no title, legend or colour bar over another Axes' labels, and
+    a title the user sets afterwards is drawn on the canvas."""
+    import matplotlib.pyplot as plt
+
+    func, manifold, example, kw = _PICTURES[name]
+    t, y = example()
+    kw = dict(kw)
+    data = kw.pop("data", y)
+    curve = manifit.make_smoothing_spline(manifold(), t, y, lam=0.1)
+    ax = func(curve, data, **kw)
+    title = ax.set_title(f"A title set by the user after manifit.plot.{func.__name__}")
+    fig = ax.figure
+    try:
+        assert _escapes(fig) == []
+        assert _overlaps(fig) == []
+        assert ax.title is title and title.get_visible() and title.get_text().startswith("A title")
+        bb = title.get_window_extent(fig.canvas.get_renderer())
+        assert bb.width > 100 and 0 <= bb.x0 and bb.x1 <= fig.bbox.width
+        assert 0 <= bb.y0 and bb.y1 <= fig.bbox.height
+    finally:
+        plt.close(fig)
+
+
+@pytest.mark.parametrize("layout", [None, "constrained"])
+def test_pictures_in_the_users_axes_fit(layout):
+    """In an Axes of the user's figure, with or without a layout engine, the legends
+    and the colour bar stay on the canvas and off the tick labels."""
+    import matplotlib.pyplot as plt
+
+    ts, ys, _ = spd_example()
+    tr, yr, _ = rotation_example()
+    for draw in (lambda ax: plot.ellipses(manifit.make_smoothing_spline(
+                     manifolds.SPD(2), ts, ys, lam=0.1), ys, ax=ax),
+                 lambda ax: plot.frames(manifit.make_smoothing_spline(SO(3), tr, yr, lam=0.3),
+                                        yr, ax=ax),
+                 lambda ax: plot.components(manifit.make_smoothing_spline(
+                     SO(3), tr, yr, lam=0.3), yr, ax=ax)):
+        fig = plt.figure(layout=layout)   # matplotlib's default size, at which its
+        ax = draw(fig.add_subplot())       # default margins hold the tick labels
+        ax.set_title("user title")
+        try:
+            assert _escapes(fig) == [] and _overlaps(fig) == []
+        finally:
+            plt.close(fig)
+
+
+def test_escapes_finds_what_leaves_the_canvas():
+    """The check above can fail: a legend anchored beyond the Axes of a figure
+    without a layout engine, and a title pushed above the canvas, are reported."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.plot([0, 1], [0, 1], label="a line")
+    ax.legend(loc="center left", bbox_to_anchor=(1.05, 0.5))
+    fig.subplots_adjust(top=1.0)
+    ax.set_title("lost")
+    found = _escapes(fig)
+    plt.close(fig)
+    assert any("Legend" in f for f in found) and any("'lost'" in f for f in found)
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.set_xlabel("time")
+    fig.colorbar(matplotlib.cm.ScalarMappable(), ax=ax, location="bottom", pad=0.0)
+    fig.canvas.draw()
+    assert any("axis" in f for f in _overlaps(fig))
+    plt.close(fig)

@@ -1,5 +1,9 @@
 """Helpers shared by the pictures of :mod:`manifit.apps.plot`: the curve and data
-checks, samples along a curve, new Axes, the house colours."""
+checks, samples along a curve, new Axes and their legends, the house colours.
+
+Every figure these functions create uses matplotlib's constrained layout, which
+runs at every draw: a title, a legend outside the Axes or a colour bar added later
+is given room on the canvas."""
 
 from __future__ import annotations
 
@@ -20,14 +24,42 @@ def _mpl():
     return matplotlib
 
 
-def _axes(ax, projection=None):
+def _axes(ax, projection=None, size=(6.4, 4.8)):
+    """`ax`, or the Axes of a new figure of `size` inches with constrained layout."""
     if ax is not None:
         return ax
     _mpl()
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(6.4, 4.8))
+    fig = plt.figure(figsize=size, layout="constrained")
     return fig.add_subplot(projection=projection)
+
+
+def _room_outside(ax):
+    """Whether the figure of `ax` makes room for a legend outside the Axes: it has a
+    layout engine (constrained or tight layout, as every figure of these functions)."""
+    return ax.figure.get_layout_engine() is not None
+
+
+def _legend(ax, handles=None, labels=None, own=False, **kw):
+    """A legend on the right of `ax`: outside it where the figure's layout engine
+    makes room for it, else inside the Axes where it covers least (``loc="best"``).
+
+    A 3-D Axes shrinks to its box aspect inside the room the layout gives it, which
+    would carry a legend anchored to it off the canvas: in a figure of its own
+    (`own`) the legend is the figure's, outside on the right; else inside the Axes,
+    in its upper left corner."""
+    args = () if handles is None else (handles, labels)
+    if ax.name == "3d":
+        if own and _room_outside(ax):
+            return ax.figure.legend(*args, loc="outside right center", frameon=False,
+                                    fontsize="small", **kw)
+        kw.update(loc="upper left")
+    elif _room_outside(ax):
+        kw.update(loc="center left", bbox_to_anchor=(1.02, 0.5), frameon=False)
+    else:
+        kw.update(loc="best")
+    return ax.legend(*args, fontsize="small", **kw)
 
 
 def _check_curve(curve):

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ._plot_base import _axes, _base, _check_curve, _data, _require, _samples
+from ._plot_base import _axes, _base, _check_curve, _data, _legend, _require, _samples
 from ..methods._curve import ManifoldCurve
 
 __all__ = ["frames"]
@@ -33,9 +33,9 @@ _AXES = ("#d62728", "#2ca02c", "#1f77b4")       # body x, y, z
 _FADED = dict(linestyle=(0, (4, 1.5)), alpha=0.6)  # data frames: dashed and faded
 
 
-def _frame_legend(ax, has_data, path=False):
-    """Legend outside the Axes, on its right (beyond a 3-D Axes' z label): fitted axes
-    solid, data axes dashed."""
+def _frame_legend(ax, has_data, path=False, own=False):
+    """Legend of the frames: fitted axes solid, data axes dashed (placed by
+    :func:`._plot_base._legend`; `own`: `ax` is in a figure of its own)."""
     from matplotlib.legend_handler import HandlerTuple
     from matplotlib.lines import Line2D
 
@@ -47,10 +47,8 @@ def _frame_legend(ax, has_data, path=False):
     if path:
         handles.append(Line2D([], [], color="0.5", linewidth=1))
         labels.append("path of the fitted origin")
-    right = 1.18 if ax.name == "3d" else 1.01
-    ax.legend(handles, labels, loc="center left", bbox_to_anchor=(right, 0.5), frameon=False,
-              fontsize="small", handler_map={tuple: HandlerTuple(ndivide=None, pad=0.4)},
-              handlelength=4.0)
+    _legend(ax, handles, labels, own, handlelength=4.0,
+            handler_map={tuple: HandlerTuple(ndivide=None, pad=0.4)})
 
 
 def frames(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int | None = None,
@@ -81,8 +79,9 @@ def frames(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int |
     path : bool
         For ``SE(3)``, draw the path of the origin.
     legend : bool
-        Draw a legend (fit and data, the colours of the axes) outside the Axes,
-        on its right.
+        Draw a legend (fit and data, the colours of the axes) on the right of the
+        Axes (outside it where the figure's layout engine makes room for it, as in
+        the figure drawn when `ax` is omitted).
 
     Returns
     -------
@@ -123,7 +122,8 @@ def frames(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int |
         if legend:
             _frame_legend(ax, y is not None)
         return ax
-    ax = _axes(ax, "3d")
+    own = ax is None
+    ax = _axes(ax, "3d", (7.5, 5.0))
     ext = float(np.ptp(o, axis=0).max()) if num > 1 else 1.0
     scale = 0.6 * (ext if ext > 0 else 1.0) / max(num - 1, 1) if scale is None else float(scale)
     if path:
@@ -148,8 +148,12 @@ def frames(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int |
     ax.set(xlim=(mid[0] - half, mid[0] + half), ylim=(mid[1] - half, mid[1] + half),
            zlim=(mid[2] - half, mid[2] + half), xlabel="x", ylabel="y", zlabel="z")
     ax.set_box_aspect((1, 1, 1))
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(5))
     if legend:
-        _frame_legend(ax, y is not None, path)
+        _frame_legend(ax, y is not None, path, own)
     return ax
 
 
@@ -164,14 +168,15 @@ def _screen(elev=20.0, azim=-60.0):
 
 def _frames_along_t(ax, s, R, td, y, M, scale):
     """Rotations as frames at (s, 0) in a 2-D Axes, in a fixed oblique view."""
-    if ax is None:
-        ax = _axes(None)
-        ax.figure.set_size_inches(10.0, 2.6 if y is not None else 1.8)
     num = len(s)
     step = float(np.min(np.diff(s))) if num > 1 else 1.0
     scale = 0.42 * step if scale is None else float(scale)
-    V = _screen()
     off = -2.5 * scale if y is not None else 0.0       # the data frames: a row below
+    if ax is None:
+        # An Axes about 7.4 inches wide, as high as its equal aspect asks.
+        aspect = (2.4 * scale - off) / (s[-1] - s[0] + 2.6 * scale)
+        ax = _axes(None, size=(10.0, 7.4 * aspect + 0.7))
+    V = _screen()
     for row in {0.0, off}:
         ax.axhline(row, color="0.85", linewidth=0.8, zorder=0)
     if y is not None:

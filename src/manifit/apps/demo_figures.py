@@ -55,7 +55,7 @@ def figure_sphere_lams(path, lams=(1e-4, 1e-2, 1.0)):
     for i, lam in enumerate(lams):
         ax = fig.add_subplot(1, len(lams), i + 1, projection="3d")
         c = make_smoothing_spline(Sphere(2), t, y, lam=lam, method="bezier")
-        plot.sphere(c, y, ax=ax)
+        plot.sphere(c, y, ax=ax, control_points=True, legend=False)
         ax.set_box_aspect((1, 1, 1), zoom=1.2)
         ax.set_title(f"lam = {lam:g} (paper $\\lambda$ = {1 / lam:g})")
     fig.suptitle("$S^2$: data (red), composite Bézier curve (blue), control points (green)")

@@ -6,17 +6,25 @@ to compare three values of ``lam``.  matplotlib is imported only when a
 function is called, never at ``import manifit``.
 
 =============== ================================================================
-:func:`sphere`  a curve on ``Sphere(2)`` on a 3-D sphere, with data and control points
+:func:`sphere`  a curve on ``Sphere(2)`` on a 3-D sphere, with data (and control points)
 :func:`circle`  a curve on ``Sphere(1)`` as its angle against time (or in the plane)
 :func:`frames`  rotations (``SO(3)``, quaternions) or poses (``SE(3)``) as moving
                 body frames
-:func:`ellipses` ``SPD(2)`` / ``SPD(3)`` matrices as ellipses (ellipsoids) along time
+:func:`ellipses` ``SPD(2)`` / ``SPD(3)`` matrices as ellipses along time (SPD(3):
+                their shadows on the three coordinate planes)
 :func:`components` any manifold: each coordinate against time
 :func:`auto`    the picture above that suits the curve's manifold
 =============== ================================================================
 
 In every function `data` is either the data points ``y`` (at the curve's knots)
 or a pair ``(t, y)``.
+
+A figure that these functions create uses matplotlib's constrained layout, which
+runs at every draw: a title set afterwards (``ax.set_title``), a legend or a
+colour bar all stay on the canvas.  In an Axes of your own, a legend goes outside
+the Axes, on its right, when the figure has a layout engine
+(``plt.figure(layout="constrained")``, ``fig.set_layout_engine("tight")``) that
+makes room for it, and inside the Axes otherwise.
 """
 
 from __future__ import annotations
@@ -26,16 +34,16 @@ from typing import Any
 import numpy as np
 
 from ..methods._curve import ManifoldCurve
-from ._plot_base import (_CTRL, _CURVE, _DATA, _axes, _base, _check_curve, _data, _mpl,
-                         _require, _samples)
+from ._plot_base import (_CTRL, _CURVE, _DATA, _axes, _base, _check_curve, _data, _legend,
+                         _mpl, _require, _samples)
 from ._plot_frames import frames
 
 __all__ = ["sphere", "circle", "frames", "ellipses", "components", "auto"]
 
 
 def sphere(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int = 400,
-           control_points: bool = True, wireframe: bool = True, color: Any = _CURVE,
-           label: str | None = None) -> Any:
+           control_points: bool = False, wireframe: bool = True, color: Any = _CURVE,
+           label: str | None = None, legend: bool | None = None) -> Any:
     """Draw a curve on the 2-sphere, as in the paper's Fig. 3b.
 
     Parameters
@@ -43,18 +51,22 @@ def sphere(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int =
     curve : ManifoldCurve
         A curve on ``Sphere(2)`` (each curve of a batch is drawn).
     data : array_like or (t, y), optional
-        Data points, drawn as red dots.
+        Data points, drawn as red dots (legend label ``"data"``).
     ax : mpl_toolkits.mplot3d.axes3d.Axes3D, optional
         3-D Axes to draw into; a new figure if omitted.
     num : int
         Number of evaluation times.
     control_points : bool
         Draw the control points of every segment (green circles) and their
-        polygon (dotted).
+        polygon (dotted), labelled ``"control points"`` (default False).
     wireframe : bool
         Draw a faint unit sphere.
     color, label : optional
-        Colour and legend label of the curve.
+        Colour and legend label of the curve (``"fit"`` when a legend is drawn
+        and no label is given).
+    legend : bool, optional
+        Draw a legend of the labelled curves, data and control points in the
+        upper left corner (default: when the control points are drawn).
 
     Returns
     -------
@@ -75,14 +87,19 @@ def sphere(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int =
     >>> ax = manifit.plot.sphere(curve, data=y, num=50)
     >>> ax.name
     '3d'
+    >>> ax = manifit.plot.sphere(curve, data=y, num=50, control_points=True)
+    >>> [text.get_text() for text in ax.get_legend().get_texts()]
+    ['fit', 'control points', 'data']
     >>> plt.close("all")
     """
     _check_curve(curve)
     M = _base(curve.manifold)
     _require(curve, tuple(M.point_shape) == (3,), "Sphere(2)", "sphere")
-    if ax is None:
-        ax = _axes(None, "3d")
-        ax.figure.subplots_adjust(left=0, right=1, bottom=0, top=1)
+    legend = control_points if legend is None else bool(legend)
+    if label is None and legend:
+        label = "fit"
+    own = ax is None
+    ax = _axes(ax, "3d", (5.6, 5.2))
     if wireframe and not getattr(ax, "_manifit_sphere", False):
         u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 37), np.linspace(0, np.pi, 19))
         ax.plot_wireframe(np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v),
@@ -95,19 +112,23 @@ def sphere(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int =
         for i in range(curve.n_segments):
             c = curve.control_points(i).reshape(4, -1, 3)
             for j in range(c.shape[1]):
-                ax.plot(*c[:, j].T, linestyle=":", color=_CTRL, linewidth=0.8)
-                ax.scatter(*c[:, j].T, facecolors="none", edgecolors=_CTRL, s=30)
+                ax.plot(*c[:, j].T, linestyle=":", color=_CTRL, linewidth=0.8, marker="o",
+                        markersize=5, markerfacecolor="none",
+                        label="control points" if i == j == 0 else None)
     _, y = _data(curve, data)
     if y is not None:
-        ax.scatter(*y.reshape(-1, 3).T, color=_DATA, s=25, depthshade=False, zorder=5)
+        ax.scatter(*y.reshape(-1, 3).T, color=_DATA, s=25, depthshade=False, zorder=5,
+                   label="data")
     centre = b.reshape(-1, 3).mean(axis=0)
     if np.linalg.norm(centre) > 1e-9:
         centre = centre / np.linalg.norm(centre)
         ax.view_init(elev=float(np.degrees(np.arcsin(np.clip(centre[2], -1, 1)))),
                      azim=float(np.degrees(np.arctan2(centre[1], centre[0]))))
-    ax.set_box_aspect((1, 1, 1))
+    ax.set_box_aspect((1, 1, 1), zoom=1.25 if own else 1.0)
     ax.set(xlim=(-1, 1), ylim=(-1, 1), zlim=(-1, 1))
     ax.set_axis_off()
+    if legend:
+        ax.legend(loc="upper left", fontsize="small")
     return ax
 
 
@@ -170,7 +191,7 @@ def circle(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int =
             ad = np.degrees(np.arctan2(y[..., 1], y[..., 0]))
             ref = np.stack([np.interp(td, s, a[:, j]) for j in range(a.shape[1])], -1)
             ad = ad + 360.0 * np.round((ref - ad) / 360.0)
-            ax.plot(td, ad, "o", color=_DATA, zorder=5)
+            ax.plot(td, ad, "o", color=_DATA, zorder=5, label="data")
         ax.set(xlabel="t", ylabel="angle ξ (degrees)")
     else:
         r = 1.0 + 0.15 * (s - s[0]) / (s[-1] - s[0])
@@ -180,46 +201,60 @@ def circle(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int =
             ax.plot(r * b[:, j, 0], r * b[:, j, 1], color=color,
                     label=label if j == 0 else None, **plot_kw)
         if y is not None:
-            ax.plot(y[..., 0].ravel(), y[..., 1].ravel(), "o", color=_DATA, zorder=5)
+            ax.plot(y[..., 0].ravel(), y[..., 1].ravel(), "o", color=_DATA, zorder=5,
+                    label="data")
         ax.set_aspect("equal")
         ax.set(xlabel="x", ylabel="y")
     return ax
 
 
-def _ellipse_xy(P, n=64):
+#: The coordinate planes of the rows of :func:`ellipses` on SPD(3).
+_PLANES = ((0, 1), (0, 2), (1, 2))
+
+
+def _axes_of(P, f):
+    """Full axis lengths (major, minor) and the major axis' angle (degrees) of the
+    ellipses ``{x : x^T P^{-1} x = f^2}`` of 2 x 2 matrices P (m, 2, 2)."""
     lam, U = np.linalg.eigh(P)
-    th = np.linspace(0, 2 * np.pi, n)
-    circ = np.stack([np.cos(th), np.sin(th)])
-    return U @ (np.sqrt(np.maximum(lam, 0))[:, None] * circ)
+    r = 2.0 * f * np.sqrt(np.maximum(lam, 0.0))
+    return r[:, 1], r[:, 0], np.degrees(np.arctan2(U[:, 1, 1], U[:, 0, 1]))
 
 
-def _time_bar(ax, s, cmap, colorbar, legend, has_data, patch):
+def _time_bar(ax, s, cmap, colorbar, legend, num, has_data):
     """Colour bar of the time under the Axes; legend (fit, data) on its right."""
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
+    from ._plot_base import _room_outside
+
     if colorbar:
+        # Without a layout engine the bar keeps clear of the tick labels and the
+        # x label by its pad: about 0.65 inch, as a fraction of the Axes' height.
+        pad = 0.02 if _room_outside(ax) else 0.65 / max(
+            ax.get_position().height * ax.figure.get_figheight(), 0.1)
         ax.figure.colorbar(ScalarMappable(Normalize(s[0], s[-1]), cmap), ax=ax,
-                           location="bottom", shrink=0.6, aspect=40, pad=0.02,
+                           location="bottom", shrink=0.6, aspect=40, pad=pad,
                            label="t (colour of the fitted tensors)")
     if legend:
         h = [Patch(color=cmap(0.5), alpha=0.6)]
         if has_data:
-            h.append(Line2D([], [], linestyle="--", color=_DATA) if patch else
-                     Line2D([], [], color=_DATA, linewidth=0.6))
-        ax.legend(h, [f"fit ({len(s)} times)", "data"][:len(h)], loc="center left",
-                  bbox_to_anchor=(1.01, 0.5), frameon=False, fontsize="small")
+            h.append(Line2D([], [], linestyle="--", color=_DATA))
+        _legend(ax, h, [f"fit ({num} times)", "data"][:len(h)])
 
 
 def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int | None = None,
              size: float = 0.8, colorbar: bool = True, legend: bool = True) -> Any:
-    """Draw ``SPD(2)`` / ``SPD(3)`` matrices as ellipses (ellipsoids) along time.
+    """Draw ``SPD(2)`` / ``SPD(3)`` matrices as ellipses along time.
 
-    The matrix ``P`` at time ``s`` is drawn as ``{x : x^T P^{-1} x = 1}`` (semi-axes
-    the square roots of the eigenvalues, as for a covariance), centred at
-    ``(s, 0)``, all scaled by one factor so that neighbours do not overlap.
+    The matrix ``P`` at time ``s`` is drawn as the ellipse ``{x : x^T P^{-1} x = 1}``
+    (semi-axes the square roots of the eigenvalues, as for a covariance), centred
+    at ``(s, row)``, all scaled by one factor so that neighbours do not overlap;
+    their shapes are true whatever the aspect of the Axes.  On ``SPD(3)`` each
+    matrix is drawn by its shadows on the three coordinate planes, one row each
+    (``x-y``, ``x-z``, ``y-z``: the ellipses of the 2 x 2 principal submatrices, the
+    marginal covariances of the pairs of coordinates).
 
     Parameters
     ----------
@@ -227,21 +262,22 @@ def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int
         A curve on ``SPD(2)`` or ``SPD(3)`` (batch: first curve).
     data : array_like or (t, y), optional
         Data matrices, drawn as red dashed outlines at their times.
-    ax : Axes (2-D for SPD(2), 3-D for SPD(3)), optional
+    ax : matplotlib.axes.Axes, optional
+        A 2-D Axes; a new figure, sized for the rows, if omitted.
     num : int, optional
-        Number of ellipses along the curve (default ``2 n + 1``: every knot and
-        every segment midpoint).
+        Number of ellipses along the curve (default ``2 n - 1`` for ``n`` knots:
+        every knot and every segment midpoint).
     size : float
         Largest ellipse width as a fraction of the spacing between ellipses.
     colorbar : bool
         Draw a colour bar of the time (the fill colour of the fitted tensors)
         under the Axes.
     legend : bool
-        Draw a legend (fit, data) outside the Axes, on its right.
+        Draw a legend (fit, data) on the right of the Axes.
 
     Returns
     -------
-    Axes or Axes3D
+    matplotlib.axes.Axes
 
     Examples
     --------
@@ -255,8 +291,8 @@ def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int
     >>> y = np.array([np.diag([1.0 + s, 1.0 - 0.5 * s]) for s in t])   # SPD(2) data
     >>> curve = manifit.make_smoothing_spline(SPD(2), t, y, lam=1e-3)
     >>> ax = manifit.plot.ellipses(curve, data=y, colorbar=False)
-    >>> len(ax.patches) > 0
-    True
+    >>> [len(c.get_offsets()) for c in ax.collections]          # 7 fitted, 4 data
+    [7, 4]
     >>> plt.close("all")
     """
     _check_curve(curve)
@@ -264,7 +300,10 @@ def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int
     ps = tuple(M.point_shape)
     _require(curve, ps in ((2, 2), (3, 3)) and "spd" in type(M).__name__.lower(),
              "SPD(2) or SPD(3)", "ellipses")
-    k = ps[0]
+    if ax is not None and getattr(ax, "name", None) == "3d":
+        raise ValueError("`ax` must be a 2-D Axes for manifit.plot.ellipses (SPD(3) is "
+                         "drawn by its three coordinate planes); got a 3-D Axes.")
+    planes = _PLANES[:1] if ps == (2, 2) else _PLANES
     num = 2 * curve.n_segments + 1 if num is None else int(num)
     lo, hi = curve.domain
     s = np.linspace(lo, hi, num)
@@ -272,50 +311,41 @@ def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int
     td, y = _data(curve, data)
     Y = None if y is None else y[:, 0]
     allP = P if Y is None else np.concatenate([P, Y])
-    rmax = np.sqrt(np.linalg.eigvalsh(allP).max())
+    rmax = max(np.sqrt(np.linalg.eigvalsh(allP[:, a][:, :, a]).max()) for a in planes)
     step = (s[-1] - s[0]) / max(num - 1, 1)
     f = 0.5 * size * step / rmax
-    if k == 2:
-        if ax is None:
-            ax = _axes(None)
-            ax.figure.set_size_inches(10.0, 2.8)
-        cmap = _mpl().colormaps["viridis"]
-        for i in range(num):
-            e = f * _ellipse_xy(P[i])
-            ax.fill(s[i] + e[0], e[1], color=cmap(i / max(num - 1, 1)), alpha=0.55,
-                    linewidth=1.2)
-        if Y is not None:
-            for i in range(len(Y)):
-                e = f * _ellipse_xy(Y[i])
-                ax.plot(td[i] + e[0], e[1], "--", color=_DATA, linewidth=1.2)
-        ax.set_aspect("equal")
-        ax.set(xlim=(s[0] - step, s[-1] + step), ylim=(-0.6 * step, 0.6 * step), xlabel="t",
-               yticks=[])
-        _time_bar(ax, s, cmap, colorbar, legend, Y is not None, True)
-        return ax
+    rows = len(planes)
     if ax is None:
-        ax = _axes(None, "3d")
-        ax.figure.set_size_inches(10.0, 3.6)
-        ax.figure.subplots_adjust(left=0, right=1, bottom=0, top=1)
-    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
-    sph = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)])
+        # Rows 1.35 ellipse widths apart, in an Axes about w - 2.2 inches wide.
+        w = float(np.clip(2.5 + 0.45 * num, 7.0, 12.0))
+        pitch = 1.35 * size * (w - 2.2) / (num + 0.2)
+        ax = _axes(None, size=(w, rows * pitch + (1.4 if colorbar else 0.75)))
+    from matplotlib.collections import EllipseCollection
+
     cmap = _mpl().colormaps["viridis"]
-    for i in range(num):
-        lam, U = np.linalg.eigh(P[i])
-        e = f * np.einsum("ij,jkl->ikl", U * np.sqrt(np.maximum(lam, 0)), sph)
-        ax.plot_surface(s[i] + e[0], e[1], e[2], color=cmap(i / max(num - 1, 1)),
-                        alpha=0.6, linewidth=0)
+    colours = cmap(np.linspace(0.0, 1.0, num))
+    for r, a in enumerate(planes):
+        wd, ht, ang = _axes_of(P[:, a][:, :, a], f)
+        ax.add_collection(EllipseCollection(
+            wd, ht, ang, units="x", offsets=np.stack([s, np.full(num, -r)], -1),
+            offset_transform=ax.transData, facecolors=colours, edgecolors=colours,
+            alpha=0.6, linewidths=1.0))
     if Y is not None:
-        for i in range(len(Y)):
-            lam, U = np.linalg.eigh(Y[i])
-            e = f * np.einsum("ij,jkl->ikl", U * np.sqrt(np.maximum(lam, 0)), sph)
-            ax.plot_wireframe(td[i] + e[0], e[1], e[2], color=_DATA, linewidth=0.4)
-    lo, hi, r = s[0] - 0.6 * step, s[-1] + 0.6 * step, 0.6 * step
-    ax.set(xlim=(lo, hi), ylim=(-r, r), zlim=(-r, r), xlabel="t", yticks=[], zticks=[])
-    ax.set_box_aspect((hi - lo, 2 * r, 2 * r))
-    ax.set_proj_type("ortho")
-    ax.view_init(elev=20, azim=-75)
-    _time_bar(ax, s, cmap, colorbar, legend, Y is not None, False)
+        for r, a in enumerate(planes):
+            wd, ht, ang = _axes_of(Y[:, a][:, :, a], f)
+            ax.add_collection(EllipseCollection(
+                wd, ht, ang, units="x", offsets=np.stack([td, np.full(len(td), -r)], -1),
+                offset_transform=ax.transData, facecolors="none", edgecolors=_DATA,
+                linestyles="--", linewidths=1.2))
+    ax.set(xlim=(s[0] - 0.6 * step, s[-1] + 0.6 * step), ylim=(0.6 - rows, 0.6), xlabel="t")
+    if rows > 1:
+        ax.set_yticks(-np.arange(rows), ["x-y", "x-z", "y-z"])
+        ax.tick_params(axis="y", length=0)
+    else:
+        ax.set_yticks([])
+    for side in ("left", "right", "top"):
+        ax.spines[side].set_visible(False)
+    _time_bar(ax, s, cmap, colorbar, legend, num, Y is not None)
     return ax
 
 
@@ -361,7 +391,7 @@ def components(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: i
     >>> plt.close("all")
     """
     _check_curve(curve)
-    ax = _axes(ax)
+    ax = _axes(ax, size=(7.2, 4.8))
     s, b = _samples(curve, num, nu=nu)
     ps = tuple(_base(curve.manifold).point_shape)
     flat = b[:, 0].reshape(len(s), -1)
@@ -375,7 +405,7 @@ def components(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: i
                     markersize=4)
     ax.set(xlabel="t", ylabel=("coordinate", "velocity", "acceleration")[nu])
     if m <= 12:
-        ax.legend(fontsize="small", ncol=2 if m > 6 else 1)
+        _legend(ax, ncol=2 if m > 9 else 1)
     return ax
 
 
