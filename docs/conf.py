@@ -18,6 +18,7 @@ import manifit
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
+sys.path.insert(0, str(HERE))          # docs/_gallery.py, named in sphinx_gallery_conf
 
 project = "manifit"
 author = "the manifit developers"
@@ -182,9 +183,13 @@ def _write_tables():
     out = HERE / "_build" / "tables"
     exe = Path(sys.executable).with_name("manifit")
     cmd = [str(exe)] if exe.exists() else [shutil.which("manifit") or "manifit"]
-    subprocess.run(cmd + ["reproduce", "--section", "tables", "--out", str(out),
-                          "--no-progress", "--no-figures"],
-                   check=True, stdout=subprocess.DEVNULL)
+    # The measurements of Table 1 warn on purpose (data going round a closed
+    # geodesic): their output is shown only if the run fails.
+    proc = subprocess.run(cmd + ["reproduce", "--section", "tables", "--out", str(out),
+                                 "--no-progress", "--no-figures"],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if proc.returncode:
+        raise RuntimeError(f"`manifit reproduce --section tables` failed:\n{proc.stderr}")
     report = (out / "report.md").read_text().splitlines()
     start = next(i for i, l in enumerate(report) if l.startswith("### "))
     body = [l for l in report[start:] if not l.startswith("Files:")]
@@ -252,7 +257,12 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "matplotlib_animations": False,
     "image_scrapers": ("matplotlib",),
-    "reset_modules": ("matplotlib",),
+    # Each example runs with every warning an error (docs/_gallery.py), so that no
+    # warning reaches a page, and its last expression's repr is not shown
+    # (``ax.set_title(...)`` would print ``Text(...)``).
+    "reset_modules": ("matplotlib", "_gallery.reset_warnings"),
+    "reset_modules_order": "both",
+    "capture_repr": (),
     "show_memory": False,
     "show_signature": False,
     "abort_on_example_error": True,

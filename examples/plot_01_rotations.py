@@ -6,10 +6,15 @@ A tumbling body is observed ten times, each attitude with a small random error.
 The blended cubic spline on :class:`~manifit.manifolds.SO` ``(3)`` smooths the
 orientations; ``curve.angular_velocity(s)`` gives the body angular velocity in
 rad per unit time, as :class:`scipy.spatial.transform.RotationSpline` does.  The
-body turns by more than pi over the ten samples, so the curve is the *unrolled*
-blended spline (``method="unrolled"``): the paper's blend would lift the far
-attitudes the short way round (and say so with a ``BranchWarning``).
+body turns by more than pi over the ten samples (the angle is printed below), so
+the curve is the *unrolled* blended spline (``method="unrolled"``): the paper's
+blend would lift the far attitudes the short way round, and says so with a
+:class:`~manifit.BranchWarning` (counted below).
 """
+
+# sphinx_gallery_thumbnail_number = 2
+
+import warnings
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -36,6 +41,14 @@ curve = manifit.make_smoothing_spline(M, t, y, lam=0.5, method="unrolled")
 s = np.linspace(0, 9, 400)
 R = curve(s)                                           # (400, 3, 3)
 
+turned = np.degrees(M.dist(y[:-1], y[1:]).sum())       # along the chain of data
+with warnings.catch_warnings(record=True) as caught:   # the paper's blend, same data
+    warnings.simplefilter("always")
+    manifit.make_smoothing_spline(M, t, y, lam=0.5, method="blend")
+branch = [w for w in caught if issubclass(w.category, manifit.BranchWarning)]
+print(f"the data turn by {turned:.0f} degrees from first to last; "
+      f"the blend on them raises {len(branch)} BranchWarning")
+
 # %%
 # The fitted attitudes at the data times, drawn as body frames (the data dashed).
 ax = manifit.plot.frames(curve, data=y)
@@ -52,13 +65,12 @@ dRt = (truth(s + h) - truth(s - h)) / (2 * h)
 Ot = np.swapaxes(Rt, -1, -2) @ dRt
 omega_t = np.stack([Ot[:, 2, 1], Ot[:, 0, 2], Ot[:, 1, 0]], -1)
 
-fig, ax = plt.subplots(figsize=(7, 3.5))
+fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
 for k, name in enumerate("xyz"):
     ax.plot(s, omega[:, k], color=f"C{k}", label=f"fit, $\\omega_{name}$")
     ax.plot(s, omega_t[:, k], color=f"C{k}", ls=":", label=f"truth, $\\omega_{name}$")
 ax.set(xlabel="t", ylabel="body angular velocity (rad / unit time)")
 ax.legend(ncol=3, fontsize="small")
-fig.tight_layout()
 
 err = np.degrees(M.dist(R, Rt))
 print(f"attitude error: mean {err.mean():.2f} deg, max {err.max():.2f} deg")

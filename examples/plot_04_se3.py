@@ -36,14 +36,19 @@ curve = manifit.make_smoothing_spline(SE3(), t, y, lam=0.05)
 ax = manifit.plot.frames(curve, data=y, num=20, scale=0.25)
 ax.set_title("SE(3): fitted camera poses (lam = 0.05)")
 
+T = curve(t)
+print("curve(t):", T.shape, "bottom rows all (0, 0, 0, 1):",
+      bool(np.all(T[:, 3] == [0.0, 0.0, 0.0, 1.0])))
+print(f"distance to the true positions: data {np.linalg.norm(y[:, :3, 3] - pos, axis=1).mean():.3f}, "
+      f"fit {np.linalg.norm(T[:, :3, 3] - pos, axis=1).mean():.3f} (mean)")
+
 # %%
 # The translation part of the fit against time.
 s = np.linspace(0, 7, 300)
 T = curve(s)
-fig, ax = plt.subplots(figsize=(7, 3))
+fig, ax = plt.subplots(figsize=(7, 3), layout="constrained")
 for k, name in enumerate("xyz"):
     ax.plot(s, T[:, k, 3], color=f"C{k}", label=name)
     ax.plot(t, y[:, k, 3], "o", color=f"C{k}", ms=4)
 ax.set(xlabel="t", ylabel="camera position")
 ax.legend()
-fig.tight_layout()

@@ -53,8 +53,7 @@ Y = factor_from_covariance(noisy, rank)                           # (17, 240, 6)
 # local injectivity radius).  That condition is sufficient, not necessary, and these
 # data exceed it, as the paper's do (Section 7.4): manifit says so with a
 # CutLocusWarning.  We check the fits against the true matrices instead, and
-# silence that one warning here.
-warnings.filterwarnings("ignore", category=manifit.CutLocusWarning)
+# count that one warning here rather than print it at every fit.
 
 known = np.arange(0, 17, 2)                                       # 9 angles kept
 t = theta[known]
@@ -67,19 +66,23 @@ def rel_error(Yfit, k):
 
 lams = [0.0, 1e-5, 1e-4, 1e-3]
 errors = []
-for lam in lams:
-    curve = manifit.make_smoothing_spline(M, t, Y[known], lam=lam)
-    fit = curve(theta)
-    errors.append([rel_error(fit[k], k) for k in range(17)])
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always", manifit.CutLocusWarning)
+    for lam in lams:
+        curve = manifit.make_smoothing_spline(M, t, Y[known], lam=lam)
+        fit = curve(theta)
+        errors.append([rel_error(fit[k], k) for k in range(17)])
 errors = np.array(errors)
+cut = [w for w in caught if issubclass(w.category, manifit.CutLocusWarning)]
+print(f"{len(cut)} of the {len(lams)} fits raised a CutLocusWarning; the first says:\n"
+      f"  {str(cut[0].message).split(';')[0]}")
 
-fig, ax = plt.subplots(figsize=(7, 3.5))
+fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
 for lam, e in zip(lams, errors):
     ax.plot(np.degrees(theta), e, marker=".", label=f"lam = {lam:g}")
 ax.plot(np.degrees(t), [rel_error(Y[k], k) for k in known], "ko", label="noisy data")
 ax.set(xlabel="wind angle θ (degrees)", ylabel="‖B Bᵀ − C‖ / ‖C‖", yscale="log")
 ax.legend(fontsize="small")
-fig.tight_layout()
 left_out = np.setdiff1d(np.arange(17), known)
 for lam, e in zip(lams, errors):
     print(f"lam = {lam:<7g} mean relative error at the left-out angles {e[left_out].mean():.4f}")
@@ -88,13 +91,14 @@ for lam, e in zip(lams, errors):
 # The covariance of the ``u`` component between the grid centre and every other
 # grid point, for the fitted matrix at an angle that is not in the data.
 k = 6
-curve = manifit.make_smoothing_spline(M, t, Y[known], lam=1e-5)
+with warnings.catch_warnings():                # the CutLocusWarning counted above
+    warnings.simplefilter("ignore", manifit.CutLocusWarning)
+    curve = manifit.make_smoothing_spline(M, t, Y[known], lam=1e-5)
 Yk = curve(theta[k])
 centre = (nx // 2) * ny + ny // 2
-fig, axes = plt.subplots(1, 2, figsize=(7, 3))
+fig, axes = plt.subplots(1, 2, figsize=(7, 3), layout="constrained")
 for ax, mat, title in ((axes[0], C[k], "truth"), (axes[1], Yk @ Yk.T, "fit")):
     ax.imshow(mat[centre, :nx * ny].reshape(nx, ny).T, origin="lower", cmap="RdBu_r")
     ax.set_title(f"{title}, θ = {np.degrees(theta[k]):.1f}°")
     ax.set_xticks([])
     ax.set_yticks([])
-fig.tight_layout()

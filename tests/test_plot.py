@@ -184,6 +184,10 @@ def test_errors():
         plot.frames(c)
     with pytest.raises(ValueError, match="SPD\\(2\\) or SPD\\(3\\)"):
         plot.ellipses(c)
+    ts, ys, _ = spd_example()
+    skew = ys + np.array([[0.0, 0.1], [-0.1, 0.0]])
+    with pytest.raises(ValueError, match=f"`curve` must have symmetric values.*at s = {ts[0]:g} "):
+        plot.ellipses(manifit.make_smoothing_spline(Euclidean(2, 2), ts, skew, lam=0.1))
     with pytest.raises(TypeError, match="`curve` must be a manifit curve"):
         plot.sphere(y)
     with pytest.raises(ValueError, match="`data` must be"):
@@ -239,6 +243,8 @@ _PICTURES = {
     "ellipses-spd3": (plot.ellipses, lambda: manifolds.SPD(3), _spd3_data, {}),
     "ellipses-spd3-log": (plot.ellipses, lambda: manifolds.SPD(3, metric="log-euclidean"),
                           _spd3_data, {"num": 30}),
+    "ellipses-componentwise": (plot.ellipses, lambda: Euclidean(2, 2),
+                               lambda: spd_example()[:2], {}),
     "components-so3": (plot.components, lambda: SO(3), lambda: rotation_example()[:2], {}),
     "components-velocity": (plot.components, lambda: SO(3), lambda: rotation_example()[:2],
                             {"nu": 1}),

@@ -259,7 +259,10 @@ def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int
     Parameters
     ----------
     curve : ManifoldCurve
-        A curve on ``SPD(2)`` or ``SPD(3)`` (batch: first curve).
+        A curve on ``SPD(2)`` or ``SPD(3)`` (batch: first curve), or, to compare
+        with the componentwise spline, a curve on ``Euclidean(2, 2)`` or
+        ``Euclidean(3, 3)`` fitted to symmetric matrices (where its values are not
+        positive definite, the eigenvalues below zero are drawn as zero).
     data : array_like or (t, y), optional
         Data matrices, drawn as red dashed outlines at their times.
     ax : matplotlib.axes.Axes, optional
@@ -298,8 +301,9 @@ def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int
     _check_curve(curve)
     M = _base(curve.manifold)
     ps = tuple(M.point_shape)
-    _require(curve, ps in ((2, 2), (3, 3)) and "spd" in type(M).__name__.lower(),
-             "SPD(2) or SPD(3)", "ellipses")
+    name = type(M).__name__.lower()
+    _require(curve, ps in ((2, 2), (3, 3)) and ("spd" in name or name == "euclidean"),
+             "SPD(2) or SPD(3) (or Euclidean(2, 2) / Euclidean(3, 3), symmetric)", "ellipses")
     if ax is not None and getattr(ax, "name", None) == "3d":
         raise ValueError("`ax` must be a 2-D Axes for manifit.plot.ellipses (SPD(3) is "
                          "drawn by its three coordinate planes); got a 3-D Axes.")
@@ -308,6 +312,12 @@ def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int
     lo, hi = curve.domain
     s = np.linspace(lo, hi, num)
     P = curve(s).reshape((num, -1) + ps)[:, 0]
+    asym = np.abs(P - np.swapaxes(P, -1, -2)).max(axis=(1, 2))
+    bad = asym > 1e-9 * np.abs(P).max(axis=(1, 2))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"`curve` must have symmetric values for manifit.plot.ellipses; at "
+                         f"s = {s[i]:g} |P - P^T| = {asym[i]:.3g}.")
     td, y = _data(curve, data)
     Y = None if y is None else y[:, 0]
     allP = P if Y is None else np.concatenate([P, Y])
