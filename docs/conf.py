@@ -8,6 +8,7 @@ network: MathJax is served from the site itself.
 """
 
 import importlib
+import inspect
 import os
 import shutil
 import subprocess
@@ -146,10 +147,24 @@ PUBLIC = {
 }
 
 
+#: Modules shown by their docstring alone (their functions are documented where
+#: ``manifit`` exports them).
+NARRATIVE = {"manifit.selection": ("select_lam", "cross_validate", "hat_diagonal")}
+
+
 def _write_api_pages():
-    """One page per public module, listing its ``__all__`` (one stub per name)."""
+    """One page per public module, listing its ``__all__`` (one stub per name), and
+    one per module of :data:`NARRATIVE` (its docstring and links)."""
     out = HERE / "api"
     out.mkdir(exist_ok=True)
+    for modname, names in NARRATIVE.items():
+        title = f"``{modname}``"
+        links = ", ".join(f":func:`manifit.{n}`" for n in names)
+        text = "\n".join([title, "=" * len(title), "", f".. automodule:: {modname}",
+                          "   :no-members:", "", f"The functions: {links}.", ""])
+        path = out / f"{modname}.rst"
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
     for modname, names in PUBLIC.items():
         mod = importlib.import_module(modname)
         funcs, classes, data = [], [], []
@@ -157,9 +172,9 @@ def _write_api_pages():
             obj = getattr(mod, n)
             if isinstance(obj, type):
                 classes.append(n)
-            elif callable(obj):
+            elif inspect.isfunction(obj) or inspect.isbuiltin(obj):
                 funcs.append(n)
-            else:
+            else:                       # constants and type aliases (manifit.Method)
                 data.append(n)
         title = f"``{modname}``"
         lines = [title, "=" * len(title), "", f".. automodule:: {modname}",
@@ -192,8 +207,9 @@ def _write_tables():
         raise RuntimeError(f"`manifit reproduce --section tables` failed:\n{proc.stderr}")
     report = (out / "report.md").read_text().splitlines()
     start = next(i for i, l in enumerate(report) if l.startswith("### "))
+    # The report's "### Table k" headings stay third-level: they sit under the
+    # methods page's "## Tables 1-3, measured".
     body = [l for l in report[start:] if not l.startswith("Files:")]
-    body = [("#" + l[3:] if l.startswith("### ") else l) for l in body]
     gen = HERE / "_generated"
     gen.mkdir(exist_ok=True)
     text = "\n".join(body).rstrip() + "\n"

@@ -87,8 +87,9 @@ def test_bad_weights(w, match):
     (-1e-3, ValueError, r"`lam` must be >= 0; got lam = -0.001"),
     (np.nan, ValueError, r"`lam` must be >= 0; got lam = nan"),
     ("0.1", TypeError, r"`lam` must be a real number; got str"),
-    ([0.1, 0.2], TypeError, r"`lam` must be a real number; got list"),
-    (np.array([0.1, 0.2]), TypeError, r"`lam` must be a scalar"),
+    ([0.1, 0.2], TypeError, r"`lam` must be one number: one lam serves every curve of a "
+                            r"batch .* shape \(2,\)\.  Fit the curves .* one by one"),
+    (np.array([[0.1, 0.2]]), TypeError, r"`lam` must be one number.*shape \(1, 2\)"),
     (True, TypeError, r"`lam` must be a real number; got bool"),
 ])
 def test_bad_lam(lam, err, match):

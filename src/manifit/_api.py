@@ -20,20 +20,13 @@ from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, c
                           check_times, check_weights, coerce_data)
 from ._progress import close as close_progress
 from ._progress import fit_rounds, lam_relative, make_progress, reporting, search_rounds
+from ._types import DEFAULT_METHOD
 from .manifolds import as_manifold
 from .methods import METHODS, check_method, get_fitter
 from .manifolds._base import ManifoldLike
 from .methods._curve import ManifoldCurve
 
-__all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS"]
-
-
-#: The method of :func:`make_smoothing_spline` and :func:`make_interp_spline`
-#: when none is named.  ``"unrolled"`` does not yet meet the bar for the default
-#: (``benchmarks/default_method.py``: its objective is <= the blend's on 91 % of
-#: 540 random datasets, not 95 %, and 331 fits have not settled after the
-#: default 3 reference updates).
-DEFAULT_METHOD = "blend"
+__all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS", "DEFAULT_METHOD"]
 
 
 def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
@@ -47,35 +40,43 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     ----------
     M : Manifold
         The manifold (or any object with ``exp``, ``log`` and ``point_shape``).
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least two; ``datetime64`` times become
         seconds from the first one (``curve.time_origin``).
-    y : array_like, shape (n+1, *batch, *M.point_shape)
-        Data points; several curves sharing the same times are fitted at once
-        along the batch axes.  A :class:`scipy.spatial.transform.Rotation` is
+    y : array_like, shape (n, *batch, *M.point_shape)
+        Data points, time on axis 0; several curves sharing the same times are
+        fitted at once along the batch axes.  A :class:`scipy.spatial.transform.Rotation` is
         accepted on ``SO(3)`` and ``Quaternions()``
         (:func:`manifit.manifolds.to_rotation` turns the curve's values back),
         and a pair ``(rotations, translations)`` on ``SE3()``.
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Positive weights of the data (default all ones).
     lam : float or None
         Smoothing parameter ``>= 0``: the weight of the roughness term, exactly as
-        in :func:`scipy.interpolate.make_smoothing_spline`.  ``None`` (default)
-        chooses it by cross-validation (`criterion`); the choice and the scores
-        are then in ``curve.lam`` and ``curve.lam_search``.  ``lam = 0``
-        interpolates (solved exactly); ``lam = inf`` gives the weighted
-        least-squares straight line in each tangent space.  The paper's λ with
-        unit-spaced times is ``lam = 1/λ`` (``lam = h**3/λ`` for spacing ``h``).
+        in :func:`scipy.interpolate.make_smoothing_spline`; one number for every
+        curve of a batch.  ``None`` (default) chooses it by cross-validation
+        (`criterion`), **one** ``lam`` for the whole batch: the criterion sums
+        the residuals of all its curves (see :func:`manifit.select_lam`); curves
+        that need a ``lam`` of their own are fitted one by one (``y[:, b]``).
+        The choice and its scores are then ``curve.lam`` and
+        ``curve.lam_search``.  ``lam = 0`` interpolates (solved exactly);
+        ``lam = inf`` gives the weighted least-squares straight line in each
+        tangent space.  The paper's λ with unit-spaced times is ``lam = 1/λ``
+        (``lam = h**3/λ`` for spacing ``h``).
     method : str, optional
-        One of ``"blend"`` (default), ``"bezier"``, ``"bezier-midpoint"``,
-        ``"bl1"``, ``"bl2"``, ``"tangent"``, ``"unwrap"``, ``"unrolled"`` (see Notes).
+        The construction, a key of :data:`manifit.METHODS` (see Notes):
+        ``"blend"``, ``"bezier"``, ``"bezier-midpoint"``, ``"bl1"``, ``"bl2"``,
+        ``"tangent"``, ``"unwrap"``, ``"unrolled"`` or ``"variational"``; the
+        default is ``"blend"``.
     tol : float, optional
         Truncation of the Euclidean weights, relative to the largest weight of
         each row (default 1e-15): each tangent space only receives the data whose
         weights exceed it, which makes fitting linear in n (the weights decay
-        exponentially away from the diagonal).  The curve then agrees with the
-        full construction to about 1e-13 relative; ``tol=0`` uses every datum
-        in every tangent space (the paper's n(n+1) logarithms).
+        exponentially away from the diagonal).  The curve then stays within
+        about 1e-14 of the full construction (measured: at most 3e-15 on unit
+        S² and SO(3) data of 80 to 2000 points, ``lam`` from 0 to 1e4);
+        ``tol=0`` uses every datum in every tangent space (the paper's
+        construction, n² logarithms).
     criterion : {"gcv", "loo", "kfold"}, optional
         How ``lam=None`` chooses ``lam`` (see :func:`manifit.select_lam`):
         generalized cross-validation (default, SciPy's criterion with manifold
@@ -87,7 +88,7 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         the chain of references, O(n) per candidate (default; for
         ``"unrolled"`` alternated with the reference updates, for the other
         methods an approximation of their own criterion, see
-        :mod:`manifit.selection._developed`), or by fitting the method for every
+        :mod:`manifit.selection`), or by fitting the method for every
         candidate (``"refit"``, for small n).  With the default range and
         ``criterion="gcv"`` or ``"loo"``, the developed choice is then checked:
         the method's own criterion (that of ``"refit"``) is scored at the chosen
@@ -118,13 +119,25 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         non-finite or off the manifold, non-positive weights, ``lam < 0``, an
         unknown method or ``"unwrap"`` on another manifold than ``Sphere(1)``.
     TypeError
-        For arguments of the wrong type.
+        For arguments of the wrong type (``lam`` an array: one ``lam`` serves
+        the whole batch).
 
     Warns
     -----
     CutLocusWarning
-        If a logarithm between data points reaches 0.999 of the injectivity
-        radius (antipodal points on a sphere, rotations by pi, ...).
+        If a logarithm between data points whose weight matters reaches 0.999 of
+        the injectivity radius (antipodal points on a sphere, rotations by pi, ...).
+    BranchWarning
+        If a direct-log method lifts a datum whose weight matters on another
+        branch than the development along the chain of data (data going round a
+        closed geodesic): ``"unrolled"`` and ``"variational"`` follow the chain.
+    AccuracyWarning
+        For nearly coincident times (spacings spread by more than about 5e9),
+        which limit the accuracy of the Euclidean solves, or an exact lift of the
+        circle (``"unwrap"``) whose search stopped short.
+    VariationalConvergenceWarning
+        If ``method="variational"`` stopped before reaching its gradient
+        tolerance (see :func:`manifit.fit_variational`).
 
     See Also
     --------
@@ -134,11 +147,11 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     Notes
     -----
     In the Euclidean case every method but ``"bl1"`` and ``"bl2"`` returns the
-    cubic smoothing spline, the minimiser over :math:`H^2(t_0, t_n)` of
+    cubic smoothing spline, the minimiser over :math:`H^2(t_1, t_n)` of
 
     .. math::
 
-        \sum_{i=0}^n w_i\, d^2(B(t_i), y_i) + \mathrm{lam} \int_{t_0}^{t_n}
+        \sum_{i=1}^n w_i\, d^2(B(t_i), y_i) + \mathrm{lam} \int_{t_1}^{t_n}
         \Big\| \frac{D^2 B}{dt^2} \Big\|^2 dt .
 
     On a manifold each method generalises its optimality conditions with exp and
@@ -155,9 +168,15 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     tangent       TS of Section 7, one tangent space at the middle     1 / 0
     unwrap        Sphere(1) only: exact minimiser (Opt, Section 7.1)   closed form
     unrolled      blend with unrolled lifts and moving references      3 / 1
+    variational   minimiser of the objective over C^1 Bezier curves    6 / 6
     ============= ==================================================== =========
 
     (exp/log per evaluation time; control points are computed at fit time.)
+    ``"variational"`` (:func:`manifit.fit_variational`) minimises the objective
+    above on the manifold itself, over C^1 composite cubic Bézier curves, by a
+    Riemannian Levenberg-Marquardt iteration with O(n) steps started from the
+    unrolled spline; it measures how far the other methods are from the
+    minimiser (:func:`manifit.objective_value`).
     ``"unrolled"`` (:func:`manifit.fit_unrolled` for its options) carries each
     datum to every tangent space along the chain of reference points by parallel
     transport and moves the references onto the curve: it keeps the blend's
@@ -176,12 +195,12 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     its fits; ``lam_search="refit"`` one fit per candidate (about 50, and ``n``
     fits per candidate for ``"loo"`` up to 40 points, ``k`` for ``"kfold"``).
     These estimates decide when ``progress=None`` shows a bar.
-    The paper's construction costs ``n(n+1)`` logarithms (every datum in every
+    The paper's construction costs ``n**2`` logarithms (every datum in every
     tangent space).  With ``tol > 0`` only the data whose weights exceed ``tol``
     are lifted: a window of about 50 data at ``lam = 0``, growing like
     ``(lam/mean(w))^(1/4)/mean(h)``, chosen per reference from the weights
-    themselves (see :class:`manifit.engine.WindowedWeights`), so time and memory are
-    O(n x window).  When the weights do not decay within the data (heavy smoothing,
+    themselves (windowed substitutions in one banded factorisation), so time and
+    memory are O(n x window).  When the weights do not decay within the data (heavy smoothing,
     ``lam = inf``, few points) the full weights are used.  Euclidean manifolds and
     ``"tangent"`` go through the banded solve directly, O(n).
 
@@ -263,12 +282,16 @@ def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
     ----------
     M : Manifold
         The manifold, or any object with ``exp``, ``log`` and ``point_shape``.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing data times (float or ``datetime64``).
-    y : array_like, shape (n+1, *batch, *M.point_shape)
+    y : array_like, shape (n, *batch, *M.point_shape)
         Data points, time on axis 0.
     method : str, optional
-        The fitting method (see :func:`make_smoothing_spline`), default ``"blend"``.
+        The construction, a key of :data:`manifit.METHODS`: ``"blend"``,
+        ``"bezier"``, ``"bezier-midpoint"``, ``"bl1"``, ``"bl2"``,
+        ``"tangent"``, ``"unwrap"``, ``"unrolled"`` or ``"variational"`` (see
+        :func:`make_smoothing_spline`); the default is that of
+        :func:`make_smoothing_spline`.
     tol : float, optional
         Truncation tolerance of the linear-time weights (see
         :func:`make_smoothing_spline`).
@@ -278,6 +301,11 @@ def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
     ManifoldCurve
         The interpolating curve; ``curve(t)`` reproduces `y` for every method
         but ``"bezier-midpoint"``.
+
+    Warns
+    -----
+    CutLocusWarning, BranchWarning, AccuracyWarning, VariationalConvergenceWarning
+        As :func:`make_smoothing_spline`.
 
     See Also
     --------

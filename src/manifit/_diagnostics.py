@@ -156,11 +156,11 @@ def objective(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
     ----------
     curve : ManifoldCurve
         A fitted curve.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Data times.
-    y : array_like, shape (n+1, *batch, *point_shape)
+    y : array_like, shape (n, *batch, *point_shape)
         Data points.
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Weights (default ones).
     lam : float, optional
         Weight of the roughness term; defaults to ``curve.lam``.

@@ -118,11 +118,15 @@ def check_lam(lam: Any, name: str = "lam") -> float:
     """Smoothing parameter: a real scalar >= 0 (``np.inf`` allowed)."""
     if lam is None:
         raise ValueError(f"`{name}` must be given (a float >= 0; 0 interpolates).")
+    if isinstance(lam, (list, tuple, np.ndarray)) and np.ndim(lam) != 0:
+        raise TypeError(
+            f"`{name}` must be one number: one lam serves every curve of a batch (and "
+            f"lam=None chooses one for the whole batch); got an array of shape "
+            f"{np.shape(lam)}.  Fit the curves that need their own lam one by one "
+            f"(y[:, b] for curve b).")
     real = isinstance(lam, (numbers.Real, np.ndarray))   # (a flag: keeps `lam` un-narrowed)
     if isinstance(lam, (bool, np.bool_)) or not real:
         raise TypeError(f"`{name}` must be a real number; got {type(lam).__name__}.")
-    if np.ndim(lam) != 0:
-        raise TypeError(f"`{name}` must be a scalar; got an array of shape {np.shape(lam)}.")
     lam = float(lam)
     if np.isnan(lam) or lam < 0:
         raise ValueError(f"`{name}` must be >= 0; got {name} = {lam}.")

@@ -1,22 +1,4 @@
-"""Fitting and evaluating many curves with Dask (optional: ``pip install manifit[dask]``).
-
-Data of shape ``(n, B, *point_shape)`` (``n`` times, ``B`` curves, e.g. one per
-voxel) are chunked along ``B``; each chunk is fitted as one batch (one weight
-computation, batched exp/log) on whichever worker holds it.  The same code runs
-on a laptop and on a cluster::
-
-    from dask.distributed import Client
-    client = Client("tcp://scheduler-address:8786")   # or Client() for a local cluster
-    curves = manifit.dask.fit(SO(3), t, y, lam=1e-3)   # y: dask array (n, B, 3, 3)
-    out = curves(s).compute()                            # (len(s), B, 3, 3)
-
-The results equal those of the in-memory path (``make_smoothing_spline`` on the
-whole array) to rounding, chunk by chunk.  With ``lam=None`` the smoothing
-parameter is chosen as in memory: **one** ``lam`` for the whole batch, the
-minimiser of the cross-validation score summed over every curve
-(:func:`manifit.select_lam`); each evaluation of the score is one pass over
-the chunks, and only the per-chunk scores travel to the client.
-"""
+"""The Dask functions of :mod:`manifit.dask` (described there)."""
 
 from __future__ import annotations
 
@@ -26,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._api import make_smoothing_spline
+from .._types import DEFAULT_METHOD
 from .._validation import _eval_times_to_seconds, _stamp_time_origin, _times_to_seconds
 from ..manifolds import Euclidean, as_manifold
 from ..manifolds._base import ManifoldLike
@@ -288,7 +271,7 @@ def _choose_developed(dask, M, t, blocks, w, method, criterion, k, kwargs):
 
 
 def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
-        lam: float | None = None, *, method: str = "blend", **kwargs: Any) -> DaskCurves:
+        lam: float | None = None, *, method: str = DEFAULT_METHOD, **kwargs: Any) -> DaskCurves:
     """Fit every curve of a dask array ``y`` of shape ``(n, B, *point_shape)``.
 
     The work is lazy and distributed over the chunks of the batch axis ``B``.
@@ -309,7 +292,7 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
     lam : float, optional
         Smoothing parameter; None chooses one for the whole batch.
     method : str, optional
-        The fitting method, default ``"blend"``.
+        The fitting method (default: that of :func:`manifit.make_smoothing_spline`).
     **kwargs
         Further keywords of :func:`manifit.make_smoothing_spline`.
 
@@ -317,6 +300,11 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
     -------
     DaskCurves
         Call it with times to get a dask array of the curves at those times.
+
+    Warns
+    -----
+    CutLocusWarning, BranchWarning, AccuracyWarning, VariationalConvergenceWarning
+        As :func:`manifit.make_smoothing_spline`, from the fits of the chunks.
 
     Examples
     --------
@@ -352,7 +340,7 @@ def _fit_stamped(origin, *args, **kwargs):
 
 
 def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike | None = None,
-             lam: float | None = None, *, method: str = "blend", nu: int = 0,
+             lam: float | None = None, *, method: str = DEFAULT_METHOD, nu: int = 0,
              **kwargs: Any) -> Any:
     """Fit the curves of ``y`` (dask, ``(n, B, *point_shape)``) and evaluate them at `s`.
 
@@ -372,7 +360,7 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
     lam : float, optional
         Smoothing parameter; None chooses one for the whole batch.
     method : str, optional
-        The fitting method, default ``"blend"``.
+        The fitting method (default: that of :func:`manifit.make_smoothing_spline`).
     nu : {0, 1, 2}, optional
         Derivative order of the evaluation.
     **kwargs
@@ -382,6 +370,11 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
     -------
     dask.array.Array, shape ``s.shape + (B, *point_shape)``
         The curves at `s`, chunked like ``y`` along ``B``.
+
+    Warns
+    -----
+    CutLocusWarning, BranchWarning, AccuracyWarning, VariationalConvergenceWarning
+        As :func:`manifit.make_smoothing_spline`, from the fits of the chunks.
 
     Examples
     --------

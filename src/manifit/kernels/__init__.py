@@ -95,11 +95,10 @@ def set_kernels(enabled: bool | None = None, *, threads: int | None = None) -> b
 
     Examples
     --------
-    >>> from manifit.kernels import set_kernels, kernels_enabled
-    >>> old = set_kernels(False)
-    >>> kernels_enabled()
+    >>> import manifit
+    >>> old = manifit.set_kernels(False)       # the NumPy path from here on
+    >>> manifit.set_kernels(old)               # back; returns the switch it replaced
     False
-    >>> _ = set_kernels(old)
     """
     old = _STATE["enabled"]
     if enabled is not None:

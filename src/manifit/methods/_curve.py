@@ -61,7 +61,7 @@ class ManifoldCurve(RigidMotionMixin):
     ----------
     manifold : Manifold
         The manifold the curve lies on.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         The knots (the data times, strictly increasing); stored read-only.
     lam : float
         The smoothing parameter the curve was fitted with.
@@ -72,7 +72,7 @@ class ManifoldCurve(RigidMotionMixin):
     ----------
     manifold : Manifold
         The manifold the curve lies on.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter (SciPy's convention: weight of the roughness term).

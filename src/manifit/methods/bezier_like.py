@@ -64,13 +64,13 @@ class BezierLikeCurve(ManifoldCurve):
     ----------
     manifold : Manifold
         The manifold of the data.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter of the fit.
-    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+    y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``.
-    tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)
+    tv : ndarray, shape (n, 2, *batch_shape, *point_shape)
         The control vectors ``b~_i^-, b~_i^+`` at each ``d_i``.
     method : {"bl1", "bl2"}
         The type of Bézier-like curve (see above).

@@ -242,18 +242,18 @@ class CircleSpline(ManifoldCurve):
     ----------
     manifold : Manifold
         The manifold of the data.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter of the fit.
-    angles : ndarray, shape (n+1, *batch_shape)
+    angles : ndarray, shape (n, *batch_shape)
         The optimal lift of the data angles (radians).
     x : ndarray, shape (2n+2, *batch_shape)
         The knot values and slopes of the Euclidean smoothing spline of `angles`.
 
     Attributes
     ----------
-    angles : ndarray, shape (n+1, *batch_shape)
+    angles : ndarray, shape (n, *batch_shape)
         The chosen lift (radians): the data angles plus multiples of 2 pi.
 
     Examples

@@ -56,7 +56,7 @@ class CompositeBezierCurve(ManifoldCurve):
 
     Control points are precomputed at fit time, so an evaluation costs the 6 exp
     and 6 log of De Casteljau (Table 2 counts 10 exp and 6 log from the minimal
-    representation of ``2(n+1)`` tangent vectors).
+    representation of ``2n`` tangent vectors).
 
     Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
     :func:`manifit.make_interp_spline`), not by hand; the arguments are
@@ -66,13 +66,13 @@ class CompositeBezierCurve(ManifoldCurve):
     ----------
     manifold : Manifold
         The manifold of the data.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter of the fit.
-    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+    y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``.
-    tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)
+    tv : ndarray, shape (n, 2, *batch_shape, *point_shape)
         The control vectors ``b~_i^-, b~_i^+`` at each ``d_i`` (rows ``2i`` and
         ``2i+1`` of the weight matrix applied to ``log_{d_i}(d_j)``).
     method : {"bezier", "bezier-midpoint"}

@@ -336,7 +336,7 @@ class GeodesicCurve(ManifoldCurve):
     ----------
     manifold : Manifold
         The manifold of the data.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     p : ndarray, shape (*batch_shape, *point_shape)
         The base point ``gamma(t_ref)``.
@@ -440,13 +440,13 @@ def geodesic_regression(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLik
         The manifold (or any object with ``exp``, ``log`` and ``point_shape``;
         a manifold without a closed-form differential must provide
         ``random_tangent``).
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least two: real numbers or ``datetime64``
         (then seconds from ``t[0]``; ``t_ref`` is in those seconds and the
         curve is evaluated at ``datetime64`` times).
-    y : array_like, shape (n+1, *batch, *M.point_shape)
+    y : array_like, shape (n, *batch, *M.point_shape)
         Data points; the batch axes are fitted independently, at once.
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Positive weights (default all ones).
     max_iter : int, optional
         Most Levenberg–Marquardt iterations per start (default 100).

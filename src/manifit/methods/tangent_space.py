@@ -42,8 +42,9 @@ FITTERS = {"tangent": fit_tangent}
 class TangentSpaceSpline(ManifoldCurve):
     """The single-tangent-space baseline "TS" of Section 7: the Euclidean smoothing
     spline of ``log_{d_mid}(d_j)`` mapped back by ``exp_{d_mid}``, with
-    ``d_mid = d_{n/2}`` for even n and the geodesic midpoint of ``d_{(n-1)/2}``
-    and ``d_{(n+1)/2}`` for odd n (by index, also for non-uniform times).
+    ``d_mid = d_{(n-1)/2}`` for an odd number n of data ``d_0 .. d_{n-1}`` and the
+    geodesic midpoint of ``d_{n/2-1}`` and ``d_{n/2}`` for an even n (by index, also
+    for non-uniform times).
     1 exp and 0 log per time.
 
     Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
@@ -54,7 +55,7 @@ class TangentSpaceSpline(ManifoldCurve):
     ----------
     manifold : Manifold
         The manifold of the data.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter of the fit.

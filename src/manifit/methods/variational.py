@@ -51,7 +51,7 @@ __all__ = ["VariationalSpline", "fit_variational", "objective_value", "variation
 #: Method names of this family and what they are.
 METHODS = {
     "variational": "C^1 composite cubic Bezier curve whose control points minimise the "
-                   "objective (1) (Riemannian Gauss-Newton from the unrolled spline)",
+                   "objective (1) (Riemannian Levenberg-Marquardt from the unrolled spline)",
 }
 
 #: Largest number of data for which the iteration starts from the unrolled spline
@@ -99,7 +99,7 @@ class VariationalSpline(CompositeBezierCurve):
     Segment ``i`` has the control points ``(p_i, b_i^+, b_{i+1}^-, p_{i+1})`` with
     ``b_i^+ = exp_{p_i}(h_i v_i / 3)`` and ``b_{i+1}^- = exp_{p_{i+1}}(-h_i v_{i+1} / 3)``
     and is evaluated by De Casteljau (6 exp and 6 log per time), as
-    :class:`~manifit.methods.composite_bezier.CompositeBezierCurve`.
+    :class:`~manifit.CompositeBezierCurve`.
 
     Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
     :func:`manifit.make_interp_spline`, :func:`manifit.fit_variational`), not by hand; the arguments are
@@ -109,7 +109,7 @@ class VariationalSpline(CompositeBezierCurve):
     ----------
     manifold : Manifold
         The manifold of the data.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter of the fit.
@@ -117,7 +117,7 @@ class VariationalSpline(CompositeBezierCurve):
         Shape of the batch of curves.
     ctrl : ndarray, shape (n, 4, *batch_shape, *point_shape)
         The control points of the segments.
-    knots, velocities : ndarray, shape (n+1, *batch_shape, *point_shape)
+    knots, velocities : ndarray, shape (n, *batch_shape, *point_shape)
         The knot points ``p_i`` and velocities ``v_i``.
     info : dict
         The solver's report: arrays ``"objective"``, ``"gradient"``,
@@ -125,9 +125,9 @@ class VariationalSpline(CompositeBezierCurve):
 
     Attributes
     ----------
-    knots : ndarray, shape (n+1, *batch_shape, *point_shape)
+    knots : ndarray, shape (n, *batch_shape, *point_shape)
         The knot points ``p_i = B(t_i)``.
-    velocities : ndarray, shape (n+1, *batch_shape, *point_shape)
+    velocities : ndarray, shape (n, *batch_shape, *point_shape)
         The knot velocities ``v_i = B'(t_i)``, tangent at ``p_i``.
     objective : ndarray, shape batch_shape
         The minimised discrete objective (``Sum w_i d^2 + lam * quadrature``; at
@@ -224,11 +224,11 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
     M : Manifold
         The manifold (or any object with ``exp``, ``log`` and ``point_shape``;
         one without a closed-form tangent basis must provide ``random_tangent``).
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least two.
-    y : array_like, shape (n+1, *batch, *M.point_shape)
+    y : array_like, shape (n, *batch, *M.point_shape)
         Data points; the curves of the batch are fitted independently, at once.
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Positive weights (default all ones).
     lam : float
         Smoothing parameter ``>= 0`` (SciPy's convention): ``0`` interpolates
@@ -390,11 +390,11 @@ def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLi
     ----------
     curve : ManifoldCurve
         A fitted curve.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Data times.
-    y : array_like, shape (n+1, *batch, *point_shape)
+    y : array_like, shape (n, *batch, *point_shape)
         Data points.
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Weights (default ones).
     lam : float, optional
         Weight of the roughness term; defaults to ``curve.lam``.
@@ -409,7 +409,7 @@ def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLi
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Euclidean
-    >>> from manifit.methods.variational import objective_value
+    >>> from manifit import objective_value
     >>> t = np.arange(5.0); y = (2 * t + 1)[:, None]
     >>> c = manifit.make_smoothing_spline(Euclidean(1), t, y, lam=0.0)
     >>> abs(float(objective_value(c, t, y))) < 1e-12   # a line has no roughness

@@ -2,7 +2,7 @@ r"""Choosing ``lam`` automatically: generalized and leave-one-out cross-validati
 
 Every fitting method of manifit applies, in tangent spaces, the weights of one
 Euclidean smoothing spline, and these depend only on the times :math:`t`, the
-weights :math:`w` and ``lam`` (:mod:`manifit.engine`).  So does the
+weights :math:`w` and ``lam``.  So does the
 *smoother (hat) matrix* :math:`S`, the linear map from data to knot values of
 the Euclidean spline, :math:`g = S y`.  This module computes the diagonal of
 :math:`S` in O(n), defines the cross-validation criteria on any manifold, and
@@ -11,8 +11,8 @@ searches ``lam``.
 The hat matrix
 --------------
 :math:`\operatorname{diag}(S)` and :math:`\operatorname{diag}(I - S)` come from
-the engine (:meth:`manifit.engine.SplineFactor.hat_diagonal`, derived in
-:mod:`manifit.engine._hat`): O(n) by a selected inverse, no n x n matrix.
+a selected inverse of the banded smoothing system in O(n), no n x n matrix
+(:func:`manifit.hat_diagonal`).
 Limits: ``lam = 0`` gives :math:`S = I`; ``lam = inf`` the weighted least-squares
 line, :math:`S_{ii} = w_i / \sum w + w_i \tau_i^2 / \sum_j w_j \tau_j^2` with
 :math:`\tau = t - \bar t_w` (trace 2).
@@ -72,7 +72,7 @@ along the geodesic with the end velocity,
 continuation in the Euclidean case (not ``curve(s, extrapolate=True)``, which
 continues the end cubic).  On other manifolds, and for ``"bl1"``/``"bl2"``,
 :math:`V_0` is computed by exact refits (``n`` fits per ``lam``) up to
-``_LOO_EXACT_MAX`` = 40 points, and beyond that by the first-order identity
+40 points, and beyond that by the first-order identity
 :math:`\operatorname{dist}^2(B(t_i), d_i) / (1 - S_{ii})^2`.
 
 *k-fold*: the folds are interleaved, :math:`F_j = \{i : i \equiv j \pmod k\}`
@@ -124,8 +124,9 @@ outside its interval).  ``lams="scipy"`` replays that search exactly, so that
 The check
 ---------
 ``lam_search="developed"`` (the default of ``lam=None``) runs this search on the
-scores of the data developed along the chain of references
-(:mod:`manifit.selection._developed`), O(n) per candidate.  What is
+scores of the data developed along the chain of references (parallel
+transport of each datum's logarithm into one Euclidean space), O(n) per
+candidate.  What is
 approximated: for the direct-log methods (``"blend"``, ``"bezier"``, ...) the
 residuals are those of the Euclidean spline of the developed data, not
 :math:`\operatorname{dist}(B(t_i), d_i)` of the method's curve; on a curved

@@ -39,18 +39,24 @@ def hat_diagonal(t: ArrayLike, w: ArrayLike | None, lam: float) -> NDArray[np.fl
 
     Parameters
     ----------
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least two.
-    w : array_like, shape (n+1,) or None
+    w : array_like, shape (n,) or None
         Positive weights (None: all ones).
     lam : float
         Smoothing parameter, ``0 <= lam <= inf``.
 
     Returns
     -------
-    ndarray, shape (n+1,)
+    ndarray, shape (n,)
         :math:`S_{ii}`.  ``lam = 0`` gives ones; ``lam = inf`` the leverages of
         the weighted least-squares line (they sum to 2).
+
+    Warns
+    -----
+    AccuracyWarning
+        For nearly coincident times (spacings spread by more than about 5e9),
+        which limit the accuracy of the banded solve.
 
     See Also
     --------
@@ -64,7 +70,7 @@ def hat_diagonal(t: ArrayLike, w: ArrayLike | None, lam: float) -> NDArray[np.fl
     Hutchinson and de Hoog (1985), solved as one banded triangular system.  No
     n x n matrix is formed.  The error grows with ``lam`` as the conditioning of
     :math:`A` does (about 1e-10 absolute at ``lam = 1e8`` times
-    :math:`\bar h^3 / \overline{w^{-1}}`, see :mod:`manifit.engine._hat`).
+    :math:`\bar h^3 / \overline{w^{-1}}`).
 
     References
     ----------

@@ -9,6 +9,7 @@ import warnings
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import DEFAULT_METHOD
 from .._validation import _as_float_array, check_data, check_lam, check_times, check_weights
 from .._validation import _times_to_seconds, coerce_data
 from ..manifolds import as_manifold
@@ -172,7 +173,7 @@ def _prepare(M, t, y, w, method, criterion, k):
 
 # ------------------------------------------------------------------------ public API
 def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-               method: str = "blend", criterion: str = "gcv", k: int = 5,
+               method: str = DEFAULT_METHOD, criterion: str = "gcv", k: int = 5,
                lams: ArrayLike | str | None = None,
                lam_search: str = "developed") -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     r"""Choose the smoothing parameter by cross-validation.
@@ -181,31 +182,31 @@ def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None 
     ----------
     M : Manifold
         The manifold of the data.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least 5: real numbers or ``datetime64``
         (then seconds from ``t[0]``, the unit of ``lam`` as in the fit).
-    y : array_like, shape (n+1, *batch, *M.point_shape)
+    y : array_like, shape (n, *batch, *M.point_shape)
         Data; one ``lam`` is chosen for the whole batch (the scores sum over it).
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Positive weights (default all ones); zero weights are not allowed.
     method : str, optional
-        Fitting method of :func:`manifit.make_smoothing_spline` (default
-        ``"blend"``).
+        Fitting method of :func:`manifit.make_smoothing_spline` (default: its
+        default).
     criterion : {"gcv", "loo", "kfold"}, optional
         Generalized cross-validation (default, SciPy's definition), leave-one-out,
         or k-fold cross-validation with interleaved folds.
     k : int, optional
-        Number of folds for ``criterion="kfold"``, ``2 <= k <= n+1`` (default 5).
+        Number of folds for ``criterion="kfold"``, ``2 <= k <= n`` (default 5).
     lams : array_like or "scipy", optional
         Values to search.  Default: a log-spaced range derived from the times and
         weights (see Notes), then a bounded refinement.  An array is searched the
         same way (sorted; refined between the neighbours of its best value).
         ``"scipy"`` replays :func:`scipy.interpolate.make_smoothing_spline`'s
-        search: bounded Brent on ``lam`` in ``(0, n+1)``, default tolerance.
+        search: bounded Brent on ``lam`` in ``(0, n)``, default tolerance.
     lam_search : {"developed", "refit"}, optional
         ``"developed"`` (default) scores each candidate on the data developed
         along the chain of references, O(n) per candidate (see
-        :mod:`manifit.selection._developed` for what is approximated);
+        :mod:`manifit.selection` for what is approximated);
         ``"refit"`` fits the method for every candidate and scores its own
         curve (O(n) per candidate too, with the constant of a manifold fit;
         ``"loo"`` then costs ``n`` fits up to 40 points).  With the default
@@ -228,6 +229,11 @@ def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None 
     ValueError
         For fewer than 5 points, an unknown criterion, ``k`` out of range, bad
         ``lams`` and the errors of :func:`manifit.make_smoothing_spline`.
+
+    Warns
+    -----
+    CutLocusWarning, BranchWarning, AccuracyWarning, VariationalConvergenceWarning
+        As :func:`manifit.make_smoothing_spline`, from the fits of the search.
 
     See Also
     --------
@@ -369,26 +375,27 @@ def _check_lam_search(lam_search):
 
 
 def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-                   lams: ArrayLike | None = None, method: str = "blend", criterion: str = "gcv",
-                   k: int = 5, lam_search: str = "developed") -> NDArray[np.float64]:
+                   lams: ArrayLike | None = None, method: str = DEFAULT_METHOD,
+                   criterion: str = "gcv", k: int = 5, lam_search: str = "developed") -> NDArray[np.float64]:
     r"""Cross-validation scores of the smoothing parameter, for plotting.
 
     Parameters
     ----------
     M : Manifold
         The manifold of the data.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least 5: real numbers or ``datetime64``
         (then seconds from ``t[0]``, the unit of ``lam`` as in the fit).
-    y : array_like, shape (n+1, *batch, *M.point_shape)
+    y : array_like, shape (n, *batch, *M.point_shape)
         Data; the scores sum over the batch.
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Positive weights (default all ones).
     lams : array_like, optional
         Values of ``lam >= 0`` to score (``inf`` allowed).  Default: the range
         that :func:`select_lam` searches (its second return value).
     method : str, optional
-        Fitting method (default ``"blend"``).
+        Fitting method of :func:`manifit.make_smoothing_spline` (default: its
+        default).
     criterion : {"gcv", "loo", "kfold"}, optional
         See :func:`select_lam`.
     k : int, optional
@@ -405,6 +412,14 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
         The score of each ``lam`` (mean squared distance for ``"loo"`` and
         ``"kfold"``), in the order given; ``nan`` where undefined (GCV at
         ``lam = 0`` on a manifold other than Euclidean space).
+
+    Warns
+    -----
+    AccuracyWarning
+        For nearly coincident times (as :func:`manifit.make_smoothing_spline`).
+    CutLocusWarning, BranchWarning, VariationalConvergenceWarning
+        As :func:`manifit.make_smoothing_spline`, from the fits of
+        ``lam_search="refit"``.
 
     See Also
     --------

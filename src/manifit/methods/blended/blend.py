@@ -78,7 +78,7 @@ class BlendedCubicSpline(ManifoldCurve):
 
     The representation (Proposition 5.9) keeps, for every data point ``d_i``, its
     own control vectors: rows ``2i-2 .. 2i+3`` of the weight matrix applied to
-    ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6(n-1) + 8`` in all).
+    ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6n - 4`` in all).
 
     Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
     :func:`manifit.make_interp_spline`), not by hand; the arguments are
@@ -88,21 +88,22 @@ class BlendedCubicSpline(ManifoldCurve):
     ----------
     manifold : Manifold
         The manifold of the data.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter of the fit.
-    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+    y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``, the reference points of the tangent spaces.
-    rows : ndarray of int, shape (n+1, 6)
+    rows : ndarray of int, shape (n, 6)
         The rows ``2i-2 .. 2i+3`` of the weight matrix kept at each ``d_i``
-        (``-1`` outside ``0 .. 2n+1``), from ``blend_rows(n)``.
-    tv : ndarray, shape (n+1, 6, *batch_shape, *point_shape)
+        (``-1`` outside the ``2n`` control points ``0 .. 2n-1``), from
+        ``blend_rows(n - 1)``.
+    tv : ndarray, shape (n, 6, *batch_shape, *point_shape)
         Those rows applied to ``log_{d_i}(d_j)``: the control vectors at ``d_i``.
-    valid : ndarray of bool, shape (n+1, 6)
+    valid : ndarray of bool, shape (n, 6)
         Which of the six rows exist.
     body : bool, optional
-        `tv` holds body rotation vectors, shape ``(n+1, 6, *batch_shape, 3)``
+        `tv` holds body rotation vectors, shape ``(n, 6, *batch_shape, 3)``
         (``SO(3)`` with the compiled kernels; ``log_{d_i} = d_i hat(tv)``).
 
     Notes
@@ -110,7 +111,7 @@ class BlendedCubicSpline(ManifoldCurve):
     Storage.  On the exact ``SO(3)`` with the compiled kernels on, the curve keeps
     its tangent controls as body rotation vectors ``w`` (3 numbers, the vector
     ``d hat(w)``, a third of the 3 x 3 matrices): the private attributes
-    ``_tv_body`` ``(n+1, 6, *batch, 3)`` (zero in the missing slots, mask
+    ``_tv_body`` ``(n, 6, *batch, 3)`` (zero in the missing slots, mask
     ``_tv_valid``), ``_left_body`` and ``_right_body`` ``(n, 4, *batch, 3)``, the
     body vectors at ``d_k`` and ``d_{k+1}`` of the Bézier controls of each
     segment.  The ambient arrays :attr:`tangent_vectors` (``_tv``), ``_left`` and
@@ -133,7 +134,7 @@ class BlendedCubicSpline(ManifoldCurve):
     >>> s = np.linspace(0.0, 1.0, 11)
     >>> bool(np.allclose(np.linalg.norm(curve(s), axis=-1), 1.0))   # stays on S^2
     True
-    >>> curve.tangent_vectors.shape                     # 6(n-1) + 8 vectors
+    >>> curve.tangent_vectors.shape                     # 6n - 4 vectors
     (32, 3)
     """
 

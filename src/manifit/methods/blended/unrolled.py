@@ -173,8 +173,8 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
     geodesic average with weight ``w(tau) = 3 tau^2 - 2 tau^3``: 3 exp and 1 log
     per time.  The references are the :attr:`reference_points` ``q_i`` (points on
     the curve) instead of the data, and :attr:`reference_index` ``i`` means the
-    tangent space at ``q_i``.  Stored: ``6(n-1) + 8`` tangent vectors and the
-    ``n + 1`` reference points.
+    tangent space at ``q_i``.  Stored: ``6n - 4`` tangent vectors and the
+    ``n`` reference points.
 
     Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
     :func:`manifit.make_interp_spline`, :func:`manifit.fit_unrolled`), not by hand; the arguments are
@@ -184,11 +184,11 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
     ----------
     manifold : Manifold
         The manifold of the data.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter of the fit.
-    q : ndarray, shape (n+1, *batch_shape, *point_shape)
+    q : ndarray, shape (n, *batch_shape, *point_shape)
         The reference points ``q_i`` (points on the curve after the sweeps).
     rows, tv, valid : ndarray
         As for :class:`BlendedCubicSpline`, with the tangent spaces at ``q_i``.
@@ -227,7 +227,7 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
 
     @property
     def reference_points(self):
-        """The reference points ``q_i``, shape ``(n+1, *batch_shape, *point_shape)``:
+        """The reference points ``q_i``, shape ``(n, *batch_shape, *point_shape)``:
         the curve's values at the knots at convergence."""
         return self._d
 
@@ -293,11 +293,11 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     ----------
     M : Manifold
         The manifold (or any object with ``exp``, ``log`` and ``point_shape``).
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least two.
-    y : array_like, shape (n+1, *batch, *M.point_shape)
+    y : array_like, shape (n, *batch, *M.point_shape)
         Data points (several curves at once along the batch axes).
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Positive weights (default all ones).
     lam : float
         Smoothing parameter ``>= 0`` (SciPy's convention, weight of the roughness
@@ -334,6 +334,8 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     CutLocusWarning
         If a principal chain edge or a datum's logarithm reaches 0.999 of the
         injectivity radius.
+    AccuracyWarning
+        For nearly coincident times (as :func:`manifit.make_smoothing_spline`).
 
     See Also
     --------
@@ -425,9 +427,9 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     minimizing geodesic: closed forms on spheres, SO(n), the quaternions and
     SE(3)), else :func:`_pole_ladder` (2 exp + 2 log, exact on symmetric spaces).
 
-    *Cost.*  Each pass is O(n) at every ``lam``: the chain (n logs, 2n exps,
-    n transports, vectorised with the branch choice as a prefix scan), n+1
-    datum logs, and the lift.  On manifolds of dimension up to
+    *Cost.*  Each pass is O(n) at every ``lam`` for n data: the chain (about n
+    logs, 2n exps and n transports, vectorised with the branch choice as a prefix
+    scan), n datum logs, and the lift.  On manifolds of dimension up to
     ``FRAME_MAX_DIM = 32`` with frames (all of the zoo: spheres, SO(n), SPD,
     Grassmann, hyperbolic, Kendall, SE(3), quaternions, products) the lift is
     one Euclidean smoothing spline of the data developed with transported frames
@@ -440,8 +442,7 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     on FixedRankPSD, where the pole ladder is not linear, they differ from it by
     that ladder's error.  On ``SO(3)`` and ``Sphere(n)`` (exact types) with the
     compiled kernels on, the chain, the frames and the developed data are one
-    compiled sweep (:mod:`manifit.kernels._develop`; body rotations as the
-    frames of SO(3)), leaving the banded solve and the reference update.
+    compiled sweep (body rotations as the frames of SO(3)), leaving the banded solve and the reference update.
     Measured on 2 cores: about 0.6 s for 1e5 points on S^2 and 1 s on SO(3) at
     ``lam > 0`` (a third of that at ``lam = 0``, where 2 passes settle).  The
     default (3 updates, 4 passes) costs 4 passes.
