@@ -13,6 +13,7 @@ import os
 import shutil
 import subprocess
 import sys
+import typing
 from pathlib import Path
 
 import manifit
@@ -167,14 +168,16 @@ def _write_api_pages():
             path.write_text(text)
     for modname, names in PUBLIC.items():
         mod = importlib.import_module(modname)
-        funcs, classes, data = [], [], []
+        funcs, classes, data, aliases = [], [], [], []
         for n in names:
             obj = getattr(mod, n)
             if isinstance(obj, type):
                 classes.append(n)
+            elif typing.get_origin(obj) is not None:      # manifit.Method, a Literal
+                aliases.append(n)
             elif inspect.isfunction(obj) or inspect.isbuiltin(obj):
                 funcs.append(n)
-            else:                       # constants and type aliases (manifit.Method)
+            else:
                 data.append(n)
         title = f"``{modname}``"
         lines = [title, "=" * len(title), "", f".. automodule:: {modname}",
@@ -187,6 +190,10 @@ def _write_api_pages():
             lines += [heading, "-" * len(heading), "", ".. autosummary::",
                       "   :toctree: generated/", f"   :template: {tmpl}", "",
                       *(f"   {n}" for n in group), ""]
+        if aliases:       # in full: autosummary would cut "alias of Literal[...]" short
+            lines += ["Types", "-----", ""]
+            for n in aliases:
+                lines += [f".. autodata:: {n}", "", f"   {getattr(mod, n).__doc__}", ""]
         text = "\n".join(lines)
         path = out / f"{modname}.rst"
         if not path.exists() or path.read_text() != text:

@@ -168,3 +168,15 @@ def test_generated_tables_are_not_top_level_sections():
              if line.startswith("#")]
     assert heads and all(line.startswith("### ") for line in heads), heads
 
+
+def test_package_metadata_names_licence_and_authors():
+    """``pip show manifit`` has a licence with every pip: the `License:` field
+    (``license = {text = ...}``), not only ``License-Expression:``, which older
+    pips do not show; the authors are the LICENSE's copyright holders."""
+    text = _text("pyproject.toml")
+    licence = _text("LICENSE")
+    assert re.search(r'^license = \{text = "BSD-3-Clause"\}$', text, re.M)
+    assert licence.startswith("BSD 3-Clause License")
+    holder = re.search(r"Copyright \(c\) \d{4}, (.+)", licence).group(1).strip()
+    assert f'authors = [{{name = "{holder}"}}]' in text
+    assert '"Typing :: Typed"' in text and "license-files" not in text

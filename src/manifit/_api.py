@@ -20,7 +20,7 @@ from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, c
                           check_times, check_weights, coerce_data)
 from ._progress import close as close_progress
 from ._progress import fit_rounds, lam_relative, make_progress, reporting, search_rounds
-from ._types import DEFAULT_METHOD
+from ._types import DEFAULT_METHOD, Criterion, LamSearch, LamSearchMode, Method
 from .manifolds import as_manifold
 from .methods import METHODS, check_method, get_fitter
 from .manifolds._base import ManifoldLike
@@ -30,9 +30,9 @@ __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS", "DEFAULT_ME
 
 
 def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-                          lam: float | None = None, *, method: str = DEFAULT_METHOD,
-                          tol: float = 1e-15, criterion: str = "gcv", k: int = 5,
-                          lam_search: str = "developed",
+                          lam: float | None = None, *, method: Method = DEFAULT_METHOD,
+                          tol: float = 1e-15, criterion: Criterion = "gcv", k: int = 5,
+                          lam_search: LamSearchMode = "developed",
                           progress: bool | Callable[..., Any] | None = None) -> ManifoldCurve:
     r"""Fit a smooth curve on a manifold to time-labelled data.
 
@@ -249,7 +249,7 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         finally:
             close_progress(progress)
         curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
-        curve._lam_criterion = criterion
+        curve._lam_criterion = criterion              # curve.lam_search: a LamSearch
         return _stamp_time_origin(curve, origin)
     lam = check_lam(lam)
     bar = make_progress(progress, M, y, len(t), f"manifit fit ({method})",
@@ -270,7 +270,7 @@ def _check_tol(tol):
 
 
 def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
-                       method: str = DEFAULT_METHOD, tol: float = 1e-15) -> ManifoldCurve:
+                       method: Method = DEFAULT_METHOD, tol: float = 1e-15) -> ManifoldCurve:
     """The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
 
     With ``lam = 0`` the Euclidean weights are those of the natural cubic

@@ -18,4 +18,6 @@ minimiser of the cross-validation score summed over every curve
 the chunks, and only the per-chunk scores travel to the client.
 """
 
-from .apps.dask import DaskCurves, __all__, fit, resample  # noqa: F401
+from .apps.dask import DaskCurves as DaskCurves, fit as fit, resample as resample
+
+__all__ = ["fit", "resample", "DaskCurves"]

@@ -27,4 +27,7 @@ the Axes, on its right, when the figure has a layout engine
 makes room for it, and inside the Axes otherwise.
 """
 
-from .apps.plot import __all__, auto, circle, components, ellipses, frames, sphere  # noqa: F401
+from .apps.plot import auto as auto, circle as circle, components as components  # (explicit
+from .apps.plot import ellipses as ellipses, frames as frames, sphere as sphere    # re-exports)
+
+__all__ = ["sphere", "circle", "frames", "ellipses", "components", "auto"]

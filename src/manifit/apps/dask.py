@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._api import make_smoothing_spline
-from .._types import DEFAULT_METHOD
+from .._types import DEFAULT_METHOD, Method
 from .._validation import _eval_times_to_seconds, _stamp_time_origin, _times_to_seconds
 from ..manifolds import Euclidean, as_manifold
 from ..manifolds._base import ManifoldLike
@@ -271,7 +271,7 @@ def _choose_developed(dask, M, t, blocks, w, method, criterion, k, kwargs):
 
 
 def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
-        lam: float | None = None, *, method: str = DEFAULT_METHOD, **kwargs: Any) -> DaskCurves:
+        lam: float | None = None, *, method: Method = DEFAULT_METHOD, **kwargs: Any) -> DaskCurves:
     """Fit every curve of a dask array ``y`` of shape ``(n, B, *point_shape)``.
 
     The work is lazy and distributed over the chunks of the batch axis ``B``.
@@ -340,7 +340,7 @@ def _fit_stamped(origin, *args, **kwargs):
 
 
 def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike | None = None,
-             lam: float | None = None, *, method: str = DEFAULT_METHOD, nu: int = 0,
+             lam: float | None = None, *, method: Method = DEFAULT_METHOD, nu: int = 0,
              **kwargs: Any) -> Any:
     """Fit the curves of ``y`` (dask, ``(n, B, *point_shape)``) and evaluate them at `s`.
 

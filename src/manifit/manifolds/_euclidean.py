@@ -30,7 +30,7 @@ class Euclidean(Manifold):
     (array([1., 2., 2.]), np.float64(3.0))
     """
 
-    def __init__(self, *shape):
+    def __init__(self, *shape: int) -> None:
         if len(shape) == 0:
             raise ValueError("`shape` must have at least one dimension, e.g. Euclidean(3).")
         try:

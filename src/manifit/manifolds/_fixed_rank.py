@@ -167,7 +167,7 @@ class FixedRankPSD(Manifold):
     1.0
     """
 
-    def __init__(self, p, q):
+    def __init__(self, p: int, q: int) -> None:
         p, q = _check_int(p, "p", 1), _check_int(q, "q", 1)
         if not q <= p:
             raise ValueError(f"`q` must satisfy 1 <= q <= p; got p = {p}, q = {q}.")

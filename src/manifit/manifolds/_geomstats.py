@@ -31,7 +31,7 @@ class _GeomstatsManifold(Manifold):
     arguments and converts the results to float ndarrays.
     """
 
-    def __init__(self, space):
+    def __init__(self, space: Any) -> None:
         self.space = space
         self.point_shape = tuple(int(s) for s in space.shape)
 

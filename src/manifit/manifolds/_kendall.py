@@ -90,7 +90,7 @@ class Kendall(Manifold):
     True
     """
 
-    def __init__(self, k, m):
+    def __init__(self, k: int, m: int) -> None:
         k, m = _check_int(k, "k", 3), _check_int(m, "m", 2)
         self.k = k
         self.m = m

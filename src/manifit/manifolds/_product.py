@@ -52,7 +52,7 @@ class Product(Manifold):
     True
     """
 
-    def __init__(self, *factors):
+    def __init__(self, *factors: Manifold) -> None:
         if len(factors) == 0:
             raise ValueError("`factors` must contain at least one manifold, e.g. Product(Sphere(2), SO(3)).")
         for i, f in enumerate(factors):

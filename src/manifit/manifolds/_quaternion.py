@@ -221,7 +221,7 @@ class Quaternions(Manifold):
     _sphere = Sphere(3)
     _kernel = "quat"   # compiled kernels for this exact type (manifit.kernels)
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.point_shape = (4,)
 
     def __repr__(self):

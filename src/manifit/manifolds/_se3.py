@@ -86,7 +86,7 @@ class SE3(Manifold):
 
     _kernel = "se3"   # compiled kernels for this exact type (manifit.kernels)
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.point_shape = (4, 4)
 
     def __repr__(self):

@@ -167,7 +167,7 @@ class SO(Manifold):
 
     _kernel = "so"   # compiled kernels for this exact type and n = 3 (manifit.kernels)
 
-    def __init__(self, n):
+    def __init__(self, n: int) -> None:
         self.n = n = _check_int(n, "n", 2)
         self.point_shape = (n, n)
 

@@ -3,6 +3,8 @@ log-Euclidean metric."""
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -140,7 +142,7 @@ class SPD(Manifold):
     True
     """
 
-    def __init__(self, n: int, metric: str = "affine") -> None:
+    def __init__(self, n: int, metric: Literal["affine", "log-euclidean"] = "affine") -> None:
         n = _check_int(n, "n", 1)
         if metric not in _METRICS:
             raise ValueError(f"`metric` must be one of {_METRICS}; got metric = {metric!r}.")

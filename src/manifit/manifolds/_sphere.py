@@ -57,7 +57,7 @@ class Sphere(Manifold):
 
     _kernel = "sphere"   # compiled kernels for this exact type (manifit.kernels)
 
-    def __init__(self, n):
+    def __init__(self, n: int) -> None:
         self.n = n = _check_int(n, "n", 1)
         self.point_shape = (n + 1,)
 

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._types import LamSearch
 from .._validation import _as_float_array, _eval_times_to_seconds, _time_origin
 from ..kernels import curve_locate_eval
 from . import _cubic
@@ -127,13 +128,14 @@ class ManifoldCurve(RigidMotionMixin):
     batch_shape = property(lambda self: self._batch_shape, doc="Shape of the batch of curves.")
 
     @property
-    def lam_search(self):
+    def lam_search(self) -> LamSearch | None:
         """How ``lam`` was chosen when it was selected automatically (``lam=None``):
-        ``(lams, scores, criterion)``; ``None`` when ``lam`` was given."""
+        a :class:`manifit.LamSearch` ``(lams, scores, criterion)``, a named tuple;
+        ``None`` when ``lam`` was given."""
         grid = self.__dict__.get("_lam_grid")
         if grid is None:
             return None
-        return grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"]
+        return LamSearch(grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"])
 
     @property
     def time_origin(self):

@@ -9,7 +9,7 @@ import warnings
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._types import DEFAULT_METHOD
+from .._types import DEFAULT_METHOD, Criterion, LamSearchMode, Method
 from .._validation import _as_float_array, check_data, check_lam, check_times, check_weights
 from .._validation import _times_to_seconds, coerce_data
 from ..manifolds import as_manifold
@@ -173,9 +173,9 @@ def _prepare(M, t, y, w, method, criterion, k):
 
 # ------------------------------------------------------------------------ public API
 def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-               method: str = DEFAULT_METHOD, criterion: str = "gcv", k: int = 5,
+               method: Method = DEFAULT_METHOD, criterion: Criterion = "gcv", k: int = 5,
                lams: ArrayLike | str | None = None,
-               lam_search: str = "developed") -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+               lam_search: LamSearchMode = "developed") -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     r"""Choose the smoothing parameter by cross-validation.
 
     Parameters
@@ -375,8 +375,9 @@ def _check_lam_search(lam_search):
 
 
 def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-                   lams: ArrayLike | None = None, method: str = DEFAULT_METHOD,
-                   criterion: str = "gcv", k: int = 5, lam_search: str = "developed") -> NDArray[np.float64]:
+                   lams: ArrayLike | None = None, method: Method = DEFAULT_METHOD,
+                   criterion: Criterion = "gcv", k: int = 5,
+                   lam_search: LamSearchMode = "developed") -> NDArray[np.float64]:
     r"""Cross-validation scores of the smoothing parameter, for plotting.
 
     Parameters
