@@ -8,16 +8,19 @@ network: MathJax is served from the site itself.
 """
 
 import importlib
+import inspect
 import os
 import shutil
 import subprocess
 import sys
+import typing
 from pathlib import Path
 
 import manifit
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
+sys.path.insert(0, str(HERE))          # docs/_gallery.py, named in sphinx_gallery_conf
 
 project = "manifit"
 author = "the manifit developers"
@@ -145,18 +148,34 @@ PUBLIC = {
 }
 
 
+#: Modules shown by their docstring alone (their functions are documented where
+#: ``manifit`` exports them).
+NARRATIVE = {"manifit.selection": ("select_lam", "cross_validate", "hat_diagonal")}
+
+
 def _write_api_pages():
-    """One page per public module, listing its ``__all__`` (one stub per name)."""
+    """One page per public module, listing its ``__all__`` (one stub per name), and
+    one per module of :data:`NARRATIVE` (its docstring and links)."""
     out = HERE / "api"
     out.mkdir(exist_ok=True)
+    for modname, names in NARRATIVE.items():
+        title = f"``{modname}``"
+        links = ", ".join(f":func:`manifit.{n}`" for n in names)
+        text = "\n".join([title, "=" * len(title), "", f".. automodule:: {modname}",
+                          "   :no-members:", "", f"The functions: {links}.", ""])
+        path = out / f"{modname}.rst"
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
     for modname, names in PUBLIC.items():
         mod = importlib.import_module(modname)
-        funcs, classes, data = [], [], []
+        funcs, classes, data, aliases = [], [], [], []
         for n in names:
             obj = getattr(mod, n)
             if isinstance(obj, type):
                 classes.append(n)
-            elif callable(obj):
+            elif typing.get_origin(obj) is not None:      # manifit.Method, a Literal
+                aliases.append(n)
+            elif inspect.isfunction(obj) or inspect.isbuiltin(obj):
                 funcs.append(n)
             else:
                 data.append(n)
@@ -171,6 +190,10 @@ def _write_api_pages():
             lines += [heading, "-" * len(heading), "", ".. autosummary::",
                       "   :toctree: generated/", f"   :template: {tmpl}", "",
                       *(f"   {n}" for n in group), ""]
+        if aliases:       # in full: autosummary would cut "alias of Literal[...]" short
+            lines += ["Types", "-----", ""]
+            for n in aliases:
+                lines += [f".. autodata:: {n}", "", f"   {getattr(mod, n).__doc__}", ""]
         text = "\n".join(lines)
         path = out / f"{modname}.rst"
         if not path.exists() or path.read_text() != text:
@@ -182,13 +205,18 @@ def _write_tables():
     out = HERE / "_build" / "tables"
     exe = Path(sys.executable).with_name("manifit")
     cmd = [str(exe)] if exe.exists() else [shutil.which("manifit") or "manifit"]
-    subprocess.run(cmd + ["reproduce", "--section", "tables", "--out", str(out),
-                          "--no-progress", "--no-figures"],
-                   check=True, stdout=subprocess.DEVNULL)
+    # The measurements of Table 1 warn on purpose (data going round a closed
+    # geodesic): their output is shown only if the run fails.
+    proc = subprocess.run(cmd + ["reproduce", "--section", "tables", "--out", str(out),
+                                 "--no-progress", "--no-figures"],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if proc.returncode:
+        raise RuntimeError(f"`manifit reproduce --section tables` failed:\n{proc.stderr}")
     report = (out / "report.md").read_text().splitlines()
     start = next(i for i, l in enumerate(report) if l.startswith("### "))
+    # The report's "### Table k" headings stay third-level: they sit under the
+    # methods page's "## Tables 1-3, measured".
     body = [l for l in report[start:] if not l.startswith("Files:")]
-    body = [("#" + l[3:] if l.startswith("### ") else l) for l in body]
     gen = HERE / "_generated"
     gen.mkdir(exist_ok=True)
     text = "\n".join(body).rstrip() + "\n"
@@ -252,7 +280,12 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "matplotlib_animations": False,
     "image_scrapers": ("matplotlib",),
-    "reset_modules": ("matplotlib",),
+    # Each example runs with every warning an error (docs/_gallery.py), so that no
+    # warning reaches a page, and its last expression's repr is not shown
+    # (``ax.set_title(...)`` would print ``Text(...)``).
+    "reset_modules": ("matplotlib", "_gallery.reset_warnings"),
+    "reset_modules_order": "both",
+    "capture_repr": (),
     "show_memory": False,
     "show_signature": False,
     "abort_on_example_error": True,

@@ -223,7 +223,7 @@ class Quaternions(Manifold):
     rotation_kind = "quat"
     kernel_kind = "quat"
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.point_shape = (4,)
 
     def __repr__(self):

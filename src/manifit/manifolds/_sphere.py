@@ -59,7 +59,7 @@ class Sphere(Manifold):
     ambient_metric = True
     kernel_kind = "sphere"
 
-    def __init__(self, n):
+    def __init__(self, n: int) -> None:
         self.n = n = _check_int(n, "n", 1)
         self.point_shape = (n + 1,)
 

@@ -26,6 +26,7 @@ dictionaries to :data:`FAMILIES`.
 
 from __future__ import annotations
 
+from .._types import DEFAULT_METHOD
 from . import bezier_like, blended, circle, composite_bezier, tangent_space, variational
 
 __all__ = ["FAMILIES", "METHODS", "REGISTRY", "DEFAULT_METHOD", "get_fitter", "curve_class",
@@ -34,13 +35,6 @@ __all__ = ["FAMILIES", "METHODS", "REGISTRY", "DEFAULT_METHOD", "get_fitter", "c
 #: The family modules, in the order their methods are listed.
 FAMILIES = (blended, composite_bezier, bezier_like, tangent_space, circle, variational)
 
-#: The method of :func:`manifit.make_smoothing_spline`, :func:`manifit.make_interp_spline`,
-#: :func:`manifit.select_lam` and :func:`manifit.cross_validate` when none is named.
-#: ``"unrolled"`` does not yet meet the bar for the default
-#: (``benchmarks/default_method.py``: its objective is <= the blend's on 91 % of
-#: 540 random datasets, not 95 %, and 331 fits have not settled after the
-#: default 3 reference updates).
-DEFAULT_METHOD = "blend"
 
 
 def _build():

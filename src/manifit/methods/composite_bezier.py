@@ -56,16 +56,16 @@ class CompositeBezierCurve(ManifoldCurve):
 
     Control points are precomputed at fit time, so an evaluation costs the 6 exp
     and 6 log of De Casteljau (Table 2 counts 10 exp and 6 log from the minimal
-    representation of ``2(n+1)`` tangent vectors).
+    representation of ``2n`` tangent vectors).
 
     Parameters
     ----------
     manifold, t, lam
         As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
         functions from checked data, not by hand).
-    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+    y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``.
-    tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)
+    tv : ndarray, shape (n, 2, *batch_shape, *point_shape)
         The control vectors ``b~_i^-, b~_i^+`` at each ``d_i`` (rows ``2i`` and
         ``2i+1`` of the weight matrix applied to ``log_{d_i}(d_j)``).
     method : {"bezier", "bezier-midpoint"}
