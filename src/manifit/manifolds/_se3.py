@@ -89,7 +89,7 @@ class SE3(Manifold):
     rotation_kind = "se3"
     kernel_kind = "se3"
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.point_shape = (4, 4)
 
     def __repr__(self):

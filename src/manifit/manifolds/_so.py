@@ -62,7 +62,7 @@ class SO(Manifold):
 
     ambient_metric = True
 
-    def __init__(self, n):
+    def __init__(self, n: int) -> None:
         self.n = n = _check_int(n, "n", 2)
         self.point_shape = (n, n)
 

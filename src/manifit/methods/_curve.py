@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._times import eval_times_to_seconds, time_origin
+from .._types import LamSearch
 from .._validation import _as_float_array
 from ..kernels import curve_locate_eval
 from . import _cubic
@@ -63,7 +64,7 @@ class ManifoldCurve(RigidMotionMixin):
     ----------
     manifold : Manifold
         The manifold the curve lies on.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         The knots (the data times, strictly increasing); stored read-only.
     lam : float
         The smoothing parameter the curve was fitted with.
@@ -74,7 +75,7 @@ class ManifoldCurve(RigidMotionMixin):
     ----------
     manifold : Manifold
         The manifold the curve lies on.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter (SciPy's convention: weight of the roughness term).
@@ -150,13 +151,14 @@ class ManifoldCurve(RigidMotionMixin):
     batch_shape = property(lambda self: self._batch_shape, doc="Shape of the batch of curves.")
 
     @property
-    def lam_search(self):
+    def lam_search(self) -> LamSearch | None:
         """How ``lam`` was chosen when it was selected automatically (``lam=None``):
-        ``(lams, scores, criterion)``; ``None`` when ``lam`` was given."""
+        a :class:`manifit.LamSearch` ``(lams, scores, criterion)``, a named tuple;
+        ``None`` when ``lam`` was given."""
         grid = self.__dict__.get("_lam_grid")
         if grid is None:
             return None
-        return grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"]
+        return LamSearch(grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"])
 
     @property
     def time_origin(self):

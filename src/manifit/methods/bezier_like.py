@@ -61,9 +61,9 @@ class BezierLikeCurve(ManifoldCurve):
     manifold, t, lam
         As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
         functions from checked data, not by hand).
-    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+    y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``.
-    tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)
+    tv : ndarray, shape (n, 2, *batch_shape, *point_shape)
         The control vectors ``b~_i^-, b~_i^+`` at each ``d_i``.
     method : {"bl1", "bl2"}
         The type of Bézier-like curve (see above).

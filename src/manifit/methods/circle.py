@@ -213,7 +213,7 @@ def best_lift(theta, t, w, lam):
 
 
 def fit_circle(M, t, y, w, lam):
-    """Fit ``method="unwrap"`` on ``Sphere(1)``; y has shape (n+1, *batch, 2)."""
+    """Fit ``method="unwrap"`` on ``Sphere(1)``; y has shape (n, *batch, 2)."""
     from ..manifolds import Sphere
 
     if M != Sphere(1):
@@ -239,14 +239,14 @@ class CircleSpline(ManifoldCurve):
     manifold, t, lam
         As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
         functions from checked data, not by hand).
-    angles : ndarray, shape (n+1, *batch_shape)
+    angles : ndarray, shape (n, *batch_shape)
         The optimal lift of the data angles (radians).
     x : ndarray, shape (2n+2, *batch_shape)
         The knot values and slopes of the Euclidean smoothing spline of `angles`.
 
     Attributes
     ----------
-    angles : ndarray, shape (n+1, *batch_shape)
+    angles : ndarray, shape (n, *batch_shape)
         The chosen lift (radians): the data angles plus multiples of 2 pi.
 
     Examples

@@ -78,24 +78,25 @@ class BlendedCubicSpline(ManifoldCurve):
 
     The representation (Proposition 5.9) keeps, for every data point ``d_i``, its
     own control vectors: rows ``2i-2 .. 2i+3`` of the weight matrix applied to
-    ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6(n-1) + 8`` in all).
+    ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6n - 4`` in all).
 
     Parameters
     ----------
     manifold, t, lam
         As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
         functions from checked data, not by hand).
-    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+    y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``, the reference points of the tangent spaces.
-    rows : ndarray of int, shape (n+1, 6)
+    rows : ndarray of int, shape (n, 6)
         The rows ``2i-2 .. 2i+3`` of the weight matrix kept at each ``d_i``
-        (``-1`` outside ``0 .. 2n+1``), from ``blend_rows(n)``.
-    tv : ndarray, shape (n+1, 6, *batch_shape, *point_shape)
+        (``-1`` outside the ``2n`` control points ``0 .. 2n-1``), from
+        ``blend_rows(n - 1)``.
+    tv : ndarray, shape (n, 6, *batch_shape, *point_shape)
         Those rows applied to ``log_{d_i}(d_j)``: the control vectors at ``d_i``.
-    valid : ndarray of bool, shape (n+1, 6)
+    valid : ndarray of bool, shape (n, 6)
         Which of the six rows exist.
     body : bool, optional
-        `tv` holds body rotation vectors, shape ``(n+1, 6, *batch_shape, 3)``
+        `tv` holds body rotation vectors, shape ``(n, 6, *batch_shape, 3)``
         (``SO(3)`` with the compiled kernels; ``log_{d_i} = d_i hat(tv)``).
 
     Notes
@@ -103,7 +104,7 @@ class BlendedCubicSpline(ManifoldCurve):
     Storage.  On the exact ``SO(3)`` with the compiled kernels on, the curve keeps
     its tangent controls as body rotation vectors ``w`` (3 numbers, the vector
     ``d hat(w)``, a third of the 3 x 3 matrices): the private attributes
-    ``_tv_body`` ``(n+1, 6, *batch, 3)`` (zero in the missing slots, mask
+    ``_tv_body`` ``(n, 6, *batch, 3)`` (zero in the missing slots, mask
     ``_tv_valid``), ``_left_body`` and ``_right_body`` ``(n, 4, *batch, 3)``, the
     body vectors at ``d_k`` and ``d_{k+1}`` of the Bézier controls of each
     segment.  The ambient arrays :attr:`tangent_vectors` (``_tv``), ``_left`` and
@@ -126,7 +127,7 @@ class BlendedCubicSpline(ManifoldCurve):
     >>> s = np.linspace(0.0, 1.0, 11)
     >>> bool(np.allclose(np.linalg.norm(curve(s), axis=-1), 1.0))   # stays on S^2
     True
-    >>> curve.tangent_vectors.shape                     # 6(n-1) + 8 vectors
+    >>> curve.tangent_vectors.shape                     # 6n - 4 vectors
     (32, 3)
     """
 
