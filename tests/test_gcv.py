@@ -139,22 +139,28 @@ def test_gcv_default_search_refines_scipy(monkeypatch, seed):
     lam, lams, scores = select_lam(Euclidean(1), t, y, w)
     score = _criteria._Criterion(Euclidean(1), t, y, w, "blend", "gcv", 5)
     assert score(lam) <= score(lam_ref) * (1 + 1e-12)
+    assert lam == lams[np.argmin(scores)]              # the lowest score recorded
+    if scores[0] < np.min(scores[1:]):
+        return       # GCV lowest in the interpolating limit: SciPy's local search differs
     assert abs(lam - lam_ref) <= 2e-5                  # SciPy's xatol, with margin
     s = np.linspace(t[0], t[-1], 501)
     curve = manifit.make_smoothing_spline(Euclidean(1), t, y, w, lam=lam)
     np.testing.assert_allclose(curve(s)[:, 0], spl(s), rtol=0, atol=1e-3)
 
 
-def test_gcv_prefers_interior_minimum_to_interpolation(monkeypatch):
-    """A data set whose GCV is lowest in the interpolating limit: the interior
-    minimum is chosen, as SciPy's local search does."""
+def test_gcv_keeps_its_global_minimum_and_scipy_replays_its_local_one(monkeypatch):
+    """A data set whose GCV is lowest in the interpolating limit: the default
+    search returns that minimum (the lowest score it records), ``lams="scipy"``
+    SciPy's local minimum in the interior."""
     rng = np.random.default_rng(2)
     n = int(rng.integers(8, 80))
     t, y, w = _noisy_sine(rng, n)
     lam_ref, _ = _scipy_lam(monkeypatch, t, y[:, 0], w)
     lam, lams, scores = select_lam(Euclidean(1), t, y, w)
     assert scores[0] < np.min(scores[1:])             # the global minimum is the lower end
-    assert lam == pytest.approx(lam_ref, rel=2e-3)
+    assert lam == lams[0]
+    lam_s, _, _ = select_lam(Euclidean(1), t, y, w, lams="scipy")
+    assert lam_s == pytest.approx(lam_ref, rel=1e-9)
 
 
 def test_gcv_equals_dense_definition():
@@ -392,7 +398,11 @@ def test_default_grid_is_shared():
     rng = np.random.default_rng(14)
     t, y, w = _noisy_sine(rng, 25)
     lam, lams, scores = select_lam(Euclidean(1), t, y, w)
-    np.testing.assert_allclose(cross_validate(Euclidean(1), t, y, w), scores, rtol=1e-13)
+    from manifit.selection._search import _default_grid
+
+    on_grid = np.isin(lams, _default_grid(t, w))     # and the refined value, recorded too
+    assert on_grid.sum() == len(_default_grid(t, w)) and lam == lams[np.argmin(scores)]
+    np.testing.assert_allclose(cross_validate(Euclidean(1), t, y, w), scores[on_grid], rtol=1e-13)
     unit = _unit(t, w)
     assert lams[0] == pytest.approx(1e-4 * unit) and lams[-1] == pytest.approx(24.0 ** 4 * unit)
 

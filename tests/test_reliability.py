@@ -108,9 +108,14 @@ def test_derivatives_are_exact_and_offset_free(offset):
     for nu, tol in ((1, 1e-9), (2, 1e-8)):   # the fit itself rounds at about eps * offset
         np.testing.assert_allclose(c(s, nu=nu)[:, 0], ref(s, nu=nu), rtol=0,
                                    atol=tol + 1e-15 * offset)
-    b = manifit.make_smoothing_spline(Euclidean(1), x, noise[:, None], lam=0.5)
+    b = manifit.make_smoothing_spline(Euclidean(1), x, noise[:, None], lam=0.5, method="blend")
     for nu, tol in ((1, 1e-10), (2, 1e-9)):      # blend: exact cubic derivative
         np.testing.assert_allclose(b(s, nu=nu)[:, 0], ref(s, nu=nu), rtol=0, atol=tol)
+    # the default: the same spline as Bezier controls (second differences of the
+    # knot values, which round at 5e-13, over gaps down to 0.02)
+    v = manifit.make_smoothing_spline(Euclidean(1), x, noise[:, None], lam=0.5)
+    for nu, tol in ((0, 1e-12), (1, 1e-10), (2, 2e-8)):
+        np.testing.assert_allclose(v(s, nu=nu)[:, 0], ref(s, nu=nu), rtol=0, atol=tol)
 
 
 @pytest.mark.parametrize("M", [SPD(2), Hyperbolic(2), Sphere(2)], ids=str)

@@ -11,7 +11,7 @@ import os as _os
 import typing as _typing
 
 from . import manifolds
-from ._api import METHODS, make_interp_spline, make_smoothing_spline
+from ._api import DEFAULT_METHOD, METHODS, make_interp_spline, make_smoothing_spline
 from ._types import Criterion, LamSearch, Method
 from ._diagnostics import (CountingManifold, acceleration_norm,
                            finite_difference_acceleration, mean_squared_acceleration,
@@ -101,8 +101,8 @@ def __dir__():
 
 __all__ = [
     "manifolds", "plot", "load", "save", "CurveFileError",
-    "make_smoothing_spline", "make_interp_spline", "METHODS", "Method", "Criterion",
-    "LamSearch", "cross_validate", "select_lam", "hat_diagonal",
+    "make_smoothing_spline", "make_interp_spline", "METHODS", "DEFAULT_METHOD", "Method",
+    "Criterion", "LamSearch", "cross_validate", "select_lam", "hat_diagonal",
     "ManifoldCurve", "BlendedCubicSpline", "CompositeBezierCurve", "BezierLikeCurve",
     "TangentSpaceSpline", "CircleSpline", "UnrolledBlendedSpline", "GeodesicCurve",
     "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",

@@ -66,7 +66,11 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         The construction, a key of :data:`manifit.METHODS` (see Notes):
         ``"blend"``, ``"bezier"``, ``"bezier-midpoint"``, ``"bl1"``, ``"bl2"``,
         ``"tangent"``, ``"unwrap"``, ``"unrolled"`` or ``"variational"``; the
-        default is ``"blend"``.
+        default is ``"variational"``, the minimiser of objective (1) itself: it
+        follows data that wrap (rotations and directions turning by up to pi
+        between samples, a great circle traversed several times) exactly, and
+        with ``lam=None`` it scores the curve it returns.  ``"blend"`` is the
+        paper's blended cubic spline (faster: no iteration).
     tol : float, optional
         Truncation of the Euclidean weights, relative to the largest weight of
         each row (default 1e-15): each tangent space only receives the data whose

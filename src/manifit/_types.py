@@ -34,11 +34,12 @@ Criterion.__doc__ = ("The criteria of ``lam=None``, the type of ``criterion=``: 
 #: How ``lam=None`` scores a candidate (``lam_search=``).
 LamSearchMode = Literal["developed", "refit"]
 
-#: The method of every fitting function when none is named.  ``"unrolled"`` does
-#: not yet meet the bar for the default (``benchmarks/default_method.py``: its
-#: objective is <= the blend's on 91 % of 540 random datasets, not 95 %, and 331
-#: fits have not settled after the default 3 reference updates).
-DEFAULT_METHOD: Method = "blend"
+#: The method of every fitting function when none is named: the minimiser of
+#: objective (1) itself among C^1 composite cubic Bezier curves, which follows data
+#: that wrap (rotations and directions turning by up to pi between samples) and
+#: whose ``lam=None`` scores the curve it returns (``benchmarks/default_method.py``).
+#: The paper's blended spline is ``method="blend"``.
+DEFAULT_METHOD: Method = "variational"
 
 
 class LamSearch(NamedTuple):

@@ -274,7 +274,7 @@ def _join_values(argv):
 
 
 def _parser():
-    from .._api import METHODS
+    from .._api import DEFAULT_METHOD, METHODS
     from .specs import spec_help
 
     specs = "manifolds (--manifold):\n" + spec_help()
@@ -335,7 +335,9 @@ def _parser():
     f.add_argument("--lam", type=_lam_arg, default=None,
                    help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates; "
                         "default: chosen by generalized cross-validation)")
-    f.add_argument("--method", default="blend", choices=list(METHODS))
+    f.add_argument("--method", default=DEFAULT_METHOD, choices=list(METHODS),
+                   help=f"the fitting method (default: {DEFAULT_METHOD}, the minimiser of "
+                        "the objective; blend: the paper's blended spline)")
     f.add_argument("--format", default="csv", choices=["csv", "tum", "kitti"],
                    help="csv (default); tum: t tx ty tz qx qy qz qw; kitti: the 12 entries "
                         "of [R | t] a line")

@@ -38,6 +38,7 @@ the reference.
 from __future__ import annotations
 
 import math
+import types
 from functools import lru_cache
 from typing import Any
 
@@ -207,6 +208,242 @@ def _logj(c, x, Jc, Jx, cf, v, Jv, nc, tmp, P, fl):
             Jv[e, k] += cf * (F * dw + dth * tmp[P + e])
 
 
+
+# ------------------------------------------------------------------ specialisation
+# The templates below use the free names P (entries of a point), fl (quaternion
+# signs), d (= P - 1) and SEGMENT, given per layout as constants: numba reads a
+# function's globals as compile-time constants, and a specialisation that is a
+# function of its own name is cached on disk with an index of its own.
+_BUILT: dict[tuple, Any] = {}
+# (declared for the type checker only: no value at run time)
+P: int
+fl: bool
+d: int
+SEGMENT: Any
+
+
+def _specialise(template, name, options, **consts):
+    key = (template, name)
+    fn = _BUILT.get(key)
+    if fn is None:
+        glb = dict(template.__globals__)
+        glb.update(consts)
+        py = types.FunctionType(template.__code__, glb, f"{template.__name__}__{name}",
+                                template.__defaults__, template.__closure__)
+        py.__qualname__ = f"{template.__qualname__}__{name}"
+        py.__module__ = template.__module__
+        fn = _BUILT[key] = njit(**options)(py)
+    return fn
+
+
+
+def _segment(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac, j,
+            DL, U, DR, gL, gR, rough, C, JC, L1, JL1, L2, JL2, X, JX, S, JS, Mloc, gloc,
+            st, dth, tmp, rng):
+    """The energy and (with `jac`) the blocks of segment-batch pair ``j = i B + b``.
+
+    Directions: free ``[p_i, r_i, p_i+1, r_i+1]`` (d each), fixed ``[r_i, r_i+1]``.
+    Every buffer row holds the derivative in the columns of its range ``rng``
+    only (the others stay zero): row q of `JC` depends on the knots its control
+    point comes from, and so on down the De Casteljau levels.
+    """
+    i = j // B
+    b = j - i * B
+    s = d if fixed else 2 * d
+    nc = 2 * s if jac else 0
+    i0 = i * B + b
+    i1 = i0 + B
+    for e in range(P):
+        C[0, e] = p[i0, e]
+        C[1, e] = r[i0, e]
+        C[3, e] = p[i1, e]
+    if nc:
+        cr0 = 0 if fixed else d
+        cr1 = d if fixed else 3 * d
+        for a in range(d):
+            for e in range(P):
+                if not fixed:
+                    JC[0, e, a] = Ep[i0, a, e]
+                    JC[3, e, 2 * d + a] = Ep[i1, a, e]
+                    JC[4, e, 2 * d + a] = Ep[i1, a, e]       # p_i+1, for c2
+                JC[1, e, cr0 + a] = Er[i0, a, e]
+                JC[5, e, cr1 + a] = Er[i1, a, e]             # r_i+1, for c2
+    # c2 = b_{i+1}^- on the geodesic from p_{i+1} through r_{i+1} (r_n at the end)
+    k0, k1 = rng[2, 0], rng[2, 1] if nc else 0
+    if i + 1 < n:
+        for e in range(P):
+            C[4, e] = p[i1, e]
+            C[5, e] = r[i1, e]
+        _geo(C[4], C[5], JC[4], JC[5], -ratio[i], C[2], JC[2], k0, k1, st[0], dth[0], P, fl)
+    else:
+        for e in range(P):
+            C[2, e] = r[i1, e]
+            for k in range(k0, k1):
+                JC[2, e, k] = JC[5, e, k]
+    for e in range(P):
+        X[0, e] = C[0, e]
+        X[1, e] = C[3, e]
+        for k in range(nc):
+            JX[0, e, k] = JC[0, e, k]
+            JX[1, e, k] = JC[3, e, k]
+    # De Casteljau: the first level's geodesics are the same at every tau
+    for q in range(3):
+        _pair(C[q], C[q + 1], JC[q], JC[q + 1], rng[3 + q, 0], rng[3 + q, 1] if nc else 0,
+              st[1 + q], dth[1 + q], P, fl)
+    for m in range(taus.size):
+        tau = taus[m]
+        for q in range(3):
+            _along(C[q], C[q + 1], JC[q], JC[q + 1], tau, st[1 + q], dth[1 + q],
+                   rng[3 + q, 0], rng[3 + q, 1] if nc else 0, L1[q], JL1[q], P)
+        for q in range(2):
+            _geo(L1[q], L1[q + 1], JL1[q], JL1[q + 1], tau, L2[q], JL2[q],
+                 rng[6 + q, 0], rng[6 + q, 1] if nc else 0, st[4], dth[4], P, fl)
+        _geo(L2[0], L2[1], JL2[0], JL2[1], tau, X[m + 2], JX[m + 2], 0, nc, st[4], dth[4],
+             P, fl)
+    en = 0.0
+    for k in range(nc):
+        gloc[k] = 0.0
+        for l in range(nc):
+            Mloc[k, l] = 0.0
+    for q in range(cen.size):
+        c = cen[q]
+        for e in range(P):
+            S[e] = 0.0
+            for k in range(nc):
+                JS[e, k] = 0.0
+        for m in range(nbr.shape[1]):
+            _logj(X[c], X[nbr[q, m]], JX[c], JX[nbr[q, m]], coef[m], S, JS, nc, tmp, P, fl)
+        sc = scale[q, i]
+        for e in range(P):
+            S[e] *= sc
+            en += S[e] * S[e]
+        for k in range(nc):
+            pk = 0.0
+            for e in range(P):
+                pk += X[c, e] * JS[e, k]
+            for e in range(P):
+                JS[e, k] = sc * (JS[e, k] - pk * X[c, e])
+        for k in range(nc):
+            acc = 0.0
+            for e in range(P):
+                acc += JS[e, k] * S[e]
+            gloc[k] += acc
+            for l in range(k, nc):
+                acc = 0.0
+                for e in range(P):
+                    acc += JS[e, k] * JS[e, l]
+                Mloc[k, l] += acc
+    rough[j] = en
+    if nc:
+        for k in range(s):
+            gL[j, k] = gloc[k]
+            gR[j, k] = gloc[s + k]
+            for l in range(s):
+                DL[j, k, l] = Mloc[min(k, l), max(k, l)]
+                DR[j, k, l] = Mloc[s + min(k, l), s + max(k, l)]
+                U[j, k, l] = Mloc[k, s + l]
+
+def _segments(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac,
+             DL, U, DR, gL, gR, rough):
+    total = n * B
+    nc = max(1, (2 * d if fixed else 4 * d) if jac else 0)
+    K = taus.size + 2
+    # the column ranges: rows 0-2 the controls c0, c1, c2, rows 3-5 the first
+    # De Casteljau level (c0-c1, c1-c2, c2-c3), rows 6-7 the second
+    rng = np.zeros((8, 2), dtype=np.int64)
+    if fixed:
+        lo = (0, 0, d, 0, 0, d, 0, 0)
+        hi = (0, d, 2 * d, d, 2 * d, 2 * d, 2 * d, 2 * d)
+    else:
+        lo = (0, d, 2 * d, 0, d, 2 * d, 0, d)
+        hi = (d, 2 * d, 4 * d, 2 * d, 4 * d, 4 * d, 4 * d, 4 * d)
+    for q in range(8):
+        rng[q, 0] = lo[q]
+        rng[q, 1] = hi[q]
+    for blk in prange(-(-total // _STEP)):
+        C = np.zeros((6, P))
+        JC = np.zeros((6, P, nc))
+        L1 = np.zeros((3, P))
+        JL1 = np.zeros((3, P, nc))
+        L2 = np.zeros((2, P))
+        JL2 = np.zeros((2, P, nc))
+        X = np.zeros((K, P))
+        JX = np.zeros((K, P, nc))
+        S = np.zeros(P)
+        JS = np.zeros((P, nc))
+        Mloc = np.zeros((nc, nc))
+        gloc = np.zeros(nc)
+        st = np.zeros((5, 4))
+        dth = np.zeros((5, nc))
+        tmp = np.zeros(2 * P)
+        for j in range(blk * _STEP, min(total, (blk + 1) * _STEP)):
+            SEGMENT(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac, j,
+                    DL, U, DR, gL, gR, rough, C, JC, L1, JL1, L2, JL2, X, JX, S, JS, Mloc,
+                    gloc, st, dth, tmp, rng)
+
+def _data(y, p, Ep, w, B, jac, D, g, en):
+    """Data residuals ``sqrt(w_i) log_{y_i}(p_i)``: energies `en` (N B) and, with
+    `jac`, the blocks `D` (N B, d, d) and gradients `g` (N B, d) of the p
+    directions."""
+    total = y.shape[0]
+    nc = d if jac else 0
+    for blk in prange(-(-total // _STEP)):
+        Jc = np.zeros((P, max(nc, 1)))
+        Jx = np.empty((P, max(nc, 1)))
+        v = np.empty(P)
+        Jv = np.empty((P, max(nc, 1)))
+        tmp = np.empty(2 * P)
+        for j in range(blk * _STEP, min(total, (blk + 1) * _STEP)):
+            wi = w[j // B]
+            v[:] = 0.0
+            Jv[:] = 0.0
+            for a in range(nc):
+                for e in range(P):
+                    Jx[e, a] = Ep[j, a, e]
+            _logj(y[j], p[j], Jc, Jx, 1.0, v, Jv, nc, tmp, P, fl)
+            acc = 0.0
+            for e in range(P):
+                acc += v[e] * v[e]
+            en[j] = wi * acc
+            for k in range(nc):
+                acc = 0.0
+                for e in range(P):
+                    acc += Jv[e, k] * v[e]
+                g[j, k] = wi * acc
+                for l in range(nc):
+                    acc = 0.0
+                    for e in range(P):
+                        acc += Jv[e, k] * Jv[e, l]
+                    D[j, k, l] = wi * acc
+
+def _bases(x, E):
+    """Orthonormal bases E (N, d, P) of the tangent spaces at the unit vectors x
+    (N, P): the columns but one of the Householder reflection taking x to
+    -+e_k, k the largest entry of x."""
+    for j in prange(x.shape[0]):
+        k = 0
+        big = abs(x[j, 0])
+        for e in range(1, P):
+            if abs(x[j, e]) > big:
+                big = abs(x[j, e])
+                k = e
+        sgn = 1.0 if x[j, k] >= 0.0 else -1.0
+        nv = 0.0
+        for e in range(P):
+            ve = x[j, e] + (sgn if e == k else 0.0)
+            nv += ve * ve
+        f = 2.0 / nv
+        a = 0
+        for col in range(P):
+            if col == k:
+                continue
+            vc = x[j, col]
+            for e in range(P):
+                ve = x[j, e] + (sgn if e == k else 0.0)
+                E[j, a, e] = (1.0 if e == col else 0.0) - f * ve * vc
+            a += 1
+
+
 @lru_cache(maxsize=None)
 def kernels_for(P, flip):
     """``(segments, data, bases)`` for the sphere S^(P-1) (`flip` False) or the
@@ -222,218 +459,11 @@ def kernels_for(P, flip):
     residuals (the ``p`` directions).  ``bases(x, E)``: orthonormal bases of the
     tangent spaces (Householder).
     """
-    P = int(P)
-    fl = bool(flip)
-    d = P - 1
-
-    @njit(**_HELPER)
-    def segment(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac, j,
-                DL, U, DR, gL, gR, rough, C, JC, L1, JL1, L2, JL2, X, JX, S, JS, Mloc, gloc,
-                st, dth, tmp, rng):
-        """The energy and (with `jac`) the blocks of segment-batch pair ``j = i B + b``.
-
-        Directions: free ``[p_i, r_i, p_i+1, r_i+1]`` (d each), fixed ``[r_i, r_i+1]``.
-        Every buffer row holds the derivative in the columns of its range ``rng``
-        only (the others stay zero): row q of `JC` depends on the knots its control
-        point comes from, and so on down the De Casteljau levels.
-        """
-        i = j // B
-        b = j - i * B
-        s = d if fixed else 2 * d
-        nc = 2 * s if jac else 0
-        i0 = i * B + b
-        i1 = i0 + B
-        for e in range(P):
-            C[0, e] = p[i0, e]
-            C[1, e] = r[i0, e]
-            C[3, e] = p[i1, e]
-        if nc:
-            cr0 = 0 if fixed else d
-            cr1 = d if fixed else 3 * d
-            for a in range(d):
-                for e in range(P):
-                    if not fixed:
-                        JC[0, e, a] = Ep[i0, a, e]
-                        JC[3, e, 2 * d + a] = Ep[i1, a, e]
-                        JC[4, e, 2 * d + a] = Ep[i1, a, e]       # p_i+1, for c2
-                    JC[1, e, cr0 + a] = Er[i0, a, e]
-                    JC[5, e, cr1 + a] = Er[i1, a, e]             # r_i+1, for c2
-        # c2 = b_{i+1}^- on the geodesic from p_{i+1} through r_{i+1} (r_n at the end)
-        k0, k1 = rng[2, 0], rng[2, 1] if nc else 0
-        if i + 1 < n:
-            for e in range(P):
-                C[4, e] = p[i1, e]
-                C[5, e] = r[i1, e]
-            _geo(C[4], C[5], JC[4], JC[5], -ratio[i], C[2], JC[2], k0, k1, st[0], dth[0], P, fl)
-        else:
-            for e in range(P):
-                C[2, e] = r[i1, e]
-                for k in range(k0, k1):
-                    JC[2, e, k] = JC[5, e, k]
-        for e in range(P):
-            X[0, e] = C[0, e]
-            X[1, e] = C[3, e]
-            for k in range(nc):
-                JX[0, e, k] = JC[0, e, k]
-                JX[1, e, k] = JC[3, e, k]
-        # De Casteljau: the first level's geodesics are the same at every tau
-        for q in range(3):
-            _pair(C[q], C[q + 1], JC[q], JC[q + 1], rng[3 + q, 0], rng[3 + q, 1] if nc else 0,
-                  st[1 + q], dth[1 + q], P, fl)
-        for m in range(taus.size):
-            tau = taus[m]
-            for q in range(3):
-                _along(C[q], C[q + 1], JC[q], JC[q + 1], tau, st[1 + q], dth[1 + q],
-                       rng[3 + q, 0], rng[3 + q, 1] if nc else 0, L1[q], JL1[q], P)
-            for q in range(2):
-                _geo(L1[q], L1[q + 1], JL1[q], JL1[q + 1], tau, L2[q], JL2[q],
-                     rng[6 + q, 0], rng[6 + q, 1] if nc else 0, st[4], dth[4], P, fl)
-            _geo(L2[0], L2[1], JL2[0], JL2[1], tau, X[m + 2], JX[m + 2], 0, nc, st[4], dth[4],
-                 P, fl)
-        en = 0.0
-        for k in range(nc):
-            gloc[k] = 0.0
-            for l in range(nc):
-                Mloc[k, l] = 0.0
-        for q in range(cen.size):
-            c = cen[q]
-            for e in range(P):
-                S[e] = 0.0
-                for k in range(nc):
-                    JS[e, k] = 0.0
-            for m in range(nbr.shape[1]):
-                _logj(X[c], X[nbr[q, m]], JX[c], JX[nbr[q, m]], coef[m], S, JS, nc, tmp, P, fl)
-            sc = scale[q, i]
-            for e in range(P):
-                S[e] *= sc
-                en += S[e] * S[e]
-            for k in range(nc):
-                pk = 0.0
-                for e in range(P):
-                    pk += X[c, e] * JS[e, k]
-                for e in range(P):
-                    JS[e, k] = sc * (JS[e, k] - pk * X[c, e])
-            for k in range(nc):
-                acc = 0.0
-                for e in range(P):
-                    acc += JS[e, k] * S[e]
-                gloc[k] += acc
-                for l in range(k, nc):
-                    acc = 0.0
-                    for e in range(P):
-                        acc += JS[e, k] * JS[e, l]
-                    Mloc[k, l] += acc
-        rough[j] = en
-        if nc:
-            for k in range(s):
-                gL[j, k] = gloc[k]
-                gR[j, k] = gloc[s + k]
-                for l in range(s):
-                    DL[j, k, l] = Mloc[min(k, l), max(k, l)]
-                    DR[j, k, l] = Mloc[s + min(k, l), s + max(k, l)]
-                    U[j, k, l] = Mloc[k, s + l]
-
-    @njit(parallel=True, **_OPT)
-    def segments(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac,
-                 DL, U, DR, gL, gR, rough):
-        total = n * B
-        nc = max(1, (2 * d if fixed else 4 * d) if jac else 0)
-        K = taus.size + 2
-        # the column ranges: rows 0-2 the controls c0, c1, c2, rows 3-5 the first
-        # De Casteljau level (c0-c1, c1-c2, c2-c3), rows 6-7 the second
-        rng = np.zeros((8, 2), dtype=np.int64)
-        if fixed:
-            lo = (0, 0, d, 0, 0, d, 0, 0)
-            hi = (0, d, 2 * d, d, 2 * d, 2 * d, 2 * d, 2 * d)
-        else:
-            lo = (0, d, 2 * d, 0, d, 2 * d, 0, d)
-            hi = (d, 2 * d, 4 * d, 2 * d, 4 * d, 4 * d, 4 * d, 4 * d)
-        for q in range(8):
-            rng[q, 0] = lo[q]
-            rng[q, 1] = hi[q]
-        for blk in prange(-(-total // _STEP)):
-            C = np.zeros((6, P))
-            JC = np.zeros((6, P, nc))
-            L1 = np.zeros((3, P))
-            JL1 = np.zeros((3, P, nc))
-            L2 = np.zeros((2, P))
-            JL2 = np.zeros((2, P, nc))
-            X = np.zeros((K, P))
-            JX = np.zeros((K, P, nc))
-            S = np.zeros(P)
-            JS = np.zeros((P, nc))
-            Mloc = np.zeros((nc, nc))
-            gloc = np.zeros(nc)
-            st = np.zeros((5, 4))
-            dth = np.zeros((5, nc))
-            tmp = np.zeros(2 * P)
-            for j in range(blk * _STEP, min(total, (blk + 1) * _STEP)):
-                segment(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac, j,
-                        DL, U, DR, gL, gR, rough, C, JC, L1, JL1, L2, JL2, X, JX, S, JS, Mloc,
-                        gloc, st, dth, tmp, rng)
-
-    @njit(parallel=True, **_OPT)
-    def data(y, p, Ep, w, B, jac, D, g, en):
-        """Data residuals ``sqrt(w_i) log_{y_i}(p_i)``: energies `en` (N B) and, with
-        `jac`, the blocks `D` (N B, d, d) and gradients `g` (N B, d) of the p
-        directions."""
-        total = y.shape[0]
-        nc = d if jac else 0
-        for blk in prange(-(-total // _STEP)):
-            Jc = np.zeros((P, max(nc, 1)))
-            Jx = np.empty((P, max(nc, 1)))
-            v = np.empty(P)
-            Jv = np.empty((P, max(nc, 1)))
-            tmp = np.empty(2 * P)
-            for j in range(blk * _STEP, min(total, (blk + 1) * _STEP)):
-                wi = w[j // B]
-                v[:] = 0.0
-                Jv[:] = 0.0
-                for a in range(nc):
-                    for e in range(P):
-                        Jx[e, a] = Ep[j, a, e]
-                _logj(y[j], p[j], Jc, Jx, 1.0, v, Jv, nc, tmp, P, fl)
-                acc = 0.0
-                for e in range(P):
-                    acc += v[e] * v[e]
-                en[j] = wi * acc
-                for k in range(nc):
-                    acc = 0.0
-                    for e in range(P):
-                        acc += Jv[e, k] * v[e]
-                    g[j, k] = wi * acc
-                    for l in range(nc):
-                        acc = 0.0
-                        for e in range(P):
-                            acc += Jv[e, k] * Jv[e, l]
-                        D[j, k, l] = wi * acc
-
-    @njit(parallel=True, **_OPT)
-    def bases(x, E):
-        """Orthonormal bases E (N, d, P) of the tangent spaces at the unit vectors x
-        (N, P): the columns but one of the Householder reflection taking x to
-        -+e_k, k the largest entry of x."""
-        for j in prange(x.shape[0]):
-            k = 0
-            big = abs(x[j, 0])
-            for e in range(1, P):
-                if abs(x[j, e]) > big:
-                    big = abs(x[j, e])
-                    k = e
-            sgn = 1.0 if x[j, k] >= 0.0 else -1.0
-            nv = 0.0
-            for e in range(P):
-                ve = x[j, e] + (sgn if e == k else 0.0)
-                nv += ve * ve
-            f = 2.0 / nv
-            a = 0
-            for col in range(P):
-                if col == k:
-                    continue
-                vc = x[j, col]
-                for e in range(P):
-                    ve = x[j, e] + (sgn if e == k else 0.0)
-                    E[j, a, e] = (1.0 if e == col else 0.0) - f * ve * vc
-                a += 1
-
-    return segments, data, bases
+    P, fl = int(P), bool(flip)
+    name = f"quat{P}" if fl else f"sphere{P}"
+    consts = dict(P=P, fl=fl, d=P - 1)
+    seg = _specialise(_segment, name, _HELPER, **consts)
+    par = dict(_OPT, parallel=True)
+    return (_specialise(_segments, name, par, SEGMENT=seg, **consts),
+            _specialise(_data, name, par, **consts),
+            _specialise(_bases, name, par, **consts))

@@ -42,7 +42,7 @@ import numpy as np
 
 from ..engine._blocktri import block_tridiagonal_inverse_diagonal
 
-__all__ = ["influence", "exact_scores"]
+__all__ = ["influence", "exact_scores", "score_parts", "combine_scores"]
 
 
 def influence(prob, p, r, lin=None):
@@ -88,22 +88,41 @@ def influence(prob, p, r, lin=None):
     return S.reshape((N, -1, d, d)), res
 
 
+def score_parts(prob, p, r, lin=None):
+    """The additive parts of the criteria of the fit ``(p, r)`` of `prob`:
+    ``[num, trace, dof, loo_num]`` (squared residuals, trace of the hat matrix,
+    number of coordinates ``B d``, squared leave-one-out residuals), all nan
+    where undefined (interpolation: no residual to score).  Factors of a
+    product and metric scalings combine by adding (see :func:`combine_scores`)."""
+    if prob.fixed:
+        return np.full(4, np.nan)
+    S, res = influence(prob, p, r, lin)
+    B, d = res.shape[1], res.shape[2]
+    trace = float(np.trace(S, axis1=-2, axis2=-1).sum())
+    num = float(np.sum(res * res))
+    try:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            loo_res = np.linalg.solve(np.eye(d) - S, res[..., None])[..., 0]
+        loo = float(np.sum(loo_res * loo_res))
+    except np.linalg.LinAlgError:
+        loo = np.nan
+    return np.array([num, trace, float(B * d), loo])
+
+
+def combine_scores(parts, N):
+    """``{"gcv", "loo", "trace"}`` from :func:`score_parts` (summed over factors):
+    as SciPy's criteria, the trace per coordinate."""
+    num, trace, dof, loo = (float(x) for x in parts)
+    tr = trace / dof if dof > 0 else 0.0            # an empty batch: no residual
+    den = N - tr
+    gcv = N * num / den ** 2 if den > 0 else np.nan
+    return {"gcv": gcv, "loo": loo / N if np.isfinite(loo) else np.nan, "trace": tr}
+
+
 def exact_scores(prob, p, r, lin=None):
     """``{"gcv": ..., "loo": ..., "trace": ...}`` of the fit ``(p, r)`` of `prob` (see
     the module notes); nan where undefined (interpolation: no residual to score)."""
     N = len(p)
     if prob.fixed:
         return {"gcv": np.nan, "loo": np.nan, "trace": float(N)}
-    S, res = influence(prob, p, r, lin)
-    B, d = res.shape[1], res.shape[2]
-    trace = float(np.trace(S, axis1=-2, axis2=-1).sum()) / (B * d)
-    num = float(np.sum(res * res))
-    den = N - trace
-    gcv = N * num / den ** 2 if den > 0 else np.nan
-    eye = np.eye(d)
-    try:
-        loo_res = np.linalg.solve(eye - S, res[..., None])[..., 0]
-        loo = float(np.sum(loo_res * loo_res)) / N
-    except np.linalg.LinAlgError:
-        loo = np.nan
-    return {"gcv": gcv, "loo": loo, "trace": trace}
+    return combine_scores(score_parts(prob, p, r, lin), N)

@@ -118,7 +118,10 @@ def solve(M, t, yf, w, lam, start=None, max_iter=100):
         from ..engine import SplineFactor
 
         g, dg = SplineFactor(t, w, lam).slopes(yf.reshape(N, -1))
-        start = (g.reshape(yf.shape), dg.reshape(yf.shape))
+        # the discrete objective is exact on cubics (Gauss rule, central second
+        # differences): the spline is its minimiser, reported without a step
+        # (a Gauss-Newton step on the squared system would only add rounding)
+        return _iterate(M, t, yf, w, lam, g.reshape(yf.shape), dg.reshape(yf.shape), 0)
     if start is None:
         start = "unrolled" if N <= START_UNROLLED_MAX else "data"
     cont = None
@@ -213,7 +216,20 @@ def quaternion_view(M):
     return view if variational_kernels(view.Q) is not None else None
 
 
-def solve_so3(M, view, t, y, w, lam, start, max_iter):
+def _with_scores(prob, p, r, info, scores, factor=1.0):
+    """`info` with ``"score_parts"`` (:func:`~._variational_cv.score_parts`, squared
+    residuals scaled by the metric `factor`) where `scores` asks for them."""
+    if scores:
+        from ._variational_cv import score_parts
+
+        parts = score_parts(prob, p, r)
+        parts[[0, 3]] *= factor
+        info = dict(info)
+        info["score_parts"] = parts
+    return info
+
+
+def solve_so3(M, view, t, y, w, lam, start, max_iter, scores=False):
     """:func:`solve` of SO(3) data `y` (``(n+1, B, 3, 3)``) on the quaternions:
     ``(controls, knots, velocities, info)`` back in matrices."""
     yq = view.points(y)
@@ -227,7 +243,7 @@ def solve_so3(M, view, t, y, w, lam, start, max_iter):
         p0 = view.near(view.points(P0), yq)
         start = _StartWithChoice(p0, view.tangents(P0, V0, p0), cont)
     prob, p, r, info = solve(view.Q, t, yq, w, lam, start, max_iter)
-    info = dict(info)
+    info = _with_scores(prob, p, r, dict(info), scores, view.factor)
     info["objective"] = view.factor * info["objective"]
     ctrl = prob.controls(p, r)
     return (view.matrices(ctrl), view.matrices(p),
@@ -283,10 +299,12 @@ def product_parts(M):
     return None
 
 
-def fit_parts(M, t, yf, w, lam, start=None, max_iter=100):
+def fit_parts(M, t, yf, w, lam, start=None, max_iter=100, scores=False):
     """``(controls (n, 4, B, *ps), knots, velocities (n+1, B, *ps), info)`` of the
     minimiser for data `yf` (shape ``(n+1, B, *ps)``) on any manifold: factor by
-    factor on products, on the quaternions for SO(3), else :func:`solve`."""
+    factor on products, on the quaternions for SO(3), else :func:`solve`.  With
+    `scores`, ``info["score_parts"]`` holds the parts of the exact criteria
+    (:func:`~._variational_cv.score_parts`, summed over factors)."""
     pp = product_parts(M)
     if pp is not None:
         parts, join_tangent = pp
@@ -296,16 +314,19 @@ def fit_parts(M, t, yf, w, lam, start=None, max_iter=100):
                                 parts.split(np.asarray(start[1])))))
         if isinstance(start, str):
             starts = [start] * len(subs)
-        outs = [fit_parts(F, t, y_f, w, lam, s_f, max_iter)
+        outs = [fit_parts(F, t, y_f, w, lam, s_f, max_iter, scores)
                 for F, y_f, s_f in zip(parts.factors, subs, starts)]
         info = {"objective": sum(o[3]["objective"] for o in outs),
                 "gradient": np.max([o[3]["gradient"] for o in outs], axis=0),
                 "iterations": np.max([o[3]["iterations"] for o in outs], axis=0),
                 "converged": np.all([o[3]["converged"] for o in outs], axis=0)}
+        if scores:
+            info["score_parts"] = np.sum([o[3]["score_parts"] for o in outs], axis=0)
         return (parts.join([o[0] for o in outs]), parts.join([o[1] for o in outs]),
                 join_tangent([o[2] for o in outs]), info)
     view = quaternion_view(M)
     if view is not None:
-        return solve_so3(M, view, t, yf, w, lam, start, max_iter)
+        return solve_so3(M, view, t, yf, w, lam, start, max_iter, scores)
     prob, p, r, info = solve(M, t, yf, w, lam, start, max_iter)
+    info = _with_scores(prob, p, r, info, scores)
     return prob.controls(p, r), p, velocities(M, t, p, r), info

@@ -121,7 +121,8 @@ class VariationalSpline(CompositeBezierCurve):
         ``lam = 0`` the roughness alone; at ``lam = inf`` the data term).
     gradient : ndarray, shape batch_shape
         The relative Riemannian gradient ``|g| / (|J|_F |r|)`` at the solution
-        (``nan`` at ``lam = inf``, where the geodesic regression solver is used).
+        (0 at ``lam = inf``, where the geodesic regression solver gives the
+        minimiser).
     iterations : ndarray of int, shape batch_shape
         Accepted Levenberg–Marquardt (and Newton) steps.
     converged : ndarray of bool, shape batch_shape
@@ -148,6 +149,9 @@ class VariationalSpline(CompositeBezierCurve):
     windowed_lift = cubic_on_flat = False
     kernel_family = None
     _velocity = ManifoldCurve._velocity         # (None)
+
+    #: Parts of the exact criteria of the fit (set where ``lam=None`` scored it).
+    _score_parts = None
 
     def __init__(self, manifold, t, lam, batch_shape, ctrl, knots, velocities, info):
         ManifoldCurve.__init__(self, manifold, t, lam, batch_shape)
@@ -264,29 +268,45 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
     return p.stamp(variational_spline(p.M, p.t, p.y, p.w, p.lam, max_iter=max_iter, start=start))
 
 
-def variational_spline(M, t, y, w, lam, *, max_iter=100, start=None):
-    """:func:`fit_variational` for checked arguments."""
+def variational_spline(M, t, y, w, lam, *, max_iter=100, start=None, scores=False):
+    """:func:`fit_variational` for checked arguments; with `scores`, the curve's
+    ``_score_parts`` hold the parts of its exact criteria (``lam=None``)."""
     nd = M.point_ndim
     batch = y.shape[1:y.ndim - nd]
     ps = y.shape[y.ndim - nd:]
     N = len(t)
     yf = y.reshape((N, -1) + ps)
-    if np.isinf(lam):
-        return _fit_geodesic(M, t, y, w, batch)
+    if np.isinf(lam) or lam >= _line_lam(t, w):
+        return _fit_geodesic(M, t, y, w, batch, lam)
     if start is not None and not isinstance(start, str):
         start = tuple(np.asarray(a, dtype=float).reshape(yf.shape) for a in start)
-    ctrl, knots, vel, info = fit_parts(M, t, yf, w, lam, start, max_iter)
+    ctrl, knots, vel, info = fit_parts(M, t, yf, w, lam, start, max_iter, scores)
     if not np.all(info["converged"]):
         worst = float(np.max(info["gradient"]))
         warnings.warn(VariationalConvergenceWarning(
             f"method='variational' stopped at a relative gradient of {worst:.3g} (> {GTOL:g}) "
             f"after {int(np.max(info['iterations']))} iterations."), stacklevel=3)
     n = N - 1
-    return VariationalSpline(M, t, lam, batch, ctrl.reshape((n, 4) + y.shape[1:]),
-                             knots.reshape(y.shape), vel.reshape(y.shape), info)
+    curve = VariationalSpline(M, t, lam, batch, ctrl.reshape((n, 4) + y.shape[1:]),
+                              knots.reshape(y.shape), vel.reshape(y.shape), info)
+    if scores:
+        curve._score_parts = info.get("score_parts")     # taken by the lam search
+    return curve
 
 
-def _fit_geodesic(M, t, y, w, batch):
+#: ``lam`` beyond this many times ``lam_u (n - 1)^4`` (``lam_u = mean(h)^3 /
+#: mean(1/w)``, and ``lam_u (n - 1)^4`` a bandwidth of the whole span) is the
+#: ``lam = inf`` limit to rounding: the fit departs from the least-squares
+#: geodesic by about the inverse of that ratio, relatively.
+LINE_FACTOR = 1e16
+
+
+def _line_lam(t, w):
+    unit = np.mean(np.diff(t)) ** 3 / np.mean(1.0 / w)
+    return LINE_FACTOR * unit * float(len(t) - 1) ** 4
+
+
+def _fit_geodesic(M, t, y, w, batch, lam=np.inf):
     from .geodesic_regression import least_squares_geodesic
 
     g = least_squares_geodesic(M, t, y, w)
@@ -294,10 +314,12 @@ def _fit_geodesic(M, t, y, w, batch):
     s = t[:-1, None] + np.diff(t)[:, None] * (np.arange(4) / 3.0)   # (n, 4)
     ctrl = g(s)
     knots, vel = g(t), g(t, nu=1)
-    info = {"objective": np.asarray(g.cost), "gradient": np.full(batch, np.nan),
+    # the least-squares geodesic is the minimiser at lam = inf (no roughness left):
+    # its gradient is that of geodesic regression, converged
+    info = {"objective": np.asarray(g.cost), "gradient": np.zeros(batch),
             "iterations": np.zeros(batch, dtype=int), "converged": np.ones(batch, dtype=bool)}
     del n
-    return VariationalSpline(M, t, np.inf, batch, ctrl, knots, vel, info)
+    return VariationalSpline(M, t, lam, batch, ctrl, knots, vel, info)
 
 
 def _fit(M, t, y, w, lam, truncation):

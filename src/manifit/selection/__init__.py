@@ -98,21 +98,19 @@ and :math:`10^{24}` only bounds the grid's length (for :math:`N > 10^6`; the
 saddle-point factorisation keeps the scores accurate for any ``lam``, and a cap
 of :math:`10^{12}` cut the range short of the minimum for :math:`N \gtrsim 10^4`).  The range scales with the data, so the choice is
 equivariant: times scaled by :math:`c` give ``lam`` scaled by :math:`c^3`.  The
-grid value chosen is refined by bounded Brent minimisation in
+grid value of lowest score is refined by bounded Brent minimisation in
 :math:`\log \mathrm{lam}` between its two neighbours
 (:func:`scipy.optimize.minimize_scalar`, ``xatol`` 1e-4, far below the
-statistical uncertainty of ``lam``); at an end of the grid
-that end is returned.  The grid value chosen is the smallest of the local minima
-of the scores, where the *lower* end counts only if there is no other local
-minimum.  GCV tends to the finite limit
+statistical uncertainty of ``lam``), and the refined value joins the values
+returned: the ``lam`` returned is always the one of lowest score among the
+values recorded (ties go to the larger ``lam``); at an end of the grid that end
+is returned.  GCV tends to the finite limit
 :math:`N \|D Q R^{-1} Q^T y\|^2 / \operatorname{tr}(D Q R^{-1} Q^T)^2` as
 ``lam -> 0``, and with a few dozen points this interpolating limit is sometimes
-below the interior minimum (the known undersmoothing of GCV in small samples, Wahba 1990,
-Chapter 4; here 1 of 5 random test sets of 8 to 80 points): a global
-search would then interpolate the noise, where SciPy's local search from the
-middle of its interval finds the interior minimum.  At the upper end no such
-exception is made (data on a line with noise are best fitted by the line).  Ties
-go to the larger ``lam``.
+below the interior minimum (the known undersmoothing of GCV in small samples,
+Wahba 1990, Chapter 4): the search then returns it, where SciPy's local search
+from the middle of its interval finds the interior minimum (``lams="scipy"``
+replays SciPy's search).
 
 SciPy instead runs bounded Brent on ``lam`` itself in :math:`(0, N)` with its
 default tolerance ``xatol = 1e-5`` (absolute), which is accurate to about
@@ -120,6 +118,20 @@ default tolerance ``xatol = 1e-5`` (absolute), which is accurate to about
 not scale-equivariant (times in milliseconds need ``lam`` ~ 1e9 times larger,
 outside its interval).  ``lams="scipy"`` replays that search exactly, so that
 ``lam`` matches SciPy's to rounding.
+
+The exact search
+----------------
+For ``method="variational"`` (the default) with ``"gcv"`` or ``"loo"`` on a
+curved manifold, the scores are those of the curve returned: the minimiser of
+objective (1) has its own hat matrix, the influence of each datum on its fitted
+value from the Gauss–Newton system at the optimum (a selected inversion of the
+block-tridiagonal system, O(n)), and with it exact GCV and leave-one-out scores
+(at small n the leave-one-out score equals brute-force refits to first order in
+the residuals).  The developed choice below gives a first guess; the exact
+criterion is scored half a decade apart around it, extended while the lowest
+score lies at an end, and refined by bounded Brent minimisation (each fit
+started from the nearest fit made, two to four Gauss–Newton steps; about 15
+fits).  :func:`manifit.cross_validate` scores the same way.
 
 The check
 ---------
@@ -145,7 +157,9 @@ the developed choice :math:`\mathrm{lam}_d` is checked on that side: the
 method's own criterion (that of ``lam_search="refit"``) is scored at
 :math:`\mathrm{lam}_d` (with the fit made there anyway) and at
 :math:`\mathrm{lam}_d / 10` (one more fit), and the better is returned (ties
-keep :math:`\mathrm{lam}_d`).  Not checked: Euclidean data (the developed score
+keep :math:`\mathrm{lam}_d`); where the check moves ``lam``, the value
+returned is the method's own better score, not the lowest of the developed
+scores recorded (the exact search above has no such exception).  Not checked: Euclidean data (the developed score
 is then the method's own), ``"kfold"`` (its own score costs ``k`` fits per
 value), a ``lams`` given by the user, and ``lam`` at 0 or ``inf``.  On the 100
 datasets of the benchmark the mean held-out error of the checked choice is

@@ -42,19 +42,10 @@ def _default_grid(t, w):
 
 
 def _best_index(scores):
-    """Index of the chosen grid value (see the module notes, "The search").
-
-    The smallest of the local minima of the scores, where the lower end of the
-    grid only counts if there is no other local minimum; ties go to the larger lam.
-    """
+    """Index of the lowest finite score (see the module notes, "The search");
+    ties go to the larger lam."""
     s = np.where(np.isfinite(scores), scores, np.inf)
-    left = np.concatenate([[np.inf], s[:-1]])
-    right = np.concatenate([s[1:], [np.inf]])
-    cand = np.flatnonzero(np.isfinite(s) & (s <= left) & (s <= right))
-    if len(cand) > 1 and cand[0] == 0:
-        cand = cand[1:]
-    best = s[cand].min()
-    return int(cand[s[cand] == best][-1])
+    return int(np.flatnonzero(s == s.min())[-1])
 
 
 def _search(score, grid):
@@ -78,7 +69,10 @@ def _search(score, grid):
         res = minimize_scalar(f, bounds=(np.log(grid[i - 1] / lam), np.log(grid[i + 1] / lam)),
                               method="bounded", options={"xatol": _XATOL})
         if np.isfinite(res.fun) and res.fun <= scores[i]:
+            # the refined value joins the record: the lam returned is its argmin
             lam = float(lam * np.exp(res.x))
+            j = int(np.searchsorted(grid, lam))
+            grid, scores = np.insert(grid, j, lam), np.insert(scores, j, float(res.fun))
     return lam, grid, scores
 
 
@@ -209,7 +203,13 @@ def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None 
         range and ``"gcv"`` or ``"loo"``, the developed choice is checked by
         the method's own criterion at ``lam`` and ``lam / 10`` (one more fit;
         see "The check" in :mod:`manifit.selection`); the returned
-        ``lams`` and ``scores`` are those of the developed search.
+        ``lams`` and ``scores`` are those of the developed search.  For
+        ``"variational"`` (the default method) with ``"gcv"`` or ``"loo"``
+        on a curved manifold, the developed choice is only a first guess: the
+        values searched are scored by the exact criterion of the minimiser
+        itself (its hat matrix from the Gauss–Newton system at the optimum; see
+        :mod:`manifit.selection`, "The exact search"), and the ``lam`` returned
+        is the one of lowest score among the values returned.
 
     Returns
     -------
@@ -252,8 +252,9 @@ def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None 
     :math:`10^{-4}\,\mathrm{lam}_u` to :math:`\mathrm{lam}_u \min(n^4, 10^{24})`,
     :math:`\mathrm{lam}_u = \bar h^3 / \overline{w^{-1}}`, two values per decade;
     the best is refined by bounded Brent minimisation in :math:`\log\mathrm{lam}`
-    between its neighbours.  If every score is zero to rounding (constant data),
-    the largest value searched is returned.  Cost: on Euclidean data, and with
+    between its neighbours.  The ``lam`` returned is the value of lowest score
+    among those returned (ties: the larger).  If every score is zero to
+    rounding (constant data), the largest value searched is returned.  Cost: on Euclidean data, and with
     ``lam_search="developed"`` on other manifolds, the scores cost O(n) each (one
     hat diagonal, no manifold fit; ``"kfold"``: ``k`` Euclidean refits), plus one
     to four fits of the method (``"unrolled"``: one per round) and the checking
@@ -302,6 +303,9 @@ def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="dev
         return fit_checked(get_fitter(method), M, t, y, w, float(lam), truncation)
 
     grid = _default_grid(t, w) if lams is None else lams
+    if (lam_search == "developed" and method == "variational" and criterion in REFINED
+            and not M.is_flat and not isinstance(lams, str)):
+        return _variational_choice(M, t, y, w, criterion, k, lams, grid, truncation, progress)
     if lam_search == "developed":
         out = choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, _run_search, fit,
                              progress)
@@ -314,6 +318,30 @@ def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="dev
         score = _Counted(score, progress)
     lam, grid, scores = _run_search(score, grid)
     return fit(lam), lam, grid, scores
+
+
+def _variational_fit(M, t, y, w, truncation=1e-15):
+    """``fit(lam, start)``: the variational fit with the parts of its exact criteria."""
+    from ..methods.variational import variational_spline
+
+    def fit(lam, start):
+        return fit_checked(lambda *a: variational_spline(*a[:5], start=start, scores=True),
+                           M, t, y, w, float(lam), truncation)
+    return fit
+
+
+def _variational_choice(M, t, y, w, criterion, k, lams, grid, truncation, progress):
+    """``lam=None`` of ``method="variational"``: its exact criteria (see
+    :mod:`manifit.selection._exact`)."""
+    from ._developed import _Memo, developed_data
+    from ._exact import exact_search
+
+    fit = _variational_fit(M, t, y, w, truncation)
+    D = developed_data(M, t, y) if lams is None else None
+    guess = None
+    if D is not None:
+        guess = _search(_Memo(_Criterion(None, t, D, w, None, criterion, k)), grid)[0]
+    return exact_search(M, t, y, w, criterion, lams, grid, guess, fit, progress)
 
 
 def _refine(score, out, fit, progress=None):
@@ -397,10 +425,14 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
     k : int, optional
         Number of interleaved folds for ``"kfold"`` (default 5).
     lam_search : {"developed", "refit"}, optional
-        ``"developed"`` (default): the O(n) scores that ``lam=None`` minimises,
-        on the data developed along their own chain (for ``"unrolled"``, the
-        first round of its search); ``"refit"``: the scores of the method's own
-        curves, one fit per value.
+        ``"developed"`` (default): the scores that ``lam=None`` minimises: for
+        ``"variational"`` (the default method) with ``"gcv"`` or ``"loo"``, the
+        exact scores of its curves (one fit per value, each started from the
+        last, the smoothest first; see :func:`select_lam`); for the other
+        methods the O(n) scores of the data developed along their own chain (for
+        ``"unrolled"``, the first round of its search).  ``"refit"``: the scores
+        of the method's own curves with the hat diagonal of the Euclidean
+        spline, one fit per value.
 
     Returns
     -------
@@ -440,7 +472,12 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
     if lams is None:
         lams = _default_grid(t, w)
     score = None
-    if _check_lam_search(lam_search) == "developed":
+    if (_check_lam_search(lam_search) == "developed" and method == "variational"
+            and criterion in REFINED and not M.is_flat):
+        from ._exact import exact_scores_at
+
+        return exact_scores_at(M, t, y, w, criterion, lams, _variational_fit(M, t, y, w))
+    if lam_search == "developed":
         from ._developed import developed_data
 
         D = developed_data(M, t, y)

@@ -51,7 +51,7 @@ def section_unrolled(out_dir=None, n_sets=200, seed=73):
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
                     u = fit_unrolled(M, tt, ys[:, b], lam=np.inf, passes=None)
-                    bl = make_smoothing_spline(M, tt, ys[:, b], lam=np.inf)
+                    bl = make_smoothing_spline(M, tt, ys[:, b], lam=np.inf, method="blend")
                     g = geodesic_regression(M, tt, ys[:, b])
                 s = np.linspace(0, n - 1, 200)
                 ratios.append(float(np.max(M.dist(u(s), g(s))) / np.max(M.dist(bl(s), g(s)))))
@@ -73,7 +73,7 @@ def section_unrolled(out_dir=None, n_sets=200, seed=73):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         u = fit_unrolled(Sphere(2), tt, ys, lam=0.01, passes=None)
-        bl = make_smoothing_spline(Sphere(2), tt, ys, lam=0.01)
+        bl = make_smoothing_spline(Sphere(2), tt, ys, lam=0.01, method="blend")
     ou, ob = objective(u, tt, ys, lam=0.01), objective(bl, tt, ys, lam=0.01)
     sec.tables.append(Table(
         f"Section 7.3 data on S^2, geodesic length 4, lam = 0.01, {n_sets} data sets",
