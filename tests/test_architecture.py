@@ -225,7 +225,9 @@ def method_literals(tree):
 def test_a_method_is_named_in_its_family():
     counts = {name: len(method_literals(ast.parse(path.read_text())))
               for name, (path, _) in MODULES.items()
-              if not name.startswith(("manifit.methods", "manifit.apps"))}
+              # manifit._types is where the names are declared (the Method Literal)
+              if not name.startswith(("manifit.methods", "manifit.apps"))
+              and name != "manifit._types"}
     grown = {m: c for m, c in counts.items() if c > KERNEL_METHOD_LITERALS.get(m, c)}
     assert not grown, grown
     beyond = sum(c - KERNEL_METHOD_LITERALS.get(m, 0) for m, c in counts.items())

@@ -408,9 +408,10 @@ class Manifold(abc.ABC):
         -------
         object or None
             An object with ``exp_jvp(p, v, dp, dv)``, ``log_jvp(p, q, dp, dq)``,
-            ``geodesic_jvp``, ``covariant`` and ``acceleration`` (see
-            :mod:`manifit.manifolds._jacobi`); None (the default) where the
-            manifold has none, and the callers take finite differences.
+            ``geodesic_jvp``, ``covariant`` and ``acceleration`` (the
+            differentials of the exponential, the logarithm and the geodesic in
+            their arguments); None (the default) where the manifold has none,
+            and the callers take finite differences.
 
         Examples
         --------
@@ -430,6 +431,12 @@ class Manifold(abc.ABC):
             ``update(p, v, xi, eta)`` (see
             :func:`manifit.geodesic_regression`); None (the default): central
             finite differences and transport by the pole ladder.
+
+        Examples
+        --------
+        >>> from manifit.manifolds import SO, Sphere
+        >>> Sphere(2).regression_model() is not None, SO(4).regression_model()
+        (True, None)
         """
         return None
 
