@@ -193,6 +193,14 @@ def summarize_objective(recs):
     out["it_max_rec"] = recs[int(np.argmax(it))]
     out["unsettled"] = sum(r["unsettled"] for r in recs)
     out["n"] = len(recs)
+    out["lam_rels"] = sorted({r["lam_rel"] for r in recs})
+    out["by_lam"] = {}
+    for method in METHODS:
+        out["by_lam"][method] = {}
+        for x in out["lam_rels"]:
+            g = [r for r in recs if r["lam_rel"] == x]
+            rel = [(r[method] - r["variational"]) / max(abs(r["variational"]), 1e-300) for r in g]
+            out["by_lam"][method][x] = float(np.mean(np.array(rel) <= 1e-3))
     # worst ratios per lam for the default, and the cases where another method is lower
     out["lower_than_ref"] = sorted(
         [(min(r["unrolled"], r["blend"]) / max(r["variational"], 1e-300), r) for r in recs
@@ -307,7 +315,7 @@ def held_out(quick):
               for M in (Sphere(2), SO(3)) for kind in ("walk", "spin")
               for step in (0.1, 0.8, 2.0) for noise in (0.01, 0.05)]
     if quick:
-        combos = combos[::3]
+        combos = combos[::6]
     ks = np.arange(-6.0, 6.01, 0.5)
     recs = []
     for ci, (M, kind, step, noise) in enumerate(combos):
@@ -377,8 +385,8 @@ def batch_case(method, step, batch):
             "rss_before": base, "rss_peak": peak, **extra}
 
 
-def speed(quick, n_long, n_inf, batch):
-    out = {"n": n_long, "n_inf": n_inf, "batch": batch, "long": {}, "batch_rows": []}
+def speed(quick, n_long, n_inf, batches):
+    out = {"n": n_long, "n_inf": n_inf, "batches": batches, "long": {}, "batch_rows": []}
     for M in (Sphere(2), SO(3)):
         rng = np.random.default_rng(5)
         y = _walk(M, rng, n_long, 0.05)
@@ -403,7 +411,7 @@ def speed(quick, n_long, n_inf, batch):
         out["long"][repr(M)] = row
         print(f"  speed {M!r}: done", flush=True)
     for step in (0.05, 0.2):
-        for method in ("variational", "blend"):
+        for method, batch in batches:
             if quick:
                 r = batch_case(method, step, batch)
                 r["rss_peak"] = r["rss_before"] = float("nan")
@@ -418,7 +426,7 @@ def speed(quick, n_long, n_inf, batch):
                          "rss_before": float("nan"), "rss_peak": float("nan"),
                          "error": repr(exc)[:200]}
             out["batch_rows"].append(r)
-            print(f"  batch {method} {step}: {r['time']:.2f} s", flush=True)
+            print(f"  batch {method} {step} {batch}: {r['time']:.2f} s", flush=True)
     return out
 
 
@@ -429,9 +437,8 @@ def _fmt_rec(r):
     return ", ".join(f"{k}={_lam_txt(r[k]) if k == 'lam_rel' else r[k]}" for k in keys)
 
 
-def report(args, obj, wrap, ho, sp, elapsed):
+def report(args, obj, wrap, ho, sp, elapsed, now):
     L = []
-    now = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     L += ["# Default method: variational against unrolled and blend", "",
           f"Run {now}; `{args.command}`{' (quick subset)' if args.quick else ''}; "
           f"{elapsed / 60:.1f} min in all.  Machine: a 2-core box shared with other work "
@@ -454,6 +461,12 @@ def report(args, obj, wrap, ho, sp, elapsed):
         L.append(f"| {m} | {100 * d['within_1e3']:.1f} % | {100 * d['within_105']:.1f} % | "
                  f"{d['below_ref']} | {d['worst']:.4g} | {_fmt_rec(d['worst_rec'])} | "
                  f"{1e3 * d['time']:.1f} |")
+    L += ["", "Share within 1e-3 relative of the variational objective, by lam / lam_u:", "",
+          "| method | " + " | ".join(_lam_txt(x) for x in s["lam_rels"]) + " |",
+          "|---|" + "---|" * len(s["lam_rels"])]
+    for m in METHODS:
+        L.append(f"| {m} | " + " | ".join(f"{100 * s['by_lam'][m][x]:.1f} %" for x in s["lam_rels"])
+                 + " |")
     L += ["", f"- variational: converged (`curve.converged`) on {100 * s['converged']:.1f} %; "
           f"iterations median {s['it_median']:g}, max {s['it_max']} ({_fmt_rec(s['it_max_rec'])}).",
           f"- unrolled: {s['unsettled']} of {s['n']} fits not settled "
@@ -462,14 +475,18 @@ def report(args, obj, wrap, ho, sp, elapsed):
           f"than 1e-6 relative: {len(s['lower_than_ref'])}."]
     for ratio, r in s["lower_than_ref"][:8]:
         L.append(f"  - min(unrolled, blend) / variational = {ratio:.6g}: {_fmt_rec(r)}")
-    for r in s["not_converged"][:8]:
-        L.append(f"  - not converged: {_fmt_rec(r)}, iterations {r['iterations']}")
+    L.append(f"- variational fits not converged: {len(s['not_converged'])}"
+             + (" (objective ratio of min(unrolled, blend) / variational given)" if s["not_converged"] else ""))
+    for r in s["not_converged"][:12]:
+        L.append(f"  - {_fmt_rec(r)}, iterations {r['iterations']}, "
+                 f"min(unrolled, blend) / variational {min(r['unrolled'], r['blend']) / r['variational']:.6g}")
     L.append("")
     d = s["variational"]
     targets.append(("objective of the default within 1e-3 of the minimum on >= 99 % of >= 540",
                     s["n"] >= 540 and d["within_1e3"] >= 0.99))
-    targets.append(("default never above 1.05x; converged on every fit",
-                    d["worst"] <= 1.05 and s["converged"] == 1.0))
+    targets.append(("objective of the default never above 1.05x the minimum", d["worst"] <= 1.05))
+    targets.append(("no unsettled default fit (variational converged on every dataset)",
+                    s["converged"] == 1.0))
 
     # 2.
     w = wrap
@@ -578,23 +595,26 @@ def report(args, obj, wrap, ho, sp, elapsed):
         dn, df, lr = row["none"]
         none_ok &= dn <= 5 * df
         L.append(f"| {Mn} | {sp['n']} | {dn:.2f} | {df:.2f} | {dn / df:.2f} | {lr:.3g} |")
-    L += ["", f"Batch of {sp['batch']} SO(3) curves x 20 points (y of shape (20, {sp['batch']}, 3, 3)), "
-          "lam = 0.1, each in a fresh process: time of the fit, peak resident memory of the process "
-          "(ru_maxrss) and its rise over the fit.", "",
-          "| step | method | time (s) | peak RSS (MB) | rise during the fit (MB) | note |",
-          "|---|---|---|---|---|---|"]
-    batch_ok = sp["batch"] >= 100000
+    L += ["", "Batches of SO(3) curves x 20 points (y of shape (20, batch, 3, 3)), random walks, "
+          "lam = 0.1, each fit in a fresh process: time of the fit, peak resident memory of the "
+          "process (ru_maxrss, imports and data included) and its rise over the fit.  The default "
+          "is measured at reduced batch sizes (a batch of 1e5 takes far more than 3 minutes, see the "
+          "scaling between the two sizes); the blend also at 1e5.", "",
+          "| step | method | batch | time (s) | us per curve | peak RSS (MB) | rise during the fit (MB) | note |",
+          "|---|---|---|---|---|---|---|---|"]
+    batch_ok = any(b["method"] == "variational" and b["batch"] >= 100000 for b in sp["batch_rows"])
     for b in sp["batch_rows"]:
         note = b.get("error", "")
         if "converged" in b:
             note = f"converged {100 * b['converged']:.1f} %, max iterations {b['it_max']}"
-        L.append(f"| {b['step']} | {b['method']} | {b['time']:.2f} | {b['rss_peak']:.0f} | "
+        L.append(f"| {b['step']} | {b['method']} | {b['batch']} | {b['time']:.2f} | "
+                 f"{1e6 * b['time'] / b['batch']:.0f} | {b['rss_peak']:.0f} | "
                  f"{b['rss_peak'] - b['rss_before']:.0f} | {note} |")
         if b["method"] == "variational":
             batch_ok &= b["time"] <= 3 and b["rss_peak"] <= 1024
     L.append("")
-    targets += [("default fit <= 3x the blend's lam = 0 fit at n = 1e5, lam in {0, 1, 1e4, inf}",
-                 speed_ok),
+    targets += [(f"default fit <= 3x the blend's lam = 0 fit at n = 1e5, lam in {{0, 1, 1e4, inf}} "
+                 f"(inf measured at n = {sp['n_inf']})", speed_ok),
                 ("lam=None <= 5x a fixed-lam fit", none_ok),
                 ("batch 1e5 x 20 SO(3) at 0.05 and 0.2: <= 3 s and <= 1 GB", batch_ok)]
 
@@ -609,6 +629,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a small subset (under a minute)")
     ap.add_argument("--no-write", action="store_true", help="do not write the results file")
+    ap.add_argument("--save-raw", metavar="PATH", help="also pickle the raw results to PATH")
+    ap.add_argument("--from-raw", metavar="PATH", help="only rewrite the report from a pickle")
     ap.add_argument("--batch-case", nargs=3, metavar=("METHOD", "STEP", "BATCH"),
                     help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -617,6 +639,18 @@ def main(argv=None):
         print(json.dumps(batch_case(m, float(st), int(b))))
         return 0
     args.command = "PYTHONPATH=src python benchmarks/default_method.py" + (" --quick" if args.quick else "")
+    if args.from_raw:
+        import pickle
+        raw = pickle.loads(Path(args.from_raw).read_bytes())
+        args.quick = raw["quick"]
+        args.command = raw["command"]
+        text = report(args, raw["obj"], raw["wrap"], raw["ho"], raw["sp"], raw["elapsed"],
+                      raw["date"])
+        print(text)
+        if not args.quick and not args.no_write:
+            RESULTS.parent.mkdir(parents=True, exist_ok=True)
+            RESULTS.write_text(text)
+        return 0
     t0 = time.perf_counter()
     _warm()
     print(f"warm-up {time.perf_counter() - t0:.1f} s", flush=True)
@@ -631,11 +665,19 @@ def main(argv=None):
     print(f"held out {time.perf_counter() - t1:.1f} s", flush=True)
     t1 = time.perf_counter()
     if args.quick:
-        sp = speed(True, 2000, 1000, 2000)
+        sp = speed(True, 1000, 500, [("variational", 100), ("blend", 100)])
     else:
-        sp = speed(False, 100000, 10000, 100000)
+        sp = speed(False, 100000, 10000, [("variational", 2000), ("variational", 5000),
+                                          ("blend", 5000), ("blend", 100000)])
     print(f"speed {time.perf_counter() - t1:.1f} s", flush=True)
-    text = report(args, obj, wrap, ho, sp, time.perf_counter() - t0)
+    elapsed = time.perf_counter() - t0
+    date = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
+    if args.save_raw:
+        import pickle
+        Path(args.save_raw).write_bytes(pickle.dumps(
+            {"quick": args.quick, "command": args.command, "obj": obj, "wrap": wrap, "ho": ho,
+             "sp": sp, "elapsed": elapsed, "date": date}))
+    text = report(args, obj, wrap, ho, sp, elapsed, date)
     print(text)
     if not args.quick and not args.no_write:
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
