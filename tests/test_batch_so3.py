@@ -50,7 +50,7 @@ def walks(n, batch, rng, step=0.1):
 
 
 def fit(t, y, lam=0.1, **kw):
-    return manifit.make_smoothing_spline(M, t, y, lam=lam, **kw)
+    return manifit.make_smoothing_spline(M, t, y, lam=lam, **{"method": "blend", **kw})
 
 
 @pytest.mark.parametrize("n, batch, lam, tol", [(12, (7,), 0.1, 1e-15), (20, (3, 2), 0.0, 1e-15),
@@ -107,7 +107,7 @@ def test_ambient_arrays_are_derived_once_read_only_and_exact():
     a = np.linspace(0.0, 1.0, 6)
     ys = np.stack([np.cos(a), np.sin(a), 0.3 * a], axis=-1)
     ys /= np.linalg.norm(ys, axis=-1, keepdims=True)
-    cs = manifit.make_smoothing_spline(S2, np.arange(6.0), ys, lam=0.1)
+    cs = manifit.make_smoothing_spline(S2, np.arange(6.0), ys, lam=0.1, method="blend")
     assert cs._left_body is None and "_left" in cs.__dict__
 
 

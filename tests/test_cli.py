@@ -180,7 +180,7 @@ def test_fit_without_lam(tmp_path, capsys):
     if code == 2:
         assert "--lam is required" in err and err.count("\n") == 1
     else:
-        assert code == 0 and "fitted blend curve" in out
+        assert code == 0 and "fitted variational curve" in out
 
 
 def test_eval_extrapolate(tmp_path, capsys):

@@ -12,7 +12,8 @@ from manifit.manifolds import SO, Sphere
 def so3_curve():
     rng = np.random.default_rng(0)
     y = noisy_geodesic(SO(3), rng, 6, batch=(2,))
-    return manifit.make_smoothing_spline(SO(3), uneven_times(rng, 6, start=0.0), y, lam=0.1)
+    return manifit.make_smoothing_spline(SO(3), uneven_times(rng, 6, start=0.0), y, lam=0.1,
+                                         method="blend")
 
 
 @pytest.mark.parametrize("s_shape", [(), (1,), (5,), (2, 3)])

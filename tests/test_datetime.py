@@ -66,7 +66,7 @@ def test_datetime_origin_survives_curve_files(tmp_path):
         assert back.time_origin == curve.time_origin
         assert back.time_origin.dtype == np.dtype("datetime64[ns]")
         np.testing.assert_array_equal(back(stamps), curve(stamps))
-    plain = manifit.make_smoothing_spline(Sphere(2), sec, y, lam=0.1)
+    plain = manifit.make_smoothing_spline(Sphere(2), sec, y, lam=0.1, method="blend")
     plain.save(tmp_path / "p.npz")
     assert manifit.load(tmp_path / "p.npz").time_origin is None
 

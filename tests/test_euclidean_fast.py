@@ -39,8 +39,8 @@ def _times(rng, n, spread=None):
 
 
 def _pair(shape, t, y, w, lam):
-    fast = manifit.make_smoothing_spline(Euclidean(*shape), t, y, w, lam=lam)
-    slow = manifit.make_smoothing_spline(General(*shape), t, y, w, lam=lam)
+    fast = manifit.make_smoothing_spline(Euclidean(*shape), t, y, w, lam=lam, method="blend")
+    slow = manifit.make_smoothing_spline(General(*shape), t, y, w, lam=lam, method="blend")
     return fast, slow
 
 
@@ -87,7 +87,7 @@ def test_batches_and_matrix_points(shape, batch, lam):
     assert _rel(fast.tangent_vectors, slow.tangent_vectors) <= 1e-12
     # every batch member is its own spline
     one = manifit.make_smoothing_spline(Euclidean(*shape), t, y.reshape((n, -1) + shape)[:, 0],
-                                        lam=lam)
+                                        lam=lam, method="blend")
     assert _rel(out.reshape((len(s), -1) + shape)[:, 0], one(s)) <= 1e-13
 
 
@@ -100,10 +100,10 @@ def test_scipy_agreement_with_weights(lam):
     w = rng.uniform(0.5, 2.0, n)
     s = np.linspace(t[0], t[-1], 1001)
     if lam == 0.0:
-        ours = manifit.make_interp_spline(Euclidean(3), t, y)
+        ours = manifit.make_interp_spline(Euclidean(3), t, y, method="blend")
         ref = CubicSpline(t, y, bc_type="natural")
     else:
-        ours = manifit.make_smoothing_spline(Euclidean(3), t, y, w, lam=lam)
+        ours = manifit.make_smoothing_spline(Euclidean(3), t, y, w, lam=lam, method="blend")
         ref = make_smoothing_spline(t, y, w, lam=lam)
     assert _rel(ours(s), ref(s)) <= 1e-10
     assert _rel(ours(s, nu=1), ref(s, nu=1)) <= 1e-9
@@ -115,7 +115,7 @@ def test_lam_inf_is_the_weighted_regression_line():
     t = _times(rng, n)
     y = rng.standard_normal((n, 2))
     w = rng.uniform(0.5, 2.0, n)
-    curve = manifit.make_smoothing_spline(Euclidean(2), t, y, w, lam=np.inf)
+    curve = manifit.make_smoothing_spline(Euclidean(2), t, y, w, lam=np.inf, method="blend")
     s = np.linspace(t[0], t[-1], 50)
     for j in range(2):
         coef = np.polyfit(t, y[:, j], 1, w=np.sqrt(w))
@@ -144,7 +144,7 @@ def test_arrays_built_on_first_use_and_evaluation_unchanged(tmp_path):
     n = 25
     t = _times(rng, n)
     y = rng.standard_normal((n, 3))
-    curve = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.1)
+    curve = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.1, method="blend")
     s = np.linspace(t[0] - 1, t[-1] + 1, 401)
     before = [curve(s, nu=nu, extrapolate=True) for nu in (0, 1, 2)]
     if kernels.kernels_enabled():
@@ -158,7 +158,7 @@ def test_arrays_built_on_first_use_and_evaluation_unchanged(tmp_path):
         assert np.array_equal(copied(s, nu=nu, extrapolate=True), before[nu])
         assert np.array_equal(shallow(s, nu=nu, extrapolate=True), before[nu])
     assert np.array_equal(copied.tangent_vectors, curve.tangent_vectors)
-    fresh = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.1)
+    fresh = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.1, method="blend")
     manifit.save(fresh, tmp_path / "c.npz")                  # builds the arrays for the file
     back = manifit.load(tmp_path / "c.npz")
     assert "_euclid_x" not in back.__dict__
@@ -175,10 +175,10 @@ def test_kernels_against_the_numpy_path():
     y = rng.standard_normal((n, 2, 3))
     s = np.linspace(t[0], t[-1], 333)
     for lam in (0.0, 0.3, 1e4):
-        fast = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam)
+        fast = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam, method="blend")
         old = kernels.set_kernels(False)
         try:
-            ref = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam)
+            ref = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam, method="blend")
             ref_s = ref(s)
             late = fast(s)                      # kernels switched off after the fit
         finally:
@@ -194,10 +194,10 @@ def test_only_the_exact_type_takes_the_direct_path():
     t = _times(rng, 8)
     y = rng.standard_normal((8, 2))
     counted = manifit.CountingManifold(Euclidean(2))
-    curve = manifit.make_smoothing_spline(counted, t, y, lam=0.1)
+    curve = manifit.make_smoothing_spline(counted, t, y, lam=0.1, method="blend")
     assert "_euclid_x" not in curve.__dict__
     assert counted.counts["log"] > 0
-    sub = manifit.make_smoothing_spline(General(2), t, y, lam=0.1)
+    sub = manifit.make_smoothing_spline(General(2), t, y, lam=0.1, method="blend")
     assert "_euclid_x" not in sub.__dict__
 
 
@@ -208,7 +208,7 @@ def test_overflow_is_a_clear_error():
         warnings.simplefilter("ignore", manifit.AccuracyWarning)
         for M in (Euclidean(1), General(1)):
             with pytest.raises(ValueError, match="floating-point range"):
-                manifit.make_interp_spline(M, t, y)
+                manifit.make_interp_spline(M, t, y, method="blend")
 
 
 def test_unrolled_on_euclidean_matches_the_blend():
@@ -218,7 +218,7 @@ def test_unrolled_on_euclidean_matches_the_blend():
     y = rng.standard_normal((n, 3))
     s = np.linspace(t[0], t[-1], 101)
     for lam in (0.0, 0.2):
-        blend = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam)
+        blend = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam, method="blend")
         unrolled = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam, method="unrolled")
         assert _rel(unrolled(s), blend(s)) <= 1e-12
 
@@ -228,7 +228,7 @@ def test_parallel_evaluation_is_the_serial_one(tmp_path):
     n = 300
     t = _times(rng, n)
     y = rng.standard_normal((n, 3))
-    curve = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.5)
+    curve = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.5, method="blend")
     s = np.linspace(t[0], t[-1], 100_003)
     many = curve(s)
     previous = kernels._STATE["threads"]
@@ -247,7 +247,7 @@ def test_direct_call_is_the_general_call(tmp_path):
     n = 50
     t = _times(rng, n)
     y = rng.standard_normal((n, 2, 3))
-    curve = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.2)
+    curve = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=0.2, method="blend")
     general = manifit.ManifoldCurve.__call__
     samples = [np.linspace(t[0], t[-1], 2001), rng.uniform(t[0], t[-1], (7, 9)), t,
                float(t[3]), [t[0], t[-1]], np.arange(11, 30), rng.permutation(t)]
@@ -297,7 +297,7 @@ def test_many_time_derivatives_against_cubicspline():
     t = _times(rng, 300)
     y = rng.standard_normal((300, 3))
     ref = CubicSpline(t, y, bc_type="natural")
-    c = manifit.make_interp_spline(Euclidean(3), t, y)
+    c = manifit.make_interp_spline(Euclidean(3), t, y, method="blend")
     s = np.sort(rng.uniform(t[0], t[-1], 5000))
     for nu in (1, 2):
         assert _rel(c(s, nu), ref(s, nu)) <= 1e-9

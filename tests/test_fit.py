@@ -389,14 +389,14 @@ def test_user_object_with_exp_and_log_works(method):
 def test_antipodal_data_warn_with_indices():
     y = np.array([[1.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0]])
     with pytest.warns(manifit.CutLocusWarning, match=r"log_y\[0\]\(y\[2\]\)"):
-        c = manifit.make_smoothing_spline(Sphere(2), [0.0, 1.0, 2.0], y, lam=0.1)
+        c = manifit.make_smoothing_spline(Sphere(2), [0.0, 1.0, 2.0], y, lam=0.1, method="blend")
     assert np.all(np.isfinite(c(np.linspace(0, 2, 11))))
 
 
 def test_rotation_by_pi_warns():
     y = np.stack([np.eye(3), rotation_about([0, 0, 1], 1.0), rotation_about([0, 0, 1], np.pi)])
     with pytest.warns(manifit.CutLocusWarning):
-        manifit.make_smoothing_spline(SO(3), [0.0, 1.0, 2.0], y, lam=0.0)
+        manifit.make_smoothing_spline(SO(3), [0.0, 1.0, 2.0], y, lam=0.0, method="blend")
 
 
 def test_no_warning_on_ordinary_data():

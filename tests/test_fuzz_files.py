@@ -30,7 +30,7 @@ def good_bytes(tmp_path_factory):
     M = Sphere(2)
     t = np.arange(6.0)
     y = M.projection([0, 0, 1.0] + 0.3 * np.random.default_rng(5).standard_normal((6, 3)))
-    save(manifit.make_smoothing_spline(M, t, y, lam=0.1), d / "c.npz")
+    save(manifit.make_smoothing_spline(M, t, y, lam=0.1, method="blend"), d / "c.npz")
     return (d / "c.npz").read_bytes()
 
 

@@ -218,9 +218,9 @@ def test_loo_identity_equals_exact_refits():
     rng = np.random.default_rng(6)
     t, y, w = _noisy_sine(rng, 14, m=2)
     lams = np.array([0.0, 1e-4, 1e-2, 1.0, np.inf])
-    fast = cross_validate(Euclidean(2), t, y, w, lams=lams, criterion="loo")
-    hermite = cross_validate(Euclidean(2), t, y, w, lams=lams, criterion="kfold", k=14)
-    refits = cross_validate(_PlainR(2), t, y, w, lams=lams, criterion="loo")
+    fast = cross_validate(Euclidean(2), t, y, w, lams=lams, criterion="loo", method="blend")
+    hermite = cross_validate(Euclidean(2), t, y, w, lams=lams, criterion="kfold", k=14, method="blend")
+    refits = cross_validate(_PlainR(2), t, y, w, lams=lams, criterion="loo", method="blend")
     np.testing.assert_allclose(hermite, fast, rtol=1e-9)
     np.testing.assert_allclose(refits, fast, rtol=1e-7)
     # and by hand, for one lam and the two end points
@@ -228,7 +228,7 @@ def test_loo_identity_equals_exact_refits():
     i_scores = []
     for i in range(14):
         keep = np.arange(14) != i
-        c = manifit.make_smoothing_spline(Euclidean(2), t[keep], y[keep], w[keep], lam=lam)
+        c = manifit.make_smoothing_spline(Euclidean(2), t[keep], y[keep], w[keep], lam=lam, method="blend")
         i_scores.append(np.sum((_linear_continuation(c, t[[i]]) - y[i]) ** 2))
     assert np.mean(i_scores) == pytest.approx(fast[2], rel=1e-7)
 
@@ -302,14 +302,14 @@ def test_manifold_loo_is_kfold_with_n_folds():
     truth = _small_circle(t)
     y = M.exp(truth, M.random_tangent(truth, rng, 0.05))
     lams = [1e-3, 0.1]
-    loo = cross_validate(M, t, y, lams=lams, criterion="loo", lam_search="refit")
-    kf = cross_validate(M, t, y, lams=lams, criterion="kfold", k=9, lam_search="refit")
+    loo = cross_validate(M, t, y, lams=lams, criterion="loo", lam_search="refit", method="blend")
+    kf = cross_validate(M, t, y, lams=lams, criterion="kfold", k=9, lam_search="refit", method="blend")
     np.testing.assert_allclose(loo, kf, rtol=1e-12)
-    assert np.isnan(cross_validate(M, t, y, lams=[0.0], lam_search="refit")[0])  # undefined
+    assert np.isnan(cross_validate(M, t, y, lams=[0.0], lam_search="refit", method="blend")[0])  # undefined
     assert np.isfinite(cross_validate(M, t, y, lams=[0.0], criterion="loo",
-                                      lam_search="refit")[0])
+                                      lam_search="refit", method="blend")[0])
     # The developed scores are Euclidean: GCV has its limit at lam = 0.
-    assert np.isfinite(cross_validate(M, t, y, lams=[0.0])[0])
+    assert np.isfinite(cross_validate(M, t, y, lams=[0.0], method="blend")[0])
 
 
 def test_manifold_large_n_loo_uses_the_identity(monkeypatch):
@@ -331,7 +331,7 @@ def test_constant_data_choose_the_largest_lam(M):
     t = uneven_times(np.random.default_rng(11), 8)
     p = np.array([0.6, 0.8]) if M.point_shape == (2,) else np.array([0.0, 0.6, 0.8])
     y = np.tile(p, (8, 1))
-    lam, lams, scores = select_lam(M, t, y)
+    lam, lams, scores = select_lam(M, t, y, method="blend")
     np.testing.assert_array_equal(scores, 0.0)
     assert lam == lams[-1]
 

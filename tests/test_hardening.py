@@ -21,7 +21,7 @@ def good(tmp_path_factory):
     M = Sphere(2)
     t = np.arange(6.0)
     y = M.projection(np.random.default_rng(3).standard_normal((6, 3)))
-    save(manifit.make_smoothing_spline(M, t, y, lam=0.1), d / "good.npz")
+    save(manifit.make_smoothing_spline(M, t, y, lam=0.1, method="blend"), d / "good.npz")
     return d / "good.npz"
 
 

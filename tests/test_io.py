@@ -119,7 +119,7 @@ def test_save_load_exact_batch_and_unwrap(tmp_path):
     rng = np.random.default_rng(1)
     M = Sphere(2)
     t = np.arange(5.0)
-    curve = manifit.make_smoothing_spline(M, t, _data(M, rng, 5, (2, 3)), lam=0.1)
+    curve = manifit.make_smoothing_spline(M, t, _data(M, rng, 5, (2, 3)), lam=0.1, method="blend")
     save(curve, tmp_path / "b.npz")
     back = load(tmp_path / "b.npz")
     assert back.batch_shape == (2, 3)
@@ -140,7 +140,7 @@ def test_save_load_other_manifolds(tmp_path, spec):
     _needs(spec)
     M = manifold_from_spec(spec)
     y = _data(M, np.random.default_rng(2), 5, scale=0.2)
-    curve = manifit.make_smoothing_spline(M, np.arange(5.0), y, lam=0.1)
+    curve = manifit.make_smoothing_spline(M, np.arange(5.0), y, lam=0.1, method="blend")
     save(curve, tmp_path / "c.npz")
     s = np.linspace(0, 4, 41)
     assert np.array_equal(load(tmp_path / "c.npz")(s), curve(s))
@@ -148,7 +148,7 @@ def test_save_load_other_manifolds(tmp_path, spec):
 
 def test_file_is_plain_npz_with_manifest(tmp_path):
     curve = manifit.make_smoothing_spline(SO(3), np.arange(4.0),
-                                          _data(SO(3), np.random.default_rng(3), 4), lam=1e-3)
+                                          _data(SO(3), np.random.default_rng(3), 4), lam=1e-3, method="blend")
     path = tmp_path / "curve.data"            # any name: no suffix is added
     save(curve, path)
     assert os.path.exists(path) and not os.path.exists(str(path) + ".npz")
@@ -164,7 +164,7 @@ def test_file_is_plain_npz_with_manifest(tmp_path):
 def test_load_with_manifold_override(tmp_path):
     M = Sphere(2)
     curve = manifit.make_smoothing_spline(M, np.arange(5.0), _data(M, np.random.default_rng(4), 5),
-                                          lam=0.1)
+                                          lam=0.1, method="blend")
     save(curve, tmp_path / "c.npz")
     CM = manifit.CountingManifold(M)
     back = load(tmp_path / "c.npz", manifold=CM)
@@ -190,7 +190,7 @@ def _rewrite(path, out, edit_manifest=None, drop=None, extra=None):
 def saved(tmp_path):
     M = Sphere(2)
     curve = manifit.make_smoothing_spline(M, np.arange(5.0), _data(M, np.random.default_rng(5), 5),
-                                          lam=0.1)
+                                          lam=0.1, method="blend")
     save(curve, tmp_path / "good.npz")
     return tmp_path / "good.npz"
 
@@ -278,7 +278,7 @@ def test_save_errors(tmp_path):
         def log(self, p, q):
             return q - p
 
-    c = manifit.make_smoothing_spline(Flat(), np.arange(3.0), np.zeros((3, 2)), lam=0.1)
+    c = manifit.make_smoothing_spline(Flat(), np.arange(3.0), np.zeros((3, 2)), lam=0.1, method="blend")
     with pytest.raises(ValueError, match="`curve` must lie on a manifold of manifit.manifolds"):
         save(c, tmp_path / "x.npz")
     assert not os.path.exists(tmp_path / "x.npz")

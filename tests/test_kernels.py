@@ -127,7 +127,7 @@ def test_exact_type_dispatch():
     assert kernels.kind(counted) is None
     rng = np.random.default_rng(2)
     y = SO(3).random_point(rng, size=6)
-    c = manifit.make_interp_spline(counted, np.arange(6.0), y)
+    c = manifit.make_interp_spline(counted, np.arange(6.0), y, method="blend")
     counted.reset()
     c(np.linspace(0, 5, 11))
     assert counted.counts == {"exp": 33, "log": 11}     # 3 exp + 1 log per time
@@ -194,7 +194,7 @@ def test_blend_extrapolation_continues_the_tangent_cubic():
     rng = np.random.default_rng(4)
     M = SO(3)
     y = _path(M, 8, rng, 0.3)
-    c = manifit.make_smoothing_spline(M, np.arange(8.0), y, lam=0.1)
+    c = manifit.make_smoothing_spline(M, np.arange(8.0), y, lam=0.1, method="blend")
     s = np.array([7.2, 7.9, 8.5])
     k = np.full(3, 6)
     want = numpy_path(M.exp, y[7], bezier_eval(c._right, k, s - 6.0))
@@ -328,7 +328,7 @@ def test_fused_lift_keeps_the_cut_locus_and_branch_warnings(M, n):
     def fit():
         with warnings.catch_warnings(record=True) as rec:
             warnings.simplefilter("always")
-            c = manifit.make_smoothing_spline(M, t, y, lam=0.0)
+            c = manifit.make_smoothing_spline(M, t, y, lam=0.0, method="blend")
         return c(t[:5] + 0.5), sorted((type(r.message).__name__, str(r.message)) for r in rec)
 
     got, want = fit(), numpy_path(fit)

@@ -130,9 +130,9 @@ def test_developed_choice_is_checked_by_the_methods_own_score(monkeypatch):
 
     t, y = _turning_curve(11, 121, 0.01)
     tr, te = np.arange(0, 121, 2), np.arange(1, 120, 2)
-    checked = manifit.make_smoothing_spline(S2, t[tr], y[tr])
+    checked = manifit.make_smoothing_spline(S2, t[tr], y[tr], method="blend")
     monkeypatch.setattr(_search, "REFINE_STEPS", ())
-    plain = manifit.make_smoothing_spline(S2, t[tr], y[tr])
+    plain = manifit.make_smoothing_spline(S2, t[tr], y[tr], method="blend")
     assert checked.lam == pytest.approx(plain.lam / 10, rel=1e-12)
     own = _Criterion(S2, t[tr], y[tr], np.ones(len(tr)), "blend", "gcv", 5)
     assert own(checked.lam) < own(plain.lam)
@@ -192,5 +192,5 @@ def test_warnings_of_a_discarded_checking_fit_are_not_issued(monkeypatch):
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        manifit.make_smoothing_spline(S2, t, y)
+        manifit.make_smoothing_spline(S2, t, y, method="blend")
     assert len(lams) == 2 and lams[1] == lams[0]

@@ -24,7 +24,7 @@ def _data(n=12, seed=0):
 def test_fixed_lam_fit_reports_to_a_callback():
     t, y = _data()
     calls = []
-    manifit.make_smoothing_spline(S2, t, y, lam=0.1, progress=lambda *a: calls.append(a))
+    manifit.make_smoothing_spline(S2, t, y, lam=0.1, progress=lambda *a: calls.append(a), method="blend")
     assert calls == [(0, None, "blend, 12 data, lam = 0.1")]
 
 
@@ -83,9 +83,9 @@ def test_automatic_bar_follows_the_estimate(monkeypatch):
     assert made[0].label == "manifit fit (variational)"
     need = _progress.expected_seconds(S2, y, len(t), _progress.search_rounds("blend"))
     monkeypatch.setattr(_progress, "_AUTO_ABOVE", need * 0.99)
-    manifit.make_smoothing_spline(S2, t, y, lam=0.1)
+    manifit.make_smoothing_spline(S2, t, y, lam=0.1, method="blend")
     assert len(made) == 1                           # a blend fit costs less than its search
-    manifit.make_smoothing_spline(S2, t, y)
+    manifit.make_smoothing_spline(S2, t, y, method="blend")
     assert len(made) == 2 and made[1].label == "manifit lam search"
 
 
@@ -125,7 +125,7 @@ def test_reports_stay_in_their_thread():
 def test_search_reports_its_checking_fits():
     t, y = _data()
     calls = []
-    manifit.make_smoothing_spline(S2, t, y, progress=lambda *a: calls.append(a))
+    manifit.make_smoothing_spline(S2, t, y, progress=lambda *a: calls.append(a), method="blend")
     assert sum(a[2].startswith("check lam") for a in calls) == 1
 
 

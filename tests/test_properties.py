@@ -66,7 +66,7 @@ def test_exp_log_round_trip_of_fitted_tangent_vectors(seed):
     rng = np.random.default_rng(seed)
     M = Sphere(2)
     y = noisy_geodesic(M, rng, 6, length=1.0, noise=0.2)
-    c = manifit.make_smoothing_spline(M, np.arange(6.0), y, lam=0.1)
+    c = manifit.make_smoothing_spline(M, np.arange(6.0), y, lam=0.1, method="blend")
     base = y[c.reference_index]
     v = c.tangent_vectors
     np.testing.assert_allclose(M.log(base, M.exp(base, v)), v, atol=1e-13)

@@ -176,10 +176,10 @@ def test_cut_locus_check_per_factor(M):
 
     with warnings.catch_warnings():
         warnings.simplefilter("error", manifit.CutLocusWarning)
-        manifit.make_smoothing_spline(M, t, data(rot), lam=0.1)
+        manifit.make_smoothing_spline(M, t, data(rot), lam=0.1, method="blend")
     far = Rotation.from_rotvec(np.outer(t, [0, 0, 0.999 * np.pi]))   # a half turn per step
     with pytest.warns(manifit.CutLocusWarning):
-        manifit.make_smoothing_spline(M, t, data(far), lam=0.1)
+        manifit.make_smoothing_spline(M, t, data(far), lam=0.1, method="blend")
 
 
 def test_quaternion_curves_are_continuous_in_sign():

@@ -214,7 +214,7 @@ def test_batch_equals_loop_and_shapes(M):
         y = r.as_quat()
     else:
         y = r.as_matrix()
-    curve = manifit.make_smoothing_spline(M, t, y, lam=0.1)
+    curve = manifit.make_smoothing_spline(M, t, y, lam=0.1, method="blend")
     s = np.array([[0.3, 1.7, 4.0], [2.0, 2.5, 3.9]])
     w = curve.angular_velocity(s, "space")
     a = curve.angular_acceleration(s)
@@ -222,7 +222,7 @@ def test_batch_equals_loop_and_shapes(M):
     assert curve.rotation(s).shape == (2, 3, 2)
     assert curve.angular_velocity(1.5).shape == (2, 3)
     for b in range(2):
-        one = manifit.make_smoothing_spline(M, t, y[:, b], lam=0.1)
+        one = manifit.make_smoothing_spline(M, t, y[:, b], lam=0.1, method="blend")
         np.testing.assert_allclose(one.angular_velocity(s, "space"), w[:, :, b], atol=1e-12)
         np.testing.assert_allclose(one.angular_acceleration(s), a[:, :, b], atol=1e-12)
 

@@ -86,7 +86,7 @@ def test_euclidean_heavy_smoothing_equals_blend(lam):
     t = np.sort(rng.uniform(0.0, 6.0, 11))
     y = rng.standard_normal((11, 3))
     curve = fit_unrolled(Euclidean(3), t, y, lam=lam)
-    blend = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam)
+    blend = manifit.make_smoothing_spline(Euclidean(3), t, y, lam=lam, method="blend")
     s = np.linspace(t[0], t[-1], 301)
     # (The developed data are the data rebuilt from their differences: 1e-14.)
     assert np.max(np.abs(curve(s) - blend(s))) <= 3e-14
@@ -177,7 +177,7 @@ def test_circle_example_is_the_optimum():
     _assert_converged(fit_unrolled(S1, t, y, lam=1e-8, passes=None))
     opt = manifit.make_smoothing_spline(S1, t, y, lam=1e-8, method="unwrap")
     assert abs(metric - float(manifit.acceleration_norm(opt, 100))) <= 1e-6
-    blend = manifit.make_smoothing_spline(S1, t, y, lam=1e-8)
+    blend = manifit.make_smoothing_spline(S1, t, y, lam=1e-8, method="blend")
     assert float(manifit.acceleration_norm(blend, 100)) > 60.0     # the paper's 66.7
 
 
@@ -201,7 +201,7 @@ def test_branch_continuation_unwraps_the_phase():
     opt = manifit.make_smoothing_spline(S1, t, y, lam=0.01, method="unwrap")
     s = np.linspace(0, 5, 101)
     assert np.max(S1.dist(curve(s), opt(s))) <= 1e-9
-    blend = manifit.make_smoothing_spline(S1, t, y, lam=0.01)
+    blend = manifit.make_smoothing_spline(S1, t, y, lam=0.01, method="blend")
     obj = manifit.objective(curve, t, y)
     assert obj < 0.5 * manifit.objective(blend, t, y)
 

@@ -123,9 +123,9 @@ def test_windowed_rows_spanning_all_data_equal_dense(monkeypatch, lam, tol, rtol
     n = 300
     y = _random_walk(M, rng, n, 0.03)
     t = np.cumsum(rng.uniform(0.5, 1.5, n))
-    dense = manifit.make_smoothing_spline(M, t, y, lam=lam, tol=tol)
+    dense = manifit.make_smoothing_spline(M, t, y, lam=lam, tol=tol, method="blend")
     monkeypatch.setattr(_fit, "_DENSE_MAX", 50)
-    windowed = manifit.make_smoothing_spline(M, t, y, lam=lam, tol=tol)
+    windowed = manifit.make_smoothing_spline(M, t, y, lam=lam, tol=tol, method="blend")
     scale = np.abs(dense.tangent_vectors).max()
     np.testing.assert_allclose(windowed.tangent_vectors, dense.tangent_vectors, rtol=0,
                                atol=rtol * scale)

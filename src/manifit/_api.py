@@ -70,7 +70,10 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         follows data that wrap (rotations and directions turning by up to pi
         between samples, a great circle traversed several times) exactly, and
         with ``lam=None`` it scores the curve it returns.  ``"blend"`` is the
-        paper's blended cubic spline (faster: no iteration).
+        paper's blended cubic spline (faster: no iteration), also what
+        ``"variational"`` fits on a manifold given by ``exp`` and ``log`` alone
+        (a user's object without ``random_tangent`` or ``tangent_basis``: no
+        tangent coordinates for the minimiser).
     tol : float, optional
         Truncation of the Euclidean weights, relative to the largest weight of
         each row (default 1e-15): each tangent space only receives the data whose

@@ -281,7 +281,8 @@ def variational_spline(M, t, y, w, lam, *, max_iter=100, start=None, scores=Fals
     if start is not None and not isinstance(start, str):
         start = tuple(np.asarray(a, dtype=float).reshape(yf.shape) for a in start)
     ctrl, knots, vel, info = fit_parts(M, t, yf, w, lam, start, max_iter, scores)
-    if not np.all(info["converged"]):
+    if not np.all(info["converged"]) and np.all(np.isfinite(ctrl)):
+        # (a fit out of floating-point range is refused by the caller instead)
         worst = float(np.max(info["gradient"]))
         warnings.warn(VariationalConvergenceWarning(
             f"method='variational' stopped at a relative gradient of {worst:.3g} (> {GTOL:g}) "
@@ -322,7 +323,25 @@ def _fit_geodesic(M, t, y, w, batch, lam=np.inf):
     return VariationalSpline(M, t, lam, batch, ctrl, knots, vel, info)
 
 
+def has_bases(M, y):
+    """Whether `M` gives orthonormal tangent bases (every manifold of
+    :mod:`manifit.manifolds`; a user's manifold with ``random_tangent`` or
+    ``tangent_basis``), which the minimiser's coordinates need."""
+    if M.jacobi() is not None:
+        return True
+    try:
+        M.tangent_basis(y[:1].reshape((1, -1) + tuple(M.point_shape))[:, :1])
+    except NotImplementedError:
+        return False
+    return True
+
+
 def _fit(M, t, y, w, lam, truncation):
+    if not has_bases(M, y):
+        # a manifold with exp and log alone: the blended spline, which needs no more
+        from .blended import FITTERS as BLENDED
+
+        return BLENDED["blend"](M, t, y, w, lam, truncation)
     return variational_spline(M, t, y, w, lam)
 
 

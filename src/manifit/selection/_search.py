@@ -13,6 +13,7 @@ from .._types import DEFAULT_METHOD, Criterion, LamSearchMode, Method
 from .._validation import _as_float_array, check_lam, check_problem, fit_checked
 from ..manifolds._base import ManifoldLike
 from ..methods import check_method
+from ..methods.variational import has_bases
 from ._developed import choose_and_fit
 from ._criteria import _LAM_HI_CAP, _LAM_LO, _PER_DECADE, _XATOL, CRITERIA, MIN_POINTS, _Criterion
 
@@ -303,6 +304,8 @@ def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="dev
         return fit_checked(get_fitter(method), M, t, y, w, float(lam), truncation)
 
     grid = _default_grid(t, w) if lams is None else lams
+    if method == "variational" and not has_bases(M, y):
+        method = "blend"                 # exp and log alone (as the variational fitter)
     if (lam_search == "developed" and method == "variational" and criterion in REFINED
             and not M.is_flat and not isinstance(lams, str)):
         return _variational_choice(M, t, y, w, criterion, k, lams, grid, truncation, progress)
@@ -472,6 +475,8 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
     if lams is None:
         lams = _default_grid(t, w)
     score = None
+    if method == "variational" and not has_bases(M, y):
+        method = "blend"                 # exp and log alone (as the variational fitter)
     if (_check_lam_search(lam_search) == "developed" and method == "variational"
             and criterion in REFINED and not M.is_flat):
         from ._exact import exact_scores_at
