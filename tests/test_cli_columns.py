@@ -262,7 +262,8 @@ def test_tum_and_kitti_round_trips(tmp_path, capsys, rot):
     code, _, err = _run(["fit", tum, "--format", "tum", "-m", "so3"], capsys)
     assert code == 2 and "se3, not on so3" in err
     code, _, err = _run(["fit", kitti, "--format", "tum"], capsys)
-    assert code == 2 and "a TUM file has 8 numbers a line; this one has 12" in err
+    assert code == 2 and "a TUM trajectory file of 8 columns a line;" in err
+    assert "00.txt' line 1 has 12" in err
     # a TUM file with its comment header reads as a table too; without one, a hint
     code, _, err = _run(["fit", tum, "-m", "se3", "--lam", "0", "-o", tmp_path / "h.npz"], capsys)
     assert code == 0, err

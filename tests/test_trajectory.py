@@ -73,7 +73,7 @@ def test_tum_datetime_times(tmp_path):
 @pytest.mark.parametrize("text, match", [
     ("1 0 0 0 0 0 0 1\n2 0 0 0 0 0 1\n", r"line 2 has 7: '2 0 0 0 0 0 1'"),
     ("# c\n1 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 x\n", r"TUM trajectory file of numbers; .* line 3"),
-    ("1 0 0 0 0 0 0 1\n2 0 nan 0 0 0 0 1\n", r"finite numbers; .* line 2 holds NaN"),
+    ("1 0 0 0 0 0 0 1\n2 0 nan 0 0 0 0 1\n", r"finite numbers; .* line 2, column 3 holds 'nan'"),
     ("1 0 0 0 0 0 0 1\n\n2 0 0 0 0 0 0 0\n", r"nonzero quaternions; .* line 3 has qx = qy"),
     ("# nothing\n\n", "at least one pose"),
 ])

@@ -73,7 +73,7 @@ def _save_method(self: ManifoldCurve, path: str | _os.PathLike[str] | _typing.Bi
 setattr(ManifoldCurve, "save", _save_method)
 
 
-_TRAJECTORY = ("Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti")
+_TRAJECTORY = ("Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti", "read_euroc")
 
 
 def __getattr__(name):
@@ -110,6 +110,6 @@ __all__ = [
     "CutLocusWarning", "ManifitWarning", "AccuracyWarning", "BranchWarning",
     "angular_velocity", "angular_acceleration", "rotation", "translation",
     "VariationalSpline", "fit_variational", "objective_value", "VariationalConvergenceWarning",
-    "Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti",
+    "Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti", "read_euroc",
     "__version__",
 ]

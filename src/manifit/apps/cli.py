@@ -56,17 +56,36 @@ def _manifold(args):
     return M, spec
 
 
+def _check_options(args):
+    """Refuse options that the input format would ignore."""
+    fmt = getattr(args, "format", "csv")
+    columns, times = getattr(args, "columns", None), getattr(args, "times", None)
+    if columns is not None and fmt != "csv":
+        raise InputError(f"--columns: --format {fmt} has fixed columns; drop --columns (it "
+                         "names the columns of a CSV file)")
+    if columns is not None and not [c for c in columns.split(",") if c.strip()]:
+        raise InputError("--columns: no names given; pass the column names, comma separated "
+                         "(e.g. --columns t,qw,qx,qy,qz), or drop --columns to use the header")
+    if times is not None and fmt != "kitti":
+        raise InputError(f"--times: only --format kitti reads its times from another file; "
+                         f"--format {fmt} has a time column, drop --times")
+
+
 def _read(args, M, spec):
     """The data set of `args.data`, notes printed on stderr."""
-    from .datafiles import read_data
+    from .datafiles import check_increasing, read_data
 
-    if getattr(args, "format", "csv") != "csv":
+    _check_options(args)
+    fmt = getattr(args, "format", "csv")
+    if fmt != "csv":
         from .formats import read_trajectory
 
-        data = read_trajectory(args.data, args.format, getattr(args, "times", None))
+        data = read_trajectory(args.data, fmt, getattr(args, "times", None),
+                               project=args.project)
+        check_increasing(data.t, data.where)
     else:
         columns = None
-        if getattr(args, "columns", None):
+        if getattr(args, "columns", None) is not None:
             columns = [c for c in args.columns.split(",")]
         data = read_data(args.data, M, spec, project=args.project, columns=columns)
     for note in data.notes:
@@ -107,7 +126,7 @@ def _cmd_fit(args):
         sys.stdout.buffer.flush()
     else:
         save(curve, out)
-    span = (f"{t[0]}, {t[-1]}" if t.dtype.kind == "M" else f"{t[0]:g}, {t[-1]:g}")
+    span = (f"{t[0]}, {t[-1]}" if t.dtype.kind == "M" else f"{float(t[0])!r}, {float(t[-1])!r}")
     print(f"fitted {args.method} curve on {spec} to {len(t)} points, t in [{span}], lam = "
           f"{curve.lam:g}; {residual_summary(M, spec, fitted, y, where)}; wrote "
           f"{'standard output' if out == '-' else out}",
@@ -336,16 +355,20 @@ def _parser():
                    help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates; "
                         "default: chosen by generalized cross-validation)")
     f.add_argument("--method", default="blend", choices=list(METHODS))
-    f.add_argument("--format", default="csv", choices=["csv", "tum", "kitti"],
+    f.add_argument("--format", default="csv", choices=["csv", "tum", "kitti", "euroc"],
                    help="csv (default); tum: t tx ty tz qx qy qz qw; kitti: the 12 entries "
-                        "of [R | t] a line")
+                        "of [R | t] a line; euroc: the EuRoC ground truth CSV (#timestamp "
+                        "in ns, p_RS_R_x [m] ..., q_RS_w [] ...)")
     f.add_argument("--times", metavar="FILE",
                    help="--format kitti: the times, one a line (KITTI's times.txt)")
     f.add_argument("--columns", metavar="NAMES",
                    help="column names, comma separated, in place of the header "
                         "(e.g. t,qw,qx,qy,qz)")
     f.add_argument("--project", action="store_true",
-                   help="project every point onto the manifold first")
+                   help="project every point onto the manifold first (every quaternion "
+                        "normalised, every rotation matrix made orthonormal); without it "
+                        "quaternions within 1e-3 of unit norm and points within 1e-5 of "
+                        "the manifold are projected, with a note")
     f.add_argument("-o", "--output", help="curve file to write (default: DATA with .npz; "
                                           "- : standard output)")
     f.set_defaults(func=_cmd_fit)

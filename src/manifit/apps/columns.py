@@ -4,11 +4,17 @@ which are the point's coordinates, and in which order.
 A header line selects and orders the columns by name:
 
 * the time: ``t``, ``time``, ``timestamp`` (also ``times``, ``stamp``,
-  ``seconds``; a unit in brackets, ``time[s]``, is ignored);
+  ``seconds``), in seconds or in the unit written in brackets after the name:
+  ``timestamp [ns]``, ``[us]``, ``[ms]``, ``[s]`` (another unit is an error
+  naming the column);
 * quaternions: ``qw qx qy qz`` (any order; ``q_w``, ``quat_w`` too), or
   ``w x y z`` on ``quaternions`` -- on ``so3`` and ``se3`` they are turned into
   rotation matrices;
-* translations (``se3``): ``tx ty tz`` (or ``x y z`` beside ``q*`` names);
+* translations (``se3``): ``tx ty tz`` (or ``x y z`` beside ``q*`` names;
+  ``p_x``, ``pos_x``, ``position.x``);
+* EuRoC's ``p_RS_R_x [m]`` ... and ``q_RS_w []`` ... (its ``#timestamp`` then in
+  ns); its velocity ``v_RS_R_*`` and bias ``b_w_RS_S_*``, ``b_a_RS_S_*`` columns
+  are ignored, with a note;
 * rotation matrix entries: ``r00 ... r22`` (0-based; ``r11 ... r33`` is read as
   1-based), with ``tx ty tz`` for the 12-column ``[R | t]`` of ``se3``;
 * any coordinate of the point by its index: a common prefix and the indices
@@ -33,12 +39,18 @@ import re
 import numpy as np
 
 from ._errors import InputError
+from ._text import split_unit
 
-__all__ = ["Layout", "layout_from_header", "default_layout", "TIME_NAMES"]
+__all__ = ["Layout", "layout_from_header", "default_layout", "TIME_NAMES", "split_unit"]
 
 TIME_NAMES = ("t", "time", "timestamp", "times", "stamp", "seconds", "sec")
-_QUAT = re.compile(r"^(?:q|quat|quaternion)[_.]?([wxyz])$")
-_TRANS = re.compile(r"^(?:t|p|pos|position|trans|translation)[_.]?([xyz])$")
+_QUAT = re.compile(r"^(?:[a-z0-9_.]*\.)?(?:q|quat|quaternion|orientation)(?:_[a-z0-9]+)?[_.]?([wxyz])$")
+_TRANS = re.compile(r"^(?:[a-z0-9_.]*\.)?(?:t|p|pos|position|trans|translation)"
+                    r"(?:_[a-z0-9]+_[a-z0-9]+)?[_.]?([xyz])$")
+#: EuRoC's velocity and bias columns, ignored by name (``v_RS_R_x``, ``b_w_RS_S_x``, ...).
+_IGNORED = re.compile(r"^(?:v_[a-z0-9]+_[a-z0-9]+|b_[wa]_[a-z0-9]+_[a-z0-9]+)_[xyz]$")
+#: EuRoC's frame-tagged pose names (``p_RS_R_x``, ``q_RS_w``): stamps in ns.
+_EUROC = re.compile(r"^(?:p_[a-z0-9]+_[a-z0-9]+_[xyz]|q_[a-z0-9]+_[wxyz])$")
 _RMAT = re.compile(r"^r[_.]?(\d)[_.]?(\d)$")
 _INDEX = re.compile(r"^([a-z]+)[_.]?(\d+(?:_\d+)*)$")
 _XYZW = "xyzw"
@@ -54,9 +66,7 @@ def _coord_names(prefix, shape):
 
 def _clean(name):
     """Lower case, no spaces, no leading ``#``, no unit in brackets."""
-    s = name.strip().strip("\"'").lstrip("#").strip().lower()
-    s = re.sub(r"\s*[\[(][^\])]*[\])]\s*$", "", s)
-    return "".join(s.split())
+    return split_unit(name)[0]
 
 
 class Layout:
@@ -97,8 +107,9 @@ class Layout:
         return cls(kind, [p[0] for p in pairs], [int(p[2]) for p in pairs], time_name)
 
     # --------------------------------------------------------- conversion
-    def points(self, table, M, where, notes):
-        """Points of shape ``(n, *M.point_shape)`` from the coordinate columns."""
+    def points(self, table, M, where, notes, project=False):
+        """Points of shape ``(n, *M.point_shape)`` from the coordinate columns
+        (quaternions normalised by the rule of :mod:`._poses`)."""
         v = np.empty_like(table)
         v[:, self.slots] = table
         ps = tuple(M.point_shape)
@@ -108,16 +119,11 @@ class Layout:
 
         q = v[:, -4:] if self.kind == "quat+t" else v
         if self.kind in ("quat", "quat+t"):
-            norm = np.linalg.norm(q, axis=1)
-            bad = ~(np.abs(norm - 1) <= _NEAR)
-            if bad.any():
-                i = int(np.argmax(bad))
-                raise InputError(f"{where(i)}: the quaternion has norm {norm[i]:.9g}, not 1 "
-                                 f"(to within {_NEAR:g})")
-            if np.any(np.abs(norm - 1) > 1e-12):
-                notes.append(f"{int(np.sum(np.abs(norm - 1) > 1e-12))} quaternion(s) normalised "
-                      f"(largest |norm - 1| = {np.max(np.abs(norm - 1)):.2g})")
-            r = Rotation.from_quat(q / norm[:, None]).as_matrix()
+            from ._poses import unit_quaternions
+
+            q, more = unit_quaternions(q, where, project, "--project")
+            notes.extend(more)
+            r = Rotation.from_quat(q).as_matrix()
             if self.kind == "quat":
                 return r
             return _pose(r, v[:, :3])
@@ -186,14 +192,24 @@ def _expected(spec, k):
 
 # ------------------------------------------------------------------- headers
 def layout_from_header(header, M, spec, where="the header"):
-    """The time column's index and the :class:`Layout` named by `header`.
+    """The time column's index, the coordinate columns, the :class:`Layout`
+    named by `header`, the time unit (counts per second) and notes.
+
+    A unit in brackets after a name is read: on the time column ``[s]``,
+    ``[ms]``, ``[us]`` or ``[ns]`` (an unknown unit is an error naming the
+    column; EuRoC's ``#timestamp`` beside ``p_RS_R_x`` ... is in ns); EuRoC's
+    velocity and bias columns are ignored by name, with a note.
 
     Raises :class:`InputError` naming the columns when the header is unknown or
     contradictory (a repeated name, a missing or extra coordinate, no time).
     """
     raw = [h.strip() for h in header]
-    names = [_clean(h) for h in header]
+    parts = [split_unit(h) for h in header]
+    names = [p[0] for p in parts]
     shown = ", ".join(raw)
+    if any(not n for n in names):
+        j = names.index("")
+        raise InputError(f"{where}: column {j + 1} has no name; header: {shown}")
     seen = {}
     for j, n in enumerate(names):
         if n in seen:
@@ -206,8 +222,12 @@ def layout_from_header(header, M, spec, where="the header"):
             f"{len(times)} time columns ({', '.join(raw[j] for j in times)})"
         raise InputError(f"{where}: {why}; header: {shown}; pass --columns to name them")
     jt = times[0]
-    cols = [j for j in range(len(names)) if j != jt]
+    ignored = [j for j, n in enumerate(names) if _IGNORED.match(n)]
+    cols = [j for j in range(len(names)) if j != jt and j not in ignored]
     coord = [names[j] for j in cols]
+    per_second, notes = _time_unit(parts[jt][1], raw[jt], jt, coord, where)
+    if ignored:
+        notes.append(f"columns ignored: {', '.join(raw[j] for j in ignored)}")
     ps = tuple(M.point_shape)
     k = int(np.prod(ps)) if ps else 1
     layout = _match(coord, M, spec, ps, k)
@@ -216,7 +236,18 @@ def layout_from_header(header, M, spec, where="the header"):
                          f"{_expected(spec, k)} (or pass --columns)")
     layout.names = tuple(raw[j] for j in cols)
     layout.time_name = raw[jt]
-    return jt, cols, layout
+    return jt, cols, layout, per_second, notes
+
+
+def _time_unit(unit, raw, jt, coord, where):
+    """Counts per second of the time column and a note when it is implied."""
+    from ._text import time_unit
+
+    if unit is not None and unit.strip():
+        return time_unit(unit, f"{where}, column {jt + 1} ({raw!r})"), []
+    if any(_EUROC.match(n) for n in coord):
+        return 10 ** 9, [f"column {raw!r}: EuRoC stamps, read as nanoseconds"]
+    return 1, []
 
 
 def _unknown(names, known):

@@ -1,10 +1,16 @@
-"""The command line's trajectory formats (``--format tum`` / ``--format kitti``) and
+"""The command line's trajectory formats (``--format tum`` / ``kitti`` / ``euroc``) and
 its residual summary (the metric and unit of the distances it prints).
 
 * ``tum``: ``t tx ty tz qx qy qz qw`` a line, spaces (commas also accepted),
   ``#`` comments; the quaternion scalar-last.
 * ``kitti``: the 12 entries of ``[R | t]`` row by row, no times (``--times
   times.txt`` gives them; else the frame numbers 0, 1, 2, ... are used).
+* ``euroc``: the EuRoC ground truth CSV (``#timestamp`` in ns, ``p_RS_R_x [m]``
+  ..., ``q_RS_w []`` ... w first; velocity and bias columns ignored).
+
+Rounded rotations follow the rule of :mod:`.apps._poses` (quaternions within
+1e-3 of unit norm normalised, matrices within 1e-4 of SO(3) projected, each
+with a note; ``--project`` projects any).
 
 Both read from a file or standard input (``-``) and write to a file
 (atomically) or standard output, numbers in Python's shortest round-trip form.
@@ -17,12 +23,12 @@ import sys
 
 import numpy as np
 
-from .columns import _NEAR, Layout
-from .datafiles import DataSet, InputError, _parse_number, _read_text, parse_times
+from .columns import Layout
+from .datafiles import DataSet, InputError, parse_times
 
 __all__ = ["FORMATS", "read_trajectory", "write_trajectory", "residual_summary", "fmt_number"]
 
-FORMATS = ("csv", "tum", "kitti")
+FORMATS = ("csv", "tum", "kitti", "euroc")
 TUM_LAYOUT = ("quat+t", ["tx", "ty", "tz", "qx", "qy", "qz", "qw"], range(7), "timestamp")
 
 
@@ -32,80 +38,53 @@ def fmt_number(v):
     return repr(float(v))
 
 
-def _rows(path, ncol, fmt):
-    name = "standard input" if path == "-" else path
-    rows, lines = [], []
-    for lineno, line in enumerate(_read_text(path).splitlines(), 1):
-        cells = line.split("#", 1)[0].replace(",", " ").split()
-        if not cells:
-            continue
-        if len(cells) != ncol:
-            raise InputError(f"{name}, line {lineno}: a {fmt} file has {ncol} numbers a line; "
-                             f"this one has {len(cells)}")
-        rows.append(cells)
-        lines.append(lineno)
-    if len(rows) < 2:
-        raise InputError(f"{name}: at least two poses are needed, got {len(rows)}")
-    return name, rows, lines
+def _poses(r, p):
+    g = np.zeros((len(r), 4, 4))
+    g[:, :3, :3], g[:, :3, 3], g[:, 3, 3] = r, p, 1.0
+    return g
 
 
-def read_trajectory(path, fmt, times=None):
-    """A :class:`~manifit.apps.datafiles.DataSet` of SE(3) poses read from a TUM
-    or KITTI file (`times`: a file of times for KITTI)."""
+def _kitti_times(times, n, name, project):
+    """The times of a KITTI file from `times` (a file, one a line), or the frame
+    numbers with a note."""
+    if times is None:
+        return np.arange(n, dtype=float), ["KITTI files carry no times: the frame numbers "
+                                           "0, 1, 2, ... are the times (pass --times times.txt)"]
+    from ._text import read_source
+    from .datafiles import _split
+
+    tname, text = read_source(times, "--times")
+    _, cells, tl = _split(text, tname)
+    t = parse_times([c[0] for c in cells], lambda i: f"{tname}, line {tl[i]}, column 1")
+    if len(t) != n:
+        raise InputError(f"--times {tname}: {len(t)} times for {n} poses of {name}; give one "
+                         "time a pose")
+    return t, []
+
+
+def read_trajectory(path, fmt, times=None, project=False):
+    """A :class:`~manifit.apps.datafiles.DataSet` of SE(3) poses read from a TUM,
+    KITTI or EuRoC file (`times`: a file of times for KITTI; `project`: every
+    rotation projected, however far)."""
     from scipy.spatial.transform import Rotation
 
-    ncol = 8 if fmt == "tum" else 12
-    name, rows, lines = _rows(path, ncol, fmt.upper())
-    where = lambda i: f"{name}, line {lines[i]}"  # noqa: E731
-    notes = []
-    first = 1 if fmt == "tum" else 0
-    a = np.array([[_parse_number(c, f"{where(i)}, column {j + 1 + first}")
-                   for j, c in enumerate(r[first:])] for i, r in enumerate(rows)])
-    g = np.zeros((len(a), 4, 4))
-    g[:, 3, 3] = 1.0
-    if fmt == "tum":
-        t = parse_times([r[0] for r in rows], lambda i: f"{where(i)}, column 1")
-        q = a[:, 3:]
-        norm = np.linalg.norm(q, axis=1)
-        off = np.abs(norm - 1)
-        if not np.all(off <= _NEAR):
-            i = int(np.argmax(~(off <= _NEAR)))
-            raise InputError(f"{where(i)}, columns 5-8: the quaternion has norm {norm[i]:.9g}, "
-                             f"not 1 (to within {_NEAR:g})")
-        if np.any(off > 1e-12):
-            notes.append(f"{int(np.sum(off > 1e-12))} quaternion(s) normalised (largest "
-                         f"|norm - 1| = {float(np.max(off)):.2g})")
-        g[:, :3, :3] = Rotation.from_quat(q / norm[:, None]).as_matrix()
-        g[:, :3, 3] = a[:, :3]
-        layout = Layout(*TUM_LAYOUT)
-    else:
-        m = a.reshape(-1, 3, 4)
-        r = m[:, :, :3]
-        err = np.max(np.abs(np.swapaxes(r, 1, 2) @ r - np.eye(3)), axis=(1, 2))
-        err = np.maximum(err, np.abs(np.linalg.det(r) - 1.0))
-        if not np.all(err <= _NEAR):
-            i = int(np.argmax(~(err <= _NEAR)))
-            raise InputError(f"{where(i)}: R is not a rotation (off by {err[i]:.3g}, more than "
-                             f"{_NEAR:g})")
-        if np.any(err > 1e-12):
-            notes.append(f"{int(np.sum(err > 1e-12))} rotation(s) off by at most "
-                         f"{float(np.max(err)):.2g} (rounded values); projected onto SO(3)")
-            r = Rotation.from_matrix(r).as_matrix()
-        g[:, :3, :3], g[:, :3, 3] = r, m[:, :, 3]
-        if times is None:
-            t = np.arange(len(a), dtype=float)
-            notes.append("KITTI files carry no times: the frame numbers 0, 1, 2, ... are the "
-                         "times (pass --times times.txt)")
-        else:
-            from .datafiles import _split
+    from ._poses import euroc_table, kitti_table, tum_table
 
-            _, cells, tl = _split(_read_text(times), times)
-            t = parse_times([c[0] for c in cells], lambda i: f"{times}, row {tl[i]}")
-            if len(t) != len(a):
-                raise InputError(f"--times {times}: {len(t)} times for {len(a)} poses of {name}")
+    if fmt == "kitti":
+        name, r, p, lines, notes = kitti_table(path, project=project, fix="--project")
+        t, more = _kitti_times(times, len(r), name, project)
+        notes = notes + more
         layout = Layout("rt", [f"r{i}{j}" if j < 3 else "txyz"[i + 1] for i in range(3)
                                for j in range(4)], range(12))
-    return DataSet(t, g, where, layout, notes)
+    else:
+        table = tum_table if fmt == "tum" else euroc_table
+        name, t, q, p, lines, notes = table(path, project=project, fix="--project")
+        r = Rotation.from_quat(q).as_matrix()
+        layout = Layout(*TUM_LAYOUT)
+    where = lambda i: f"{name}, line {lines[i]}"  # noqa: E731
+    if len(t) < 2:
+        raise InputError(f"{name}: at least two poses are needed, got {len(t)}")
+    return DataSet(t, _poses(r, p), where, layout, notes)
 
 
 def write_trajectory(path, fmt, s, poses, inputs=()):

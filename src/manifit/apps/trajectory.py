@@ -1,4 +1,4 @@
-"""Trajectory files as robotics writes them: TUM and KITTI.
+"""Trajectory files as robotics writes them: TUM, KITTI and EuRoC.
 
 * **TUM** (TUM RGB-D benchmark): one pose a line, ``t tx ty tz qx qy qz qw``
   separated by spaces, ``t`` in seconds, the unit quaternion scalar-last (as
@@ -7,6 +7,14 @@
 * **KITTI** (odometry benchmark poses): one pose a line, the 12 entries of the
   3 x 4 matrix ``[R | t]`` row by row, no times (they live in a separate
   ``times.txt``).
+* **EuRoC** (EuRoC MAV ground truth, ``state_groundtruth_estimate0/data.csv``):
+  a CSV with a header, ``#timestamp`` in nanoseconds, ``p_RS_R_x [m]`` ...,
+  ``q_RS_w []`` ... (the quaternion scalar-first), then velocity and bias
+  columns (ignored).
+
+Quaternions within 1e-3 of unit norm and rotation matrices within 1e-4 of
+SO(3) (rounded values) are normalised, counted in :attr:`Trajectory.notes`;
+``project=True`` normalises any; beyond, the error names the file and line.
 
 Reading gives a :class:`Trajectory` ``(t, rotation, translation)``, which fits
 on ``SE3()`` as ``make_smoothing_spline(SE3(), traj.t, (traj.rotation,
@@ -18,21 +26,29 @@ from __future__ import annotations
 
 import os
 import tempfile
-from typing import Any, NamedTuple
+from typing import IO, Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti"]
+__all__ = ["Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti", "read_euroc"]
 
 
-class Trajectory(NamedTuple):
+class _Fields(NamedTuple):
+    t: np.ndarray | None
+    rotation: Any
+    translation: np.ndarray
+
+
+class Trajectory(_Fields):
     """Timed poses: ``t`` (n,) seconds or None, ``rotation`` a
     :class:`scipy.spatial.transform.Rotation` of n rotations, ``translation`` (n, 3).
 
     ``make_smoothing_spline(SE3(), traj.t, (traj.rotation, traj.translation))``
     fits it; :attr:`poses` gives the ``(n, 4, 4)`` homogeneous matrices.
-    Returned by :func:`manifit.read_tum` and :func:`manifit.read_kitti`.
+    Returned by :func:`manifit.read_tum`, :func:`manifit.read_kitti` and
+    :func:`manifit.read_euroc`, whose :attr:`notes` say what was done to the
+    file's values (rounded quaternions normalised, columns ignored).
 
     Parameters
     ----------
@@ -42,6 +58,11 @@ class Trajectory(NamedTuple):
         The n rotations.
     translation : ndarray, shape (n, 3)
         The n translations.
+
+    Attributes
+    ----------
+    notes : tuple of str
+        One line for each change made while reading (empty when none was made).
 
     Examples
     --------
@@ -60,9 +81,7 @@ class Trajectory(NamedTuple):
     (4, 4)
     """
 
-    t: np.ndarray | None
-    rotation: object
-    translation: np.ndarray
+    notes: tuple = ()
 
     @property
     def poses(self):
@@ -72,95 +91,145 @@ class Trajectory(NamedTuple):
         return SE3.from_rotation_translation(self.rotation, self.translation)
 
 
-# ----------------------------------------------------------------- parsing
-def _parse(path, ncol, fmt):
-    """Numeric rows of a whitespace-separated text file (``#`` comments and blank
-    lines skipped; commas also separate), with errors naming the file and line."""
-    name = os.fspath(path)
-    rows, lines = [], []
-    with open(name, encoding="utf-8") as f:
-        for lineno, line in enumerate(f, 1):
-            text = line.split("#", 1)[0].replace(",", " ").split()
-            if not text:
-                continue
-            if len(text) != ncol:
-                raise ValueError(f"`path` must be a {fmt} file of {ncol} columns a line; "
-                                 f"{name!r} line {lineno} has {len(text)}: {line.strip()!r}.")
-            try:
-                vals = [float(v) for v in text]
-            except ValueError:
-                raise ValueError(f"`path` must be a {fmt} file of numbers; {name!r} line "
-                                 f"{lineno} is not: {line.strip()!r}.") from None
-            rows.append(vals)
-            lines.append(lineno)
-    if not rows:
-        raise ValueError(f"`path` must be a {fmt} file with at least one pose; {name!r} has none.")
-    a = np.array(rows, dtype=float)
-    lines = np.array(lines)
-    bad = ~np.all(np.isfinite(a), axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise ValueError(f"`path` must hold finite numbers; {name!r} line {lines[i]} holds "
-                         "NaN or inf.")
-    return a, lines, name
+def _trajectory(t, rotation, translation, notes):
+    traj = Trajectory(t, rotation, translation)
+    traj.notes = tuple(notes)
+    return traj
 
 
-def read_tum(path: str | os.PathLike[str]) -> Trajectory:
+_SOURCE = """path : str, os.PathLike or file object
+        The file, or an open file (text or binary) read from its position."""
+
+
+def _check_project(project):
+    if not isinstance(project, (bool, np.bool_)):
+        raise TypeError(f"`project` must be a bool; got {type(project).__name__}.")
+    return bool(project)
+
+
+def read_tum(path: str | os.PathLike[str] | IO[Any], *, project: bool = False) -> Trajectory:
     """Read a TUM trajectory file (``t tx ty tz qx qy qz qw`` a line).
 
     Parameters
     ----------
-    path : str or os.PathLike
+    path : str, os.PathLike or file object
+        The file, or an open file (text or binary) read from its position.
+        UTF-8 (a byte-order mark is dropped), or UTF-16/32 with a byte-order mark.
+    project : bool, optional
+        Normalise every nonzero quaternion.  By default a quaternion must have
+        a norm within 1e-3 of 1 (the TUM RGB-D ground truths write 4 decimals:
+        norms off by up to about 1e-4), and is then normalised.
 
     Returns
     -------
     Trajectory
-        ``t`` (n,) as written, ``rotation`` from the quaternions (normalised),
-        ``translation`` (n, 3).
+        ``t`` (n,) as written, ``rotation`` from the unit quaternions,
+        ``translation`` (n, 3); ``notes`` counts the quaternions normalised.
 
     Raises
     ------
     ValueError
-        If a line does not hold 8 finite numbers or a quaternion is zero (the
+        If a line does not hold 8 finite numbers, a quaternion is zero or (without
+        `project`) off unit norm by more than 1e-3, or the file is not text (the
         message names the file and the line).
+    TypeError
+        If `path` is neither a file name nor a file object.
 
     See Also
     --------
-    write_tum, read_kitti
+    write_tum, read_kitti, read_euroc
 
     Examples
     --------
-    >>> import os, tempfile
+    >>> import io
     >>> import numpy as np, manifit
-    >>> path = os.path.join(tempfile.mkdtemp(), "traj.txt")
-    >>> with open(path, "w") as f:
-    ...     _ = f.write("# timestamp tx ty tz qx qy qz qw\\n"
-    ...                 "1.0 0 0 0 0 0 0 1\\n"
-    ...                 "1.5 1 0 0 0 0 0.7071068 0.7071068\\n")
-    >>> traj = manifit.read_tum(path)
-    >>> traj.t, traj.translation[1]
-    (array([1. , 1.5]), array([1., 0., 0.]))
+    >>> text = ("# timestamp tx ty tz qx qy qz qw\\n"
+    ...         "1305031098.6659 0 0 0 0 0 0 1\\n"
+    ...         "1305031098.7159 1 0 0 0 0 0.7071 0.7071\\n")
+    >>> traj = manifit.read_tum(io.StringIO(text))
+    >>> traj.t[1], traj.translation[1]
+    (np.float64(1305031098.7159), array([1., 0., 0.]))
     >>> np.round(np.degrees(traj.rotation.magnitude()), 6)
+    array([ 0., 90.])
+    >>> traj.notes
+    ('1 of 2 quaternions normalised (largest |norm - 1| = 9.6e-06)',)
+    """
+    from scipy.spatial.transform import Rotation
+
+    from ._poses import tum_table
+
+    _, t, q, p, _, notes = tum_table(path, _check_project(project))
+    return _trajectory(t, Rotation.from_quat(q), p, notes)
+
+
+def read_euroc(path: str | os.PathLike[str] | IO[Any], *, project: bool = False) -> Trajectory:
+    """Read an EuRoC ground truth CSV (``state_groundtruth_estimate0/data.csv``).
+
+    The header names the columns: ``#timestamp`` (nanoseconds; a unit in
+    brackets, ``[ns]``, ``[us]``, ``[ms]`` or ``[s]``, is honoured), ``p_RS_R_x
+    [m]``, ``p_RS_R_y [m]``, ``p_RS_R_z [m]``, ``q_RS_w []``, ``q_RS_x []``, ``q_RS_y
+    []``, ``q_RS_z []`` (the quaternion scalar-first), in any order; the velocity
+    ``v_RS_R_*`` and bias ``b_w_RS_S_*``, ``b_a_RS_S_*`` columns are ignored, and
+    so are other columns (named in :attr:`Trajectory.notes`).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or file object
+        The file, or an open file (text or binary) read from its position.
+    project : bool, optional
+        Normalise every nonzero quaternion (by default a norm must be within
+        1e-3 of 1; the files write 6 decimals).
+
+    Returns
+    -------
+    Trajectory
+        ``t`` in seconds (the integer nanoseconds divided exactly, then rounded
+        once to a float: about 2.4e-7 s resolution at 1.4e9 s), ``rotation``,
+        ``translation`` (n, 3) in metres.
+
+    Raises
+    ------
+    ValueError
+        If a pose column is missing, a time unit is unknown, a cell is not a
+        finite number or a quaternion is zero or off unit norm (the message
+        names the file, the line and the column).
+
+    See Also
+    --------
+    read_tum, read_kitti
+
+    Examples
+    --------
+    >>> import io
+    >>> import numpy as np, manifit
+    >>> text = ("#timestamp [ns],p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],"
+    ...         "q_RS_y [],q_RS_z [],v_RS_R_x [m s^-1],v_RS_R_y [m s^-1],v_RS_R_z [m s^-1]\\n"
+    ...         "1403636579758555392,4.688319,-1.786938,0.783338,1,0,0,0,0.1,0,0\\n"
+    ...         "1403636579763555584,4.688482,-1.786858,0.787410,0.707107,0,0,0.707107,0.1,0,0\\n")
+    >>> traj = manifit.read_euroc(io.StringIO(text))
+    >>> traj.t
+    array([1.40363658e+09, 1.40363658e+09])
+    >>> round(float(traj.t[1] - traj.t[0]), 6)
+    0.005
+    >>> np.round(np.degrees(traj.rotation.magnitude()), 4)
     array([ 0., 90.])
     """
     from scipy.spatial.transform import Rotation
 
-    a, lines, name = _parse(path, 8, "TUM trajectory")
-    norm = np.linalg.norm(a[:, 4:], axis=1)
-    bad = norm == 0
-    if bad.any():
-        raise ValueError(f"`path` must hold nonzero quaternions; {name!r} line "
-                         f"{lines[int(np.argmax(bad))]} has qx = qy = qz = qw = 0.")
-    return Trajectory(a[:, 0], Rotation.from_quat(a[:, 4:] / norm[:, None]), a[:, 1:4])
+    from ._poses import euroc_table
+
+    _, t, q, p, _, notes = euroc_table(path, _check_project(project))
+    return _trajectory(t, Rotation.from_quat(q), p, notes)
 
 
-def read_kitti(path: str | os.PathLike[str], t: ArrayLike | None = None,
-               atol: float = 1e-4) -> Trajectory:
+def read_kitti(path: str | os.PathLike[str] | IO[Any], t: ArrayLike | None = None,
+               atol: float = 1e-4, *, project: bool = False) -> Trajectory:
     """Read a KITTI pose file (the 3 x 4 matrix ``[R | t]`` row by row a line).
 
     Parameters
     ----------
-    path : str or os.PathLike
+    path : str, os.PathLike or file object
+        The file, or an open file (text or binary) read from its position.
     t : array_like, shape (n,), optional
         The times of the poses (KITTI keeps them in a separate ``times.txt``:
         ``np.loadtxt("times.txt")``); ``None`` (default) leaves ``t`` as None.
@@ -168,6 +237,8 @@ def read_kitti(path: str | os.PathLike[str], t: ArrayLike | None = None,
         How far from a rotation each ``R`` may be, ``max |R^T R - I|`` and
         ``|det R - 1|`` (the files are written with about 6 digits); the
         rotation returned is the nearest one.
+    project : bool, optional
+        Project every invertible ``R`` onto the nearest rotation, however far.
 
     Returns
     -------
@@ -177,8 +248,10 @@ def read_kitti(path: str | os.PathLike[str], t: ArrayLike | None = None,
     ------
     ValueError
         If a line does not hold 12 finite numbers, its ``R`` is not a rotation
-        to within `atol` (the message names the file and the line), or `t`
-        does not have one time per pose.
+        to within `atol` (the message names the file and the line), `t`
+        does not have one time per pose, or `atol` is NaN or negative.
+    TypeError
+        If `atol` is not a real number.
 
     See Also
     --------
@@ -198,24 +271,17 @@ def read_kitti(path: str | os.PathLike[str], t: ArrayLike | None = None,
     """
     from scipy.spatial.transform import Rotation
 
-    a, lines, name = _parse(path, 12, "KITTI pose")
-    m = a.reshape(-1, 3, 4)
-    r = m[:, :, :3]
-    err = np.max(np.abs(np.swapaxes(r, 1, 2) @ r - np.eye(3)), axis=(1, 2))
-    err = np.maximum(err, np.abs(np.linalg.det(r) - 1.0))
-    bad = err > atol
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise ValueError(f"`path` must hold rotation matrices (to within atol = {atol:g}); "
-                         f"{name!r} line {lines[i]} has an R off by {err[i]:.3g}.")
+    from ._poses import kitti_table
+
+    name, r, p, _, notes = kitti_table(path, atol, _check_project(project))
     if t is not None:
         from .._validation import _as_float_array
 
         t = _as_float_array(t, "t")
-        if t.shape != (len(a),):
-            raise ValueError(f"`t` must have shape ({len(a)},), one time per pose of "
+        if t.shape != (len(r),):
+            raise ValueError(f"`t` must have shape ({len(r)},), one time per pose of "
                              f"{name!r}; got t.shape = {t.shape}.")
-    return Trajectory(t, Rotation.from_matrix(r), np.array(m[:, :, 3]))
+    return _trajectory(t, Rotation.from_matrix(r), p, notes)
 
 
 # ----------------------------------------------------------------- writing
