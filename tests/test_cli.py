@@ -155,7 +155,7 @@ def test_bad_csv_exits_2_with_one_line(tmp_path, capsys, case, expect):
     (["eval", "{d}", "--at", "0:1:0.1"], "is not an .npz archive"),
     (["eval", "{c}", "--at", "0:1:0"], "the step must be > 0"),
     (["eval", "{c}", "--at", "0:9"], "expected start:stop:step"),
-    (["eval", "{c}", "--at", "0:100:1"], "is outside the curve's domain [0, 6]"),
+    (["eval", "{c}", "--at", "0:100:1"], "is outside the curve's domain [0.0, 6.0]"),
     (["eval", "{c}", "--at", "a,b"], "'a' is not a number"),
     (["eval", "{tmp}/none.npz", "--at", "0:1:1"], "none.npz: No such file"),
     (["plot", "{c}", "--data", "{tmp}/nope.csv"], "nope.csv: no such file"),

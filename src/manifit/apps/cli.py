@@ -134,6 +134,109 @@ def _cmd_fit(args):
     return 0
 
 
+def _eval_times(args, curve):
+    """The times of ``eval``: `--at` or `--rate`, checked against the domain."""
+    from .tables import rate_times
+
+    if (args.at is None) == (args.rate is None):
+        raise InputError("eval needs the times: --at (start:stop:step, a list or a file) or "
+                         "--rate HZ (the curve's span resampled), one of the two")
+    lo, hi = curve.domain
+    if args.rate is not None:
+        if not (args.rate > 0 and math.isfinite(args.rate)):
+            raise InputError(f"--rate {args.rate!r}: the rate must be a positive number of "
+                             "times a second (e.g. --rate 100)")
+        return rate_times(args.rate, lo, hi)
+    s = _parse_times(args.at, curve.time_origin)
+    if s.size == 0:
+        raise InputError(f"--at {args.at!r}: no times")
+    if not args.extrapolate:
+        fuzz = 1e-12 * (hi - lo)
+        for j, v in s.bounds():
+            if v < lo - fuzz or v > hi + fuzz:
+                raise InputError(_outside(args.at, v, j, lo, hi, curve.time_origin))
+    return s
+
+
+def _outside(at, v, j, lo, hi, origin):
+    """The message for a time outside the domain, with the fix that fits it."""
+    span = hi - lo
+    base = (f"--at: time {v!r} (number {j + 1}) is outside the curve's domain [{lo!r}, "
+            f"{hi!r}]")
+    if origin is None and lo > 0 and lo <= lo + v <= hi + 1e-12 * span and v < lo:
+        return (f"{base}: the curve's times are those of its data file (absolute, e.g. Unix "
+                f"seconds), not seconds from the first time; for {v!r} s after the first time "
+                f"write {lo + v!r} (e.g. --at {lo!r}:{hi!r}:STEP, or --rate HZ for the whole "
+                "span)")
+    if min(abs(v - lo), abs(v - hi)) <= 0.1 * span:
+        return (f"{base}: evaluate inside the domain, or pass --extrapolate to continue the end "
+                "segments beyond the data")
+    return (f"{base}, by {min(abs(v - lo), abs(v - hi)):.3g} s (the span is {span:.3g} s): "
+            "give times inside the domain (--rate HZ resamples the whole span); --extrapolate "
+            "this far would only continue the end cubics")
+
+
+def _saved_layout(curve):
+    """The column layout of the data the curve was fitted to (kept in its file)."""
+    from .columns import Layout
+
+    text = curve.__dict__.get("_columns")
+    if isinstance(text, str) and not curve.batch_shape:
+        try:
+            return Layout.from_string(text)
+        except ValueError:
+            return None
+    return None
+
+
+def _eval_layout(args, curve, spec, shape):
+    """The header and the column layout of ``eval``'s output."""
+    from .columns import Layout, default_layout
+
+    saved = _saved_layout(curve)
+    if args.rates is not None:
+        if spec not in ("so3", "quaternions", "se3"):
+            raise InputError(f"--rates: angular velocities need a curve on so3, quaternions or "
+                             f"se3; this curve is on {spec} (use --nu 1 for its velocity)")
+        names = ["wx", "wy", "wz"] + (["vx", "vy", "vz"] if spec == "se3" else [])
+        return [saved.time_name if saved is not None else "t"] + names, None
+    if args.format == "tum":
+        from .formats import TUM_LAYOUT
+
+        return ["#", "timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"], Layout(*TUM_LAYOUT)
+    if args.format == "kitti":
+        return [], default_layout(curve.manifold, spec, 12)
+    layout = saved
+    if layout is None:
+        return ["t"] + _coord_names("xva"[args.nu], shape), None
+    names = list(layout.names) if args.nu == 0 else layout.derivative_names(args.nu, shape)
+    return [layout.time_name] + names, layout
+
+
+def _rates(curve, chunk, frame, spec, extrapolate):
+    """Angular velocity (and, on se3, the velocity of the origin) in `frame`."""
+    import numpy as np
+
+    w = curve.angular_velocity(chunk, frame=frame, extrapolate=extrapolate)
+    if spec != "se3":
+        return w
+    g = curve(chunk, extrapolate=extrapolate)
+    v = curve(chunk, nu=1, extrapolate=extrapolate)[..., :3, 3]
+    if frame == "body":
+        v = np.einsum("...ji,...j->...i", g[..., :3, :3], v)
+    return np.concatenate([w, v], axis=-1)
+
+
+def _check_eval_options(args, curve, spec):
+    if args.rates is not None and (args.nu != 0 or args.format != "csv"):
+        raise InputError("--rates writes a CSV of angular (and linear) velocities: drop --nu and "
+                         "--format")
+    if args.format != "csv" and (spec != "se3" or args.nu != 0 or curve.batch_shape):
+        raise InputError(f"--format {args.format}: writes poses of an se3 curve (--nu 0); "
+                         f"this curve is on {spec}" + (f" and --nu is {args.nu}" if args.nu
+                                                        else ""))
+
+
 def _cmd_eval(args):
     from .io import load
     from .specs import spec_of
@@ -147,68 +250,35 @@ def _cmd_eval(args):
             raise InputError(str(exc)) from None
     curve = load(args.curve)
     spec = spec_of(curve.manifold)
-    if args.format != "csv" and (spec != "se3" or args.nu != 0 or curve.batch_shape):
-        raise InputError(f"--format {args.format}: writes poses of an se3 curve (--nu 0); "
-                         f"this curve is on {spec}" + (f" and --nu is {args.nu}" if args.nu
-                                                        else ""))
-    origin = curve.time_origin
-    s = _parse_times(args.at, origin)
-    if s.size == 0:
-        raise InputError(f"--at {args.at!r}: no times")
+    _check_eval_options(args, curve, spec)
+    s = _eval_times(args, curve)
     shape = tuple(curve.batch_shape) + tuple(curve.manifold.point_shape)
-    ncols = 1 + math.prod(shape)
+    header, layout = _eval_layout(args, curve, spec, shape)
+    ncols = len(header) if args.rates is not None else 1 + math.prod(shape)
     estimate = s.size * ncols * 24               # about 24 bytes a value at most
     if estimate > MAX_OUTPUT_BYTES and not args.force:
-        raise InputError(f"--at {args.at!r}: {s.size} times x {ncols} columns would write about "
+        raise InputError(f"{s.size} times x {ncols} columns would write about "
                          f"{estimate / 2 ** 30:.3g} GiB (limit {MAX_OUTPUT_BYTES / 2 ** 30:g} "
-                         "GiB); pass --force to write it anyway")
-    lo, hi = curve.domain
-    if not args.extrapolate:
-        fuzz = 1e-12 * (hi - lo)
-        for j, v in s.bounds():
-            if v < lo - fuzz or v > hi + fuzz:
-                raise InputError(f"--at: time {v!r} (number {j + 1}) is outside the curve's "
-                                 f"domain [{lo:g}, {hi:g}]; pass --extrapolate to extend the end "
-                                 "segments")
-    layout = None
-    text = curve.__dict__.get("_columns")
-    if isinstance(text, str) and not curve.batch_shape:
-        from .columns import Layout
-
-        try:
-            layout = Layout.from_string(text)
-        except ValueError:
-            layout = None
-    if args.format == "tum":
-        header = ["#", "timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"]
-        from .columns import Layout
-        from .formats import TUM_LAYOUT
-
-        layout = Layout(*TUM_LAYOUT)
-    elif args.format == "kitti":
-        from .columns import default_layout
-
-        header, layout = [], default_layout(curve.manifold, spec, 12)
-    elif layout is None:
-        header = ["t"] + _coord_names("xva"[args.nu], shape)
-    else:
-        names = list(layout.names) if args.nu == 0 else layout.derivative_names(args.nu, shape)
-        header = [layout.time_name] + names
+                         "GiB); use fewer times or pass --force to write it anyway")
+    extrapolate = args.extrapolate or None
 
     def evaluate(chunk):
         import numpy as np
 
         with np.errstate(all="ignore"):
-            v = curve(chunk, nu=args.nu, extrapolate=args.extrapolate or None)
+            if args.rates is not None:
+                return _rates(curve, chunk, args.rates, spec, extrapolate)
+            v = curve(chunk, nu=args.nu, extrapolate=extrapolate)
         if layout is not None and (args.nu == 0 or layout.kind == "ambient"):
             v = layout.table(v) if args.nu == 0 else v.reshape(len(v), -1)[:, layout.slots]
         return v
 
-    _write_table(args.output, header, s, evaluate, inputs=(args.curve,), origin=origin,
-                 fmt=args.format)
+    _write_table(args.output, header, s, evaluate, inputs=(args.curve,),
+                 origin=curve.time_origin, fmt=args.format)
     if args.output not in (None, "-"):
-        print(f"wrote {s.size} {('points', 'velocities', 'accelerations')[args.nu]} of the "
-              f"{curve.method} curve on {spec} to {args.output}")
+        what = (f"{args.rates}-frame rates" if args.rates is not None else
+                ("points", "velocities", "accelerations")[args.nu])
+        print(f"wrote {s.size} {what} of the {curve.method} curve on {spec} to {args.output}")
     return 0
 
 
@@ -373,14 +443,34 @@ def _parser():
                                           "- : standard output)")
     f.set_defaults(func=_cmd_fit)
 
-    e = sub.add_parser("eval", help="evaluate a saved curve; CSV to stdout or -o")
+    e = sub.add_parser(
+        "eval", help="evaluate a saved curve; CSV to stdout or -o",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Evaluate a saved curve at given times.\n\n"
+                    "Numeric times are on the curve's own clock: the times of its data file\n"
+                    "as written (Unix seconds such as 1305031098.6659 for TUM and EuRoC\n"
+                    "files, seconds after KITTI's times.txt origin, frame numbers for KITTI\n"
+                    "without one).  A curve fitted to ISO-8601 times counts seconds from its\n"
+                    "first time and also takes ISO-8601 times.  Times are written at full\n"
+                    "precision (Python's shortest round-trip form).",
+        epilog="examples:\n"
+               "  manifit eval traj.npz --at 1305031098.6659:1305031101.6659:0.01\n"
+               "  manifit eval traj.npz --rate 100 --rates body -o rates.csv\n"
+               "  manifit eval traj.npz --rate 30 --format tum -o resampled.txt")
     e.add_argument("curve", help="curve file written by manifit fit")
-    e.add_argument("--at", required=True,
-                   help="times: start:stop:step (stop included when on the grid), a comma "
-                        "list, or a file (.csv first column, .npy; - : standard input); "
-                        "seconds from the first time, or ISO-8601 times in a list or file "
-                        "for a curve fitted to ISO times; write --at=-1:1:0.1 when the first "
-                        "time is negative")
+    e.add_argument("--at",
+                   help="times: start:stop:step (stop included when on the grid, decided on "
+                        "the decimals as written), a comma list, or a file (.csv first "
+                        "column, .npy; - : standard input); numbers on the curve's clock "
+                        "(see above); write --at=-1:1:0.1 when the first time is negative")
+    e.add_argument("--rate", type=float, metavar="HZ",
+                   help="instead of --at: the curve's whole span resampled at HZ times a "
+                        "second, from its first time")
+    e.add_argument("--rates", choices=["body", "space"],
+                   help="write rates instead of points (so3, quaternions, se3): angular "
+                        "velocity wx wy wz in rad/s in the body frame (as RotationSpline) or "
+                        "the space (world) frame, and on se3 the velocity vx vy vz of the "
+                        "body's origin in the same frame (data units a second)")
     e.add_argument("--nu", type=int, default=0, choices=[0, 1, 2],
                    help="0: points, 1: velocities, 2: accelerations (ambient coordinates)")
     e.add_argument("--extrapolate", action="store_true",

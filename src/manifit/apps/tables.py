@@ -71,49 +71,80 @@ def _parse_times(arg, origin=None):
         return _Times(_to_seconds([c[0] for c in cells], origin,
                                   lambda i: f"{arg}, row {lines[i]}, column 1"))
     if ":" in arg and not _ISO_START.match(arg):
-        parts = arg.split(":")
-        if len(parts) != 3:
-            raise InputError(f"--at {arg!r}: expected start:stop:step, e.g. 0:10:0.01")
-        a, b, h = (_parse_number(p, f"--at {arg!r}") for p in parts)
-        if h <= 0:
-            raise InputError(f"--at {arg!r}: the step must be > 0, got {h!r}")
-        if b < a:
-            raise InputError(f"--at {arg!r}: stop {b!r} is before start {a!r}")
-        with np.errstate(over="ignore"):
-            count = math.floor((b - a) / h * (1 + 1e-12) + 1e-9) + 1 \
-                if math.isfinite((b - a) / h) else math.inf
-        if not count < 2 ** 53:
-            raise InputError(f"--at {arg!r}: too many times ({(b - a) / h:.3g} steps)")
-        decimals = None
-        if not any(c in arg.lower() for c in "en"):
-            decimals = max(len(p.strip().partition(".")[2]) for p in parts)
-        return _Times(None, a, h, int(count), decimals)
+        return _range(arg)
     cells = [p for p in arg.split(",") if p.strip()]
     if cells and _ISO_START.match(cells[0]):
         return _Times(_to_seconds(cells, origin, lambda i: f"--at {arg!r}"))
     return _Times(np.array([_parse_number(p, f"--at {arg!r}") for p in cells]))
 
 
+def _range(arg):
+    """`--at start:stop:step`: the stop is kept when it lies on the grid, decided
+    exactly on the decimals as written (``1305031098.6659:1305031098.7159:0.01``
+    has 6 times, although the floats of the ends differ by 0.04999995 s)."""
+    from decimal import Decimal, InvalidOperation
+
+    parts = arg.split(":")
+    if len(parts) != 3:
+        raise InputError(f"--at {arg!r}: expected start:stop:step, e.g. 0:10:0.01")
+    a, b, h = (_parse_number(p, f"--at {arg!r}") for p in parts)
+    if h <= 0:
+        raise InputError(f"--at {arg!r}: the step must be > 0, got {h!r}")
+    if b < a:
+        raise InputError(f"--at {arg!r}: stop {b!r} is before start {a!r}")
+    try:
+        steps = (Decimal(parts[1].strip()) - Decimal(parts[0].strip())) / Decimal(parts[2].strip())
+    except (InvalidOperation, ArithmeticError):
+        steps = None
+    if steps is None or not steps < 2 ** 53:
+        raise InputError(f"--at {arg!r}: too many times ({(b - a) / h:.3g} steps); use a "
+                         "larger step")
+    count = int(steps) + 1                       # floor: the stop only when on the grid
+    on_grid = steps == int(steps)
+    decimals = None
+    if not any(c in arg.lower() for c in "en"):
+        decimals = max(len(p.strip().partition(".")[2]) for p in parts)
+    return _Times(None, a, h, count, decimals, stop=b if on_grid else None)
+
+
+def rate_times(hz, lo, hi):
+    """`--rate HZ`: the times ``lo + k / HZ`` in the curve's domain (``hi`` kept
+    when it lies on the grid to within rounding)."""
+    steps = (hi - lo) * hz
+    count = math.floor(steps + 1e-9 * max(1.0, steps)) + 1
+    if not count < 2 ** 53:
+        raise InputError(f"--rate {hz!r}: too many times ({steps:.3g}); use a lower rate")
+    return _Times(None, lo, 1.0 / hz, count, None, per=hz,
+                  stop=hi if abs(steps - round(steps)) <= 1e-9 * max(1.0, steps) else None)
+
+
 class _Times:
     """Evaluation times, given as an array or as ``start + step * arange(count)``,
     produced in chunks so that a long range is never held in memory."""
 
-    def __init__(self, values=None, start=0.0, step=1.0, count=0, decimals=None):
+    def __init__(self, values=None, start=0.0, step=1.0, count=0, decimals=None, per=None,
+                 stop=None):
         self.values, self.start, self.step = values, start, step
         self.decimals = decimals         # a decimal grid 0:1:0.1 gives 0.3, not 0.30000000000000004
+        self.per, self.stop = per, stop  # start + k / per (a rate); the exact last time
         self.size = len(values) if values is not None else count
 
-    def chunks(self, size=None):
+    def _grid(self, i, j):
         import numpy as np
 
+        k = np.arange(i, j, dtype=float)
+        s = self.start + (k / self.per if self.per else self.step * k)
+        if self.decimals is not None:
+            s = np.round(s, self.decimals)
+        if self.stop is not None and j == self.size and j > i:
+            s[-1] = self.stop
+        return s
+
+    def chunks(self, size=None):
         size = _CHUNK if size is None else size      # read at call time (tests shrink it)
         for i in range(0, self.size, size):
             j = min(i + size, self.size)
-            if self.values is not None:
-                yield self.values[i:j]
-            else:
-                s = self.start + self.step * np.arange(i, j, dtype=float)
-                yield s if self.decimals is None else np.round(s, self.decimals)
+            yield self.values[i:j] if self.values is not None else self._grid(i, j)
 
     def bounds(self):
         """(index, value) of the smallest and of the largest time."""
@@ -123,7 +154,7 @@ class _Times:
             i, j = int(np.argmin(self.values)), int(np.argmax(self.values))
             return (i, float(self.values[i])), (j, float(self.values[j]))
         last = self.size - 1
-        return (0, self.start), (last, self.start + self.step * last)
+        return (0, self.start), (last, float(self._grid(last, last + 1)[0]))
 
 
 def _time_strings(s, origin):
