@@ -73,6 +73,13 @@ _RULES = {
                      "_tv": (("c",), "B", "f", "any")},
     "GeodesicCurve": {"_p": ((), "BP", "f", _P), "_v": ((), "BP", "f", "tangent@_p"),
                       "_cost": ((), "B", "f", "any")},
+    "VariationalSpline": {"_ctrl": (("n", 4), "BP", "f", _P),
+                          "_knots": (("n+1",), "BP", "f", _P),
+                          "_velocities": (("n+1",), "BP", "f", "tangent@_knots"),
+                          "_objective": ((), "B", "f", "any"),
+                          "_gradient": ((), "B", "f", "any"),
+                          "_iterations": ((), "B", "f", "any"),
+                          "_converged": ((), "B", "f", "any")},
 }
 
 
@@ -112,30 +119,59 @@ def _shape_ok(shape, expected):
                                                 for s, e in zip(shape, expected))
 
 
+#: Tangent vectors longer than this many injectivity radii (on the compact
+#: factors) are refused: their squared norms, which the exponential takes,
+#: leave floating-point range (a fit, however ill-conditioned, stays below).
+_MAX_TURNS = 1e150
+
+
+def _norms(v, axes):
+    """Euclidean norms over `axes`, without overflow for entries near 1e308."""
+    scale = np.max(np.abs(v), axis=axes, keepdims=True, initial=0.0)
+    safe = np.where(scale > 0, scale, 1.0)
+    with np.errstate(all="ignore"):
+        return scale * np.sqrt(np.sum((v / safe) ** 2, axis=axes, keepdims=True))
+
+
 def _tangent_defect(M, p, v):
     """Size of the part of `v` that is not tangent at `p`, measured by a small
     step, ``|log_p(exp_p(s v)) - s v| / s`` with ``|s v| = 1e-4``, relative to
-    ``max(1, max |v|)``; 0 for tangent vectors up to rounding."""
+    ``max(1, max |v|)``, beyond the rounding of points of the size of `p`; 0 for
+    tangent vectors up to rounding."""
     pt = tuple(M.point_shape)
     axes = tuple(range(v.ndim - len(pt), v.ndim))
-    nv = np.sqrt(np.sum(v * v, axis=axes, keepdims=True))
+    nv = _norms(v, axes)
     s = np.where(nv > 0, 1e-4 / np.where(nv > 0, nv, 1.0), 0.0)
     p = np.broadcast_to(p, v.shape)
     with np.errstate(all="ignore"):
         back = np.asarray(M.log(p, M.exp(p, s * v)))
-        err = np.sqrt(np.sum((back - s * v) ** 2, axis=axes, keepdims=True)) / np.where(
-            s > 0, s, 1.0)
-    return float(np.max(err, initial=0.0)) / max(1.0, float(np.max(nv, initial=0.0)))
+        err = _norms(back - s * v, axes)
+        rounding = 1e3 * np.finfo(float).eps * float(np.max(np.abs(p), initial=0.0))
+        size = max(1.0, float(np.max(nv, initial=0.0)))
+        defect = np.where(nv > 0, err / (s * size + 1e6 * rounding), 0.0)
+    worst = float(np.max(defect, initial=0.0))
+    return worst if np.isfinite(worst) else np.inf
 
 
-def check_state(cls_name, M, state, where):
-    """Check a curve's state against its class's invariants; raises ``ValueError``
-    with the message ``f"{where} {what is wrong}."``."""
-    def bad(why):
-        return CurveFileError(f"{where} {why}.")
+def _turns(M, p, v):
+    """The largest ratio of a tangent vector to the injectivity radius at its
+    point (per compact factor where the manifold measures it so: SE3, products)."""
+    own = getattr(M, "cut_locus_ratio", None)
+    with np.errstate(all="ignore"):
+        if own is not None:
+            r = np.asarray(own(np.broadcast_to(p, v.shape), v), dtype=float)
+        else:
+            pt = tuple(M.point_shape)
+            axes = tuple(range(v.ndim - len(pt), v.ndim))
+            nv = _norms(v, axes).reshape(v.shape[:v.ndim - len(pt)])
+            rad = np.asarray(M.injectivity_radius(np.broadcast_to(p, v.shape)), dtype=float)
+            r = nv / rad
+    r = np.where(np.isnan(r), np.inf, r)
+    return float(np.max(r, initial=0.0))
 
-    rules = _rules(cls_name)
-    known = cls_name in _RULES
+
+def _check_knots(state, bad):
+    """The knots `_t` and spacings `_h` (1-D floats, strictly increasing)."""
     t = state.get("_t")
     if not isinstance(t, np.ndarray) or t.ndim != 1 or t.dtype.kind != "f" or len(t) < 2:
         raise bad("has no valid knot array `_t` (1-D floats, at least 2)")
@@ -150,6 +186,10 @@ def check_state(cls_name, M, state, where):
     h = state.get("_h")
     if not isinstance(h, np.ndarray) or h.shape != dt.shape or not np.array_equal(h, dt):
         raise bad("has a spacing array `_h` that is not diff(t)")
+    return t
+
+
+def _check_scalars(state, bad):
     batch = state.get("_batch_shape")
     if (not isinstance(batch, tuple) or
             not all(isinstance(b, int) and not isinstance(b, bool) and b >= 0 for b in batch)):
@@ -157,8 +197,12 @@ def check_state(cls_name, M, state, where):
     lam = state.get("_lam")
     if lam is not None and (not isinstance(lam, float) or np.isnan(lam) or lam < 0):
         raise bad(f"has an invalid `lam` = {lam!r} (a float >= 0)")
-    n = len(t) - 1
-    point = tuple(M.point_shape)
+    return batch
+
+
+def _check_members(cls_name, M, state, n, bad):
+    """The required arrays are there (the either-or groups of BezierLike, the
+    compact SO(3) storage all or none); returns the count of `_tv`."""
     tv = state.get("_tv")
     c = tv.shape[0] if isinstance(tv, np.ndarray) and tv.ndim >= 1 else -1
     if not 0 <= c <= 8 * (n + 1) + 8:
@@ -180,6 +224,33 @@ def check_state(cls_name, M, state, where):
         missing = sorted(group - have)
         raise bad(f"has a partial compact SO(3) storage (lacks {missing})" if missing else
                   f"has the compact SO(3) storage (body rotation vectors) for {M!r}")
+    return c
+
+
+def _check_array(key, a, rule, exp, n, batch, M, bad):
+    """One state array's dtype, shape and finiteness against its rule."""
+    lead, trail, kind, what = rule
+    if a.dtype.kind != kind:
+        raise bad(f"has the array {'state/' + key!r} of dtype {a.dtype}, expected "
+                  f"{_DTYPES[kind]}")
+    if not _shape_ok(a.shape, exp):
+        shown = tuple("*" if e is None else e for e in exp)
+        raise bad(f"has the array {'state/' + key!r} of shape {a.shape}, expected {shown} "
+                  f"for {n + 1} knots, batch shape {batch} and {M!r}")
+    if kind == "f":
+        finite = np.isfinite(a)
+        if what == "nan-ok":
+            finite = ~np.isinf(a)
+        elif what == "grid":
+            finite = ~np.isnan(a) & (a >= 0)
+        if not np.all(finite):
+            idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(~finite)), a.shape))
+            raise bad(f"has a non-finite value {a[idx]} in {'state/' + key!r} at index "
+                      f"{list(idx)}")
+
+
+def _check_arrays(cls_name, M, state, n, c, batch, bad):
+    rules, known, point = _rules(cls_name), cls_name in _RULES, tuple(M.point_shape)
     for key, a in state.items():
         if not isinstance(a, np.ndarray):
             continue
@@ -190,25 +261,7 @@ def check_state(cls_name, M, state, where):
             if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
                 raise bad(f"has NaN or inf in the array {'state/' + key!r}")
             continue
-        lead, trail, kind, what = rule
-        exp = _expected_shape(rule, n, c, batch, point)
-        if a.dtype.kind != kind:
-            raise bad(f"has the array {'state/' + key!r} of dtype {a.dtype}, expected "
-                      f"{_DTYPES[kind]}")
-        if not _shape_ok(a.shape, exp):
-            shown = tuple("*" if e is None else e for e in exp)
-            raise bad(f"has the array {'state/' + key!r} of shape {a.shape}, expected {shown} "
-                      f"for {n + 1} knots, batch shape {batch} and {M!r}")
-        if kind == "f":
-            finite = np.isfinite(a)
-            if what == "nan-ok":
-                finite = ~np.isinf(a)
-            elif what == "grid":
-                finite = ~np.isnan(a) & (a >= 0)
-            if not np.all(finite):
-                idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(~finite)), a.shape))
-                raise bad(f"has a non-finite value {a[idx]} in {'state/' + key!r} at index "
-                          f"{list(idx)}")
+        _check_array(key, a, rule, _expected_shape(rule, n, c, batch, point), n, batch, M, bad)
     ref = state["_tv_ref"]
     if np.any((ref < -1) | (ref > n)):
         i = int(np.argmax((ref < -1) | (ref > n)))
@@ -216,8 +269,21 @@ def check_state(cls_name, M, state, where):
     grid, scores = state.get("_lam_grid"), state.get("_lam_scores")
     if (grid is None) != (scores is None) or (grid is not None and grid.shape != scores.shape):
         raise bad("has `_lam_grid` and `_lam_scores` of different shapes")
-    # Points on the manifold, tangent vectors tangent.
-    for key, (lead, trail, kind, what) in rules.items():
+
+
+def _base_point(state, base, a):
+    if base == "_d[k]":
+        return state["_d"][:-1, None]
+    if base == "_d[k+1]":
+        return state["_d"][1:, None]
+    p = state[base]
+    return p.reshape((1,) * (a.ndim - p.ndim) + p.shape)
+
+
+def _check_geometry(cls_name, M, state, bad):
+    """Points on the manifold; tangent vectors tangent and of a size whose squared
+    norm stays in floating-point range."""
+    for key, (lead, trail, kind, what) in _rules(cls_name).items():
         a = state.get(key)
         if not isinstance(a, np.ndarray) or trail != "BP" or a.size == 0:
             continue
@@ -228,17 +294,27 @@ def check_state(cls_name, M, state, where):
                 idx = tuple(int(i) for i in np.unravel_index(int(np.argmax(~on)), on.shape))
                 raise bad(f"has a point off {M!r} in {'state/' + key!r} at index {list(idx)}")
         elif what.startswith("tangent@"):
-            base = what[len("tangent@"):]
-            if base == "_d[k]":
-                p = state["_d"][:-1, None]
-            elif base == "_d[k+1]":
-                p = state["_d"][1:, None]
-            else:
-                p = state[base]
-                p = p.reshape((1,) * (a.ndim - p.ndim) + p.shape)
+            p = _base_point(state, what[len("tangent@"):], a)
             defect = _tangent_defect(M, p, a)
             if not defect <= 1e-6:
                 raise bad(f"has vectors in {'state/' + key!r} that are not tangent to {M!r} "
                           f"(defect {defect:.2g})")
+            turns = _turns(M, p, a)
+            if not turns <= _MAX_TURNS:
+                raise bad(f"has vectors in {'state/' + key!r} of {turns:.3g} injectivity radii "
+                          f"of {M!r} (at most {_MAX_TURNS:g}: beyond, the exponential squares "
+                          "numbers out of floating-point range)")
 
 
+def check_state(cls_name, M, state, where):
+    """Check a curve's state against its class's invariants; raises ``ValueError``
+    with the message ``f"{where} {what is wrong}."``."""
+    def bad(why):
+        return CurveFileError(f"{where} {why}.")
+
+    t = _check_knots(state, bad)
+    batch = _check_scalars(state, bad)
+    n = len(t) - 1
+    c = _check_members(cls_name, M, state, n, bad)
+    _check_arrays(cls_name, M, state, n, c, batch, bad)
+    _check_geometry(cls_name, M, state, bad)

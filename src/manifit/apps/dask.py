@@ -208,6 +208,31 @@ def _score_of(criterion, lam):
     return criterion(lam)
 
 
+def _offsets(y):
+    """The global batch index of the first curve of each chunk of `y`."""
+    return [int(o) for o in np.cumsum((0,) + tuple(y.chunks[1]))[:-1]]
+
+
+def _check_block(M, yb, off):
+    """Check one chunk's data as in memory; a bad datum is named by its index in
+    the whole ``y`` (``y[i, b]`` with ``b`` counted over every chunk)."""
+    import re
+
+    from .._validation import check_data
+
+    try:
+        check_data(M, yb, len(yb))
+    except ValueError as exc:
+        msg = re.sub(r"\by\[(\d+), (\d+)", lambda m: f"y[{m.group(1)}, {int(m.group(2)) + off}",
+                     str(exc))
+        raise type(exc)(msg) from None
+    return yb
+
+
+def _criterion_of(M, t, yb, off, w, method, criterion, k):
+    return _Criterion(M, t, _check_block(M, yb, off), w, method, criterion, k)
+
+
 def _choose_lam(dask, M, t, y, w, method, kwargs):
     """One lam for the whole batch, by the in-memory rule of ``lam_search``:
     ``"developed"`` (default) scores the Euclidean criterion of the developed data,
@@ -217,15 +242,15 @@ def _choose_lam(dask, M, t, y, w, method, kwargs):
     grid with the same refinement."""
     criterion, k = kwargs.get("criterion", "gcv"), kwargs.get("k", 5)
     ww = np.ones(len(t)) if w is None else np.asarray(w, dtype=float)
-    blocks = y.to_delayed().reshape(-1)
+    blocks = list(zip(y.to_delayed().reshape(-1), _offsets(y)))
     developed = None
     if kwargs.get("lam_search", "developed") == "developed":
         developed = _choose_developed(dask, M, t, blocks, ww, method, criterion, k, kwargs)
         if developed is not None and not (criterion in REFINED and 0.0 < developed < np.inf
                                           and not isinstance(M, Euclidean)):
             return developed
-    crits = dask.persist(*[dask.delayed(_Criterion)(M, t, b, ww, method, criterion, k)
-                           for b in blocks])
+    crits = dask.persist(*[dask.delayed(_criterion_of)(M, t, b, off, ww, method, criterion, k)
+                           for b, off in blocks])
     if developed is not None:
         # The check of the developed choice, as in memory: the batch's own score
         # (the sum of the chunks' refit scores) at lam and lam * REFINE_STEPS.
@@ -243,9 +268,9 @@ def _choose_lam(dask, M, t, y, w, method, kwargs):
     return _search(score, _default_grid(t, ww))[0]
 
 
-def _developed_criterion(M, t, yb, w, criterion, k, q=None):
+def _developed_criterion(M, t, yb, off, w, criterion, k, q=None):
     """The Euclidean criterion of one chunk's developed data, and its rows' squares."""
-    D = developed_data(M, t, yb, q)
+    D = developed_data(M, t, _check_block(M, yb, off), q)
     if D is None:
         return None, None
     return _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k), (D * D).sum(axis=1)
@@ -270,15 +295,15 @@ def _choose_developed(dask, M, t, blocks, w, method, criterion, k, kwargs):
         return _search(score, grid)[0]
 
     make = dask.delayed(_developed_criterion, nout=2)
-    lam = choose(dask.compute(*[make(M, t, b, w, criterion, k) for b in blocks]))
+    lam = choose(dask.compute(*[make(M, t, b, off, w, criterion, k) for b, off in blocks]))
     if lam is None or method != "unrolled":
         return lam
     for _ in range(OUTER_MAX - 1):
         def refs(yb, lam=lam):
             return make_smoothing_spline(M, t, yb, w, lam, method=method, **fit_kw).reference_points
 
-        parts = dask.compute(*[make(M, t, b, w, criterion, k, dask.delayed(refs)(b))
-                               for b in blocks])
+        parts = dask.compute(*[make(M, t, b, off, w, criterion, k, dask.delayed(refs)(b))
+                               for b, off in blocks])
         new = choose(parts, lam)
         settled = new == lam or (lam > 0 and np.isfinite(lam) and abs(new / lam - 1) < _SETTLE)
         if settled:
@@ -341,14 +366,16 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
     fit_kw = {key: v for key, v in kwargs.items() if key not in ("criterion", "k", "lam_search")}
     blocks = y.to_delayed().reshape(-1)
     fit_one = dask.delayed(_fit_stamped, pure=True)
-    curves = [fit_one(origin, M, t, b, w, lam, method=method, **fit_kw) for b in blocks]
+    curves = [fit_one(origin, off, M, t, b, w, lam, method=method, **fit_kw)
+              for b, off in zip(blocks, _offsets(y))]
     return DaskCurves(M, t, float(lam), method, curves, y.chunks[1], M.point_shape,
                       len(probe.tangent_vectors), origin)
 
 
-def _fit_stamped(origin, *args, **kwargs):
+def _fit_stamped(origin, off, M, t, yb, *args, **kwargs):
     """One chunk's curve, carrying the ``datetime64`` origin of the times."""
-    return _stamp_time_origin(make_smoothing_spline(*args, **kwargs), origin)
+    yb = _check_block(M, yb, off)
+    return _stamp_time_origin(make_smoothing_spline(M, t, yb, *args, **kwargs), origin)
 
 
 def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike | None = None,
@@ -406,7 +433,9 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
     kwargs = {key: v for key, v in kwargs.items() if key not in ("criterion", "k", "lam_search")}
     flat = s.ravel()
 
-    def block(yb):
+    def block(yb, block_info=None):
+        off = block_info[0]["array-location"][1][0] if block_info else 0
+        yb = _check_block(M, yb, off)
         return make_smoothing_spline(M, t, yb, w, lam, method=method, **kwargs)(flat, nu=nu)
 
     out = da.map_blocks(block, y, dtype=float,

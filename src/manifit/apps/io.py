@@ -299,14 +299,45 @@ def _scalars(manifest, path):
     return state
 
 
-def load(path: str | os.PathLike[str], manifold: Manifold | None = None, *,
+def _check_max_bytes(max_bytes):
+    if max_bytes is None:
+        return MAX_BYTES
+    if isinstance(max_bytes, (bool, np.bool_)) or not isinstance(max_bytes, (int, np.integer)):
+        raise TypeError(f"`max_bytes` must be an int (a number of bytes) or None; got "
+                        f"{type(max_bytes).__name__}.")
+    if max_bytes < 0:
+        raise ValueError(f"`max_bytes` must be >= 0; got max_bytes = {int(max_bytes)}.")
+    return int(max_bytes)
+
+
+def _open_source(path):
+    """``(binary file, size, name)`` of a path (a regular file, opened without
+    blocking) or of a file object (read whole)."""
+    if hasattr(path, "read"):
+        data = path.read()
+        if not isinstance(data, (bytes, bytearray, memoryview)):
+            raise TypeError(f"`path` must be a file name or a binary file object; its read() "
+                            f"gave {type(data).__name__} (open the file in binary mode, 'rb').")
+        name = getattr(path, "name", None)
+        name = name if isinstance(name, str) and name else "the file object given as `path`"
+        return _io.BytesIO(bytes(data)), len(data), name
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"`path` must be a file name (str or os.PathLike) or a binary file "
+                        f"object; got {type(path).__name__}.")
+    name = os.fsdecode(os.fspath(path))
+    f, size = _open_regular(name, name)
+    return f, size, name
+
+
+def load(path: str | os.PathLike[str] | BinaryIO, manifold: Manifold | None = None, *,
          max_bytes: int | None = None) -> ManifoldCurve:
     """Read a curve written by :func:`save`.
 
     Parameters
     ----------
-    path : str or os.PathLike
-        The curve file (a regular file).
+    path : str, os.PathLike or binary file object
+        The curve file (a regular file), or an open binary file (such as
+        ``io.BytesIO(data)`` or ``sys.stdin.buffer``) read from its position.
     manifold : Manifold, optional
         Use this manifold instead of the one named in the file (for example a
         :class:`manifit.CountingManifold` around it); it must have the same
@@ -323,6 +354,9 @@ def load(path: str | os.PathLike[str], manifold: Manifold | None = None, *,
     ------
     OSError
         If the file cannot be opened.
+    TypeError
+        If `path` is neither a file name nor a binary file object, or
+        `max_bytes` is not an int.
     CurveFileError
         (a ``ValueError``) If the file is not a regular file, is not a curve
         file, is damaged, larger than `max_bytes`, inconsistent (NaN, unsorted
@@ -356,9 +390,8 @@ def load(path: str | os.PathLike[str], manifold: Manifold | None = None, *,
     >>> back.manifold, bool(np.array_equal(back(t), curve(t)))
     (Sphere(2), True)
     """
-    name = os.fspath(path)
-    cap = MAX_BYTES if max_bytes is None else int(max_bytes)
-    f, size = _open_regular(name, path)
+    cap = _check_max_bytes(max_bytes)
+    f, size, path = _open_source(path)
     with f:
         if f.read(4) != b"PK\x03\x04":
             raise _damaged(path, "is not an .npz archive")

@@ -370,7 +370,8 @@ class SE3(Manifold):
         as_rotation : bool, optional
             If True, the rotations are returned as a
             :class:`scipy.spatial.transform.Rotation` (of shape ``T.shape[:-2]``)
-            instead of matrices.
+            instead of matrices; each block must then be a rotation (to within
+            1e-6), not orthonormalised silently.
 
         Returns
         -------
@@ -399,5 +400,12 @@ class SE3(Manifold):
         if as_rotation:
             from scipy.spatial.transform import Rotation
 
+            ok = np.asarray(_SO3.check_point(r, atol=1e-6))
+            if not ok.all():
+                i = np.unravel_index(int(np.argmax(~ok.ravel())), ok.shape) if ok.ndim else ()
+                at = f"T[{', '.join(map(str, i))}]" if i else "T"
+                raise ValueError(f"`T` must hold rotation blocks (R^T R = I, det R = 1 to within "
+                                 f"1e-6) to give a Rotation; {at}[:3, :3] is not one (project "
+                                 f"it first: SE3().projection(T)).")
             r = Rotation.from_matrix(r)
         return r, p
