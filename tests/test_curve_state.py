@@ -87,7 +87,7 @@ def test_huge_tangent_vectors_are_refused(value):
         a["state/_left"] = left / np.linalg.norm(left, axis=-1, keepdims=True) * value \
             - np.sum(left / np.linalg.norm(left, axis=-1, keepdims=True) * value * p, -1,
                      keepdims=True) * p
-    with pytest.raises(manifit.CurveFileError, match=r"'state/_left' (of [\d.e+]+ injectivity "
+    with pytest.raises(manifit.CurveFileError, match=r"'state/_left' (of ([\d.e+]+|inf) injectivity "
                                                      r"radii|that are not tangent)"):
         manifit.load(_edited(curve, huge))
 

@@ -274,6 +274,31 @@ class CountingManifold(Manifold):
     def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
         return self.base.injectivity_radius(p)
 
+    def cut_locus_ratio(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        return self.base.cut_locus_ratio(p, v)
+
+    def compact_parts(self, p: ArrayLike) -> list[tuple[Manifold, NDArray[np.float64]]]:
+        """The wrapped manifold's parts where a geodesic can reach a cut locus.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., *point_shape]
+
+        Returns
+        -------
+        list of (Manifold, ndarray)
+            ``base.compact_parts(p)`` (``SE3``, ``Product``), else ``[(base, p)]``.
+
+        Examples
+        --------
+        >>> import numpy as np, manifit
+        >>> from manifit.manifolds import SE3
+        >>> [M for M, _ in manifit.CountingManifold(SE3()).compact_parts(np.eye(4))]
+        [SO(3)]
+        """
+        own = getattr(self.base, "compact_parts", None)
+        return own(p) if own is not None else [(self.base, np.asarray(p, dtype=float))]
+
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         return self.base.projection(x)
 

@@ -368,6 +368,33 @@ class Manifold(abc.ABC):
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[: p.ndim - self.point_ndim], np.inf)
 
+    def cut_locus_ratio(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        """How close ``exp_p(v)`` comes to the cut locus, ``|v| / injectivity_radius(p)``
+        (0 where the radius is infinite; SE3 and products measure their compact part,
+        which their ``compact_parts(p)`` gives).
+
+        Parameters
+        ----------
+        p, v : array_like, shape=[..., *point_shape]
+            Base points and tangent vectors at them.
+
+        Returns
+        -------
+        ndarray, shape=[...]
+            The ratio, >= 1 on or beyond the cut locus.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> float(Sphere(2).cut_locus_ratio([1., 0., 0.], [0., np.pi / 2, 0.]))
+        0.5
+        """
+        radius = np.asarray(self.injectivity_radius(p), dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.asarray(self.norm(p, v), dtype=float) / radius
+        return np.where(np.isfinite(radius), r, 0.0)
+
     # ------------------------------------------------------------- conveniences
     def __eq__(self, other):
         return type(self) is type(other) and self.__dict__ == other.__dict__

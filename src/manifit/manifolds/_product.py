@@ -259,6 +259,36 @@ class Product(Manifold):
         """
         return np.maximum.reduce(self._map(_factor_ratio, p, v))
 
+    def compact_parts(self, p: ArrayLike) -> list[tuple[Manifold, NDArray[np.float64]]]:
+        """The parts of the factors where a geodesic can reach a cut locus (those of
+        finite injectivity radius, the rotations of SE3), with the points' components.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., N]
+            Points.
+
+        Returns
+        -------
+        list of (Manifold, ndarray)
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Product, Sphere, Euclidean
+        >>> M = Product(Sphere(2), Euclidean(2))
+        >>> [F for F, _ in M.compact_parts(M.join([np.array([1., 0., 0.]), np.zeros(2)]))]
+        [Sphere(2)]
+        """
+        out: list[tuple[Manifold, NDArray[np.float64]]] = []
+        for f, a in zip(self.factors, self.split(p)):
+            parts = getattr(f, "compact_parts", None)
+            if parts is not None:
+                out.extend(parts(a))
+            elif np.any(np.isfinite(np.asarray(f.injectivity_radius(a), dtype=float))):
+                out.append((f, np.asarray(a, dtype=float)))
+        return out
+
 
 def _factor_ratio(M, p, v):
     """``|v| / injectivity_radius(p)`` on `M` (per factor on products)."""

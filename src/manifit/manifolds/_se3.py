@@ -298,6 +298,28 @@ class SE3(Manifold):
         v = np.asarray(v, dtype=float)
         return np.sqrt(np.sum(v[..., :3, :3] ** 2, axis=(-2, -1))) / (np.sqrt(2.0) * np.pi)
 
+    def compact_parts(self, p: ArrayLike) -> list[tuple[Manifold, NDArray[np.float64]]]:
+        """``[(SO(3), R)]``: only the rotation block can reach a cut locus.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., 4, 4]
+            Poses.
+
+        Returns
+        -------
+        list of (Manifold, ndarray)
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SE3
+        >>> [M for M, _ in SE3().compact_parts(np.eye(4))]
+        [SO(3)]
+        """
+        p = np.asarray(p, dtype=float)
+        return [(_SO3, np.ascontiguousarray(p[..., :3, :3]))]
+
     # ------------------------------------------------------------ conversions
     @staticmethod
     def from_rotation_translation(r: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:

@@ -72,10 +72,8 @@ class CutLocusCheck:
         radius = np.asarray(self.M.injectivity_radius(refs))
         if not np.any(np.isfinite(radius)):
             return None
-        own = getattr(self.M, "cut_locus_ratio", None)   # per factor (products, SE3)
-        if own is not None:
-            return np.asarray(own(refs[:, None], logs), dtype=float)
-        return np.asarray(self.M.norm(refs[:, None], logs)) / radius[:, None]
+        # per factor on products and SE3 (their compact part only)
+        return np.asarray(self.M.cut_locus_ratio(refs[:, None], logs), dtype=float)
 
     def add(self, ratio, relevant, ref_ids, data_ids):
         """ratio (c, m, *batch); relevant (c, m): pairs whose weights matter;
@@ -85,18 +83,25 @@ class CutLocusCheck:
         rel = relevant.reshape(relevant.shape + (1,) * (ratio.ndim - 2))
         if self.dev is None and self._t is not None and np.any(rel & (ratio >= 0.9)):
             # Far data whose weight matters (0.9 of the injectivity radius): develop
-            # the data along their chain once (O(n)), to compare branches.
+            # the data along their chain once (O(n)), to compare branches; on the
+            # compact parts only (the rotations of SE3, the compact factors of a
+            # product: a flat part has one branch).
             from .blended._development import develop_along
 
-            self.dev = develop_along(self.M, self._t, self._y)
+            split = getattr(self.M, "compact_parts", lambda y: [(self.M, y)])
+            parts = [(P, y, develop_along(P, self._t, y)) for P, y in split(self._y)]
+            self.dev = [part for part in parts if part[2] is not None] or None
             if self.dev is None:
                 self._t = None                        # no frames: no branch check
         if self.dev is not None and np.all(ref_ids >= 0):
             # The development reaches beyond the cut locus of the reference, where
             # no logarithm can follow it: the direct log is on another branch.
-            dev = np.linalg.norm(self.dev[data_ids] - self.dev[ref_ids][:, None], axis=-1)
-            radius = np.asarray(self.M.injectivity_radius(self._y[ref_ids]))
-            far = rel & (dev > radius[:, None] * (1.0 + 1e-9))
+            far = np.zeros(ratio.shape, dtype=bool)
+            for P, y, dev in self.dev:
+                d = np.linalg.norm(dev[data_ids] - dev[ref_ids][:, None], axis=-1)
+                radius = np.asarray(P.injectivity_radius(y[ref_ids]))
+                far |= d > radius[:, None] * (1.0 + 1e-9)
+            far &= rel
             self.branch_count += int(np.count_nonzero(far))
             for b in np.argwhere(far)[:max(0, 5 - len(self.branch))]:
                 self.branch.append((int(ref_ids[b[0]]), int(data_ids[b[0], b[1]]))

@@ -135,7 +135,7 @@ def _chain(M, q, t):
     e = np.array(M.log(a, b), dtype=float)                   # principal logs
     inj = np.asarray(M.injectivity_radius(a), dtype=float)
     ne = np.asarray(M.norm(a, e))
-    ratio = ne / inj
+    ratio = np.asarray(M.cut_locus_ratio(a, e), dtype=float)     # the compact part only
     m = M.exp(a, 0.5 * e)
     cont = np.zeros(e.shape[: e.ndim - k], dtype=bool)
     ebar = -_transport(M, a, b, m, e, cont)

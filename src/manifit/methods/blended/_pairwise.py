@@ -48,7 +48,7 @@ def chain_loop(M, q, t):
     e = np.array(M.log(q[:-1], q[1:]), dtype=float)
     inj = np.asarray(M.injectivity_radius(q[:-1]), dtype=float)
     ne = np.asarray(M.norm(q[:-1], e))
-    ratio = ne / inj
+    ratio = np.asarray(M.cut_locus_ratio(q[:-1], e), dtype=float)
     m = M.exp(q[:-1], 0.5 * e)
     cont = np.zeros(e.shape[: e.ndim - k], dtype=bool)
     no = np.zeros(cont.shape[1:], dtype=bool)

@@ -91,8 +91,7 @@ def _lift_unrolled(M, t, q, y, ctx):
         return compiled_lift(ctx.kind, M, t, q, y, ctx.factor, ctx.rows, ctx.valid)
     chain = _chain(M, q, t)
     diag = M.log(q, y)                                         # V[k, k]
-    inj = np.asarray(M.injectivity_radius(q), dtype=float)
-    dratio = np.asarray(M.norm(q, diag)) / inj
+    dratio = np.asarray(M.cut_locus_ratio(q, diag), dtype=float)
     if ctx.path == "pairwise":
         T = pairwise_lift(M, t, q, y, ctx.wsel, chain)
     elif ctx.path == "frames":
