@@ -24,6 +24,7 @@ from .methods.blended import (BlendedCubicSpline, UnrolledBlendedSpline,
                               UnrollingConvergenceWarning, fit_unrolled)
 from .methods.circle import CircleSpline
 from .methods.composite_bezier import CompositeBezierCurve
+from .methods._factorwise import FactorCurve
 from .methods.geodesic_regression import GeodesicCurve, geodesic_regression
 from .methods.tangent_space import TangentSpaceSpline
 from .methods.variational import (VariationalConvergenceWarning, VariationalSpline,
@@ -103,7 +104,7 @@ __all__ = [
     "make_smoothing_spline", "make_interp_spline", "METHODS",
     "cross_validate", "select_lam", "hat_diagonal",
     "ManifoldCurve", "BlendedCubicSpline", "CompositeBezierCurve", "BezierLikeCurve",
-    "TangentSpaceSpline", "CircleSpline", "UnrolledBlendedSpline", "GeodesicCurve",
+    "TangentSpaceSpline", "CircleSpline", "UnrolledBlendedSpline", "GeodesicCurve", "FactorCurve",
     "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",
     "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
     "objective", "CountingManifold", "set_kernels",

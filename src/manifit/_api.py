@@ -37,7 +37,8 @@ DEFAULT_METHOD = "blend"
 
 
 def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-                          lam: float | None = None, *, method: str = DEFAULT_METHOD,
+                          lam: float | None | list[float | None] | tuple[float | None, ...]
+                          = None, *, method: str = DEFAULT_METHOD,
                           tol: float = 1e-15, criterion: str = "gcv", k: int = 5,
                           lam_search: str = "developed",
                           progress: bool | Callable[..., Any] | None = None) -> ManifoldCurve:
@@ -66,6 +67,11 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         interpolates (solved exactly); ``lam = inf`` gives the weighted
         least-squares straight line in each tangent space.  The paper's λ with
         unit-spaced times is ``lam = 1/λ`` (``lam = h**3/λ`` for spacing ``h``).
+        On ``SE3()`` and :class:`~manifit.manifolds.Product` manifolds, a list
+        with one entry per factor (``[lam_R, lam_p]`` on ``SE3()``; each a float
+        or None) smooths each factor on its own scale, ``None`` entries chosen
+        by cross-validation on that factor alone (rotation in rad, translation
+        in its own units); the result is a :class:`manifit.FactorCurve`.
     method : str, optional
         One of ``"blend"`` (default), ``"bezier"``, ``"bezier-midpoint"``,
         ``"bl1"``, ``"bl2"``, ``"tangent"``, ``"unwrap"``, ``"unrolled"`` (see Notes).
@@ -213,6 +219,14 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     y = check_data(M, coerce_data(M, y), len(t))
     w = check_weights(w, len(t))
     tol = _check_tol(tol)
+    if isinstance(lam, (tuple, list)):                 # one lam per factor (SE3, Product)
+        from .methods._factorwise import check_lams, fit_factorwise
+
+        curve = fit_factorwise(make_smoothing_spline, M, t, y, w, check_lams(M, lam), method,
+                               tol=tol,
+                               criterion=criterion, k=k, lam_search=lam_search,
+                               progress=progress)
+        return _stamp_time_origin(curve, origin)
     if lam is None:
         from .selection import MIN_POINTS, _check_criterion, _check_k
         from .selection._search import _check_lam_search, _choose

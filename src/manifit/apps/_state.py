@@ -10,7 +10,7 @@ import numpy as np
 from .._validation import ON_MANIFOLD_ATOL
 from ..manifolds import SO
 
-__all__ = ["check_state", "CurveFileError"]
+__all__ = ["check_state", "CurveFileError", "member_rule"]
 
 _P, _T = "point", "tangent"
 
@@ -306,12 +306,59 @@ def _check_geometry(cls_name, M, state, bad):
                           "numbers out of floating-point range)")
 
 
+def member_rule(cls_name, key, M, scalars):
+    """The rule of the state array `key` of a `cls_name` on `M` and the point
+    shape it refers to; ``(None, None)`` for an array without a rule.  The arrays
+    ``f{i}/...`` of a ``FactorCurve`` follow the rules of factor ``i``'s class."""
+    if cls_name == "FactorCurve" and "/" in key:
+        head, _, sub = key.partition("/")
+        factors = getattr(M, "factors", ())
+        i = int(head[1:]) if head[1:].isdigit() else -1
+        part = scalars.get(f"{head}/class")
+        if not (0 <= i < len(factors)) or not isinstance(part, str):
+            return None, None
+        return _rules(part).get(sub), tuple(factors[i].point_shape)
+    return _rules(cls_name).get(key), tuple(M.point_shape)
+
+
+def _check_factor_state(M, state, where, bad):
+    """A ``FactorCurve``: shared knots, then each factor's state as its class's."""
+    t = _check_knots(state, bad)
+    batch = _check_scalars(state, bad)
+    factors = getattr(M, "factors", None)
+    if factors is None:
+        raise bad(f"holds a curve per factor, but {M!r} has no factors")
+    own = {"_t", "_h", "_batch_shape", "method", "_lam", "_columns", "_t_origin_count",
+           "_t_origin_unit", "_lam_criterion"}
+    prefixes = {f"f{i}/" for i in range(len(factors))}
+    for key in state:
+        if key not in own and key[:key.find("/") + 1] not in prefixes:
+            raise bad(f"has an unexpected entry {key[:100]!r} for a FactorCurve on {M!r}")
+    for i, F in enumerate(factors):
+        pre = f"f{i}/"
+        sub = {k[len(pre):]: v for k, v in state.items() if k.startswith(pre)}
+        part = sub.pop("class", None)
+        if part not in _RULES:
+            raise bad(f"has no known curve class for factor {i} (got {str(part)[:100]!r})")
+        for key in ("_t", "_h"):
+            if not isinstance(sub.get(key), np.ndarray) or not np.array_equal(sub[key],
+                                                                               state[key]):
+                raise bad(f"has factor {i} knots that differ from the curve's")
+        if sub.get("_batch_shape") != batch:
+            raise bad(f"has factor {i} of batch shape {sub.get('_batch_shape')!r}, not {batch}")
+        check_state(part, F, sub, f"{where} factor {i} ({F!r})")
+    return t
+
+
 def check_state(cls_name, M, state, where):
     """Check a curve's state against its class's invariants; raises ``ValueError``
     with the message ``f"{where} {what is wrong}."``."""
     def bad(why):
         return CurveFileError(f"{where} {why}.")
 
+    if cls_name == "FactorCurve":
+        _check_factor_state(M, state, where, bad)
+        return
     t = _check_knots(state, bad)
     batch = _check_scalars(state, bad)
     n = len(t) - 1

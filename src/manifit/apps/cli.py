@@ -120,7 +120,8 @@ def _cmd_fit(args):
     if bad.any():
         i = int(np.argmax(bad))
         raise InputError(f"the fitted curve is not finite (NaN at {where(i)}, lam = "
-                         f"{curve.lam:g}); nothing was written: try another --lam or --method")
+                         f"{_lam_text(curve.lam)}); nothing was written: try another --lam or "
+                         "--method")
     if out == "-":
         sys.stdout.buffer.write(curve_bytes(curve))
         sys.stdout.buffer.flush()
@@ -128,7 +129,7 @@ def _cmd_fit(args):
         save(curve, out)
     span = (f"{t[0]}, {t[-1]}" if t.dtype.kind == "M" else f"{float(t[0])!r}, {float(t[-1])!r}")
     print(f"fitted {args.method} curve on {spec} to {len(t)} points, t in [{span}], lam = "
-          f"{curve.lam:g}; {residual_summary(M, spec, fitted, y, where)}; wrote "
+          f"{_lam_text(curve.lam)}; {residual_summary(M, spec, fitted, y, where)}; wrote "
           f"{'standard output' if out == '-' else out}",
           file=sys.stderr if out == "-" else sys.stdout)
     return 0
@@ -304,7 +305,7 @@ def _cmd_plot(args):
         data = (t, ds.y)
     func = plot.components if args.kind == "components" else plot._PICK(curve)
     ax = func(curve, data)
-    ax.set_title(f"{curve.method} curve on {spec}, lam = {curve.lam:g}")
+    ax.set_title(f"{curve.method} curve on {spec}, lam = {_lam_text(curve.lam)}")
     out = args.output or os.path.splitext(args.curve)[0] + ".png"
     from ._files import atomic_write
 
@@ -332,6 +333,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _lam_arg(text):
+    """`--lam`: a number, or one per factor (``1e-3,auto`` on se3: rotation, translation)."""
+    if "," in text:
+        return [None if p.strip().lower() in ("auto", "gcv") else _lam_arg(p)
+                for p in text.split(",")]
     try:
         v = float(text)
     except ValueError:
@@ -340,6 +345,13 @@ def _lam_arg(text):
     if not v >= 0:
         raise argparse.ArgumentTypeError(f"`lam` must be >= 0 (or inf); got {text!r}")
     return v
+
+
+def _lam_text(lam):
+    """``0.001`` or ``(0.001, 2.5)`` (one per factor)."""
+    if isinstance(lam, tuple):
+        return "(" + ", ".join(f"{v:g}" for v in lam) + ")"
+    return f"{lam:g}"
 
 
 # Options whose value may start with '-' (a negative number, -inf, a range from -1).
@@ -423,7 +435,10 @@ def _parser():
                         "--format tum/kitti")
     f.add_argument("--lam", type=_lam_arg, default=None,
                    help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates; "
-                        "default: chosen by generalized cross-validation)")
+                        "default: chosen by generalized cross-validation); on se3 (and "
+                        "products) one per factor, comma separated, auto to choose it: "
+                        "--lam auto,auto smooths rotation and translation each on its own "
+                        "scale")
     f.add_argument("--method", default="blend", choices=list(METHODS))
     f.add_argument("--format", default="csv", choices=["csv", "tum", "kitti", "euroc"],
                    help="csv (default); tum: t tx ty tz qx qy qz qw; kitti: the 12 entries "

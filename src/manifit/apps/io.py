@@ -43,7 +43,7 @@ from ..methods._curve import ManifoldCurve
 from ..manifolds import Manifold
 from ._files import atomic_write
 from ._state import (_DTYPES, CurveFileError, _expected_shape, _rules, _shape_ok,  # noqa: F401
-                     check_state)
+                     check_state, member_rule)
 from .specs import manifold_from_spec, spec_of
 
 __all__ = ["save", "load", "CurveFileError", "FORMAT_VERSION", "MAX_BYTES"]
@@ -457,11 +457,9 @@ def _load_archive(f, path, manifold, cap):
             raise _damaged(path, f"has an invalid batch shape {batch!r}")
         if "t" not in members or "state/_t" not in members:
             raise _damaged(path, "lacks the knots 't'")
-        rules = _rules(cls.__name__)
         t = _read_member(zf, members["state/_t"], path, "f", max_elems=cap // 8,
                          expected=(None,))
         n = max(len(t) - 1, 0)
-        point = tuple(manifold.point_shape)
         state["_t"] = t
         for key in manifest["arrays"]:
             entry = "state/" + key
@@ -469,7 +467,7 @@ def _load_archive(f, path, manifold, cap):
                 raise _damaged(path, f"lacks the array {entry!r}")
             if key == "_t":
                 continue
-            rule = rules.get(key)
+            rule, point = member_rule(cls.__name__, key, manifold, state)
             if key == "_tv" or rule is None or "c" in rule[0]:
                 # `c` comes from the header of _tv: bound it first.
                 c_max = 8 * (n + 1) + 8

@@ -113,13 +113,16 @@ class Product(Manifold):
         return [x[..., o[i]:o[i + 1]].reshape(x.shape[:-1] + f.point_shape)
                 for i, f in enumerate(self.factors)]
 
-    def join(self, parts: Sequence[ArrayLike]) -> NDArray[np.float64]:
+    def join(self, parts: Sequence[ArrayLike], tangent: bool = False) -> NDArray[np.float64]:
         """The product array of the factor arrays `parts` (batch axes broadcast).
 
         Parameters
         ----------
         parts : sequence of array_like
             ``parts[i]`` of shape ``(..., *factors[i].point_shape)``.
+        tangent : bool, optional
+            Whether the parts are tangent vectors (the same layout as points on
+            a product; :meth:`SE3.join` differs).
 
         Returns
         -------

@@ -96,6 +96,61 @@ class SE3(Manifold):
     def dim(self):
         return 6
 
+    @property
+    def factors(self) -> tuple[Manifold, Manifold]:
+        """``(SO(3), Euclidean(3))``: the product metric's factors (rotation, translation)."""
+        from ._euclidean import Euclidean
+
+        return (_SO3, Euclidean(3))
+
+    def split(self, x: ArrayLike) -> list[NDArray[np.float64]]:
+        """The rotation blocks ``(..., 3, 3)`` and translations ``(..., 3)`` of
+        poses or tangent vectors `x` (the parts on :attr:`factors`).
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., 4, 4]
+
+        Returns
+        -------
+        list of ndarray
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SE3
+        >>> r, p = SE3().split(np.eye(4))
+        >>> r.shape, p
+        ((3, 3), array([0., 0., 0.]))
+        """
+        x = np.asarray(x, dtype=float)
+        return [np.array(x[..., :3, :3]), np.array(x[..., :3, 3])]
+
+    def join(self, parts: Any, tangent: bool = False) -> NDArray[np.float64]:
+        """Poses ``[[R, p], [0, 1]]`` from ``(R, p)`` (or tangent vectors ``[[W, u],
+        [0, 0]]`` with `tangent`), batch axes broadcast: the inverse of :meth:`split`.
+
+        Parameters
+        ----------
+        parts : (array_like, array_like)
+            Rotation blocks ``(..., 3, 3)`` and translations ``(..., 3)``.
+        tangent : bool, optional
+            Whether the parts are the blocks of tangent vectors.
+
+        Returns
+        -------
+        ndarray, shape=[..., 4, 4]
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SE3
+        >>> SE3().join([np.eye(3), [1.0, 2.0, 3.0]])[:, 3]
+        array([1., 2., 3., 1.])
+        """
+        r, p = (np.asarray(a, dtype=float) for a in parts)
+        return _tangent(r, p) if tangent else _assemble(r, p)
+
     def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "se3":
             return _kernels.manifold_op("se3", "exp", p, v)
