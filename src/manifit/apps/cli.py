@@ -14,12 +14,12 @@ import sys
 
 __all__ = ["main"]
 
-from .datafiles import InputError, _coord_names  # noqa: E402
+from .datafiles import InputError  # noqa: E402
 
 
 #: Largest estimated output of ``manifit eval`` without ``--force`` (bytes).
 MAX_OUTPUT_BYTES = 1 << 30
-from .tables import _parse_times, _write_table  # noqa: E402
+from .tables import _write_table  # noqa: E402
 
 
 # ------------------------------------------------------------------ commands
@@ -135,109 +135,6 @@ def _cmd_fit(args):
     return 0
 
 
-def _eval_times(args, curve):
-    """The times of ``eval``: `--at` or `--rate`, checked against the domain."""
-    from .tables import rate_times
-
-    if (args.at is None) == (args.rate is None):
-        raise InputError("eval needs the times: --at (start:stop:step, a list or a file) or "
-                         "--rate HZ (the curve's span resampled), one of the two")
-    lo, hi = curve.domain
-    if args.rate is not None:
-        if not (args.rate > 0 and math.isfinite(args.rate)):
-            raise InputError(f"--rate {args.rate!r}: the rate must be a positive number of "
-                             "times a second (e.g. --rate 100)")
-        return rate_times(args.rate, lo, hi)
-    s = _parse_times(args.at, curve.time_origin)
-    if s.size == 0:
-        raise InputError(f"--at {args.at!r}: no times")
-    if not args.extrapolate:
-        fuzz = 1e-12 * (hi - lo)
-        for j, v in s.bounds():
-            if v < lo - fuzz or v > hi + fuzz:
-                raise InputError(_outside(args.at, v, j, lo, hi, curve.time_origin))
-    return s
-
-
-def _outside(at, v, j, lo, hi, origin):
-    """The message for a time outside the domain, with the fix that fits it."""
-    span = hi - lo
-    base = (f"--at: time {v!r} (number {j + 1}) is outside the curve's domain [{lo!r}, "
-            f"{hi!r}]")
-    if origin is None and lo > 0 and lo <= lo + v <= hi + 1e-12 * span and v < lo:
-        return (f"{base}: the curve's times are those of its data file (absolute, e.g. Unix "
-                f"seconds), not seconds from the first time; for {v!r} s after the first time "
-                f"write {lo + v!r} (e.g. --at {lo!r}:{hi!r}:STEP, or --rate HZ for the whole "
-                "span)")
-    if min(abs(v - lo), abs(v - hi)) <= 0.1 * span:
-        return (f"{base}: evaluate inside the domain, or pass --extrapolate to continue the end "
-                "segments beyond the data")
-    return (f"{base}, by {min(abs(v - lo), abs(v - hi)):.3g} s (the span is {span:.3g} s): "
-            "give times inside the domain (--rate HZ resamples the whole span); --extrapolate "
-            "this far would only continue the end cubics")
-
-
-def _saved_layout(curve):
-    """The column layout of the data the curve was fitted to (kept in its file)."""
-    from .columns import Layout
-
-    text = curve.__dict__.get("_columns")
-    if isinstance(text, str) and not curve.batch_shape:
-        try:
-            return Layout.from_string(text)
-        except ValueError:
-            return None
-    return None
-
-
-def _eval_layout(args, curve, spec, shape):
-    """The header and the column layout of ``eval``'s output."""
-    from .columns import Layout, default_layout
-
-    saved = _saved_layout(curve)
-    if args.rates is not None:
-        if spec not in ("so3", "quaternions", "se3"):
-            raise InputError(f"--rates: angular velocities need a curve on so3, quaternions or "
-                             f"se3; this curve is on {spec} (use --nu 1 for its velocity)")
-        names = ["wx", "wy", "wz"] + (["vx", "vy", "vz"] if spec == "se3" else [])
-        return [saved.time_name if saved is not None else "t"] + names, None
-    if args.format == "tum":
-        from .formats import TUM_LAYOUT
-
-        return ["#", "timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"], Layout(*TUM_LAYOUT)
-    if args.format == "kitti":
-        return [], default_layout(curve.manifold, spec, 12)
-    layout = saved
-    if layout is None:
-        return ["t"] + _coord_names("xva"[args.nu], shape), None
-    names = list(layout.names) if args.nu == 0 else layout.derivative_names(args.nu, shape)
-    return [layout.time_name] + names, layout
-
-
-def _rates(curve, chunk, frame, spec, extrapolate):
-    """Angular velocity (and, on se3, the velocity of the origin) in `frame`."""
-    import numpy as np
-
-    w = curve.angular_velocity(chunk, frame=frame, extrapolate=extrapolate)
-    if spec != "se3":
-        return w
-    g = curve(chunk, extrapolate=extrapolate)
-    v = curve(chunk, nu=1, extrapolate=extrapolate)[..., :3, 3]
-    if frame == "body":
-        v = np.einsum("...ji,...j->...i", g[..., :3, :3], v)
-    return np.concatenate([w, v], axis=-1)
-
-
-def _check_eval_options(args, curve, spec):
-    if args.rates is not None and (args.nu != 0 or args.format != "csv"):
-        raise InputError("--rates writes a CSV of angular (and linear) velocities: drop --nu and "
-                         "--format")
-    if args.format != "csv" and (spec != "se3" or args.nu != 0 or curve.batch_shape):
-        raise InputError(f"--format {args.format}: writes poses of an se3 curve (--nu 0); "
-                         f"this curve is on {spec}" + (f" and --nu is {args.nu}" if args.nu
-                                                        else ""))
-
-
 def _cmd_eval(args):
     from .io import load
     from .specs import spec_of
@@ -249,6 +146,8 @@ def _cmd_eval(args):
             check_target(args.output, "-o", inputs=(args.curve,))
         except ValueError as exc:
             raise InputError(str(exc)) from None
+    from ._eval import _check_eval_options, _eval_layout, _eval_times, _rates
+
     curve = load(args.curve)
     spec = spec_of(curve.manifold)
     _check_eval_options(args, curve, spec)
@@ -375,7 +274,7 @@ def _join_values(argv):
 
 
 def _parser():
-    from .._api import METHODS
+    from .._api import DEFAULT_METHOD, METHODS
     from .specs import spec_help
 
     specs = "manifolds (--manifold):\n" + spec_help()
@@ -393,7 +292,14 @@ def _parser():
 
     p.add_argument("--version", action="version", version=f"manifit {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_demo_reproduce(sub)
+    _add_fit(sub, specs, METHODS, DEFAULT_METHOD)
+    _add_eval(sub)
+    _add_plot(sub)
+    return p
 
+
+def _add_demo_reproduce(sub):
     d = sub.add_parser("demo", help="the paper's examples by every method: tables, figures, "
                                     "report.md")
     d.add_argument("--out", default="manifit-demo", help="output folder (default manifit-demo)")
@@ -411,6 +317,8 @@ def _parser():
     r.add_argument("--no-figures", action="store_true", help="tables and CSV only")
     r.set_defaults(func=_cmd_reproduce)
 
+
+def _add_fit(sub, specs, methods, default_method):
     f = sub.add_parser(
         "fit", help="fit a curve to a data file and save it (.npz)",
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -428,7 +336,7 @@ def _parser():
                     "projected onto it, with a note.  --format tum / kitti reads trajectory\n"
                     "files (se3).",
         epilog=specs + "\n\nmethods (--method):\n" +
-        "\n".join(f"  {k:<16} {v}" for k, v in METHODS.items()))
+        "\n".join(f"  {k:<16} {v}" for k, v in methods.items()))
     f.add_argument("data", help="data file (.csv, .txt, .tsv, .npy, .npz; - : standard input)")
     f.add_argument("--manifold", "-m", metavar="SPEC",
                    help="the manifold, e.g. so3, sphere:2, spd:3 (list below); se3 with "
@@ -439,7 +347,7 @@ def _parser():
                         "products) one per factor, comma separated, auto to choose it: "
                         "--lam auto,auto smooths rotation and translation each on its own "
                         "scale")
-    f.add_argument("--method", default="blend", choices=list(METHODS))
+    f.add_argument("--method", default=default_method, choices=list(methods))
     f.add_argument("--format", default="csv", choices=["csv", "tum", "kitti", "euroc"],
                    help="csv (default); tum: t tx ty tz qx qy qz qw; kitti: the 12 entries "
                         "of [R | t] a line; euroc: the EuRoC ground truth CSV (#timestamp "
@@ -458,6 +366,8 @@ def _parser():
                                           "- : standard output)")
     f.set_defaults(func=_cmd_fit)
 
+
+def _add_eval(sub):
     e = sub.add_parser(
         "eval", help="evaluate a saved curve; CSV to stdout or -o",
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -498,6 +408,8 @@ def _parser():
     e.add_argument("-o", "--output", help="CSV file (default: stdout)")
     e.set_defaults(func=_cmd_eval)
 
+
+def _add_plot(sub):
     g = sub.add_parser("plot", help="draw a saved curve (picture chosen for its manifold)")
     g.add_argument("curve", help="curve file written by manifit fit")
     g.add_argument("--data", help="data file to draw with the curve")
@@ -507,7 +419,6 @@ def _parser():
                    help="auto: sphere / circle / frames / ellipses / components by manifold")
     g.add_argument("-o", "--output", help="image file (default: CURVE with .png)")
     g.set_defaults(func=_cmd_plot)
-    return p
 
 
 def main(argv=None):

@@ -411,22 +411,76 @@ def load(path: str | os.PathLike[str] | BinaryIO, manifold: Manifold | None = No
             raise _damaged(path, "needs more memory than is available") from None
 
 
+def _members_of(zf, path, cap):
+    """The archive's members by name, after the count, names, encryption and the
+    total declared size are checked."""
+    infos = zf.infolist()
+    if len(infos) > _MEMBERS_MAX:
+        raise _damaged(path, f"has {len(infos)} members (a curve file has a few)")
+    members = {}
+    for info in infos:
+        if not info.filename.endswith(".npy") or info.filename[:-4] in members:
+            raise _damaged(path, f"has an unexpected or repeated member {info.filename!r}")
+        if info.flag_bits & 0x1:
+            raise _damaged(path, f"has an encrypted member {info.filename!r}")
+        members[info.filename[:-4]] = info
+    total = sum(i.file_size for i in infos)
+    if total > cap:
+        raise _damaged(path, f"declares {total} bytes uncompressed, more than max_bytes = "
+                             f"{cap}")
+    return members
+
+
+def _manifold_of(manifest, manifold, path):
+    """The manifold named in the file, or `manifold` (of the same point shape)."""
+    spec = manifest["manifold"]
+    try:
+        named = manifold_from_spec(spec)
+    except (TypeError, ValueError) as exc:
+        if manifold is None:
+            raise CurveFileError(f"`path` must name a manifold this installation provides; "
+                                 f"{os.fspath(path)!r} has manifold {spec[:200]!r}: "
+                                 f"{exc}") from None
+        named = None
+    if manifold is None:
+        return named
+    if named is not None and tuple(manifold.point_shape) != tuple(named.point_shape):
+        raise _damaged(path, f"holds a curve on {named!r} (point shape "
+                             f"{tuple(named.point_shape)}); `manifold` {manifold!r} has "
+                             f"point shape {tuple(manifold.point_shape)}")
+    return manifold
+
+
+def _read_arrays(zf, members, manifest, cls, manifold, state, path):
+    """The state arrays, each read only after its declared shape is bounded by the
+    shape its rule implies (knots, batch shape, manifold)."""
+    batch, t = state["_batch_shape"], state["_t"]
+    n = max(len(t) - 1, 0)
+    for key in manifest["arrays"]:
+        entry = "state/" + key
+        if entry not in members:
+            raise _damaged(path, f"lacks the array {entry!r}")
+        if key == "_t":
+            continue
+        rule, point = member_rule(cls.__name__, key, manifold, state)
+        if key == "_tv" or rule is None or "c" in rule[0]:
+            # `c` comes from the header of _tv: bound it first.
+            lim = _FREE_MAX
+            if rule is not None:
+                c_max = 8 * (n + 1) + 8
+                exp = _expected_shape(rule, n, None, batch, point)
+                exp = tuple(c_max if (i == 0 and e is None) else e for i, e in enumerate(exp))
+                lim = int(np.prod([e for e in exp if e is not None], dtype=object))
+            state[key] = _read_member(zf, members[entry], path, "fib", max_elems=lim)
+            continue
+        exp = _expected_shape(rule, n, None, batch, point)
+        lim = _FREE_MAX if None in exp else None
+        state[key] = _read_member(zf, members[entry], path, "fib", max_elems=lim, expected=exp)
+
+
 def _load_archive(f, path, manifold, cap):
     with zipfile.ZipFile(f) as zf:
-        infos = zf.infolist()
-        if len(infos) > _MEMBERS_MAX:
-            raise _damaged(path, f"has {len(infos)} members (a curve file has a few)")
-        members = {}
-        for info in infos:
-            if not info.filename.endswith(".npy") or info.filename[:-4] in members:
-                raise _damaged(path, f"has an unexpected or repeated member {info.filename!r}")
-            if info.flag_bits & 0x1:
-                raise _damaged(path, f"has an encrypted member {info.filename!r}")
-            members[info.filename[:-4]] = info
-        total = sum(i.file_size for i in infos)
-        if total > cap:
-            raise _damaged(path, f"declares {total} bytes uncompressed, more than max_bytes = "
-                                 f"{cap}")
+        members = _members_of(zf, path, cap)
         manifest = _manifest_of(zf, members, path)
         extra = set(members) - {"manifest", "t"} - {"state/" + a for a in manifest["arrays"]}
         if extra:
@@ -435,21 +489,7 @@ def _load_archive(f, path, manifold, cap):
         cls = _curve_classes().get(manifest["class"])
         if cls is None:
             raise _damaged(path, f"names an unknown curve class {manifest['class'][:100]!r}")
-        spec = manifest["manifold"]
-        try:
-            named = manifold_from_spec(spec)
-        except (TypeError, ValueError) as exc:
-            if manifold is None:
-                raise CurveFileError(f"`path` must name a manifold this installation provides; "
-                                     f"{os.fspath(path)!r} has manifold {spec[:200]!r}: "
-                                     f"{exc}") from None
-            named = None
-        if manifold is None:
-            manifold = named
-        elif named is not None and tuple(manifold.point_shape) != tuple(named.point_shape):
-            raise _damaged(path, f"holds a curve on {named!r} (point shape "
-                                 f"{tuple(named.point_shape)}); `manifold` {manifold!r} has "
-                                 f"point shape {tuple(manifold.point_shape)}")
+        manifold = _manifold_of(manifest, manifold, path)
         state = _scalars(manifest, path)
         batch = state.get("_batch_shape")
         if (not isinstance(batch, tuple) or len(batch) > 32 or not all(
@@ -459,33 +499,8 @@ def _load_archive(f, path, manifold, cap):
             raise _damaged(path, "lacks the knots 't'")
         t = _read_member(zf, members["state/_t"], path, "f", max_elems=cap // 8,
                          expected=(None,))
-        n = max(len(t) - 1, 0)
         state["_t"] = t
-        for key in manifest["arrays"]:
-            entry = "state/" + key
-            if entry not in members:
-                raise _damaged(path, f"lacks the array {entry!r}")
-            if key == "_t":
-                continue
-            rule, point = member_rule(cls.__name__, key, manifold, state)
-            if key == "_tv" or rule is None or "c" in rule[0]:
-                # `c` comes from the header of _tv: bound it first.
-                c_max = 8 * (n + 1) + 8
-                exp = None
-                if rule is not None:
-                    exp = _expected_shape(rule, n, None, batch, point)
-                    exp = tuple(c_max if (i == 0 and e is None) else e
-                                for i, e in enumerate(exp))
-                    lim = int(np.prod([e for e in exp if e is not None], dtype=object))
-                    state[key] = _read_member(zf, members[entry], path, "fib", max_elems=lim)
-                else:
-                    state[key] = _read_member(zf, members[entry], path, "fib",
-                                              max_elems=_FREE_MAX)
-                continue
-            exp = _expected_shape(rule, n, None, batch, point)
-            lim = _FREE_MAX if None in exp else None
-            state[key] = _read_member(zf, members[entry], path, "fib", max_elems=lim,
-                                      expected=exp)
+        _read_arrays(zf, members, manifest, cls, manifold, state, path)
         knots = _read_member(zf, members["t"], path, "f", expected=(len(t),))
         if not np.array_equal(knots, t, equal_nan=True):
             raise _damaged(path, "has knots 't' that differ from the curve's 'state/_t'")

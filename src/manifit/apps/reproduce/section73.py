@@ -75,6 +75,39 @@ def _claims_73(curves, manifolds, lengths):
     return text
 
 
+def _write_73(sec, out_dir, s, curves):
+    import csv
+
+    path = os.path.join(out_dir, "7.3_mean_acceleration.csv")
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        keys = list(curves)
+        w.writerow(["t"] + [f"{a}_L{b:g}_{c}" for a, b, c in keys])
+        for k in range(len(s)):
+            w.writerow([repr(float(s[k]))] + [repr(float(curves[key][k])) for key in keys])
+    sec.files += [path, sec.tables[0].csv(os.path.join(out_dir, "7.3_summary.csv"))]
+
+
+def _figure_73(sec, out_dir, s, curves, manifolds, lengths, n_sets, lam):
+    """Fig. 14: the mean acceleration over time, one panel per manifold and length."""
+    fig = _figure(10.0, 6.4)
+    for i, (mname, _) in enumerate(manifolds):
+        for j, L in enumerate(lengths):
+            ax = fig.add_subplot(2, len(lengths), i * len(lengths) + j + 1)
+            for m in _FIVE:
+                ax.plot(s, curves[(mname, L, m)], color=_COLORS[m],
+                        linestyle=_STYLES[m], label=PAPER_NAMES[m],
+                        linewidth=2.2 if m in ("blend", "tangent") else 1.3)
+            ax.set_yscale("log")
+            ax.set(title=f"{'$S^2$' if mname == 'S2' else 'SO(3)'}, $L$ = {L:g}",
+                   xlabel="$t$", ylabel=r"$E\,\|B''(t)\|$" if j == 0 else None)
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center",
+               ncol=len(_FIVE), fontsize="small")
+    fig.suptitle(f"Fig. 14: mean acceleration over {n_sets} random data sets, "
+                 f"lam = {lam} (paper $\\lambda$ = 100)")
+    sec.files.append(_save(fig, os.path.join(out_dir, "7.3_fig14_acceleration.png")))
+
+
 def section_73(out_dir=None, figures=True, n_sets=1000, lengths=(1.0, 2.0, 4.0), num=1000,
                progress=True, seed=0):
     """Section 7.3 / Fig. 14: mean acceleration on S^2 and SO(3), lam = 0.01 (λ = 100)."""
@@ -135,31 +168,7 @@ def section_73(out_dir=None, figures=True, n_sets=1000, lengths=(1.0, 2.0, 4.0),
         "times, averaged over the data sets.".format(seed))
     sec.notes.append(_claims_73(curves, manifolds, lengths))
     if out_dir is not None:
-        import csv
-
-        path = os.path.join(out_dir, "7.3_mean_acceleration.csv")
-        with open(path, "w", newline="") as f:
-            w = csv.writer(f)
-            keys = list(curves)
-            w.writerow(["t"] + [f"{a}_L{b:g}_{c}" for a, b, c in keys])
-            for k in range(len(s)):
-                w.writerow([repr(float(s[k]))] + [repr(float(curves[key][k])) for key in keys])
-        sec.files += [path, sec.tables[0].csv(os.path.join(out_dir, "7.3_summary.csv"))]
+        _write_73(sec, out_dir, s, curves)
         if figures:
-            fig = _figure(10.0, 6.4)
-            for i, (mname, _) in enumerate(manifolds):
-                for j, L in enumerate(lengths):
-                    ax = fig.add_subplot(2, len(lengths), i * len(lengths) + j + 1)
-                    for m in _FIVE:
-                        ax.plot(s, curves[(mname, L, m)], color=_COLORS[m],
-                                linestyle=_STYLES[m], label=PAPER_NAMES[m],
-                                linewidth=2.2 if m in ("blend", "tangent") else 1.3)
-                    ax.set_yscale("log")
-                    ax.set(title=f"{'$S^2$' if mname == 'S2' else 'SO(3)'}, $L$ = {L:g}",
-                           xlabel="$t$", ylabel=r"$E\,\|B''(t)\|$" if j == 0 else None)
-            fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center",
-                       ncol=len(_FIVE), fontsize="small")
-            fig.suptitle(f"Fig. 14: mean acceleration over {n_sets} random data sets, "
-                         f"lam = {lam} (paper $\\lambda$ = 100)")
-            sec.files.append(_save(fig, os.path.join(out_dir, "7.3_fig14_acceleration.png")))
+            _figure_73(sec, out_dir, s, curves, manifolds, lengths, n_sets, lam)
     return sec

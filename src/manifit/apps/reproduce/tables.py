@@ -44,51 +44,46 @@ def _c1_jump(curve, delta=1e-4):
     return float(np.max(jump / np.maximum(scale, 1e-300)))
 
 
-def section_tables(out_dir=None, rng=0):
-    """Tables 1-3 regenerated from the code: properties checked numerically, exp/log
-    counted with CountingManifold, stored tangent vectors counted."""
+def _table1_marks(m, S2, t, y, rng):
+    """The six properties of Table 1 measured for method `m`, and the measurements."""
     from scipy.interpolate import make_smoothing_spline as scipy_spline
 
-    sec = Section("tables", "Tables 1-3: properties, costs and storage, measured")
-    S2 = Sphere(2)
-    g = np.random.default_rng(rng)
-    n = 5
-    t = np.arange(n + 1.0)
-    # Moderately spread data on S^2 (a noisy great-circle arc of length ~2.5).
-    arc = np.stack([np.cos(0.5 * t), np.sin(0.5 * t), 0.3 * np.sin(t)], -1)
-    y = S2.projection(arc + 0.05 * g.standard_normal(arc.shape))
     tc, yc = circle_example()
     tp, yp = plane_example(rng)
+    c0 = make_interp_spline(S2, t, y, method=m)
+    e_s2 = float(np.max(S2.dist(c0(t), y)))
+    cc = make_interp_spline(Sphere(1), tc, yc, method=m)
+    e_circ = float(np.max(Sphere(1).dist(cc(tc), yc)))
+    interp = max(e_s2, e_circ) < 1e-8
+    jump = _c1_jump(make_smoothing_spline(S2, t, y, lam=0.01, method=m))
+    c1 = jump < 1e-5
+    ref = scipy_spline(tp, yp, lam=0.01)
+    s = np.linspace(0, 5, 1001)
+    eucl = float(np.max(np.abs(make_smoothing_spline(Euclidean(2), tp, yp, lam=0.01,
+                                                     method=m)(s) - ref(s))))
+    natural = eucl < 1e-10
+    ce = make_smoothing_spline(S2, t, y, lam=0.01, method=m)
+    cu = make_smoothing_spline(_OnlyExpLog(S2), t, y, lam=0.01, method=m)
+    only = float(np.max(np.abs(ce(s) - cu(s)))) < 1e-12
+    counts, per = [], []
+    for k in (5, 10, 20):
+        tk = np.arange(k + 1.0)
+        yk = S2.projection(np.stack([np.cos(0.3 * tk), np.sin(0.3 * tk),
+                                     0.2 * np.sin(tk)], -1))
+        ck = make_smoothing_spline(S2, tk, yk, lam=0.01, method=m)
+        counts.append(len(ck.tangent_vectors))
+        per.append(eval_counts(ck))
+    linear = (counts[1] - counts[0]) * 2 == counts[2] - counts[1]
+    const = per[0] == per[1] == per[2]
+    return ((interp, c1, natural, only, linear, const),
+            dict(interp_s2=e_s2, interp_circle=e_circ, c1_jump=jump, scipy=eucl,
+                 tangent_counts=counts, eval_counts=per))
+
+
+def _table1(sec, S2, t, y, rng):
     marks, detail = {}, {}
     for m in _TABLE1_METHODS:
-        c0 = make_interp_spline(S2, t, y, method=m)
-        e_s2 = float(np.max(S2.dist(c0(t), y)))
-        cc = make_interp_spline(Sphere(1), tc, yc, method=m)
-        e_circ = float(np.max(Sphere(1).dist(cc(tc), yc)))
-        interp = max(e_s2, e_circ) < 1e-8
-        jump = _c1_jump(make_smoothing_spline(S2, t, y, lam=0.01, method=m))
-        c1 = jump < 1e-5
-        ref = scipy_spline(tp, yp, lam=0.01)
-        s = np.linspace(0, 5, 1001)
-        eucl = float(np.max(np.abs(make_smoothing_spline(Euclidean(2), tp, yp, lam=0.01,
-                                                         method=m)(s) - ref(s))))
-        natural = eucl < 1e-10
-        ce = make_smoothing_spline(S2, t, y, lam=0.01, method=m)
-        cu = make_smoothing_spline(_OnlyExpLog(S2), t, y, lam=0.01, method=m)
-        only = float(np.max(np.abs(ce(s) - cu(s)))) < 1e-12
-        counts, per = [], []
-        for k in (5, 10, 20):
-            tk = np.arange(k + 1.0)
-            yk = S2.projection(np.stack([np.cos(0.3 * tk), np.sin(0.3 * tk),
-                                         0.2 * np.sin(tk)], -1))
-            ck = make_smoothing_spline(S2, tk, yk, lam=0.01, method=m)
-            counts.append(len(ck.tangent_vectors))
-            per.append(eval_counts(ck))
-        linear = (counts[1] - counts[0]) * 2 == counts[2] - counts[1]
-        const = per[0] == per[1] == per[2]
-        marks[m] = (interp, c1, natural, only, linear, const)
-        detail[m] = dict(interp_s2=e_s2, interp_circle=e_circ, c1_jump=jump, scipy=eucl,
-                         tangent_counts=counts, eval_counts=per)
+        marks[m], detail[m] = _table1_marks(m, S2, t, y, rng)
     props = ["(i) interpolation as lam -> 0", "(ii) C¹ (differentiable)",
              "(iii) natural spline when M = R^m", "(iv) only exp and log",
              "(v) O(n) tangent vectors", "(vi) O(1) exp/log per evaluation"]
@@ -117,7 +112,11 @@ def section_tables(out_dir=None, rng=0):
         [[PAPER_NAMES[m], detail[m]["interp_s2"], detail[m]["interp_circle"],
           detail[m]["c1_jump"], detail[m]["scipy"],
           "/".join(map(str, detail[m]["tangent_counts"]))] for m in _TABLE1_METHODS]))
-    # Table 2: exp/log at construction and per evaluation.
+    return marks, detail
+
+
+def _table2(sec, S2, t, y, n):
+    """Table 2: exp/log at construction and per evaluation."""
     rows2, t2 = [], {}
     for m in _FIVE:
         CM = CountingManifold(S2)
@@ -140,7 +139,11 @@ def section_tables(out_dir=None, rng=0):
              "which is why our per-evaluation counts are lower than the paper's for Bézier "
              "(6 vs 10 exp), BL-I (6 vs 8) and BL-II (3/1 vs 5/3): the paper recomputes "
              "those points at every evaluation from the tangent vectors."))
-    # Table 3: stored tangent vectors.
+    return t2
+
+
+def _table3(sec, S2, t, y, n):
+    """Table 3: stored tangent vectors."""
     rows3, t3 = [], {}
     for m in _FIVE:
         c = make_smoothing_spline(S2, t, y, lam=0.01, method=m)
@@ -152,6 +155,23 @@ def section_tables(out_dir=None, rng=0):
         ["method", "paper", "ours = len(curve.tangent_vectors)", "rel. diff."], rows3,
         note="Paper: 2(n+1) for every method but Blend, 6(n-1)+8 for Blend. TS stores its "
              "2(n+1) control vectors in the single tangent space at d_mid."))
+    return t3
+
+
+def section_tables(out_dir=None, rng=0):
+    """Tables 1-3 regenerated from the code: properties checked numerically, exp/log
+    counted with CountingManifold, stored tangent vectors counted."""
+    sec = Section("tables", "Tables 1-3: properties, costs and storage, measured")
+    S2 = Sphere(2)
+    g = np.random.default_rng(rng)
+    n = 5
+    t = np.arange(n + 1.0)
+    # Moderately spread data on S^2 (a noisy great-circle arc of length ~2.5).
+    arc = np.stack([np.cos(0.5 * t), np.sin(0.5 * t), 0.3 * np.sin(t)], -1)
+    y = S2.projection(arc + 0.05 * g.standard_normal(arc.shape))
+    marks, detail = _table1(sec, S2, t, y, rng)
+    t2 = _table2(sec, S2, t, y, n)
+    t3 = _table3(sec, S2, t, y, n)
     sec.numbers.update(table1=marks, table1_detail=detail, table2=t2, table3=t3)
     if out_dir is not None:
         for k, name in enumerate(("tables_1.csv", "tables_1_detail.csv", "tables_2.csv",
