@@ -219,3 +219,44 @@ def test_fuzz_cli_tum(tmp_path, capsys, seed, gap, scale, noise):
         curve = manifit.load(tmp_path / "f.npz")
         g = curve(t)
         np.testing.assert_allclose(g[:, :3, 3], p, rtol=1e-9, atol=1e-9 * scale)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                 HealthCheck.function_scoped_fixture])
+@given(unit=st.sampled_from(["", " [ns]", " [us]", " [ms]", " [s]", " [h]", " []", " [µs]"]),
+       cells=st.lists(st.sampled_from(["0.5", "1e308", "1e-300", "nan", "-0", "1_0", "x",
+                                       "1e400", "7"]), min_size=0, max_size=3),
+       start=st.sampled_from([0, 1403636580838555648, 1.3e9]), seed=st.integers(0, 99))
+def test_fuzz_cli_csv_units(tmp_path, capsys, unit, cells, start, seed):
+    """A header with a time unit and EuRoC's names; cells of any kind: a fit whose
+    times are the stamps in seconds, or one clear error line."""
+    rng = np.random.default_rng(seed)
+    n = 6
+    per = {"": 1, " []": 1, " [ns]": 10 ** 9, " [us]": 10 ** 6, " [ms]": 10 ** 3, " [s]": 1,
+           " [µs]": 10 ** 6}.get(unit)
+    if isinstance(start, int) and (per or 1) >= 10:
+        stamps = [start + k * per // 10 for k in range(n)]          # integer counts
+    else:
+        stamps = [float(start) + k * 0.1 for k in range(n)]
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    rows = [[repr(s) if isinstance(s, float) else str(s), *map(repr, rng.normal(size=3).tolist()),
+             *map(repr, q[k].tolist())] for k, s in enumerate(stamps)]
+    for j, c in enumerate(cells):
+        rows[1 + j % (n - 1)][1 + j] = c
+    head = f"time{unit},tx,ty,tz,qw,qx,qy,qz"
+    path = tmp_path / "u.csv"
+    path.write_text(head + "\n" + "\n".join(",".join(r) for r in rows) + "\n")
+    code, _, err = _run(["fit", path, "-m", "se3", "--lam", "0", "-o", tmp_path / "u.npz"],
+                        capsys)
+    errors = [ln for ln in err.splitlines() if ln.startswith("manifit: error:")]
+    assert code in (0, 2) and "Traceback" not in err
+    if per is None:
+        assert code == 2 and "the time unit" in err and "is unknown" in err
+    elif code == 2:
+        assert len(errors) == 1 and ("u.csv" in errors[0] or "curve" in errors[0])
+    else:
+        assert not cells or all(c in ("0.5", "-0", "7", "1e-300") for c in cells)
+        curve = manifit.load(tmp_path / "u.npz")
+        expect = np.array([s / per for s in stamps])
+        np.testing.assert_allclose(curve.t, expect, rtol=1e-15, atol=0)
