@@ -260,3 +260,13 @@ def test_fuzz_cli_csv_units(tmp_path, capsys, unit, cells, start, seed):
         curve = manifit.load(tmp_path / "u.npz")
         expect = np.array([s / per for s in stamps])
         np.testing.assert_allclose(curve.t, expect, rtol=1e-15, atol=0)
+
+
+def test_dask_refuses_per_factor_lams():
+    da = pytest.importorskip("dask.array")
+    import manifit.dask
+
+    y = da.from_array(SE3().random_point(0, (6, 2)), chunks=(6, 1, 4, 4))
+    for call in (manifit.dask.fit, lambda *a, **k: manifit.dask.resample(*a[:3], [1.0], **k)):
+        with pytest.raises(TypeError, match=r"`lam` must be one number or None for manifit.dask"):
+            call(SE3(), np.arange(6.0), y, lam=[None, None])

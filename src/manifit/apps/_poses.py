@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._errors import InputError
-from ._text import number, read_source, seconds, time_unit
+from ._text import number, numbers, read_source, seconds, time_unit
 
 __all__ = ["QUAT_TOL", "MATRIX_TOL", "unit_quaternions", "rotation_matrices", "tum_table",
            "kitti_table", "euroc_table", "check_atol"]
@@ -132,21 +132,24 @@ def _numeric_lines(text, name, ncol, fmt):
         lines.append(lineno)
     if not rows:
         raise InputError(f"`path` must be a {fmt} file with at least one pose; {name!r} has none.")
-    where = lambda i, j: f"{name!r} line {lines[i]}, column {j + 1}"   # noqa: E731
+    flat = [c for r in rows for c in r]
     try:
-        a = np.array([[number(c, "") for c in r] for r in rows])
-    except InputError:
-        for i, r in enumerate(rows):             # find and name the cell
-            for j, c in enumerate(r):
-                try:
-                    number(c, "")
-                except InputError as exc:
-                    kind = "finite numbers" if "finite" in str(exc) or "overflows" in str(exc) \
-                        else "numbers"
-                    raise InputError(f"`path` must be a {fmt} file of {kind}; {where(i, j)} "
-                                     f"holds {c!r}.") from None
-        raise
+        a = numbers(flat, lambda k: "").reshape(len(rows), ncol)
+    except InputError as exc:
+        k = next(k for k, c in enumerate(flat) if not _is_finite_number(c))
+        i, j = divmod(k, ncol)
+        kind = "finite numbers" if "finite" in str(exc) or "overflows" in str(exc) else "numbers"
+        raise InputError(f"`path` must be a {fmt} file of {kind}; {name!r} line {lines[i]}, "
+                         f"column {j + 1} holds {flat[k]!r}.") from None
     return a, np.array(lines)
+
+
+def _is_finite_number(cell):
+    try:
+        number(cell, "")
+    except InputError:
+        return False
+    return True
 
 
 def tum_table(src, project=False, fix="project=True"):
@@ -233,8 +236,8 @@ def euroc_table(src, project=False, fix="project=True"):
     where = lambda i, j: f"{name!r} line {lines[i]}, column {j + 1}"   # noqa: E731
     cells = lambda j: [r[j] for r in rows]                              # noqa: E731
     t = seconds(cells(jt), per_second, lambda i: where(i, jt))
-    p = np.column_stack([[number(c, where(i, j)) for i, c in enumerate(cells(j))] for j in jp])
-    qw = np.column_stack([[number(c, where(i, j)) for i, c in enumerate(cells(j))] for j in jq])
+    p = np.column_stack([numbers(cells(j), lambda i, j=j: where(i, j)) for j in jp])
+    qw = np.column_stack([numbers(cells(j), lambda i, j=j: where(i, j)) for j in jq])
     lines = np.array(lines)
     q, more = unit_quaternions(qw[:, [1, 2, 3, 0]], _lines(name, lines), project, fix)
     return name, t, q, p, lines, notes + more

@@ -148,6 +148,8 @@ def _split(text, path):
         delim = None                                       # runs of whitespace
     if delim is None:
         split = lambda line: line.split()                 # noqa: E731
+    elif '"' not in text:
+        split = lambda line: line.split(delim)            # noqa: E731  (no quoting: as csv)
     else:
         import csv
 
@@ -210,6 +212,35 @@ def number(cell, where):
     return v
 
 
+#: The characters of the numbers :func:`number` accepts (no ``_``, letters or
+#: non-ASCII digits: ``1_0``, ``nan``, ``inf`` and ``١`` are not data).
+_NUMBER_CHARS = frozenset("0123456789+-.eE\n")
+
+
+def numbers(cells, where):
+    """The finite floats of `cells` (a list of str) as an array, read as
+    :func:`number` reads one (their characters checked at once, then NumPy's
+    conversion); the first bad cell is named by ``where(i)``."""
+    import numpy as np
+
+    stripped = [c.strip() for c in cells]
+    if set("\n".join(stripped)) <= _NUMBER_CHARS:
+        try:
+            with np.errstate(over="ignore"):
+                a = np.array(stripped, dtype=float) if stripped else np.zeros(0)
+        except ValueError:                             # a malformed cell: named below
+            a = None
+        if a is not None:
+            bad = ~np.isfinite(a)
+            if not bad.any():
+                return a
+            i = int(np.argmax(bad))
+            number(stripped[i], where(i))              # raises: overflows a float
+    for i, c in enumerate(stripped):
+        number(c, where(i))
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
 def parse_number_cells(rows, cols, where):
     """A float array ``(len(rows), len(cols))`` of the cells ``rows[i][j]`` for
     ``j`` in `cols`; ``where(i, j)`` names a cell in errors."""
@@ -244,10 +275,12 @@ def seconds(cells, per_second, where):
     rounded), decimals as floats."""
     import numpy as np
 
+    if per_second == 1:
+        return numbers(cells, where)
     out = np.empty(len(cells))
     for i, c in enumerate(cells):
         text = c.strip()
-        if per_second != 1 and _INTEGER.fullmatch(text):
+        if _INTEGER.fullmatch(text):
             out[i] = int(text) / per_second
         else:
             out[i] = number(text, where(i)) / per_second

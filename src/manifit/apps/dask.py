@@ -47,6 +47,14 @@ def _require_dask():
     return dask, da
 
 
+def _one_lam(lam):
+    if isinstance(lam, (tuple, list)):
+        raise TypeError("`lam` must be one number or None for manifit.dask (one lam for the "
+                        "whole batch); fit per-factor lams in memory with "
+                        "manifit.make_smoothing_spline.")
+    return lam
+
+
 def _as_dask(M, y, n):
     dask, da = _require_dask()
     if not isinstance(y, da.Array):
@@ -358,6 +366,7 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
     t, origin = _times_to_seconds(t)
     t = np.asarray(t, dtype=float)
     y = _as_dask(M, y, len(t))
+    lam = _one_lam(lam)
     # Validate eagerly on a tiny slice so that bad input fails here, not at compute time.
     probe = make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam,
                                   method=method, **kwargs)
@@ -426,6 +435,7 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
     t = np.asarray(t, dtype=float)
     s = np.asarray(_eval_times_to_seconds(s, origin), dtype=float)
     y = _as_dask(M, y, len(t))
+    lam = _one_lam(lam)
     # Validate eagerly on one curve so that bad input fails here, not at compute time.
     make_smoothing_spline(M, t, np.asarray(y[:, :1].compute()), w, lam, method=method, **kwargs)
     if lam is None:
