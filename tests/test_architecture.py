@@ -248,17 +248,10 @@ def test_every_method_has_its_curve_class():
 
 # ------------------------------------------------------------------ short functions
 MAX_FUNCTION_LINES = 80
-#: Functions longer than that today, which their owners split: the applications'
-#: and the compiled kernels'.  The core has none.  An entry that is no longer too
-#: long must leave the list.
+#: Functions longer than that today, which their owners split: the compiled
+#: kernels'.  The core and the applications have none.  An entry that is no
+#: longer too long must leave the list.
 LONG_FUNCTIONS = {
-    "manifit.apps.reproduce.section74": {"section_74"},
-    "manifit.apps.reproduce.tables": {"section_tables"},
-    "manifit.apps.reproduce.section73": {"section_73"},
-    "manifit.apps._state": {"check_state"},
-    "manifit.apps.datafiles": {"read_data"},
-    "manifit.apps.cli": {"_parser"},
-    "manifit.apps.io": {"_load_archive"},
     "manifit.kernels._engine": {"score_parts"},
     "manifit.kernels._weights": {"rows_range"},
     "manifit.kernels._curves_velocity": {"_rows_for"},

@@ -25,6 +25,7 @@ from .methods.blended import (BlendedCubicSpline, UnrolledBlendedSpline,
                               UnrollingConvergenceWarning, fit_unrolled)
 from .methods.circle import CircleSpline
 from .methods.composite_bezier import CompositeBezierCurve
+from .methods._factorwise import FactorCurve
 from .methods.geodesic_regression import GeodesicCurve, geodesic_regression
 from .methods.tangent_space import TangentSpaceSpline
 from .methods.variational import (VariationalConvergenceWarning, VariationalSpline,
@@ -74,7 +75,7 @@ def _save_method(self: ManifoldCurve, path: str | _os.PathLike[str] | _typing.Bi
 setattr(ManifoldCurve, "save", _save_method)
 
 
-_TRAJECTORY = ("Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti")
+_TRAJECTORY = ("Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti", "read_euroc")
 
 
 def __getattr__(name):
@@ -104,13 +105,13 @@ __all__ = [
     "make_smoothing_spline", "make_interp_spline", "METHODS", "Method", "Criterion",
     "LamSearch", "cross_validate", "select_lam", "hat_diagonal",
     "ManifoldCurve", "BlendedCubicSpline", "CompositeBezierCurve", "BezierLikeCurve",
-    "TangentSpaceSpline", "CircleSpline", "UnrolledBlendedSpline", "GeodesicCurve",
+    "TangentSpaceSpline", "CircleSpline", "UnrolledBlendedSpline", "GeodesicCurve", "FactorCurve",
     "fit_unrolled", "geodesic_regression", "UnrollingConvergenceWarning",
     "finite_difference_acceleration", "mean_squared_acceleration", "acceleration_norm",
     "objective", "CountingManifold", "set_kernels",
     "CutLocusWarning", "ManifitWarning", "AccuracyWarning", "BranchWarning",
     "angular_velocity", "angular_acceleration", "rotation", "translation",
     "VariationalSpline", "fit_variational", "objective_value", "VariationalConvergenceWarning",
-    "Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti",
+    "Trajectory", "read_tum", "write_tum", "read_kitti", "write_kitti", "read_euroc",
     "__version__",
 ]

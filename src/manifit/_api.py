@@ -28,7 +28,8 @@ __all__ = ["make_smoothing_spline", "make_interp_spline", "METHODS", "DEFAULT_ME
 
 
 def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-                          lam: float | None = None, *, method: Method = DEFAULT_METHOD,
+                          lam: float | None | list[float | None] | tuple[float | None, ...]
+                          = None, *, method: Method = DEFAULT_METHOD,
                           tol: float = 1e-15, criterion: Criterion = "gcv", k: int = 5,
                           lam_search: LamSearchMode = "developed",
                           progress: bool | Callable[..., Any] | None = None) -> ManifoldCurve:
@@ -50,7 +51,7 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         and a pair ``(rotations, translations)`` on ``SE3()``.
     w : array_like, shape (n,), optional
         Positive weights of the data (default all ones).
-    lam : float or None
+    lam : float, None or list
         Smoothing parameter ``>= 0``: the weight of the roughness term, exactly as
         in :func:`scipy.interpolate.make_smoothing_spline`; one number for every
         curve of a batch.  ``None`` (default) chooses it by cross-validation
@@ -62,6 +63,11 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         ``lam = inf`` gives the weighted least-squares straight line in each
         tangent space.  The paper's λ with unit-spaced times is ``lam = 1/λ``
         (``lam = h**3/λ`` for spacing ``h``).
+        On ``SE3()`` and :class:`~manifit.manifolds.Product` manifolds, a list
+        with one entry per factor (``[lam_R, lam_p]`` on ``SE3()``; each a float
+        or None) smooths each factor on its own scale, ``None`` entries chosen
+        by cross-validation on that factor alone (rotation in rad, translation
+        in its own units); the result is a :class:`manifit.FactorCurve`.
     method : str, optional
         The construction, a key of :data:`manifit.METHODS` (see Notes):
         ``"blend"``, ``"bezier"``, ``"bezier-midpoint"``, ``"bl1"``, ``"bl2"``,
@@ -226,7 +232,10 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     True
     """
     method = check_method(method)
-    p = check_problem(M, t, y, w, lam, truncation=tol)
+    per_factor = isinstance(lam, (tuple, list))        # one lam per factor (SE3, Product)
+    p = check_problem(M, t, y, w, None if per_factor else lam, truncation=tol)
+    if per_factor:
+        return p.stamp(_fit_factorwise(p, lam, method, criterion, k, lam_search, progress))
     if p.lam is None:
         return p.stamp(_choose_lam(p, method, criterion, k, lam_search, progress))
     bar = make_progress(progress, p.M, p.y, len(p.t), f"manifit fit ({method})",
@@ -236,6 +245,16 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
             bar(0, None, f"{method}, {len(p.t)} data, lam = {p.lam:.3g}")
         curve = fit_checked(get_fitter(method), p.M, p.t, p.y, p.w, p.lam, p.truncation)
     return p.stamp(curve)
+
+
+def _fit_factorwise(p, lams, method, criterion, k, lam_search, progress):
+    """The :class:`~manifit.FactorCurve` of one `lam` per factor: each factor of the
+    checked problem `p` fitted by :func:`make_smoothing_spline` with its own entry."""
+    from .methods._factorwise import check_lams, fit_factorwise
+
+    return fit_factorwise(make_smoothing_spline, p.M, p.t, p.y, p.w, check_lams(p.M, lams),
+                          method, tol=p.truncation, criterion=criterion, k=k,
+                          lam_search=lam_search, progress=progress)
 
 
 def _choose_lam(p, method, criterion, k, lam_search, progress):

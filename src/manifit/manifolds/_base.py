@@ -22,11 +22,12 @@ itself: no code outside :mod:`manifit.manifolds` asks for a manifold's class.
 from __future__ import annotations
 
 import abc
-import math
 from typing import Any, Protocol, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from ._linalg import gram_basis
 
 __all__ = ["Manifold"]
 
@@ -374,6 +375,31 @@ class Manifold(abc.ABC):
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[: p.ndim - self.point_ndim], np.inf)
 
+    def cut_locus_ratio(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        """How close ``exp_p(v)`` comes to the cut locus: ``|v| / injectivity_radius(p)``.
+
+        Parameters
+        ----------
+        p, v : array_like, shape=[..., *point_shape]
+            Base points and tangent vectors at them.
+
+        Returns
+        -------
+        ndarray, shape=[...]
+            The ratio: >= 1 on or beyond the cut locus, 0 where the radius is infinite.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> float(Sphere(2).cut_locus_ratio([1., 0., 0.], [0., np.pi / 2, 0.]))
+        0.5
+        """
+        radius = np.asarray(self.injectivity_radius(p), dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.asarray(self.norm(p, v), dtype=float) / radius
+        return np.where(np.isfinite(radius), r, 0.0)
+
     # ------------------------------------------------------------- geometry
     # Declarations a class makes about its geometry, read off the manifold by the
     # methods (``M.is_flat``, ``M.jacobi()``, ...).  They are inherited, like exp
@@ -476,24 +502,7 @@ class Manifold(abc.ABC):
         >>> E.shape, bool(np.allclose(G, np.eye(3)))
         ((3, 2, 2), True)
         """
-        p = np.asarray(p, dtype=float)
-        if d is None:
-            try:
-                d = int(self.dim)
-            except (NotImplementedError, AttributeError, TypeError):
-                d = None
-        K = (d if d is not None else math.prod(self.point_shape)) + 2
-        rng = np.random.default_rng(12345)
-        c = np.stack([np.asarray(self.random_tangent(p, rng), dtype=float) for _ in range(K)])
-        G = np.stack([np.asarray(self.inner(p, c[a][None], c)) for a in range(K)])  # (K, K, ...)
-        G = np.moveaxis(G, (0, 1), (-2, -1))
-        lam, U = np.linalg.eigh(0.5 * (G + np.swapaxes(G, -1, -2)))
-        if d is None:
-            d = int(np.min(np.sum(lam > 1e-10 * lam[..., -1:], axis=-1)))
-        lam, U = lam[..., -d:], U[..., -d:]
-        coef = U / np.sqrt(lam)[..., None, :]                               # (..., K, d)
-        cf = c.reshape(c.shape[:c.ndim - self.point_ndim] + (math.prod(self.point_shape),))
-        return np.einsum("k...a,...kj->j...a", cf, coef).reshape((d,) + p.shape)
+        return gram_basis(self, p, d)
 
     # ------------------------------------------------------------- conveniences
     def __eq__(self, other):

@@ -113,13 +113,16 @@ class Product(Manifold):
         return [x[..., o[i]:o[i + 1]].reshape(x.shape[:-1] + f.point_shape)
                 for i, f in enumerate(self.factors)]
 
-    def join(self, parts: Sequence[ArrayLike]) -> NDArray[np.float64]:
+    def join(self, parts: Sequence[ArrayLike], tangent: bool = False) -> NDArray[np.float64]:
         """The product array of the factor arrays `parts` (batch axes broadcast).
 
         Parameters
         ----------
         parts : sequence of array_like
             ``parts[i]`` of shape ``(..., *factors[i].point_shape)``.
+        tangent : bool, optional
+            Whether the parts are tangent vectors (the same layout as points on
+            a product; :meth:`SE3.join` differs).
 
         Returns
         -------
@@ -258,6 +261,36 @@ class Product(Manifold):
         0.5
         """
         return np.maximum.reduce(self._map(_factor_ratio, p, v))
+
+    def compact_parts(self, p: ArrayLike) -> list[tuple[Manifold, NDArray[np.float64]]]:
+        """The parts of the factors where a geodesic can reach a cut locus (those of
+        finite injectivity radius, the rotations of SE3), with the points' components.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., N]
+            Points.
+
+        Returns
+        -------
+        list of (Manifold, ndarray)
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Product, Sphere, Euclidean
+        >>> M = Product(Sphere(2), Euclidean(2))
+        >>> [F for F, _ in M.compact_parts(M.join([np.array([1., 0., 0.]), np.zeros(2)]))]
+        [Sphere(2)]
+        """
+        out: list[tuple[Manifold, NDArray[np.float64]]] = []
+        for f, a in zip(self.factors, self.split(p)):
+            parts = getattr(f, "compact_parts", None)
+            if parts is not None:
+                out.extend(parts(a))
+            elif np.any(np.isfinite(np.asarray(f.injectivity_radius(a), dtype=float))):
+                out.append((f, np.asarray(a, dtype=float)))
+        return out
 
 
 def _factor_ratio(M, p, v):
