@@ -16,8 +16,8 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, check_data, check_lam,
-                          check_times, check_weights, coerce_data)
+from ._validation import (_fit_checked, _stamp_time_origin, _times_to_seconds, check_bc_type,
+                          check_data, check_lam, check_times, check_weights, coerce_data)
 from ._progress import close as close_progress
 from ._progress import fit_rounds, lam_relative, make_progress, reporting, search_rounds
 from .manifolds import as_manifold
@@ -40,7 +40,8 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
                           lam: float | None = None, *, method: str = DEFAULT_METHOD,
                           tol: float = 1e-15, criterion: str = "gcv", k: int = 5,
                           lam_search: str = "developed",
-                          progress: bool | Callable[..., Any] | None = None) -> ManifoldCurve:
+                          progress: bool | Callable[..., Any] | None = None,
+                          bc_type: Any = "natural") -> ManifoldCurve:
     r"""Fit a smooth curve on a manifold to time-labelled data.
 
     Parameters
@@ -213,6 +214,9 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     y = check_data(M, coerce_data(M, y), len(t))
     w = check_weights(w, len(t))
     tol = _check_tol(tol)
+    if lam is not None:
+        lam = check_lam(lam)
+    bc, y = check_bc_type(bc_type, M, t, y, lam)
     if lam is None:
         from .selection import MIN_POINTS, _check_criterion, _check_k
         from .selection._search import _check_lam_search, _choose
@@ -232,13 +236,12 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         curve._lam_grid, curve._lam_scores = np.asarray(grid), np.asarray(scores)
         curve._lam_criterion = criterion
         return _stamp_time_origin(curve, origin)
-    lam = check_lam(lam)
     bar = make_progress(progress, M, y, len(t), f"manifit fit ({method})",
                         rounds=fit_rounds(method, lam_relative(t, w, lam)))
     with reporting(bar):
         if bar is not None:
             bar(0, None, f"{method}, {len(t)} data, lam = {lam:.3g}")
-        curve = _fit_checked(get_fitter(method), M, t, y, w, lam, tol)
+        curve = _fit_checked(get_fitter(method), M, t, y, w, lam, tol, bc)
     return _stamp_time_origin(curve, origin)
 
 
@@ -251,7 +254,8 @@ def _check_tol(tol):
 
 
 def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
-                       method: str = DEFAULT_METHOD, tol: float = 1e-15) -> ManifoldCurve:
+                       method: str = DEFAULT_METHOD, tol: float = 1e-15,
+                       bc_type: Any = "natural") -> ManifoldCurve:
     """The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
 
     With ``lam = 0`` the Euclidean weights are those of the natural cubic
@@ -294,4 +298,4 @@ def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
     >>> bool(np.allclose(curve([0.0, 1.0, 3.0]), y))
     True
     """
-    return make_smoothing_spline(M, t, y, lam=0.0, method=method, tol=tol)
+    return make_smoothing_spline(M, t, y, lam=0.0, method=method, tol=tol, bc_type=bc_type)

@@ -237,13 +237,18 @@ def checked_finite(curve):
     _FINITE.add(curve)
 
 
-def _fit_checked(fitter, M, t, y, w, lam, tol):
-    """Run `fitter` and make sure the curve it returns is finite: where the
-    exponential or a lift overflows (interpolating distinct data at nearly
-    coincident times on a manifold of negative curvature, ...), a clear
-    ``ValueError`` instead of numpy warnings and a curve of NaN."""
+def _fit_checked(fitter, M, t, y, w, lam, tol, bc=None):
+    """Run `fitter` (with the end conditions `bc`, None for natural ends: every
+    fitter of :data:`manifit.methods.REGISTRY` takes them as ``bc=``, and
+    refuses those it cannot honour; natural ends are not passed) and make sure the
+    curve it returns is finite: where the exponential or a lift overflows
+    (interpolating distinct data at nearly coincident times on a manifold of
+    negative curvature, ...), a clear ``ValueError`` instead of numpy warnings
+    and a curve of NaN."""
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        curve = fitter(M, t, y, w, lam, tol)
+        curve = (fitter(M, t, y, w, lam, tol) if bc is None else
+                 fitter(M, t, y, w, lam, tol, bc=bc))
+    _stamp_bc(curve, bc)
     if curve in _FINITE:
         _FINITE.discard(curve)
         return curve
@@ -257,3 +262,220 @@ def _fit_checked(fitter, M, t, y, w, lam, tol):
                 f"t[{i + 1}] = {float(t[min(i + 1, len(t) - 1)])!r}): distinct data at nearly "
                 "coincident times need smoothing (a larger `lam`) or merging.")
     return curve
+
+
+# ------------------------------------------------------------- boundary conditions
+#: The whole-curve spellings of ``bc_type`` (SciPy's).
+BC_STRINGS = ("natural", "not-a-knot", "clamped", "periodic")
+#: ``bc_type="periodic"``: ``dist(y[0], y[-1])`` must not exceed this, relative
+#: to ``max(1, max |y[0]|)`` on Euclidean spaces, in the manifold's distance elsewhere.
+PERIODIC_TOL = 1e-9
+#: End velocities must be tangent: ``|log_p(exp_p(s v))/s - v| <= TANGENT_RTOL |v|``.
+TANGENT_RTOL = 1e-6
+
+_END_HELP = ("'natural', 'clamped', 'not-a-knot', a pair (order, value) with order 1 or 2, "
+             "or a list of one such pair")
+
+
+def _is_order(x):
+    return isinstance(x, numbers.Integral) and not isinstance(x, (bool, np.bool_))
+
+
+def _parse_end(e, i):
+    """``(kind, value, order)`` of one end of `bc_type` (`value` unchecked)."""
+    name = f"bc_type[{i}]"
+    if isinstance(e, str):
+        kind = {"natural": "natural", "clamped": "first", "not-a-knot": "not-a-knot"}.get(e)
+        if kind is None:
+            extra = (" ('periodic' holds at both ends: pass bc_type='periodic')"
+                     if e == "periodic" else "")
+            raise ValueError(f"`{name}` must be {_END_HELP}; got {name} = {e!r}{extra}.")
+        return kind, None, None
+    if isinstance(e, (list, tuple)) and not (len(e) == 2 and _is_order(e[0])):
+        # make_interp_spline's spelling: a list of (order, value) pairs per end.
+        if len(e) == 0:
+            return "not-a-knot", None, None
+        if len(e) > 1:
+            raise ValueError(f"`{name}` must give one condition per end for a cubic spline; "
+                             f"got {len(e)} pairs ({name} = {e!r}).")
+        e = e[0]
+        name = f"bc_type[{i}][0]"
+    if isinstance(e, (list, tuple)) and len(e) == 2 and _is_order(e[0]):
+        order = int(e[0])
+        if order not in (1, 2):
+            raise ValueError(f"`{name}` must have derivative order 1 or 2 (order, value); "
+                             f"got order {order}.")
+        return ("first" if order == 1 else "second"), e[1], order
+    raise ValueError(f"`{name}` must be {_END_HELP}; got {name} = {e!r}.")
+
+
+def _bc_value(M, y, end, value, order, lam, name):
+    """The end vector of a ``(order, value)`` end as an ambient array of shape
+    ``y.shape[1:]`` (None if zero), checked."""
+    from .manifolds import Euclidean
+    from .methods._rigid import _from_body, _rotation_kind
+
+    v = _as_float_array(value, name)
+    want = y.shape[1:]
+    p = y[0] if end == 0 else y[-1]
+    kind = _rotation_kind(M) if order == 1 else None
+    batch = want[:len(want) - M.point_ndim]
+    if v.shape != want:
+        if kind in ("so3", "quat") and v.shape == batch + (3,):
+            v = _from_body(kind, p, v)            # body angular velocity -> tangent vector
+        else:
+            extra = (f" (or {batch + (3,)} for the body angular velocity)"
+                     if kind in ("so3", "quat") else "")
+            raise ValueError(f"`{name}` must have the shape of one data point, "
+                             f"y.shape[1:] = {want}{extra}; got shape {v.shape}.")
+    if not np.isfinite(v).all():
+        raise ValueError(f"`{name}` must be finite; it contains NaN or inf.")
+    if not np.any(v):
+        return None
+    flat = isinstance(M, Euclidean)
+    where = "t[0]" if end == 0 else "t[-1]"
+    if not flat and order == 2:
+        raise ValueError(
+            f"`{name}` must be zero on {M!r}: a second derivative in a tangent space is not "
+            "a property of the curve on the manifold (only zero, 'natural', is accepted; "
+            "given second derivatives need a Euclidean space).")
+    if not flat and lam != 0.0:
+        raise ValueError(
+            f"`{name}` must be zero (or `lam` = 0) on {M!r}: a given end velocity is a "
+            f"tangent vector at y[{0 if end == 0 else -1}], where only the interpolating "
+            f"curve (lam = 0) starts; got lam = {lam:g}.  Use 'clamped' for zero end "
+            "velocities at any lam.")
+    if not flat:
+        _check_tangent(M, p, v, name, where)
+    return v
+
+
+def _check_tangent(M, p, v, name, where):
+    """Refuse `v` that is not tangent at `p`: ``log_p(exp_p(s v)) / s`` must give `v`
+    back (a short step, ``|s v| = 1e-2``), to :data:`TANGENT_RTOL`."""
+    k = M.point_ndim
+    axes = tuple(range(v.ndim - k, v.ndim))
+    size = np.sqrt(np.sum(v * v, axis=axes))              # (*batch)
+    s = np.where(size > 0, 1e-2 / np.where(size > 0, size, 1.0), 0.0)
+    s = s.reshape(s.shape + (1,) * k)
+    with np.errstate(all="ignore"):
+        back = np.asarray(M.log(p, M.exp(p, s * v))) / np.where(s > 0, s, 1.0)
+        err = np.sqrt(np.sum((back - v) ** 2, axis=axes)) / np.where(size > 0, size, 1.0)
+    bad = ~(err <= TANGENT_RTOL) & (size > 0)
+    if bad.any():
+        idx = _first_bad(np.atleast_1d(bad)) if bad.ndim else ()
+        at = f" (batch index {idx})" if idx else ""
+        worst = float(np.max(np.where(bad, np.nan_to_num(err, nan=np.inf), 0.0)))
+        raise ValueError(
+            f"`{name}` must be a tangent vector of {M!r} at the data point at {where}{at}; "
+            f"it is not (relative distance to the tangent space about {worst:.2g}).  On "
+            "SO(3) the tangent vectors at R are R hat(omega), as curve(s, nu=1) returns.")
+
+
+def check_bc_type(bc_type: Any, M: Manifold, t: NDArray[np.float64], y: NDArray[np.float64],
+                  lam: float | None) -> tuple[Any, NDArray[np.float64]]:
+    """The checked boundary conditions of a fit: ``(bc, y)``.
+
+    `bc` is a :class:`manifit.engine.BoundaryCondition`, or ``None`` for natural
+    ends (the plain path); `y` is the data, with ``y[-1]`` set to ``y[0]``
+    exactly for ``"periodic"`` (they must agree to :data:`PERIODIC_TOL`).  `t`,
+    `y` are checked; `lam` is checked, or None (cross-validation).
+    """
+    from .engine import BoundaryCondition
+
+    if isinstance(bc_type, str):
+        if bc_type not in BC_STRINGS:
+            raise ValueError(f"`bc_type` must be one of {', '.join(map(repr, BC_STRINGS))} or a "
+                             f"pair (start, end) of end conditions; got bc_type = {bc_type!r}.")
+        ends: Any = "periodic" if bc_type == "periodic" else (bc_type, bc_type)
+    elif bc_type is None:
+        raise ValueError("`bc_type` must be a string or a pair (start, end); got None (SciPy's "
+                         "make_interp_spline reads None as its default, 'not-a-knot'; manifit's "
+                         "default is 'natural': pass the one you mean).")
+    elif isinstance(bc_type, (list, tuple)) and len(bc_type) == 2:
+        ends = tuple(bc_type)
+        if any(isinstance(e, str) and e == "periodic" for e in ends):
+            raise ValueError("`bc_type` must be 'periodic' at both ends at once "
+                             f"(bc_type='periodic'); got bc_type = {bc_type!r}.")
+    else:
+        raise ValueError(f"`bc_type` must be one of {', '.join(map(repr, BC_STRINGS))} or a pair "
+                         f"(start, end) of end conditions; got bc_type = {bc_type!r}.")
+    parsed = None if ends == "periodic" else [_parse_end(e, i) for i, e in enumerate(ends)]
+    if lam is None:
+        if parsed is not None and all(
+                k == "natural" or (k == "second" and not np.any(_as_float_array(v, "bc_type")))
+                for k, v, _ in parsed):
+            return None, y
+        raise ValueError(
+            f"`bc_type` must be 'natural' when `lam` is None (the cross-validation scores "
+            f"natural ends); got bc_type = {bc_type!r}.  Choose lam with natural ends, then "
+            "refit with make_smoothing_spline(..., lam=curve.lam, bc_type=...).")
+    n1 = len(t)
+    kinds: tuple[str, ...]
+    values: list[Any] = []
+    if parsed is None:
+        kinds, values = ("periodic", "periodic"), [None, None]
+        y = _close_periodic(M, y)
+    else:
+        names = []
+        for i, (kind, value, order) in enumerate(parsed):
+            if value is not None:
+                value = _bc_value(M, y, i, value, order, lam, f"bc_type[{i}]")
+                if value is None and kind == "second":
+                    kind = "natural"
+            names.append(kind)
+            values.append(value)
+        kinds = tuple(names)
+        knots = kinds.count("not-a-knot")
+        need = 4 if knots == 2 else 3
+        if knots and n1 < need:
+            raise ValueError(
+                f"`t` must have at least {need} entries for bc_type = {bc_type!r} (the third "
+                f"derivative is made continuous at t[1]{' and t[-2]' if knots == 2 else ''}); "
+                f"got {n1}.  Use 'natural' or 'clamped' for so few points.")
+        if kinds == ("natural", "natural"):
+            return None, y
+    if np.isinf(lam):
+        raise ValueError(f"`lam` must be finite with bc_type = {bc_type!r} (the straight line of "
+                         "lam = inf cannot meet the end conditions); got lam = inf.")
+    return BoundaryCondition(kinds, tuple(values), bc_type), y
+
+
+def _stamp_bc(curve, bc):
+    """Record the end conditions on `curve` (``curve.bc_type``; plain strings, so
+    that curve files keep them)."""
+    if bc is not None:
+        curve._bc_kinds = tuple("clamped" if k == "first" and v is None else k
+                                for k, v in zip(bc.kinds, bc.values))
+    return curve
+
+
+def _close_periodic(M, y):
+    """`y` with ``y[-1]`` replaced by ``y[0]`` (in ``y[-1]``'s representation), after
+    checking that they agree to :data:`PERIODIC_TOL`."""
+    from .manifolds import Euclidean
+
+    k = M.point_ndim
+    axes = tuple(range(y.ndim - 1 - k, y.ndim - 1))
+    flat = isinstance(M, Euclidean)
+    with np.errstate(all="ignore"):
+        if flat:
+            d = np.sqrt(np.sum((y[-1] - y[0]) ** 2, axis=axes)) if k else np.abs(y[-1] - y[0])
+            scale = np.maximum(1.0, np.max(np.abs(y[0]), axis=axes) if k else np.abs(y[0]))
+        else:
+            d = np.asarray(M.dist(y[0], y[-1]), dtype=float)
+            scale = np.ones_like(d)
+    bad = ~(d <= PERIODIC_TOL * scale)
+    if np.any(bad):
+        idx = _first_bad(np.atleast_1d(bad)) if np.ndim(bad) else ()
+        at = f" (batch index {idx})" if idx else ""
+        raise ValueError(
+            f"`y` must close for bc_type='periodic': y[-1] must equal y[0] to within "
+            f"{PERIODIC_TOL:g}{' relative' if flat else ''}; they are "
+            f"{float(np.max(np.where(bad, d, 0))):.3g} apart{at}.")
+    y = np.array(y, dtype=float, copy=True)
+    if flat:
+        y[-1] = y[0]
+    else:
+        y[-1] = M.exp(y[-1], M.log(y[-1], y[0]))
+    return y

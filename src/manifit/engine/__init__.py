@@ -86,6 +86,10 @@ Modules
 ``_blocks``
     the block factorisation of the saddle-point system and its selected
     inverse (the hat diagonal, and the windowed rows for spread data);
+``_boundary``
+    :class:`BoundaryFactor`: SciPy's end conditions (``bc_type``: clamped,
+    given derivatives, not-a-knot, periodic) as a rank-2 or rank-3 correction of
+    the natural spline, for interpolation and smoothing;
 ``_hat``
     the Hutchinson–de Hoog selected inverse of the Reinsch form (at ``lam = 0``);
 ``_scipy_gcv``
@@ -103,6 +107,7 @@ No other part of manifit factors a banded matrix.
 """
 
 from ._bands import line_leverages
+from ._boundary import BoundaryCondition, BoundaryFactor
 from ._bezier import (bernstein3, bezier_controls, bezier_eval, controls_from_knots,
                       controls_from_rows, junction, segment_controls)
 from ._factor import (SplineFactor, fit_controls, knot_values_and_second, knot_values_and_slopes,
@@ -111,7 +116,8 @@ from ._direct import (blend_arrays, blend_call_flat, blend_eval_flat, score_part
                       smoothing_knots, spline_controls)
 from ._windowed import DEFAULT_TOL, WindowedWeights, reference_blocks
 
-__all__ = ["SplineFactor", "WindowedWeights", "reference_blocks", "DEFAULT_TOL",
+__all__ = ["SplineFactor", "BoundaryFactor", "BoundaryCondition", "WindowedWeights",
+           "reference_blocks", "DEFAULT_TOL",
            "fit_controls", "knot_values_and_second", "knot_values_and_slopes", "weight_matrix",
            "controls_from_knots", "bezier_controls", "controls_from_rows", "segment_controls",
            "junction", "bernstein3", "bezier_eval", "line_leverages", "smoothing_knots",

@@ -127,6 +127,14 @@ class ManifoldCurve(RigidMotionMixin):
     batch_shape = property(lambda self: self._batch_shape, doc="Shape of the batch of curves.")
 
     @property
+    def bc_type(self):
+        """The end conditions of the fit, ``(start, end)``: each ``"natural"``,
+        ``"clamped"`` (zero first derivative), ``"first"`` (a given first
+        derivative), ``"second"`` (a given second derivative), ``"not-a-knot"``
+        or ``"periodic"`` (see :func:`manifit.make_interp_spline`)."""
+        return self.__dict__.get("_bc_kinds", ("natural", "natural"))
+
+    @property
     def lam_search(self):
         """How ``lam`` was chosen when it was selected automatically (``lam=None``):
         ``(lams, scores, criterion)``; ``None`` when ``lam`` was given."""
@@ -243,13 +251,16 @@ class ManifoldCurve(RigidMotionMixin):
             0: points on the manifold; 1: the velocity ``dB/ds`` as a tangent
             vector at ``B(s)``; 2: the covariant acceleration ``D^2 B/ds^2`` at
             ``B(s)``.
-        extrapolate : bool or "geodesic", optional
+        extrapolate : bool, "geodesic" or "periodic", optional
             If True, times outside ``[t[0], t[-1]]`` are evaluated by extending the
             first or last segment's formula.  ``"geodesic"``: by the geodesic
             leaving the end point with the end velocity, the natural spline's
             own extension (zero acceleration beyond the ends; a straight line on
-            Euclidean data, as the natural smoothing spline of SciPy).  If False
-            or None (default), they raise a ``ValueError``.
+            Euclidean data, as the natural smoothing spline of SciPy).
+            ``"periodic"``: at ``t[0] + (s - t[0]) mod (t[-1] - t[0])``, as
+            SciPy's ``CubicSpline``; the default for a curve fitted with
+            ``bc_type="periodic"``.  If False or None (default otherwise), they
+            raise a ``ValueError``.
 
         Returns
         -------
@@ -262,7 +273,7 @@ class ManifoldCurve(RigidMotionMixin):
             If `nu` is not 0, 1 or 2, or `s` is not finite or (without
             `extrapolate`) lies outside :attr:`domain`.
         TypeError
-            If `extrapolate` is not a bool, None or ``"geodesic"``.
+            If `extrapolate` is not a bool, None, ``"geodesic"`` or ``"periodic"``.
 
         Notes
         -----
@@ -306,11 +317,15 @@ class ManifoldCurve(RigidMotionMixin):
         """
         if isinstance(nu, (bool, np.bool_)) or nu not in (0, 1, 2):
             raise ValueError(f"`nu` must be 0, 1 or 2; got nu = {nu!r}.")
+        if extrapolate is None and self.bc_type[0] == "periodic":
+            extrapolate = "periodic"
+        if isinstance(extrapolate, str) and extrapolate == "periodic":
+            s, extrapolate = self._wrap(s), False
         geodesic = isinstance(extrapolate, str) and extrapolate == "geodesic"
         if not geodesic and extrapolate is not None and not isinstance(extrapolate,
                                                                        (bool, np.bool_)):
-            raise TypeError("`extrapolate` must be a bool or None (or 'geodesic'); got "
-                            f"{extrapolate!r}.")
+            raise TypeError("`extrapolate` must be a bool or None (or 'geodesic', "
+                            f"'periodic'); got {extrapolate!r}.")
         if nu == 0 and not geodesic:
             fused = self._fused(s, bool(extrapolate))
             if fused is not None:
@@ -350,6 +365,15 @@ class ManifoldCurve(RigidMotionMixin):
         if bad.any():
             raise self._overflow(k, tau, bad)
         return out.reshape(shape + out.shape[1:])
+
+    def _wrap(self, s):
+        """Times `s` taken into ``[t[0], t[-1])`` modulo the period ``t[-1] - t[0]``."""
+        t = self._t
+        s = self._times(s)
+        bad = ~np.isfinite(s.ravel())
+        if bad.any():
+            raise _not_finite(s.ravel(), int(np.argmax(bad)))
+        return t[0] + np.mod(s - t[0], t[-1] - t[0])
 
     def _geodesic_extension(self, k, tau, nu):
         """The geodesic leaving the nearer end with the end velocity."""

@@ -24,6 +24,8 @@ from .._warnings import BranchWarning, CutLocusWarning
 from .._warnings import warn as _warn
 from ..engine import SplineFactor, reference_blocks
 from ..manifolds import SO, Euclidean
+from ..manifolds._so import _vee3
+from ._boundary import boundary_factor, flat_ends, lifted_ends
 
 __all__ = []
 
@@ -199,7 +201,7 @@ def _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body=False):
     return out.reshape((R, r) + tail)
 
 
-def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
+def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False, bc=None):
     """Tangent control vectors ``T[a, k] = sum_j W[rows[a, k], j] log_{refs[a]}(y_j)``.
 
     Three exact-or-controlled paths: Euclidean manifolds use the banded solve
@@ -214,13 +216,21 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
     exact ``SO(3)`` with the kernels on) returns the body rotation vectors ``w``
     of the controls, ``T = refs hat(w)``: shape ``(R, r, *batch, 3)``, from the
     fused kernels (the same sums, without the 3 x 3 matrices).
+
+    `bc` (a :class:`manifit.engine.BoundaryCondition`, None for natural ends)
+    adds the correction of the end conditions, ``W -> W + C A^T`` and the end
+    velocities (:func:`_boundary_lift`).
     """
     rows = np.asarray(rows)
     valid = rows >= 0
     n1 = len(t)
     factor = SplineFactor(t, w, lam)
+    bfac = None if bc is None else boundary_factor(factor, bc)
     if isinstance(M, Euclidean):
-        x = factor.controls(y.reshape(n1, -1)).reshape((2 * n1,) + y.shape[1:])
+        y2 = y.reshape(n1, -1)
+        x = (factor.controls(y2) if bfac is None else
+             bfac.controls(y2, flat_ends(bc, y2.shape[1])))
+        x = x.reshape((2 * n1,) + y.shape[1:])
         T = x[np.clip(rows, 0, None)]                  # a fresh gather, updated in place
         T -= refs[:, None]
         T[~valid] = 0.0
@@ -239,8 +249,64 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
         T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body)
     else:
         T = _lift_full(M, refs, y, factor.weights(), rows, valid, check, ref_ids, body)
+    if bfac is not None:
+        T = _boundary_lift(M, refs, y, rows, valid, T, bfac, bc, tol, check, ref_ids, body)
     check.warn()
     return T
+
+
+def _boundary_lift(M, refs, y, rows, valid, T, bfac, bc, tol, check, ref_ids, body):
+    r"""`T` plus the lifted correction of the end conditions:
+    ``C[rows[a, k]] . nu_a`` with ``nu_a = A^T log_{refs[a]}(y) + N e_a``, ``e_a`` the
+    end velocities lifted into :math:`T_{refs[a]}` (:func:`._boundary.dlog`).
+
+    Only the references whose rows the correction reaches (it decays away from
+    the ends like the natural weights from the diagonal: about 27 references at
+    each end for interpolation) and only the data its functionals weigh, both
+    beyond `tol` (relative to the natural weights, whose largest entries are
+    about one; ``tol = 0``: all), so O(window^2) logarithms.
+    """
+    C, A = bfac.C, bfac.A
+    idx = np.clip(rows, 0, None)
+    Cr = C[idx] * valid[..., None]                                   # (R, r, m)
+    colA = np.abs(A).max(axis=0)                                     # (m,)
+    reach = (np.abs(Cr) * colA).sum(axis=2).max(axis=1)              # (R,)
+    cut = 0.01 * tol
+    Br = None
+    if bc.has_values:
+        Br = bfac.end_controls()[idx] * valid[..., None]             # (R, r, 2)
+        reach = np.maximum(reach, np.abs(Br).max(axis=(1, 2)) / np.mean(np.diff(bfac.t)))
+    sel = np.flatnonzero(reach > cut)
+    if not len(sel):
+        return T
+    Cmax = np.abs(Cr[sel]).max(axis=(0, 1))                          # (m,)
+    J = np.flatnonzero((np.abs(A) * Cmax).max(axis=1) > cut)
+    tail = y.shape[1:]
+    F = int(np.prod(tail))
+    out = np.array(T, dtype=float, copy=True)
+    step = max(1, _BLOCK // max(1, len(J) * F * rows.shape[1]))
+    for a in range(0, len(sel), step):
+        blk = sel[a:a + step]
+        c = len(blk)
+        p = refs[blk]
+        corr = np.zeros((c, rows.shape[1], F))
+        if len(J):
+            logs = M.log(p[:, None], y[J][None])                     # (c, |J|, *batch, *ps)
+            eff = np.abs(np.einsum("ckm,jm->ckj", Cr[blk], A[J])).max(axis=1)
+            check.add(check.ratio(p, logs), eff > _CUT_WEIGHT, ref_ids[blk],
+                      np.broadcast_to(J, (c, len(J))))
+            nu = np.einsum("jm,cjf->cmf", A[J], logs.reshape(c, len(J), F))
+            corr += np.einsum("ckm,cmf->ckf", Cr[blk], nu)
+        if Br is not None:
+            for e, lifted in enumerate(lifted_ends(M, p, y, bc)):
+                if lifted is not None:
+                    corr += Br[blk][:, :, e, None] * np.asarray(lifted).reshape(c, 1, F)
+        corr = corr.reshape((c, rows.shape[1]) + tail)
+        if body:        # SO(3) body vectors: vee(p^T D) of the ambient correction D
+            pt = np.swapaxes(p, -1, -2)[:, None]
+            corr = _vee3(pt @ corr)
+        out[blk] += corr
+    return out
 
 
 def _warn_cut_locus(offenders, count):
@@ -272,9 +338,9 @@ def _warn_branch(offenders, count):
         "data along the chain.", BranchWarning)
 
 
-def pair_controls(M, t, y, w, lam, tol):
+def pair_controls(M, t, y, w, lam, tol, bc=None):
     """Rows ``2i, 2i+1`` of the weight matrix lifted at ``d_i``: the ``2(n+1)``
     tangent vectors of Definitions 4.x and 6.x; shape (n+1, 2, *batch, *ps)."""
     n = len(t) - 1
     rows = 2 * np.arange(n + 1)[:, None] + np.arange(2)
-    return tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol)
+    return tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol, bc=bc)

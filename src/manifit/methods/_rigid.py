@@ -83,6 +83,22 @@ def _body_vector(kind, p, u):
     return _vee(np.swapaxes(p, -1, -2) @ u)
 
 
+def _from_body(kind, p, x):
+    r"""The tangent vector at `p` of the body angular velocity `x` (..., 3): the
+    inverse of :func:`_body_vector`, ``R hat(x)`` on SO(3) and
+    ``q \otimes (x, 0) / 2`` on quaternions ``(x, y, z, w)``."""
+    x = np.asarray(x, dtype=float)
+    if kind == "quat":
+        v, w = p[..., :3], p[..., 3:]
+        return 0.5 * np.concatenate([w * x + np.cross(v, x), -np.sum(v * x, axis=-1,
+                                                                     keepdims=True)], axis=-1)
+    zero = np.zeros(x.shape[:-1])
+    hat = np.stack([np.stack([zero, -x[..., 2], x[..., 1]], -1),
+                    np.stack([x[..., 2], zero, -x[..., 0]], -1),
+                    np.stack([-x[..., 1], x[..., 0], zero], -1)], -2)
+    return p @ hat
+
+
 def _to_space(kind, p, x):
     """``R x`` for body vectors `x` at points `p`."""
     if kind == "quat":

@@ -21,14 +21,17 @@ METHODS = {
 }
 
 
-def fit_bezier_like(M, t, y, w, lam, tol, method="bl1"):
-    """``method="bl1"`` or ``"bl2"`` for validated arguments."""
-    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol), method)
+def fit_bezier_like(M, t, y, w, lam, tol, method="bl1", bc=None):
+    """``method="bl1"`` or ``"bl2"`` for validated arguments; `bc` the end
+    conditions (None: natural) of the tangent-space splines."""
+    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol, bc), method)
 
 
 FITTERS = {
-    "bl1": lambda M, t, y, w, lam, tol: fit_bezier_like(M, t, y, w, lam, tol, "bl1"),
-    "bl2": lambda M, t, y, w, lam, tol: fit_bezier_like(M, t, y, w, lam, tol, "bl2"),
+    "bl1": lambda M, t, y, w, lam, tol, bc=None: fit_bezier_like(M, t, y, w, lam, tol, "bl1",
+                                                                  bc),
+    "bl2": lambda M, t, y, w, lam, tol, bc=None: fit_bezier_like(M, t, y, w, lam, tol, "bl2",
+                                                                  bc),
 }
 
 

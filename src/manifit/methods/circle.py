@@ -45,6 +45,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..engine import SplineFactor, bezier_eval, segment_controls
+from ._boundary import refuse
 from ._curve import ManifoldCurve, _readonly
 
 __all__ = ["CircleSpline", "fit_circle"]
@@ -314,7 +315,8 @@ METHODS = {"unwrap": "exact minimiser on the circle Sphere(1) by optimal angle l
                      "(Opt, Section 7.1)"}
 
 
-def _fit_unwrap(M, t, y, w, lam, tol):
+def _fit_unwrap(M, t, y, w, lam, tol, bc=None):
+    refuse(bc, "unwrap", "its exact minimiser of Section 7.1 has natural ends")
     return fit_circle(M, t, y, w, lam)
 
 

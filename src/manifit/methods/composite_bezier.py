@@ -27,15 +27,17 @@ METHODS = {
 }
 
 
-def fit_bezier(M, t, y, w, lam, tol, method="bezier"):
-    """``method="bezier"`` or ``"bezier-midpoint"`` for validated arguments."""
-    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol), method)
+def fit_bezier(M, t, y, w, lam, tol, method="bezier", bc=None):
+    """``method="bezier"`` or ``"bezier-midpoint"`` for validated arguments; `bc`
+    the end conditions (None: natural) of the tangent-space splines."""
+    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol, bc), method)
 
 
 FITTERS = {
-    "bezier": lambda M, t, y, w, lam, tol: fit_bezier(M, t, y, w, lam, tol, "bezier"),
-    "bezier-midpoint": lambda M, t, y, w, lam, tol: fit_bezier(M, t, y, w, lam, tol,
-                                                                "bezier-midpoint"),
+    "bezier": lambda M, t, y, w, lam, tol, bc=None: fit_bezier(M, t, y, w, lam, tol, "bezier",
+                                                                bc),
+    "bezier-midpoint": lambda M, t, y, w, lam, tol, bc=None: fit_bezier(
+        M, t, y, w, lam, tol, "bezier-midpoint", bc),
 }
 
 

@@ -9,6 +9,7 @@ import numpy as np
 from ..engine import SplineFactor, bezier_eval, segment_controls
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
+from ._boundary import boundary_factor, lifted_ends
 from ._derivatives import derivative
 from ._lift import CutLocusCheck
 
@@ -18,9 +19,10 @@ __all__ = ["TangentSpaceSpline", "fit_tangent"]
 METHODS = {"tangent": "single tangent space at the middle data point (TS, Section 7)"}
 
 
-def fit_tangent(M, t, y, w, lam, tol):
+def fit_tangent(M, t, y, w, lam, tol, bc=None):
     """One tangent space: the control vectors are the Euclidean smoothing spline of
-    the lifted data, solved directly by the banded engine (O(n))."""
+    the lifted data, solved directly by the banded engine (O(n)), with the end
+    conditions `bc` (None: natural; end velocities lifted at the reference)."""
     n = len(t) - 1
     if n % 2 == 0:
         ref = y[n // 2]
@@ -32,7 +34,16 @@ def fit_tangent(M, t, y, w, lam, tol):
               np.array([n // 2 if n % 2 == 0 else -1]), np.arange(n + 1)[None])
     check.warn()
     logs = logs[0]
-    x = SplineFactor(t, w, lam).controls(logs.reshape(n + 1, -1))
+    factor = SplineFactor(t, w, lam)
+    if bc is None:
+        x = factor.controls(logs.reshape(n + 1, -1))
+    else:
+        ends = None
+        if bc.has_values:
+            lifted = lifted_ends(M, ref, y, bc)
+            ends = np.stack([np.zeros(ref.size) if v is None else np.asarray(v).reshape(-1)
+                             for v in lifted])
+        x = boundary_factor(factor, bc).controls(logs.reshape(n + 1, -1), ends)
     return TangentSpaceSpline(M, t, lam, ref, x.reshape((2 * n + 2,) + y.shape[1:]))
 
 

@@ -40,6 +40,7 @@ from .._validation import check_data, check_lam, check_times, check_weights, coe
 from .._warnings import ManifitWarning
 from ..manifolds import as_manifold
 from ..manifolds._base import Manifold, ManifoldLike
+from ._boundary import refuse
 from ._curve import ManifoldCurve, _readonly
 from ._variational_lm import Problem
 from ._variational_solver import levenberg_marquardt
@@ -359,7 +360,8 @@ def _fit_geodesic(M, t, y, w, batch):
     return VariationalSpline(M, t, np.inf, batch, ctrl, knots, vel, info)
 
 
-def _fit(M, t, y, w, lam, tol):
+def _fit(M, t, y, w, lam, tol, bc=None):
+    refuse(bc, "variational", "its minimiser has natural ends")
     return fit_variational(M, t, y, w, lam, _validated=True)
 
 

@@ -15,8 +15,8 @@ METHODS = {
 }
 
 
-def _fit_unrolled(M, t, y, w, lam, tol):
-    return fit_unrolled(M, t, y, w, lam, _validated=True)
+def _fit_unrolled(M, t, y, w, lam, tol, bc=None):
+    return fit_unrolled(M, t, y, w, lam, _validated=True, _bc=bc)
 
 
 FITTERS = {"blend": fit_blend, "unrolled": _fit_unrolled}

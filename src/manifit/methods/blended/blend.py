@@ -35,14 +35,15 @@ def blend_rows(n):
     return np.where(valid, rows, -1), valid
 
 
-def fit_blend(M, t, y, w, lam, tol):
-    """``method="blend"`` for validated arguments."""
+def fit_blend(M, t, y, w, lam, tol, bc=None):
+    """``method="blend"`` for validated arguments; `bc` the end conditions (None:
+    natural), applied in every tangent space."""
     if is_flat(M):            # exactly Euclidean: the spline itself, once (._euclidean)
-        return fit_flat(BlendedCubicSpline, M, t, y, w, lam)
+        return fit_flat(BlendedCubicSpline, M, t, y, w, lam, bc)
     n = len(t) - 1
     rows, valid = blend_rows(n)
     body = _kernels.kind(M) == "so3"    # SO(3), kernels on: body rotation vectors
-    tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol, body=body)
+    tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol, body=body, bc=bc)
     return BlendedCubicSpline(M, t, lam, y, rows, tv, valid, body=body)
 
 

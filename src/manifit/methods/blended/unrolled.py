@@ -36,16 +36,17 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..._progress import report
-from ..._validation import (_stamp_time_origin, _times_to_seconds, check_data, check_lam,
-                             check_times, check_weights, coerce_data)
+from ..._validation import (_stamp_bc, _stamp_time_origin, _times_to_seconds, check_bc_type, check_data,
+                             check_lam, check_times, check_weights, coerce_data)
 from ..._warnings import CutLocusWarning, ManifitWarning
 from ...engine import SplineFactor, junction
-from ...manifolds import as_manifold
+from ...manifolds import Euclidean, as_manifold
 from ...manifolds._base import Manifold, ManifoldLike
+from .._boundary import boundary_factor, refuse, transported_ends
 from .._curve import _readonly
 from ._chain import _chain, _expand
-from ._development import (compiled_kind, compiled_lift, developed_lift, frame_dim,
-                           transported_lift)
+from ._development import (FRAME_MAX_DIM, compiled_kind, compiled_lift, developed_lift,
+                           frame_dim, transported_lift)
 from ._pairwise import pairwise_lift
 from .blend import BlendedCubicSpline, blend_rows
 
@@ -87,6 +88,15 @@ class UnrollingConvergenceWarning(ManifitWarning):
 def _lift_unrolled(M, t, q, y, ctx):
     """One pass: the chain, the tangent control vectors (n+1, 6, *batch, *ps)
     of the data unrolled into every T_{q_i}, and the cut-locus ratios."""
+    T, cont, ratio, dratio = _lift_pass(M, t, q, y, ctx)
+    if ctx.bc is not None and ctx.bc.has_values:
+        # the end velocities, carried along the chain (frame coordinates unchanged)
+        T = T + transported_ends(M, t, q, ctx.rows, ctx.valid, ctx.factor, ctx.bc,
+                                 _chain(M, q, t))
+    return T, cont, ratio, dratio
+
+
+def _lift_pass(M, t, q, y, ctx):
     if ctx.path == "compiled":
         return compiled_lift(ctx.kind, M, t, q, y, ctx.factor, ctx.rows, ctx.valid)
     chain = _chain(M, q, t)
@@ -265,15 +275,28 @@ def _check_tol(tol):
 
 
 class _Context:
-    """What every pass of one fit shares: the factor, the rows and the lift path."""
+    """What every pass of one fit shares: the factor (with the end conditions
+    `bc`, None for natural ends), the rows and the lift path."""
 
-    def __init__(self, M, t, w, lam, path):
+    def __init__(self, M, t, w, lam, path, bc=None):
         n = len(t) - 1
+        self.bc = bc
         self.factor = SplineFactor(t, w, lam)
+        if bc is not None:
+            if not isinstance(M, Euclidean):
+                refuse(bc if bc.periodic else None, "unrolled",
+                       "its data are developed along the open chain of references, which "
+                       "does not close on a curved manifold: use method='blend'",
+                       "'natural', 'clamped', 'not-a-knot' or given end derivatives")
+            self.factor = boundary_factor(self.factor, bc)
         self.rows, self.valid = blend_rows(n)
         self.d = frame_dim(M)
         if path == "auto":
             path = "frames" if self.d is not None else "transported"
+        if path == "transported":
+            refuse(bc, "unrolled", f"on {M!r} its lift is the banded solve carried by transport, "
+                   "which has natural ends only (the frames' lift needs dimension <= "
+                   f"{FRAME_MAX_DIM} and random_tangent)")
         self.kind = compiled_kind(M) if path == "frames" else None
         if self.kind is not None:
             path = "compiled"       # the frames' lift by the compiled kernels
@@ -285,8 +308,8 @@ class _Context:
 
 def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
                  lam: float | None = None, *, passes: int | None = 3, tol: float = 1e-10,
-                 accelerate: bool = True, _validated: bool = False,
-                 _lift: str = "auto") -> UnrolledBlendedSpline:
+                 accelerate: bool = True, bc_type: Any = "natural", _validated: bool = False,
+                 _lift: str = "auto", _bc: Any = None) -> UnrolledBlendedSpline:
     r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
 
     Parameters
@@ -314,6 +337,11 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
         Anderson-accelerated (depth ``ANDERSON_DEPTH = 3``, see Notes); if False,
         the plain fixed-point iteration :math:`q_i \leftarrow \exp_{q_i}(P_{ii})`.
         Both have the same fixed points.
+    bc_type : str or pair, optional
+        End conditions of the tangent-space splines, as in
+        :func:`manifit.make_interp_spline` (default ``"natural"``); not
+        ``"periodic"`` on a curved manifold (the development along the chain of
+        references does not close there).
 
     Returns
     -------
@@ -475,6 +503,7 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     True
     """
     origin = None
+    bc = _bc
     if not _validated:
         M = as_manifold(M)
         t, origin = _times_to_seconds(t)
@@ -482,6 +511,7 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
         y = check_data(M, coerce_data(M, y), len(t))
         w = check_weights(w, len(t))
         lam = check_lam(lam)
+        bc, y = check_bc_type(bc_type, M, t, y, lam)
     # Checked above or by the caller (``_validated``): a manifold and float arrays.
     M, t, y, w = cast(Manifold, M), cast(Any, t), cast(Any, y), cast(Any, w)
     passes = _check_passes(passes)
@@ -491,7 +521,7 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     converge = passes is None
     max_updates = MAX_PASSES if converge else passes
 
-    ctx = _Context(M, t, w, lam, _lift)
+    ctx = _Context(M, t, w, lam, _lift, bc)
     rows, valid = ctx.rows, ctx.valid
 
     q = np.array(y, dtype=float, copy=True)
@@ -517,5 +547,5 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
             "the curve is still C^1 and well defined but depends on the number of passes.",
             UnrollingConvergenceWarning, stacklevel=2)
     T = T * valid.reshape(valid.shape + (1,) * (T.ndim - 2))
-    return _stamp_time_origin(
-        UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont), origin)
+    curve = UnrolledBlendedSpline(M, t, lam, q, rows, T, valid, np.asarray(steps), cont)
+    return _stamp_time_origin(_stamp_bc(curve, bc), origin)

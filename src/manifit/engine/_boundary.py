@@ -1,0 +1,286 @@
+r"""End conditions of the cubic spline: SciPy's ``bc_type`` in the Euclidean engine.
+
+The natural smoothing spline of :class:`~manifit.engine.SplineFactor` has zero
+second derivatives at both ends.  :class:`BoundaryFactor` replaces these two
+conditions by others — a given first derivative (``"clamped"``, ``(1, v)``), a
+given second derivative (``(2, a)``), a continuous third derivative at the second
+and second-to-last knots (``"not-a-knot"``), or periodicity (``"periodic"``) —
+exactly as :class:`scipy.interpolate.CubicSpline` does at ``lam = 0``, and for
+every ``0 <= lam < inf`` the minimiser of the smoothing objective over the
+cubic splines with knots ``t`` that satisfy them.
+
+Derivation
+----------
+A :math:`C^2` cubic spline with knots :math:`t_0 < \dots < t_n` is fixed by its
+knot values :math:`g` and its two end second derivatives :math:`(\alpha, \beta)`:
+:math:`f = f_{\mathrm{nat}}(g) + \alpha \varphi_0 + \beta \varphi_n`, with
+:math:`f_{\mathrm{nat}}(g)` the natural interpolating spline of :math:`g` and
+:math:`\varphi_0, \varphi_n` the splines with zero knot values and second
+derivatives :math:`(1, 0)` and :math:`(0, 1)` at the ends.  Integrating by parts
+(:math:`\varphi` vanishes at every knot and :math:`f_{\mathrm{nat}}'''` is constant
+between knots, :math:`f_{\mathrm{nat}}'' = 0` at the ends),
+:math:`\int f_{\mathrm{nat}}'' \varphi'' = 0`, so
+
+.. math::
+
+    \int f''^2 = g^T K g + (\alpha, \beta)\, G\, (\alpha, \beta)^T ,
+
+with :math:`K = Q R^{-1} Q^T` (the natural roughness) and :math:`G` the Gram
+matrix of :math:`\varphi_0'', \varphi_n''`.  Each end condition is one linear
+equation :math:`E_r g + F_r (\alpha, \beta) = c_r` (periodicity two:
+:math:`\alpha = \beta`, :math:`f'(t_0) = f'(t_n)`, and for ``lam > 0`` a third,
+:math:`g_0 = g_n`).  The Lagrange conditions of
+:math:`\min\ (y - g)^T W (y - g) + \mathrm{lam} \int f''^2` under these
+:math:`m` equations give, with :math:`S` the natural smoother and
+:math:`V = S W^{-1} E^T`,
+
+.. math::
+
+    g = S y - \mathrm{lam}\, V \nu, \qquad (\alpha, \beta) = -G^{-1} F^T \nu, \qquad
+    \big(\mathrm{lam}\, E V + F G^{-1} F^T\big)\, \nu = E S y - c ,
+
+so the spline with the new ends is the natural one plus a rank-:math:`m`
+correction (:math:`m \le 3`): one natural solve of the :math:`m` columns of
+:math:`W^{-1} E^T`, O(n).  The correction's weights decay exponentially away from
+the two ends, like the natural weights away from the diagonal.  At ``lam = 0``,
+:math:`S = I` and the equations reduce to those of ``CubicSpline``; at
+``lam = inf`` the conditions generally cannot all hold and ``bc_type`` other than
+``"natural"`` is refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import cho_solve_banded
+
+from ._bands import _apply_q
+from ._bezier import controls_from_knots
+
+__all__ = ["BoundaryCondition", "BoundaryFactor", "END_KINDS"]
+
+#: The conditions an end may carry (``"periodic"`` holds at both ends at once).
+END_KINDS = ("natural", "first", "second", "not-a-knot", "periodic")
+
+
+class BoundaryCondition:
+    """Checked end conditions of a fit (built by the input checks, not by hand).
+
+    Parameters
+    ----------
+    kinds : (str, str)
+        The condition at ``t[0]`` and at ``t[-1]``, each one of
+        :data:`END_KINDS`: ``"natural"`` (zero second derivative),
+        ``"first"`` (given first derivative, ``"clamped"`` when zero),
+        ``"second"`` (given second derivative), ``"not-a-knot"``, ``"periodic"``
+        (both ends).
+    values : (ndarray or None, ndarray or None)
+        The end vectors of ``"first"`` and ``"second"`` ends, of the data's
+        shape ``y.shape[1:]`` (on a manifold: ambient tangent vectors at
+        ``y[0]`` and ``y[-1]``); ``None`` for zero or for the other kinds.
+    spelling : object
+        The ``bc_type`` as the user wrote it (for messages).
+    """
+
+    def __init__(self, kinds, values=(None, None), spelling=None):
+        self.kinds = tuple(kinds)
+        self.values = tuple(values)
+        self.spelling = spelling
+
+    @property
+    def periodic(self):
+        return self.kinds[0] == "periodic"
+
+    @property
+    def has_values(self):
+        """Whether an end carries a nonzero given derivative."""
+        return any(v is not None for v in self.values)
+
+    def __repr__(self):
+        return f"BoundaryCondition({self.kinds!r}, spelling={self.spelling!r})"
+
+
+def _solve_r(factor, rhs):
+    """``R^{-1} rhs`` for `rhs` of shape (n-1, k) (nothing for n = 1)."""
+    if factor.n < 2:
+        return np.zeros((0, rhs.shape[1]))
+    return cho_solve_banded((factor.r_chol, False), rhs, check_finite=False)
+
+
+class BoundaryFactor:
+    r"""The cubic smoothing spline with the end conditions `kinds` (see the module
+    notes): the natural :class:`~manifit.engine.SplineFactor` `factor` and a
+    rank-:math:`m` correction, computed once.
+
+    Parameters
+    ----------
+    factor : SplineFactor
+        The natural factorisation for ``(t, w, lam)``; ``lam`` finite.
+    kinds : (str, str)
+        The end conditions (:attr:`BoundaryCondition.kinds`), not both natural.
+
+    Attributes
+    ----------
+    Kg, Kgam : ndarray, shape (n+1, m)
+        Knot values and second derivatives added per unit of ``nu``.
+    A : ndarray, shape (n+1, m)
+        ``nu = A^T y + N ends`` ...
+    N : ndarray, shape (m, 2)
+        ... with ``ends`` the values at ``t[0]`` and ``t[-1]`` (rows).
+    C : ndarray, shape (2n+2, m)
+        The Bézier controls added per unit of ``nu``: the weight matrix of the
+        fit is ``W + C A^T`` and the controls of the end values ``B = C N``.
+
+    Notes
+    -----
+    Every row of ``A^T`` sums to zero (the conditions vanish on constants), so
+    the rows of ``W + C A^T`` sum to one, like the natural weights: the
+    correction lifts into any tangent space as the natural weights do.
+    """
+
+    def __init__(self, factor, kinds):
+        self.factor = factor
+        self.kinds = tuple(kinds)
+        n, h, lam = factor.n, factor.h, factor.lam
+        if not np.isfinite(lam):
+            raise ValueError(
+                f"`lam` must be finite with `bc_type` other than 'natural' (the straight "
+                f"line of lam = inf cannot meet the end conditions {self.kinds}); got "
+                f"lam = {factor.lam_given:g}.")
+        self.n, self.t = n, factor.t
+        a_rows, c_rows, value_of = _conditions(self.kinds, n, h, lam)
+        m = len(a_rows)
+        Aa = np.array(a_rows)                       # (m, n+1): on the knot values
+        Cc = np.array(c_rows)                       # (m, n+1): on the second derivatives
+        # E = a + Q R^{-1} c_inner: the functionals on the natural spline of g.
+        E = Aa + _apply_q(h, _solve_r(factor, Cc[:, 1:-1].T), n).T if n >= 2 else Aa
+        # The splines phi_0, phi_n: zero knot values, end second derivatives (1, 0), (0, 1).
+        gphi = np.zeros((n + 1, 2))
+        gphi[0, 0] = gphi[n, 1] = 1.0
+        if n >= 2:
+            rhs = np.zeros((n - 1, 2))
+            rhs[0, 0] = -h[0] / 6.0
+            rhs[-1, 1] = -h[-1] / 6.0
+            gphi[1:-1] = _solve_r(factor, rhs)
+        F = Cc @ gphi                               # (m, 2)
+        G = _gram(h, gphi)
+        GiFt = np.linalg.solve(G, F.T)              # G^{-1} F^T, (2, m)
+        Z = factor.d[:, None] * E.T                 # W^{-1} E^T, (n+1, m)
+        V, Gz = factor.knots(Z)                     # natural smoothing spline of Z
+        Ms = lam * (E @ V) + F @ GiFt
+        scale = np.max(np.abs(Ms))
+        if not (np.isfinite(scale) and scale > 0
+                and np.linalg.cond(Ms) < 1e12):
+            raise ValueError(
+                f"`bc_type` {self.kinds} must determine the spline; the end conditions are "
+                f"degenerate for these {n + 1} times (t[0] = {float(self.t[0])!r}, "
+                f"t[-1] = {float(self.t[-1])!r}).")
+        Msi = np.linalg.inv(Ms)
+        self.Kg = -lam * V
+        self.Kgam = -lam * Gz - gphi @ GiFt
+        self.A = (factor.w[:, None] * V) @ Msi.T
+        N = np.zeros((m, 2))
+        for r, e in enumerate(value_of):
+            if e is not None:
+                N[:, e] -= Msi[:, r]
+        self.N = N
+        self.C = controls_from_knots(self.t, self.Kg, self.Kgam)
+
+    # ---------------------------------------------------------------- solves
+    def nu(self, y, ends=None):
+        """The multipliers ``nu`` (m, k) for data `y` (n+1, k) and end values
+        `ends` (2, k) or None.  ``A^T`` annihilates constants, so it is applied to
+        ``y - y[0]`` (data far from the origin keep their digits)."""
+        out = self.A.T @ (y - y[:1])
+        if ends is not None:
+            out += self.N @ ends
+        return out
+
+    def knots(self, y, ends=None):
+        """Knot values and second derivatives (both ends included), (n+1, k) each."""
+        g, gam = self.factor.knots(y)
+        nu = self.nu(y, ends)
+        return g + self.Kg @ nu, gam + self.Kgam @ nu
+
+    def controls(self, y, ends=None):
+        """Bézier controls ``X`` (2n+2, k) of the spline of `y` with end values `ends`."""
+        return controls_from_knots(self.t, *self.knots(y, ends))
+
+    def weights(self):
+        """Dense weights ``W + C A^T`` (rows summing to one), shape (2n+2, n+1)."""
+        W = self.factor.weights() + self.C @ self.A.T
+        rows = np.arange(W.shape[0])
+        W[rows, np.argmax(np.abs(W), axis=1)] += 1.0 - W.sum(axis=1)
+        return W
+
+    def end_controls(self):
+        """``B = C N`` (2n+2, 2): the controls per unit of the end values."""
+        return self.C @ self.N
+
+
+def _conditions(kinds, n, h, lam):
+    """The rows ``(a, c)`` of each condition ``a . g + c . gamma = value`` (on the
+    knot values and the second derivatives, both ends included) and which end's
+    value (0, 1, or None for zero) it takes."""
+    rows_a, rows_c, value_of = [], [], []
+
+    def row():
+        return np.zeros(n + 1), np.zeros(n + 1)
+
+    def first(at):                       # f'(t_0) or f'(t_n)
+        a, c = row()
+        if at == 0:
+            a[0], a[1] = -1.0 / h[0], 1.0 / h[0]
+            c[0], c[1] = -h[0] / 3.0, -h[0] / 6.0
+        else:
+            a[n - 1], a[n] = -1.0 / h[-1], 1.0 / h[-1]
+            c[n - 1], c[n] = h[-1] / 6.0, h[-1] / 3.0
+        return a, c
+
+    def second(at):
+        a, c = row()
+        c[0 if at == 0 else n] = 1.0
+        return a, c
+
+    def jump3(at):                       # f''' continuous at t_1 or t_{n-1}
+        a, c = row()
+        if at == 0:
+            c[0], c[1], c[2] = 1.0 / h[0], -(1.0 / h[0] + 1.0 / h[1]), 1.0 / h[1]
+        else:
+            c[n], c[n - 1], c[n - 2] = 1.0 / h[-1], -(1.0 / h[-1] + 1.0 / h[-2]), 1.0 / h[-2]
+        return a, c
+
+    if kinds[0] == "periodic":
+        a0, c0 = second(0)
+        a1, c1 = second(1)
+        rows_a.append(a0 - a1)
+        rows_c.append(c0 - c1)
+        a0, c0 = first(0)
+        a1, c1 = first(1)
+        rows_a.append(a0 - a1)
+        rows_c.append(c0 - c1)
+        value_of += [None, None]
+        if lam > 0:                       # g_0 = g_n (at lam = 0, g = y closes)
+            a, c = row()
+            a[0], a[n] = 1.0, -1.0
+            rows_a.append(a)
+            rows_c.append(c)
+            value_of.append(None)
+        return rows_a, rows_c, value_of
+    for end, kind in enumerate(kinds):
+        a, c = {"natural": second, "second": second, "first": first,
+                "not-a-knot": jump3}[kind](end)
+        rows_a.append(a)
+        rows_c.append(c)
+        value_of.append(end if kind in ("first", "second") else None)
+    return rows_a, rows_c, value_of
+
+
+def _gram(h, gam):
+    r"""``G = Gamma^T R_f Gamma``: the Gram matrix of the piecewise linear second
+    derivatives with knot values `gam` (n+1, k), ``R_f`` the full tridiagonal
+    (``h_{i-1}/3 + h_i/3`` on the diagonal, ``h_i/6`` beside it)."""
+    lo, hi = gam[:-1], gam[1:]
+    hh = h[:, None, None]
+    return np.sum(hh * (2.0 * lo[:, :, None] * lo[:, None, :] + 2.0 * hi[:, :, None] * hi[:, None, :]
+                        + lo[:, :, None] * hi[:, None, :] + hi[:, :, None] * lo[:, None, :]),
+                  axis=0) / 6.0
