@@ -283,7 +283,7 @@ def test_boundary_factor_weights_rows_sum_to_one():
     t = np.cumsum(rng.uniform(0.3, 1.5, 25))
     for lam in (0.0, 0.4):
         for kinds in (("periodic", "periodic"), ("not-a-knot", "first"), ("first", "second")):
-            bf = BoundaryFactor(SplineFactor(t, np.ones(25), lam), kinds)
+            bf = BoundaryFactor(t, np.ones(25), lam, kinds)
             np.testing.assert_allclose(bf.weights().sum(axis=1), 1.0, atol=1e-14)
             assert np.max(np.abs(bf.A.sum(axis=0))) <= 1e-12 * np.max(np.abs(bf.A))
 
@@ -407,7 +407,7 @@ def test_tangent_vectors_are_the_weights_applied_to_the_lifted_data(method):
     v0 = np.cross(y[0], [0.3, -0.2, 0.5])
     curve = manifit.make_interp_spline(S2, t, y, bc_type=((1, v0), "not-a-knot"), method=method,
                                        tol=0.0)
-    bf = BoundaryFactor(SplineFactor(t, np.ones(n), 0.0), ("first", "not-a-knot"))
+    bf = BoundaryFactor(t, np.ones(n), 0.0, ("first", "not-a-knot"))
     W, B = bf.weights(), bf.end_controls()
     if method == "blend":
         rows = 2 * np.arange(n)[:, None] - 2 + np.arange(6)
@@ -556,6 +556,16 @@ def test_lam_none_and_inf():
         _fit("periodic", lam=np.inf, y=y)
 
 
+def test_every_fitter_takes_bc():
+    """The one path of bc_type: every registered fitter takes ``bc=``."""
+    import inspect
+
+    from manifit.methods import REGISTRY, get_fitter
+
+    for name in REGISTRY:
+        assert "bc" in inspect.signature(get_fitter(name)).parameters, name
+
+
 def test_methods_that_refuse():
     """Methods that cannot honour a bc_type name it and themselves."""
     a = np.linspace(0.0, 2.0, 6)
@@ -576,3 +586,42 @@ def test_methods_that_refuse():
     y[-1] = y[0]
     curve = _fit("periodic", y=y, method="unrolled")      # flat: the development closes
     assert _seam(curve, np.arange(6.0))[1] <= 1e-12
+
+
+def test_held_out_on_a_pose_trajectory():
+    """The hand-held camera fixture (150 poses, TUM's four decimals): fitted on the
+    even knots, scored on the odd ones.  Translations: manifit's natural and
+    not-a-knot predictions are CubicSpline's; rotations: the blend with either
+    end is within 3 % of RotationSpline's held-out error, and the ends differ."""
+    from _trajectory import handheld_tum, parse_tum
+    from scipy.spatial.transform import RotationSpline
+
+    t, q, p = parse_tum(handheld_tum())
+    fit, held = np.arange(0, 150, 2), np.arange(1, 149, 2)
+    for bc in ("natural", "not-a-knot"):
+        ours = manifit.make_interp_spline(Euclidean(3), t[fit], p[fit], bc_type=bc)(t[held])
+        assert rel_err(ours, CubicSpline(t[fit], p[fit], bc_type=bc)(t[held])) <= 1e-12
+    rot = Rotation.from_quat(q)
+    truth = rot[held]
+    ref = np.sqrt(np.mean((RotationSpline(t[fit], rot[fit])(t[held]).inv() * truth).magnitude() ** 2))
+    errs = []
+    for bc in ("natural", "not-a-knot"):
+        curve = manifit.make_interp_spline(SO3, t[fit], rot[fit].as_matrix(), bc_type=bc)
+        e = (Rotation.from_matrix(curve(t[held])).inv() * truth).magnitude()
+        errs.append(e)
+        assert abs(np.sqrt(np.mean(e ** 2)) / ref - 1.0) <= 0.03
+    assert np.max(np.abs(errs[0] - errs[1])) > 1e-6
+
+
+def test_curve_files_keep_the_end_conditions(tmp_path):
+    """A saved periodic curve loads with its end conditions and extrapolates
+    periodically."""
+    t, sphere, _ = _loop(12, np.random.default_rng(0))
+    curve = manifit.make_interp_spline(S2, t, sphere, bc_type="periodic")
+    path = tmp_path / "loop.npz"
+    curve.save(path)
+    back = manifit.load(path)
+    assert back.bc_type == ("periodic", "periodic")
+    s = np.array([-3.0, 1.0, 9.5, 20.0])
+    np.testing.assert_array_equal(back(s), curve(s))
+    np.testing.assert_allclose(back(s), curve(s - t[-1] + t[0]), atol=1e-15)

@@ -51,15 +51,19 @@ the two ends, like the natural weights away from the diagonal.  At ``lam = 0``,
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import cho_solve_banded
+from scipy.linalg import cho_solve_banded, cholesky_banded
 
-from ._bands import _apply_q
+from ._bands import _apply_q, _system_bands
 from ._bezier import controls_from_knots
+from ._factor import effective_lam
 
 __all__ = ["BoundaryCondition", "BoundaryFactor", "END_KINDS"]
 
 #: The conditions an end may carry (``"periodic"`` holds at both ends at once).
 END_KINDS = ("natural", "first", "second", "not-a-knot", "periodic")
+# Entries of the correction below this fraction of their largest are dropped
+# (their effect is below the rounding of the correction itself).
+_NEGLIGIBLE = 1e-17
 
 
 class BoundaryCondition:
@@ -99,24 +103,23 @@ class BoundaryCondition:
         return f"BoundaryCondition({self.kinds!r}, spelling={self.spelling!r})"
 
 
-def _solve_r(factor, rhs):
-    """``R^{-1} rhs`` for `rhs` of shape (n-1, k) (nothing for n = 1)."""
-    if factor.n < 2:
-        return np.zeros((0, rhs.shape[1]))
-    return cho_solve_banded((factor.r_chol, False), rhs, check_finite=False)
-
-
 class BoundaryFactor:
     r"""The cubic smoothing spline with the end conditions `kinds` (see the module
-    notes): the natural :class:`~manifit.engine.SplineFactor` `factor` and a
-    rank-:math:`m` correction, computed once.
+    notes): the natural spline and a rank-:math:`m` correction, computed once.
 
     Parameters
     ----------
-    factor : SplineFactor
-        The natural factorisation for ``(t, w, lam)``; ``lam`` finite.
+    t, w : ndarray, shape (n+1,)
+        Strictly increasing times and positive weights (validated by the caller).
+    lam : float
+        Roughness weight, ``0 <= lam < inf``.
     kinds : (str, str)
         The end conditions (:attr:`BoundaryCondition.kinds`), not both natural.
+    factor : SplineFactor, optional
+        The natural factorisation for ``(t, w, lam)`` if the caller has one (its
+        solves are used); otherwise the natural knots come from
+        :func:`manifit.engine.smoothing_knots` (compiled) and :attr:`factor` is
+        built on first use.
 
     Attributes
     ----------
@@ -129,6 +132,10 @@ class BoundaryFactor:
     C : ndarray, shape (2n+2, m)
         The Bézier controls added per unit of ``nu``: the weight matrix of the
         fit is ``W + C A^T`` and the controls of the end values ``B = C N``.
+    support : ndarray of int
+        The knots where ``Kg``, ``Kgam`` or ``A`` exceed 1e-17 of their largest
+        entry (near the ends: about 30 knots at each for interpolation); they are
+        zero elsewhere to rounding, and the solves touch these rows only.
 
     Notes
     -----
@@ -137,35 +144,42 @@ class BoundaryFactor:
     correction lifts into any tangent space as the natural weights do.
     """
 
-    def __init__(self, factor, kinds):
-        self.factor = factor
+    def __init__(self, t, w, lam, kinds, factor=None):
+        self._factor = factor
         self.kinds = tuple(kinds)
-        n, h, lam = factor.n, factor.h, factor.lam
+        h = np.diff(t)
+        n = len(h)
+        self.n, self.t, self.w, self.lam_given = n, t, w, float(lam)
+        lam = self.lam = effective_lam(t, w, lam)
         if not np.isfinite(lam):
             raise ValueError(
                 f"`lam` must be finite with `bc_type` other than 'natural' (the straight "
                 f"line of lam = inf cannot meet the end conditions {self.kinds}); got "
-                f"lam = {factor.lam_given:g}.")
-        self.n, self.t = n, factor.t
+                f"lam = {float(self.lam_given):g}.")
         a_rows, c_rows, value_of = _conditions(self.kinds, n, h, lam)
         m = len(a_rows)
         Aa = np.array(a_rows)                       # (m, n+1): on the knot values
         Cc = np.array(c_rows)                       # (m, n+1): on the second derivatives
-        # E = a + Q R^{-1} c_inner: the functionals on the natural spline of g.
-        E = Aa + _apply_q(h, _solve_r(factor, Cc[:, 1:-1].T), n).T if n >= 2 else Aa
         # The splines phi_0, phi_n: zero knot values, end second derivatives (1, 0), (0, 1).
         gphi = np.zeros((n + 1, 2))
         gphi[0, 0] = gphi[n, 1] = 1.0
-        if n >= 2:
-            rhs = np.zeros((n - 1, 2))
-            rhs[0, 0] = -h[0] / 6.0
-            rhs[-1, 1] = -h[-1] / 6.0
-            gphi[1:-1] = _solve_r(factor, rhs)
+        E = Aa
+        if n >= 2:                                  # one solve with R for both
+            rhs = np.zeros((n - 1, m + 2))
+            rhs[:, :m] = Cc[:, 1:-1].T
+            rhs[0, m] = -h[0] / 6.0
+            rhs[-1, m + 1] = -h[-1] / 6.0
+            chol = (factor.r_chol if factor is not None else
+                    cholesky_banded(_system_bands(h, 1.0 / w, 1.0, 0.0)[1:], check_finite=False))
+            sol = cho_solve_banded((chol, False), rhs, check_finite=False)
+            # E = a + Q R^{-1} c_inner: the functionals on the natural spline of g.
+            E = Aa + _apply_q(h, sol[:, :m], n).T
+            gphi[1:-1] = sol[:, m:]
         F = Cc @ gphi                               # (m, 2)
         G = _gram(h, gphi)
         GiFt = np.linalg.solve(G, F.T)              # G^{-1} F^T, (2, m)
-        Z = factor.d[:, None] * E.T                 # W^{-1} E^T, (n+1, m)
-        V, Gz = factor.knots(Z)                     # natural smoothing spline of Z
+        Z = E.T / w[:, None]                        # W^{-1} E^T, (n+1, m)
+        V, Gz = self._natural(Z)                    # natural smoothing spline of Z
         Ms = lam * (E @ V) + F @ GiFt
         scale = np.max(np.abs(Ms))
         if not (np.isfinite(scale) and scale > 0
@@ -175,31 +189,80 @@ class BoundaryFactor:
                 f"degenerate for these {n + 1} times (t[0] = {float(self.t[0])!r}, "
                 f"t[-1] = {float(self.t[-1])!r}).")
         Msi = np.linalg.inv(Ms)
-        self.Kg = -lam * V
-        self.Kgam = -lam * Gz - gphi @ GiFt
-        self.A = (factor.w[:, None] * V) @ Msi.T
+        # Every piece decays away from the ends: keep the rows where one matters.
+        big = np.zeros(n + 1, dtype=bool)
+        for part in (V, Gz, gphi):
+            a = np.abs(part)
+            big |= (a > _NEGLIGIBLE * np.maximum(a.max(axis=0), 1e-300)).any(axis=1)
+        s = self.support = np.flatnonzero(big)
+        self._Kg = -lam * V[s]
+        self._Kgam = -lam * Gz[s] - gphi[s] @ GiFt
+        self._A = (w[s, None] * V[s]) @ Msi.T
         N = np.zeros((m, 2))
         for r, e in enumerate(value_of):
             if e is not None:
                 N[:, e] -= Msi[:, r]
         self.N = N
-        self.C = controls_from_knots(self.t, self.Kg, self.Kgam)
+        self._C = None
+
+    @property
+    def factor(self):
+        """The natural :class:`~manifit.engine.SplineFactor` (built on first use)."""
+        if self._factor is None:
+            from ._factor import SplineFactor
+
+            self._factor = SplineFactor(self.t, self.w, self.lam_given)
+        return self._factor
+
+    def _natural(self, y):
+        """Knot values and second derivatives of the natural spline of `y`."""
+        if self._factor is not None:
+            return self._factor.knots(y)
+        from ._direct import smoothing_knots
+
+        return smoothing_knots(self.t, self.w, self.lam_given, y)
+
+    def _dense(self, part):
+        out = np.zeros((self.n + 1, part.shape[1]))
+        out[self.support] = part
+        return out
+
+    Kg = property(lambda self: self._dense(self._Kg))
+    Kgam = property(lambda self: self._dense(self._Kgam))
+    A = property(lambda self: self._dense(self._A))
+
+    @property
+    def C(self):
+        """The Bézier controls (2n+2, m) added per unit of ``nu``."""
+        if self._C is None:
+            self._C = controls_from_knots(self.t, self.Kg, self.Kgam)
+        return self._C
 
     # ---------------------------------------------------------------- solves
     def nu(self, y, ends=None):
         """The multipliers ``nu`` (m, k) for data `y` (n+1, k) and end values
         `ends` (2, k) or None.  ``A^T`` annihilates constants, so it is applied to
         ``y - y[0]`` (data far from the origin keep their digits)."""
-        out = self.A.T @ (y - y[:1])
+        out = self._A.T @ (y[self.support] - y[:1])
         if ends is not None:
             out += self.N @ ends
         return out
 
+    def correct(self, g, gam, y, ends=None):
+        """The knots ``(g, gam)`` of the natural spline of `y` (n+1, k) made those
+        with the end conditions, in place on the support rows (`g` only where
+        ``lam > 0``: at ``lam = 0``, g = y is unchanged and may be `y` itself)."""
+        nu = self.nu(y, ends)
+        s = self.support
+        if self.lam > 0:
+            g[s] += self._Kg @ nu
+        gam[s] += self._Kgam @ nu
+        return g, gam
+
     def knots(self, y, ends=None):
         """Knot values and second derivatives (both ends included), (n+1, k) each."""
-        g, gam = self.factor.knots(y)
-        nu = self.nu(y, ends)
-        return g + self.Kg @ nu, gam + self.Kgam @ nu
+        g, gam = self._natural(y)       # fresh arrays (g may be y at lam = 0: kept)
+        return self.correct(g, gam, y, ends)
 
     def controls(self, y, ends=None):
         """Bézier controls ``X`` (2n+2, k) of the spline of `y` with end values `ends`."""
@@ -280,7 +343,5 @@ def _gram(h, gam):
     derivatives with knot values `gam` (n+1, k), ``R_f`` the full tridiagonal
     (``h_{i-1}/3 + h_i/3`` on the diagonal, ``h_i/6`` beside it)."""
     lo, hi = gam[:-1], gam[1:]
-    hh = h[:, None, None]
-    return np.sum(hh * (2.0 * lo[:, :, None] * lo[:, None, :] + 2.0 * hi[:, :, None] * hi[:, None, :]
-                        + lo[:, :, None] * hi[:, None, :] + hi[:, :, None] * lo[:, None, :]),
-                  axis=0) / 6.0
+    hl, hh = h[:, None] * lo, h[:, None] * hi
+    return (2.0 * (lo.T @ hl + hi.T @ hh) + lo.T @ hh + hi.T @ hl) / 6.0

@@ -35,9 +35,10 @@ def refuse(bc, method, why, allowed="'natural'"):
                          f"bc_type = {bc.spelling!r}.")
 
 
-def boundary_factor(factor, bc):
-    """The engine's :class:`~manifit.engine.BoundaryFactor` of `bc` on `factor`."""
-    return BoundaryFactor(factor, bc.kinds)
+def boundary_factor(t, w, lam, bc, factor=None):
+    """The engine's :class:`~manifit.engine.BoundaryFactor` of `bc` (with the
+    natural `factor` where the caller has one)."""
+    return BoundaryFactor(t, w, lam, bc.kinds, factor)
 
 
 def flat_ends(bc, F):

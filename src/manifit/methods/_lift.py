@@ -225,7 +225,7 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False, bc=N
     valid = rows >= 0
     n1 = len(t)
     factor = SplineFactor(t, w, lam)
-    bfac = None if bc is None else boundary_factor(factor, bc)
+    bfac = None if bc is None else boundary_factor(t, w, lam, bc, factor)
     if isinstance(M, Euclidean):
         y2 = y.reshape(n1, -1)
         x = (factor.controls(y2) if bfac is None else

@@ -43,7 +43,7 @@ def fit_tangent(M, t, y, w, lam, tol, bc=None):
             lifted = lifted_ends(M, ref, y, bc)
             ends = np.stack([np.zeros(ref.size) if v is None else np.asarray(v).reshape(-1)
                              for v in lifted])
-        x = boundary_factor(factor, bc).controls(logs.reshape(n + 1, -1), ends)
+        x = boundary_factor(t, w, lam, bc, factor).controls(logs.reshape(n + 1, -1), ends)
     return TangentSpaceSpline(M, t, lam, ref, x.reshape((2 * n + 2,) + y.shape[1:]))
 
 

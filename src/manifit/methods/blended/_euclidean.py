@@ -24,8 +24,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..._validation import checked_finite
-from ...engine import (SplineFactor, blend_arrays, blend_call_flat, blend_eval_flat,
-                       controls_from_knots, smoothing_knots, spline_controls)
+from ...engine import (blend_arrays, blend_call_flat, blend_eval_flat, controls_from_knots,
+                       smoothing_knots, spline_controls)
 from ...manifolds import Euclidean
 from .._cubic import in_domain
 from .._boundary import boundary_factor, flat_ends
@@ -70,10 +70,9 @@ def fit_flat(cls, M, t, y, w, lam, bc=None):
     tail = y.shape[1:]
     y2 = y.reshape(n1, -1)
     g, gam = smoothing_knots(t, w, lam, y2)
-    if bc is not None:
-        bfac = boundary_factor(SplineFactor(t, w, lam), bc)
-        nu = bfac.nu(y2, flat_ends(bc, y2.shape[1]))
-        g, gam = g + bfac.Kg @ nu, gam + bfac.Kgam @ nu
+    if bc is not None:      # (g is y2 itself only at lam = 0, where it is not changed)
+        bfac = boundary_factor(t, w, lam, bc)
+        g, gam = bfac.correct(g, gam, y2, flat_ends(bc, y2.shape[1]))
     ctrl = spline_controls(t, g, gam)
     if ctrl is None:        # kernels off, or two points: the arrays at once
         return _construct(cls, M, t, lam, y, controls_from_knots(t, g, gam))

@@ -288,7 +288,7 @@ class _Context:
                        "its data are developed along the open chain of references, which "
                        "does not close on a curved manifold: use method='blend'",
                        "'natural', 'clamped', 'not-a-knot' or given end derivatives")
-            self.factor = boundary_factor(self.factor, bc)
+            self.factor = boundary_factor(t, w, lam, bc, self.factor)
         self.rows, self.valid = blend_rows(n)
         self.d = frame_dim(M)
         if path == "auto":
