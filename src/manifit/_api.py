@@ -105,6 +105,17 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         start, then the steps of its long loops (``"unrolled"``: each lift
         along the chain; ``"variational"``: each Levenberg-Marquardt iteration); ``lam=None`` reports each round of the
         search and the checking fit (``lam_search="refit"``: each candidate).
+    bc_type : str or pair, optional
+        End conditions (default ``"natural"``), spelled and applied as for
+        :func:`make_interp_spline`.  With ``0 < lam < inf`` the curve is the
+        minimiser of the objective below over the cubic splines that meet them
+        (SciPy's ``make_smoothing_spline`` has natural ends only; in
+        :math:`\mathbb R^m` "periodic" takes ``y[0]`` and ``y[-1]`` as two
+        observations of one point).  ``lam=None`` and ``lam=inf`` take
+        ``"natural"`` only; on a manifold that is not Euclidean, given end
+        velocities ``(1, v)`` need ``lam = 0`` (they are tangent at the data,
+        where only the interpolating curve starts), while ``"clamped"`` (zero
+        velocities) applies at any ``lam``.
 
     Returns
     -------
@@ -117,7 +128,9 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     ValueError
         For non-increasing, duplicate or non-finite times, data of the wrong shape,
         non-finite or off the manifold, non-positive weights, ``lam < 0``, an
-        unknown method or ``"unwrap"`` on another manifold than ``Sphere(1)``.
+        unknown method or ``"unwrap"`` on another manifold than ``Sphere(1)``, and
+        for an invalid `bc_type` or one the method cannot honour (see
+        :func:`make_interp_spline`).
     TypeError
         For arguments of the wrong type.
 
@@ -256,12 +269,12 @@ def _check_tol(tol):
 def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
                        method: str = DEFAULT_METHOD, tol: float = 1e-15,
                        bc_type: Any = "natural") -> ManifoldCurve:
-    """The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
+    r"""The interpolating curve: :func:`make_smoothing_spline` with ``lam = 0``.
 
-    With ``lam = 0`` the Euclidean weights are those of the natural cubic
-    interpolating spline (solved exactly, not as a limit).  Every method but
-    ``"bezier-midpoint"`` passes through the data; ``"bezier"`` is then the curve
-    of Definition 3.1 (Algorithm 1).
+    With ``lam = 0`` the Euclidean weights are those of the interpolating cubic
+    spline with the end conditions `bc_type` (solved exactly, not as a limit).
+    Every method but ``"bezier-midpoint"`` passes through the data; ``"bezier"``
+    is then the curve of Definition 3.1 (Algorithm 1).
 
     Parameters
     ----------
@@ -276,26 +289,119 @@ def make_interp_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, *,
     tol : float, optional
         Truncation tolerance of the linear-time weights (see
         :func:`make_smoothing_spline`).
+    bc_type : str or pair, optional
+        End conditions, with the spellings of
+        :class:`scipy.interpolate.CubicSpline` and
+        :func:`scipy.interpolate.make_interp_spline`:
+
+        * ``"natural"`` (default): zero second derivatives (SciPy's default is
+          ``"not-a-knot"``; ``None`` is refused rather than read either way);
+        * ``"not-a-knot"``: the third derivative is continuous at ``t[1]`` and
+          ``t[-2]`` (at least 4 data; 3 when only one end is not-a-knot);
+        * ``"clamped"``: zero velocity at both ends;
+        * ``"periodic"``: a closed curve; ``y[-1]`` must equal ``y[0]`` to within
+          1e-9 (relative to the data on a Euclidean space, in the manifold's
+          distance elsewhere; it is then set to ``y[0]``), and the curve
+          extrapolates periodically by default;
+        * a pair ``(start, end)``, each ``"natural"``, ``"clamped"``,
+          ``"not-a-knot"``, ``(1, v)`` (velocity ``v``), ``(2, a)`` (second
+          derivative ``a``, on Euclidean spaces only; zero elsewhere), or
+          make_interp_spline's one-pair list ``[(1, v)]``.
+
+        ``v`` has the shape of one datum, ``y.shape[1:]``: on a manifold a
+        tangent vector at ``y[0]`` (start) or ``y[-1]`` (end) in ambient
+        coordinates, as ``curve(s, nu=1)`` returns (on ``SO(3)`` the matrix
+        :math:`R\,\hat\omega`, on ``Quaternions()`` :math:`\dot q`).  On ``SO(3)``
+        and ``Quaternions()`` the body angular velocity :math:`\omega` (shape
+        ``(*batch, 3)``, rad per unit of `t`, as :func:`manifit.angular_velocity`
+        returns) is accepted too.  See Notes.
 
     Returns
     -------
     ManifoldCurve
         The interpolating curve; ``curve(t)`` reproduces `y` for every method
-        but ``"bezier-midpoint"``.
+        but ``"bezier-midpoint"``; ``curve.bc_type`` names its end conditions.
+
+    Raises
+    ------
+    ValueError
+        As :func:`make_smoothing_spline`; for a `bc_type` of unknown spelling,
+        end vectors of the wrong shape, not finite or not tangent, periodic data
+        that do not close, too few data for not-a-knot, and methods that cannot
+        honour `bc_type` (``"unwrap"`` and ``"variational"``: natural ends only;
+        ``"unrolled"``: not ``"periodic"`` on a curved manifold, whose chain of
+        references does not close).
 
     See Also
     --------
     make_smoothing_spline
+    scipy.interpolate.CubicSpline : the Euclidean counterpart of `bc_type`.
+
+    Notes
+    -----
+    *End conditions on a manifold.*  The Euclidean engine writes the spline
+    with end conditions as the natural one plus a rank-2 correction of its
+    weights (:class:`manifit.engine.BoundaryFactor`); every method that lifts
+    the data into tangent spaces with these weights (``"blend"``,
+    ``"unrolled"``, ``"tangent"``, ``"bezier"``, ``"bezier-midpoint"``,
+    ``"bl1"``, ``"bl2"``) gets the condition in each of its tangent spaces: the
+    spline of the lifted data :math:`\log_p(y_j)` in :math:`T_p\mathcal M`
+    meets it, a given end velocity entering as the velocity of the lifted data,
+    :math:`d(\log_p)_{y_0}[v]` (the differential of the logarithm; along the
+    chain of references for ``"unrolled"``).  So
+
+    * ``"clamped"`` and ``(1, v)``: the curve leaves ``y[0]`` with velocity
+      ``v`` (zero for clamped); with the velocity of a uniform rotation at both
+      ends the curve is that rotation;
+    * ``"not-a-knot"``: in each tangent space the third derivative is
+      continuous at ``t[1]`` and ``t[-2]``; a geodesic traversed with a cubic
+      phase lifts to a cubic in every tangent space and is reproduced exactly;
+    * ``"periodic"``: the tangent-space splines are periodic, and the curve
+      closes with its value and velocity, and with its covariant acceleration
+      where the method is :math:`C^2` at its knots (``"blend"`` at
+      ``lam = 0``, ``"tangent"``).
+
+    In :math:`\mathbb R^m` each kind equals ``CubicSpline(t, y, bc_type=...)``.
 
     Examples
     --------
     >>> import numpy as np
     >>> import manifit
-    >>> from manifit.manifolds import SO
+    >>> from manifit.manifolds import SO, Euclidean
+    >>> from scipy.interpolate import CubicSpline
     >>> from scipy.spatial.transform import Rotation
     >>> y = Rotation.from_rotvec([[0, 0, 0], [0, 0, 0.5], [0.3, 0, 0.9]]).as_matrix()
     >>> curve = manifit.make_interp_spline(SO(3), [0.0, 1.0, 3.0], y)
     >>> bool(np.allclose(curve([0.0, 1.0, 3.0]), y))
+    True
+
+    SciPy's end conditions, in :math:`\mathbb R^m` exactly SciPy's spline:
+
+    >>> t = np.array([0.0, 0.5, 1.5, 2.0, 3.5])
+    >>> x = np.sin(t)[:, None]
+    >>> curve = manifit.make_interp_spline(Euclidean(1), t, x, bc_type="not-a-knot")
+    >>> bool(np.allclose(curve(1.2, nu=1), CubicSpline(t, x)(1.2, 1), rtol=1e-12, atol=0))
+    True
+
+    A uniform rotation about z, clamped with its body angular velocity:
+
+    >>> om = np.array([0.0, 0.0, 0.5])
+    >>> t = np.arange(5.0)
+    >>> curve = manifit.make_interp_spline(SO(3), t, Rotation.from_rotvec(np.outer(t, om)),
+    ...                                    bc_type=((1, om), (1, om)))
+    >>> np.round(manifit.angular_velocity(curve, [0.0, 2.5]), 12) + 0.0
+    array([[0. , 0. , 0.5],
+           [0. , 0. , 0.5]])
+
+    A closed loop: the curve closes with its velocity, and repeats.
+
+    >>> a = np.linspace(0.0, 2 * np.pi, 9)
+    >>> loop = Rotation.from_rotvec(0.6 * np.stack([np.cos(a), np.sin(a), 0 * a], -1)).as_matrix()
+    >>> loop[-1] = loop[0]
+    >>> curve = manifit.make_interp_spline(SO(3), a, loop, bc_type="periodic")
+    >>> bool(np.allclose(curve(0.0, nu=1), curve(a[-1], nu=1, extrapolate=True)))
+    True
+    >>> bool(np.allclose(curve(1.0), curve(1.0 + 2 * np.pi)))
     True
     """
     return make_smoothing_spline(M, t, y, lam=0.0, method=method, tol=tol, bc_type=bc_type)
