@@ -132,6 +132,35 @@ def bench_euclidean(sizes, repeat):
             plain=plain)
 
 
+def bench_boundary(sizes, repeat):
+    """End conditions (``bc_type``): R^3 interpolation against ``CubicSpline`` with
+    the same ``bc_type``, and the blend on S^2 with a closed loop (periodic) against
+    the same fit with natural ends (the cost of the correction)."""
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(0)
+    for n in sizes:
+        t = np.cumsum(rng.uniform(0.5, 1.5, n))
+        y = rng.standard_normal((n, 3))
+        y[-1] = y[0]
+        for bc in ("not-a-knot", "periodic"):
+            ours, _ = timeit(lambda: manifit.make_interp_spline(Euclidean(3), t, y, bc_type=bc),
+                             repeat)
+            peer, _ = timeit(lambda: CubicSpline(t, y, bc_type=bc), repeat)
+            row(f"R^3 interpolation fit, n={n:.0e}, {bc}", ours, peer, f"CubicSpline({bc})")
+    n = sizes[-1] // 10
+    t = np.cumsum(rng.uniform(0.5, 1.5, n))
+    a = 2 * np.pi * 5 * (t - t[0]) / (t[-1] - t[0])
+    r = 0.6 + 0.2 * np.sin(2 * a)
+    y = np.stack([np.sin(r) * np.cos(a), np.sin(r) * np.sin(a), np.cos(r)], -1)
+    y[-1] = y[0]
+    S2 = Sphere(2)
+    manifit.make_interp_spline(S2, t[:300], y[:300])        # the kernels compiled, not timed
+    ours, _ = timeit(lambda: manifit.make_interp_spline(S2, t, y, bc_type="periodic"), repeat)
+    peer, _ = timeit(lambda: manifit.make_interp_spline(S2, t, y), repeat)
+    row(f"S^2 blend interpolation, n={n:.0e}, periodic", ours, peer, "manifit, natural ends")
+
+
 def bench_so3(keys, m_eval, repeat):
     from scipy.spatial.transform import Rotation, RotationSpline
 
@@ -302,6 +331,7 @@ def main(argv=None):
           f"{'ratio':>8}  {'peak MiB':>9}  peer")
     bench_kernels_cold()
     bench_euclidean([1000, 3000] if q else [1000, 10000, 100000], repeat)
+    bench_boundary([1000, 3000] if q else [1000, 100000], repeat)
     bench_so3([100] if q else [100, 10000], 10**4 if q else 10**6, repeat)
     bench_sphere_fit([500, 1000] if q else [1000, 10000, 100000], repeat)
     bench_eval_floor(10**4 if q else 10**6, repeat)

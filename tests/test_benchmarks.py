@@ -22,12 +22,14 @@ def test_benchmark_functions_run(bench, capsys):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         bench.bench_euclidean([300], 1)
+        bench.bench_boundary([300], 1)
         bench.bench_so3([30], 1000, 1)
         bench.bench_sphere_fit([200, 400], 1)
         bench.bench_eval_floor(2000, 1)
         bench.bench_batch(50, 1)
     out = capsys.readouterr().out
     assert "make_smoothing_spline" in out and "RotationSpline" in out
+    assert "CubicSpline(periodic)" in out
     assert "fitted exponent" in out and "x exp/log floor" in out
 
 

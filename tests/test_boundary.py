@@ -288,6 +288,31 @@ def test_boundary_factor_weights_rows_sum_to_one():
             assert np.max(np.abs(bf.A.sum(axis=0))) <= 1e-12 * np.max(np.abs(bf.A))
 
 
+@pytest.mark.parametrize("lam", [0.0, 0.3, 30.0])
+def test_boundary_factor_windows_equal_the_whole_problem(lam, monkeypatch):
+    """600 uneven knots: the correction solved on a window at each end equals the
+    one solved on all the data (to rounding), for every kind."""
+    import manifit.engine._boundary as boundary
+
+    rng = np.random.default_rng(8)
+    t = np.cumsum(rng.uniform(0.3, 1.7, 600))
+    w = rng.uniform(0.5, 2.0, 600)
+    y = rng.normal(size=(600, 2))
+    y[-1] = y[0]
+    ends = rng.normal(size=(2, 2))
+    for kinds in (("periodic", "periodic"), ("not-a-knot", "first"), ("first", "second")):
+        windows = BoundaryFactor(t, w, lam, kinds)
+        assert len(windows.support) < 500
+        with monkeypatch.context() as mp:
+            mp.setattr(boundary, "_start_width", lambda h, w, lam: 10 ** 9)
+            whole = BoundaryFactor(t, w, lam, kinds)
+        for name in ("Kg", "Kgam", "A"):
+            a, b = getattr(windows, name), getattr(whole, name)
+            assert np.max(np.abs(a - b)) <= 1e-14 * max(np.max(np.abs(b)), 1e-300)
+        for a, b in zip(windows.knots(y, ends), whole.knots(y, ends)):
+            assert np.max(np.abs(a - b)) <= 1e-14 * np.max(np.abs(b))
+
+
 # ----------------------------------------------------------------------- manifolds
 def _loop(n, rng):
     t = np.sort(np.r_[0.0, rng.uniform(0, 1, n - 2), 1.0]) * 7.0

@@ -160,26 +160,17 @@ class BoundaryFactor:
         m = len(a_rows)
         Aa = np.array(a_rows)                       # (m, n+1): on the knot values
         Cc = np.array(c_rows)                       # (m, n+1): on the second derivatives
-        # The splines phi_0, phi_n: zero knot values, end second derivatives (1, 0), (0, 1).
-        gphi = np.zeros((n + 1, 2))
-        gphi[0, 0] = gphi[n, 1] = 1.0
-        E = Aa
-        if n >= 2:                                  # one solve with R for both
-            rhs = np.zeros((n - 1, m + 2))
-            rhs[:, :m] = Cc[:, 1:-1].T
-            rhs[0, m] = -h[0] / 6.0
-            rhs[-1, m + 1] = -h[-1] / 6.0
-            chol = (factor.r_chol if factor is not None else
-                    cholesky_banded(_system_bands(h, 1.0 / w, 1.0, 0.0)[1:], check_finite=False))
-            sol = cho_solve_banded((chol, False), rhs, check_finite=False)
-            # E = a + Q R^{-1} c_inner: the functionals on the natural spline of g.
-            E = Aa + _apply_q(h, sol[:, :m], n).T
-            gphi[1:-1] = sol[:, m:]
-        F = Cc @ gphi                               # (m, 2)
-        G = _gram(h, gphi)
+        width = _start_width(h, w, lam)
+        while True:
+            whole = 2 * width + 8 >= n + 1
+            blocks = [(0, n + 1)] if whole else [(0, width), (n + 1 - width, n + 1)]
+            pieces = self._pieces(blocks, Aa, Cc, m)
+            if pieces is not None:
+                break
+            width *= 2
+        idx, E, gphi, V, Gz, G = pieces
+        F = Cc[:, idx] @ gphi                       # (m, 2)
         GiFt = np.linalg.solve(G, F.T)              # G^{-1} F^T, (2, m)
-        Z = E.T / w[:, None]                        # W^{-1} E^T, (n+1, m)
-        V, Gz = self._natural(Z)                    # natural smoothing spline of Z
         Ms = lam * (E @ V) + F @ GiFt
         scale = np.max(np.abs(Ms))
         if not (np.isfinite(scale) and scale > 0
@@ -190,20 +181,79 @@ class BoundaryFactor:
                 f"t[-1] = {float(self.t[-1])!r}).")
         Msi = np.linalg.inv(Ms)
         # Every piece decays away from the ends: keep the rows where one matters.
-        big = np.zeros(n + 1, dtype=bool)
+        big = np.zeros(len(idx), dtype=bool)
         for part in (V, Gz, gphi):
             a = np.abs(part)
             big |= (a > _NEGLIGIBLE * np.maximum(a.max(axis=0), 1e-300)).any(axis=1)
-        s = self.support = np.flatnonzero(big)
-        self._Kg = -lam * V[s]
-        self._Kgam = -lam * Gz[s] - gphi[s] @ GiFt
-        self._A = (w[s, None] * V[s]) @ Msi.T
+        self.support = idx[big]
+        self._Kg = -lam * V[big]
+        self._Kgam = -lam * Gz[big] - gphi[big] @ GiFt
+        self._A = (w[self.support, None] * V[big]) @ Msi.T
         N = np.zeros((m, 2))
         for r, e in enumerate(value_of):
             if e is not None:
                 N[:, e] -= Msi[:, r]
         self.N = N
         self._C = None
+
+    def _pieces(self, blocks, Aa, Cc, m):
+        r"""The functionals ``E``, the splines :math:`\varphi` (second derivatives
+        ``gphi``), the natural spline ``(V, Gz)`` of :math:`W^{-1} E^T` and the Gram
+        matrix of :math:`\varphi''`, on the knots of `blocks` (``[(0, n+1)]``, or a
+        window at each end, solved as a problem of its own: everything decays away
+        from the ends, so a window changes the result by what is left at its inner
+        edge).  Returns ``(idx, E, gphi, V, Gz, G)`` with ``idx`` the knots of the
+        rows, or None when some piece is not negligible (below 1e-17 of its
+        largest) at a window's inner edge.
+        """
+        t, w, n = self.t, self.w, self.n
+        whole = len(blocks) == 1
+        idx = np.concatenate([np.arange(lo, hi) for lo, hi in blocks])
+        N = len(idx)
+        E, gphi = np.empty((m, N)), np.zeros((N, 2))
+        V, Gz = np.empty((N, m)), np.empty((N, m))
+        G = np.zeros((2, 2))
+        off = 0
+        for lo, hi in blocks:
+            nb, sl = hi - lo, slice(off, off + hi - lo)
+            tb, wb = t[lo:hi], w[lo:hi]
+            hb = np.diff(tb)
+            gb = gphi[sl]
+            gb[0, 0] = 1.0 if lo == 0 else 0.0
+            gb[-1, 1] = 1.0 if hi == n + 1 else 0.0
+            Eb = Aa[:, lo:hi]
+            if nb >= 3:                            # one solve with R for both
+                rhs = np.zeros((nb - 2, m + 2))
+                rhs[:, :m] = Cc[:, lo + 1:hi - 1].T
+                if lo == 0:
+                    rhs[0, m] = -hb[0] / 6.0
+                if hi == n + 1:
+                    rhs[-1, m + 1] = -hb[-1] / 6.0
+                chol = (self._factor.r_chol if whole and self._factor is not None else
+                        cholesky_banded(_system_bands(hb, 1.0 / wb, 1.0, 0.0)[1:],
+                                        check_finite=False))
+                sol = cho_solve_banded((chol, False), rhs, check_finite=False)
+                # E = a + Q R^{-1} c_inner: the functionals on the natural spline of g.
+                Eb = Eb + _apply_q(hb, sol[:, :m], nb - 1).T
+                gb[1:-1] = sol[:, m:]
+            E[:, sl] = Eb
+            G += _gram(hb, gb)
+            Zb = Eb.T / wb[:, None]                # W^{-1} E^T
+            if whole:
+                V[sl], Gz[sl] = self._natural(Zb)
+            else:
+                from ._direct import smoothing_knots
+
+                V[sl], Gz[sl] = smoothing_knots(tb, wb, self.lam, Zb)
+            off += nb
+        if not whole:
+            k = blocks[0][1]                       # rows k-3 .. k+2: the two inner edges
+            for part in (E.T, gphi, V, Gz):
+                a = np.abs(part)
+                top = np.maximum(a.max(axis=0), 1e-300)
+                if np.any(a[k - 3:k + 3] > _NEGLIGIBLE * top):
+                    return None
+        return idx, E, gphi, V, Gz, G
 
     @property
     def factor(self):
@@ -336,6 +386,15 @@ def _conditions(kinds, n, h, lam):
         rows_c.append(c)
         value_of.append(end if kind in ("first", "second") else None)
     return rows_a, rows_c, value_of
+
+
+def _start_width(h, w, lam):
+    """The first window at each end: the width of the natural weights
+    (:class:`manifit.engine.WindowedWeights`) with a margin for 1e-17 (27 knots
+    for interpolation, 47 equivalent-kernel lengths for smoothing), doubled by
+    :class:`BoundaryFactor` where too small."""
+    scale = (lam / np.mean(w)) ** 0.25 / np.mean(h) if lam > 0 else 0.0
+    return int(1.3 * max(27.0, 47.0 * min(scale, 1e9))) + 8
 
 
 def _gram(h, gam):
