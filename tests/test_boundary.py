@@ -650,3 +650,24 @@ def test_curve_files_keep_the_end_conditions(tmp_path):
     s = np.array([-3.0, 1.0, 9.5, 20.0])
     np.testing.assert_array_equal(back(s), curve(s))
     np.testing.assert_allclose(back(s), curve(s - t[-1] + t[0]), atol=1e-15)
+
+
+@pytest.mark.parametrize("method", ["blend", "unrolled", "bezier", "tangent"])
+def test_kernels_off_on_so3(method):
+    """SO(3): the compiled lifts (body vectors, the developed lift) and the NumPy
+    path give the same curve with end conditions."""
+    rng = np.random.default_rng(9)
+    t = np.cumsum(rng.uniform(0.5, 1.5, 60))
+    a = 2 * np.pi * (t - t[0]) / (t[-1] - t[0])
+    R = Rotation.from_rotvec(np.stack([0.8 * np.sin(a), 0.5 * np.sin(3 * a),
+                                       0.3 * np.cos(a) - 0.3], -1)).as_matrix()
+    bc = ((1, R[0] @ _hat([0.1, 0.2, 0.3])), "not-a-knot")
+    s = np.linspace(t[0], t[-1], 301)
+    on = manifit.make_interp_spline(SO3, t, R, bc_type=bc, method=method)
+    prev = manifit.set_kernels(False)
+    try:
+        off = manifit.make_interp_spline(SO3, t, R, bc_type=bc, method=method)
+    finally:
+        manifit.set_kernels(prev)
+    for nu in (0, 1):
+        assert np.max(np.abs(on(s, nu) - off(s, nu))) <= 1e-13
