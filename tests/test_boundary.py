@@ -184,7 +184,10 @@ def test_make_interp_spline_spellings():
 @given(seed=st.integers(0, 2 ** 32 - 1))
 def test_every_kind_equals_cubic_spline(seed):
     """Random uneven times and batches, every kind and end pair, every method whose
-    curve on R^m is the spline: CubicSpline(bc_type=...) to 1e-12 relative."""
+    curve on R^m is the spline: CubicSpline(bc_type=...) to 1e-12 relative (the
+    unrolled spline to 1e-10: its references are developed by prefix sums of the
+    chain's edges, which round like that with natural ends too, 2e-11 at worst
+    in a sweep of 60 data sets)."""
     rng = np.random.default_rng(seed)
     n = int(rng.integers(4, 40))
     t = np.cumsum(rng.uniform(0.05, 2.0, n)) + rng.normal()
@@ -200,7 +203,7 @@ def test_every_kind_equals_cubic_spline(seed):
     cs = CubicSpline(t, y, bc_type=bc)
     for method in SPLINE_METHODS:
         curve = manifit.make_interp_spline(Euclidean(m), t, y, bc_type=bc, method=method)
-        assert_equals_cubic_spline(curve, cs, t)
+        assert_equals_cubic_spline(curve, cs, t, 1e-10 if method == "unrolled" else 1e-12)
 
 
 def test_kernels_off_equal():
