@@ -266,41 +266,51 @@ def _boundary_lift(M, refs, y, rows, valid, T, bfac, bc, tol, check, ref_ids, bo
     beyond `tol` (relative to the natural weights, whose largest entries are
     about one; ``tol = 0``: all), so O(window^2) logarithms.
     """
-    C, A = bfac.C, bfac.A
-    idx = np.clip(rows, 0, None)
-    Cr = C[idx] * valid[..., None]                                   # (R, r, m)
-    colA = np.abs(A).max(axis=0)                                     # (m,)
-    reach = (np.abs(Cr) * colA).sum(axis=2).max(axis=1)              # (R,)
+    # The correction lives on the support of the engine's correction (knots near
+    # the ends): the control rows 2s-1 .. 2s+2 of its knots s, and the data s.
+    sup = bfac.support
+    near = np.zeros(2 * bfac.n + 2, dtype=bool)
+    for off in range(-1, 3):
+        near[np.clip(2 * sup + off, 0, 2 * bfac.n + 1)] = True
+    cand = np.flatnonzero((near[np.clip(rows, 0, None)] & valid).any(axis=1))
+    idx = np.clip(rows[cand], 0, None)
+    Cr = bfac.C[idx] * valid[cand][..., None]                        # (R', r, m)
+    A = bfac.A[sup]                                                  # (|sup|, m)
+    reach = (np.abs(Cr) * np.abs(A).max(axis=0)).sum(axis=2).max(axis=1)
     cut = 0.01 * tol
     Br = None
     if bc.has_values:
-        Br = bfac.end_controls()[idx] * valid[..., None]             # (R, r, 2)
+        Br = bfac.end_controls()[idx] * valid[cand][..., None]       # (R', r, 2)
         reach = np.maximum(reach, np.abs(Br).max(axis=(1, 2)) / np.mean(np.diff(bfac.t)))
-    sel = np.flatnonzero(reach > cut)
+    keep = reach > cut
+    sel, Cr = cand[keep], Cr[keep]
+    Br = None if Br is None else Br[keep]
     if not len(sel):
         return T
-    Cmax = np.abs(Cr[sel]).max(axis=(0, 1))                          # (m,)
-    J = np.flatnonzero((np.abs(A) * Cmax).max(axis=1) > cut)
+    Cmax = np.abs(Cr).max(axis=(0, 1))                               # (m,)
+    inJ = (np.abs(A) * Cmax).max(axis=1) > cut
+    J, A = sup[inJ], A[inJ]
     tail = y.shape[1:]
     F = int(np.prod(tail))
-    out = np.array(T, dtype=float, copy=True)
+    out = T if T.flags.writeable and T.dtype == float else np.array(T, dtype=float)
     step = max(1, _BLOCK // max(1, len(J) * F * rows.shape[1]))
     for a in range(0, len(sel), step):
-        blk = sel[a:a + step]
+        part = slice(a, a + step)
+        blk = sel[part]
         c = len(blk)
         p = refs[blk]
         corr = np.zeros((c, rows.shape[1], F))
         if len(J):
             logs = M.log(p[:, None], y[J][None])                     # (c, |J|, *batch, *ps)
-            eff = np.abs(np.einsum("ckm,jm->ckj", Cr[blk], A[J])).max(axis=1)
+            eff = np.abs(np.einsum("ckm,jm->ckj", Cr[part], A)).max(axis=1)
             check.add(check.ratio(p, logs), eff > _CUT_WEIGHT, ref_ids[blk],
                       np.broadcast_to(J, (c, len(J))))
-            nu = np.einsum("jm,cjf->cmf", A[J], logs.reshape(c, len(J), F))
-            corr += np.einsum("ckm,cmf->ckf", Cr[blk], nu)
+            nu = np.einsum("jm,cjf->cmf", A, logs.reshape(c, len(J), F))
+            corr += np.einsum("ckm,cmf->ckf", Cr[part], nu)
         if Br is not None:
             for e, lifted in enumerate(lifted_ends(M, p, y, bc)):
                 if lifted is not None:
-                    corr += Br[blk][:, :, e, None] * np.asarray(lifted).reshape(c, 1, F)
+                    corr += Br[part][:, :, e, None] * np.asarray(lifted).reshape(c, 1, F)
         corr = corr.reshape((c, rows.shape[1]) + tail)
         if body:        # SO(3) body vectors: vee(p^T D) of the ambient correction D
             pt = np.swapaxes(p, -1, -2)[:, None]
