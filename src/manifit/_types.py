@@ -8,7 +8,7 @@
 
 from __future__ import annotations
 
-from typing import Literal, NamedTuple
+from typing import Any, Literal, NamedTuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,6 +33,11 @@ Criterion.__doc__ = ("The criteria of ``lam=None``, the type of ``criterion=``: 
 
 #: How ``lam=None`` scores a candidate (``lam_search=``).
 LamSearchMode = Literal["developed", "refit"]
+
+#: The end conditions, ``bc_type=`` (SciPy's spellings): one name for both ends,
+#: or a pair ``(start, end)`` of names and ``(order, value)`` pairs.
+BCType = Union[Literal["natural", "not-a-knot", "clamped", "periodic"], tuple[Any, Any],
+               list[Any]]
 
 #: The method of every fitting function when none is named.  ``"unrolled"`` does
 #: not yet meet the bar for the default (``benchmarks/default_method.py``: its

@@ -23,6 +23,7 @@ which separates into one smoothing problem per factor.
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
 
 import numpy as np
@@ -30,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._curve import ManifoldCurve, _readonly
 
-__all__ = ["FactorCurve", "fit_factorwise", "check_lams"]
+__all__ = ["FactorCurve", "fit_factorwise", "check_lams", "split_bc_type"]
 
 
 def _classes():
@@ -70,12 +71,43 @@ def check_lams(M, lam):
     return out
 
 
-def fit_factorwise(fit, M, t, y, w, lams, method, **kwargs):
+def _is_order(x):
+    return isinstance(x, numbers.Integral) and not isinstance(x, (bool, np.bool_))
+
+
+def _split_end(M, e, i):
+    """One end of `bc_type` for each factor of `M`: a name for all of them, an
+    ``(order, value)`` pair with each factor's part of `value`."""
+    if isinstance(e, (list, tuple)) and len(e) == 2 and _is_order(e[0]):
+        v = np.asarray(e[1], dtype=float)
+        ps = tuple(M.point_shape)
+        if v.shape[v.ndim - len(ps):] != ps:
+            raise ValueError(f"`bc_type[{i}]` must end in the shape of one point of {M!r}, "
+                             f"{ps} (a tangent vector: each factor takes its part); got shape "
+                             f"{v.shape}.")
+        return [(e[0], part) for part in M.split(v)]
+    if isinstance(e, list) and len(e) == 1:             # make_interp_spline's [(order, value)]
+        return [[part] for part in _split_end(M, e[0], i)]
+    return [e] * len(M.factors)
+
+
+def split_bc_type(M, bc_type):
+    """The end conditions `bc_type` of a fit on the product `M`, one per factor:
+    names apply to every factor, a given end vector is split by ``M.split`` (each
+    factor's fit checks its part)."""
+    if not isinstance(bc_type, (list, tuple)) or len(bc_type) != 2:
+        return [bc_type] * len(M.factors)
+    start, end = (_split_end(M, e, i) for i, e in enumerate(bc_type))
+    return list(zip(start, end))
+
+
+def fit_factorwise(fit, M, t, y, w, lams, method, bc_type="natural", **kwargs):
     """A :class:`FactorCurve`: each factor of `M` fitted by `fit`
-    (:func:`manifit.make_smoothing_spline`) with its own entry of `lams` (checked
-    times, data and weights)."""
-    curves = [fit(F, t, yf, w, lam, method=method, **kwargs)
-              for F, yf, lam in zip(M.factors, M.split(y), lams)]
+    (:func:`manifit.make_smoothing_spline`) with its own entry of `lams` and its
+    part of the end conditions `bc_type` (checked times, data and weights)."""
+    bcs = split_bc_type(M, bc_type)
+    curves = [fit(F, t, yf, w, lam, method=method, bc_type=bc, **kwargs)
+              for F, yf, lam, bc in zip(M.factors, M.split(y), lams, bcs)]
     batch = tuple(np.shape(y)[1:len(np.shape(y)) - len(M.point_shape)])
     return FactorCurve(M, curves, t, batch, method)
 
@@ -144,6 +176,14 @@ class FactorCurve(ManifoldCurve):
     def lam(self):  # type: ignore[override]
         """The smoothing parameters, one per factor."""
         return tuple(float(c.lam) for c in self._parts)
+
+    @property
+    def bc_type(self) -> tuple[str, str]:
+        """The end conditions of the fit (those of the factor curves, which share
+        them; see :attr:`manifit.ManifoldCurve.bc_type`)."""
+        kinds = [c.bc_type for c in self._parts]
+        return tuple(kinds[0][e] if all(k[e] == kinds[0][e] for k in kinds) else "first"
+                     for e in range(2))  # type: ignore[return-value]
 
     @property
     def factor_curves(self) -> tuple[ManifoldCurve, ...]:

@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import check_problem
 from .._warnings import ManifitWarning
 from ..manifolds._base import ManifoldLike
+from ._boundary import refuse
 from ._curve import ManifoldCurve, _readonly
 from ._variational_lm import Problem
 from ._variational_solver import levenberg_marquardt
@@ -351,7 +352,8 @@ def _fit_geodesic(M, t, y, w, batch):
     return VariationalSpline(M, t, np.inf, batch, ctrl, knots, vel, info)
 
 
-def _fit(M, t, y, w, lam, truncation):
+def _fit(M, t, y, w, lam, truncation, bc=None):
+    refuse(bc, "variational", "its minimiser has natural ends")
     return variational_spline(M, t, y, w, lam)
 
 
