@@ -211,7 +211,8 @@ def test_type_check_detection_can_fail():
 KERNEL_METHOD_LITERALS = {"manifit.kernels._curves": 25, "manifit.kernels": 14,
                           "manifit.kernels._curves_velocity_bezier": 5,
                           "manifit.kernels._curves_velocity": 3}
-#: Method names written outside the families (methods/) and the applications.
+#: Method names written outside the families (methods/), the applications and
+#: the ``Method`` literal of ``manifit._types`` (a test keeps it the registry's).
 MAX_METHOD_LITERALS = 5
 
 
@@ -225,7 +226,7 @@ def method_literals(tree):
 def test_a_method_is_named_in_its_family():
     counts = {name: len(method_literals(ast.parse(path.read_text())))
               for name, (path, _) in MODULES.items()
-              if not name.startswith(("manifit.methods", "manifit.apps"))}
+              if not name.startswith(("manifit.methods", "manifit.apps", "manifit._types"))}
     grown = {m: c for m, c in counts.items() if c > KERNEL_METHOD_LITERALS.get(m, c)}
     assert not grown, grown
     beyond = sum(c - KERNEL_METHOD_LITERALS.get(m, 0) for m, c in counts.items())

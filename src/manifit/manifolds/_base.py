@@ -401,10 +401,8 @@ class Manifold(abc.ABC):
         return np.where(np.isfinite(radius), r, 0.0)
 
     # ------------------------------------------------------------- geometry
-    # Declarations a class makes about its geometry, read off the manifold by the
-    # methods (``M.is_flat``, ``M.jacobi()``, ...).  They are inherited, like exp
-    # and log, except the compiled layout ``kernel_kind``: compiled code stands in
-    # for the class's own methods, so it serves that class and no subclass.
+    # What a class declares of its geometry, read off the manifold by the methods;
+    # inherited like exp and log, except ``kernel_kind`` (see below).
 
     #: True where ``exp(p, v) = p + v`` and ``log(p, q) = q - p`` with the ambient
     #: inner product (Euclidean space): the fits are the Euclidean spline itself.
@@ -412,9 +410,8 @@ class Manifold(abc.ABC):
     #: True where the metric is the ambient inner product, up to a constant factor
     #: (an embedded manifold with the induced metric, or a flat one).
     ambient_metric: bool = False
-    #: What the points are as rotations: ``"so3"`` (3 x 3 rotation matrices),
-    #: ``"quat"`` (unit quaternions ``(x, y, z, w)``), ``"se3"`` (4 x 4 rigid
-    #: motions), or None.
+    #: What the points are as rotations: ``"so3"`` (3 x 3 matrices), ``"quat"`` (unit
+    #: quaternions ``(x, y, z, w)``), ``"se3"`` (4 x 4 rigid motions), or None.
     rotation_kind: str | None = None
     #: The layout of a point for the compiled kernels (:mod:`manifit.kernels`):
     #: ``"sphere"``, ``"quat"``, ``"so3"``, ``"se3"`` or ``"euclidean"`` (flat
@@ -434,9 +431,8 @@ class Manifold(abc.ABC):
         -------
         object or None
             An object with ``exp_jvp(p, v, dp, dv)``, ``log_jvp(p, q, dp, dq)``,
-            ``geodesic_jvp``, ``covariant`` and ``acceleration`` (see
-            :mod:`manifit.manifolds._jacobi`); None (the default) where the
-            manifold has none, and the callers take finite differences.
+            ``geodesic_jvp``, ``covariant`` and ``acceleration``; None (the
+            default) where the manifold has none: the callers take finite differences.
 
         Examples
         --------
@@ -452,18 +448,22 @@ class Manifold(abc.ABC):
         Returns
         -------
         object or None
-            An object with ``basis(p)``, ``columns(p, v, tau, E, gam)`` and
-            ``update(p, v, xi, eta)`` (see
-            :func:`manifit.geodesic_regression`); None (the default): central
-            finite differences and transport by the pole ladder.
+            An object with ``basis(p)``, ``columns(p, v, tau, E, gam)`` and ``update(p,
+            v, xi, eta)`` (see :func:`manifit.geodesic_regression`); None (the
+            default): central finite differences and transport by the pole ladder.
+
+        Examples
+        --------
+        >>> from manifit.manifolds import SO, Sphere
+        >>> Sphere(2).regression_model() is not None, SO(4).regression_model()
+        (True, None)
         """
         return None
 
     @property
     def basis_dim(self) -> int | None:
-        """The number of vectors of :meth:`tangent_basis` (the dimension) where it
-        is known without a point, else None (no ``dim``, or no ``random_tangent``
-        to build the generic basis from)."""
+        """The number of vectors of :meth:`tangent_basis` (the dimension) where it is
+        known without a point, else None (no ``dim``, or no ``random_tangent``)."""
         try:
             d = int(self.dim)
         except (NotImplementedError, AttributeError, TypeError):

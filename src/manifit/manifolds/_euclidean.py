@@ -81,7 +81,7 @@ class Euclidean(Manifold):
         return EuclideanModel(self)
 
     def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
-        """The unit vectors of the ambient coordinates."""
+        # the unit vectors of the ambient coordinates
         p = np.asarray(p, dtype=float)
         ps = self.point_shape
         D = math.prod(ps)

@@ -86,7 +86,7 @@ class SO(Manifold):
         return SO3Model(self) if self.n == 3 else None
 
     def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
-        """``p (E_ba - E_ab) / sqrt(2)`` for ``a < b``."""
+        # p (E_ba - E_ab) / sqrt(2) for a < b
         n = self.n
         E = []
         for a in range(n):

@@ -219,8 +219,8 @@ class Sphere(Manifold):
         return SphereModel(self)
 
     def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
-        """Householder frames of ``p^perp``: the columns ``l != j`` of
-        ``H = I - 2 u u^T / |u|^2``, ``u = p + sign(p_j) e_j``, ``j = argmax |p_l|``."""
+        # Householder frames of p^perp: the columns l != j of H = I - 2 u u^T / |u|^2,
+        # u = p + sign(p_j) e_j, j = argmax |p_l|
         p = np.asarray(p, dtype=float)
         m1 = p.shape[-1]
         j = np.argmax(np.abs(p), axis=-1)
