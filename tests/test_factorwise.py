@@ -146,3 +146,54 @@ def test_cli_per_factor_lam(tmp_path, capsys):
     assert rows[0] == "timestamp,wx,wy,wz,vx,vy,vz" and len(rows) > 50
     assert main(["fit", str(tum), "--format", "tum", "--lam", "auto,1,2"]) == 2
     assert "one entry per factor of SE3()" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("bc", ["not-a-knot", "clamped", "periodic"])
+def test_per_factor_lam_takes_bc_type(bc):
+    """Each factor fitted with the end conditions: the FactorCurve equals its factors
+    fitted apart with the same bc_type, and reports it."""
+    t, R, P, Rn, Pn = _noisy_pose(3, n=40)
+    if bc == "periodic":
+        Rn, Pn = Rotation.concatenate([Rn[:-1], Rn[:1]]), np.concatenate([Pn[:-1], Pn[:1]])
+    curve = manifit.make_smoothing_spline(SE3(), t, (Rn, Pn), lam=[0.5, 0.1], bc_type=bc)
+    rot = manifit.make_smoothing_spline(SO(3), t, Rn.as_matrix(), lam=0.5, bc_type=bc)
+    tr = manifit.make_smoothing_spline(Euclidean(3), t, Pn, lam=0.1, bc_type=bc)
+    assert curve.bc_type == rot.bc_type == tr.bc_type
+    s = np.linspace(t[0], t[-1], 31)
+    for nu in (0, 1):
+        g = curve(s, nu=nu)
+        np.testing.assert_allclose(g[:, :3, :3], rot(s, nu=nu), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(g[:, :3, 3], tr(s, nu=nu), rtol=0, atol=1e-9)
+    if bc == "periodic":       # extrapolates periodically, as its factors do
+        period = t[-1] - t[0]
+        np.testing.assert_allclose(curve(s + period), curve(s), rtol=0, atol=1e-9)
+    buf = io.BytesIO()
+    manifit.save(curve, buf)
+    buf.seek(0)
+    assert manifit.load(buf).bc_type == curve.bc_type
+
+
+def test_per_factor_lam_splits_given_end_velocities():
+    """A uniform screw motion, interpolated with its end velocities given as
+    tangent vectors of SE3: each factor takes its part and reproduces it."""
+    t = np.linspace(0.0, 4.0, 9)
+    om, vel = np.array([0.2, -0.1, 0.5]), np.array([1.0, 0.5, 0.0])
+    R = Rotation.from_rotvec(np.outer(t, om)).as_matrix()
+    g = SE3.from_rotation_translation(R, np.outer(t, vel))
+    hat = np.array([[0, -om[2], om[1]], [om[2], 0, -om[0]], [-om[1], om[0], 0]])
+    v = [np.zeros((4, 4)), np.zeros((4, 4))]
+    for e, i in enumerate((0, -1)):
+        v[e][:3, :3], v[e][:3, 3] = R[i] @ hat, vel
+    curve = manifit.make_smoothing_spline(SE3(), t, g, lam=[0.0, 0.0],
+                                          bc_type=((1, v[0]), [(1, v[1])]))
+    assert curve.bc_type == ("first", "first")
+    s = np.linspace(0.0, 4.0, 41)
+    want = SE3.from_rotation_translation(Rotation.from_rotvec(np.outer(s, om)).as_matrix(),
+                                         np.outer(s, vel))
+    np.testing.assert_allclose(curve(s), want, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match=r"`bc_type\[0\]` must end in the shape of one point "
+                                         r"of SE3\(\), \(4, 4\)"):
+        manifit.make_smoothing_spline(SE3(), t, g, lam=[0.0, 0.0],
+                                      bc_type=((1, om), "natural"))
+    with pytest.raises(ValueError, match=r"`bc_type` must be 'natural' when `lam` is None"):
+        manifit.make_smoothing_spline(SE3(), t, g, lam=[None, 0.0], bc_type="clamped")

@@ -333,15 +333,15 @@ def _add_fit(sub, specs, methods, default_method):
                     "entries of the 4x4 matrix or the 12 of [R | t]).  Times are seconds or\n"
                     "ISO-8601 (2024-05-01T12:00:00.5; the curve then counts seconds from the\n"
                     "first time).  Or .npy (the same table) or .npz (arrays t and y).\n"
-                    "Points within 1e-5 of the manifold (values rounded to 6 decimals) are\n"
-                    "projected onto it, with a note.  --format tum / kitti reads trajectory\n"
-                    "files (se3).",
+                    "Quaternions within 1e-3 of unit norm and points within 1e-5 of the\n"
+                    "manifold (values rounded to 6 decimals) are projected onto it, with a\n"
+                    "note.  --format tum / kitti / euroc reads trajectory files (se3).",
         epilog=specs + "\n\nmethods (--method):\n" +
         "\n".join(f"  {k:<16} {v}" for k, v in methods.items()))
     f.add_argument("data", help="data file (.csv, .txt, .tsv, .npy, .npz; - : standard input)")
     f.add_argument("--manifold", "-m", metavar="SPEC",
                    help="the manifold, e.g. so3, sphere:2, spd:3 (list below); se3 with "
-                        "--format tum/kitti")
+                        "--format tum/kitti/euroc")
     f.add_argument("--lam", type=_lam_arg, default=None,
                    help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates; "
                         "default: chosen by generalized cross-validation); on se3 (and "
