@@ -41,9 +41,10 @@ class _Fields(NamedTuple):
 
 
 class Trajectory(_Fields):
-    """Timed poses: ``t`` (n,) seconds or None, ``rotation`` a
-    :class:`scipy.spatial.transform.Rotation` of n rotations, ``translation`` (n, 3).
+    """Timed poses, as the trajectory readers return them.
 
+    ``t`` (n,) seconds or None, ``rotation`` a
+    :class:`scipy.spatial.transform.Rotation` of n rotations, ``translation`` (n, 3).
     ``make_smoothing_spline(SE3(), traj.t, (traj.rotation, traj.translation))``
     fits it; :attr:`poses` gives the ``(n, 4, 4)`` homogeneous matrices.
     Returned by :func:`manifit.read_tum`, :func:`manifit.read_kitti` and
