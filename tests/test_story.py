@@ -156,7 +156,7 @@ def test_one_statement_of_the_truncation_tolerance():
 
 def test_the_batch_rule_of_lam_is_stated_where_lam_is():
     doc = inspect.getdoc(manifit.make_smoothing_spline)
-    lam = doc.split("lam : float or None")[1].split("method : str")[0]
+    lam = doc.split("\nlam : float")[1].split("method : str")[0]
     assert "one number for every\n        curve of a batch" in lam or "for the whole batch" in lam
     assert "**one** ``lam`` for the whole batch" in lam
 

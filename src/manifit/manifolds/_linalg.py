@@ -6,6 +6,8 @@ ones.  Nothing is public: the manifolds import what they need.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__: list[str] = []
@@ -128,3 +130,26 @@ def _horizontal(y, g):
     c = _mT(y) @ g
     om = _skew(_sylvester_sym(d, w, c - _mT(c)))
     return g - y @ om
+
+
+def gram_basis(M, p, d=None):
+    """The generic :meth:`~manifit.manifolds.Manifold.tangent_basis` of `M` at `p`:
+    ``d + 2`` vectors ``M.random_tangent`` orthonormalised by their Gram matrix."""
+    p = np.asarray(p, dtype=float)
+    if d is None:
+        try:
+            d = int(M.dim)
+        except (NotImplementedError, AttributeError, TypeError):
+            d = None
+    K = (d if d is not None else math.prod(M.point_shape)) + 2
+    rng = np.random.default_rng(12345)
+    c = np.stack([np.asarray(M.random_tangent(p, rng), dtype=float) for _ in range(K)])
+    G = np.stack([np.asarray(M.inner(p, c[a][None], c)) for a in range(K)])  # (K, K, ...)
+    G = np.moveaxis(G, (0, 1), (-2, -1))
+    lam, U = np.linalg.eigh(0.5 * (G + np.swapaxes(G, -1, -2)))
+    if d is None:
+        d = int(np.min(np.sum(lam > 1e-10 * lam[..., -1:], axis=-1)))
+    lam, U = lam[..., -d:], U[..., -d:]
+    coef = U / np.sqrt(lam)[..., None, :]                               # (..., K, d)
+    cf = c.reshape(c.shape[:c.ndim - M.point_ndim] + (math.prod(M.point_shape),))
+    return np.einsum("k...a,...kj->j...a", cf, coef).reshape((d,) + p.shape)

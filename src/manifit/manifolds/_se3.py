@@ -102,6 +102,61 @@ class SE3(Manifold):
     def jacobi(self):
         return SE3Jacobi(self)
 
+    @property
+    def factors(self) -> tuple[Manifold, Manifold]:
+        """``(SO(3), Euclidean(3))``: the product metric's factors (rotation, translation)."""
+        from ._euclidean import Euclidean
+
+        return (_SO3, Euclidean(3))
+
+    def split(self, x: ArrayLike) -> list[NDArray[np.float64]]:
+        """The rotation blocks ``(..., 3, 3)`` and translations ``(..., 3)`` of
+        poses or tangent vectors `x` (the parts on :attr:`factors`).
+
+        Parameters
+        ----------
+        x : array_like, shape=[..., 4, 4]
+
+        Returns
+        -------
+        list of ndarray
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SE3
+        >>> r, p = SE3().split(np.eye(4))
+        >>> r.shape, p
+        ((3, 3), array([0., 0., 0.]))
+        """
+        x = np.asarray(x, dtype=float)
+        return [np.array(x[..., :3, :3]), np.array(x[..., :3, 3])]
+
+    def join(self, parts: Any, tangent: bool = False) -> NDArray[np.float64]:
+        """Poses ``[[R, p], [0, 1]]`` from ``(R, p)`` (or tangent vectors ``[[W, u],
+        [0, 0]]`` with `tangent`), batch axes broadcast: the inverse of :meth:`split`.
+
+        Parameters
+        ----------
+        parts : (array_like, array_like)
+            Rotation blocks ``(..., 3, 3)`` and translations ``(..., 3)``.
+        tangent : bool, optional
+            Whether the parts are the blocks of tangent vectors.
+
+        Returns
+        -------
+        ndarray, shape=[..., 4, 4]
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SE3
+        >>> SE3().join([np.eye(3), [1.0, 2.0, 3.0]])[:, 3]
+        array([1., 2., 3., 1.])
+        """
+        r, p = (np.asarray(a, dtype=float) for a in parts)
+        return _tangent(r, p) if tangent else _assemble(r, p)
+
     def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         if _kernels.kind(self) == "se3":
             return _kernels.manifold_op("se3", "exp", p, v)
@@ -304,6 +359,28 @@ class SE3(Manifold):
         v = np.asarray(v, dtype=float)
         return np.sqrt(np.sum(v[..., :3, :3] ** 2, axis=(-2, -1))) / (np.sqrt(2.0) * np.pi)
 
+    def compact_parts(self, p: ArrayLike) -> list[tuple[Manifold, NDArray[np.float64]]]:
+        """``[(SO(3), R)]``: only the rotation block can reach a cut locus.
+
+        Parameters
+        ----------
+        p : array_like, shape=[..., 4, 4]
+            Poses.
+
+        Returns
+        -------
+        list of (Manifold, ndarray)
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SE3
+        >>> [M for M, _ in SE3().compact_parts(np.eye(4))]
+        [SO(3)]
+        """
+        p = np.asarray(p, dtype=float)
+        return [(_SO3, np.ascontiguousarray(p[..., :3, :3]))]
+
     # ------------------------------------------------------------ conversions
     @staticmethod
     def from_rotation_translation(r: ArrayLike, p: ArrayLike) -> NDArray[np.float64]:
@@ -376,7 +453,8 @@ class SE3(Manifold):
         as_rotation : bool, optional
             If True, the rotations are returned as a
             :class:`scipy.spatial.transform.Rotation` (of shape ``T.shape[:-2]``)
-            instead of matrices.
+            instead of matrices; each block must then be a rotation (to within
+            1e-6), not orthonormalised silently.
 
         Returns
         -------
@@ -405,6 +483,13 @@ class SE3(Manifold):
         if as_rotation:
             from scipy.spatial.transform import Rotation
 
+            ok = np.asarray(_SO3.check_point(r, atol=1e-6))
+            if not ok.all():
+                i = np.unravel_index(int(np.argmax(~ok.ravel())), ok.shape) if ok.ndim else ()
+                at = f"T[{', '.join(map(str, i))}]" if i else "T"
+                raise ValueError(f"`T` must hold rotation blocks (R^T R = I, det R = 1 to within "
+                                 f"1e-6) to give a Rotation; {at}[:3, :3] is not one (project "
+                                 f"it first: SE3().projection(T)).")
             r = Rotation.from_matrix(r)
         return r, p
 

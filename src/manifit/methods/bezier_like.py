@@ -21,14 +21,17 @@ METHODS = {
 }
 
 
-def fit_bezier_like(M, t, y, w, lam, truncation, method="bl1"):
-    """``method="bl1"`` or ``"bl2"`` for checked arguments."""
-    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation), method)
+def fit_bezier_like(M, t, y, w, lam, truncation, method="bl1", bc=None):
+    """``method="bl1"`` or ``"bl2"`` for checked arguments; `bc` the end
+    conditions (None: natural) of the tangent-space splines."""
+    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation, bc), method)
 
 
 FITTERS = {
-    "bl1": lambda M, t, y, w, lam, truncation: fit_bezier_like(M, t, y, w, lam, truncation, "bl1"),
-    "bl2": lambda M, t, y, w, lam, truncation: fit_bezier_like(M, t, y, w, lam, truncation, "bl2"),
+    "bl1": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier_like(
+        M, t, y, w, lam, truncation, "bl1", bc),
+    "bl2": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier_like(
+        M, t, y, w, lam, truncation, "bl2", bc),
 }
 
 

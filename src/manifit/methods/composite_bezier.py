@@ -27,15 +27,18 @@ METHODS = {
 }
 
 
-def fit_bezier(M, t, y, w, lam, truncation, method="bezier"):
-    """``method="bezier"`` or ``"bezier-midpoint"`` for checked arguments."""
-    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation), method)
+def fit_bezier(M, t, y, w, lam, truncation, method="bezier", bc=None):
+    """``method="bezier"`` or ``"bezier-midpoint"`` for checked arguments; `bc`
+    the end conditions (None: natural) of the tangent-space splines."""
+    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation, bc),
+                                method)
 
 
 FITTERS = {
-    "bezier": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation),
-    "bezier-midpoint": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation,
-                                                                       "bezier-midpoint"),
+    "bezier": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier(
+        M, t, y, w, lam, truncation, "bezier", bc),
+    "bezier-midpoint": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier(
+        M, t, y, w, lam, truncation, "bezier-midpoint", bc),
 }
 
 

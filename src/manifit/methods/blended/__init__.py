@@ -15,8 +15,8 @@ METHODS = {
 }
 
 
-def _fit_unrolled(M, t, y, w, lam, truncation):
-    return unrolled_spline(M, t, y, w, lam)
+def _fit_unrolled(M, t, y, w, lam, truncation, bc=None):
+    return unrolled_spline(M, t, y, w, lam, bc=bc)
 
 
 FITTERS = {"blend": fit_blend, "unrolled": _fit_unrolled}
