@@ -45,6 +45,24 @@ def _numpy(fn, *args, **kw):
         manifit.set_kernels(old)
 
 
+def _drivers(curve, k, tau, order=1):
+    """The values and derivatives of `curve` at `k`, `tau` from the serial rows
+    function of its compiled kernel and from its parallel driver (blocks of 512
+    times), called directly on the same arrays."""
+    from manifit import kernels
+
+    prep = kernels._prepared(curve)
+    rows, par = prep.kernels(order)
+    k = np.ascontiguousarray(k, dtype=np.int64)
+    tau = np.ascontiguousarray(tau, dtype=np.float64)
+    size = (order + 1) * k.size * prep.W
+    serial, parallel = np.empty(size), np.empty(size)
+    rows(prep.args, prep.loc[1], k, tau, serial, 0, k.size)
+    err = np.empty((-(-k.size // 512), 3), dtype=np.int64)
+    par(prep.args, prep.loc + (0,), np.empty(0), k, tau, parallel, err, 512, prep.W)
+    return serial.reshape(order + 1, -1), parallel.reshape(order + 1, -1)
+
+
 def _err(got, want, m):
     """Largest error per time relative to the speed (the norm of the velocity)."""
     g, w = got.reshape(m, -1), want.reshape(m, -1)

@@ -1,4 +1,4 @@
-"""The quaternion loops on scalars (manifit.kernels._curves_quat) against the
+"""The quaternion layout of the compiled curve kernels against the
 NumPy path: every curve family, batches, signs flipped at random, near-antipodal
 neighbours (q and nearly -q, and nearly orthogonal on S^3: rotations of nearly
 180 degrees), float32 input, extrapolation; the parallel drivers equal to the
@@ -70,7 +70,7 @@ def test_quaternion_loops_match_the_numpy_path(method, batch):
     got = c(s)
     prep = kernels._PREPARED.get(c)
     assert prep is not None
-    assert prep.rows.py_func.__module__.endswith("_curves_quat"), prep.rows
+    assert prep.layout.name == "quat", prep.layout.name
     ref = numpy_path(c, s)
     assert got.shape == ref.shape == s.shape + batch + (4,)
     _check_close(got, ref)
@@ -96,20 +96,26 @@ def test_float32_input(method):
     _check_close(got, numpy_path(c, s))
 
 
-def test_quaternion_blend_values_equal_the_generic_loop():
-    """The scalar blend computes what the generic S^n loop with the flip does."""
-    from manifit.kernels import _curves_rows
+def test_quaternion_blend_values_equal_the_sphere_loop():
+    """The quaternion blend is the S^3 formula with the flip: where no
+    neighbours need it, the values of the Sphere(3) kernel on the same arrays."""
+    from manifit.kernels._families import kernel
+    from manifit.kernels._layouts import Layout
 
-    c = _curve("blend", batch=(3,))
+    M, t, y = _data(batch=(3,))
+    y = np.array(y)
+    for i in range(1, len(y)):                  # consistent signs: no flip anywhere
+        y[i] *= np.where(np.sum(y[i] * y[i - 1], axis=-1) < 0, -1.0, 1.0)[..., None]
+    c = manifit.make_smoothing_spline(M, t, y, lam=0.05)
     s = np.linspace(c.t[0], c.t[-1], 999)
     got = c(s)
     prep = kernels._PREPARED.get(c)
-    B, d, left, right = prep.args
     _, k, tau = c._locate(s, False)
     k = np.ascontiguousarray(k.reshape(-1), dtype=np.int64)
     tau = np.ascontiguousarray(tau.reshape(-1), dtype=np.float64)
-    out = np.empty(k.size * B * 4)
-    _curves_rows.blend_rows(_curves_rows.QUAT, B, 4, 4, d, left, right, k, tau, out, 0, k.size)
+    out = np.empty(k.size * 3 * 4)
+    rows, _ = kernel("blend", Layout("sphere", 4, 3), 0)
+    rows(prep.args, prep.loc[1], k, tau, out, 0, k.size)
     assert np.array_equal(out.reshape(got.shape), got)
 
 

@@ -1,5 +1,5 @@
 """The compiled exact velocity ``curve(s, nu=1)`` on S^2 and SO(3) (methods
-"blend", "unrolled", "tangent", "bl2"; :mod:`manifit.kernels._curves_velocity`)
+"blend", "unrolled", "tangent", "bl2"; :mod:`manifit.kernels._families` at order 1)
 against the NumPy chain rule of :mod:`manifit.methods._derivatives`
 (``manifit.set_kernels(False)``): random curves, long segments, batches, float32
 times, extrapolation; a finite difference of the values; the parallel driver
@@ -15,7 +15,7 @@ from manifit import kernels
 from manifit.manifolds import Quaternions, Sphere
 from manifit.methods import _derivatives
 
-from _velocity import EPS, MANIFOLDS, _curve, _err, _numpy, _walk
+from _velocity import EPS, MANIFOLDS, _curve, _drivers, _err, _numpy, _walk
 
 pytest.importorskip("numba")
 
@@ -33,7 +33,7 @@ def test_kernel_agrees_with_numpy(name, method, step):
         t = curve.t
         s = np.concatenate([rng.uniform(t[0] - 0.7, t[-1] + 0.7, 300), t])
         k, tau = curve._locate(s, True)[1:]
-        assert kernels.curve_velocity(curve, k, tau, np.full(len(k), np.nan)) is not None
+        assert kernels.curve_velocity(curve, k, tau) is not None
         got = curve(s, nu=1, extrapolate=True)
         want = _numpy(curve, s, nu=1, extrapolate=True)
         assert got.shape == want.shape == s.shape + batch + tuple(curve._manifold.point_shape)
@@ -62,7 +62,7 @@ def test_tiny_segments(name, method):
 def test_float32_times_and_tangency(name, method):
     """float32 times evaluate as their float64 values; the velocity is tangent
     at the point (S^2: orthogonal to it; SO(3): ``B^T V`` antisymmetric); every
-    method with a velocity kernel (``_curves_velocity_bezier`` too)."""
+    method with a velocity kernel (the Bezier families too)."""
     curve, rng = _curve(name, method, 0.4)
     s = rng.uniform(curve.t[0], curve.t[-1], 200).astype(np.float32)
     got = curve(s, nu=1)
@@ -96,8 +96,6 @@ def test_against_difference_of_values(name, method):
 def test_parallel_equals_serial(name, method):
     """Enough times for the parallel driver: set_kernels(threads=...) changes
     nothing, bit for bit; and the two drivers directly, on the same arrays."""
-    from manifit.kernels import _curves_velocity as cv
-
     curve, rng = _curve(name, method, 0.4)
     s = rng.uniform(curve.t[0] - 0.2, curve.t[-1] + 0.2, 40_000)
     old = _STATE_THREADS()
@@ -110,20 +108,9 @@ def test_parallel_equals_serial(name, method):
         kernels._STATE["threads"] = old
     assert np.array_equal(serial, par)
     _, k, tau = curve._locate(s, True)
-    frozen = _derivatives._frozen(curve, k, tau)
-    if method == "bl2":
-        frozen[:] = np.nan          # the smoothstep everywhere, as curve_velocity passes
-    prep = kernels._prepared(curve)
-    args = cv.velocity_args(prep, method, name == "SO(3)")
-    rows, par = (cv.so3_rows, cv.so3_parallel) if name == "SO(3)" else (cv.s2_rows,
-                                                                          cv.s2_parallel)
-    outs = []
-    for run in (lambda *a: rows(*a, 0, k.size), lambda *a: par(*a, 512)):
-        vals, vel = np.empty(serial.size), np.empty(serial.size)
-        run(*args, prep.loc[1], k, tau, frozen, vals, vel)
-        outs.append((vals, vel))
-    assert np.array_equal(outs[0][0], outs[1][0]) and np.array_equal(outs[0][1], outs[1][1])
-    assert np.array_equal(outs[0][1].reshape(serial.shape), serial)
+    rows, par = _drivers(curve, k, tau)
+    assert np.array_equal(rows, par)
+    assert np.array_equal(rows[1].reshape(serial.shape), serial)
 
 
 def _STATE_THREADS():
@@ -142,11 +129,10 @@ def test_other_manifolds_and_methods_keep_numpy():
             warnings.simplefilter("ignore", manifit.ManifitWarning)
             curve = manifit.make_smoothing_spline(M, np.arange(6.0), y, lam=0.1, method=method)
         k, tau = np.array([0, 2]), np.array([0.3, 0.6])
-        assert kernels.curve_velocity(curve, k, tau, np.full(2, np.nan)) is None
+        assert kernels.curve_velocity(curve, k, tau) is None
         assert _derivatives.derivative(curve, k, tau, 1) is not None
     curve, _ = _curve("SO(3)", "blend", 0.3)
-    assert _numpy(kernels.curve_velocity, curve, np.array([0]), np.array([0.5]),
-                  np.array([np.nan])) is None
+    assert _numpy(kernels.curve_velocity, curve, np.array([0]), np.array([0.5])) is None
 
 
 @pytest.mark.parametrize("name", list(MANIFOLDS))

@@ -1,6 +1,6 @@
 """The compiled exact velocity ``curve(s, nu=1)`` on S^2 and SO(3) of the
 methods "bezier", "bezier-midpoint" and "bl1"
-(:mod:`manifit.kernels._curves_velocity_bezier`) against the NumPy chain rule
+(:mod:`manifit.kernels._families` at order 1) against the NumPy chain rule
 of :mod:`manifit.methods._derivatives` (``manifit.set_kernels(False)``):
 random curves, long segments, batches, the knots, extrapolation; a finite
 difference of the values; the parallel driver against the serial one bit for
@@ -16,7 +16,7 @@ from manifit import kernels
 from manifit.manifolds import Quaternions, Sphere
 from manifit.methods import _derivatives
 
-from _velocity import EPS, MANIFOLDS, _curve, _err, _numpy, _walk
+from _velocity import EPS, MANIFOLDS, _curve, _drivers, _err, _numpy, _walk
 
 pytest.importorskip("numba")
 
@@ -35,7 +35,7 @@ def test_kernel_agrees_with_numpy(name, method, step):
         t = curve.t
         s = np.concatenate([rng.uniform(t[0] - 0.7, t[-1] + 0.7, 300), t])
         k, tau = curve._locate(s, True)[1:]
-        out = kernels.curve_velocity(curve, k, tau, np.full(len(k), np.nan))
+        out = kernels.curve_velocity(curve, k, tau)
         assert out is not None
         got = curve(s, nu=1, extrapolate=True)
         want = _numpy(curve, s, nu=1, extrapolate=True)
@@ -78,8 +78,6 @@ def test_against_difference_of_values(name, method):
 def test_parallel_equals_serial(name, method):
     """Enough times for the parallel driver: set_kernels(threads=...) changes
     nothing, bit for bit; and the two drivers directly, on the same arrays."""
-    from manifit.kernels import _curves_velocity_bezier as cb
-
     curve, rng = _curve(name, method, 0.4)
     s = rng.uniform(curve.t[0] - 0.2, curve.t[-1] + 0.2, 40_000)
     old = kernels._STATE["threads"]
@@ -92,15 +90,9 @@ def test_parallel_equals_serial(name, method):
         kernels._STATE["threads"] = old
     assert np.array_equal(serial, par)
     _, k, tau = curve._locate(s, True)
-    prep = kernels._prepared(curve)
-    rows, par = cb.KERNELS[("bl1" if method == "bl1" else "bezier", name == "SO(3)")]
-    outs = []
-    for run in (lambda *a: rows(*a, 0, k.size), lambda *a: par(*a, 512)):
-        vals, vel = np.empty(serial.size), np.empty(serial.size)
-        run(*cb.velocity_args(prep, method, name == "SO(3)"), prep.loc[1], k, tau, vals, vel)
-        outs.append((vals, vel))
-    assert np.array_equal(outs[0][0], outs[1][0]) and np.array_equal(outs[0][1], outs[1][1])
-    assert np.array_equal(outs[0][1].reshape(serial.shape), serial)
+    rows, par = _drivers(curve, k, tau)
+    assert np.array_equal(rows, par)
+    assert np.array_equal(rows[1].reshape(serial.shape), serial)
 
 
 def test_other_manifolds_keep_numpy():
@@ -114,11 +106,10 @@ def test_other_manifolds_keep_numpy():
             warnings.simplefilter("ignore", manifit.ManifitWarning)
             curve = manifit.make_smoothing_spline(M, np.arange(6.0), y, lam=0.1, method=method)
         k, tau = np.array([0, 2]), np.array([0.3, 0.6])
-        assert kernels.curve_velocity(curve, k, tau, np.full(2, np.nan)) is None
+        assert kernels.curve_velocity(curve, k, tau) is None
         assert _derivatives.derivative(curve, k, tau, 1) is not None
     curve, _ = _curve("SO(3)", "bl1", 0.3)
-    assert _numpy(kernels.curve_velocity, curve, np.array([0]), np.array([0.5]),
-                  np.array([np.nan])) is None
+    assert _numpy(kernels.curve_velocity, curve, np.array([0]), np.array([0.5])) is None
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -19,6 +19,34 @@ its own manifold and method (0.3 to 2 s on a 2-core machine; ``benchmarks/cold.p
 times them); later sessions load them in milliseconds.  Without numba every
 call takes the NumPy path.
 
+How the curve kernels are built
+-------------------------------
+Each curve family's formula is written once (:mod:`manifit.kernels._families`:
+the blend, which serves the unrolled spline and bl2 too, the single tangent
+space, De Casteljau for both composite Bezier methods, bl1, the circle) in
+terms of a few operations, and specialised by
+:func:`manifit.kernels._jit.specialise` with those operations as compile-time
+constants: the point layout of the manifold (:mod:`manifit.kernels._layouts`:
+``Sphere(n)`` of any n, ``Quaternions()``, ``SO(3)`` as unit quaternions) and
+the order of derivatives (values; with velocities; with covariant
+accelerations), one cached function per specialisation, compiled on its first
+call.  One driver (:func:`manifit.kernels._drive.parallel`) runs any rows
+function in parallel blocks; one set of options (:data:`manifit.kernels._jit.OPT`)
+serves every kernel.  Each curve class declares what its kernel needs
+(``_kernel_arrays(layout)``: its family and its arrays in the layout).
+
+The scalar primitives are for other kernels too: on tuples of floats,
+
+* :mod:`manifit.kernels._sphere` (any S^n, the quaternions with ``flip``):
+  ``exp(p, v)``, ``log(p, q, flip)``, ``geo(p, q, t, flip)``, ``dist``, and
+  ``jets(order)``, their closed-form differentials of order 1 and 2
+  (``exp_jet``, ``log_jet``, ``geo_jet`` on jets ``(x, x', x'')``);
+* :mod:`manifit.kernels._so3` (SO(3) as unit quaternions, tangent vectors as
+  body rotation vectors): ``exp(p, w)``, ``log(p, q)``, ``geo(p, q, t)``,
+  ``matrix(q)``, ``tangent(p, w)`` (the sphere tangent of ``w``, through which
+  the sphere's jets differentiate SO(3)) and ``rates(q, dq)`` (body angular
+  velocity).
+
 Switches
 --------
 * the environment variable ``MANIFIT_KERNELS=0`` (read at import) or
@@ -391,57 +419,32 @@ def _lift_module():
 
 
 # ------------------------------------------------------------------ velocity
-def curve_velocity(curve, k, tau, frozen):
-    """Values and exact velocities (ambient, per unit of `s`) of `curve` at
-    segments `k`, local times `tau` from a compiled kernel
-    (:mod:`manifit.kernels._curves_velocity` for "blend", "unrolled",
-    "tangent", "bl2"; :mod:`manifit.kernels._curves_velocity_bezier` for
-    "bezier", "bezier-midpoint", "bl1"), or None when there is none for its
-    method and manifold (S^2 and SO(3)).  `frozen`: the blending weight held
-    outside the domain, NaN inside (the Bezier methods and "bl1" take none).
-    Returns ``(values, velocities)``, both ``(m, *batch_shape, *point_shape)``."""
+def curve_derivatives(curve, k, tau, order):
+    """Values and exact derivatives (ambient, per unit of `s`) of `curve` at
+    segments `k`, local times `tau` from the compiled kernel of its family at
+    `order` (1: velocities; 2: and covariant accelerations), or None when
+    there is none for its class and manifold (its velocities: S^2 and SO(3)).
+    Returns ``order + 1`` arrays ``(m, *batch_shape, *point_shape)``: the values,
+    the velocities (and the accelerations)."""
     M = curve._manifold
     kk = kind(M)
-    if curve.method not in _VELOCITY_METHODS or not (
-            kk == "so3" or kk == "sphere" and tuple(M.point_shape) == (3,)):
+    if not (kk == "so3" or kk == "sphere" and tuple(M.point_shape) == (3,)):
         return None
     prep = _prepared(curve)
-    if prep is None:
+    if prep is None or prep.family == "circle":
         return None
-    so3 = kk == "so3"
     k = np.ascontiguousarray(k, dtype=np.int64)
     shape = (len(k),) + curve._batch_shape + tuple(M.point_shape)
-    vals = np.empty(shape)
-    vel = np.empty(shape)
-    tail = (prep.loc[1], k, _f64(tau))
-    if curve.method in ("bezier", "bezier-midpoint", "bl1"):
-        # one kernel per method and manifold, in a module of its own
-        from . import _curves_velocity_bezier as cb
-
-        rows, par = cb.KERNELS[("bl1" if curve.method == "bl1" else "bezier", so3)]
-        args = cb.velocity_args(prep, curve.method, so3) + tail + (
-            vals.reshape(-1), vel.reshape(-1))
-    else:
-        from . import _curves_velocity as cv
-
-        if curve.method == "bl2":
-            # its weight is the smoothstep outside the domain too
-            frozen = np.full(len(k), np.nan)
-        rows, par = (cv.so3_rows, cv.so3_parallel) if so3 else (cv.s2_rows, cv.s2_parallel)
-        args = cv.velocity_args(prep, curve.method, so3) + tail + (
-            _f64(frozen), vals.reshape(-1), vel.reshape(-1))
-    # one kernel per manifold (each compiles only its own code); the serial
-    # path runs the rows in one block
-    nthreads = _parallel(vel.size)
+    out = np.empty((order + 1,) + shape)
+    nthreads = _parallel(out.size)
     try:
-        if nthreads:
-            par(*args, prep.step)
-        else:
-            rows(*args, 0, len(k))
+        prep.run(k, _f64(tau), out, nthreads, order=order)
     finally:
         if nthreads:
             _PARALLEL.release()
-    return vals, vel
+    return tuple(out)
 
 
-_VELOCITY_METHODS = ("blend", "unrolled", "tangent", "bl2", "bezier", "bezier-midpoint", "bl1")
+def curve_velocity(curve, k, tau):
+    """``(values, velocities)`` of :func:`curve_derivatives` at order 1, or None."""
+    return curve_derivatives(curve, k, tau, 1)

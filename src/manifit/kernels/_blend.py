@@ -6,14 +6,12 @@ on first use, as :mod:`manifit.kernels._engine`)."""
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numba import njit, prange
 
-__all__ = []
+from ._jit import OPT as _OPT
 
-_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
+__all__ = []
 
 
 @njit(**_OPT)

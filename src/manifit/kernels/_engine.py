@@ -8,16 +8,12 @@ Bézier controls of :mod:`manifit.engine._direct` (equal to the banded solves of
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numba import njit
 
-__all__ = []
+from ._jit import HELPER as _HELPER, OPT as _OPT
 
-_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
-# Called from compiled code only: no Python (or C) entry point to compile.
-_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+__all__ = []
 
 
 @njit(**_OPT)

@@ -18,16 +18,14 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from ._jit import HELPER as _HELPER, OPT as _OPT
+
 __all__ = []
 
 _CUT = 16 * np.finfo(np.float64).eps
-_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
 # The per-point maps are inlined into the loops that call them (numba IR
 # inlining: a call per point with array arguments costs as much as the map).
 _INL: dict[str, Any] = dict(_OPT, inline="always")
-# Helpers called from compiled code only: no Python (or C) entry point to
-# generate and cache (about 0.06 s of compilation each).
-_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 
 # ----------------------------------------------------------------- the sphere

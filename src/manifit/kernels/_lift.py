@@ -29,18 +29,15 @@ both).  Comparisons are written out (``if x > m``) rather than through the
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 from numba import njit, prange
 
 from . import _geometry as g
+from ._jit import HELPER as _HELPER, OPT as _OPT
 
 __all__ = []
 
-_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
-# Called from compiled code only: no Python (or C) entry point to compile.
-_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 SPHERE, QUAT, SO3 = 0, 1, 2
 
 

@@ -10,13 +10,12 @@ orthogonal can have).  One pass over the data, no temporaries.
 from __future__ import annotations
 
 import math
-from typing import Any
 
 from numba import njit
 
-__all__ = []
+from ._jit import OPT as _OPT
 
-_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
+__all__ = []
 
 
 @njit(**_OPT)

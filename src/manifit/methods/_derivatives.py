@@ -197,14 +197,7 @@ def _frozen(c, k, tau):
 
 
 def _velocities(curve, J, vel, k, tau, frozen):
-    """Values and velocities per unit of local time (no direction axis): the
-    compiled kernel where there is one, else `vel`."""
-    from .. import kernels
-
-    out = kernels.curve_velocity(curve, k, tau, frozen)
-    if out is not None:
-        B, V = out
-        return B, V * _col(curve._h[k], V.ndim)
+    """Values and velocities per unit of local time (no direction axis)."""
     B, dB = vel(curve, J, k, tau, frozen)
     return B, dB[0]
 
@@ -226,7 +219,7 @@ def derivative(curve, k, tau, nu):
     if nu == 1:
         from .. import kernels
 
-        out = kernels.curve_velocity(curve, k, tau, frozen)
+        out = kernels.curve_velocity(curve, k, tau)
         if out is not None:
             return out[1]
         _, dB = vel(curve, J, k, tau, frozen)

@@ -118,6 +118,21 @@ class BezierLikeCurve(ManifoldCurve):
             self._bminus_tr = M.log(y[k], M.exp(y[k + 1], self._bminus))   # in T_{d_k}
             self._bplus_tr = M.log(y[k + 1], M.exp(y[k], self._bplus))     # in T_{d_{k+1}}
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's family and arrays (:mod:`manifit.kernels`)."""
+        d, n = self._d, self.n_segments
+        dk, d1 = d[:n], d[1:]
+        vec = layout.vectors
+        if self.method == "bl2":
+            xl = np.stack([vec(self._p[:n], dk, 1), vec(self._bplus, dk, 1),
+                           vec(self._bminus_tr, dk, 1)], axis=1)
+            xr = np.stack([vec(self._bplus_tr, d1, 1), vec(self._bminus, d1, 1),
+                           vec(self._p[1:], d1, 1)], axis=1)
+            return "bl2", (layout.points(d, 1), xl, xr)
+        return "bl1", (layout.points(d, 1), vec(self._p, d, 1), vec(self._bplus, dk, 1),
+                       vec(self._bminus, d1, 1), layout.points(self._bplus_pt, 1),
+                       layout.points(self._bminus_pt, 1))
+
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
         if out is not None:

@@ -283,6 +283,13 @@ class CircleSpline(ManifoldCurve):
 
     angles = property(lambda self: self._angles)
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's family and arrays (:mod:`manifit.kernels`):
+        the angles' Bezier controls on the circle."""
+        if layout.name != "sphere" or layout.P != 2:
+            return None
+        return "circle", (self._ctrl,)
+
     def _eval(self, k, tau):
         a = bezier_eval(self._ctrl, k, tau)
         return np.stack([np.cos(a), np.sin(a)], axis=-1)

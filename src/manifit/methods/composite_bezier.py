@@ -117,6 +117,10 @@ class CompositeBezierCurve(ManifoldCurve):
         k = np.arange(n)
         self._ctrl = np.stack([p[:-1], pts[k, 1], pts[k + 1, 0], p[1:]], axis=1)
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's family and arrays (:mod:`manifit.kernels`)."""
+        return "bezier", (layout.points(self._ctrl, 2),)
+
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
         if out is not None:

@@ -94,6 +94,11 @@ class TangentSpaceSpline(ManifoldCurve):
         """The point ``d_mid`` whose tangent space holds the whole curve."""
         return self._ref
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's family and arrays (:mod:`manifit.kernels`)."""
+        ref = self._ref
+        return "tangent", (layout.points(ref[None], 1)[0], layout.vectors(self._ctrl, ref, 2))
+
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
         if out is not None:

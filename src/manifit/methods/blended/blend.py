@@ -205,6 +205,17 @@ class BlendedCubicSpline(ManifoldCurve):
         return (_ambient(self._d[k], bezier_eval(self._left_body, k, tau)),
                 _ambient(self._d[k + 1], bezier_eval(self._right_body, k, tau)))
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's family and arrays (:mod:`manifit.kernels`);
+        the compact SO(3) storage holds the body vectors already."""
+        d, n = self._d, self.n_segments
+        if layout.so3 and self._left_body is not None:
+            left, right = self._left_body, self._right_body
+        else:
+            left = layout.vectors(self._left, d[:n, None], 2)
+            right = layout.vectors(self._right, d[1:, None], 2)
+        return "blend", (layout.points(d, 1), left, right)
+
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
         if out is None:

@@ -1,9 +1,9 @@
-"""The location of the evaluation times and the check of the values of the
-fused curve evaluation, compiled once for every curve family: the serial
-evaluation (:meth:`manifit.kernels._curves.Prepared.run`) calls the location
-before the rows function of its family (and checks the values in NumPy), the
-parallel drivers (at the end of :mod:`manifit.kernels._curves_rows` and
-:mod:`manifit.kernels._curves_scalar`) call both once per block.
+"""The location of the evaluation times, the check of the values and the one
+parallel driver of the fused curve evaluation, compiled once for every curve
+family: the serial evaluation (:meth:`manifit.kernels._curves.Prepared.run`)
+calls the location before the rows function of its family (and checks the
+values in NumPy), the parallel driver (:func:`parallel`, one template
+specialised per rows function) calls both once per block.
 
 The evaluation times are walked in blocks of `step` (block ``b`` covers ``b
 step <= i < (b + 1) step``; the serial evaluation is one block) and, per block:
@@ -18,27 +18,23 @@ time, first time outside the domain (-1: none), rows with a non-finite value]``.
 
 ``loc = (t, h, lo, hi, mode)``: the knots, their spacings and the domain bounds
 with their tolerance (``t[0] - fuzz``, ``t[-1] + fuzz``); ``a`` the family's
-arrays (see :func:`manifit.kernels._curves.prepare`); ``W`` the values per time.
-A parallel driver is ``family_parallel(a, loc, s, k, tau, out, err, step, W)``.
+arrays (see :mod:`manifit.kernels._families`); ``W`` the values per time.
+The parallel driver of a rows function is ``parallel(rows)(a, loc, s, k, tau,
+out, err, step, W)``.
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import math
 
-from numba import njit
+from numba import njit, prange
+
+from ._jit import HELPER, OPT, specialise
+
+__all__: list[str] = []
 
 
-__all__ = []
-
-_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
-# Called from compiled code only: no Python (or C) entry point to compile.
-_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-
-
-@njit(**_OPT)
+@njit(**OPT)
 def _locate(loc, s, k, tau, step, err, b):
     """Segments and local times of the block `b`; returns its range of times."""
     t, h, lo, hi, mode = loc
@@ -87,7 +83,7 @@ def _locate(loc, s, k, tau, step, err, b):
     return i0, i1
 
 
-@njit(**_HELPER)
+@njit(**HELPER)
 def _check(loc, out, W, i0, i1, err, b):
     """Count the times of the block with a non-finite value (the parallel
     drivers; the serial evaluation checks in NumPy)."""
@@ -105,3 +101,17 @@ def _check(loc, out, W, i0, i1, err, b):
             acc = 0.0
             left = W
     err[b, 2] = bad
+
+
+def _parallel(a, loc, s, k, tau, out, err, step, W):
+    """``ROWS`` in blocks of `step` times, in a ``prange``."""
+    for b in prange(err.shape[0]):
+        i0, i1 = _locate(loc, s, k, tau, step, err, b)
+        ROWS(a, loc[1], k, tau, out, i0, i1)
+        _check(loc, out, W, i0, i1, err, b)
+
+
+def parallel(rows, name):
+    """The parallel driver of the rows function `rows` (specialisation `name`),
+    compiled on its first call."""
+    return specialise(_parallel, name, dict(OPT, parallel=True), ROWS=rows)
