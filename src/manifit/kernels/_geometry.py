@@ -51,7 +51,7 @@ def sphere_exp1(p, po, v, vo, out, oo, n):
 
 @njit(**_INL)
 def _sphere_angle(p, po, q, qo, n, flip):
-    """``(sgn, <p, q' - p>, angle)`` of p and q' = sgn q (sgn = -1 for the
+    """``(sgn, <p, q' - p>, angle, |q' - p|)`` of p and q' = sgn q (sgn = -1 for the
     quaternions' `flip` where <p, q> < 0): the angle by ``2 atan2(|q'-p|, |q'+p|)``,
     accurate near 0 and pi; the shared start of the log and the transport."""
     sgn = 1.0
@@ -70,21 +70,33 @@ def _sphere_angle(p, po, q, qo, n, flip):
         nd += d * d
         ns += s * s
         pd += p[po + i] * d
-    theta = 2.0 * math.atan2(math.sqrt(nd), math.sqrt(ns))
-    return sgn, pd, theta
+    nd = math.sqrt(nd)
+    theta = 2.0 * math.atan2(nd, math.sqrt(ns))
+    return sgn, pd, theta, nd
 
 
 @njit(**_INL)
 def sphere_log1(p, po, q, qo, out, oo, n, flip):
     """log_p(q) of the sphere (of the quaternions when `flip`: q replaced by -q
     where <p, q> < 0), with the antipodal choice of :class:`Sphere`."""
-    sgn, pd, theta = _sphere_angle(p, po, q, qo, n, flip)
+    sgn, pd, theta, nd = _sphere_angle(p, po, q, qo, n, flip)
     nu = 0.0
     for i in range(n):
         u = (sgn * q[qo + i] - p[po + i]) - pd * p[po + i]
         out[oo + i] = u
         nu += u * u
     nu = math.sqrt(nu)
+    if nu < nd / 16.0:
+        # near the antipode: a second Gram-Schmidt step (see Sphere.log)
+        pu = 0.0
+        for i in range(n):
+            pu += p[po + i] * out[oo + i]
+        nu = 0.0
+        for i in range(n):
+            u = out[oo + i] - pu * p[po + i]
+            out[oo + i] = u
+            nu += u * u
+        nu = math.sqrt(nu)
     if nu <= _CUT and theta > 0.5 * math.pi:
         j = 0
         for i in range(1, n):
@@ -143,11 +155,16 @@ def s2_log(px, py, pz, qx, qy, qz):
     """:func:`sphere_log1` for S^2 on scalars (same operations, same order)."""
     dx, dy, dz = qx - px, qy - py, qz - pz
     sx, sy, sz = qx + px, qy + py, qz + pz
-    theta = 2.0 * math.atan2(math.sqrt(dx * dx + dy * dy + dz * dz),
-                             math.sqrt(sx * sx + sy * sy + sz * sz))
+    nd = math.sqrt(dx * dx + dy * dy + dz * dz)
+    theta = 2.0 * math.atan2(nd, math.sqrt(sx * sx + sy * sy + sz * sz))
     pd = px * dx + py * dy + pz * dz
     ux, uy, uz = dx - pd * px, dy - pd * py, dz - pd * pz
     nu = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if nu < nd / 16.0:
+        # near the antipode: a second Gram-Schmidt step (see Sphere.log)
+        pu = px * ux + py * uy + pz * uz
+        ux, uy, uz = ux - pu * px, uy - pu * py, uz - pu * pz
+        nu = math.sqrt(ux * ux + uy * uy + uz * uz)
     if nu <= _CUT and theta > 0.5 * math.pi:
         j = 0
         if abs(py) < abs(px):

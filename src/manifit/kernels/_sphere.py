@@ -10,7 +10,8 @@ are those of :class:`manifit.manifolds.Sphere` and of the NumPy chain rule of
 matters (the NumPy code is the reference):
 
 * ``exp(p, v) = cos|v| p + sinc|v| v``, renormalised;
-* ``log(p, q) = theta u / |u|``, ``u = (q - p) - <p, q - p> p``,
+* ``log(p, q) = theta u / |u|``, ``u = (q - p) - <p, q - p> p`` (twice near
+  the antipode),
   ``theta = 2 atan2(|q - p|, |q + p|)``; at the cut locus (``|u| <= 16 eps``,
   ``theta > pi / 2``) the deterministic ``pi e`` of ``Sphere.log``;
 * ``geo(p, q, t, flip) = exp_p(t log_p q)`` (``q`` replaced by ``-q`` where `flip`
@@ -126,12 +127,18 @@ def _antipodal(p):
 
 @njit(**HELPER)
 def _parts(p, q):
-    """``(u, |u|, theta)`` of ``log_p(q)`` (see the module)."""
+    """``(u, |u|, theta)`` of ``log_p(q)`` (see the module; near the antipode,
+    ``|u| < |q - p| / 16``, ``u`` is made orthogonal to `p` twice)."""
     d = comb(1.0, q, -1.0, p)
     s = comb(1.0, q, 1.0, p)
-    theta = 2.0 * math.atan2(math.sqrt(dot(d, d)), math.sqrt(dot(s, s)))
+    nd = math.sqrt(dot(d, d))
+    theta = 2.0 * math.atan2(nd, math.sqrt(dot(s, s)))
     u = comb(1.0, d, -dot(p, d), p)
-    return u, math.sqrt(dot(u, u)), theta
+    nu = math.sqrt(dot(u, u))
+    if nu < nd / 16.0:
+        u = comb(1.0, u, -dot(p, u), p)
+        nu = math.sqrt(dot(u, u))
+    return u, nu, theta
 
 
 @njit(**HELPER)

@@ -33,12 +33,22 @@ def sphere_transport1(p, q, v, out, o, n, flip):
     antipodal choice included): the rotation of the plane (p, u), u the unit
     direction of the log, by the angle; of the quaternions when `flip` (q
     replaced by -q where <p, q> < 0, the result by its negative there)."""
-    sgn, pd, theta = _sphere_angle(p, o, q, o, n, flip)
+    sgn, pd, theta, nd = _sphere_angle(p, o, q, o, n, flip)
     nu = 0.0
     for i in range(n):
         u = (sgn * q[o + i] - p[o + i]) - pd * p[o + i]
         nu += u * u
     nu = math.sqrt(nu)
+    pu = 0.0
+    if nu < nd / 16.0:
+        # near the antipode: a second Gram-Schmidt step (the log's, Sphere.log)
+        for i in range(n):
+            pu += p[o + i] * ((sgn * q[o + i] - p[o + i]) - pd * p[o + i])
+        nu = 0.0
+        for i in range(n):
+            u = ((sgn * q[o + i] - p[o + i]) - pd * p[o + i]) - pu * p[o + i]
+            nu += u * u
+        nu = math.sqrt(nu)
     anti = nu <= _CUT and theta > 0.5 * math.pi
     j = 0
     pe = 0.0
@@ -62,7 +72,7 @@ def sphere_transport1(p, q, v, out, o, n, flip):
         if anti:
             u = (1.0 if i == j else 0.0) - pe * p[o + i]
         else:
-            u = (sgn * q[o + i] - p[o + i]) - pd * p[o + i]
+            u = ((sgn * q[o + i] - p[o + i]) - pd * p[o + i]) - pu * p[o + i]
         vu += v[o + i] * u
         vp += v[o + i] * p[o + i]
     vu /= nu
@@ -72,7 +82,7 @@ def sphere_transport1(p, q, v, out, o, n, flip):
         if anti:
             u = ((1.0 if i == j else 0.0) - pe * p[o + i]) / nu
         else:
-            u = ((sgn * q[o + i] - p[o + i]) - pd * p[o + i]) / nu
+            u = (((sgn * q[o + i] - p[o + i]) - pd * p[o + i]) - pu * p[o + i]) / nu
         pi_ = p[o + i]
         out[o + i] = sgn * (v[o + i] + vu * (c1 * u - sn * pi_) + vp * (c1 * pi_ + sn * u))
 

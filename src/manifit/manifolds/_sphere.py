@@ -35,7 +35,9 @@ class Sphere(Manifold):
     * The distance is computed as ``2 atan2(|p - q|, |p + q|)``, accurate both
       for nearby and for nearly antipodal points (``arccos(p.q)`` is not).
     * ``log_p(q) = theta u / |u|`` with ``u = (q - p) - <p, q - p> p`` the
-      component of ``q - p`` orthogonal to `p`; ``log(p, p)`` is exactly 0.
+      component of ``q - p`` orthogonal to `p` (taken twice where
+      ``|u| < |q - p| / 16``, near the antipode, so that the log stays tangent);
+      ``log(p, p)`` is exactly 0.
     * At the cut locus (``q = -p`` to rounding, ``|u| <= 16 eps``) every direction is
       a minimizing geodesic; the deterministic choice is ``pi e``, where ``e`` is
       the coordinate axis on which `p` has its smallest absolute component
@@ -80,9 +82,17 @@ class Sphere(Manifold):
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
         d = q - p
-        theta = 2.0 * np.arctan2(_norm(d), _norm(q + p))
+        nd = _norm(d)
+        theta = 2.0 * np.arctan2(nd, _norm(q + p))
         u = d - np.einsum("...i,...i->...", p, d)[..., None] * p
         nu = _norm(u)
+        # Near the antipode u is a small difference of vectors of length ~2: its
+        # component along p is rounding, eps |d| / |u| relative; a second
+        # Gram-Schmidt step there keeps the log tangent (the kernels take it too).
+        again = nu < nd / 16
+        if np.any(again):
+            u = np.where(again, u - np.einsum("...i,...i->...", p, u)[..., None] * p, u)
+            nu = _norm(u)
         with np.errstate(invalid="ignore", divide="ignore"):
             v = np.where(nu > 0.0, u * (theta / np.where(nu > 0.0, nu, 1.0)), 0.0)
         # Antipodal points (to rounding): u is zero or pure rounding noise while
