@@ -55,7 +55,8 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         along the batch axes.  A :class:`scipy.spatial.transform.Rotation` is
         accepted on ``SO(3)`` and ``Quaternions()``
         (:func:`manifit.manifolds.to_rotation` turns the curve's values back),
-        and a pair ``(rotations, translations)`` on ``SE3()``.
+        and a pair ``(rotations, translations)`` on ``SE3()``.  float32 (or
+        float16) data are taken in float64 and projected onto the manifold.
     w : array_like, shape (n+1,), optional
         Positive weights of the data (default all ones).
     lam : float or None

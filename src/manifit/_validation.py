@@ -66,7 +66,13 @@ def check_times(t: ArrayLike, name: str = "t", min_size: int = 2) -> NDArray[np.
 
 
 def check_data(M: Manifold, y: ArrayLike, n: int, name: str = "y") -> NDArray[np.float64]:
-    """Data of shape ``(n, *batch, *M.point_shape)``, finite and on the manifold."""
+    """Data of shape ``(n, *batch, *M.point_shape)``, finite and on the manifold.
+
+    Data of a float type narrower than float64 (float32, float16) are taken in
+    float64 and projected onto the manifold (``M.projection``): their rounding
+    leaves them up to about 1e-7 off it, which every evaluation path would
+    otherwise treat in its own way."""
+    narrow = _narrow_float(y)
     y = _as_float_array(y, name)
     ps = tuple(M.point_shape)
     k = len(ps)
@@ -86,10 +92,21 @@ def check_data(M: Manifold, y: ArrayLike, n: int, name: str = "y") -> NDArray[np
         idx = _first_bad(~on)
         raise ValueError(f"`{name}` must lie on {M!r} (to within {ON_MANIFOLD_ATOL:g}); "
                          f"{name}{_fmt_index(idx)} does not.")
+    if narrow:
+        try:
+            y = np.asarray(M.projection(y), dtype=float)
+        except NotImplementedError:
+            pass
     align = getattr(M, "sign_continuous", None)    # q ~ -q: representatives along t
     if align is not None:
         y = align(y)
     return y
+
+
+def _narrow_float(y):
+    """Whether `y` is an array of a float type narrower than float64."""
+    dtype = getattr(y, "dtype", None)
+    return dtype is not None and dtype.kind == "f" and dtype.itemsize < 8
 
 
 def _finite_only(M):
