@@ -273,3 +273,24 @@ def test_property_sphere_velocity(seed, step, method):
     # the differences of points lose eps / (1e-3 * step) to rounding
     fd = curve._fd_derivative(k, tau, 1)
     assert np.abs(v - fd).max() <= (1e-8 + 1e-12 / step) * scale + 1e-300
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("M", [Sphere(2), Sphere(4), Quaternions(), SO(3), SE3(), Hyperbolic(2)],
+                         ids=repr)
+def test_acceleration_exact(M, method):
+    """nu = 2 is the chain rule to second order (not a difference of velocities,
+    whose error was about 1e-11): it agrees with the 50-digit truth
+    (tests/_mpref.py) to 1e-13 of its size, inside the segments and beyond the
+    ends of the domain."""
+    import _mpref
+
+    rng = np.random.default_rng(zlib.crc32(f"{M!r}{method}".encode()))
+    y = _walk(M, rng, 5, 0.5)
+    curve = _fit(M, _times(rng, 5), y, method)
+    k, tau = _inner_times(curve, rng, 6)
+    k = np.concatenate([k, [0, curve.n_segments - 1]])
+    tau = np.concatenate([tau, [-0.4, 1.3]])
+    a = _derivatives.derivative(curve, k, tau, 2)
+    s = curve.t[k] + tau * curve._h[k]
+    assert _rel(a, _mpref.reference(curve, s, 2)) < 1e-13

@@ -276,7 +276,8 @@ class ManifoldCurve(RigidMotionMixin):
         differentials of exp and log (``Sphere``, ``SO(3)``, ``Quaternions()``,
         ``SE3()``, ``Hyperbolic``, affine ``SPD``), ``nu=1`` is exact up to
         rounding (the chain rule through the segment formula, about 1e-15
-        relative) and ``nu=2`` is the fourth-order central difference of exact
+        relative), and so is ``nu=2`` (the chain rule to second order) except on
+        affine ``SPD``, where it is the fourth-order central difference of exact
         velocities, made covariant at ``B(s)`` (about 1e-11).  Otherwise derivatives are
         computed within the segment that contains ``s`` (its
         formula is smooth, so the stencil never straddles a knot), in normal

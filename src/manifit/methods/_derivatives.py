@@ -1,5 +1,6 @@
-r"""Exact velocities of the fitted curves by the chain rule through the
-differentials of ``exp`` and ``log`` (:mod:`._jacobi`).
+r"""Exact velocities and accelerations of the fitted curves by the chain rule
+through the differentials of ``exp`` and ``log`` (:mod:`._jacobi`, and
+:mod:`._jets` to second order).
 
 Every segment formula of the curve families is a composition of cubic (or
 linear, quadratic) polynomials in tangent spaces, exponentials, logarithms and
@@ -19,13 +20,14 @@ forward along the evaluation, one tangent (dual) number per intermediate point:
 
 The velocity is exact up to rounding (about ``1e-15`` relative to the speed; on
 segments of geodesic length ``1e-6`` as on segments longer than 2 radians, see
-tests/test_derivatives.py).  The covariant acceleration (``nu = 2``) is the
-fourth-order central difference of these exact velocities, taken in ambient
-coordinates with step ``2e-3`` of the segment and made covariant at ``B(s)``
-(tangent projection for the embedded manifolds with the induced metric, the
-Levi-Civita correction ``- V B^{-1} V`` for affine SPD): relative error about
-``1e-11`` (truncation ``delta^4 / 30`` of the fifth derivative, rounding
-``eps / delta``), against ``1e-8`` for the second difference of points.
+tests/test_derivatives.py).  Each family's formula is written once, over jets:
+``(x, x')`` with the direction axis of :mod:`._jacobi` (order 1) or
+``(x, x', x'')`` (order 2, :mod:`._jets`), so that the covariant acceleration
+(``nu = 2``) is exact as well on the spheres, the quaternions, the hyperboloid,
+SO(3) and SE(3).  On affine SPD it is the fourth-order central difference of
+exact velocities, taken in ambient coordinates with step ``2e-3`` of the
+segment and made covariant at ``B(s)`` (the Levi-Civita correction
+``- V B^{-1} V``): relative error about ``1e-11``.
 
 Manifolds without closed-form differentials (:func:`._jacobi.jacobi` gives
 ``None``: products, Grassmann, user manifolds, wrappers such as
@@ -34,9 +36,9 @@ Manifolds without closed-form differentials (:func:`._jacobi.jacobi` gives
 
 On Sphere(2) and SO(3) the methods ``"blend"``, ``"unrolled"``, ``"tangent"``,
 ``"bl2"``, ``"bezier"``, ``"bezier-midpoint"`` and ``"bl1"`` run the same chain
-rule in one compiled pass per time
-(:func:`manifit.kernels.curve_velocity`, values and velocities together) when
-the kernels are on; ``manifit.set_kernels(False)`` keeps this NumPy code.
+rule in one compiled pass per time (:func:`manifit.kernels.curve_derivatives`:
+values, velocities and accelerations together) when the kernels are on;
+``manifit.set_kernels(False)`` keeps this NumPy code.
 """
 
 from __future__ import annotations
@@ -44,11 +46,12 @@ from __future__ import annotations
 import numpy as np
 
 from ._curve import _smoothstep
-from ._jacobi import _SE3Jacobi, _SO3Jacobi, _SPDJacobi, jacobi
+from ._jacobi import _SPDJacobi, jacobi
+from ._jets import jets2
 
 __all__ = ["derivative"]
 
-#: Step of the central difference of exact velocities (nu = 2), in local time.
+#: Step of the central difference of exact velocities (nu = 2, affine SPD), in local time.
 ACCEL_STEP = 2e-3
 
 
@@ -61,12 +64,13 @@ def _bernstein(ctrl, k, weights):
 
 
 def _cubic(ctrl, k, tau):
-    """A cubic Bézier curve of tangent vectors and its tau-derivative."""
+    """A cubic Bézier curve of tangent vectors and its first two tau-derivatives."""
     s = 1.0 - tau
     val = _bernstein(ctrl, k, (s ** 3, 3 * s * s * tau, 3 * s * tau * tau, tau ** 3))
     der = _bernstein(ctrl, k, (-3 * s * s, 3 * s * s - 6 * s * tau, 6 * s * tau - 3 * tau * tau,
                                3 * tau * tau))
-    return val, der
+    der2 = _bernstein(ctrl, k, (6 * s, 6 * tau - 12 * s, 6 * s - 12 * tau, 6 * tau))
+    return val, der, der2
 
 
 def _col(a, ndim):
@@ -102,91 +106,94 @@ def _geodesic(J, a, da, b, db, t, dt):
     return _exp(J, a, da, t * v, arg)
 
 
-# ------------------------------------------------------------------ velocities
-def _tangent_velocity(c, J, k, tau, frozen):
-    x, dx = _cubic(c._ctrl, k, tau)
-    return _exp(J, c._ref, None, x, dx[None])
+class _First:
+    """Jets of order 1, ``(x, x')``, by the closed-form differentials of :mod:`._jacobi`."""
+
+    order = 1
+
+    def __init__(self, J):
+        self.J = J
+        self.pndim = len(J.M.point_shape)
+
+    def point(self, p):
+        return (p, None)
+
+    def tangent(self, x, dx, ddx):
+        return (x, dx[None])
+
+    def scalar(self, w, dw, ddw, nb):
+        nd = 1 + nb + self.pndim
+        return _col(w, nd), _col(dw, nd)
+
+    def exp(self, p, v):
+        return _exp(self.J, p[0], p[1], v[0], v[1])
+
+    def geo(self, a, b, t):
+        return _geodesic(self.J, a[0], a[1], b[0], b[1], t[0], t[1])
+
+    def output(self, x):
+        return x[0], x[1][0]
+
+
+# ------------------------------------------------------------ the families
+def _tangent_jets(c, E, k, tau, frozen):
+    return E.exp(E.point(c._ref), E.tangent(*_cubic(c._ctrl, k, tau)))
 
 
 def _blend_weight(c, k, tau, frozen):
-    """The blending weight as ``_eval`` takes it, and its tau-derivative
+    """The blending weight as ``_eval`` takes it and its first two tau-derivatives
     (`frozen`: the weight held outside the domain, NaN inside)."""
     held = ~np.isnan(frozen)
     w = np.where(held, frozen, _smoothstep(tau))
     dw = np.where(held, 0.0, 6.0 * tau * (1.0 - tau))
-    return w, dw
+    ddw = np.where(held, 0.0, 6.0 - 12.0 * tau)
+    return w, dw, ddw
 
 
-def _blend_velocity(c, J, k, tau, frozen):
-    xl, dxl = _cubic(c._left, k, tau)
-    xr, dxr = _cubic(c._right, k, tau)
-    L, dL = _exp(J, c._d[k], None, xl, dxl[None])
-    R, dR = _exp(J, c._d[k + 1], None, xr, dxr[None])
-    w, dw = _blend_weight(c, k, tau, frozen)
-    return _geodesic(J, L, dL, R, dR, _col(w, L.ndim), _col(dw, L.ndim))
+def _blend_jets(c, E, k, tau, frozen):
+    L = E.exp(E.point(c._d[k]), E.tangent(*_cubic(c._left, k, tau)))
+    R = E.exp(E.point(c._d[k + 1]), E.tangent(*_cubic(c._right, k, tau)))
+    return E.geo(L, R, E.scalar(*_blend_weight(c, k, tau, frozen), len(c._batch_shape)))
 
 
-def _casteljau_velocity(c, J, k, tau, frozen):
-    ndim = c._ctrl.ndim - 1
-    t, one = _col(tau, ndim), np.ones((len(k),) + (1,) * (ndim - 1))
-    x = [(c._ctrl[k, j], None) for j in range(4)]
+def _casteljau_jets(c, E, k, tau, frozen):
+    t = E.scalar(tau, np.ones_like(tau), np.zeros_like(tau), len(c._batch_shape))
+    x = [E.point(c._ctrl[k, j]) for j in range(4)]
     for level in range(3):
-        x = [_geodesic(J, *x[j], *x[j + 1], t, one) for j in range(3 - level)]
+        x = [E.geo(x[j], x[j + 1], t) for j in range(3 - level)]
     return x[0]
 
 
-def _bezier_like_velocity(c, J, k, tau, frozen):
-    ndim = c._d.ndim
-    t, one = _col(tau, ndim), np.ones((len(k),) + (1,) * (ndim - 1))
-    w, dw = _col(_smoothstep(tau), ndim), _col(6.0 * tau * (1.0 - tau), ndim)
-    d0, d1 = c._d[k], c._d[k + 1]
+def _bezier_like_jets(c, E, k, tau, frozen):
+    nb = len(c._batch_shape)
+    tt = _col(tau, c._d.ndim)                                 # for tangent vectors
+    w = E.scalar(_smoothstep(tau), 6.0 * tau * (1.0 - tau), 6.0 - 12.0 * tau, nb)
+    d0, d1 = E.point(c._d[k]), E.point(c._d[k + 1])
     if c.method == "bl1":
+        t = E.scalar(tau, np.ones_like(tau), np.zeros_like(tau), nb)
         p0, bp, bm, p1 = c._p[k], c._bplus[k], c._bminus[k], c._p[k + 1]
-        x0 = _exp(J, d0, None, p0 + t * (bp - p0), (bp - p0)[None])
-        x1 = _geodesic(J, c._bplus_pt[k], None, c._bminus_pt[k], None, t, one)
-        x2 = _exp(J, d1, None, bm + t * (p1 - bm), (p1 - bm)[None])
-        y0 = _geodesic(J, *x0, *x1, w, dw)
-        y1 = _geodesic(J, *x1, *x2, w, dw)
-        return _geodesic(J, *y0, *y1, w, dw)
-    s = 1.0 - t
+        x0 = E.exp(d0, E.tangent(p0 + tt * (bp - p0), bp - p0, 0.0 * bp))
+        x1 = E.geo(E.point(c._bplus_pt[k]), E.point(c._bminus_pt[k]), t)
+        x2 = E.exp(d1, E.tangent(bm + tt * (p1 - bm), p1 - bm, 0.0 * bm))
+        return E.geo(E.geo(x0, x1, w), E.geo(x1, x2, w), w)
+    s = 1.0 - tt
     a0, a1, a2 = c._p[k], c._bplus[k], c._bminus_tr[k]
     b0, b1, b2 = c._bplus_tr[k], c._bminus[k], c._p[k + 1]
-    xl = s * s * a0 + 2 * s * t * a1 + t * t * a2
-    xr = s * s * b0 + 2 * s * t * b1 + t * t * b2
-    dxl = 2 * s * (a1 - a0) + 2 * t * (a2 - a1)
-    dxr = 2 * s * (b1 - b0) + 2 * t * (b2 - b1)
-    L = _exp(J, d0, None, xl, dxl[None])
-    R = _exp(J, d1, None, xr, dxr[None])
-    return _geodesic(J, *L, *R, w, dw)
+    xl = s * s * a0 + 2 * s * tt * a1 + tt * tt * a2
+    xr = s * s * b0 + 2 * s * tt * b1 + tt * tt * b2
+    dxl = 2 * s * (a1 - a0) + 2 * tt * (a2 - a1)
+    dxr = 2 * s * (b1 - b0) + 2 * tt * (b2 - b1)
+    L = E.exp(d0, E.tangent(xl, dxl, 2.0 * ((a2 - a1) - (a1 - a0))))
+    R = E.exp(d1, E.tangent(xr, dxr, 2.0 * ((b2 - b1) - (b1 - b0))))
+    return E.geo(L, R, w)
 
 
-_VELOCITY = {"tangent": _tangent_velocity, "blend": _blend_velocity,
-             "unrolled": _blend_velocity, "bezier": _casteljau_velocity,
-             "bezier-midpoint": _casteljau_velocity, "bl1": _bezier_like_velocity,
-             "bl2": _bezier_like_velocity}
+_FAMILY = {"tangent": _tangent_jets, "blend": _blend_jets, "unrolled": _blend_jets,
+           "bezier": _casteljau_jets, "bezier-midpoint": _casteljau_jets,
+           "bl1": _bezier_like_jets, "bl2": _bezier_like_jets}
 
 
 # ------------------------------------------------------------ acceleration
-def _skew(a):
-    return 0.5 * (a - np.swapaxes(a, -1, -2))
-
-
-def _covariant(J, p, v, a):
-    """Covariant derivative at `p` of a velocity field with value `v` whose
-    ambient derivative is `a` (all without direction axis)."""
-    if isinstance(J, _SO3Jacobi):
-        return p @ _skew(np.swapaxes(p, -1, -2) @ a)
-    if isinstance(J, _SE3Jacobi):
-        r = p[..., :3, :3]
-        out = np.zeros_like(a)
-        out[..., :3, :3] = r @ _skew(np.swapaxes(r, -1, -2) @ a[..., :3, :3])
-        out[..., :3, 3] = a[..., :3, 3]
-        return out
-    if isinstance(J, _SPDJacobi):
-        return J.covariant(p, v, v, a)
-    return J._project(p, a)            # Sphere, Quaternions, Hyperbolic
-
-
 def _frozen(c, k, tau):
     """The blending weight that ``_eval`` holds outside the domain (0 before it,
     1 after it), NaN inside.  A difference stencil takes its centre's value, so
@@ -196,10 +203,17 @@ def _frozen(c, k, tau):
     return np.where(out, _smoothstep(np.clip(tau, 0.0, 1.0)), np.nan)
 
 
-def _velocities(curve, J, vel, k, tau, frozen):
-    """Values and velocities per unit of local time (no direction axis)."""
-    B, dB = vel(curve, J, k, tau, frozen)
-    return B, dB[0]
+def _spd_acceleration(curve, J, fam, k, tau, frozen):
+    """The covariant acceleration per unit of local time on affine SPD: the
+    central difference of exact velocities, made covariant."""
+    d = ACCEL_STEP
+    offs = np.array([0.0, -2.0, -1.0, 1.0, 2.0]) * d
+    m = len(k)
+    B, V = _First(J).output(fam(curve, _First(J), np.tile(k, 5),
+                                (tau[None, :] + offs[:, None]).ravel(), np.tile(frozen, 5)))
+    V = V.reshape((5, m) + V.shape[1:])
+    a = (V[1] - 8.0 * V[2] + 8.0 * V[3] - V[4]) / (12.0 * d)
+    return J.covariant(B[:m], V[0], V[0], a)
 
 
 def derivative(curve, k, tau, nu):
@@ -209,29 +223,23 @@ def derivative(curve, k, tau, nu):
     if nu not in (1, 2):
         return None
     J = jacobi(curve._manifold)
-    vel = _VELOCITY.get(curve.method)
-    if J is None or vel is None:
+    fam = _FAMILY.get(curve.method)
+    if J is None or fam is None:
         return None
     k = np.asarray(k)
     tau = np.asarray(tau, dtype=float)
+    from .. import kernels
+
+    out = kernels.curve_derivatives(curve, k, tau, nu)
+    if out is not None:
+        return out[nu]
     frozen = _frozen(curve, k, tau)
     h = curve._h[k]
-    if nu == 1:
-        from .. import kernels
-
-        out = kernels.curve_velocity(curve, k, tau)
-        if out is not None:
-            return out[1]
-        _, dB = vel(curve, J, k, tau, frozen)
-        return dB[0] / _col(h, dB.ndim - 1)
-    d = ACCEL_STEP
-    offs = np.array([0.0, -2.0, -1.0, 1.0, 2.0]) * d
-    m = len(k)
-    kk = np.tile(k, 5)
-    tt = (tau[None, :] + offs[:, None]).ravel()
-    B, V = _velocities(curve, J, vel, kk, tt, np.tile(frozen, 5))
-    V = V.reshape((5, m) + V.shape[1:])
-    a = (V[1] - 8.0 * V[2] + 8.0 * V[3] - V[4]) / (12.0 * d)
-    acc = _covariant(J, B[:m], V[0], a)
-    return acc / _col(h * h, acc.ndim)
-
+    E = _First(J) if nu == 1 else jets2(curve._manifold)
+    if E is not None:
+        out = E.output(fam(curve, E, k, tau, frozen))[nu]
+    elif isinstance(J, _SPDJacobi):
+        out = _spd_acceleration(curve, J, fam, k, tau, frozen)
+    else:  # pragma: no cover - every manifold with first-order jets has one of the two
+        return None
+    return out / _col(h ** nu, out.ndim)
