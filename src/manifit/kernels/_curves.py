@@ -4,9 +4,9 @@ location of the times (finite and domain checks, segment, local time) compiled
 once for every family, and the finiteness check of the values
 (:mod:`manifit.kernels._drive`; in NumPy for the serial evaluation).
 
-A curve class declares what its kernel needs: ``curve._kernel_arrays(layout)``
-returns the name of its family formula (:mod:`manifit.kernels._families`) and
-its arrays in the point layout of its manifold
+A curve class declares what its kernel needs: ``curve.kernel_family`` names its
+family formula (:mod:`manifit.kernels._families`), ``curve._kernel_arrays(layout)``
+returns its arrays in the point layout of its manifold
 (:class:`manifit.kernels._layouts.Layout`), or None where it has no kernel.
 The arrays are made once per curve (:class:`Prepared`); each order of
 derivatives (0: values, 1: and velocities, 2: and accelerations) compiles its
@@ -88,13 +88,13 @@ class Prepared:
 def prepare(curve, kind):
     """A :class:`Prepared` for `curve` on a manifold of kernel `kind` ("sphere",
     "quat", "so3"), or None where its class declares no kernel."""
+    family = curve.kernel_family
     declare = getattr(curve, "_kernel_arrays", None)
-    if declare is None:
+    if family is None or declare is None:
         return None
     B = int(np.prod(curve._batch_shape, dtype=np.int64))
     layout = Layout(kind, int(curve._manifold.point_shape[-1]), B)
-    found = declare(layout)
-    if found is None:
+    arrays = declare(layout)
+    if arrays is None:
         return None
-    family, arrays = found
     return Prepared(curve, family, layout, arrays)

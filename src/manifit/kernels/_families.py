@@ -20,7 +20,7 @@ It is a template (:func:`manifit.kernels._jit.specialise`) over
 
 The families ("blend" serves the unrolled spline too, "bezier" both composite
 Bezier methods) and their arrays (``a = (B, ...)``, flat float64, batch ``B``)
-are declared by the curve classes (``_kernel_arrays``):
+are declared by the curve classes (``kernel_family``, ``_kernel_arrays``):
 
 * "blend": ``d`` (n+1, B, P), ``left``, ``right`` (n, 4, B, T): ``exp_L(w
   log_L R)`` with ``L = exp_{d_k}(Bezier(left))``, ``R = exp_{d_{k+1}}

@@ -35,10 +35,11 @@ from numba import njit, prange
 
 from . import _geometry as g
 from ._jit import HELPER as _HELPER, OPT as _OPT
+from ._kinds import KIND_CODES
 
 __all__ = []
 
-SPHERE, QUAT, SO3 = 0, 1, 2
+SPHERE, QUAT, SO3 = KIND_CODES["sphere"], KIND_CODES["quat"], KIND_CODES["so3"]
 
 
 # ---------------------------------------------------------------- spheres

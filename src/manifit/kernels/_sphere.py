@@ -6,7 +6,7 @@ A point or a tangent vector is a tuple of ``n + 1`` floats (a ``UniTuple``: its
 length is known when the caller is compiled, so that every loop below unrolls
 into straight code on registers, and one source serves every n).  The formulas
 are those of :class:`manifit.manifolds.Sphere` and of the NumPy chain rule of
-:mod:`manifit.methods._jacobi`, operation for operation where the order
+:mod:`manifit.manifolds._sphere` (``SphereJacobi``), operation for operation where the order
 matters (the NumPy code is the reference):
 
 * ``exp(p, v) = cos|v| p + sinc|v| v``, renormalised;
@@ -47,7 +47,7 @@ __all__: list[str] = []
 
 _CUT = 16 * np.finfo(np.float64).eps
 # Below this angle the coefficient functions take their Taylor polynomials (the
-# threshold and the polynomials of manifit.methods._jacobi).
+# threshold and the polynomials of manifit.manifolds._sphere).
 _SMALL = 1e-3
 
 

@@ -52,7 +52,7 @@ class Product(Manifold):
     True
     """
 
-    def __init__(self, *factors):
+    def __init__(self, *factors: Manifold) -> None:
         if len(factors) == 0:
             raise ValueError("`factors` must contain at least one manifold, e.g. Product(Sphere(2), SO(3)).")
         for i, f in enumerate(factors):
@@ -153,7 +153,7 @@ class Product(Manifold):
             batch.append(a.shape[:a.ndim - k])
         shape = np.broadcast_shapes(*batch)
         return np.concatenate(
-            [np.broadcast_to(a, shape + f.point_shape).reshape(shape + (-1,))
+            [np.broadcast_to(a, shape + f.point_shape).reshape(shape + (math.prod(f.point_shape),))
              for a, f in zip(arrays, self.factors)], axis=-1)
 
     def _map(self, fun, *arrays):

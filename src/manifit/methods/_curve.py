@@ -16,9 +16,12 @@ from typing import TYPE_CHECKING, Any, BinaryIO
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import _as_float_array, _eval_times_to_seconds, _time_origin
+from .._times import eval_times_to_seconds, time_origin
+from .._types import LamSearch
+from .._validation import _as_float_array
 from ..kernels import curve_locate_eval
 from . import _cubic
+from ._derivatives import derivative
 from ._rigid import RigidMotionMixin
 
 __all__ = ["ManifoldCurve"]
@@ -61,7 +64,7 @@ class ManifoldCurve(RigidMotionMixin):
     ----------
     manifold : Manifold
         The manifold the curve lies on.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         The knots (the data times, strictly increasing); stored read-only.
     lam : float
         The smoothing parameter the curve was fitted with.
@@ -72,7 +75,7 @@ class ManifoldCurve(RigidMotionMixin):
     ----------
     manifold : Manifold
         The manifold the curve lies on.
-    t : ndarray, shape (n+1,)
+    t : ndarray, shape (n,)
         The knots (data times).
     lam : float
         The smoothing parameter (SciPy's convention: weight of the roughness term).
@@ -103,6 +106,28 @@ class ManifoldCurve(RigidMotionMixin):
     #: The fitting method (the name given to ``method=``); set by each subclass.
     method: str | None = None
 
+    # What a family declares for the shared machinery (class attributes of its
+    # curve class; the defaults are those of a plain curve).
+    #: Cost of a fixed-``lam`` fit in blend fits at small ``lam`` (progress estimates).
+    fit_cost: float = 1.0
+    #: The fit lifts the data with the windowed weight rows: its cost grows with ``lam``.
+    windowed_lift: bool = False
+    #: On a flat manifold (``M.is_flat``) the curve is the cubic smoothing spline of
+    #: the data: cubic segments (exact derivatives, ``PPoly``) and the O(n)
+    #: cross-validation identities.
+    cubic_on_flat: bool = False
+    #: The fit moves its reference points onto the curve (``lam=None`` alternates
+    #: choosing ``lam`` with the fits, :mod:`manifit.selection._developed`).
+    moving_references: bool = False
+    #: The family of compiled curve kernels that evaluate it (:mod:`manifit.kernels`)
+    #: on the manifolds that declare a ``kernel_kind``, or None.
+    kernel_family: str | None = None
+    #: ``_jets(E, k, tau, frozen)``: the segment formula over the jets of the engine
+    #: `E` (:mod:`._derivatives`: order 1 by the differentials ``M.jacobi()``,
+    #: order 2 by :mod:`._jets`), giving the values and exact tau-derivatives by the
+    #: chain rule; None: none.
+    _jets: Any = None
+
     if TYPE_CHECKING:
         # Attached at import by :mod:`manifit` (the core never imports the
         # applications, where curve files live); declared here for type checkers.
@@ -127,20 +152,21 @@ class ManifoldCurve(RigidMotionMixin):
     batch_shape = property(lambda self: self._batch_shape, doc="Shape of the batch of curves.")
 
     @property
-    def lam_search(self):
+    def lam_search(self) -> LamSearch | None:
         """How ``lam`` was chosen when it was selected automatically (``lam=None``):
-        ``(lams, scores, criterion)``; ``None`` when ``lam`` was given."""
+        a :class:`manifit.LamSearch` ``(lams, scores, criterion)``, a named tuple;
+        ``None`` when ``lam`` was given."""
         grid = self.__dict__.get("_lam_grid")
         if grid is None:
             return None
-        return grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"]
+        return LamSearch(grid, self.__dict__["_lam_scores"], self.__dict__["_lam_criterion"])
 
     @property
     def time_origin(self):
         """The ``datetime64`` of time 0 when the curve was fitted to ``datetime64``
         times (the knots are then seconds from it, and evaluation also takes
         ``datetime64``); ``None`` for float times."""
-        return _time_origin(self)
+        return time_origin(self)
 
     @property
     def domain(self) -> tuple[float, float]:
@@ -180,7 +206,7 @@ class ManifoldCurve(RigidMotionMixin):
 
     def _times(self, s):
         """The evaluation times as a float array (seconds for ``datetime64``)."""
-        return _as_float_array(_eval_times_to_seconds(s, self.time_origin), "s")
+        return _as_float_array(eval_times_to_seconds(s, self.time_origin), "s")
 
     def _locate(self, s, extrapolate):
         t = self._t
@@ -312,14 +338,25 @@ class ManifoldCurve(RigidMotionMixin):
                                                                        (bool, np.bool_)):
             raise TypeError("`extrapolate` must be a bool or None (or 'geodesic'); got "
                             f"{extrapolate!r}.")
-        if nu == 0 and not geodesic:
-            fused = self._fused(s, bool(extrapolate))
-            if fused is not None:
-                return fused
-        elif not geodesic:
-            flat = _cubic.call(self, s, nu, bool(extrapolate))
-            if flat is not None:
-                return flat
+        tail = self._batch_shape + tuple(self._manifold.point_shape)
+        if 0 in self._batch_shape:                  # an empty batch: the times checked only
+            return np.empty(self._locate(s, bool(extrapolate))[0] + tail)
+        # The fast paths, in order, where they apply (None where not): the family's
+        # own, one compiled pass of the values, the piecewise cubic of flat data.
+        out = None if geodesic else self._direct(s, nu, bool(extrapolate))
+        if out is None and not geodesic:
+            out = (self._fused(s, bool(extrapolate)) if nu == 0
+                   else _cubic.call(self, s, nu, bool(extrapolate)))
+        return self._general(s, nu, extrapolate, geodesic) if out is None else out
+
+    def _direct(self, s, nu, extrapolate):
+        """The family's own evaluation of ``curve(s, nu)`` where it has one (the blend
+        on Euclidean data), else None."""
+        return None
+
+    def _general(self, s, nu, extrapolate, geodesic):
+        """``curve(s, nu, extrapolate)`` segment by segment, in blocks bounded in
+        memory (the reference path, for every curve)."""
         shape, k, tau = self._locate(s, bool(extrapolate))
         m = k.size
         per = max(1, int(np.prod(self._batch_shape + tuple(self._manifold.point_shape))))
@@ -352,6 +389,11 @@ class ManifoldCurve(RigidMotionMixin):
             raise self._overflow(k, tau, bad)
         return out.reshape(shape + out.shape[1:])
 
+    def _cubic_values(self, k, tau):
+        """Values whose derivatives are the curve's, on a flat manifold with cubic
+        segments (:mod:`._cubic`): the curve's own by default."""
+        return self._eval(k, tau)
+
     def _geodesic_extension(self, k, tau, nu):
         """The geodesic leaving the nearer end with the end velocity."""
         M = self._manifold
@@ -378,11 +420,16 @@ class ManifoldCurve(RigidMotionMixin):
         return (up - dn) / (2.0 * d)
 
     def _eval_derivative(self, k, tau, nu):
+        """Derivative `nu` at segments `k`, local times `tau`: exact for cubic
+        segments on a flat manifold, by the chain rule where the family writes
+        its velocity and the manifold has closed-form differentials, else by
+        finite differences."""
         if nu == 0:
             return self._eval(k, tau)
         if _cubic.on_flat(self):
             return _cubic.derivative(self, k, tau, nu)
-        return self._fd_derivative(k, tau, nu)
+        out = derivative(self, k, tau, nu)       # None: no closed form
+        return self._fd_derivative(k, tau, nu) if out is None else out
 
     def _fd_derivative(self, k, tau, nu):
         M = self._manifold

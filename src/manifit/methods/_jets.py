@@ -4,7 +4,7 @@ exact covariant accelerations (``nu = 2``) of the curve families.
 A jet is a triple ``(x, x', x'')`` of a point or a tangent vector and its first
 two derivatives along the curve parameter (arrays, or the float ``0.0`` for a
 zero derivative).  The jets of the maps are the first-order differentials of
-:mod:`._jacobi` differentiated once more:
+:mod:`manifit.manifolds._jacobi` differentiated once more:
 
 * Spheres, the quaternions (S^3 with the nearest of ``+-q``) and the hyperboloid
   (sign ``sigma = -1``): ``exp_p(v) = C(a) p + S(a) v``, ``a = <v, v>``, with
@@ -12,9 +12,9 @@ zero derivative).  The jets of the maps are the first-order differentials of
   ``S'' = -(sigma S + 6 S') / (4 a)`` (Taylor polynomials below ``th = 1e-3``),
   so that ``x'' = C'' p + 2 C' p' + C p'' + S'' v + 2 S' v' + S v''``; and
   ``log_p(q) = F(c) u``, ``u = q - c p``, ``c = sigma <p, q>``, ``F' = -G``
-  (the ``g`` of :mod:`._jacobi`), ``F'' = sigma (F - 3 c G) / sin^2 th``
+  (the ``g`` of ``SphereJacobi``), ``F'' = sigma (F - 3 c G) / sin^2 th``
   (``sinh`` on the hyperboloid).  The first derivative of a point is projected
-  on its tangent space (as in :mod:`._jacobi`), the covariant acceleration is
+  on its tangent space (as in ``SphereJacobi``), the covariant acceleration is
   the tangent part of ``x''``.
 * ``SO(3)``: rotations as unit quaternions, where ``exp_p(p hat(w)) = p Exp(w)``
   is the S^3 exponential of the tangent vector ``q (w / 2, 0)`` and geodesics
@@ -24,8 +24,9 @@ zero derivative).  The jets of the maps are the first-order differentials of
   the families).
 * ``SE3()``: SO(3) on the rotation block, R^3 on the translation.
 
-:func:`jets2` returns the engine of a manifold (None where there is none: the
-callers take the central difference of exact velocities).  The compiled
+:func:`jets2` returns the engine of a manifold's differentials ``M.jacobi()``
+(None where there is none: the callers take the central difference of exact
+velocities).  The compiled
 kernels (:mod:`manifit.kernels._sphere`) compute the same formulas.
 """
 
@@ -33,9 +34,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..manifolds import SE3, SO, Hyperbolic, Quaternions, Sphere
-from ..manifolds._quaternion import matrix_from_quaternion, quaternion_from_matrix
-from ._jacobi import _SMALL, _HyperbolicJacobi, _QuaternionJacobi, _series, _SphereJacobi, _vee
+from ..manifolds import Quaternions
+from ..manifolds._hyperbolic import HyperbolicJacobi
+from ..manifolds._jacobi import _SMALL, _series
+from ..manifolds._quaternion import QuaternionJacobi, matrix_from_quaternion, quaternion_from_matrix
+from ..manifolds._se3 import SE3Jacobi
+from ..manifolds._so3 import SO3Jacobi, _axial
+from ..manifolds._sphere import SphereJacobi
 
 __all__ = ["jets2"]
 
@@ -54,7 +59,7 @@ class _SphereJets:
         self.J = J
         self.M = J.M
         self.sign = J.sign
-        self.flip = isinstance(J, _QuaternionJacobi)
+        self.flip = isinstance(J, QuaternionJacobi)
 
     def _dot(self, a, b):
         if np.ndim(a) == 0 or np.ndim(b) == 0:         # a zero derivative
@@ -171,7 +176,7 @@ class _SO3Jets:
     order = 2
 
     def __init__(self):
-        self.S = _SphereJets(_QuaternionJacobi(Quaternions()))
+        self.S = _SphereJets(QuaternionJacobi(Quaternions()))
 
     point_shape = (3, 3)
 
@@ -190,7 +195,7 @@ class _SO3Jets:
         mapped to the quaternion tangents ``q (w / 2, 0)``."""
         q = p[0]
         rt = np.swapaxes(matrix_from_quaternion(q), -1, -2)
-        vq = tuple(0.5 * _qmul(q, _pure(_vee(rt @ a))) if np.ndim(a) else 0.0 for a in v)
+        vq = tuple(0.5 * _qmul(q, _pure(_axial(rt @ a))) if np.ndim(a) else 0.0 for a in v)
         return self.S.exp(p, vq)
 
     def geo(self, a, b, t):
@@ -256,17 +261,14 @@ class _SE3Jets:
         return tuple(out)
 
 
-def jets2(M):
-    """The second-order engine of `M`'s exact type, or None."""
-    kind = type(M)
-    if kind is Sphere:
-        return _SphereJets(_SphereJacobi(M))
-    if kind is Quaternions:
-        return _SphereJets(_QuaternionJacobi(M))
-    if kind is Hyperbolic:
-        return _SphereJets(_HyperbolicJacobi(M))
-    if kind is SO and M.n == 3:
+def jets2(J):
+    """The second-order engine of the differentials `J` (``M.jacobi()``, its
+    exact class), or None (affine SPD)."""
+    kind = type(J)
+    if kind in (SphereJacobi, QuaternionJacobi, HyperbolicJacobi):
+        return _SphereJets(J)
+    if kind is SO3Jacobi:
         return _SO3Jets()
-    if kind is SE3:
+    if kind is SE3Jacobi:
         return _SE3Jets()
     return None

@@ -10,7 +10,8 @@ Every direct-log method of the paper computes, for reference points ``refs[a]``
 with the Euclidean weight matrix ``W`` of :class:`manifit.engine.SplineFactor`.
 :func:`tangent_controls` picks the path: Euclidean manifolds go through the
 banded solve directly (``log`` is a difference and the rows of ``W`` sum to one);
-otherwise the windowed rows (linear in n, truncated at ``tol``), or, for at most
+otherwise the windowed rows (linear in n, truncated at ``truncation``, the
+``tol`` of the fit), or, for at most
 1500 data whose weights do not decay, the dense weight matrix.  Logarithms that
 reach the cut locus are reported by one :class:`~manifit.CutLocusWarning`.
 """
@@ -23,7 +24,7 @@ from .. import kernels as _kernels
 from .._warnings import BranchWarning, CutLocusWarning
 from .._warnings import warn as _warn
 from ..engine import SplineFactor, reference_blocks
-from ..manifolds import SO, Euclidean
+from ..manifolds import SO
 
 __all__ = []
 
@@ -86,7 +87,7 @@ class CutLocusCheck:
         if self.dev is None and self._t is not None and np.any(rel & (ratio >= 0.9)):
             # Far data whose weight matters (0.9 of the injectivity radius): develop
             # the data along their chain once (O(n)), to compare branches.
-            from .blended._development import develop_along
+            from ._development import develop_along
 
             self.dev = develop_along(self.M, self._t, self._y)
             if self.dev is None:
@@ -199,13 +200,14 @@ def _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body=False):
     return out.reshape((R, r) + tail)
 
 
-def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
+def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, truncation, body=False):
     """Tangent control vectors ``T[a, k] = sum_j W[rows[a, k], j] log_{refs[a]}(y_j)``.
 
     Three exact-or-controlled paths: Euclidean manifolds use the banded solve
     directly (``log`` is a difference and the rows of W sum to one); otherwise the
-    windowed weights of :class:`manifit.engine.WindowedWeights` (linear in n, truncated at `tol`),
-    or, for at most 1500 data whose weights do not decay (``tol = 0``,
+    windowed weights of :class:`manifit.engine.WindowedWeights` (linear in n, truncated at
+    `truncation`),
+    or, for at most 1500 data whose weights do not decay (``truncation = 0``,
     ``lam = inf``, heavy smoothing, few data), the dense weight matrix.  Beyond
     1500 data the windowed rows are always used, spanning all data if they must,
     so memory stays bounded by the lifting blocks.
@@ -218,8 +220,11 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
     rows = np.asarray(rows)
     valid = rows >= 0
     n1 = len(t)
+    if y.size == 0:                                   # an empty batch: no logarithms
+        tail = y.shape[1:-2] + (3,) if body else y.shape[1:]
+        return np.zeros(rows.shape + tail)
     factor = SplineFactor(t, w, lam)
-    if isinstance(M, Euclidean):
+    if M.is_flat:
         x = factor.controls(y.reshape(n1, -1)).reshape((2 * n1,) + y.shape[1:])
         T = x[np.clip(rows, 0, None)]                  # a fresh gather, updated in place
         T -= refs[:, None]
@@ -230,8 +235,8 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, tol, body=False):
     uneven = h.max() / h.min() if len(h) else 1.0
     dense_max = _DENSE_MAX if uneven <= 1e3 or lam == 0 else 2 * _DENSE_MAX
     ww = None
-    if n1 > dense_max or tol > 0:
-        ww = factor.windowed(tol)
+    if n1 > dense_max or truncation > 0:
+        ww = factor.windowed(truncation)
         good = ww.worthwhile and np.isfinite(lam) and (uneven <= 1e3 or lam == 0)
         if n1 <= dense_max and not good:
             ww = None   # few data, weights that do not decay, or very uneven times: dense
@@ -272,9 +277,9 @@ def _warn_branch(offenders, count):
         "data along the chain.", BranchWarning)
 
 
-def pair_controls(M, t, y, w, lam, tol):
+def pair_controls(M, t, y, w, lam, truncation):
     """Rows ``2i, 2i+1`` of the weight matrix lifted at ``d_i``: the ``2(n+1)``
     tangent vectors of Definitions 4.x and 6.x; shape (n+1, 2, *batch, *ps)."""
     n = len(t) - 1
     rows = 2 * np.arange(n + 1)[:, None] + np.arange(2)
-    return tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol)
+    return tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), truncation)

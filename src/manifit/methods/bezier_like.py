@@ -9,7 +9,7 @@ import numpy as np
 from ..engine import junction
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly, _smoothstep
-from ._derivatives import derivative
+from ._derivatives import column
 from ._lift import pair_controls
 
 __all__ = ["BezierLikeCurve", "fit_bezier_like"]
@@ -21,14 +21,14 @@ METHODS = {
 }
 
 
-def fit_bezier_like(M, t, y, w, lam, tol, method="bl1"):
-    """``method="bl1"`` or ``"bl2"`` for validated arguments."""
-    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol), method)
+def fit_bezier_like(M, t, y, w, lam, truncation, method="bl1"):
+    """``method="bl1"`` or ``"bl2"`` for checked arguments."""
+    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation), method)
 
 
 FITTERS = {
-    "bl1": lambda M, t, y, w, lam, tol: fit_bezier_like(M, t, y, w, lam, tol, "bl1"),
-    "bl2": lambda M, t, y, w, lam, tol: fit_bezier_like(M, t, y, w, lam, tol, "bl2"),
+    "bl1": lambda M, t, y, w, lam, truncation: fit_bezier_like(M, t, y, w, lam, truncation, "bl1"),
+    "bl2": lambda M, t, y, w, lam, truncation: fit_bezier_like(M, t, y, w, lam, truncation, "bl2"),
 }
 
 
@@ -56,21 +56,14 @@ class BezierLikeCurve(ManifoldCurve):
     points are ``(h_k b~^- + h_{k-1} b~^+)/(h_{k-1} + h_k)`` so that the
     tangent-space lines keep one velocity across each knot.
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
-    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
+    y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``.
-    tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)
+    tv : ndarray, shape (n, 2, *batch_shape, *point_shape)
         The control vectors ``b~_i^-, b~_i^+`` at each ``d_i``.
     method : {"bl1", "bl2"}
         The type of Bézier-like curve (see above).
@@ -90,6 +83,13 @@ class BezierLikeCurve(ManifoldCurve):
     >>> abs(float(curve(0.3) @ v)) < 1e-8
     True
     """
+
+    windowed_lift = True
+
+    @property
+    def kernel_family(self):
+        """The compiled kernels of its type, ``"bl1"`` or ``"bl2"``."""
+        return self.method
 
     def __init__(self, manifold, t, lam, y, tv, method):
         super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
@@ -119,7 +119,8 @@ class BezierLikeCurve(ManifoldCurve):
             self._bplus_tr = M.log(y[k + 1], M.exp(y[k], self._bplus))     # in T_{d_{k+1}}
 
     def _kernel_arrays(self, layout):
-        """The compiled evaluation's family and arrays (:mod:`manifit.kernels`)."""
+        """The compiled evaluation's arrays (:mod:`manifit.kernels`; its formula:
+        ``kernel_family``)."""
         d, n = self._d, self.n_segments
         dk, d1 = d[:n], d[1:]
         vec = layout.vectors
@@ -128,8 +129,8 @@ class BezierLikeCurve(ManifoldCurve):
                            vec(self._bminus_tr, dk, 1)], axis=1)
             xr = np.stack([vec(self._bplus_tr, d1, 1), vec(self._bminus, d1, 1),
                            vec(self._p[1:], d1, 1)], axis=1)
-            return "bl2", (layout.points(d, 1), xl, xr)
-        return "bl1", (layout.points(d, 1), vec(self._p, d, 1), vec(self._bplus, dk, 1),
+            return (layout.points(d, 1), xl, xr)
+        return (layout.points(d, 1), vec(self._p, d, 1), vec(self._bplus, dk, 1),
                        vec(self._bminus, d1, 1), layout.points(self._bplus_pt, 1),
                        layout.points(self._bminus_pt, 1))
 
@@ -156,9 +157,31 @@ class BezierLikeCurve(ManifoldCurve):
         xr = s * s * self._bplus_tr[k] + 2 * s * tt * self._bminus[k] + tt * tt * self._p[k + 1]
         return M.geodesic(M.exp(d0, xl), M.exp(d1, xr), wb)
 
-    def _eval_derivative(self, k, tau, nu):
-        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
-        return super()._eval_derivative(k, tau, nu) if out is None else out
+    def _jets(self, E, k, tau, frozen):
+        """The segment formula of ``_eval`` over the jets of `E`
+        (:mod:`._derivatives`): its tangent-space polynomials, exponentials and
+        geodesics, the weight ``w(tau)`` moving."""
+        nb = len(self._batch_shape)
+        tt = column(tau, self._d.ndim)                           # for tangent vectors
+        w = E.scalar(_smoothstep(tau), 6.0 * tau * (1.0 - tau), 6.0 - 12.0 * tau, nb)
+        d0, d1 = E.point(self._d[k]), E.point(self._d[k + 1])
+        if self.method == "bl1":
+            t = E.scalar(tau, np.ones_like(tau), np.zeros_like(tau), nb)
+            p0, bp, bm, p1 = self._p[k], self._bplus[k], self._bminus[k], self._p[k + 1]
+            x0 = E.exp(d0, E.tangent(p0 + tt * (bp - p0), bp - p0, 0.0 * bp))
+            x1 = E.geo(E.point(self._bplus_pt[k]), E.point(self._bminus_pt[k]), t)
+            x2 = E.exp(d1, E.tangent(bm + tt * (p1 - bm), p1 - bm, 0.0 * bm))
+            return E.geo(E.geo(x0, x1, w), E.geo(x1, x2, w), w)
+        s = 1.0 - tt
+        a0, a1, a2 = self._p[k], self._bplus[k], self._bminus_tr[k]
+        b0, b1, b2 = self._bplus_tr[k], self._bminus[k], self._p[k + 1]
+        xl = s * s * a0 + 2 * s * tt * a1 + tt * tt * a2
+        xr = s * s * b0 + 2 * s * tt * b1 + tt * tt * b2
+        dxl = 2 * s * (a1 - a0) + 2 * tt * (a2 - a1)
+        dxr = 2 * s * (b1 - b0) + 2 * tt * (b2 - b1)
+        L = E.exp(d0, E.tangent(xl, dxl, 2.0 * ((a2 - a1) - (a1 - a0))))
+        R = E.exp(d1, E.tangent(xr, dxr, 2.0 * ((b2 - b1) - (b1 - b0))))
+        return E.geo(L, R, w)
 
     def _control_points(self, i):
         M = self._manifold
@@ -167,3 +190,5 @@ class BezierLikeCurve(ManifoldCurve):
                          M.exp(d1, self._bminus[i]), M.exp(d1, self._p[i + 1])])
 
 
+#: Method names of this family and their curve classes.
+CURVES = {"bl1": BezierLikeCurve, "bl2": BezierLikeCurve}

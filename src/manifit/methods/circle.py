@@ -213,10 +213,10 @@ def best_lift(theta, t, w, lam):
 
 
 def fit_circle(M, t, y, w, lam):
-    """Fit ``method="unwrap"`` on ``Sphere(1)``; y has shape (n+1, *batch, 2)."""
+    """Fit ``method="unwrap"`` on ``Sphere(1)``; y has shape (n, *batch, 2)."""
     from ..manifolds import Sphere
 
-    if not (isinstance(M, Sphere) and M.n == 1):
+    if M != Sphere(1):
         raise ValueError(f"`method` 'unwrap' is the exact minimiser on the circle and "
                          f"requires M = Sphere(1); got M = {M!r}.")
     theta = np.arctan2(y[..., 1], y[..., 0])           # (n+1, *batch)
@@ -234,26 +234,19 @@ class CircleSpline(ManifoldCurve):
     (Section 7.1, "Opt"): the Euclidean smoothing spline of the optimal lift of
     the data angles to the real line, mapped back by ``(cos, sin)``.
 
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
-
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
-    angles : ndarray, shape (n+1, *batch_shape)
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
+    angles : ndarray, shape (n, *batch_shape)
         The optimal lift of the data angles (radians).
     x : ndarray, shape (2n+2, *batch_shape)
         The knot values and slopes of the Euclidean smoothing spline of `angles`.
 
     Attributes
     ----------
-    angles : ndarray, shape (n+1, *batch_shape)
+    angles : ndarray, shape (n, *batch_shape)
         The chosen lift (radians): the data angles plus multiples of 2 pi.
 
     Examples
@@ -272,6 +265,8 @@ class CircleSpline(ManifoldCurve):
     """
 
     method = "unwrap"
+    fit_cost = 0.2
+    kernel_family = "circle"
 
     def __init__(self, manifold, t, lam, angles, x):
         super().__init__(manifold, t, lam, angles.shape[1:])
@@ -284,11 +279,12 @@ class CircleSpline(ManifoldCurve):
     angles = property(lambda self: self._angles)
 
     def _kernel_arrays(self, layout):
-        """The compiled evaluation's family and arrays (:mod:`manifit.kernels`):
+        """The compiled evaluation's arrays (:mod:`manifit.kernels`; its formula:
+        ``kernel_family``):
         the angles' Bezier controls on the circle."""
         if layout.name != "sphere" or layout.P != 2:
             return None
-        return "circle", (self._ctrl,)
+        return (self._ctrl,)
 
     def _eval(self, k, tau):
         a = bezier_eval(self._ctrl, k, tau)
@@ -321,8 +317,10 @@ METHODS = {"unwrap": "exact minimiser on the circle Sphere(1) by optimal angle l
                      "(Opt, Section 7.1)"}
 
 
-def _fit_unwrap(M, t, y, w, lam, tol):
+def _fit_unwrap(M, t, y, w, lam, truncation):
     return fit_circle(M, t, y, w, lam)
 
 
 FITTERS = {"unwrap": _fit_unwrap}
+#: Method names of this family and their curve classes.
+CURVES = {"unwrap": CircleSpline}

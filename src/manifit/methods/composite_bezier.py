@@ -13,7 +13,6 @@ import numpy as np
 from ..engine import junction
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
-from ._derivatives import derivative
 from ._lift import pair_controls
 
 __all__ = ["CompositeBezierCurve", "fit_bezier"]
@@ -27,15 +26,15 @@ METHODS = {
 }
 
 
-def fit_bezier(M, t, y, w, lam, tol, method="bezier"):
-    """``method="bezier"`` or ``"bezier-midpoint"`` for validated arguments."""
-    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, tol), method)
+def fit_bezier(M, t, y, w, lam, truncation, method="bezier"):
+    """``method="bezier"`` or ``"bezier-midpoint"`` for checked arguments."""
+    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation), method)
 
 
 FITTERS = {
-    "bezier": lambda M, t, y, w, lam, tol: fit_bezier(M, t, y, w, lam, tol, "bezier"),
-    "bezier-midpoint": lambda M, t, y, w, lam, tol: fit_bezier(M, t, y, w, lam, tol,
-                                                                "bezier-midpoint"),
+    "bezier": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation),
+    "bezier-midpoint": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation,
+                                                                       "bezier-midpoint"),
 }
 
 
@@ -56,23 +55,16 @@ class CompositeBezierCurve(ManifoldCurve):
 
     Control points are precomputed at fit time, so an evaluation costs the 6 exp
     and 6 log of De Casteljau (Table 2 counts 10 exp and 6 log from the minimal
-    representation of ``2(n+1)`` tangent vectors).
-
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
+    representation of ``2n`` tangent vectors).
 
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
-    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
+    y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``.
-    tv : ndarray, shape (n+1, 2, *batch_shape, *point_shape)
+    tv : ndarray, shape (n, 2, *batch_shape, *point_shape)
         The control vectors ``b~_i^-, b~_i^+`` at each ``d_i`` (rows ``2i`` and
         ``2i+1`` of the weight matrix applied to ``log_{d_i}(d_j)``).
     method : {"bezier", "bezier-midpoint"}
@@ -93,6 +85,10 @@ class CompositeBezierCurve(ManifoldCurve):
     >>> bool(np.allclose(b[0], curve(0.0)) and np.allclose(b[3], curve(t[1])))
     True
     """
+
+    windowed_lift = True
+    cubic_on_flat = True
+    kernel_family: str | None = "bezier"
 
     def __init__(self, manifold, t, lam, y, tv, method):
         super().__init__(manifold, t, lam, y.shape[1:len(y.shape) - manifold.point_ndim])
@@ -118,8 +114,9 @@ class CompositeBezierCurve(ManifoldCurve):
         self._ctrl = np.stack([p[:-1], pts[k, 1], pts[k + 1, 0], p[1:]], axis=1)
 
     def _kernel_arrays(self, layout):
-        """The compiled evaluation's family and arrays (:mod:`manifit.kernels`)."""
-        return "bezier", (layout.points(self._ctrl, 2),)
+        """The compiled evaluation's arrays (:mod:`manifit.kernels`; its formula:
+        ``kernel_family``)."""
+        return (layout.points(self._ctrl, 2),)
 
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
@@ -132,11 +129,19 @@ class CompositeBezierCurve(ManifoldCurve):
             x = [M.geodesic(x[j], x[j + 1], tt) for j in range(3 - level)]
         return x[0]
 
-    def _eval_derivative(self, k, tau, nu):
-        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
-        return super()._eval_derivative(k, tau, nu) if out is None else out
+    def _jets(self, E, k, tau, frozen):
+        """The De Casteljau levels over the jets of `E` (:mod:`._derivatives`),
+        each a geodesic ``exp_a(t log_a b)`` whose end points and parameter all
+        move."""
+        t = E.scalar(tau, np.ones_like(tau), np.zeros_like(tau), len(self._batch_shape))
+        x = [E.point(self._ctrl[k, j]) for j in range(4)]
+        for level in range(3):
+            x = [E.geo(x[j], x[j + 1], t) for j in range(3 - level)]
+        return x[0]
 
     def _control_points(self, i):
         return self._ctrl[i]
 
 
+#: Method names of this family and their curve classes.
+CURVES = {"bezier": CompositeBezierCurve, "bezier-midpoint": CompositeBezierCurve}

@@ -31,15 +31,13 @@ from __future__ import annotations
 
 import time
 import warnings
-from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_data, check_lam, check_times, check_weights, coerce_data
+from .._validation import check_problem
 from .._warnings import ManifitWarning
-from ..manifolds import as_manifold
-from ..manifolds._base import Manifold, ManifoldLike
+from ..manifolds._base import ManifoldLike
 from ._curve import ManifoldCurve, _readonly
 from ._variational_lm import Problem
 from ._variational_solver import levenberg_marquardt
@@ -51,7 +49,7 @@ __all__ = ["VariationalSpline", "fit_variational", "objective_value", "variation
 #: Method names of this family and what they are.
 METHODS = {
     "variational": "C^1 composite cubic Bezier curve whose control points minimise the "
-                   "objective (1) (Riemannian Gauss-Newton from the unrolled spline)",
+                   "objective (1) (Riemannian Levenberg-Marquardt from the unrolled spline)",
 }
 
 #: Largest number of data for which the iteration starts from the unrolled spline
@@ -99,25 +97,18 @@ class VariationalSpline(CompositeBezierCurve):
     Segment ``i`` has the control points ``(p_i, b_i^+, b_{i+1}^-, p_{i+1})`` with
     ``b_i^+ = exp_{p_i}(h_i v_i / 3)`` and ``b_{i+1}^- = exp_{p_{i+1}}(-h_i v_{i+1} / 3)``
     and is evaluated by De Casteljau (6 exp and 6 log per time), as
-    :class:`~manifit.methods.composite_bezier.CompositeBezierCurve`.
-
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`, :func:`manifit.fit_variational`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
+    :class:`~manifit.CompositeBezierCurve`.
 
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
     batch_shape : tuple of int
         Shape of the batch of curves.
     ctrl : ndarray, shape (n, 4, *batch_shape, *point_shape)
         The control points of the segments.
-    knots, velocities : ndarray, shape (n+1, *batch_shape, *point_shape)
+    knots, velocities : ndarray, shape (n, *batch_shape, *point_shape)
         The knot points ``p_i`` and velocities ``v_i``.
     info : dict
         The solver's report: arrays ``"objective"``, ``"gradient"``,
@@ -125,9 +116,9 @@ class VariationalSpline(CompositeBezierCurve):
 
     Attributes
     ----------
-    knots : ndarray, shape (n+1, *batch_shape, *point_shape)
+    knots : ndarray, shape (n, *batch_shape, *point_shape)
         The knot points ``p_i = B(t_i)``.
-    velocities : ndarray, shape (n+1, *batch_shape, *point_shape)
+    velocities : ndarray, shape (n, *batch_shape, *point_shape)
         The knot velocities ``v_i = B'(t_i)``, tangent at ``p_i``.
     objective : ndarray, shape batch_shape
         The minimised discrete objective (``Sum w_i d^2 + lam * quadrature``; at
@@ -156,6 +147,11 @@ class VariationalSpline(CompositeBezierCurve):
     """
 
     method = "variational"
+    fit_cost = 110.0
+    # Not the composite Bézier family's: derivatives by finite differences, no kernels.
+    windowed_lift = cubic_on_flat = False
+    kernel_family = None
+    _jets = ManifoldCurve._jets                 # (None)
 
     def __init__(self, manifold, t, lam, batch_shape, ctrl, knots, velocities, info):
         ManifoldCurve.__init__(self, manifold, t, lam, batch_shape)
@@ -181,11 +177,11 @@ class VariationalSpline(CompositeBezierCurve):
 
 
 def _start_unrolled(M, t, y, w, lam):
-    from .blended import fit_unrolled
+    from .blended import unrolled_spline
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ManifitWarning)
-        c = fit_unrolled(M, t, y, w, lam, _validated=True)
+        c = unrolled_spline(M, t, y, w, lam)
     return c(t), c(t, nu=1)
 
 
@@ -215,8 +211,7 @@ def _velocities(M, t, p, r):
 
 def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
                     lam: float | None = None, *, max_iter: int = 100,
-                    start: str | tuple[ArrayLike, ...] | None = None,
-                    _validated: bool = False) -> VariationalSpline:
+                    start: str | tuple[ArrayLike, ...] | None = None) -> VariationalSpline:
     r"""Fit the C^1 composite cubic Bézier curve that minimises the objective (1).
 
     Parameters
@@ -224,11 +219,11 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
     M : Manifold
         The manifold (or any object with ``exp``, ``log`` and ``point_shape``;
         one without a closed-form tangent basis must provide ``random_tangent``).
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least two.
-    y : array_like, shape (n+1, *batch, *M.point_shape)
+    y : array_like, shape (n, *batch, *M.point_shape)
         Data points; the curves of the batch are fitted independently, at once.
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Positive weights (default all ones).
     lam : float
         Smoothing parameter ``>= 0`` (SciPy's convention): ``0`` interpolates
@@ -276,7 +271,7 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
     exact for Euclidean cubics.  Levenberg–Marquardt steps on the product of
     the tangent spaces (orthonormal bases, exponential map retraction) solve a
     block-tridiagonal system by cyclic reduction: O(n) per iteration.  The
-    Jacobians are closed-form (Jacobi fields, :mod:`._jacobi`) on Sphere,
+    Jacobians are closed-form (Jacobi fields, ``M.jacobi()``) on Sphere,
     Quaternions, Hyperbolic, SO(3), SE3 and affine SPD, central finite
     differences (step 1e-5) along the bases elsewhere.  Where Gauss–Newton
     converges slowly (large residuals on a curved space) the iteration switches
@@ -302,15 +297,12 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
     >>> bool(curve.converged) and bool(curve.gradient < 1e-8)
     True
     """
-    if not _validated:
-        M = as_manifold(M)
-        t = check_times(t)
-        y = check_data(M, coerce_data(M, y), len(t))
-        w = check_weights(w, len(t))
-        lam = check_lam(lam)
-    # Checked above or by the caller (``_validated``): a manifold and float arrays.
-    M, t, y, w = cast(Manifold, M), cast(Any, t), cast(Any, y), cast(Any, w)
-    lam = cast(float, lam)
+    p = check_problem(M, t, y, w, lam, need_lam=True)
+    return p.stamp(variational_spline(p.M, p.t, p.y, p.w, p.lam, max_iter=max_iter, start=start))
+
+
+def variational_spline(M, t, y, w, lam, *, max_iter=100, start=None):
+    """:func:`fit_variational` for checked arguments."""
     nd = M.point_ndim
     batch = y.shape[1:y.ndim - nd]
     ps = y.shape[y.ndim - nd:]
@@ -346,9 +338,9 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
 
 
 def _fit_geodesic(M, t, y, w, batch):
-    from .geodesic_regression import geodesic_regression
+    from .geodesic_regression import least_squares_geodesic
 
-    g = geodesic_regression(M, t, y, w)
+    g = least_squares_geodesic(M, t, y, w)
     n = len(t) - 1
     s = t[:-1, None] + np.diff(t)[:, None] * (np.arange(4) / 3.0)   # (n, 4)
     ctrl = g(s)
@@ -359,11 +351,13 @@ def _fit_geodesic(M, t, y, w, batch):
     return VariationalSpline(M, t, np.inf, batch, ctrl, knots, vel, info)
 
 
-def _fit(M, t, y, w, lam, tol):
-    return fit_variational(M, t, y, w, lam, _validated=True)
+def _fit(M, t, y, w, lam, truncation):
+    return variational_spline(M, t, y, w, lam)
 
 
 FITTERS = {"variational": _fit}
+#: Method names of this family and their curve classes.
+CURVES = {"variational": VariationalSpline}
 
 
 # ------------------------------------------------------------------ measuring the others
@@ -390,11 +384,11 @@ def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLi
     ----------
     curve : ManifoldCurve
         A fitted curve.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Data times.
-    y : array_like, shape (n+1, *batch, *point_shape)
+    y : array_like, shape (n, *batch, *point_shape)
         Data points.
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Weights (default ones).
     lam : float, optional
         Weight of the roughness term; defaults to ``curve.lam``.
@@ -409,7 +403,7 @@ def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLi
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Euclidean
-    >>> from manifit.methods.variational import objective_value
+    >>> from manifit import objective_value
     >>> t = np.arange(5.0); y = (2 * t + 1)[:, None]
     >>> c = manifit.make_smoothing_spline(Euclidean(1), t, y, lam=0.0)
     >>> abs(float(objective_value(c, t, y))) < 1e-12   # a line has no roughness
@@ -419,11 +413,9 @@ def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLi
     >>> bool(float(objective_value(c, t, y)) < 36 * 4 ** 3 / 3)   # below the cubic's own
     True
     """
-    M = curve.manifold
-    t = check_times(t)
-    y = check_data(M, coerce_data(M, y), len(t))
-    w = check_weights(w, len(t))
-    lam = curve.lam if lam is None else check_lam(lam)
+    p = check_problem(curve.manifold, t, y, w, lam, origin=curve.time_origin)
+    M, t, y, w = p.M, p.t, p.y, p.w
+    lam = curve.lam if p.lam is None else p.lam
     h = np.diff(t)
     x = 0.5 * (_GL_NODES + 1.0)
     s = (t[:-1, None] + h[:, None] * x).ravel()
@@ -483,13 +475,10 @@ def variational_gap_table(datasets, methods=("blend", "unrolled", "bezier", "bl1
                          f"got {unknown[0]!r}.")
     rows = []
     for label, M, t, y, w, lam in datasets:
-        M = as_manifold(M)
-        t = check_times(t)
-        y = check_data(M, coerce_data(M, y), len(t))
-        w = check_weights(w, len(t))
-        lam = check_lam(lam)
+        p = check_problem(M, t, y, w, lam, need_lam=True)
+        M, t, y, w, lam = p.M, p.t, p.y, p.w, p.lam
         t0 = time.perf_counter()
-        ref = fit_variational(M, t, y, w, lam, _validated=True)
+        ref = variational_spline(M, t, y, w, lam)
         sec = time.perf_counter() - t0
         e_ref = np.ravel(objective_value(ref, t, y, w, lam))
         rows.append({"dataset": label, "method": "variational", "median": 0.0, "worst": 0.0,

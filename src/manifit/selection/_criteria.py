@@ -7,8 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_lam, check_times, check_weights
 from ..engine import SplineFactor, line_leverages, score_parts
-from ..manifolds import Euclidean
-from ..methods import get_fitter
+from ..methods import curve_class, get_fitter
 
 __all__ = ["hat_diagonal"]
 
@@ -24,8 +23,6 @@ _PER_DECADE = 2
 _XATOL = 1e-4
 # Leave-one-out by exact refits on manifolds up to this many points.
 _LOO_EXACT_MAX = 40
-# Methods that are exactly the cubic smoothing spline on Euclidean data.
-_SPLINE_METHODS = ("blend", "bezier", "bezier-midpoint", "tangent")
 # Scores below (this * eps)^2 times the data's squared size count as zero.
 _ZERO_FACTOR = 1e3
 
@@ -39,18 +36,24 @@ def hat_diagonal(t: ArrayLike, w: ArrayLike | None, lam: float) -> NDArray[np.fl
 
     Parameters
     ----------
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least two.
-    w : array_like, shape (n+1,) or None
+    w : array_like, shape (n,) or None
         Positive weights (None: all ones).
     lam : float
         Smoothing parameter, ``0 <= lam <= inf``.
 
     Returns
     -------
-    ndarray, shape (n+1,)
+    ndarray, shape (n,)
         :math:`S_{ii}`.  ``lam = 0`` gives ones; ``lam = inf`` the leverages of
         the weighted least-squares line (they sum to 2).
+
+    Warns
+    -----
+    AccuracyWarning
+        For nearly coincident times (spacings spread by more than about 5e9),
+        which limit the accuracy of the banded solve.
 
     See Also
     --------
@@ -64,7 +67,7 @@ def hat_diagonal(t: ArrayLike, w: ArrayLike | None, lam: float) -> NDArray[np.fl
     Hutchinson and de Hoog (1985), solved as one banded triangular system.  No
     n x n matrix is formed.  The error grows with ``lam`` as the conditioning of
     :math:`A` does (about 1e-10 absolute at ``lam = 1e8`` times
-    :math:`\bar h^3 / \overline{w^{-1}}`, see :mod:`manifit.engine._hat`).
+    :math:`\bar h^3 / \overline{w^{-1}}`).
 
     References
     ----------
@@ -141,14 +144,17 @@ def _complement(t, w, lam):
 
 
 class _Criterion:
-    """Score of one criterion as a function of lam, for validated data."""
+    """Score of one criterion as a function of lam, for checked data: of the
+    curves of `method` on `M`, or (``M = method = None``) of the Euclidean
+    smoothing spline of the rows of `y` (the developed data)."""
 
     def __init__(self, M, t, y, w, method, criterion, k):
         self.M, self.t, self.y, self.w = M, t, y, w
         self.method, self.criterion, self.k = method, criterion, k
         self.N = len(t)
-        self.euclid = isinstance(M, Euclidean) and method != "unwrap"
-        self.spline = self.euclid and method in _SPLINE_METHODS
+        self.euclid = M is None or M.is_flat
+        # the fits are the cubic smoothing spline itself: its O(n) identities hold
+        self.spline = self.euclid and (method is None or curve_class(method).cubic_on_flat)
         if self.euclid:
             self.yf = y.reshape(self.N, -1)
         flat = y.reshape(self.N, -1)

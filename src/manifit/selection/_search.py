@@ -9,9 +9,8 @@ import warnings
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import _as_float_array, check_data, check_lam, check_times, check_weights
-from .._validation import _times_to_seconds, coerce_data
-from ..manifolds import as_manifold
+from .._types import DEFAULT_METHOD, Criterion, LamSearchMode, Method
+from .._validation import _as_float_array, check_lam, check_problem, fit_checked
 from ..manifolds._base import ManifoldLike
 from ..methods import check_method
 from ._developed import choose_and_fit
@@ -157,55 +156,53 @@ def _check_lams(lams, allow_scipy=False):
 
 
 def _prepare(M, t, y, w, method, criterion, k):
-    M = as_manifold(M)
+    """The checked problem (datetime64 times: seconds from t[0]) and options."""
     method = check_method(method)
     criterion = _check_criterion(criterion)
-    t = check_times(_times_to_seconds(t)[0])      # datetime64: seconds from t[0]
-    if len(t) < MIN_POINTS:
+    p = check_problem(M, t, y, w)
+    if len(p.t) < MIN_POINTS:
         raise ValueError(f"`t` must have at least {MIN_POINTS} entries to choose `lam` by "
-                         f"cross-validation (`lam=None`); got {len(t)}.")
-    y = check_data(M, coerce_data(M, y), len(t))
-    w = check_weights(w, len(t))
-    k = _check_k(k, len(t)) if criterion == "kfold" else k
-    return M, t, y, w, method, criterion, k
+                         f"cross-validation (`lam=None`); got {len(p.t)}.")
+    k = _check_k(k, len(p.t)) if criterion == "kfold" else k
+    return p.M, p.t, p.y, p.w, method, criterion, k
 
 
 # ------------------------------------------------------------------------ public API
 def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-               method: str = "blend", criterion: str = "gcv", k: int = 5,
+               method: Method = DEFAULT_METHOD, criterion: Criterion = "gcv", k: int = 5,
                lams: ArrayLike | str | None = None,
-               lam_search: str = "developed") -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+               lam_search: LamSearchMode = "developed") -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     r"""Choose the smoothing parameter by cross-validation.
 
     Parameters
     ----------
     M : Manifold
         The manifold of the data.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least 5: real numbers or ``datetime64``
         (then seconds from ``t[0]``, the unit of ``lam`` as in the fit).
-    y : array_like, shape (n+1, *batch, *M.point_shape)
+    y : array_like, shape (n, *batch, *M.point_shape)
         Data; one ``lam`` is chosen for the whole batch (the scores sum over it).
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Positive weights (default all ones); zero weights are not allowed.
     method : str, optional
-        Fitting method of :func:`manifit.make_smoothing_spline` (default
-        ``"blend"``).
+        Fitting method of :func:`manifit.make_smoothing_spline` (default: its
+        default).
     criterion : {"gcv", "loo", "kfold"}, optional
         Generalized cross-validation (default, SciPy's definition), leave-one-out,
         or k-fold cross-validation with interleaved folds.
     k : int, optional
-        Number of folds for ``criterion="kfold"``, ``2 <= k <= n+1`` (default 5).
+        Number of folds for ``criterion="kfold"``, ``2 <= k <= n`` (default 5).
     lams : array_like or "scipy", optional
         Values to search.  Default: a log-spaced range derived from the times and
         weights (see Notes), then a bounded refinement.  An array is searched the
         same way (sorted; refined between the neighbours of its best value).
         ``"scipy"`` replays :func:`scipy.interpolate.make_smoothing_spline`'s
-        search: bounded Brent on ``lam`` in ``(0, n+1)``, default tolerance.
+        search: bounded Brent on ``lam`` in ``(0, n)``, default tolerance.
     lam_search : {"developed", "refit"}, optional
         ``"developed"`` (default) scores each candidate on the data developed
         along the chain of references, O(n) per candidate (see
-        :mod:`manifit.selection._developed` for what is approximated);
+        :mod:`manifit.selection` for what is approximated);
         ``"refit"`` fits the method for every candidate and scores its own
         curve (O(n) per candidate too, with the constant of a manifold fit;
         ``"loo"`` then costs ``n`` fits up to 40 points).  With the default
@@ -228,6 +225,11 @@ def select_lam(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None 
     ValueError
         For fewer than 5 points, an unknown criterion, ``k`` out of range, bad
         ``lams`` and the errors of :func:`manifit.make_smoothing_spline`.
+
+    Warns
+    -----
+    CutLocusWarning, BranchWarning, AccuracyWarning, VariationalConvergenceWarning
+        As :func:`manifit.make_smoothing_spline`, from the fits of the search.
 
     See Also
     --------
@@ -292,13 +294,12 @@ def _select_lam(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search=
 
 
 def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="developed",
-            tol=1e-15, progress=None):
+            truncation=1e-15, progress=None):
     """``(curve, lam, grid, scores)``: the chosen lam and the method's curve there."""
-    from .._validation import _fit_checked
     from ..methods import get_fitter
 
     def fit(lam):
-        return _fit_checked(get_fitter(method), M, t, y, w, float(lam), tol)
+        return fit_checked(get_fitter(method), M, t, y, w, float(lam), truncation)
 
     grid = _default_grid(t, w) if lams is None else lams
     if lam_search == "developed":
@@ -369,26 +370,28 @@ def _check_lam_search(lam_search):
 
 
 def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
-                   lams: ArrayLike | None = None, method: str = "blend", criterion: str = "gcv",
-                   k: int = 5, lam_search: str = "developed") -> NDArray[np.float64]:
+                   lams: ArrayLike | None = None, method: Method = DEFAULT_METHOD,
+                   criterion: Criterion = "gcv", k: int = 5,
+                   lam_search: LamSearchMode = "developed") -> NDArray[np.float64]:
     r"""Cross-validation scores of the smoothing parameter, for plotting.
 
     Parameters
     ----------
     M : Manifold
         The manifold of the data.
-    t : array_like, shape (n+1,)
+    t : array_like, shape (n,)
         Strictly increasing times, at least 5: real numbers or ``datetime64``
         (then seconds from ``t[0]``, the unit of ``lam`` as in the fit).
-    y : array_like, shape (n+1, *batch, *M.point_shape)
+    y : array_like, shape (n, *batch, *M.point_shape)
         Data; the scores sum over the batch.
-    w : array_like, shape (n+1,), optional
+    w : array_like, shape (n,), optional
         Positive weights (default all ones).
     lams : array_like, optional
         Values of ``lam >= 0`` to score (``inf`` allowed).  Default: the range
         that :func:`select_lam` searches (its second return value).
     method : str, optional
-        Fitting method (default ``"blend"``).
+        Fitting method of :func:`manifit.make_smoothing_spline` (default: its
+        default).
     criterion : {"gcv", "loo", "kfold"}, optional
         See :func:`select_lam`.
     k : int, optional
@@ -405,6 +408,14 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
         The score of each ``lam`` (mean squared distance for ``"loo"`` and
         ``"kfold"``), in the order given; ``nan`` where undefined (GCV at
         ``lam = 0`` on a manifold other than Euclidean space).
+
+    Warns
+    -----
+    AccuracyWarning
+        For nearly coincident times (as :func:`manifit.make_smoothing_spline`).
+    CutLocusWarning, BranchWarning, VariationalConvergenceWarning
+        As :func:`manifit.make_smoothing_spline`, from the fits of
+        ``lam_search="refit"``.
 
     See Also
     --------
@@ -430,12 +441,11 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
         lams = _default_grid(t, w)
     score = None
     if _check_lam_search(lam_search) == "developed":
-        from ..manifolds import Euclidean
         from ._developed import developed_data
 
         D = developed_data(M, t, y)
         if D is not None:
-            score = _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k)
+            score = _Criterion(None, t, D, w, None, criterion, k)
     if score is None:
         score = _Criterion(M, t, y, w, method, criterion, k)
     return np.array([score(lam) for lam in lams])

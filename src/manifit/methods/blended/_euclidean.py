@@ -23,10 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..._validation import checked_finite
 from ...engine import (blend_arrays, blend_call_flat, blend_eval_flat, controls_from_knots,
                        smoothing_knots, spline_controls)
-from ...manifolds import Euclidean
 from .._cubic import in_domain
 from .._curve import ManifoldCurve
 
@@ -40,8 +38,10 @@ LAZY = ("_tv", "_tv_ref", "_left", "_right")
 
 
 def is_flat(M):
-    """Whether `M` is exactly :class:`manifit.manifolds.Euclidean` (not a subclass)."""
-    return type(M) is Euclidean
+    """Whether `M` declares the flat layout of the compiled blend
+    (``M.kernel_kind == "euclidean"``: exactly :class:`manifit.manifolds.Euclidean`,
+    not a subclass)."""
+    return M.kernel_kind == "euclidean"
 
 
 def _rows(n):
@@ -76,8 +76,8 @@ def fit_flat(cls, M, t, y, w, lam):
     ManifoldCurve.__init__(curve, M, t, lam, tail[:len(tail) - M.point_ndim])
     curve._d = y
     curve._euclid_x = X
-    if size < _SAFE and -_SAFE < float(np.min(y2)) and float(np.max(y2)) < _SAFE:
-        checked_finite(curve)      # the arrays built from X (differences with y) are finite
+    if y2.size and not (size < _SAFE and -_SAFE < float(np.min(y2)) and float(np.max(y2)) < _SAFE):
+        materialise(curve)     # (else the arrays built from X, differences with y, are finite)
     return curve
 
 
@@ -119,7 +119,7 @@ def eval_flat(curve, k, tau):
     """Values of a blended spline on exactly :class:`~manifit.manifolds.Euclidean`
     at segments `k`, local times `tau` (compiled, the operations of the NumPy
     path), or None (another manifold, or the kernels switched off)."""
-    if type(curve._manifold) is not Euclidean:
+    if not is_flat(curve._manifold):
         return None
     d = curve.__dict__
     y = d["_d"]
@@ -141,7 +141,7 @@ def call_flat(curve, s, nu, extrapolate):
     extrapolation, times that are not real numbers, not finite or (without
     `extrapolate`) outside the domain (it raises), kernels off, values that may
     not be finite."""
-    if (type(curve._manifold) is not Euclidean or isinstance(nu, (bool, np.bool_))
+    if (not is_flat(curve._manifold) or isinstance(nu, (bool, np.bool_))
             or not isinstance(nu, (int, np.integer)) or nu != 0
             or not (extrapolate is None or isinstance(extrapolate, (bool, np.bool_)))
             or isinstance(s, (str, bytes))):

@@ -20,7 +20,7 @@ from ... import kernels as _kernels
 from ...engine import bezier_eval, controls_from_rows
 from ...kernels import curve_eval
 from .._curve import ManifoldCurve, _smoothstep
-from .._derivatives import derivative
+from .._derivatives import cubic_jets
 from .._lift import tangent_controls
 from ._euclidean import call_flat, eval_flat, fit_flat, is_flat, lazy_attribute, materialise
 
@@ -35,14 +35,14 @@ def blend_rows(n):
     return np.where(valid, rows, -1), valid
 
 
-def fit_blend(M, t, y, w, lam, tol):
-    """``method="blend"`` for validated arguments."""
+def fit_blend(M, t, y, w, lam, truncation):
+    """``method="blend"`` for checked arguments."""
     if is_flat(M):            # exactly Euclidean: the spline itself, once (._euclidean)
         return fit_flat(BlendedCubicSpline, M, t, y, w, lam)
     n = len(t) - 1
     rows, valid = blend_rows(n)
     body = _kernels.kind(M) == "so3"    # SO(3), kernels on: body rotation vectors
-    tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), tol, body=body)
+    tv = tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), truncation, body=body)
     return BlendedCubicSpline(M, t, lam, y, rows, tv, valid, body=body)
 
 
@@ -78,31 +78,25 @@ class BlendedCubicSpline(ManifoldCurve):
 
     The representation (Proposition 5.9) keeps, for every data point ``d_i``, its
     own control vectors: rows ``2i-2 .. 2i+3`` of the weight matrix applied to
-    ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6(n-1) + 8`` in all).
-
-    Built by the fitting functions (:func:`manifit.make_smoothing_spline`,
-    :func:`manifit.make_interp_spline`), not by hand; the arguments are
-    the validated data and the quantities computed from them.
+    ``log_{d_i}(d_j)`` (6 for an inner point, 4 at the ends: ``6n - 4`` in all).
 
     Parameters
     ----------
-    manifold : Manifold
-        The manifold of the data.
-    t : ndarray, shape (n+1,)
-        The knots (data times).
-    lam : float
-        The smoothing parameter of the fit.
-    y : ndarray, shape (n+1, *batch_shape, *point_shape)
+    manifold, t, lam
+        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
+        functions from checked data, not by hand).
+    y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``, the reference points of the tangent spaces.
-    rows : ndarray of int, shape (n+1, 6)
+    rows : ndarray of int, shape (n, 6)
         The rows ``2i-2 .. 2i+3`` of the weight matrix kept at each ``d_i``
-        (``-1`` outside ``0 .. 2n+1``), from ``blend_rows(n)``.
-    tv : ndarray, shape (n+1, 6, *batch_shape, *point_shape)
+        (``-1`` outside the ``2n`` control points ``0 .. 2n-1``), from
+        ``blend_rows(n - 1)``.
+    tv : ndarray, shape (n, 6, *batch_shape, *point_shape)
         Those rows applied to ``log_{d_i}(d_j)``: the control vectors at ``d_i``.
-    valid : ndarray of bool, shape (n+1, 6)
+    valid : ndarray of bool, shape (n, 6)
         Which of the six rows exist.
     body : bool, optional
-        `tv` holds body rotation vectors, shape ``(n+1, 6, *batch_shape, 3)``
+        `tv` holds body rotation vectors, shape ``(n, 6, *batch_shape, 3)``
         (``SO(3)`` with the compiled kernels; ``log_{d_i} = d_i hat(tv)``).
 
     Notes
@@ -110,7 +104,7 @@ class BlendedCubicSpline(ManifoldCurve):
     Storage.  On the exact ``SO(3)`` with the compiled kernels on, the curve keeps
     its tangent controls as body rotation vectors ``w`` (3 numbers, the vector
     ``d hat(w)``, a third of the 3 x 3 matrices): the private attributes
-    ``_tv_body`` ``(n+1, 6, *batch, 3)`` (zero in the missing slots, mask
+    ``_tv_body`` ``(n, 6, *batch, 3)`` (zero in the missing slots, mask
     ``_tv_valid``), ``_left_body`` and ``_right_body`` ``(n, 4, *batch, 3)``, the
     body vectors at ``d_k`` and ``d_{k+1}`` of the Bézier controls of each
     segment.  The ambient arrays :attr:`tangent_vectors` (``_tv``), ``_left`` and
@@ -133,11 +127,14 @@ class BlendedCubicSpline(ManifoldCurve):
     >>> s = np.linspace(0.0, 1.0, 11)
     >>> bool(np.allclose(np.linalg.norm(curve(s), axis=-1), 1.0))   # stays on S^2
     True
-    >>> curve.tangent_vectors.shape                     # 6(n-1) + 8 vectors
+    >>> curve.tangent_vectors.shape                     # 6n - 4 vectors
     (32, 3)
     """
 
     method = "blend"
+    windowed_lift = True
+    cubic_on_flat = True
+    kernel_family = "blend"
 
     # The compact SO(3) storage (see Notes); None: the ambient arrays are stored.
     _tv_body = None
@@ -206,7 +203,8 @@ class BlendedCubicSpline(ManifoldCurve):
                 _ambient(self._d[k + 1], bezier_eval(self._right_body, k, tau)))
 
     def _kernel_arrays(self, layout):
-        """The compiled evaluation's family and arrays (:mod:`manifit.kernels`);
+        """The compiled evaluation's arrays (:mod:`manifit.kernels`; its formula:
+        ``kernel_family``);
         the compact SO(3) storage holds the body vectors already."""
         d, n = self._d, self.n_segments
         if layout.so3 and self._left_body is not None:
@@ -214,7 +212,7 @@ class BlendedCubicSpline(ManifoldCurve):
         else:
             left = layout.vectors(self._left, d[:n, None], 2)
             right = layout.vectors(self._right, d[1:, None], 2)
-        return "blend", (layout.points(d, 1), left, right)
+        return (layout.points(d, 1), left, right)
 
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
@@ -235,9 +233,13 @@ class BlendedCubicSpline(ManifoldCurve):
         w = w.reshape((len(k),) + (1,) * (L.ndim - 1))
         return M.exp(L, w * M.log(L, R))
 
-    def _eval_derivative(self, k, tau, nu):
-        out = derivative(self, k, tau, nu)   # exact velocity (None: no closed form)
-        return super()._eval_derivative(k, tau, nu) if out is None else out
+    def _jets(self, E, k, tau, frozen):
+        """``B = exp_L(w log_L R)`` with ``L = exp_{d_k}(x(tau))``, ``R =
+        exp_{d_{k+1}}(y(tau))`` over the jets of `E` (:mod:`.._derivatives`; the
+        weight held at 0 or 1 outside the domain, where ``_eval`` clamps it)."""
+        L = E.exp(E.point(self._d[k]), E.tangent(*cubic_jets(self._left, k, tau)))
+        R = E.exp(E.point(self._d[k + 1]), E.tangent(*cubic_jets(self._right, k, tau)))
+        return E.geo(L, R, E.scalar(*_blend_weight(tau, frozen), len(self._batch_shape)))
 
     def _control_points(self, i):
         """Control points of the left Bézier curve, exp at d_i of its control vectors."""
@@ -245,11 +247,8 @@ class BlendedCubicSpline(ManifoldCurve):
             return self._manifold.exp(self._d[i], self._left[i])
         return self._manifold.exp(self._d[i], _ambient(self._d[i], self._left_body[i]))
 
-    def __call__(self, s, nu=0, extrapolate=None):
-        out = call_flat(self, s, nu, extrapolate)     # exactly Euclidean (._euclidean)
-        return super().__call__(s, nu, extrapolate) if out is None else out
-
-    __call__.__doc__ = ManifoldCurve.__call__.__doc__
+    def _direct(self, s, nu, extrapolate):
+        return call_flat(self, s, nu, extrapolate)     # exactly Euclidean (._euclidean)
 
     # A fit on exactly Euclidean data keeps the spline's controls and builds the
     # arrays above on first use (._euclidean); curve files hold the arrays.
@@ -273,3 +272,11 @@ class BlendedCubicSpline(ManifoldCurve):
         return state
 
 
+def _blend_weight(tau, frozen):
+    """The blending weight ``3 tau^2 - 2 tau^3`` as ``_eval`` takes it and its first
+    two tau-derivatives (`frozen`: the weight held outside the domain, NaN inside)."""
+    held = ~np.isnan(frozen)
+    w = np.where(held, frozen, _smoothstep(tau))
+    dw = np.where(held, 0.0, 6.0 * tau * (1.0 - tau))
+    ddw = np.where(held, 0.0, 6.0 - 12.0 * tau)
+    return w, dw, ddw
