@@ -195,6 +195,40 @@ def test_blend_at_small_spacing():
         assert max(max(e) for e in _truth_errors(curve, mid)) <= 1e-12, method
 
 
+def _central_velocity(curve, s, d):
+    """The fourth-order central difference of the positions at the times `s`
+    (step `d`)."""
+    f = [curve(s + j * d) for j in (-2, -1, 1, 2)]
+    return (f[0] - 8.0 * f[1] + 8.0 * f[2] - f[3]) / (12.0 * d)
+
+
+@pytest.mark.parametrize("lam, dt", [(1e6, 1.0), (1.0, 0.01)], ids=["lam1e6", "lam1-dt0.01"])
+@pytest.mark.parametrize("gap", [1e-3, 1e-9])
+@pytest.mark.parametrize("method", METHODS)
+def test_great_circle_near_antipodal(method, gap, lam, dt):
+    """The report's great-circle data, consecutive points pi - 1e-3 and pi - 1e-9
+    apart, at lam = 1e6 and at lam = 1 with 0.01 s spacing, every method with a
+    kernel (velocities 0.0124 and 2.0e3 off with the earlier kernels, 2e-6
+    on bl2, 4e-9 on the Bezier methods): values, velocities and accelerations of
+    the kernels equal the NumPy path to 1e-12 inside and beyond the domain
+    (the blend where its two ends are antipodal aside: see
+    test_blend_near_antipodal_data), and the velocities of both paths equal the
+    central difference of the positions (to 1e-9 of the speed: the difference's
+    own accuracy is about 1e-12) away from the knots."""
+    t, y = _great_circle(gap, n=4 if dt == 1.0 else 5, dt=dt)
+    curve = _fit(Sphere(2), t, y, lam, method)
+    s = np.linspace(t[0] - 0.3 * dt, t[-1] + 0.3 * dt, 73)
+    good = _antipodality(curve, s) > 1e-2 if method == "blend" else np.ones(s.shape, bool)
+    assert good.sum() >= 40
+    assert max(_parity(curve, s[good])) <= 1e-12
+    inner = s[good & (s > t[0]) & (s < t[-1])]
+    inner = inner[np.abs(inner[:, None] - t[None, :]).min(axis=1) > 0.01 * dt]
+    fd = _central_velocity(curve, inner, 1e-3 * dt)
+    speed = np.abs(fd).max()
+    for v in (curve(inner, 1), _numpy(curve, inner, 1)):
+        assert np.abs(v - fd).max() <= 1e-9 * speed
+
+
 def test_bl1_extrapolation_one_ulp_from_the_cut_locus():
     """bl1 with consecutive data pi - 1 ulp apart (extrapolated positions 1.43
     apart before): inside and beyond the ends, the kernels equal the NumPy path
