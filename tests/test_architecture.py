@@ -205,12 +205,11 @@ def test_type_check_detection_can_fail():
 
 
 # ---------------------------------------------------------- one home per method
-#: Method-name literals listed by module: the ``manifit.Method`` type (every
-#: method once) and the compiled kernels, whose factory reads the curve classes'
-#: declarations (``kernel_family``, ``_kernel_arrays``) and keeps only the keys
-#: of its family table (named after the methods they were written for).  The
-#: counts may only fall.
-LISTED_METHOD_LITERALS = {"manifit._types": 10, "manifit.kernels._families": 5}
+#: Method-name literals of the compiled kernels: the kernel factory reads the
+#: curve classes' declarations (``kernel_family``, ``_kernel_arrays``); what is
+#: left are the keys of its family table, named after the methods they were
+#: written for.  The counts may only fall.
+KERNEL_METHOD_LITERALS = {"manifit.kernels._families": 5}
 #: Method names written outside the families (methods/) and the applications.
 MAX_METHOD_LITERALS = 5
 
@@ -225,10 +224,12 @@ def method_literals(tree):
 def test_a_method_is_named_in_its_family():
     counts = {name: len(method_literals(ast.parse(path.read_text())))
               for name, (path, _) in MODULES.items()
-              if not name.startswith(("manifit.methods", "manifit.apps"))}
-    grown = {m: c for m, c in counts.items() if c > LISTED_METHOD_LITERALS.get(m, c)}
+              # manifit._types is where the names are declared (the Method Literal)
+              if not name.startswith(("manifit.methods", "manifit.apps"))
+              and name != "manifit._types"}
+    grown = {m: c for m, c in counts.items() if c > KERNEL_METHOD_LITERALS.get(m, c)}
     assert not grown, grown
-    beyond = sum(c - LISTED_METHOD_LITERALS.get(m, 0) for m, c in counts.items())
+    beyond = sum(c - KERNEL_METHOD_LITERALS.get(m, 0) for m, c in counts.items())
     assert beyond <= MAX_METHOD_LITERALS, {m: c for m, c in counts.items() if c}
 
 
