@@ -205,12 +205,11 @@ def test_type_check_detection_can_fail():
 
 
 # ---------------------------------------------------------- one home per method
-#: Method-name literals of the compiled kernels today: a kernel factory that reads
-#: the curve classes' declarations (``kernel_family``, ``_velocity``) instead of
-#: ``if method in (...)`` removes them.  The counts may only fall.
-KERNEL_METHOD_LITERALS = {"manifit.kernels._curves": 25, "manifit.kernels": 14,
-                          "manifit.kernels._curves_velocity_bezier": 5,
-                          "manifit.kernels._curves_velocity": 3}
+#: Method-name literals of the compiled kernels: the kernel factory reads the
+#: curve classes' declarations (``kernel_family``, ``_kernel_arrays``); what is
+#: left are the keys of its family table, named after the methods they were
+#: written for.  The counts may only fall.
+KERNEL_METHOD_LITERALS = {"manifit.kernels._families": 5}
 #: Method names written outside the families (methods/), the applications and
 #: the ``Method`` literal of ``manifit._types`` (a test keeps it the registry's).
 MAX_METHOD_LITERALS = 5
@@ -255,7 +254,6 @@ MAX_FUNCTION_LINES = 80
 LONG_FUNCTIONS = {
     "manifit.kernels._engine": {"score_parts"},
     "manifit.kernels._weights": {"rows_range"},
-    "manifit.kernels._curves_velocity": {"_rows_for"},
 }
 
 

@@ -122,10 +122,11 @@ class ManifoldCurve(RigidMotionMixin):
     #: The family of compiled curve kernels that evaluate it (:mod:`manifit.kernels`)
     #: on the manifolds that declare a ``kernel_kind``, or None.
     kernel_family: str | None = None
-    #: ``_velocity(J, k, tau, frozen)``: the values and exact tau-velocities (a
-    #: direction axis of length 1) of the segment formula by the chain rule through
-    #: the differentials ``J = M.jacobi()`` (:mod:`._derivatives`); None: none.
-    _velocity: Any = None
+    #: ``_jets(E, k, tau, frozen)``: the segment formula over the jets of the engine
+    #: `E` (:mod:`._derivatives`: order 1 by the differentials ``M.jacobi()``,
+    #: order 2 by :mod:`._jets`), giving the values and exact tau-derivatives by the
+    #: chain rule; None: none.
+    _jets: Any = None
 
     if TYPE_CHECKING:
         # Attached at import by :mod:`manifit` (the core never imports the
@@ -311,7 +312,8 @@ class ManifoldCurve(RigidMotionMixin):
         differentials of exp and log (``Sphere``, ``SO(3)``, ``Quaternions()``,
         ``SE3()``, ``Hyperbolic``, affine ``SPD``), ``nu=1`` is exact up to
         rounding (the chain rule through the segment formula, about 1e-15
-        relative) and ``nu=2`` is the fourth-order central difference of exact
+        relative), and so is ``nu=2`` (the chain rule to second order) except on
+        affine ``SPD``, where it is the fourth-order central difference of exact
         velocities, made covariant at ``B(s)`` (about 1e-11).  Otherwise derivatives are
         computed within the segment that contains ``s`` (its
         formula is smooth, so the stencil never straddles a knot), in normal

@@ -10,7 +10,7 @@ from ..engine import SplineFactor, bezier_eval, segment_controls
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
 from ._boundary import boundary_factor, lifted_ends
-from ._derivatives import bezier_dual, exp_dual
+from ._derivatives import cubic_jets
 from ._lift import CutLocusCheck
 
 __all__ = ["TangentSpaceSpline", "fit_tangent"]
@@ -102,16 +102,21 @@ class TangentSpaceSpline(ManifoldCurve):
         """The point ``d_mid`` whose tangent space holds the whole curve."""
         return self._ref
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's arrays (:mod:`manifit.kernels`; its formula:
+        ``kernel_family``)."""
+        ref = self._ref
+        return (layout.points(ref[None], 1)[0], layout.vectors(self._ctrl, ref, 2))
+
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
         if out is not None:
             return out
         return self._manifold.exp(self._ref, bezier_eval(self._ctrl, k, tau))
 
-    def _velocity(self, J, k, tau, frozen):
-        """``B = exp_ref(x(tau))``, ``B' = d exp_ref(x)[x']``."""
-        x, dx = bezier_dual(self._ctrl, k, tau)
-        return exp_dual(J, self._ref, None, x, dx[None])
+    def _jets(self, E, k, tau, frozen):
+        """``B = exp_ref(x(tau))`` over the jets of `E` (:mod:`._derivatives`)."""
+        return E.exp(E.point(self._ref), E.tangent(*cubic_jets(self._ctrl, k, tau)))
 
     def _cubic_values(self, k, tau):
         """The tangent-space polynomial (no offset of the reference point)."""

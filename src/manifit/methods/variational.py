@@ -152,7 +152,7 @@ class VariationalSpline(CompositeBezierCurve):
     # Not the composite Bézier family's: derivatives by finite differences, no kernels.
     windowed_lift = cubic_on_flat = False
     kernel_family = None
-    _velocity = ManifoldCurve._velocity         # (None)
+    _jets = ManifoldCurve._jets                 # (None)
 
     def __init__(self, manifold, t, lam, batch_shape, ctrl, knots, velocities, info):
         ManifoldCurve.__init__(self, manifold, t, lam, batch_shape)

@@ -20,7 +20,7 @@ from ... import kernels as _kernels
 from ...engine import bezier_eval, controls_from_rows
 from ...kernels import curve_eval
 from .._curve import ManifoldCurve, _smoothstep
-from .._derivatives import bezier_dual, column, exp_dual, geodesic_dual
+from .._derivatives import cubic_jets
 from .._lift import tangent_controls
 from ._euclidean import call_flat, eval_flat, fit_flat, is_flat, lazy_attribute, materialise
 
@@ -204,6 +204,18 @@ class BlendedCubicSpline(ManifoldCurve):
         return (_ambient(self._d[k], bezier_eval(self._left_body, k, tau)),
                 _ambient(self._d[k + 1], bezier_eval(self._right_body, k, tau)))
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's arrays (:mod:`manifit.kernels`; its formula:
+        ``kernel_family``);
+        the compact SO(3) storage holds the body vectors already."""
+        d, n = self._d, self.n_segments
+        if layout.so3 and self._left_body is not None:
+            left, right = self._left_body, self._right_body
+        else:
+            left = layout.vectors(self._left, d[:n, None], 2)
+            right = layout.vectors(self._right, d[1:, None], 2)
+        return (layout.points(d, 1), left, right)
+
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
         if out is None:
@@ -223,19 +235,13 @@ class BlendedCubicSpline(ManifoldCurve):
         w = w.reshape((len(k),) + (1,) * (L.ndim - 1))
         return M.exp(L, w * M.log(L, R))
 
-    def _velocity(self, J, k, tau, frozen):
+    def _jets(self, E, k, tau, frozen):
         """``B = exp_L(w log_L R)`` with ``L = exp_{d_k}(x(tau))``, ``R =
-        exp_{d_{k+1}}(y(tau))``: ``v' = d log(L, R)[L', R']``, ``B' = d exp(L, w
-        v)[L', w' v + w v']`` (the weight held at 0 or 1 outside the domain, where
-        ``_eval`` clamps it: ``w' = 0`` there)."""
-        xl, dxl = bezier_dual(self._left, k, tau)
-        xr, dxr = bezier_dual(self._right, k, tau)
-        L, dL = exp_dual(J, self._d[k], None, xl, dxl[None])
-        R, dR = exp_dual(J, self._d[k + 1], None, xr, dxr[None])
-        held = ~np.isnan(frozen)
-        w = np.where(held, frozen, _smoothstep(tau))
-        dw = np.where(held, 0.0, 6.0 * tau * (1.0 - tau))
-        return geodesic_dual(J, L, dL, R, dR, column(w, L.ndim), column(dw, L.ndim))
+        exp_{d_{k+1}}(y(tau))`` over the jets of `E` (:mod:`.._derivatives`; the
+        weight held at 0 or 1 outside the domain, where ``_eval`` clamps it)."""
+        L = E.exp(E.point(self._d[k]), E.tangent(*cubic_jets(self._left, k, tau)))
+        R = E.exp(E.point(self._d[k + 1]), E.tangent(*cubic_jets(self._right, k, tau)))
+        return E.geo(L, R, E.scalar(*_blend_weight(tau, frozen), len(self._batch_shape)))
 
     def _control_points(self, i):
         """Control points of the left Bézier curve, exp at d_i of its control vectors."""
@@ -268,3 +274,11 @@ class BlendedCubicSpline(ManifoldCurve):
         return state
 
 
+def _blend_weight(tau, frozen):
+    """The blending weight ``3 tau^2 - 2 tau^3`` as ``_eval`` takes it and its first
+    two tau-derivatives (`frozen`: the weight held outside the domain, NaN inside)."""
+    held = ~np.isnan(frozen)
+    w = np.where(held, frozen, _smoothstep(tau))
+    dw = np.where(held, 0.0, 6.0 * tau * (1.0 - tau))
+    ddw = np.where(held, 0.0, 6.0 - 12.0 * tau)
+    return w, dw, ddw
