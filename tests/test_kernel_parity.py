@@ -214,7 +214,8 @@ def test_great_circle_near_antipodal(method, gap, lam, dt):
     (the blend where its two ends are antipodal aside: see
     test_blend_near_antipodal_data), and the velocities of both paths equal the
     central difference of the positions (to 1e-9 of the speed: the difference's
-    own accuracy is about 1e-12) away from the knots."""
+    own accuracy is about 1e-12; the positions themselves carry the log's
+    conditioning, about eps / gap, so 1e-8 at the 1e-9 gap) away from the knots."""
     t, y = _great_circle(gap, n=4 if dt == 1.0 else 5, dt=dt)
     curve = _fit(Sphere(2), t, y, lam, method)
     s = np.linspace(t[0] - 0.3 * dt, t[-1] + 0.3 * dt, 73)
@@ -225,8 +226,9 @@ def test_great_circle_near_antipodal(method, gap, lam, dt):
     inner = inner[np.abs(inner[:, None] - t[None, :]).min(axis=1) > 0.01 * dt]
     fd = _central_velocity(curve, inner, 1e-3 * dt)
     speed = np.abs(fd).max()
+    tol = max(1e-9, 1e-17 / gap)
     for v in (curve(inner, 1), _numpy(curve, inner, 1)):
-        assert np.abs(v - fd).max() <= 1e-9 * speed
+        assert np.abs(v - fd).max() <= tol * speed
 
 
 def test_bl1_extrapolation_one_ulp_from_the_cut_locus():

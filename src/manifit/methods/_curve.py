@@ -558,5 +558,3 @@ class ManifoldCurve(RigidMotionMixin):
         if not -n <= i < n:
             raise ValueError(f"`i` must be a segment index in [0, {n - 1}]; got i = {i}.")
         return int(i) % n
-
-
