@@ -205,13 +205,13 @@ def test_type_check_detection_can_fail():
 
 
 # ---------------------------------------------------------- one home per method
-#: Method-name literals of the compiled kernels today: a kernel factory that reads
-#: the curve classes' declarations (``kernel_family``, ``_velocity``) instead of
-#: ``if method in (...)`` removes them.  The counts may only fall.
-KERNEL_METHOD_LITERALS = {"manifit.kernels._curves": 25, "manifit.kernels": 14,
-                          "manifit.kernels._curves_velocity_bezier": 5,
-                          "manifit.kernels._curves_velocity": 3}
-#: Method names written outside the families (methods/) and the applications.
+#: Method-name literals of the compiled kernels: the kernel factory reads the
+#: curve classes' declarations (``kernel_family``, ``_kernel_arrays``); what is
+#: left are the keys of its family table, named after the methods they were
+#: written for.  The counts may only fall.
+KERNEL_METHOD_LITERALS = {"manifit.kernels._families": 5}
+#: Method names written outside the families (methods/), the applications and
+#: the ``Method`` literal of ``manifit._types`` (a test keeps it the registry's).
 MAX_METHOD_LITERALS = 5
 
 
@@ -225,9 +225,7 @@ def method_literals(tree):
 def test_a_method_is_named_in_its_family():
     counts = {name: len(method_literals(ast.parse(path.read_text())))
               for name, (path, _) in MODULES.items()
-              # manifit._types is where the names are declared (the Method Literal)
-              if not name.startswith(("manifit.methods", "manifit.apps"))
-              and name != "manifit._types"}
+              if not name.startswith(("manifit.methods", "manifit.apps", "manifit._types"))}
     grown = {m: c for m, c in counts.items() if c > KERNEL_METHOD_LITERALS.get(m, c)}
     assert not grown, grown
     beyond = sum(c - KERNEL_METHOD_LITERALS.get(m, 0) for m, c in counts.items())
@@ -250,20 +248,12 @@ def test_every_method_has_its_curve_class():
 
 # ------------------------------------------------------------------ short functions
 MAX_FUNCTION_LINES = 80
-#: Functions longer than that today, which their owners split: the applications'
-#: and the compiled kernels'.  The core has none.  An entry that is no longer too
-#: long must leave the list.
+#: Functions longer than that today, which their owners split: the compiled
+#: kernels'.  The core and the applications have none.  An entry that is no
+#: longer too long must leave the list.
 LONG_FUNCTIONS = {
-    "manifit.apps.reproduce.section74": {"section_74"},
-    "manifit.apps.reproduce.tables": {"section_tables"},
-    "manifit.apps.reproduce.section73": {"section_73"},
-    "manifit.apps._state": {"check_state"},
-    "manifit.apps.datafiles": {"read_data"},
-    "manifit.apps.cli": {"_parser"},
-    "manifit.apps.io": {"_load_archive"},
     "manifit.kernels._engine": {"score_parts"},
     "manifit.kernels._weights": {"rows_range"},
-    "manifit.kernels._curves_velocity": {"_rows_for"},
 }
 
 

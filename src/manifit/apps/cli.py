@@ -14,12 +14,12 @@ import sys
 
 __all__ = ["main"]
 
-from .datafiles import InputError, _coord_names  # noqa: E402
+from .datafiles import InputError  # noqa: E402
 
 
 #: Largest estimated output of ``manifit eval`` without ``--force`` (bytes).
 MAX_OUTPUT_BYTES = 1 << 30
-from .tables import _parse_times, _write_table  # noqa: E402
+from .tables import _write_table  # noqa: E402
 
 
 # ------------------------------------------------------------------ commands
@@ -56,17 +56,36 @@ def _manifold(args):
     return M, spec
 
 
+def _check_options(args):
+    """Refuse options that the input format would ignore."""
+    fmt = getattr(args, "format", "csv")
+    columns, times = getattr(args, "columns", None), getattr(args, "times", None)
+    if columns is not None and fmt != "csv":
+        raise InputError(f"--columns: --format {fmt} has fixed columns; drop --columns (it "
+                         "names the columns of a CSV file)")
+    if columns is not None and not [c for c in columns.split(",") if c.strip()]:
+        raise InputError("--columns: no names given; pass the column names, comma separated "
+                         "(e.g. --columns t,qw,qx,qy,qz), or drop --columns to use the header")
+    if times is not None and fmt != "kitti":
+        raise InputError(f"--times: only --format kitti reads its times from another file; "
+                         f"--format {fmt} has a time column, drop --times")
+
+
 def _read(args, M, spec):
     """The data set of `args.data`, notes printed on stderr."""
-    from .datafiles import read_data
+    from .datafiles import check_increasing, read_data
 
-    if getattr(args, "format", "csv") != "csv":
+    _check_options(args)
+    fmt = getattr(args, "format", "csv")
+    if fmt != "csv":
         from .formats import read_trajectory
 
-        data = read_trajectory(args.data, args.format, getattr(args, "times", None))
+        data = read_trajectory(args.data, fmt, getattr(args, "times", None),
+                               project=args.project)
+        check_increasing(data.t, data.where)
     else:
         columns = None
-        if getattr(args, "columns", None):
+        if getattr(args, "columns", None) is not None:
             columns = [c for c in args.columns.split(",")]
         data = read_data(args.data, M, spec, project=args.project, columns=columns)
     for note in data.notes:
@@ -101,15 +120,16 @@ def _cmd_fit(args):
     if bad.any():
         i = int(np.argmax(bad))
         raise InputError(f"the fitted curve is not finite (NaN at {where(i)}, lam = "
-                         f"{curve.lam:g}); nothing was written: try another --lam or --method")
+                         f"{_lam_text(curve.lam)}); nothing was written: try another --lam or "
+                         "--method")
     if out == "-":
         sys.stdout.buffer.write(curve_bytes(curve))
         sys.stdout.buffer.flush()
     else:
         save(curve, out)
-    span = (f"{t[0]}, {t[-1]}" if t.dtype.kind == "M" else f"{t[0]:g}, {t[-1]:g}")
+    span = (f"{t[0]}, {t[-1]}" if t.dtype.kind == "M" else f"{float(t[0])!r}, {float(t[-1])!r}")
     print(f"fitted {args.method} curve on {spec} to {len(t)} points, t in [{span}], lam = "
-          f"{curve.lam:g}; {residual_summary(M, spec, fitted, y, where)}; wrote "
+          f"{_lam_text(curve.lam)}; {residual_summary(M, spec, fitted, y, where)}; wrote "
           f"{'standard output' if out == '-' else out}",
           file=sys.stderr if out == "-" else sys.stdout)
     return 0
@@ -126,70 +146,39 @@ def _cmd_eval(args):
             check_target(args.output, "-o", inputs=(args.curve,))
         except ValueError as exc:
             raise InputError(str(exc)) from None
+    from ._eval import _check_eval_options, _eval_layout, _eval_times, _rates
+
     curve = load(args.curve)
     spec = spec_of(curve.manifold)
-    if args.format != "csv" and (spec != "se3" or args.nu != 0 or curve.batch_shape):
-        raise InputError(f"--format {args.format}: writes poses of an se3 curve (--nu 0); "
-                         f"this curve is on {spec}" + (f" and --nu is {args.nu}" if args.nu
-                                                        else ""))
-    origin = curve.time_origin
-    s = _parse_times(args.at, origin)
-    if s.size == 0:
-        raise InputError(f"--at {args.at!r}: no times")
+    _check_eval_options(args, curve, spec)
+    s = _eval_times(args, curve)
     shape = tuple(curve.batch_shape) + tuple(curve.manifold.point_shape)
-    ncols = 1 + math.prod(shape)
+    header, layout = _eval_layout(args, curve, spec, shape)
+    ncols = len(header) if args.rates is not None else 1 + math.prod(shape)
     estimate = s.size * ncols * 24               # about 24 bytes a value at most
     if estimate > MAX_OUTPUT_BYTES and not args.force:
-        raise InputError(f"--at {args.at!r}: {s.size} times x {ncols} columns would write about "
+        raise InputError(f"{s.size} times x {ncols} columns would write about "
                          f"{estimate / 2 ** 30:.3g} GiB (limit {MAX_OUTPUT_BYTES / 2 ** 30:g} "
-                         "GiB); pass --force to write it anyway")
-    lo, hi = curve.domain
-    if not args.extrapolate:
-        fuzz = 1e-12 * (hi - lo)
-        for j, v in s.bounds():
-            if v < lo - fuzz or v > hi + fuzz:
-                raise InputError(f"--at: time {v!r} (number {j + 1}) is outside the curve's "
-                                 f"domain [{lo:g}, {hi:g}]; pass --extrapolate to extend the end "
-                                 "segments")
-    layout = None
-    text = curve.__dict__.get("_columns")
-    if isinstance(text, str) and not curve.batch_shape:
-        from .columns import Layout
-
-        try:
-            layout = Layout.from_string(text)
-        except ValueError:
-            layout = None
-    if args.format == "tum":
-        header = ["#", "timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"]
-        from .columns import Layout
-        from .formats import TUM_LAYOUT
-
-        layout = Layout(*TUM_LAYOUT)
-    elif args.format == "kitti":
-        from .columns import default_layout
-
-        header, layout = [], default_layout(curve.manifold, spec, 12)
-    elif layout is None:
-        header = ["t"] + _coord_names("xva"[args.nu], shape)
-    else:
-        names = list(layout.names) if args.nu == 0 else layout.derivative_names(args.nu, shape)
-        header = [layout.time_name] + names
+                         "GiB); use fewer times or pass --force to write it anyway")
+    extrapolate = args.extrapolate or None
 
     def evaluate(chunk):
         import numpy as np
 
         with np.errstate(all="ignore"):
-            v = curve(chunk, nu=args.nu, extrapolate=args.extrapolate or None)
+            if args.rates is not None:
+                return _rates(curve, chunk, args.rates, spec, extrapolate)
+            v = curve(chunk, nu=args.nu, extrapolate=extrapolate)
         if layout is not None and (args.nu == 0 or layout.kind == "ambient"):
             v = layout.table(v) if args.nu == 0 else v.reshape(len(v), -1)[:, layout.slots]
         return v
 
-    _write_table(args.output, header, s, evaluate, inputs=(args.curve,), origin=origin,
-                 fmt=args.format)
+    _write_table(args.output, header, s, evaluate, inputs=(args.curve,),
+                 origin=curve.time_origin, fmt=args.format)
     if args.output not in (None, "-"):
-        print(f"wrote {s.size} {('points', 'velocities', 'accelerations')[args.nu]} of the "
-              f"{curve.method} curve on {spec} to {args.output}")
+        what = (f"{args.rates}-frame rates" if args.rates is not None else
+                ("points", "velocities", "accelerations")[args.nu])
+        print(f"wrote {s.size} {what} of the {curve.method} curve on {spec} to {args.output}")
     return 0
 
 
@@ -215,7 +204,7 @@ def _cmd_plot(args):
         data = (t, ds.y)
     func = plot.components if args.kind == "components" else plot._PICK(curve)
     ax = func(curve, data)
-    ax.set_title(f"{curve.method} curve on {spec}, lam = {curve.lam:g}")
+    ax.set_title(f"{curve.method} curve on {spec}, lam = {_lam_text(curve.lam)}")
     out = args.output or os.path.splitext(args.curve)[0] + ".png"
     from ._files import atomic_write
 
@@ -243,6 +232,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _lam_arg(text):
+    """`--lam`: a number, or one per factor (``1e-3,auto`` on se3: rotation, translation)."""
+    if "," in text:
+        return [None if p.strip().lower() in ("auto", "gcv") else _lam_arg(p)
+                for p in text.split(",")]
     try:
         v = float(text)
     except ValueError:
@@ -251,6 +244,13 @@ def _lam_arg(text):
     if not v >= 0:
         raise argparse.ArgumentTypeError(f"`lam` must be >= 0 (or inf); got {text!r}")
     return v
+
+
+def _lam_text(lam):
+    """``0.001`` or ``(0.001, 2.5)`` (one per factor)."""
+    if isinstance(lam, tuple):
+        return "(" + ", ".join(f"{v:g}" for v in lam) + ")"
+    return f"{lam:g}"
 
 
 # Options whose value may start with '-' (a negative number, -inf, a range from -1).
@@ -274,7 +274,8 @@ def _join_values(argv):
 
 
 def _parser():
-    from .._api import DEFAULT_METHOD, METHODS
+    from .._api import METHODS
+    from .._types import DEFAULT_METHOD
     from .specs import spec_help
 
     specs = "manifolds (--manifold):\n" + spec_help()
@@ -292,7 +293,14 @@ def _parser():
 
     p.add_argument("--version", action="version", version=f"manifit {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_demo_reproduce(sub)
+    _add_fit(sub, specs, METHODS, DEFAULT_METHOD)
+    _add_eval(sub)
+    _add_plot(sub)
+    return p
 
+
+def _add_demo_reproduce(sub):
     d = sub.add_parser("demo", help="the paper's examples by every method: tables, figures, "
                                     "report.md")
     d.add_argument("--out", default="manifit-demo", help="output folder (default manifit-demo)")
@@ -310,6 +318,8 @@ def _parser():
     r.add_argument("--no-figures", action="store_true", help="tables and CSV only")
     r.set_defaults(func=_cmd_reproduce)
 
+
+def _add_fit(sub, specs, methods, default_method):
     f = sub.add_parser(
         "fit", help="fit a curve to a data file and save it (.npz)",
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -323,43 +333,72 @@ def _parser():
                     "entries of the 4x4 matrix or the 12 of [R | t]).  Times are seconds or\n"
                     "ISO-8601 (2024-05-01T12:00:00.5; the curve then counts seconds from the\n"
                     "first time).  Or .npy (the same table) or .npz (arrays t and y).\n"
-                    "Points within 1e-5 of the manifold (values rounded to 6 decimals) are\n"
-                    "projected onto it, with a note.  --format tum / kitti reads trajectory\n"
-                    "files (se3).",
+                    "Quaternions within 1e-3 of unit norm and points within 1e-5 of the\n"
+                    "manifold (values rounded to 6 decimals) are projected onto it, with a\n"
+                    "note.  --format tum / kitti / euroc reads trajectory files (se3).",
         epilog=specs + "\n\nmethods (--method):\n" +
-        "\n".join(f"  {k:<16} {v}" for k, v in METHODS.items()))
+        "\n".join(f"  {k:<16} {v}" for k, v in methods.items()))
     f.add_argument("data", help="data file (.csv, .txt, .tsv, .npy, .npz; - : standard input)")
     f.add_argument("--manifold", "-m", metavar="SPEC",
                    help="the manifold, e.g. so3, sphere:2, spd:3 (list below); se3 with "
-                        "--format tum/kitti")
+                        "--format tum/kitti/euroc")
     f.add_argument("--lam", type=_lam_arg, default=None,
                    help="smoothing parameter >= 0 (SciPy's convention; 0 interpolates; "
-                        "default: chosen by generalized cross-validation)")
-    f.add_argument("--method", default=DEFAULT_METHOD, choices=list(METHODS),
-                   help=f"the fitting method (default: {DEFAULT_METHOD}, the minimiser of "
+                        "default: chosen by generalized cross-validation); on se3 (and "
+                        "products) one per factor, comma separated, auto to choose it: "
+                        "--lam auto,auto smooths rotation and translation each on its own "
+                        "scale")
+    f.add_argument("--method", default=default_method, choices=list(methods),
+                   help=f"the fitting method (default: {default_method}, the minimiser of "
                         "the objective; blend: the paper's blended spline)")
-    f.add_argument("--format", default="csv", choices=["csv", "tum", "kitti"],
+    f.add_argument("--format", default="csv", choices=["csv", "tum", "kitti", "euroc"],
                    help="csv (default); tum: t tx ty tz qx qy qz qw; kitti: the 12 entries "
-                        "of [R | t] a line")
+                        "of [R | t] a line; euroc: the EuRoC ground truth CSV (#timestamp "
+                        "in ns, p_RS_R_x [m] ..., q_RS_w [] ...)")
     f.add_argument("--times", metavar="FILE",
                    help="--format kitti: the times, one a line (KITTI's times.txt)")
     f.add_argument("--columns", metavar="NAMES",
                    help="column names, comma separated, in place of the header "
                         "(e.g. t,qw,qx,qy,qz)")
     f.add_argument("--project", action="store_true",
-                   help="project every point onto the manifold first")
+                   help="project every point onto the manifold first (every quaternion "
+                        "normalised, every rotation matrix made orthonormal); without it "
+                        "quaternions within 1e-3 of unit norm and points within 1e-5 of "
+                        "the manifold are projected, with a note")
     f.add_argument("-o", "--output", help="curve file to write (default: DATA with .npz; "
                                           "- : standard output)")
     f.set_defaults(func=_cmd_fit)
 
-    e = sub.add_parser("eval", help="evaluate a saved curve; CSV to stdout or -o")
+
+def _add_eval(sub):
+    e = sub.add_parser(
+        "eval", help="evaluate a saved curve; CSV to stdout or -o",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Evaluate a saved curve at given times.\n\n"
+                    "Numeric times are on the curve's own clock: the times of its data file\n"
+                    "as written (Unix seconds such as 1305031098.6659 for TUM and EuRoC\n"
+                    "files, seconds after KITTI's times.txt origin, frame numbers for KITTI\n"
+                    "without one).  A curve fitted to ISO-8601 times counts seconds from its\n"
+                    "first time and also takes ISO-8601 times.  Times are written at full\n"
+                    "precision (Python's shortest round-trip form).",
+        epilog="examples:\n"
+               "  manifit eval traj.npz --at 1305031098.6659:1305031101.6659:0.01\n"
+               "  manifit eval traj.npz --rate 100 --rates body -o rates.csv\n"
+               "  manifit eval traj.npz --rate 30 --format tum -o resampled.txt")
     e.add_argument("curve", help="curve file written by manifit fit")
-    e.add_argument("--at", required=True,
-                   help="times: start:stop:step (stop included when on the grid), a comma "
-                        "list, or a file (.csv first column, .npy; - : standard input); "
-                        "seconds from the first time, or ISO-8601 times in a list or file "
-                        "for a curve fitted to ISO times; write --at=-1:1:0.1 when the first "
-                        "time is negative")
+    e.add_argument("--at",
+                   help="times: start:stop:step (stop included when on the grid, decided on "
+                        "the decimals as written), a comma list, or a file (.csv first "
+                        "column, .npy; - : standard input); numbers on the curve's clock "
+                        "(see above); write --at=-1:1:0.1 when the first time is negative")
+    e.add_argument("--rate", type=float, metavar="HZ",
+                   help="instead of --at: the curve's whole span resampled at HZ times a "
+                        "second, from its first time")
+    e.add_argument("--rates", choices=["body", "space"],
+                   help="write rates instead of points (so3, quaternions, se3): angular "
+                        "velocity wx wy wz in rad/s in the body frame (as RotationSpline) or "
+                        "the space (world) frame, and on se3 the velocity vx vy vz of the "
+                        "body's origin in the same frame (data units a second)")
     e.add_argument("--nu", type=int, default=0, choices=[0, 1, 2],
                    help="0: points, 1: velocities, 2: accelerations (ambient coordinates)")
     e.add_argument("--extrapolate", action="store_true",
@@ -372,6 +411,8 @@ def _parser():
     e.add_argument("-o", "--output", help="CSV file (default: stdout)")
     e.set_defaults(func=_cmd_eval)
 
+
+def _add_plot(sub):
     g = sub.add_parser("plot", help="draw a saved curve (picture chosen for its manifold)")
     g.add_argument("curve", help="curve file written by manifit fit")
     g.add_argument("--data", help="data file to draw with the curve")
@@ -381,7 +422,6 @@ def _parser():
                    help="auto: sphere / circle / frames / ellipses / components by manifold")
     g.add_argument("-o", "--output", help="image file (default: CURVE with .png)")
     g.set_defaults(func=_cmd_plot)
-    return p
 
 
 def main(argv=None):

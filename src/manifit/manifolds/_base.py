@@ -22,11 +22,12 @@ itself: no code outside :mod:`manifit.manifolds` asks for a manifold's class.
 from __future__ import annotations
 
 import abc
-import math
 from typing import Any, Protocol, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from ._linalg import gram_basis
 
 __all__ = ["Manifold"]
 
@@ -374,11 +375,34 @@ class Manifold(abc.ABC):
         p = np.asarray(p, dtype=float)
         return np.full(p.shape[: p.ndim - self.point_ndim], np.inf)
 
+    def cut_locus_ratio(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
+        """How close ``exp_p(v)`` comes to the cut locus: ``|v| / injectivity_radius(p)``.
+
+        Parameters
+        ----------
+        p, v : array_like, shape=[..., *point_shape]
+            Base points and tangent vectors at them.
+
+        Returns
+        -------
+        ndarray, shape=[...]
+            The ratio: >= 1 on or beyond the cut locus, 0 where the radius is infinite.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import Sphere
+        >>> float(Sphere(2).cut_locus_ratio([1., 0., 0.], [0., np.pi / 2, 0.]))
+        0.5
+        """
+        radius = np.asarray(self.injectivity_radius(p), dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.asarray(self.norm(p, v), dtype=float) / radius
+        return np.where(np.isfinite(radius), r, 0.0)
+
     # ------------------------------------------------------------- geometry
-    # Declarations a class makes about its geometry, read off the manifold by the
-    # methods (``M.is_flat``, ``M.jacobi()``, ...).  They are inherited, like exp
-    # and log, except the compiled layout ``kernel_kind``: compiled code stands in
-    # for the class's own methods, so it serves that class and no subclass.
+    # What a class declares of its geometry, read off the manifold by the methods;
+    # inherited like exp and log, except ``kernel_kind`` (see below).
 
     #: True where ``exp(p, v) = p + v`` and ``log(p, q) = q - p`` with the ambient
     #: inner product (Euclidean space): the fits are the Euclidean spline itself.
@@ -386,9 +410,8 @@ class Manifold(abc.ABC):
     #: True where the metric is the ambient inner product, up to a constant factor
     #: (an embedded manifold with the induced metric, or a flat one).
     ambient_metric: bool = False
-    #: What the points are as rotations: ``"so3"`` (3 x 3 rotation matrices),
-    #: ``"quat"`` (unit quaternions ``(x, y, z, w)``), ``"se3"`` (4 x 4 rigid
-    #: motions), or None.
+    #: What the points are as rotations: ``"so3"`` (3 x 3 matrices), ``"quat"`` (unit
+    #: quaternions ``(x, y, z, w)``), ``"se3"`` (4 x 4 rigid motions), or None.
     rotation_kind: str | None = None
     #: The layout of a point for the compiled kernels (:mod:`manifit.kernels`):
     #: ``"sphere"``, ``"quat"``, ``"so3"``, ``"se3"`` or ``"euclidean"`` (flat
@@ -408,10 +431,8 @@ class Manifold(abc.ABC):
         -------
         object or None
             An object with ``exp_jvp(p, v, dp, dv)``, ``log_jvp(p, q, dp, dq)``,
-            ``geodesic_jvp``, ``covariant`` and ``acceleration`` (the
-            differentials of the exponential, the logarithm and the geodesic in
-            their arguments); None (the default) where the manifold has none,
-            and the callers take finite differences.
+            ``geodesic_jvp``, ``covariant`` and ``acceleration``; None (the
+            default) where the manifold has none: the callers take finite differences.
 
         Examples
         --------
@@ -427,10 +448,9 @@ class Manifold(abc.ABC):
         Returns
         -------
         object or None
-            An object with ``basis(p)``, ``columns(p, v, tau, E, gam)`` and
-            ``update(p, v, xi, eta)`` (see
-            :func:`manifit.geodesic_regression`); None (the default): central
-            finite differences and transport by the pole ladder.
+            An object with ``basis(p)``, ``columns(p, v, tau, E, gam)`` and ``update(p,
+            v, xi, eta)`` (see :func:`manifit.geodesic_regression`); None (the
+            default): central finite differences and transport by the pole ladder.
 
         Examples
         --------
@@ -442,9 +462,8 @@ class Manifold(abc.ABC):
 
     @property
     def basis_dim(self) -> int | None:
-        """The number of vectors of :meth:`tangent_basis` (the dimension) where it
-        is known without a point, else None (no ``dim``, or no ``random_tangent``
-        to build the generic basis from)."""
+        """The number of vectors of :meth:`tangent_basis` (the dimension) where it is
+        known without a point, else None (no ``dim``, or no ``random_tangent``)."""
         try:
             d = int(self.dim)
         except (NotImplementedError, AttributeError, TypeError):
@@ -483,24 +502,7 @@ class Manifold(abc.ABC):
         >>> E.shape, bool(np.allclose(G, np.eye(3)))
         ((3, 2, 2), True)
         """
-        p = np.asarray(p, dtype=float)
-        if d is None:
-            try:
-                d = int(self.dim)
-            except (NotImplementedError, AttributeError, TypeError):
-                d = None
-        K = (d if d is not None else math.prod(self.point_shape)) + 2
-        rng = np.random.default_rng(12345)
-        c = np.stack([np.asarray(self.random_tangent(p, rng), dtype=float) for _ in range(K)])
-        G = np.stack([np.asarray(self.inner(p, c[a][None], c)) for a in range(K)])  # (K, K, ...)
-        G = np.moveaxis(G, (0, 1), (-2, -1))
-        lam, U = np.linalg.eigh(0.5 * (G + np.swapaxes(G, -1, -2)))
-        if d is None:
-            d = int(np.min(np.sum(lam > 1e-10 * lam[..., -1:], axis=-1)))
-        lam, U = lam[..., -d:], U[..., -d:]
-        coef = U / np.sqrt(lam)[..., None, :]                               # (..., K, d)
-        cf = c.reshape(c.shape[:c.ndim - self.point_ndim] + (math.prod(self.point_shape),))
-        return np.einsum("k...a,...kj->j...a", cf, coef).reshape((d,) + p.shape)
+        return gram_basis(self, p, d)
 
     # ------------------------------------------------------------- conveniences
     def __eq__(self, other):

@@ -1,33 +1,35 @@
-r"""Exact velocities of the fitted curves by the chain rule through the
-differentials of ``exp`` and ``log`` (``M.jacobi()``, :mod:`manifit.manifolds._jacobi`).
+r"""Exact velocities and accelerations of the fitted curves by the chain rule
+through the differentials of ``exp`` and ``log`` (``M.jacobi()``,
+:mod:`manifit.manifolds._jacobi`, and :mod:`._jets` to second order).
 
 Every segment formula of the curve families is a composition of cubic (or
 linear, quadratic) polynomials in tangent spaces, exponentials, logarithms and
 geodesics.  Given the closed-form differentials of ``exp_p(v)`` and
 ``log_p(q)`` (Sphere(n), Quaternions, SO(3), SE(3), Hyperbolic(n),
-affine-invariant SPD(n)), the velocity ``dB/dtau`` of a segment is propagated
-forward along the evaluation, one tangent (dual) number per intermediate point
-(each family writes its segment formula so, as its curve class's ``_velocity``,
-with the dual operations of this module):
+affine-invariant SPD(n)), the derivatives of a segment are propagated forward
+along the evaluation, one jet per intermediate point: ``(x, x')`` with the
+direction axis of :mod:`manifit.manifolds._jacobi` (order 1, :class:`First`)
+or ``(x, x', x'')`` (order 2, :func:`._jets.jets2`).  Each family writes its
+segment formula once, over jets, as its curve class's ``_jets(E, k, tau,
+frozen)`` with the operations of the engine ``E`` (``point``, ``tangent``,
+``scalar``, ``exp``, ``geo``):
 
-* ``"tangent"``: ``B = exp_ref(x(tau))``, ``B' = d exp_ref(x)[x']``;
+* ``"tangent"``: ``B = exp_ref(x(tau))``;
 * ``"blend"``, ``"unrolled"``, ``"bl2"``: ``B = exp_L(w log_L R)`` with
-  ``L = exp_{d_k}(x(tau))`` and ``R = exp_{d_{k+1}}(y(tau))``;
-  ``v' = d log(L, R)[L', R']`` and ``B' = d exp(L, w v)[L', w' v + w v']``
+  ``L = exp_{d_k}(x(tau))`` and ``R = exp_{d_{k+1}}(y(tau))``
   (the weight ``w`` is held at 0 or 1 outside the domain, where ``_eval``
-  clamps it, so ``w' = 0`` there);
+  clamps it, so that its derivatives are 0 there);
 * ``"bezier"``, ``"bezier-midpoint"``, ``"bl1"``: the De Casteljau levels, each a
   geodesic ``exp_a(t log_a b)`` whose end points and parameter all move.
 
 The velocity is exact up to rounding (about ``1e-15`` relative to the speed; on
 segments of geodesic length ``1e-6`` as on segments longer than 2 radians, see
-tests/test_derivatives.py).  The covariant acceleration (``nu = 2``) is the
-fourth-order central difference of these exact velocities, taken in ambient
-coordinates with step ``2e-3`` of the segment and made covariant at ``B(s)``
-(tangent projection for the embedded manifolds with the induced metric, the
-Levi-Civita correction ``- V B^{-1} V`` for affine SPD): relative error about
-``1e-11`` (truncation ``delta^4 / 30`` of the fifth derivative, rounding
-``eps / delta``), against ``1e-8`` for the second difference of points.
+tests/test_derivatives.py), and so is the covariant acceleration (``nu = 2``)
+on the spheres, the quaternions, the hyperboloid, SO(3) and SE(3).  On affine
+SPD it is the fourth-order central difference of exact velocities, taken in
+ambient coordinates with step ``2e-3`` of the segment and made covariant at
+``B(s)`` (the Levi-Civita correction ``- V B^{-1} V``): relative error about
+``1e-11``.
 
 Manifolds without closed-form differentials (``M.jacobi()`` gives
 ``None``: products, Grassmann, user manifolds, wrappers such as
@@ -36,18 +38,20 @@ Manifolds without closed-form differentials (``M.jacobi()`` gives
 
 On Sphere(2) and SO(3) the methods ``"blend"``, ``"unrolled"``, ``"tangent"``,
 ``"bl2"``, ``"bezier"``, ``"bezier-midpoint"`` and ``"bl1"`` run the same chain
-rule in one compiled pass per time
-(:func:`manifit.kernels.curve_velocity`, values and velocities together) when
-the kernels are on; ``manifit.set_kernels(False)`` keeps this NumPy code.
+rule in one compiled pass per time (:func:`manifit.kernels.curve_derivatives`:
+values, velocities and accelerations together) when the kernels are on;
+``manifit.set_kernels(False)`` keeps this NumPy code.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["derivative", "bezier_dual", "exp_dual", "log_dual", "geodesic_dual", "column"]
+from ._jets import jets2
 
-#: Step of the central difference of exact velocities (nu = 2), in local time.
+__all__ = ["derivative", "First", "cubic_jets", "column"]
+
+#: Step of the central difference of exact velocities (nu = 2, affine SPD), in local time.
 ACCEL_STEP = 2e-3
 
 
@@ -59,14 +63,15 @@ def _bernstein(ctrl, k, weights):
     return sum(wj.reshape(shp) * c[:, j] for j, wj in enumerate(weights))
 
 
-def bezier_dual(ctrl, k, tau):
+def cubic_jets(ctrl, k, tau):
     """A cubic Bézier curve of tangent vectors (controls ``ctrl[k]``) and its
-    tau-derivative."""
+    first two tau-derivatives."""
     s = 1.0 - tau
     val = _bernstein(ctrl, k, (s ** 3, 3 * s * s * tau, 3 * s * tau * tau, tau ** 3))
     der = _bernstein(ctrl, k, (-3 * s * s, 3 * s * s - 6 * s * tau, 6 * s * tau - 3 * tau * tau,
                                3 * tau * tau))
-    return val, der
+    der2 = _bernstein(ctrl, k, (6 * s, 6 * tau - 12 * s, 6 * s - 12 * tau, 6 * tau))
+    return val, der, der2
 
 
 def column(a, ndim):
@@ -74,35 +79,62 @@ def column(a, ndim):
     return np.asarray(a, dtype=float).reshape((len(a),) + (1,) * (ndim - 1))
 
 
-# ------------------------------------------------------------ dual operations
-# A "dual" is (value, derivative) with the derivative carrying one leading
-# direction axis of length 1 (the convention of manifolds._jacobi), or None when zero.
-def exp_dual(J, p, dp, v, dv):
+# ------------------------------------------------------------ order 1
+def _exp(J, p, dp, v, dv):
     """``exp_p(v)`` and its derivative."""
     if dp is None and dv is None:
         return J.M.exp(p, v), None
     return J.exp_jvp(p, v, dp, dv)
 
 
-def log_dual(J, p, dp, q, dq):
+def _log(J, p, dp, q, dq):
     """``log_p(q)`` and its derivative."""
     if dp is None and dq is None:
         return J.M.log(p, q), None
     return J.log_jvp(p, q, dp, dq)
 
 
-def geodesic_dual(J, a, da, b, db, t, dt):
-    """``exp_a(t log_a b)`` and its derivative; `t`, `dt` per time, shaped (m, 1, ...)."""
-    v, dv = log_dual(J, a, da, b, db)
-    arg = dt * v
-    if dv is not None:
-        arg = arg + t * dv
-    else:
-        arg = arg[None]
-    return exp_dual(J, a, da, t * v, arg)
+class First:
+    """Jets of order 1, ``(x, x')`` (the derivative with one leading direction
+    axis of length 1, the convention of :mod:`manifit.manifolds._jacobi`, or None
+    when zero), by the closed-form differentials ``J = M.jacobi()``."""
+
+    order = 1
+
+    def __init__(self, J):
+        self.J = J
+        self.pndim = len(J.M.point_shape)
+
+    def point(self, p):
+        """A point that does not move."""
+        return (p, None)
+
+    def tangent(self, x, dx, ddx):
+        """A tangent vector and its derivatives (the second unused)."""
+        return (x, dx[None])
+
+    def scalar(self, w, dw, ddw, nb):
+        """A scalar per time, shaped for points of `nb` batch axes."""
+        nd = 1 + nb + self.pndim
+        return column(w, nd), column(dw, nd)
+
+    def exp(self, p, v):
+        """``exp_p(v)``."""
+        return _exp(self.J, p[0], p[1], v[0], v[1])
+
+    def geo(self, a, b, t):
+        """``exp_a(t log_a b)``, `t` a scalar jet."""
+        v, dv = _log(self.J, a[0], a[1], b[0], b[1])
+        arg = t[1] * v
+        arg = arg[None] if dv is None else arg + t[0] * dv
+        return _exp(self.J, a[0], a[1], t[0] * v, arg)
+
+    def output(self, x):
+        """The value and its velocity (per unit of the parameter)."""
+        return x[0], x[1][0]
 
 
-# ------------------------------------------------------------ acceleration
+# ------------------------------------------------------------ derivatives
 def _frozen(c, k, tau):
     """The blending weight that ``_eval`` holds outside the domain (0 before it,
     1 after it), NaN inside.  A difference stencil takes its centre's value, so
@@ -112,48 +144,42 @@ def _frozen(c, k, tau):
     return np.where(out, np.where(tau > 1.0, 1.0, 0.0), np.nan)
 
 
-def _velocities(curve, J, k, tau, frozen):
-    """Values and velocities per unit of local time (no direction axis): the
-    compiled kernel where there is one, else the curve's ``_velocity``."""
-    from .. import kernels
-
-    out = kernels.curve_velocity(curve, k, tau, frozen)
-    if out is not None:
-        B, V = out
-        return B, V * column(curve._h[k], V.ndim)
-    B, dB = curve._velocity(J, k, tau, frozen)
-    return B, dB[0]
+def _difference_acceleration(curve, J, k, tau, frozen):
+    """The covariant acceleration per unit of local time where there are no
+    second-order jets (affine SPD): the central difference of exact velocities,
+    made covariant (``J.acceleration``)."""
+    d = ACCEL_STEP
+    offs = np.array([0.0, -2.0, -1.0, 1.0, 2.0]) * d
+    m = len(k)
+    E = First(J)
+    B, V = E.output(curve._jets(E, np.tile(k, 5), (tau[None, :] + offs[:, None]).ravel(),
+                                np.tile(frozen, 5)))
+    V = V.reshape((5, m) + V.shape[1:])
+    a = (V[1] - 8.0 * V[2] + 8.0 * V[3] - V[4]) / (12.0 * d)
+    return J.acceleration(B[:m], V[0], a)
 
 
 def derivative(curve, k, tau, nu):
     """``d^nu B / ds^nu`` (nu = 1: velocity, 2: covariant acceleration) at
-    segments `k`, local times `tau` from the exact velocity (the curve class's
-    ``_velocity``), or ``None`` where there is no closed form (the caller falls
-    back to finite differences)."""
-    if nu not in (1, 2) or type(curve)._velocity is None:
+    segments `k`, local times `tau` by the chain rule through the segment formula
+    (the curve class's ``_jets``), or ``None`` where there is no closed form (the
+    caller falls back to finite differences)."""
+    if nu not in (1, 2) or type(curve)._jets is None:
         return None
     J = curve._manifold.jacobi()
     if J is None:
         return None
     k = np.asarray(k)
     tau = np.asarray(tau, dtype=float)
-    frozen = _frozen(curve, k, tau)
-    h = curve._h[k]
-    if nu == 1:
-        from .. import kernels
+    from .. import kernels
 
-        out = kernels.curve_velocity(curve, k, tau, frozen)
-        if out is not None:
-            return out[1]
-        _, dB = curve._velocity(J, k, tau, frozen)
-        return dB[0] / column(h, dB.ndim - 1)
-    d = ACCEL_STEP
-    offs = np.array([0.0, -2.0, -1.0, 1.0, 2.0]) * d
-    m = len(k)
-    kk = np.tile(k, 5)
-    tt = (tau[None, :] + offs[:, None]).ravel()
-    B, V = _velocities(curve, J, kk, tt, np.tile(frozen, 5))
-    V = V.reshape((5, m) + V.shape[1:])
-    a = (V[1] - 8.0 * V[2] + 8.0 * V[3] - V[4]) / (12.0 * d)
-    acc = J.acceleration(B[:m], V[0], a)
-    return acc / column(h * h, acc.ndim)
+    out = kernels.curve_derivatives(curve, k, tau, nu)
+    if out is not None:
+        return out[nu]
+    frozen = _frozen(curve, k, tau)
+    E = First(J) if nu == 1 else jets2(J)
+    if E is not None:
+        out = E.output(curve._jets(E, k, tau, frozen))[nu]
+    else:
+        out = _difference_acceleration(curve, J, k, tau, frozen)
+    return out / column(curve._h[k] ** nu, out.ndim)

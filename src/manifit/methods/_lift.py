@@ -25,6 +25,8 @@ from .._warnings import BranchWarning, CutLocusWarning
 from .._warnings import warn as _warn
 from ..engine import SplineFactor, reference_blocks
 from ..manifolds import SO
+from ..manifolds._so3 import _vee3
+from ._boundary import boundary_factor, flat_ends, lifted_ends
 
 __all__ = []
 
@@ -73,10 +75,8 @@ class CutLocusCheck:
         radius = np.asarray(self.M.injectivity_radius(refs))
         if not np.any(np.isfinite(radius)):
             return None
-        own = getattr(self.M, "cut_locus_ratio", None)   # per factor (products, SE3)
-        if own is not None:
-            return np.asarray(own(refs[:, None], logs), dtype=float)
-        return np.asarray(self.M.norm(refs[:, None], logs)) / radius[:, None]
+        # per factor on products and SE3 (their compact part only)
+        return np.asarray(self.M.cut_locus_ratio(refs[:, None], logs), dtype=float)
 
     def add(self, ratio, relevant, ref_ids, data_ids):
         """ratio (c, m, *batch); relevant (c, m): pairs whose weights matter;
@@ -86,18 +86,25 @@ class CutLocusCheck:
         rel = relevant.reshape(relevant.shape + (1,) * (ratio.ndim - 2))
         if self.dev is None and self._t is not None and np.any(rel & (ratio >= 0.9)):
             # Far data whose weight matters (0.9 of the injectivity radius): develop
-            # the data along their chain once (O(n)), to compare branches.
+            # the data along their chain once (O(n)), to compare branches; on the
+            # compact parts only (the rotations of SE3, the compact factors of a
+            # product: a flat part has one branch).
             from ._development import develop_along
 
-            self.dev = develop_along(self.M, self._t, self._y)
+            split = getattr(self.M, "compact_parts", lambda y: [(self.M, y)])
+            parts = [(P, y, develop_along(P, self._t, y)) for P, y in split(self._y)]
+            self.dev = [part for part in parts if part[2] is not None] or None
             if self.dev is None:
                 self._t = None                        # no frames: no branch check
         if self.dev is not None and np.all(ref_ids >= 0):
             # The development reaches beyond the cut locus of the reference, where
             # no logarithm can follow it: the direct log is on another branch.
-            dev = np.linalg.norm(self.dev[data_ids] - self.dev[ref_ids][:, None], axis=-1)
-            radius = np.asarray(self.M.injectivity_radius(self._y[ref_ids]))
-            far = rel & (dev > radius[:, None] * (1.0 + 1e-9))
+            far = np.zeros(ratio.shape, dtype=bool)
+            for P, y, dev in self.dev:
+                d = np.linalg.norm(dev[data_ids] - dev[ref_ids][:, None], axis=-1)
+                radius = np.asarray(P.injectivity_radius(y[ref_ids]))
+                far |= d > radius[:, None] * (1.0 + 1e-9)
+            far &= rel
             self.branch_count += int(np.count_nonzero(far))
             for b in np.argwhere(far)[:max(0, 5 - len(self.branch))]:
                 self.branch.append((int(ref_ids[b[0]]), int(data_ids[b[0], b[1]]))
@@ -200,7 +207,7 @@ def _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body=False):
     return out.reshape((R, r) + tail)
 
 
-def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, truncation, body=False):
+def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, truncation, body=False, bc=None):
     """Tangent control vectors ``T[a, k] = sum_j W[rows[a, k], j] log_{refs[a]}(y_j)``.
 
     Three exact-or-controlled paths: Euclidean manifolds use the banded solve
@@ -216,6 +223,10 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, truncation, body=Fals
     exact ``SO(3)`` with the kernels on) returns the body rotation vectors ``w``
     of the controls, ``T = refs hat(w)``: shape ``(R, r, *batch, 3)``, from the
     fused kernels (the same sums, without the 3 x 3 matrices).
+
+    `bc` (a :class:`manifit.engine.BoundaryCondition`, None for natural ends)
+    adds the correction of the end conditions, ``W -> W + C A^T`` and the end
+    velocities (:func:`_boundary_lift`).
     """
     rows = np.asarray(rows)
     valid = rows >= 0
@@ -224,8 +235,12 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, truncation, body=Fals
         tail = y.shape[1:-2] + (3,) if body else y.shape[1:]
         return np.zeros(rows.shape + tail)
     factor = SplineFactor(t, w, lam)
+    bfac = None if bc is None else boundary_factor(t, w, lam, bc, factor)
     if M.is_flat:
-        x = factor.controls(y.reshape(n1, -1)).reshape((2 * n1,) + y.shape[1:])
+        y2 = y.reshape(n1, -1)
+        x = (factor.controls(y2) if bfac is None else
+             bfac.controls(y2, flat_ends(bc, y2.shape[1])))
+        x = x.reshape((2 * n1,) + y.shape[1:])
         T = x[np.clip(rows, 0, None)]                  # a fresh gather, updated in place
         T -= refs[:, None]
         T[~valid] = 0.0
@@ -244,8 +259,75 @@ def tangent_controls(M, t, y, w, lam, refs, rows, ref_ids, truncation, body=Fals
         T = _lift_windowed(M, refs, y, ww, rows, check, ref_ids, body)
     else:
         T = _lift_full(M, refs, y, factor.weights(), rows, valid, check, ref_ids, body)
+    if bfac is not None:
+        T = _boundary_lift(M, refs, y, rows, valid, T, bfac, bc, truncation, check, ref_ids,
+                           body)
     check.warn()
     return T
+
+
+def _boundary_lift(M, refs, y, rows, valid, T, bfac, bc, truncation, check, ref_ids, body):
+    r"""`T` plus the lifted correction of the end conditions:
+    ``C[rows[a, k]] . nu_a`` with ``nu_a = A^T log_{refs[a]}(y) + N e_a``, ``e_a`` the
+    end velocities lifted into :math:`T_{refs[a]}` (:func:`._boundary.dlog`).
+
+    Only the references whose rows the correction reaches (it decays away from
+    the ends like the natural weights from the diagonal: about 27 references at
+    each end for interpolation) and only the data its functionals weigh, both
+    beyond `truncation` (relative to the natural weights, whose largest entries
+    are about one; 0: all), so O(window^2) logarithms.
+    """
+    # The correction lives on the support of the engine's correction (knots near
+    # the ends): the control rows 2s-1 .. 2s+2 of its knots s, and the data s.
+    sup = bfac.support
+    near = np.zeros(2 * bfac.n + 2, dtype=bool)
+    for off in range(-1, 3):
+        near[np.clip(2 * sup + off, 0, 2 * bfac.n + 1)] = True
+    cand = np.flatnonzero((near[np.clip(rows, 0, None)] & valid).any(axis=1))
+    idx = np.clip(rows[cand], 0, None)
+    Cr = bfac.C[idx] * valid[cand][..., None]                        # (R', r, m)
+    A = bfac.A[sup]                                                  # (|sup|, m)
+    reach = (np.abs(Cr) * np.abs(A).max(axis=0)).sum(axis=2).max(axis=1)
+    cut = 0.01 * truncation
+    Br = None
+    if bc.has_values:
+        Br = bfac.end_controls()[idx] * valid[cand][..., None]       # (R', r, 2)
+        reach = np.maximum(reach, np.abs(Br).max(axis=(1, 2)) / np.mean(np.diff(bfac.t)))
+    keep = reach > cut
+    sel, Cr = cand[keep], Cr[keep]
+    Br = None if Br is None else Br[keep]
+    if not len(sel):
+        return T
+    Cmax = np.abs(Cr).max(axis=(0, 1))                               # (m,)
+    inJ = (np.abs(A) * Cmax).max(axis=1) > cut
+    J, A = sup[inJ], A[inJ]
+    tail = y.shape[1:]
+    F = int(np.prod(tail))
+    out = T if T.flags.writeable and T.dtype == float else np.array(T, dtype=float)
+    step = max(1, _BLOCK // max(1, len(J) * F * rows.shape[1]))
+    for a in range(0, len(sel), step):
+        part = slice(a, a + step)
+        blk = sel[part]
+        c = len(blk)
+        p = refs[blk]
+        corr = np.zeros((c, rows.shape[1], F))
+        if len(J):
+            logs = M.log(p[:, None], y[J][None])                     # (c, |J|, *batch, *ps)
+            eff = np.abs(np.einsum("ckm,jm->ckj", Cr[part], A)).max(axis=1)
+            check.add(check.ratio(p, logs), eff > _CUT_WEIGHT, ref_ids[blk],
+                      np.broadcast_to(J, (c, len(J))))
+            nu = np.einsum("jm,cjf->cmf", A, logs.reshape(c, len(J), F))
+            corr += np.einsum("ckm,cmf->ckf", Cr[part], nu)
+        if Br is not None:
+            for e, lifted in enumerate(lifted_ends(M, p, y, bc)):
+                if lifted is not None:
+                    corr += Br[part][:, :, e, None] * np.asarray(lifted).reshape(c, 1, F)
+        corr = corr.reshape((c, rows.shape[1]) + tail)
+        if body:        # SO(3) body vectors: vee(p^T D) of the ambient correction D
+            pt = np.swapaxes(p, -1, -2)[:, None]
+            corr = _vee3(pt @ corr)
+        out[blk] += corr
+    return out
 
 
 def _warn_cut_locus(offenders, count):
@@ -277,9 +359,9 @@ def _warn_branch(offenders, count):
         "data along the chain.", BranchWarning)
 
 
-def pair_controls(M, t, y, w, lam, truncation):
+def pair_controls(M, t, y, w, lam, truncation, bc=None):
     """Rows ``2i, 2i+1`` of the weight matrix lifted at ``d_i``: the ``2(n+1)``
     tangent vectors of Definitions 4.x and 6.x; shape (n+1, 2, *batch, *ps)."""
     n = len(t) - 1
     rows = 2 * np.arange(n + 1)[:, None] + np.arange(2)
-    return tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), truncation)
+    return tangent_controls(M, t, y, w, lam, y, rows, np.arange(n + 1), truncation, bc=bc)

@@ -9,7 +9,7 @@ import numpy as np
 from ..engine import junction
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly, _smoothstep
-from ._derivatives import column, exp_dual, geodesic_dual
+from ._derivatives import column
 from ._lift import pair_controls
 
 __all__ = ["BezierLikeCurve", "fit_bezier_like"]
@@ -21,14 +21,17 @@ METHODS = {
 }
 
 
-def fit_bezier_like(M, t, y, w, lam, truncation, method="bl1"):
-    """``method="bl1"`` or ``"bl2"`` for checked arguments."""
-    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation), method)
+def fit_bezier_like(M, t, y, w, lam, truncation, method="bl1", bc=None):
+    """``method="bl1"`` or ``"bl2"`` for checked arguments; `bc` the end
+    conditions (None: natural) of the tangent-space splines."""
+    return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation, bc), method)
 
 
 FITTERS = {
-    "bl1": lambda M, t, y, w, lam, truncation: fit_bezier_like(M, t, y, w, lam, truncation, "bl1"),
-    "bl2": lambda M, t, y, w, lam, truncation: fit_bezier_like(M, t, y, w, lam, truncation, "bl2"),
+    "bl1": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier_like(
+        M, t, y, w, lam, truncation, "bl1", bc),
+    "bl2": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier_like(
+        M, t, y, w, lam, truncation, "bl2", bc),
 }
 
 
@@ -118,6 +121,22 @@ class BezierLikeCurve(ManifoldCurve):
             self._bminus_tr = M.log(y[k], M.exp(y[k + 1], self._bminus))   # in T_{d_k}
             self._bplus_tr = M.log(y[k + 1], M.exp(y[k], self._bplus))     # in T_{d_{k+1}}
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's arrays (:mod:`manifit.kernels`; its formula:
+        ``kernel_family``)."""
+        d, n = self._d, self.n_segments
+        dk, d1 = d[:n], d[1:]
+        vec = layout.vectors
+        if self.method == "bl2":
+            xl = np.stack([vec(self._p[:n], dk, 1), vec(self._bplus, dk, 1),
+                           vec(self._bminus_tr, dk, 1)], axis=1)
+            xr = np.stack([vec(self._bplus_tr, d1, 1), vec(self._bminus, d1, 1),
+                           vec(self._p[1:], d1, 1)], axis=1)
+            return (layout.points(d, 1), xl, xr)
+        return (layout.points(d, 1), vec(self._p, d, 1), vec(self._bplus, dk, 1),
+                       vec(self._bminus, d1, 1), layout.points(self._bplus_pt, 1),
+                       layout.points(self._bminus_pt, 1))
+
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
         if out is not None:
@@ -141,31 +160,31 @@ class BezierLikeCurve(ManifoldCurve):
         xr = s * s * self._bplus_tr[k] + 2 * s * tt * self._bminus[k] + tt * tt * self._p[k + 1]
         return M.geodesic(M.exp(d0, xl), M.exp(d1, xr), wb)
 
-    def _velocity(self, J, k, tau, frozen):
-        """The segment formula of ``_eval`` as dual numbers: its tangent-space
-        polynomials, exponentials and geodesics, the weight ``w(tau)`` moving."""
-        ndim = self._d.ndim
-        t, one = column(tau, ndim), np.ones((len(k),) + (1,) * (ndim - 1))
-        w, dw = column(_smoothstep(tau), ndim), column(6.0 * tau * (1.0 - tau), ndim)
-        d0, d1 = self._d[k], self._d[k + 1]
+    def _jets(self, E, k, tau, frozen):
+        """The segment formula of ``_eval`` over the jets of `E`
+        (:mod:`._derivatives`): its tangent-space polynomials, exponentials and
+        geodesics, the weight ``w(tau)`` moving."""
+        nb = len(self._batch_shape)
+        tt = column(tau, self._d.ndim)                           # for tangent vectors
+        w = E.scalar(_smoothstep(tau), 6.0 * tau * (1.0 - tau), 6.0 - 12.0 * tau, nb)
+        d0, d1 = E.point(self._d[k]), E.point(self._d[k + 1])
         if self.method == "bl1":
+            t = E.scalar(tau, np.ones_like(tau), np.zeros_like(tau), nb)
             p0, bp, bm, p1 = self._p[k], self._bplus[k], self._bminus[k], self._p[k + 1]
-            x0 = exp_dual(J, d0, None, p0 + t * (bp - p0), (bp - p0)[None])
-            x1 = geodesic_dual(J, self._bplus_pt[k], None, self._bminus_pt[k], None, t, one)
-            x2 = exp_dual(J, d1, None, bm + t * (p1 - bm), (p1 - bm)[None])
-            y0 = geodesic_dual(J, *x0, *x1, w, dw)
-            y1 = geodesic_dual(J, *x1, *x2, w, dw)
-            return geodesic_dual(J, *y0, *y1, w, dw)
-        s = 1.0 - t
+            x0 = E.exp(d0, E.tangent(p0 + tt * (bp - p0), bp - p0, 0.0 * bp))
+            x1 = E.geo(E.point(self._bplus_pt[k]), E.point(self._bminus_pt[k]), t)
+            x2 = E.exp(d1, E.tangent(bm + tt * (p1 - bm), p1 - bm, 0.0 * bm))
+            return E.geo(E.geo(x0, x1, w), E.geo(x1, x2, w), w)
+        s = 1.0 - tt
         a0, a1, a2 = self._p[k], self._bplus[k], self._bminus_tr[k]
         b0, b1, b2 = self._bplus_tr[k], self._bminus[k], self._p[k + 1]
-        xl = s * s * a0 + 2 * s * t * a1 + t * t * a2
-        xr = s * s * b0 + 2 * s * t * b1 + t * t * b2
-        dxl = 2 * s * (a1 - a0) + 2 * t * (a2 - a1)
-        dxr = 2 * s * (b1 - b0) + 2 * t * (b2 - b1)
-        L = exp_dual(J, d0, None, xl, dxl[None])
-        R = exp_dual(J, d1, None, xr, dxr[None])
-        return geodesic_dual(J, *L, *R, w, dw)
+        xl = s * s * a0 + 2 * s * tt * a1 + tt * tt * a2
+        xr = s * s * b0 + 2 * s * tt * b1 + tt * tt * b2
+        dxl = 2 * s * (a1 - a0) + 2 * tt * (a2 - a1)
+        dxr = 2 * s * (b1 - b0) + 2 * tt * (b2 - b1)
+        L = E.exp(d0, E.tangent(xl, dxl, 2.0 * ((a2 - a1) - (a1 - a0))))
+        R = E.exp(d1, E.tangent(xr, dxr, 2.0 * ((b2 - b1) - (b1 - b0))))
+        return E.geo(L, R, w)
 
     def _control_points(self, i):
         M = self._manifold

@@ -45,6 +45,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..engine import SplineFactor, bezier_eval, segment_controls
+from ._boundary import refuse
 from ._curve import ManifoldCurve, _readonly
 
 __all__ = ["CircleSpline", "fit_circle"]
@@ -278,6 +279,14 @@ class CircleSpline(ManifoldCurve):
 
     angles = property(lambda self: self._angles)
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's arrays (:mod:`manifit.kernels`; its formula:
+        ``kernel_family``):
+        the angles' Bezier controls on the circle."""
+        if layout.name != "sphere" or layout.P != 2:
+            return None
+        return (self._ctrl,)
+
     def _eval(self, k, tau):
         a = bezier_eval(self._ctrl, k, tau)
         return np.stack([np.cos(a), np.sin(a)], axis=-1)
@@ -309,7 +318,8 @@ METHODS = {"unwrap": "exact minimiser on the circle Sphere(1) by optimal angle l
                      "(Opt, Section 7.1)"}
 
 
-def _fit_unwrap(M, t, y, w, lam, truncation):
+def _fit_unwrap(M, t, y, w, lam, truncation, bc=None):
+    refuse(bc, "unwrap", "its exact minimiser of Section 7.1 has natural ends")
     return fit_circle(M, t, y, w, lam)
 
 

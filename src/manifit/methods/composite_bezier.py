@@ -13,7 +13,6 @@ import numpy as np
 from ..engine import junction
 from ..kernels import curve_eval
 from ._curve import ManifoldCurve, _readonly
-from ._derivatives import column, geodesic_dual
 from ._lift import pair_controls
 
 __all__ = ["CompositeBezierCurve", "fit_bezier"]
@@ -27,15 +26,18 @@ METHODS = {
 }
 
 
-def fit_bezier(M, t, y, w, lam, truncation, method="bezier"):
-    """``method="bezier"`` or ``"bezier-midpoint"`` for checked arguments."""
-    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation), method)
+def fit_bezier(M, t, y, w, lam, truncation, method="bezier", bc=None):
+    """``method="bezier"`` or ``"bezier-midpoint"`` for checked arguments; `bc`
+    the end conditions (None: natural) of the tangent-space splines."""
+    return CompositeBezierCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation, bc),
+                                method)
 
 
 FITTERS = {
-    "bezier": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation),
-    "bezier-midpoint": lambda M, t, y, w, lam, truncation: fit_bezier(M, t, y, w, lam, truncation,
-                                                                       "bezier-midpoint"),
+    "bezier": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier(
+        M, t, y, w, lam, truncation, "bezier", bc),
+    "bezier-midpoint": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier(
+        M, t, y, w, lam, truncation, "bezier-midpoint", bc),
 }
 
 
@@ -114,6 +116,11 @@ class CompositeBezierCurve(ManifoldCurve):
         k = np.arange(n)
         self._ctrl = np.stack([p[:-1], pts[k, 1], pts[k + 1, 0], p[1:]], axis=1)
 
+    def _kernel_arrays(self, layout):
+        """The compiled evaluation's arrays (:mod:`manifit.kernels`; its formula:
+        ``kernel_family``)."""
+        return (layout.points(self._ctrl, 2),)
+
     def _eval(self, k, tau):
         out = curve_eval(self, k, tau)   # compiled kernel (None: NumPy path)
         if out is not None:
@@ -125,14 +132,14 @@ class CompositeBezierCurve(ManifoldCurve):
             x = [M.geodesic(x[j], x[j + 1], tt) for j in range(3 - level)]
         return x[0]
 
-    def _velocity(self, J, k, tau, frozen):
-        """The De Casteljau levels, each a geodesic ``exp_a(t log_a b)`` whose end
-        points and parameter all move."""
-        ndim = self._ctrl.ndim - 1
-        t, one = column(tau, ndim), np.ones((len(k),) + (1,) * (ndim - 1))
-        x = [(self._ctrl[k, j], None) for j in range(4)]
+    def _jets(self, E, k, tau, frozen):
+        """The De Casteljau levels over the jets of `E` (:mod:`._derivatives`),
+        each a geodesic ``exp_a(t log_a b)`` whose end points and parameter all
+        move."""
+        t = E.scalar(tau, np.ones_like(tau), np.zeros_like(tau), len(self._batch_shape))
+        x = [E.point(self._ctrl[k, j]) for j in range(4)]
         for level in range(3):
-            x = [geodesic_dual(J, *x[j], *x[j + 1], t, one) for j in range(3 - level)]
+            x = [E.geo(x[j], x[j + 1], t) for j in range(3 - level)]
         return x[0]
 
     def _control_points(self, i):

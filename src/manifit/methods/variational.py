@@ -148,7 +148,7 @@ class VariationalSpline(CompositeBezierCurve):
     # Not the composite Bézier family's: derivatives by finite differences, no kernels.
     windowed_lift = cubic_on_flat = False
     kernel_family = None
-    _velocity = ManifoldCurve._velocity         # (None)
+    _jets = ManifoldCurve._jets                 # (None)
 
     #: Parts of the exact criteria of the fit (set where ``lam=None`` scored it).
     _score_parts = None
@@ -336,12 +336,14 @@ def has_bases(M, y):
     return True
 
 
-def _fit(M, t, y, w, lam, truncation):
-    if not has_bases(M, y):
-        # a manifold with exp and log alone: the blended spline, which needs no more
+def _fit(M, t, y, w, lam, truncation, bc=None):
+    if bc is not None or not has_bases(M, y):
+        # end conditions other than natural (the minimiser of (1) has natural
+        # ends), or a manifold with exp and log alone: the blended spline, which
+        # takes both
         from .blended import FITTERS as BLENDED
 
-        return BLENDED["blend"](M, t, y, w, lam, truncation)
+        return BLENDED["blend"](M, t, y, w, lam, truncation, bc)
     return variational_spline(M, t, y, w, lam)
 
 

@@ -296,16 +296,18 @@ def _select_lam(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search=
 
 
 def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="developed",
-            truncation=1e-15, progress=None):
-    """``(curve, lam, grid, scores)``: the chosen lam and the method's curve there."""
+            truncation=1e-15, progress=None, bc=None):
+    """``(curve, lam, grid, scores)``: the chosen lam and the method's curve there
+    (with the end conditions `bc`, None: natural)."""
     from ..methods import get_fitter
 
+    if method == "variational" and (bc is not None or not has_bases(M, y)):
+        method = "blend"                 # as the variational fitter does
+
     def fit(lam):
-        return fit_checked(get_fitter(method), M, t, y, w, float(lam), truncation)
+        return fit_checked(get_fitter(method), M, t, y, w, float(lam), truncation, bc)
 
     grid = _default_grid(t, w) if lams is None else lams
-    if method == "variational" and not has_bases(M, y):
-        method = "blend"                 # exp and log alone (as the variational fitter)
     if (lam_search == "developed" and method == "variational" and criterion in REFINED
             and not M.is_flat and not isinstance(lams, str)):
         return _variational_choice(M, t, y, w, criterion, k, lams, grid, truncation, progress)

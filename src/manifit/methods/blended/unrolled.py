@@ -40,9 +40,10 @@ from ..._validation import check_convergence, check_problem
 from ..._warnings import CutLocusWarning, ManifitWarning
 from ...engine import SplineFactor, junction
 from ...manifolds._base import ManifoldLike
+from .._boundary import boundary_factor, refuse, transported_ends
 from .._chain import _expand, chain
 from .._curve import _readonly
-from .._development import compiled_kind, frame_dim
+from .._development import FRAME_MAX_DIM, compiled_kind, frame_dim
 from ._developed_lift import compiled_lift, developed_lift, transported_lift
 from ._pairwise import pairwise_lift
 from .blend import BlendedCubicSpline, blend_rows
@@ -85,12 +86,20 @@ class UnrollingConvergenceWarning(ManifitWarning):
 def _lift_unrolled(M, t, q, y, ctx):
     """One pass: the chain, the tangent control vectors (n+1, 6, *batch, *ps)
     of the data unrolled into every T_{q_i}, and the cut-locus ratios."""
+    T, cont, ratio, dratio = _lift_pass(M, t, q, y, ctx)
+    if ctx.bc is not None and ctx.bc.has_values:
+        # the end velocities, carried along the chain (frame coordinates unchanged)
+        T = T + transported_ends(M, t, q, ctx.rows, ctx.valid, ctx.factor, ctx.bc,
+                                 chain(M, q, t))
+    return T, cont, ratio, dratio
+
+
+def _lift_pass(M, t, q, y, ctx):
     if ctx.path == "compiled":
         return compiled_lift(ctx.kind, M, t, q, y, ctx.factor, ctx.rows, ctx.valid)
     links = chain(M, q, t)
     diag = M.log(q, y)                                         # V[k, k]
-    inj = np.asarray(M.injectivity_radius(q), dtype=float)
-    dratio = np.asarray(M.norm(q, diag)) / inj
+    dratio = np.asarray(M.cut_locus_ratio(q, diag), dtype=float)
     if ctx.path == "pairwise":
         T = pairwise_lift(M, t, q, y, ctx.wsel, links)
     elif ctx.path == "frames":
@@ -250,15 +259,28 @@ def _check_passes(passes):
 
 
 class _Context:
-    """What every pass of one fit shares: the factor, the rows and the lift path."""
+    """What every pass of one fit shares: the factor (with the end conditions
+    `bc`, None for natural ends), the rows and the lift path."""
 
-    def __init__(self, M, t, w, lam, path):
+    def __init__(self, M, t, w, lam, path, bc=None):
         n = len(t) - 1
+        self.bc = bc
         self.factor = SplineFactor(t, w, lam)
+        if bc is not None:
+            if not M.is_flat:
+                refuse(bc if bc.periodic else None, "unrolled",
+                       "its data are developed along the open chain of references, which "
+                       "does not close on a curved manifold: use method='blend'",
+                       "'natural', 'clamped', 'not-a-knot' or given end derivatives")
+            self.factor = boundary_factor(t, w, lam, bc, self.factor)
         self.rows, self.valid = blend_rows(n)
         self.d = frame_dim(M)
         if path == "auto":
             path = "frames" if self.d is not None else "transported"
+        if path == "transported":
+            refuse(bc, "unrolled", f"on {M!r} its lift is the banded solve carried by transport, "
+                   "which has natural ends only (the frames' lift needs dimension <= "
+                   f"{FRAME_MAX_DIM} and random_tangent)")
         self.kind = compiled_kind(M) if path == "frames" else None
         if self.kind is not None:
             path = "compiled"       # the frames' lift by the compiled kernels
@@ -270,7 +292,8 @@ class _Context:
 
 def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | None = None,
                  lam: float | None = None, *, passes: int | None = 3, tol: float = 1e-10,
-                 accelerate: bool = True, _lift: str = "auto") -> UnrolledBlendedSpline:
+                 accelerate: bool = True, bc_type: Any = "natural",
+                 _lift: str = "auto") -> UnrolledBlendedSpline:
     r"""Fit the unrolled blended cubic spline to time-labelled manifold data.
 
     Parameters
@@ -301,6 +324,11 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
         Anderson-accelerated (depth ``ANDERSON_DEPTH = 3``, see Notes); if False,
         the plain fixed-point iteration :math:`q_i \leftarrow \exp_{q_i}(P_{ii})`.
         Both have the same fixed points.
+    bc_type : str or pair, optional
+        End conditions of the tangent-space splines, as in
+        :func:`manifit.make_interp_spline` (default ``"natural"``); not
+        ``"periodic"`` on a curved manifold (the development along the chain of
+        references does not close there).
 
     Returns
     -------
@@ -462,21 +490,24 @@ def fit_unrolled(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | Non
     >>> bool(np.allclose(curve(np.arange(5.0)), y, atol=1e-6))
     True
     """
-    p = check_problem(M, t, y, w, lam, need_lam=True)
+    p = check_problem(M, t, y, w, lam, need_lam=True, bc_type=bc_type)
     passes = _check_passes(passes)
     tol = check_convergence(tol)
     if not isinstance(accelerate, (bool, np.bool_)):
         raise TypeError(f"`accelerate` must be a bool; got {type(accelerate).__name__}.")
-    return p.stamp(unrolled_spline(p.M, p.t, p.y, p.w, p.lam, passes, tol, accelerate, _lift))
+    return p.stamp(unrolled_spline(p.M, p.t, p.y, p.w, p.lam, passes, tol, accelerate, _lift,
+                                   p.bc))
 
 
-def unrolled_spline(M, t, y, w, lam, passes=3, convergence=1e-10, accelerate=True, lift="auto"):
-    """:func:`fit_unrolled` for checked arguments (`convergence`: its `tol`)."""
+def unrolled_spline(M, t, y, w, lam, passes=3, convergence=1e-10, accelerate=True, lift="auto",
+                    bc=None):
+    """:func:`fit_unrolled` for checked arguments (`convergence`: its `tol`; `bc` the
+    checked end conditions, None for natural ends)."""
     tol = convergence
     converge = passes is None
     max_updates = MAX_PASSES if converge else passes
 
-    ctx = _Context(M, t, w, lam, lift)
+    ctx = _Context(M, t, w, lam, lift, bc)
     rows, valid = ctx.rows, ctx.valid
 
     q = np.array(y, dtype=float, copy=True)
