@@ -82,7 +82,7 @@ def test_scipy_general_cases(n, batch):
             with pytest.raises(ValueError, match=r"`t` must have at least \d entries for bc_type"):
                 manifit.make_interp_spline(Euclidean(1), x, y, bc_type=spelled)
             continue
-        curve = manifit.make_interp_spline(Euclidean(1), x, y, bc_type=spelled)
+        curve = manifit.make_interp_spline(Euclidean(1), x, y, bc_type=spelled, method="blend")
         assert_equals_cubic_spline(curve, CubicSpline(x, y, bc_type=spelled), x)
 
 

@@ -224,7 +224,7 @@ def _compare_with_regression(M, n1, length, noise, seed, batch=4):
     unrolled = fit_unrolled(M, t, y, lam=np.inf, passes=None)
     _assert_converged(unrolled)
     reg = geodesic_regression(M, t, y)
-    blend = manifit.make_smoothing_spline(M, t, y, lam=np.inf)
+    blend = manifit.make_smoothing_spline(M, t, y, lam=np.inf, method="blend")
     s = np.linspace(t[0], t[-1], 201)
     du = np.max(M.dist(unrolled(s), reg(s)), axis=0)
     db = np.max(M.dist(blend(s), reg(s)), axis=0)
@@ -258,7 +258,7 @@ def _section_73(num, seed):
     lam = 0.01                                         # the paper's lambda = 100
     unrolled = fit_unrolled(S2, t, y, lam=lam, passes=None)
     _assert_converged(unrolled)
-    blend = manifit.make_smoothing_spline(S2, t, y, lam=lam)
+    blend = manifit.make_smoothing_spline(S2, t, y, lam=lam, method="blend")
     ou = manifit.objective(unrolled, t, y, lam=lam)
     ob = manifit.objective(blend, t, y, lam=lam)
     assert ou.mean() <= 0.975 * ob.mean(), ou.mean() / ob.mean()

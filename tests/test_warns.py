@@ -60,7 +60,7 @@ def _calls():
     methods = list(manifit.METHODS)
     fits = [lambda M, t, y, m=m, lam=lam: manifit.make_smoothing_spline(M, t, y, lam=lam,
                                                                        method=m)
-            for m in methods for lam in ((0.1,) if m == "variational" else (0.1, None))]
+            for m in methods for lam in ((0.1, 0.0) if m == "variational" else (0.1, None))]
     searches = [("developed", m) for m in methods] + [("refit", "blend"), ("refit", "unrolled")]
     return [
         ("manifit.make_smoothing_spline", manifit.make_smoothing_spline, fits),
@@ -68,11 +68,14 @@ def _calls():
          [lambda M, t, y, m=m: manifit.make_interp_spline(M, t, y, method=m) for m in methods]),
         ("manifit.select_lam", manifit.select_lam,
          [lambda M, t, y, m=m, s=s: manifit.select_lam(M, t, y, method=m, lam_search=s)
-          for s, m in searches]),
+          for s, m in searches]
+         # the default's fits down to lam = 0 (where its iteration can stop short)
+         + [lambda M, t, y: manifit.select_lam(M, t, y, lams=[0.0, 1.0])]),
         ("manifit.cross_validate", manifit.cross_validate,
          [lambda M, t, y, m=m, s=s: manifit.cross_validate(M, t, y, lams=[0.01, 1.0], method=m,
                                                            lam_search=s)
-          for s, m in searches + [("refit", "variational")]]),
+          for s, m in searches + [("refit", "variational")]]
+         + [lambda M, t, y: manifit.cross_validate(M, t, y, lams=[0.0, 1.0])]),
         ("manifit.hat_diagonal", manifit.hat_diagonal,
          [lambda M, t, y: manifit.hat_diagonal(t, None, 0.1)]),
         ("manifit.fit_unrolled", manifit.fit_unrolled,
@@ -88,11 +91,11 @@ def _calls():
          [lambda M, t, y: manifit.geodesic_regression(M, t, y),
           lambda M, t, y: manifit.geodesic_regression(M, t, y, max_iter=1)]),
         ("manifit.dask.fit", manifit.dask.fit,
-         [lambda M, t, y, m=m: _dask(manifit.dask.fit)(M, t, y, lam=0.1, method=m)
-          for m in ("blend", "variational")]),
+         [lambda M, t, y, m=m, lam=lam: _dask(manifit.dask.fit)(M, t, y, lam=lam, method=m)
+          for m, lam in (("blend", 0.1), ("variational", 0.1), ("variational", 0.0))]),
         ("manifit.dask.resample", manifit.dask.resample,
          [lambda M, t, y, m=m, lam=lam: _dask(manifit.dask.resample)(M, t, y, lam=lam, method=m)
-          for m, lam in (("blend", None), ("variational", 0.1))]),
+          for m, lam in (("blend", None), ("variational", 0.1), ("variational", 0.0))]),
     ]
 
 

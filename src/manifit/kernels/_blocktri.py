@@ -24,18 +24,16 @@ reduction of :mod:`manifit.engine._blocktri` is the reference.
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 from numba import njit, prange
 
+from ._jit import HELPER, OPT
+
 __all__ = ["solve", "inverse_diagonal"]
 
-_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
-_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
-
-@njit(**_HELPER)
+@njit(**HELPER)
 def _cholesky(A, L, s):
     """L (lower) with L L^T = A (s x s); False if a pivot is not positive."""
     for j in range(s):
@@ -56,7 +54,7 @@ def _cholesky(A, L, s):
     return True
 
 
-@njit(**_HELPER)
+@njit(**HELPER)
 def _lower_solve(L, X, s, m):
     """X <- L^{-1} X (X: s x m)."""
     for c in range(m):
@@ -67,7 +65,7 @@ def _lower_solve(L, X, s, m):
             X[i, c] = acc / L[i, i]
 
 
-@njit(**_HELPER)
+@njit(**HELPER)
 def _upper_solve(L, x, s):
     """x <- L^{-T} x (x: s)."""
     for i in range(s - 1, -1, -1):
@@ -77,7 +75,7 @@ def _upper_solve(L, x, s):
         x[i] = acc / L[i, i]
 
 
-@njit(**_HELPER)
+@njit(**HELPER)
 def _factor(D, U, b, L, W, s, N):
     """Block Cholesky of curve `b`: L (N, s, s), W (N, s, s) (W[i] for i >= 1);
     False if not positive definite."""
@@ -104,7 +102,7 @@ def _factor(D, U, b, L, W, s, N):
     return True
 
 
-@njit(parallel=True, **_OPT)
+@njit(parallel=True, **OPT)
 def solve(D, U, rhs, x, ok):
     """``x[:, b] = A_b^{-1} rhs[:, b]`` for every curve b (D (N, B, s, s), U (N-1, B, s, s),
     rhs and x (N, B, s)); ``ok[b] = 0`` where the factorisation failed (x left zero)."""
@@ -144,7 +142,7 @@ def solve(D, U, rhs, x, ok):
                 x[i, b, r] = z[i, r]
 
 
-@njit(parallel=True, **_OPT)
+@njit(parallel=True, **OPT)
 def inverse_diagonal(D, U, out, ok):
     """The diagonal blocks ``out[i, b]`` (N, B, s, s) of ``A_b^{-1}``; ``ok[b] = 0`` where
     the factorisation failed."""

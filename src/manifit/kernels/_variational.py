@@ -38,20 +38,17 @@ the reference.
 from __future__ import annotations
 
 import math
-import types
 from functools import lru_cache
 from typing import Any
 
 import numpy as np
 from numba import njit, prange
 
+from ._jit import HELPER, OPT, specialise
+
 __all__ = ["kernels_for"]
 
-_OPT: dict[str, Any] = dict(cache=True, nogil=True, error_model="numpy")
-_INL: dict[str, Any] = dict(_OPT, inline="always")
-# The per-point maps of a layout: called from compiled code only (no Python or C
-# entry point), inlined by LLVM.
-_HELPER: dict[str, Any] = dict(_OPT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+_INL: dict[str, Any] = dict(OPT, inline="always")
 # Below this angle the coefficient functions use their Taylor polynomials
 # (truncation error below theta^6 relative).
 _SMALL = 1e-3
@@ -211,29 +208,13 @@ def _logj(c, x, Jc, Jx, cf, v, Jv, nc, tmp, P, fl):
 
 # ------------------------------------------------------------------ specialisation
 # The templates below use the free names P (entries of a point), fl (quaternion
-# signs), d (= P - 1) and SEGMENT, given per layout as constants: numba reads a
-# function's globals as compile-time constants, and a specialisation that is a
-# function of its own name is cached on disk with an index of its own.
-_BUILT: dict[tuple, Any] = {}
+# signs), d (= P - 1) and SEGMENT, given per layout as constants
+# (:func:`manifit.kernels._jit.specialise`).
 # (declared for the type checker only: no value at run time)
 P: int
 fl: bool
 d: int
 SEGMENT: Any
-
-
-def _specialise(template, name, options, **consts):
-    key = (template, name)
-    fn = _BUILT.get(key)
-    if fn is None:
-        glb = dict(template.__globals__)
-        glb.update(consts)
-        py = types.FunctionType(template.__code__, glb, f"{template.__name__}__{name}",
-                                template.__defaults__, template.__closure__)
-        py.__qualname__ = f"{template.__qualname__}__{name}"
-        py.__module__ = template.__module__
-        fn = _BUILT[key] = njit(**options)(py)
-    return fn
 
 
 
@@ -462,8 +443,8 @@ def kernels_for(P, flip):
     P, fl = int(P), bool(flip)
     name = f"quat{P}" if fl else f"sphere{P}"
     consts = dict(P=P, fl=fl, d=P - 1)
-    seg = _specialise(_segment, name, _HELPER, **consts)
-    par = dict(_OPT, parallel=True)
-    return (_specialise(_segments, name, par, SEGMENT=seg, **consts),
-            _specialise(_data, name, par, **consts),
-            _specialise(_bases, name, par, **consts))
+    seg = specialise(_segment, name, HELPER, **consts)
+    par = dict(OPT, parallel=True)
+    return (specialise(_segments, name, par, SEGMENT=seg, **consts),
+            specialise(_data, name, par, **consts),
+            specialise(_bases, name, par, **consts))

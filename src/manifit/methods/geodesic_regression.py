@@ -268,15 +268,23 @@ class GeodesicCurve(ManifoldCurve):
         return self._at(self._t[i] + self._h[i] * np.arange(4) / 3.0)
 
 
+#: Most data for which the blend at ``lam = inf`` is one of the starts: its
+#: weights are then dense (every datum in every tangent space), a cost
+#: quadratic in n (4 s of 5 at n = 4000 on S^2), where the unrolled start is linear.
+BLEND_START_MAX = 1000
+
+
 def _starts(M, t, y, w, t_ref):
     """Initial (p, v) for each start, shape (S, B, *ps)."""
     from .blended import fit_blend, unrolled_spline
 
     ps, vs = [], []
+    makers = [lambda: unrolled_spline(M, t, y, w, np.inf, passes=None)]
+    if len(t) <= BLEND_START_MAX:
+        makers.append(lambda: fit_blend(M, t, y, w, np.inf, 1e-15))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        for make in (lambda: unrolled_spline(M, t, y, w, np.inf, passes=None),
-                     lambda: fit_blend(M, t, y, w, np.inf, 1e-15)):
+        for make in makers:
             try:
                 c = make()
                 ps.append(c(t_ref))

@@ -145,10 +145,18 @@ class VariationalSpline(CompositeBezierCurve):
 
     method = "variational"
     fit_cost = 110.0
-    # Not the composite Bézier family's: derivatives by finite differences, no kernels.
+    # Evaluated as the composite Bézier family (its compiled De Casteljau kernel,
+    # exact derivatives by jets); fitted by its own iteration.
     windowed_lift = cubic_on_flat = False
-    kernel_family = None
-    _jets = ManifoldCurve._jets                 # (None)
+    #: ``lam=None`` scores the exact criteria of the minimiser (its own hat matrix).
+    exact_criteria = True
+
+    @staticmethod
+    def _delegate(M, y, bc):
+        """The method fitted instead on these data, or None: the blend with end
+        conditions other than natural (the minimiser has natural ends) and on a
+        manifold with ``exp`` and ``log`` alone (no tangent coordinates)."""
+        return "blend" if bc is not None or not has_bases(M, y) else None
 
     #: Parts of the exact criteria of the fit (set where ``lam=None`` scored it).
     _score_parts = None
@@ -281,7 +289,8 @@ def variational_spline(M, t, y, w, lam, *, max_iter=100, start=None, scores=Fals
     if start is not None and not isinstance(start, str):
         start = tuple(np.asarray(a, dtype=float).reshape(yf.shape) for a in start)
     ctrl, knots, vel, info = fit_parts(M, t, yf, w, lam, start, max_iter, scores)
-    if not np.all(info["converged"]) and np.all(np.isfinite(ctrl)):
+    finite = all(np.all(np.isfinite(a)) for a in (ctrl, knots, vel, info["gradient"]))
+    if not np.all(info["converged"]) and finite:
         # (a fit out of floating-point range is refused by the caller instead)
         worst = float(np.max(info["gradient"]))
         warnings.warn(VariationalConvergenceWarning(
@@ -337,13 +346,11 @@ def has_bases(M, y):
 
 
 def _fit(M, t, y, w, lam, truncation, bc=None):
-    if bc is not None or not has_bases(M, y):
-        # end conditions other than natural (the minimiser of (1) has natural
-        # ends), or a manifold with exp and log alone: the blended spline, which
-        # takes both
+    other = VariationalSpline._delegate(M, y, bc)
+    if other is not None:
         from .blended import FITTERS as BLENDED
 
-        return BLENDED["blend"](M, t, y, w, lam, truncation, bc)
+        return BLENDED[other](M, t, y, w, lam, truncation, bc)
     return variational_spline(M, t, y, w, lam)
 
 

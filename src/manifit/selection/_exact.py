@@ -44,9 +44,9 @@ class _Exact:
     """The exact criterion of the variational fit as a function of ``lam``, every
     fit started from the nearest one made; remembers the best curve."""
 
-    def __init__(self, M, t, y, w, criterion, fit, progress=None):
+    def __init__(self, M, t, y, w, method, criterion, fit, progress=None):
         self.t, self.N, self.criterion, self.fit = t, len(t), criterion, fit
-        self.own = _Criterion(M, t, y, w, "variational", criterion, 5)
+        self.own = _Criterion(M, t, y, w, method, criterion, 5)
         self.seen: dict[float, float] = {}
         self.starts: dict[float, tuple] = {}
         self.best = None                       # (score, lam, curve)
@@ -57,7 +57,10 @@ class _Exact:
     def _start(self, lam):
         if not self.starts:
             return None
-        near = min(self.starts, key=lambda x: abs(np.log(x / lam)))
+        if not 0 < lam < np.inf:              # the ends: the nearest fit made
+            near = min(self.starts) if lam == 0 else max(self.starts)
+        else:
+            near = min(self.starts, key=lambda x: abs(np.log(x / lam)))
         return self.starts[near]
 
     def __call__(self, lam):
@@ -93,10 +96,10 @@ class _Exact:
         return lams, np.array([self.seen[x] for x in lams])
 
 
-def exact_scores_at(M, t, y, w, criterion, lams, fit):
+def exact_scores_at(M, t, y, w, method, criterion, lams, fit):
     """The exact criterion of the variational fits at `lams` (the smoothest first,
     each fit started from the previous one), in the order of `lams`."""
-    ex = _Exact(M, t, y, w, criterion, fit)
+    ex = _Exact(M, t, y, w, method, criterion, fit)
     for lam in np.sort(lams)[::-1]:
         ex(lam)
     return np.array([ex.seen[float(lam)] for lam in lams])
@@ -110,11 +113,11 @@ def _argmin(scores, zero):
     return int(np.flatnonzero(s == s.min())[-1])
 
 
-def exact_search(M, t, y, w, criterion, lams, grid, guess, fit, progress=None):
+def exact_search(M, t, y, w, method, criterion, lams, grid, guess, fit, progress=None):
     """``(curve, lam, lams scored, scores)``: see the module notes.  `guess` is the
     first guess of ``lam`` (the developed choice; None: the middle of `grid`),
     `fit(lam, start)` the variational fit with its score parts."""
-    ex = _Exact(M, t, y, w, criterion, fit, progress)
+    ex = _Exact(M, t, y, w, method, criterion, fit, progress)
     if lams is not None:
         values = np.sort(np.asarray(lams, dtype=float))
         for lam in values[::-1]:               # the smoothest first: the best starts

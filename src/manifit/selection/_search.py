@@ -12,8 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._types import DEFAULT_METHOD, Criterion, LamSearchMode, Method
 from .._validation import _as_float_array, check_lam, check_problem, fit_checked
 from ..manifolds._base import ManifoldLike
-from ..methods import check_method
-from ..methods.variational import has_bases
+from ..methods import check_method, curve_class
 from ._developed import choose_and_fit
 from ._criteria import _LAM_HI_CAP, _LAM_LO, _PER_DECADE, _XATOL, CRITERIA, MIN_POINTS, _Criterion
 
@@ -301,16 +300,16 @@ def _choose(M, t, y, w, method, criterion="gcv", k=5, lams=None, lam_search="dev
     (with the end conditions `bc`, None: natural)."""
     from ..methods import get_fitter
 
-    if method == "variational" and (bc is not None or not has_bases(M, y)):
-        method = "blend"                 # as the variational fitter does
+    method = _fitted_method(method, M, y, bc)
 
     def fit(lam):
         return fit_checked(get_fitter(method), M, t, y, w, float(lam), truncation, bc)
 
     grid = _default_grid(t, w) if lams is None else lams
-    if (lam_search == "developed" and method == "variational" and criterion in REFINED
-            and not M.is_flat and not isinstance(lams, str)):
-        return _variational_choice(M, t, y, w, criterion, k, lams, grid, truncation, progress)
+    if (lam_search == "developed" and getattr(curve_class(method), "exact_criteria", False)
+            and criterion in REFINED and not M.is_flat and not isinstance(lams, str)):
+        return _variational_choice(M, t, y, w, method, criterion, k, lams, grid, truncation,
+                                   progress)
     if lam_search == "developed":
         out = choose_and_fit(M, t, y, w, method, criterion, k, lams, grid, _run_search, fit,
                              progress)
@@ -335,7 +334,14 @@ def _variational_fit(M, t, y, w, truncation=1e-15):
     return fit
 
 
-def _variational_choice(M, t, y, w, criterion, k, lams, grid, truncation, progress):
+def _fitted_method(method, M, y, bc):
+    """The method whose fit `method` makes of these data (a family may hand some
+    data to another: see its curve class's ``_delegate``)."""
+    delegate = getattr(curve_class(method), "_delegate", None)
+    return (delegate(M, y, bc) if delegate is not None else None) or method
+
+
+def _variational_choice(M, t, y, w, method, criterion, k, lams, grid, truncation, progress):
     """``lam=None`` of ``method="variational"``: its exact criteria (see
     :mod:`manifit.selection._exact`)."""
     from ._developed import _Memo, developed_data
@@ -346,7 +352,7 @@ def _variational_choice(M, t, y, w, criterion, k, lams, grid, truncation, progre
     guess = None
     if D is not None:
         guess = _search(_Memo(_Criterion(None, t, D, w, None, criterion, k)), grid)[0]
-    return exact_search(M, t, y, w, criterion, lams, grid, guess, fit, progress)
+    return exact_search(M, t, y, w, method, criterion, lams, grid, guess, fit, progress)
 
 
 def _refine(score, out, fit, progress=None):
@@ -477,13 +483,14 @@ def cross_validate(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | N
     if lams is None:
         lams = _default_grid(t, w)
     score = None
-    if method == "variational" and not has_bases(M, y):
-        method = "blend"                 # exp and log alone (as the variational fitter)
-    if (_check_lam_search(lam_search) == "developed" and method == "variational"
-            and criterion in REFINED and not M.is_flat):
+    method = _fitted_method(method, M, y, None)
+    exact = getattr(curve_class(method), "exact_criteria", False)
+    if (_check_lam_search(lam_search) == "developed" and exact and criterion in REFINED
+            and not M.is_flat):
         from ._exact import exact_scores_at
 
-        return exact_scores_at(M, t, y, w, criterion, lams, _variational_fit(M, t, y, w))
+        return exact_scores_at(M, t, y, w, method, criterion, lams,
+                               _variational_fit(M, t, y, w))
     if lam_search == "developed":
         from ._developed import developed_data
 
