@@ -12,7 +12,7 @@ from ...methods.blended import fit_unrolled
 from ...methods.geodesic_regression import geodesic_regression
 from ...methods.variational import variational_gap_table
 from ..._api import make_smoothing_spline
-from ...manifolds import SO, Sphere
+from ...manifolds import SE3, SO, SPD, Hyperbolic, Sphere
 from ..data import circle_example, geodesic_datasets
 from ..demo import Table
 from ._common import Section
@@ -100,6 +100,12 @@ def _variational_table(n_sets, seed):
         for length in (1.0, 2.0, 4.0):
             ys = geodesic_datasets(M, m, length, rng=rng, noise=0.1)
             sets.append((f"Section 7.3 {name}, L = {length:g}, lam = 0.01", M, tt, ys, None, 0.01))
+    # the other manifolds with closed-form differentials (SE(3) as SO(3) x R^3)
+    # (SPD(3) has no compiled kernel: its minimiser runs in NumPy, about 1 s a curve)
+    for M, name, k in ((SE3(), "SE(3)", max(4, m // 2)), (SPD(3), "SPD(3)", 2),
+                       (Hyperbolic(2), "H^2", max(4, m // 2))):
+        ys = geodesic_datasets(M, k, 2.0, rng=rng, noise=0.1)
+        sets.append((f"Section 7.3 {name}, L = 2, lam = 0.01", M, tt, ys, None, 0.01))
     spread = Sphere(2).random_point(rng, (12, max(4, m // 4)))
     sets.append(("spread S^2 (uniform), lam = 1", Sphere(2), np.arange(12.0), spread, None, 1.0))
     with warnings.catch_warnings():
