@@ -100,7 +100,7 @@ def test_legitimate_extremes_load():
     g = SE3().random_point(rng, 6)
     g[:, :3, 3] *= 1e300
     for M, y in ((SE3(), g), (Euclidean(2), 1e200 * rng.standard_normal((6, 2)))):
-        curve = manifit.make_smoothing_spline(M, t, y, lam=0.0)
+        curve = manifit.make_smoothing_spline(M, t, y, lam=0.0, method="blend")
         buf = io.BytesIO()
         manifit.save(curve, buf)
         back = manifit.load(io.BytesIO(buf.getvalue()))

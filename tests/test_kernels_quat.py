@@ -106,7 +106,7 @@ def test_quaternion_blend_values_equal_the_sphere_loop():
     y = np.array(y)
     for i in range(1, len(y)):                  # consistent signs: no flip anywhere
         y[i] *= np.where(np.sum(y[i] * y[i - 1], axis=-1) < 0, -1.0, 1.0)[..., None]
-    c = manifit.make_smoothing_spline(M, t, y, lam=0.05)
+    c = manifit.make_smoothing_spline(M, t, y, lam=0.05, method="blend")
     s = np.linspace(c.t[0], c.t[-1], 999)
     got = c(s)
     prep = kernels._PREPARED.get(c)

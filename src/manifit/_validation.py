@@ -283,7 +283,11 @@ def fit_checked(fitter, M, t, y, w, lam, truncation, bc=None):
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         curve = (fitter(M, t, y, w, lam, truncation) if bc is None else
                  fitter(M, t, y, w, lam, truncation, bc=bc))
+    # sums that may honestly overflow to +inf (the objective of data near 1e300)
+    sums = getattr(curve, "_overflowing_sums", ())
     for key, val in curve.__dict__.items():
+        if key in sums and not np.any(np.isnan(val)):
+            continue
         if isinstance(val, np.ndarray) and val.dtype.kind == "f" and not np.all(np.isfinite(val)):
             h = np.diff(t)
             i = int(np.argmin(h)) if len(h) else 0

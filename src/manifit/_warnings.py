@@ -25,11 +25,13 @@ class ManifitWarning(UserWarning):
     >>> y = np.array([[1.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0]])   # y[0], y[2] antipodal
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("ignore", manifit.ManifitWarning)   # silence all
-    ...     curve = manifit.make_smoothing_spline(Sphere(2), [0.0, 1.0, 2.0], y, lam=0.1)
+    ...     curve = manifit.make_smoothing_spline(Sphere(2), [0.0, 1.0, 2.0], y, lam=0.1,
+    ...                                   method="blend")
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("error", manifit.ManifitWarning)    # escalate all
     ...     try:
-    ...         manifit.make_smoothing_spline(Sphere(2), [0.0, 1.0, 2.0], y, lam=0.1)
+    ...         manifit.make_smoothing_spline(Sphere(2), [0.0, 1.0, 2.0], y, lam=0.1,
+    ...                                       method="blend")
     ...     except manifit.ManifitWarning as exc:
     ...         print(type(exc).__name__)
     CutLocusWarning
@@ -51,7 +53,8 @@ class CutLocusWarning(ManifitWarning):
     >>> y = np.array([[1.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0]])   # y[0], y[2] antipodal
     >>> with warnings.catch_warnings(record=True) as caught:
     ...     warnings.simplefilter("always", manifit.CutLocusWarning)
-    ...     curve = manifit.make_smoothing_spline(Sphere(2), [0.0, 1.0, 2.0], y, lam=0.1)
+    ...     curve = manifit.make_smoothing_spline(Sphere(2), [0.0, 1.0, 2.0], y, lam=0.1,
+    ...                                   method="blend")
     >>> [w.category.__name__ for w in caught]
     ['CutLocusWarning']
     >>> bool(np.all(np.isfinite(curve(np.linspace(0.0, 2.0, 5)))))

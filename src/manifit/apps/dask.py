@@ -98,7 +98,7 @@ class DaskCurves:
     >>> type(curves).__name__, curves.chunks
     ('DaskCurves', (2, 2))
     >>> [type(c).__name__ for c in curves.compute_curves()]
-    ['BlendedCubicSpline', 'BlendedCubicSpline']
+    ['VariationalSpline', 'VariationalSpline']
     """
 
     def __init__(self, M, t, lam, method, delayed_curves, chunks, point_shape, tv_count,

@@ -98,7 +98,7 @@ class ManifoldCurve(RigidMotionMixin):
     >>> y = np.stack([np.cos(t), np.sin(t), np.zeros(5)], axis=-1)
     >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3)
     >>> isinstance(curve, manifit.ManifoldCurve), curve.method, curve.domain
-    (True, 'blend', (0.0, 1.0))
+    (True, 'variational', (0.0, 1.0))
     >>> curve([0.25, 0.5]).shape
     (2, 3)
     """

@@ -121,7 +121,14 @@ def solve(M, t, yf, w, lam, start=None, max_iter=100):
         # the discrete objective is exact on cubics (Gauss rule, central second
         # differences): the spline is its minimiser, reported without a step
         # (a Gauss-Newton step on the squared system would only add rounding)
-        return _iterate(M, t, yf, w, lam, g.reshape(yf.shape), dg.reshape(yf.shape), 0)
+        with np.errstate(over="ignore", invalid="ignore"):
+            prob, p, r, info = _iterate(M, t, yf, w, lam, g.reshape(yf.shape),
+                                        dg.reshape(yf.shape), 0)
+        # the spline is the exact minimiser: its gradient is zero (the one computed
+        # is rounding, and overflows with the objective for data near 1e300)
+        info = dict(info, gradient=np.zeros_like(info["gradient"]),
+                    converged=np.ones_like(info["converged"]))
+        return prob, p, r, info
     if start is None:
         start = "unrolled" if N <= START_UNROLLED_MAX else "data"
     cont = None

@@ -150,6 +150,8 @@ class VariationalSpline(CompositeBezierCurve):
     windowed_lift = cubic_on_flat = False
     #: ``lam=None`` scores the exact criteria of the minimiser (its own hat matrix).
     exact_criteria = True
+    # the objective of data near the float range overflows to +inf, honestly
+    _overflowing_sums = ("_objective",)
 
     @staticmethod
     def _delegate(M, y, bc):

@@ -123,7 +123,7 @@ class BlendedCubicSpline(ManifoldCurve):
     >>> t = np.linspace(0.0, 1.0, 6)
     >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
     >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
-    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3)
+    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="blend")
     >>> type(curve).__name__, curve.method
     ('BlendedCubicSpline', 'blend')
     >>> s = np.linspace(0.0, 1.0, 11)
