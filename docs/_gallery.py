@@ -10,10 +10,8 @@ Python's default (not shown outside ``__main__``).
 import warnings
 from pathlib import Path
 
-#: Examples still allowed to raise these warnings, shown nowhere: the page on the
-#: choice of ``lam``, whose search lifts its S^2 data (a full turn) on another
-#: branch for each candidate.
-ALLOWED = {"plot_07_choosing_lam.py": ("BranchWarning",)}
+#: Examples still allowed to raise these warnings, shown nowhere (none today).
+ALLOWED: dict[str, tuple[str, ...]] = {}
 
 _saved = []
 

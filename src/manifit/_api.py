@@ -81,7 +81,8 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
         paper's blended cubic spline (faster: no iteration), also what
         ``"variational"`` fits on a manifold given by ``exp`` and ``log`` alone
         (a user's object without ``random_tangent`` or ``tangent_basis``: no
-        tangent coordinates for the minimiser).
+        tangent coordinates for the minimiser) and on one of dimension above 64
+        (``FixedRankPSD`` of large factors: dense Gauss–Newton blocks).
     tol : float, optional
         Truncation of the Euclidean weights, relative to the largest weight of
         each row (default 1e-15): each tangent space only receives the data whose

@@ -53,6 +53,12 @@ METHODS = {
                    "objective (1) (Riemannian Levenberg-Marquardt from the unrolled spline)",
 }
 
+#: Largest manifold dimension that ``"variational"`` minimises itself: its
+#: Gauss-Newton blocks are dense, ``2 dim`` square per knot (``FixedRankPSD``
+#: of a 240 x 6 factor, dimension 1425, would factor 2850 x 2850 blocks); above
+#: it, the blend is fitted.
+MAX_DIM = 64
+
 #: Relative gradient below which a curve counts as a first-order optimum.
 GTOL = 1e-8
 
@@ -156,9 +162,12 @@ class VariationalSpline(CompositeBezierCurve):
     @staticmethod
     def _delegate(M, y, bc):
         """The method fitted instead on these data, or None: the blend with end
-        conditions other than natural (the minimiser has natural ends) and on a
-        manifold with ``exp`` and ``log`` alone (no tangent coordinates)."""
-        return "blend" if bc is not None or not has_bases(M, y) else None
+        conditions other than natural (the minimiser has natural ends), on a
+        manifold with ``exp`` and ``log`` alone (no tangent coordinates) and on
+        one of dimension above :data:`MAX_DIM` (dense blocks of twice the
+        dimension per knot)."""
+        big = M.basis_dim is not None and M.basis_dim > MAX_DIM
+        return "blend" if bc is not None or big or not has_bases(M, y) else None
 
     #: Parts of the exact criteria of the fit (set where ``lam=None`` scored it).
     _score_parts = None
