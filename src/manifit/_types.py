@@ -39,11 +39,12 @@ LamSearchMode = Literal["developed", "refit"]
 BCType = Union[Literal["natural", "not-a-knot", "clamped", "periodic"], tuple[Any, Any],
                list[Any]]
 
-#: The method of every fitting function when none is named: the minimiser of
-#: objective (1) itself among C^1 composite cubic Bezier curves, which follows data
-#: that wrap (rotations and directions turning by up to pi between samples) and
-#: whose ``lam=None`` scores the curve it returns (``benchmarks/default_method.py``).
-#: The paper's blended spline is ``method="blend"``.
+#: The method of every fitting function when none is named.  It is the minimiser
+#: of objective (1) itself among C^1 composite cubic Bezier curves, which follows
+#: data that wrap (rotations and directions turning by up to pi between samples)
+#: and whose ``lam=None`` scores the curve it returns
+#: (``benchmarks/default_method.py``); the paper's blended spline is
+#: ``method="blend"``.
 DEFAULT_METHOD: Method = "variational"
 
 
