@@ -220,3 +220,26 @@ def test_console_entry_point_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip().endswith("bad.csv, row 3, column 3: 'abc' is not a number")
     assert "Traceback" not in proc.stderr
+
+
+def test_fit_with_end_conditions(tmp_path, capsys):
+    """--bc-type passes SciPy's end conditions; the message names the method that
+    fitted (the default hands other ends than natural to the blend)."""
+    a = np.linspace(0.0, 2 * np.pi, 9)
+    y = np.stack([np.cos(a), np.sin(a), 0.2 + 0 * a], -1)
+    y /= np.linalg.norm(y, axis=-1, keepdims=True)
+    y[-1] = y[0]                                             # a closed loop
+    t = np.arange(9.0)
+    d = _write_csv(tmp_path / "loop.csv", t, y)
+    code, out, err = _run(["fit", d, "-m", "sphere:2", "--lam", "0", "--bc-type", "periodic",
+                           "-o", str(tmp_path / "c.npz")], capsys)
+    assert code == 0 and "fitted blend curve" in out, (out, err)
+    curve = load(tmp_path / "c.npz")
+    assert curve.bc_type in ("periodic", ("periodic", "periodic"))
+    np.testing.assert_allclose(curve(8.0, nu=1), curve(0.0, nu=1), atol=1e-10)
+    ref = manifit.make_interp_spline(Sphere(2), t, y, bc_type="periodic")
+    np.testing.assert_allclose(curve(np.linspace(0, 8, 17)), ref(np.linspace(0, 8, 17)),
+                               atol=1e-14)
+    code, out, err = _run(["fit", d, "-m", "sphere:2", "--lam", "0", "--bc-type", "loose",
+                           "-o", str(tmp_path / "d.npz")], capsys)
+    assert code == 2 and "--bc-type" in err

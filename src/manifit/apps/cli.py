@@ -111,7 +111,8 @@ def _cmd_fit(args):
             check_target(out, "-o", inputs=(args.data,))
         except ValueError as exc:
             raise InputError(str(exc)) from None
-    curve = make_smoothing_spline(M, t, y, lam=args.lam, method=args.method)
+    curve = make_smoothing_spline(M, t, y, lam=args.lam, method=args.method,
+                                  bc_type=args.bc_type)
     if data.layout is not None and len(data.layout.to_string()) <= 1000:
         curve._columns = data.layout.to_string()          # kept in the curve file
     with np.errstate(all="ignore"):
@@ -128,7 +129,8 @@ def _cmd_fit(args):
     else:
         save(curve, out)
     span = (f"{t[0]}, {t[-1]}" if t.dtype.kind == "M" else f"{float(t[0])!r}, {float(t[-1])!r}")
-    print(f"fitted {args.method} curve on {spec} to {len(t)} points, t in [{span}], lam = "
+    fitted_by = getattr(curve, "method", args.method)     # the blend where the default hands over
+    print(f"fitted {fitted_by} curve on {spec} to {len(t)} points, t in [{span}], lam = "
           f"{_lam_text(curve.lam)}; {residual_summary(M, spec, fitted, y, where)}; wrote "
           f"{'standard output' if out == '-' else out}",
           file=sys.stderr if out == "-" else sys.stdout)
@@ -351,6 +353,10 @@ def _add_fit(sub, specs, methods, default_method):
     f.add_argument("--method", default=default_method, choices=list(methods),
                    help=f"the fitting method (default: {default_method}, the minimiser of "
                         "the objective; blend: the paper's blended spline)")
+    f.add_argument("--bc-type", default="natural",
+                   choices=["natural", "not-a-knot", "clamped", "periodic"],
+                   help="end conditions, as SciPy's bc_type (default natural; clamped: zero "
+                        "end velocities; periodic: the last datum equal to the first)")
     f.add_argument("--format", default="csv", choices=["csv", "tum", "kitti", "euroc"],
                    help="csv (default); tum: t tx ty tz qx qy qz qw; kitti: the 12 entries "
                         "of [R | t] a line; euroc: the EuRoC ground truth CSV (#timestamp "
