@@ -153,6 +153,14 @@ PUBLIC = {
 NARRATIVE = {"manifit.selection": ("select_lam", "cross_validate", "hat_diagonal")}
 
 
+def _attr_doc(name):
+    """The ``#:`` comment of a constant of :mod:`manifit._types`."""
+    from sphinx.pycode import ModuleAnalyzer
+
+    docs = ModuleAnalyzer.for_module("manifit._types").find_attr_docs()
+    return list(docs.get(("", name), ["(undocumented)"]))
+
+
 def _write_api_pages():
     """One page per public module, listing its ``__all__`` (one stub per name), and
     one per module of :data:`NARRATIVE` (its docstring and links)."""
@@ -168,7 +176,7 @@ def _write_api_pages():
             path.write_text(text)
     for modname, names in PUBLIC.items():
         mod = importlib.import_module(modname)
-        funcs, classes, data, aliases = [], [], [], []
+        funcs, classes, data, aliases, strings = [], [], [], [], []
         for n in names:
             obj = getattr(mod, n)
             if isinstance(obj, type):
@@ -177,6 +185,8 @@ def _write_api_pages():
                 aliases.append(n)
             elif inspect.isfunction(obj) or inspect.isbuiltin(obj):
                 funcs.append(n)
+            elif isinstance(obj, str):                    # manifit.DEFAULT_METHOD
+                strings.append(n)
             else:
                 data.append(n)
         title = f"``{modname}``"
@@ -190,6 +200,9 @@ def _write_api_pages():
             lines += [heading, "-" * len(heading), "", ".. autosummary::",
                       "   :toctree: generated/", f"   :template: {tmpl}", "",
                       *(f"   {n}" for n in group), ""]
+        for n in strings:  # a str has no docstring of its own: its "#:" comment
+            lines += [f".. data:: {n}", f"   :value: {getattr(mod, n)!r}", "",
+                      *(f"   {line}" for line in _attr_doc(n)), ""]
         if aliases:       # in full: autosummary would cut "alias of Literal[...]" short
             lines += ["Types", "-----", ""]
             for n in aliases:

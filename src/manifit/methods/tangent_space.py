@@ -53,7 +53,7 @@ FITTERS = {"tangent": fit_tangent}
 class TangentSpaceSpline(ManifoldCurve):
     """The single-tangent-space baseline "TS" of Section 7: the Euclidean smoothing
     spline of ``log_{d_mid}(d_j)`` mapped back by ``exp_{d_mid}``, with
-    ``d_mid = d_{(n-1)/2}`` for an odd number n of data ``d_0 .. d_{n-1}`` and the
+    ``d_mid = d_{(n-1)/2}`` for an odd number n of data ``d_0`` to ``d_{n-1}`` and the
     geodesic midpoint of ``d_{n/2-1}`` and ``d_{n/2}`` for an even n (by index, also
     for non-uniform times).
     1 exp and 0 log per time.
