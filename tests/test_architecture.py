@@ -254,7 +254,6 @@ MAX_FUNCTION_LINES = 80
 LONG_FUNCTIONS = {
     "manifit.kernels._engine": {"score_parts"},
     "manifit.kernels._weights": {"rows_range"},
-    "manifit.kernels._variational": {"_segment"},
 }
 
 

@@ -220,3 +220,48 @@ def test_closed_form_linearisation_matches_differences(M):
     if not isinstance(M, SPD):
         assert np.abs(De - Df).max() <= 1e-7 * np.abs(De).max()
         assert np.abs(Ue - Uf).max() <= 1e-7 * np.abs(Ue).max()
+
+
+@pytest.mark.parametrize("which", ["S2", "S3", "quaternions"])
+@pytest.mark.parametrize("fixed", [False, True])
+def test_compiled_linearisation_equals_the_numpy_path(which, fixed):
+    """The compiled residuals, Jacobi fields and normal equations (one formula per
+    layout) equal the NumPy path with closed-form differentials: objective,
+    Gauss-Newton blocks and gradient, on data 0.6 rad apart and a batch."""
+    from manifit.manifolds import Quaternions
+    from manifit.methods._variational_fit import hermite_points, start_data
+    from manifit.methods._variational_lm import Problem
+
+    M = {"S2": Sphere(2), "S3": Sphere(3), "quaternions": Quaternions()}[which]
+    rng = np.random.default_rng(3)
+    n = 9
+    t = np.cumsum(rng.uniform(0.5, 1.5, n))
+    p0 = M.random_point(rng, (1, 2))
+    y = [p0[0]]
+    for _ in range(n - 1):
+        y.append(M.exp(y[-1], M.random_tangent(y[-1], rng, 0.6)))
+    y = np.stack(y)                                        # (n, 2, P)
+    p, v = start_data(M, t, y)
+    p = M.exp(p, M.random_tangent(p, rng, 0.05))           # off the data
+    r = hermite_points(M, t, p, v)
+    prob = Problem(M, t, y, np.ones(n), 1.0 if fixed else 0.7, fixed)
+    if fixed:
+        p = y.copy()
+    assert prob.kern is not None
+    E, D, U, g, Ep, Er = prob.evaluate(p, r)
+    prob.kern = None
+    E0, D0, U0, g0, Ep0, Er0 = prob.evaluate(p, r)
+    # the two paths may take other orthonormal bases: compare in one of them,
+    # Q = <E_compiled, E_numpy> per knot (block diagonal over the kinds p, r)
+    Qs = [np.einsum("a...e,b...e->...ab", A, B0)
+          for A, B0 in ((() if fixed else ((Ep, Ep0),)) + ((Er, Er0),))]
+    k, d = len(Qs), Qs[0].shape[-1]
+    Q = np.zeros(Qs[0].shape[:-2] + (k * d, k * d))
+    for j, Qj in enumerate(Qs):
+        Q[..., j * d:(j + 1) * d, j * d:(j + 1) * d] = Qj
+    QT = np.swapaxes(Q, -1, -2)
+    pairs = [(E, E0), (D, Q @ D0 @ QT), (U, Q[:-1] @ U0 @ QT[1:]),
+             (g, np.einsum("...ab,...b->...a", Q, g0))]
+    for a, b in pairs:
+        assert a.shape == b.shape
+        assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, float(np.max(np.abs(b))))

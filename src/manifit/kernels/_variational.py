@@ -208,13 +208,14 @@ def _logj(c, x, Jc, Jx, cf, v, Jv, nc, tmp, P, fl):
 
 # ------------------------------------------------------------------ specialisation
 # The templates below use the free names P (entries of a point), fl (quaternion
-# signs), d (= P - 1) and SEGMENT, given per layout as constants
+# signs), d (= P - 1), SEGMENT and ROUGH, given per layout as constants
 # (:func:`manifit.kernels._jit.specialise`).
 # (declared for the type checker only: no value at run time)
 P: int
 fl: bool
 d: int
 SEGMENT: Any
+ROUGH: Any
 
 
 
@@ -281,6 +282,14 @@ def _segment(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac,
                  rng[6 + q, 0], rng[6 + q, 1] if nc else 0, st[4], dth[4], P, fl)
         _geo(L2[0], L2[1], JL2[0], JL2[1], tau, X[m + 2], JX[m + 2], 0, nc, st[4], dth[4],
              P, fl)
+    ROUGH(X, JX, cen, nbr, coef, scale, i, j, nc, s, S, JS, Mloc, gloc, tmp, rough,
+          gL, gR, DL, DR, U)
+
+def _roughness(X, JX, cen, nbr, coef, scale, i, j, nc, s, S, JS, Mloc, gloc, tmp, rough,
+               gL, gR, DL, DR, U):
+    """The roughness of segment-batch pair `j` from its De Casteljau points `X`
+    (second differences ``S`` at the rule's nodes, scaled, and their derivatives
+    ``JS`` along the `nc` directions), and its Gauss–Newton blocks and gradient."""
     en = 0.0
     for k in range(nc):
         gloc[k] = 0.0
@@ -323,6 +332,7 @@ def _segment(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac,
                 DL[j, k, l] = Mloc[min(k, l), max(k, l)]
                 DR[j, k, l] = Mloc[s + min(k, l), s + max(k, l)]
                 U[j, k, l] = Mloc[k, s + l]
+
 
 def _segments(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac,
              DL, U, DR, gL, gR, rough):
@@ -443,7 +453,8 @@ def kernels_for(P, flip):
     P, fl = int(P), bool(flip)
     name = f"quat{P}" if fl else f"sphere{P}"
     consts = dict(P=P, fl=fl, d=P - 1)
-    seg = specialise(_segment, name, HELPER, **consts)
+    rough = specialise(_roughness, name, HELPER, **consts)
+    seg = specialise(_segment, name, HELPER, ROUGH=rough, **consts)
     par = dict(OPT, parallel=True)
     return (specialise(_segments, name, par, SEGMENT=seg, **consts),
             specialise(_data, name, par, **consts),
