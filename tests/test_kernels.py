@@ -160,6 +160,24 @@ def test_environment_switch_and_lazy_import():
     assert out == ["False", "False"]  # nothing imported (nor compiled) at `import manifit`
 
 
+def test_first_fit_imports_no_scipy_spatial():
+    # scipy.spatial (about 0.5 s to import) is needed only for scipy Rotation data,
+    # which exist only once the user has imported it
+    code = ("import sys, numpy as np, manifit; from manifit.manifolds import SO; "
+            "R = SO(3).random_point(0, size=4); "
+            "c = manifit.make_interp_spline(SO(3), np.arange(4.0), R); "
+            "print('scipy.spatial' in sys.modules, float(np.abs(c(np.arange(4.0)) - R).max()))")
+    env = dict(os.environ, MANIFIT_KERNELS="0")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         check=True).stdout.split()
+    assert out[0] == "False" and float(out[1]) < 1e-12
+    from scipy.spatial.transform import Rotation
+
+    r = Rotation.from_rotvec(0.3 * np.arange(12.0).reshape(4, 3) / 11)
+    c = manifit.make_interp_spline(SO(3), np.arange(4.0), r)
+    np.testing.assert_allclose(c(np.arange(4.0)), r.as_matrix(), atol=1e-12)
+
+
 def _path(M, n, rng, step):
     y = [M.random_point(rng)]
     for _ in range(n - 1):

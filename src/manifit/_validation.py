@@ -21,6 +21,7 @@ offending value or index.  Bad values raise ``ValueError``, wrong types
 from __future__ import annotations
 
 import numbers
+import sys
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -236,13 +237,18 @@ def check_convergence(tol: Any, name: str = "tol") -> float:
     return tol
 
 
+def _rotation_class():
+    """scipy's ``Rotation`` class where scipy.spatial is imported already, else None:
+    a Rotation object exists only once it is, and importing it costs about 0.5 s on
+    the first fit of a session."""
+    module = sys.modules.get("scipy.spatial.transform")
+    return getattr(module, "Rotation", None)
+
+
 def coerce_data(M, y):
     """Accept scipy Rotation objects as data on SO(3) (or manifolds that convert them)."""
-    try:
-        from scipy.spatial.transform import Rotation
-    except ImportError:  # pragma: no cover
-        return y
-    if isinstance(y, Rotation):
+    Rotation = _rotation_class()
+    if Rotation is not None and isinstance(y, Rotation):
         from .manifolds import from_rotation
 
         if M.rotation_kind == "quat":
@@ -261,13 +267,12 @@ def coerce_data(M, y):
 def _coerce_pose_data(M, y):
     """``(rotations, translations)`` data for SE3() as (n, ..., 4, 4) matrices
     (:meth:`SE3.from_rotation_translation`); anything else is returned unchanged."""
-    from scipy.spatial.transform import Rotation
-
     from .manifolds import SE3
 
     if not (isinstance(y, tuple) and len(y) == 2 and M.rotation_kind == "se3"):
         return y
-    if isinstance(y[0], Rotation) or np.ndim(y[0]) >= 2 and np.shape(y[0])[-2:] == (3, 3):
+    Rotation = _rotation_class()
+    if Rotation is not None and isinstance(y[0], Rotation) or np.ndim(y[0]) >= 2 and np.shape(y[0])[-2:] == (3, 3):
         return SE3.from_rotation_translation(*y)
     return y
 

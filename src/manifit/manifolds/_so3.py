@@ -12,6 +12,8 @@ differentials are body perturbations and the right/left Jacobians,
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from ._jacobi import Jacobi, _series
@@ -57,12 +59,16 @@ def _rodrigues(w):
 
 def _rotation_matrices(w):
     """exp(hat(w)) through scipy's compiled Rodrigues formula (about twice as fast
-    as the NumPy one for large batches); elementwise, so a batch gives bit for bit
-    the values of its members computed one by one."""
+    as the NumPy one for large batches) where scipy.spatial is imported already, by
+    :func:`_rodrigues` otherwise (importing scipy.spatial costs about 0.5 s, more than
+    a small fit); elementwise, so a batch gives bit for bit the values of its members
+    computed one by one."""
     w = np.asarray(w, dtype=float)
-    from scipy.spatial.transform import Rotation
-
-    return Rotation.from_rotvec(w.reshape(-1, 3)).as_matrix().reshape(w.shape[:-1] + (3, 3))
+    module = sys.modules.get("scipy.spatial.transform")
+    if module is None:
+        return _rodrigues(w)
+    return module.Rotation.from_rotvec(w.reshape(-1, 3)).as_matrix().reshape(
+        w.shape[:-1] + (3, 3))
 
 
 def _expm_so3(omega_hat):
