@@ -27,6 +27,7 @@ from typing import Any, Protocol, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._docs import inherit_docs
 from ._linalg import gram_basis
 
 __all__ = ["Manifold"]
@@ -169,7 +170,7 @@ class Manifold(abc.ABC):
         p : array_like, shape=[..., *point_shape]
             Base points.
         v : array_like, shape=[..., *point_shape]
-            Tangent vectors at `p`.
+            The tangent vectors to measure, at `p`.
 
         Returns
         -------
@@ -251,15 +252,20 @@ class Manifold(abc.ABC):
         Returns
         -------
         ndarray of bool, shape=[...]
-            True where the point is finite and on the manifold.  The default
-            checks finiteness only; subclasses add their own constraint.
+            True where the point is finite and on the manifold (the default
+            checks finiteness only).
+
+        Raises
+        ------
+        ValueError
+            If the trailing axes of `p` are not ``point_shape`` (the default
+            does not check them).
 
         Examples
         --------
         >>> import numpy as np
         >>> from manifit.manifolds import Sphere
         >>> S2 = Sphere(2)
-        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
         >>> S2.check_point(np.array([[1., 0., 0.], [1., 1., 0.]]))
         array([ True, False])
         """
@@ -284,7 +290,6 @@ class Manifold(abc.ABC):
         >>> import numpy as np
         >>> from manifit.manifolds import Sphere
         >>> S2 = Sphere(2)
-        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
         >>> S2.projection(np.array([0., 3., 4.]))
         array([0. , 0.6, 0.8])
         """
@@ -311,7 +316,6 @@ class Manifold(abc.ABC):
         >>> import numpy as np
         >>> from manifit.manifolds import Sphere
         >>> S2 = Sphere(2)
-        >>> p, q = np.array([1., 0., 0.]), np.array([0., 1., 0.])
         >>> x = S2.random_point(np.random.default_rng(0), size=4)
         >>> x.shape, bool(np.all(S2.check_point(x)))
         ((4, 3), True)
@@ -423,6 +427,7 @@ class Manifold(abc.ABC):
         super().__init_subclass__(**kwargs)
         if "kernel_kind" not in cls.__dict__:
             cls.kernel_kind = None
+        inherit_docs(cls)
 
     def jacobi(self) -> Any:
         """The closed-form differentials of :meth:`exp` and :meth:`log`, or None.
@@ -530,12 +535,6 @@ class _SupportsExpLog(Protocol):
 #: A :class:`Manifold`, or any object with ``exp``, ``log`` and ``point_shape``
 #: (wrapped by :func:`as_manifold`): the type of the fitting functions' `M`.
 ManifoldLike = Union[Manifold, _SupportsExpLog]
-
-
-def _expand(a, ndim):
-    """Append `ndim` singleton axes to `a` (for broadcasting scalars per point)."""
-    a = np.asarray(a)
-    return a.reshape(a.shape + (1,) * ndim)
 
 
 def _size_tuple(size):

@@ -8,14 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _check_int, _size_tuple
-from ._linalg import (
-    _finite_or_zero,
-    _horizontal,
-    _mT,
-    _procrustes,
-    _require_point_shape,
-    _sym,
-)
+from ._linalg import _finite_or_zero, _horizontal, _mT, _procrustes, _require_point_shape, _sym
 
 __all__ = ["FixedRankPSD", "factor_from_covariance", "covariance_from_factor"]
 
@@ -84,7 +77,7 @@ def covariance_from_factor(Y: ArrayLike) -> NDArray[np.float64]:
 
     See Also
     --------
-    factor_from_covariance
+    factor_from_covariance : A factor of each covariance matrix.
 
     Examples
     --------
@@ -200,35 +193,7 @@ class FixedRankPSD(Manifold):
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite and of full column rank,
-        ``sigma_min(p) > atol * sigma_max(p)``.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Candidate points.
-        atol : float, optional
-            Tolerance of the constraint (default 1e-8).
-
-        Returns
-        -------
-        ndarray of bool, shape=[...]
-            True where the point passes the test above.
-
-        Raises
-        ------
-        ValueError
-            If the trailing axes of `p` are not ``point_shape``.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import FixedRankPSD
-        >>> M = FixedRankPSD(4, 2)
-        >>> M.check_point(M.random_point(0, size=2))
-        array([ True,  True])
-        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
-        False
-        """
+        ``sigma_min(p) > atol * sigma_max(p)``."""
         p = _require_point_shape(p, self.point_shape)
         finite, y = _finite_or_zero(p, 2)
         s = np.linalg.svd(y, compute_uv=False)
@@ -236,114 +201,24 @@ class FixedRankPSD(Manifold):
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """`x` itself: every full-rank factor is a point (a rank-deficient one
-        has no nearest point on the manifold).
-
-        Parameters
-        ----------
-        x : array_like, shape=[..., *point_shape]
-            Ambient arrays.
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import FixedRankPSD
-        >>> M = FixedRankPSD(4, 2)
-        >>> p = M.random_point(0)
-        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
-        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
-        (True, True)
-        """
+        has no nearest point on the manifold)."""
         return np.asarray(x, dtype=float)
 
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Factors with independent standard Gaussian entries (full rank with
-        probability one).
-
-        Parameters
-        ----------
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        size : int or tuple of int, optional
-            Batch shape (default ``()``: one point).
-
-        Returns
-        -------
-        ndarray, shape=(*size, *point_shape)
-            Random points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import FixedRankPSD
-        >>> M = FixedRankPSD(4, 2)
-        >>> p = M.random_point(0, size=3)
-        >>> p.shape == (3,) + M.point_shape
-        True
-        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
-        (True, True)
-        """
+        probability one)."""
         rng = np.random.default_rng(rng)
         return rng.standard_normal(_size_tuple(size) + self.point_shape)
 
     def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
                        scale: float = 1.0) -> NDArray[np.float64]:
         """Isotropic Gaussian in the horizontal space: the orthogonal projection
-        of a Gaussian matrix onto ``{xi : Y^T xi symmetric}``.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Base points.
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        scale : float, optional
-            Standard deviation of the coordinates (default 1).
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Tangent vectors at `p`.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import FixedRankPSD
-        >>> M = FixedRankPSD(4, 2)
-        >>> p = M.random_point(0, size=2)
-        >>> v = M.random_tangent(p, rng=1, scale=0.1)
-        >>> v.shape == p.shape, bool(M.check_point(M.exp(p, v)).all())
-        (True, True)
-        """
+        of a Gaussian matrix onto ``{xi : Y^T xi symmetric}``."""
         rng = np.random.default_rng(rng)
         y = np.asarray(p, dtype=float)
         return scale * _horizontal(y, rng.standard_normal(y.shape))
 
     def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
-        """Local injectivity radius ``sigma_min(Y)``; shape ``[...]``.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Points.
-
-        Returns
-        -------
-        ndarray, shape=[...]
-            The injectivity radius at each point (positive).
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import FixedRankPSD
-        >>> M = FixedRankPSD(4, 2)
-        >>> r = M.injectivity_radius(M.random_point(0, size=2))
-        >>> r.shape, bool((r > 0).all())
-        ((2,), True)
-        """
+        """Local injectivity radius ``sigma_min(Y)``; shape ``[...]``."""
         return np.linalg.svd(np.asarray(p, dtype=float), compute_uv=False)[..., -1]

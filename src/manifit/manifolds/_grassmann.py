@@ -136,35 +136,7 @@ class Grassmann(Manifold):
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite with orthonormal columns,
-        ``max |Y^T Y - I| <= atol``.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Candidate points.
-        atol : float, optional
-            Tolerance of the constraint (default 1e-8).
-
-        Returns
-        -------
-        ndarray of bool, shape=[...]
-            True where the point passes the test above.
-
-        Raises
-        ------
-        ValueError
-            If the trailing axes of `p` are not ``point_shape``.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Grassmann
-        >>> M = Grassmann(4, 2)
-        >>> M.check_point(M.random_point(0, size=2))
-        array([ True,  True])
-        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
-        False
-        """
+        ``max |Y^T Y - I| <= atol``."""
         p = _require_point_shape(p, self.point_shape)
         finite, y = _finite_or_zero(p, 2)
         err = np.max(np.abs(_mT(y) @ y - np.eye(self.p)), axis=(-2, -1))
@@ -173,59 +145,14 @@ class Grassmann(Manifold):
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Orthonormal basis nearest to `x` in the Frobenius norm (polar factor
         ``U V^T`` of ``x = U S V^T``); it spans the same subspace when `x` has
-        full column rank.
-
-        Parameters
-        ----------
-        x : array_like, shape=[..., *point_shape]
-            Ambient arrays.
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Grassmann
-        >>> M = Grassmann(4, 2)
-        >>> p = M.random_point(0)
-        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
-        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
-        (True, True)
-        """
+        full column rank."""
         u, _, vt = np.linalg.svd(np.asarray(x, dtype=float), full_matrices=False)
         return u @ vt
 
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Uniformly distributed subspaces (Q factor of a Gaussian matrix, with
-        the signs of the columns fixed by ``diag(R) > 0``).
-
-        Parameters
-        ----------
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        size : int or tuple of int, optional
-            Batch shape (default ``()``: one point).
-
-        Returns
-        -------
-        ndarray, shape=(*size, *point_shape)
-            Random points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Grassmann
-        >>> M = Grassmann(4, 2)
-        >>> p = M.random_point(0, size=3)
-        >>> p.shape == (3,) + M.point_shape
-        True
-        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
-        (True, True)
-        """
+        the signs of the columns fixed by ``diag(R) > 0``)."""
         rng = np.random.default_rng(rng)
         g = rng.standard_normal(_size_tuple(size) + self.point_shape)
         q, r = np.linalg.qr(g)

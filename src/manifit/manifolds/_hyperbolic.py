@@ -162,35 +162,7 @@ class Hyperbolic(Manifold):
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite with ``x0 > 0`` and
         ``|x0 - sqrt(1 + |x_{1:}|^2)| <= atol * x0`` (a relative form of
-        ``<x, x>_L = -1`` that stays meaningful far from the origin).
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Candidate points.
-        atol : float, optional
-            Tolerance of the constraint (default 1e-8).
-
-        Returns
-        -------
-        ndarray of bool, shape=[...]
-            True where the point passes the test above.
-
-        Raises
-        ------
-        ValueError
-            If the last axis of `p` does not have length ``n + 1``.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Hyperbolic
-        >>> M = Hyperbolic(2)
-        >>> M.check_point(M.random_point(0, size=2))
-        array([ True,  True])
-        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
-        False
-        """
+        ``<x, x>_L = -1`` that stays meaningful far from the origin)."""
         p = _require_point_shape(p, self.point_shape)
         finite, p = _finite_or_zero(p, 1)
         x0 = p[..., 0]
@@ -199,28 +171,7 @@ class Hyperbolic(Manifold):
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """The point of the hyperboloid with the same spatial coordinates
-        ``x[..., 1:]`` (``x0`` recomputed).
-
-        Parameters
-        ----------
-        x : array_like, shape=[..., *point_shape]
-            Ambient arrays.
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Hyperbolic
-        >>> M = Hyperbolic(2)
-        >>> p = M.random_point(0)
-        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
-        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
-        (True, True)
-        """
+        ``x[..., 1:]`` (``x0`` recomputed)."""
         return self._lift(np.asarray(x, dtype=float)[..., 1:])
 
     def random_point(self, rng: int | np.random.Generator | None = None,
@@ -228,31 +179,7 @@ class Hyperbolic(Manifold):
         """``exp`` at the origin ``(1, 0, ..., 0)`` of a Gaussian tangent vector
         with coordinates of standard deviation ``1 / sqrt(n)``: the expected
         squared distance from the origin is 1 in every dimension, which keeps the
-        coordinates (and their rounding) moderate.
-
-        Parameters
-        ----------
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        size : int or tuple of int, optional
-            Batch shape (default ``()``: one point).
-
-        Returns
-        -------
-        ndarray, shape=(*size, *point_shape)
-            Random points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Hyperbolic
-        >>> M = Hyperbolic(2)
-        >>> p = M.random_point(0, size=3)
-        >>> p.shape == (3,) + M.point_shape
-        True
-        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
-        (True, True)
-        """
+        coordinates (and their rounding) moderate."""
         rng = np.random.default_rng(rng)
         g = rng.standard_normal(_size_tuple(size) + (self.n,)) / np.sqrt(self.n)
         v = np.concatenate([np.zeros(g.shape[:-1] + (1,)), g], axis=-1)
@@ -264,32 +191,7 @@ class Hyperbolic(Manifold):
                        scale: float = 1.0) -> NDArray[np.float64]:
         """A standard Gaussian vector at the origin carried to `p` by the boost
         (Lorentz transformation) that maps the origin to `p`; isotropic because
-        the boost is an isometry.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Base points.
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        scale : float, optional
-            Standard deviation of the coordinates (default 1).
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Tangent vectors at `p`.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Hyperbolic
-        >>> M = Hyperbolic(2)
-        >>> p = M.random_point(0, size=2)
-        >>> v = M.random_tangent(p, rng=1, scale=0.1)
-        >>> v.shape == p.shape, bool(M.check_point(M.exp(p, v)).all())
-        (True, True)
-        """
+        the boost is an isometry."""
         rng = np.random.default_rng(rng)
         p = np.asarray(p, dtype=float)
         g = rng.standard_normal(p.shape[:-1] + (self.n,))

@@ -6,14 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._base import Manifold, _check_int, _size_tuple
-from ._linalg import (
-    _finite_or_zero,
-    _horizontal,
-    _mT,
-    _procrustes,
-    _require_point_shape,
-    _sym,
-)
+from ._linalg import _finite_or_zero, _horizontal, _mT, _procrustes, _require_point_shape, _sym
 from ._sphere import Sphere
 
 __all__ = ["Kendall"]
@@ -77,6 +70,8 @@ class Kendall(Manifold):
 
     Examples
     --------
+    A configuration moved, scaled and rotated has the same shape:
+
     >>> import numpy as np
     >>> from manifit.manifolds import Kendall
     >>> M = Kendall(3, 2)
@@ -147,35 +142,7 @@ class Kendall(Manifold):
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite, centred (``max |column sum| <= atol``) and
-        of unit Frobenius norm to within `atol`.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Candidate points.
-        atol : float, optional
-            Tolerance of the constraint (default 1e-8).
-
-        Returns
-        -------
-        ndarray of bool, shape=[...]
-            True where the point passes the test above.
-
-        Raises
-        ------
-        ValueError
-            If the trailing axes of `p` are not ``(k, m)``.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Kendall
-        >>> M = Kendall(4, 2)
-        >>> M.check_point(M.random_point(0, size=2))
-        array([ True,  True])
-        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
-        False
-        """
+        of unit Frobenius norm to within `atol`."""
         p = _require_point_shape(p, self.point_shape)
         finite, p = _finite_or_zero(p, 2)
         centred = np.max(np.abs(np.sum(p, axis=-2)), axis=-1) <= atol
@@ -185,28 +152,7 @@ class Kendall(Manifold):
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """The pre-shape of a configuration: centred, then scaled to unit
         Frobenius norm (a configuration with all landmarks equal has none; it
-        maps to NaN).
-
-        Parameters
-        ----------
-        x : array_like, shape=[..., *point_shape]
-            Ambient arrays.
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Kendall
-        >>> M = Kendall(4, 2)
-        >>> p = M.random_point(0)
-        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
-        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
-        (True, True)
-        """
+        maps to NaN)."""
         x = np.asarray(x, dtype=float)
         x = x - np.mean(x, axis=-2, keepdims=True)
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -215,63 +161,14 @@ class Kendall(Manifold):
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """Pre-shapes of configurations with independent standard Gaussian
-        landmarks (uniform on the pre-shape sphere).
-
-        Parameters
-        ----------
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        size : int or tuple of int, optional
-            Batch shape (default ``()``: one point).
-
-        Returns
-        -------
-        ndarray, shape=(*size, *point_shape)
-            Random points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Kendall
-        >>> M = Kendall(4, 2)
-        >>> p = M.random_point(0, size=3)
-        >>> p.shape == (3,) + M.point_shape
-        True
-        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
-        (True, True)
-        """
+        landmarks (uniform on the pre-shape sphere)."""
         rng = np.random.default_rng(rng)
         return self.projection(rng.standard_normal(_size_tuple(size) + self.point_shape))
 
     def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,
                        scale: float = 1.0) -> NDArray[np.float64]:
         """Isotropic Gaussian in the horizontal space at `p` (a Gaussian matrix,
-        centred, made orthogonal to `p`, then to the vertical space).
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Base points.
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        scale : float, optional
-            Standard deviation of the coordinates (default 1).
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Tangent vectors at `p`.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Kendall
-        >>> M = Kendall(4, 2)
-        >>> p = M.random_point(0, size=2)
-        >>> v = M.random_tangent(p, rng=1, scale=0.1)
-        >>> v.shape == p.shape, bool(M.check_point(M.exp(p, v)).all())
-        (True, True)
-        """
+        centred, made orthogonal to `p`, then to the vertical space)."""
         rng = np.random.default_rng(rng)
         p = np.asarray(p, dtype=float)
         g = rng.standard_normal(p.shape)
@@ -280,27 +177,7 @@ class Kendall(Manifold):
         return scale * _horizontal(p, g)
 
     def injectivity_radius(self, p: ArrayLike) -> NDArray[np.float64]:
-        """pi/2 for m = 2; for m >= 3 the lower bound of the Notes.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Points.
-
-        Returns
-        -------
-        ndarray, shape=[...]
-            The injectivity radius at each point (positive).
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Kendall
-        >>> M = Kendall(4, 2)
-        >>> r = M.injectivity_radius(M.random_point(0, size=2))
-        >>> r.shape, bool((r > 0).all())
-        ((2,), True)
-        """
+        """pi/2 for m = 2; for m >= 3 the lower bound of the class's Notes."""
         p = np.asarray(p, dtype=float)
         if self.m == 2:
             return np.full(p.shape[:-2], 0.5 * np.pi)

@@ -182,35 +182,7 @@ class Product(Manifold):
         return np.sqrt(sum(di * di for di in d))
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
-        """Conjunction of the factors' checks.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Candidate points.
-        atol : float, optional
-            Tolerance of the constraint (default 1e-8).
-
-        Returns
-        -------
-        ndarray of bool, shape=[...]
-            True where the point passes the test above.
-
-        Raises
-        ------
-        ValueError
-            If the last axis of `p` does not have length ``N``.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Product, Sphere, Euclidean
-        >>> M = Product(Sphere(2), Euclidean(2))
-        >>> M.check_point(M.random_point(0, size=2))
-        array([ True,  True])
-        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
-        False
-        """
+        """Conjunction of the factors' checks."""
         ok = self._map(lambda f, a: f.check_point(a, atol), p)
         return np.logical_and.reduce(ok) if len(ok) > 1 else ok[0]
 
@@ -236,53 +208,12 @@ class Product(Manifold):
         """Largest, over the factors, of each factor's ``|v_i| / r_i(p_i)``: how
         close ``exp_p(v)`` is to the cut locus (which, on a product, is reached
         when one factor reaches its own; a long Euclidean factor never does).
-        Shapes as :meth:`norm`; 0 where every factor's radius is infinite.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., N]
-            Base points.
-        v : array_like, shape=[..., N]
-            Tangent vectors at `p`.
-
-        Returns
-        -------
-        ndarray, shape=[...]
-            The ratio; ``exp_p(v)`` is on or beyond the cut locus where it is >= 1.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Product, Sphere, Euclidean
-        >>> M = Product(Sphere(2), Euclidean(2))
-        >>> p = M.join([np.array([1., 0., 0.]), np.zeros(2)])
-        >>> v = M.join([np.array([0., np.pi / 2, 0.]), np.array([1e3, 0.])])
-        >>> float(M.cut_locus_ratio(p, v))               # the sphere's |v| / pi
-        0.5
-        """
+        Shapes as :meth:`norm`; 0 where every factor's radius is infinite."""
         return np.maximum.reduce(self._map(_factor_ratio, p, v))
 
     def compact_parts(self, p: ArrayLike) -> list[tuple[Manifold, NDArray[np.float64]]]:
         """The parts of the factors where a geodesic can reach a cut locus (those of
-        finite injectivity radius, the rotations of SE3), with the points' components.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., N]
-            Points.
-
-        Returns
-        -------
-        list of (Manifold, ndarray)
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Product, Sphere, Euclidean
-        >>> M = Product(Sphere(2), Euclidean(2))
-        >>> [F for F, _ in M.compact_parts(M.join([np.array([1., 0., 0.]), np.zeros(2)]))]
-        [Sphere(2)]
-        """
+        finite injectivity radius, the rotations of SE3), with the points' components."""
         out: list[tuple[Manifold, NDArray[np.float64]]] = []
         for f, a in zip(self.factors, self.split(p)):
             parts = getattr(f, "compact_parts", None)

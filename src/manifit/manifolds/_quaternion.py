@@ -69,7 +69,7 @@ def matrix_from_quaternion(q: ArrayLike) -> NDArray[np.float64]:
 
     See Also
     --------
-    quaternion_from_matrix
+    quaternion_from_matrix : The scalar-last unit quaternions of rotation matrices.
 
     Examples
     --------
@@ -113,7 +113,7 @@ def from_rotation(rot: Any, *, representation: str = "quaternion") -> NDArray[np
 
     See Also
     --------
-    to_rotation
+    to_rotation : A ``Rotation`` from points.
 
     Examples
     --------
@@ -150,7 +150,7 @@ def to_rotation(x: ArrayLike) -> Any:
 
     See Also
     --------
-    from_rotation
+    from_rotation : Points from a SciPy ``Rotation`` (quaternions or matrices).
 
     Examples
     --------
@@ -252,31 +252,7 @@ class Quaternions(Manifold):
         r"""Parallel transport of `v` from :math:`T_p` to :math:`T_q` along the
         minimizing geodesic: the sphere's transport towards the representative
         :math:`\pm q` nearest to `p`, negated where that is :math:`-q` (the
-        antipodal map, an isometry, has differential :math:`-1`).
-
-        Parameters
-        ----------
-        p, q : array_like, shape (..., 4)
-            Unit quaternions (broadcast).
-        v : array_like, shape (..., 4)
-            Tangent vectors at `p` (leading axes broadcast against `p`).
-
-        Returns
-        -------
-        ndarray
-            The transported vectors, tangent at `q`.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Quaternions
-        >>> M = Quaternions()
-        >>> p, q = M.random_point(0), M.random_point(1)
-        >>> bool(np.allclose(M.transport(p, q, M.log(p, q)), -M.log(q, p)))
-        True
-        >>> bool(np.allclose(M.transport(p, -q, M.log(p, q)), M.log(q, p)))
-        True
-        """
+        antipodal map, an isometry, has differential :math:`-1`)."""
         if _kernels.kind(self) == "quat":
             return _kernels.manifold_transport("quat", p, q, v)
         p = np.asarray(p, dtype=float)
@@ -294,91 +270,18 @@ class Quaternions(Manifold):
         return self._sphere.dist(p, _nearest(p, np.asarray(q, dtype=float)))
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
-        """True where `p` is a finite unit 4-vector to within `atol`.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Candidate points.
-        atol : float, optional
-            Tolerance of the constraint (default 1e-8).
-
-        Returns
-        -------
-        ndarray of bool, shape=[...]
-            True where the point passes the test above.
-
-        Raises
-        ------
-        ValueError
-            If the last axis of `p` does not have length 4.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Quaternions
-        >>> M = Quaternions()
-        >>> M.check_point(M.random_point(0, size=2))
-        array([ True,  True])
-        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
-        False
-        """
+        """True where `p` is a finite unit 4-vector to within `atol`."""
         p = _require_point_shape(p, self.point_shape)
         finite, p = _finite_or_zero(p, 1)
         return finite & self._sphere.check_point(p, atol)
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Normalise `x` (the sign is kept).
-
-        Parameters
-        ----------
-        x : array_like, shape=[..., *point_shape]
-            Ambient arrays.
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Quaternions
-        >>> M = Quaternions()
-        >>> p = M.random_point(0)
-        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
-        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
-        (True, True)
-        """
+        """Normalise `x` (the sign is kept)."""
         return self._sphere.projection(x)
 
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
-        """Uniform on S^3, i.e. Haar-uniform rotations.
-
-        Parameters
-        ----------
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        size : int or tuple of int, optional
-            Batch shape (default ``()``: one point).
-
-        Returns
-        -------
-        ndarray, shape=(*size, *point_shape)
-            Random points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Quaternions
-        >>> M = Quaternions()
-        >>> p = M.random_point(0, size=3)
-        >>> p.shape == (3,) + M.point_shape
-        True
-        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
-        (True, True)
-        """
+        """Uniform on S^3, i.e. Haar-uniform rotations."""
         return self._sphere.random_point(rng, size)
 
     def random_tangent(self, p: ArrayLike, rng: int | np.random.Generator | None = None,

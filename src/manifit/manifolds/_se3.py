@@ -177,29 +177,7 @@ class SE3(Manifold):
     def transport(self, p: ArrayLike, q: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         r"""Parallel transport of `v` from :math:`T_p` to :math:`T_q` along the
         minimizing geodesic: ``SO(3).transport`` of the rotation block, the
-        translation block kept (the metric is the product one).
-
-        Parameters
-        ----------
-        p, q : array_like, shape (..., 4, 4)
-            Rigid motions (broadcast).
-        v : array_like, shape (..., 4, 4)
-            Tangent vectors at `p` (leading axes broadcast against `p`).
-
-        Returns
-        -------
-        ndarray
-            The transported vectors, tangent at `q` (bottom row 0).
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SE3
-        >>> M = SE3()
-        >>> p, q = M.random_point(0), M.random_point(1)
-        >>> bool(np.allclose(M.transport(p, q, M.log(p, q)), -M.log(q, p)))
-        True
-        """
+        translation block kept (the metric is the product one)."""
         if _kernels.kind(self) == "se3":
             return _kernels.manifold_transport("se3", p, q, v)
         p = np.asarray(p, dtype=float)
@@ -225,35 +203,7 @@ class SE3(Manifold):
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite, its rotation block is in SO(3) to within
-        `atol` and its bottom row is ``(0, 0, 0, 1)`` to within `atol`.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Candidate points.
-        atol : float, optional
-            Tolerance of the constraint (default 1e-8).
-
-        Returns
-        -------
-        ndarray of bool, shape=[...]
-            True where the point passes the test above.
-
-        Raises
-        ------
-        ValueError
-            If the trailing axes of `p` are not ``(4, 4)``.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SE3
-        >>> M = SE3()
-        >>> M.check_point(M.random_point(0, size=2))
-        array([ True,  True])
-        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
-        False
-        """
+        `atol` and its bottom row is ``(0, 0, 0, 1)`` to within `atol`."""
         p = _require_point_shape(p, self.point_shape)
         finite, p = _finite_or_zero(p, 2)
         row = np.max(np.abs(p[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])), axis=-1)
@@ -261,58 +211,13 @@ class SE3(Manifold):
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Nearest rotation for the rotation block (SO(3) projection), the
-        translation kept, the bottom row reset to ``(0, 0, 0, 1)``.
-
-        Parameters
-        ----------
-        x : array_like, shape=[..., *point_shape]
-            Ambient arrays.
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SE3
-        >>> M = SE3()
-        >>> p = M.random_point(0)
-        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
-        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
-        (True, True)
-        """
+        translation kept, the bottom row reset to ``(0, 0, 0, 1)``."""
         x = np.asarray(x, dtype=float)
         return _assemble(_SO3.projection(x[..., :3, :3]), x[..., :3, 3])
 
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
-        """Haar-uniform rotation and standard Gaussian translation.
-
-        Parameters
-        ----------
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        size : int or tuple of int, optional
-            Batch shape (default ``()``: one point).
-
-        Returns
-        -------
-        ndarray, shape=(*size, *point_shape)
-            Random points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SE3
-        >>> M = SE3()
-        >>> p = M.random_point(0, size=3)
-        >>> p.shape == (3,) + M.point_shape
-        True
-        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
-        (True, True)
-        """
+        """Haar-uniform rotation and standard Gaussian translation."""
         rng = np.random.default_rng(rng)
         size = _size_tuple(size)
         r = _SO3.random_point(rng, size)
@@ -331,53 +236,12 @@ class SE3(Manifold):
 
     def cut_locus_ratio(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         """``|Omega|_F / (sqrt(2) pi)``: only the rotation block of a tangent vector
-        can reach the cut locus (the translation is Euclidean).
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., 4, 4]
-            Base poses.
-        v : array_like, shape=[..., 4, 4]
-            Tangent vectors at `p`, ``[[Omega, u], [0, 0]]``.
-
-        Returns
-        -------
-        ndarray, shape=[...]
-            The ratio; ``exp_p(v)`` reaches the cut locus (a rotation by pi)
-            where it is 1.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SE3
-        >>> v = np.zeros((4, 4))
-        >>> v[0, 1], v[1, 0] = -np.pi / 2, np.pi / 2     # a quarter turn about z
-        >>> v[0, 3] = 100.0                              # any translation
-        >>> round(float(SE3().cut_locus_ratio(np.eye(4), v)), 12)
-        0.5
-        """
+        can reach the cut locus (the translation is Euclidean)."""
         v = np.asarray(v, dtype=float)
         return np.sqrt(np.sum(v[..., :3, :3] ** 2, axis=(-2, -1))) / (np.sqrt(2.0) * np.pi)
 
     def compact_parts(self, p: ArrayLike) -> list[tuple[Manifold, NDArray[np.float64]]]:
-        """``[(SO(3), R)]``: only the rotation block can reach a cut locus.
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., 4, 4]
-            Poses.
-
-        Returns
-        -------
-        list of (Manifold, ndarray)
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SE3
-        >>> [M for M, _ in SE3().compact_parts(np.eye(4))]
-        [SO(3)]
-        """
+        """``[(SO(3), R)]``: only the rotation block can reach a cut locus."""
         p = np.asarray(p, dtype=float)
         return [(_SO3, np.ascontiguousarray(p[..., :3, :3]))]
 
@@ -400,7 +264,7 @@ class SE3(Manifold):
 
         See Also
         --------
-        to_rotation_translation
+        to_rotation_translation : The rotations and translations of poses, as SciPy and arrays.
 
         Notes
         -----
@@ -463,7 +327,7 @@ class SE3(Manifold):
 
         See Also
         --------
-        from_rotation_translation
+        from_rotation_translation : Poses from rotations and translations.
 
         Examples
         --------

@@ -141,33 +141,7 @@ class SO(Manifold):
         :math:`X = p^T \log_p q`, and transport conjugates the body velocity by
         :math:`e^{X/2}`: :math:`\mathrm{PT}(v) = p\,e^{X/2} (p^T v)\, e^{X/2}
         = m\, p^T v\, p^T m` with :math:`m = p\,e^{X/2}` the geodesic midpoint
-        (one exp and one log; exact, an isometry of the tangent spaces).
-
-        Parameters
-        ----------
-        p, q : array_like, shape (..., n, n)
-            Rotations (broadcast).
-        v : array_like, shape (..., n, n)
-            Tangent vectors at `p` (leading axes broadcast against `p`).
-
-        Returns
-        -------
-        ndarray
-            The transported vectors, tangent at `q`.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SO
-        >>> M = SO(3)
-        >>> p, q = M.random_point(0), M.random_point(1)
-        >>> v = M.random_tangent(p, 2)
-        >>> u = M.transport(p, q, v)
-        >>> bool(np.isclose(M.norm(q, u), M.norm(p, v)))            # an isometry
-        True
-        >>> bool(np.allclose(M.transport(p, q, M.log(p, q)), -M.log(q, p)))
-        True
-        """
+        (one exp and one log; exact, an isometry of the tangent spaces)."""
         if _kernels.kind(self) == "so3":
             return _kernels.manifold_transport("so3", p, q, v)
         p = np.asarray(p, dtype=float)
@@ -210,28 +184,7 @@ class SO(Manifold):
         return finite & (err <= atol) & (np.linalg.det(ps) > 0)
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Closest rotation in the Frobenius norm (polar factor with det fixed to +1).
-
-        Parameters
-        ----------
-        x : array_like, shape=[..., *point_shape]
-            Ambient arrays.
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SO
-        >>> M = SO(3)
-        >>> p = M.random_point(0)
-        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
-        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
-        (True, True)
-        """
+        """Closest rotation in the Frobenius norm (polar factor with det fixed to +1)."""
         x = np.asarray(x, dtype=float)
         u, _, vt = np.linalg.svd(x)
         d = np.sign(np.linalg.det(u @ vt))
@@ -241,31 +194,7 @@ class SO(Manifold):
 
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
-        """Haar-uniform random rotations (QR of a Gaussian matrix, signs fixed).
-
-        Parameters
-        ----------
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        size : int or tuple of int, optional
-            Batch shape (default ``()``: one point).
-
-        Returns
-        -------
-        ndarray, shape=(*size, *point_shape)
-            Random points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SO
-        >>> M = SO(3)
-        >>> p = M.random_point(0, size=3)
-        >>> p.shape == (3,) + M.point_shape
-        True
-        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
-        (True, True)
-        """
+        """Haar-uniform random rotations (QR of a Gaussian matrix, signs fixed)."""
         rng = np.random.default_rng(rng)
         g = rng.standard_normal(_size_tuple(size) + self.point_shape)
         q, r = np.linalg.qr(g)

@@ -252,35 +252,7 @@ class SPD(Manifold):
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         """True where `p` is finite, symmetric to within ``atol * max(1, max|p|)``
-        and positive definite (smallest eigenvalue > 0).
-
-        Parameters
-        ----------
-        p : array_like, shape=[..., *point_shape]
-            Candidate points.
-        atol : float, optional
-            Tolerance of the constraint (default 1e-8).
-
-        Returns
-        -------
-        ndarray of bool, shape=[...]
-            True where the point passes the test above.
-
-        Raises
-        ------
-        ValueError
-            If the trailing axes of `p` are not ``point_shape``.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SPD
-        >>> M = SPD(3)
-        >>> M.check_point(M.random_point(0, size=2))
-        array([ True,  True])
-        >>> bool(M.check_point(np.full(M.point_shape, np.nan)))
-        False
-        """
+        and positive definite (smallest eigenvalue > 0)."""
         p = _require_point_shape(p, self.point_shape)
         finite, p = _finite_or_zero(p, 2)
         scale = np.maximum(1.0, np.max(np.abs(p), axis=(-2, -1)))
@@ -290,28 +262,7 @@ class SPD(Manifold):
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
         """Nearest SPD matrix in the Frobenius norm, to a floor: the symmetric
         part with its eigenvalues raised to at least ``n * eps * max|eigenvalue|``
-        (the closest symmetric positive *semi*definite matrix would be singular).
-
-        Parameters
-        ----------
-        x : array_like, shape=[..., *point_shape]
-            Ambient arrays.
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SPD
-        >>> M = SPD(3)
-        >>> p = M.random_point(0)
-        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
-        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
-        (True, True)
-        """
+        (the closest symmetric positive *semi*definite matrix would be singular)."""
         x = _sym(np.asarray(x, dtype=float))
         lam, u = np.linalg.eigh(x)
         floor = self.n * np.finfo(float).eps * np.max(np.abs(lam), axis=-1, keepdims=True)
@@ -323,31 +274,7 @@ class SPD(Manifold):
     def random_point(self, rng: int | np.random.Generator | None = None,
                      size: int | tuple[int, ...] | None = ()) -> NDArray[np.float64]:
         """``expm(S)`` with ``S`` a symmetric Gaussian matrix (entries of
-        standard deviation 1 in an orthonormal basis of the symmetric matrices).
-
-        Parameters
-        ----------
-        rng : {None, int, numpy.random.Generator}, optional
-            Seed or generator, as for :func:`numpy.random.default_rng`.
-        size : int or tuple of int, optional
-            Batch shape (default ``()``: one point).
-
-        Returns
-        -------
-        ndarray, shape=(*size, *point_shape)
-            Random points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import SPD
-        >>> M = SPD(3)
-        >>> p = M.random_point(0, size=3)
-        >>> p.shape == (3,) + M.point_shape
-        True
-        >>> bool(M.check_point(p).all()), np.array_equal(M.random_point(0, size=3), p)
-        (True, True)
-        """
+        standard deviation 1 in an orthonormal basis of the symmetric matrices)."""
         rng = np.random.default_rng(rng)
         a = rng.standard_normal(_size_tuple(size) + self.point_shape)
         s, w = np.linalg.eigh(_sym(a))

@@ -27,7 +27,7 @@ class Sphere(Manifold):
     Parameters
     ----------
     n : int
-        Intrinsic dimension (n >= 1).
+        Intrinsic dimension (n >= 1): the sphere lies in R^(n+1).
 
     Notes
     -----
@@ -124,18 +124,6 @@ class Sphere(Manifold):
 
         (the last term vanishes for tangent `v`); the identity where ``q = p``.
 
-        Parameters
-        ----------
-        p, q : array_like, shape (..., n+1)
-            Points (broadcast).
-        v : array_like, shape (..., n+1)
-            Tangent vectors at `p` (leading axes broadcast against `p`).
-
-        Returns
-        -------
-        ndarray
-            The transported vectors, tangent at `q`.
-
         Examples
         --------
         >>> import numpy as np
@@ -145,8 +133,7 @@ class Sphere(Manifold):
         >>> M.transport(p, q, np.array([0., 1., 0.])).round(12)   # the geodesic's velocity
         array([-1.,  0.,  0.])
         >>> M.transport(p, q, np.array([0., 0., 1.])).round(12)   # normal to it: kept
-        array([0., 0., 1.])
-        """
+        array([0., 0., 1.])"""
         if _kernels.kind(self) == "sphere":
             return _kernels.manifold_transport("sphere", p, q, v)
         p = np.asarray(p, dtype=float)
@@ -176,28 +163,7 @@ class Sphere(Manifold):
             return np.all(np.isfinite(p), axis=-1) & (np.abs(_norm(p, False) - 1.0) <= atol)
 
     def projection(self, x: ArrayLike) -> NDArray[np.float64]:
-        """Normalise `x` to unit length (a zero vector maps to the first axis).
-
-        Parameters
-        ----------
-        x : array_like, shape=[..., *point_shape]
-            Ambient arrays.
-
-        Returns
-        -------
-        ndarray, shape=[..., *point_shape]
-            Points of the manifold.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from manifit.manifolds import Sphere
-        >>> M = Sphere(2)
-        >>> p = M.random_point(0)
-        >>> q = M.projection(p + 1e-3 * np.random.default_rng(1).standard_normal(p.shape))
-        >>> bool(M.check_point(q)), bool(M.dist(M.projection(p), p) < 1e-8)
-        (True, True)
-        """
+        """Normalise `x` to unit length (a zero vector maps to the first axis)."""
         x = np.asarray(x, dtype=float)
         nx = _norm(x)
         e0 = np.zeros(self.point_shape)
