@@ -39,6 +39,7 @@ from typing import BinaryIO
 
 import numpy as np
 
+from ..methods import curve_classes
 from ..methods._curve import ManifoldCurve
 from ..manifolds import Manifold
 from ._files import atomic_write
@@ -57,17 +58,6 @@ _FORMAT = "manifit-curve"
 _MANIFEST_MAX = 1 << 20          # bytes of the JSON manifest
 _FREE_MAX = 1 << 20              # elements of a 1-D array whose length is free
 _MEMBERS_MAX = 64
-
-
-def _curve_classes():
-    """Every subclass of ManifoldCurve defined so far, by name (the load whitelist)."""
-    out, todo = {}, [ManifoldCurve]
-    while todo:
-        c = todo.pop()
-        for sub in c.__subclasses__():
-            out.setdefault(sub.__name__, sub)
-            todo.append(sub)
-    return out
 
 
 # ------------------------------------------------------------------ state rules
@@ -377,18 +367,19 @@ def load(path: str | os.PathLike[str] | BinaryIO, manifold: Manifold | None = No
 
     Examples
     --------
+    A curve on SO(3) written and read back in a temporary folder:
+
     >>> import os, tempfile
     >>> import numpy as np, manifit
-    >>> from manifit.manifolds import Sphere
+    >>> from manifit.manifolds import SO
     >>> t = np.arange(4.0)
-    >>> y = Sphere(2).projection(np.array([[1, 0, 0], [1, 1, 0], [0, 1, 0.5], [0, 1, 1.]]))
-    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=0.1)
+    >>> curve = manifit.make_smoothing_spline(SO(3), t, SO(3).random_point(0, size=4), lam=0.1)
     >>> with tempfile.TemporaryDirectory() as d:
     ...     path = os.path.join(d, "curve.npz")
     ...     manifit.save(curve, path)
     ...     back = manifit.load(path)
     >>> back.manifold, bool(np.array_equal(back(t), curve(t)))
-    (Sphere(2), True)
+    (SO(3), True)
     """
     cap = _check_max_bytes(max_bytes)
     f, size, path = _open_source(path)
@@ -486,7 +477,7 @@ def _load_archive(f, path, manifold, cap):
         if extra:
             raise _damaged(path, f"has an unexpected member {sorted(extra)[0][:100]!r} (not in "
                                  "its manifest)")
-        cls = _curve_classes().get(manifest["class"])
+        cls = curve_classes().get(manifest["class"])
         if cls is None:
             raise _damaged(path, f"names an unknown curve class {manifest['class'][:100]!r}")
         manifold = _manifold_of(manifest, manifold, path)

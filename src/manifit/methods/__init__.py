@@ -28,9 +28,10 @@ from __future__ import annotations
 
 from .._types import DEFAULT_METHOD
 from . import bezier_like, blended, circle, composite_bezier, tangent_space, variational
+from ._curve import ManifoldCurve
 
 __all__ = ["FAMILIES", "METHODS", "REGISTRY", "DEFAULT_METHOD", "get_fitter", "curve_class",
-           "check_method"]
+           "curve_classes", "check_method"]
 
 #: The family modules, in the order their methods are listed.
 FAMILIES = (blended, composite_bezier, bezier_like, tangent_space, circle, variational)
@@ -59,6 +60,17 @@ def get_fitter(method):
 def curve_class(method):
     """The curve class of `method` (checked name), which declares its parts."""
     return REGISTRY[method].CURVES[method]
+
+
+def curve_classes():
+    """Every subclass of :class:`ManifoldCurve` defined so far, by name (what a
+    curve file may name)."""
+    out, todo = {}, [ManifoldCurve]
+    while todo:
+        for sub in todo.pop().__subclasses__():
+            out.setdefault(sub.__name__, sub)
+            todo.append(sub)
+    return out
 
 
 def check_method(method):

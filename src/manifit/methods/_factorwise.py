@@ -29,19 +29,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import curve_classes
 from ._curve import ManifoldCurve, _readonly
 
 __all__ = ["FactorCurve", "fit_factorwise", "check_lams", "split_bc_type"]
-
-
-def _classes():
-    out, todo = {}, [ManifoldCurve]
-    while todo:
-        c = todo.pop()
-        for sub in c.__subclasses__():
-            out.setdefault(sub.__name__, sub)
-            todo.append(sub)
-    return out
 
 
 def check_lams(M, lam):
@@ -258,7 +249,7 @@ class FactorCurve(ManifoldCurve):
 
     @classmethod
     def _from_state(cls, manifold, state):
-        classes = _classes()
+        classes = curve_classes()
         curves = []
         for i, F in enumerate(manifold.factors):
             pre = f"f{i}/"
