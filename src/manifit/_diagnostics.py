@@ -52,6 +52,8 @@ def finite_difference_acceleration(curve: ManifoldCurve,
 
     Examples
     --------
+    Of a grid of 9 points, the 7 inner ones:
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Euclidean
@@ -82,10 +84,8 @@ def mean_squared_acceleration(curve: ManifoldCurve, num: int = 1000) -> NDArray[
 
     Parameters
     ----------
-    curve : ManifoldCurve
-        A fitted curve.
-    num : int, optional
-        Number of grid points (at least 3), default 1000.
+    curve, num
+        As for :func:`finite_difference_acceleration`.
 
     Returns
     -------
@@ -94,12 +94,12 @@ def mean_squared_acceleration(curve: ManifoldCurve, num: int = 1000) -> NDArray[
 
     Examples
     --------
-    >>> import numpy as np
+    A straight line has none:
+
     >>> import manifit
     >>> from manifit.manifolds import Euclidean
-    >>> t = np.arange(5.0)
-    >>> curve = manifit.make_interp_spline(Euclidean(1), t, (t ** 2)[:, None])
-    >>> float(manifit.mean_squared_acceleration(curve, num=401)) > 0
+    >>> curve = manifit.make_interp_spline(Euclidean(1), [0.0, 1.0, 2.0], [[0.0], [1.0], [2.0]])
+    >>> float(manifit.mean_squared_acceleration(curve)) < 1e-12
     True
     """
     s, acc = finite_difference_acceleration(curve, num)
@@ -116,10 +116,8 @@ def acceleration_norm(curve: ManifoldCurve, num: int = 100) -> NDArray[np.float6
 
     Parameters
     ----------
-    curve : ManifoldCurve
-        A fitted curve.
-    num : int, optional
-        Number of grid points (at least 3), default 100.
+    curve, num
+        As for :func:`finite_difference_acceleration` (here `num` defaults to 100).
 
     Returns
     -------
@@ -128,6 +126,8 @@ def acceleration_norm(curve: ManifoldCurve, num: int = 100) -> NDArray[np.float6
 
     Examples
     --------
+    That of a parabola:
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Euclidean

@@ -66,6 +66,8 @@ class LamSearch(NamedTuple):
 
     Examples
     --------
+    The search of a fit with ``lam=None``:
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Sphere

@@ -19,10 +19,9 @@ class ManifitWarning(UserWarning):
     Examples
     --------
     >>> import warnings
-    >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Sphere
-    >>> y = np.array([[1.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0]])   # y[0], y[2] antipodal
+    >>> y = [[1.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0]]                # y[0], y[2] antipodal
     >>> with warnings.catch_warnings():
     ...     warnings.simplefilter("ignore", manifit.ManifitWarning)   # silence all
     ...     curve = manifit.make_smoothing_spline(Sphere(2), [0.0, 1.0, 2.0], y, lam=0.1,

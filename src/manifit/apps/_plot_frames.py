@@ -89,8 +89,8 @@ def frames(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int |
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("agg")
+    Rotations as frames of three axes:
+
     >>> import matplotlib.pyplot as plt
     >>> import numpy as np
     >>> import manifit, manifit.plot

@@ -134,7 +134,7 @@ class DaskCurves:
         >>> import numpy as np, dask.array as da, manifit, manifit.dask
         >>> from manifit.manifolds import Sphere
         >>> a = 0.3 * np.arange(5.0)[:, None] + np.arange(4.0)   # 5 times, 4 curves
-        >>> y = np.stack([np.cos(a), np.sin(a), np.ones_like(a)], axis=-1) / np.sqrt(2.0)
+        >>> y = Sphere(2).projection(np.stack([np.cos(a), np.sin(a), np.ones_like(a)], axis=-1))
         >>> curves = manifit.dask.fit(Sphere(2), np.arange(5.0), da.from_array(y, chunks=(5, 2, 3)),
         ...                           lam=1e-2)
         >>> out = curves(np.array([0.5, 1.5]), nu=1)
@@ -171,11 +171,9 @@ class DaskCurves:
         Examples
         --------
         >>> import numpy as np, dask.array as da, manifit, manifit.dask
-        >>> from manifit.manifolds import Sphere
-        >>> a = 0.3 * np.arange(5.0)[:, None] + np.arange(4.0)   # 5 times, 4 curves
-        >>> y = np.stack([np.cos(a), np.sin(a), np.ones_like(a)], axis=-1) / np.sqrt(2.0)
-        >>> curves = manifit.dask.fit(Sphere(2), np.arange(5.0), da.from_array(y, chunks=(5, 3, 3)),
-        ...                           lam=1e-2)
+        >>> from manifit.manifolds import SO
+        >>> y = da.from_array(SO(3).random_point(0, (5, 4)), chunks=(5, 3, 3, 3))
+        >>> curves = manifit.dask.fit(SO(3), np.arange(5.0), y, lam=1e-2)
         >>> [c.batch_shape for c in curves.compute_curves()]
         [(3,), (1,)]
         """
@@ -384,25 +382,12 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
 
     Parameters
     ----------
-    M : Manifold
-        The manifold (see :func:`manifit.make_smoothing_spline`).
-    t : array_like, shape (n,)
-        Data times: real numbers or ``datetime64`` (then seconds from ``t[0]``,
-        and the curves are evaluated at ``datetime64`` times).
-    y : dask.array.Array, shape (n, B, *point_shape)
-        The data, chunked along ``B`` only.
+    M, t, y, w, lam, method, **kwargs
+        As for :func:`fit`.
     s : array_like
         Evaluation times (``datetime64`` when `t` is).
-    w : array_like, shape (n,), optional
-        Weights (default ones).
-    lam : float, optional
-        Smoothing parameter; None chooses one for the whole batch.
-    method : str, optional
-        The fitting method (default: that of :func:`manifit.make_smoothing_spline`).
     nu : {0, 1, 2}, optional
         Derivative order of the evaluation.
-    **kwargs
-        Further keywords of :func:`manifit.make_smoothing_spline`.
 
     Returns
     -------
@@ -412,7 +397,7 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
     Warns
     -----
     CutLocusWarning, BranchWarning, AccuracyWarning, VariationalConvergenceWarning
-        As :func:`manifit.make_smoothing_spline`, from the fits of the chunks.
+        As for :func:`fit`.
 
     Examples
     --------

@@ -47,8 +47,8 @@ def sphere(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int =
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("agg")
+    A curve on S^2 with its data, drawn on the sphere:
+
     >>> import matplotlib.pyplot as plt
     >>> import numpy as np
     >>> import manifit, manifit.plot
@@ -134,8 +134,8 @@ def circle(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int =
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("agg")
+    The angle of a curve on the circle against time, and the curve in the plane:
+
     >>> import matplotlib.pyplot as plt
     >>> import numpy as np
     >>> import manifit, manifit.plot
@@ -257,8 +257,8 @@ def ellipses(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: int
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("agg")
+    SPD(2) matrices as ellipses along the time axis:
+
     >>> import matplotlib.pyplot as plt
     >>> import numpy as np
     >>> import manifit, manifit.plot
@@ -357,16 +357,15 @@ def components(curve: ManifoldCurve, data: Any = None, ax: Any = None, *, num: i
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("agg")
+    Every ambient coordinate against time:
+
     >>> import matplotlib.pyplot as plt
     >>> import numpy as np
     >>> import manifit, manifit.plot
     >>> from manifit.manifolds import Sphere
-    >>> t = np.linspace(0.0, 1.0, 5)
-    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
-    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)
-    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3)
+    >>> t = np.arange(5.0)
+    >>> y = Sphere(2).projection(np.stack([np.ones(5), t, 0.2 * t ** 2], axis=-1))
+    >>> curve = manifit.make_interp_spline(Sphere(2), t, y)
     >>> ax = manifit.plot.components(curve, data=y, num=50)
     >>> len(ax.lines) >= 3                                  # one line per coordinate
     True
@@ -417,8 +416,8 @@ def auto(curve: ManifoldCurve, data: Any = None, ax: Any = None, **kwargs: Any) 
 
     Examples
     --------
-    >>> import matplotlib
-    >>> matplotlib.use("agg")
+    The plot that suits the manifold:
+
     >>> import numpy as np
     >>> import manifit, manifit.plot
     >>> from manifit.manifolds import Sphere

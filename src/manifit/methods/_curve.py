@@ -328,11 +328,11 @@ class ManifoldCurve(RigidMotionMixin):
         Examples
         --------
         >>> import numpy as np
-        >>> import manifit
+        >>> from manifit import make_interp_spline
         >>> from manifit.manifolds import Sphere
         >>> t = np.linspace(0.0, 1.0, 5)
         >>> y = np.stack([np.cos(t), np.sin(t)], axis=-1)      # on the unit circle
-        >>> curve = manifit.make_interp_spline(Sphere(1), t, y)
+        >>> curve = make_interp_spline(Sphere(1), t, y)
         >>> np.allclose(curve(t), y)
         True
         >>> p, v = curve(0.5), curve(0.5, nu=1)                # a tangent vector at p
@@ -539,8 +539,7 @@ class ManifoldCurve(RigidMotionMixin):
         >>> import numpy as np
         >>> import manifit
         >>> from manifit.manifolds import Euclidean
-        >>> t = np.linspace(0.0, 1.0, 4)
-        >>> y = np.array([[0.0], [1.0], [0.0], [1.0]])
+        >>> t, y = np.arange(4.0), np.array([[0.0], [1.0], [0.0], [1.0]])
         >>> curve = manifit.make_interp_spline(Euclidean(1), t, y, method="bezier")
         >>> b = curve.control_points(0)
         >>> b.shape

@@ -4,6 +4,8 @@ the reading that the paper's Section 7 numbers use; see the errata page)."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..engine import junction
@@ -27,12 +29,7 @@ def fit_bezier_like(M, t, y, w, lam, truncation, method="bl1", bc=None):
     return BezierLikeCurve(M, t, lam, y, pair_controls(M, t, y, w, lam, truncation, bc), method)
 
 
-FITTERS = {
-    "bl1": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier_like(
-        M, t, y, w, lam, truncation, "bl1", bc),
-    "bl2": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier_like(
-        M, t, y, w, lam, truncation, "bl2", bc),
-}
+FITTERS = {m: functools.partial(fit_bezier_like, method=m) for m in ("bl1", "bl2")}
 
 
 class BezierLikeCurve(ManifoldCurve):
@@ -62,24 +59,24 @@ class BezierLikeCurve(ManifoldCurve):
     Parameters
     ----------
     manifold, t, lam
-        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
-        functions from checked data, not by hand).
-    y : ndarray, shape (n, *batch_shape, *point_shape)
-        The data points ``d_i``.
-    tv : ndarray, shape (n, 2, *batch_shape, *point_shape)
-        The control vectors ``b~_i^-, b~_i^+`` at each ``d_i``.
+        As for :class:`~manifit.ManifoldCurve`.
+    y, tv
+        As for :class:`~manifit.CompositeBezierCurve`: the data points ``d_i`` and
+        the control vectors ``b~_i^-, b~_i^+`` at each.
     method : {"bl1", "bl2"}
         The type of Bézier-like curve (see above).
 
     Examples
     --------
+    Data along a wave near the north pole; the velocity is tangent to the sphere:
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Sphere
-    >>> t = np.linspace(0.0, 1.0, 6)
-    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
-    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
-    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="bl2")
+    >>> M, p = Sphere(2), np.array([0.0, 0.0, 1.0])
+    >>> t = np.linspace(0.0, 1.0, 7)
+    >>> y = M.exp(p, np.stack([t, 0.3 * np.sin(3 * t), 0 * t], axis=-1))
+    >>> curve = manifit.make_smoothing_spline(M, t, y, lam=1e-3, method="bl2")
     >>> type(curve).__name__, curve.method
     ('BezierLikeCurve', 'bl2')
     >>> v = curve(0.3, nu=1)                            # velocity, tangent at curve(0.3)

@@ -238,8 +238,7 @@ class CircleSpline(ManifoldCurve):
     Parameters
     ----------
     manifold, t, lam
-        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
-        functions from checked data, not by hand).
+        As for :class:`~manifit.ManifoldCurve`.
     angles : ndarray, shape (n, *batch_shape)
         The optimal lift of the data angles (radians).
     x : ndarray, shape (2n+2, *batch_shape)
@@ -252,6 +251,8 @@ class CircleSpline(ManifoldCurve):
 
     Examples
     --------
+    Angles going once round and a bit are lifted, not wrapped:
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Sphere

@@ -8,6 +8,8 @@ Both lift rows ``2i, 2i+1`` of the Euclidean weights at each data point.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..engine import junction
@@ -33,12 +35,7 @@ def fit_bezier(M, t, y, w, lam, truncation, method="bezier", bc=None):
                                 method)
 
 
-FITTERS = {
-    "bezier": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier(
-        M, t, y, w, lam, truncation, "bezier", bc),
-    "bezier-midpoint": lambda M, t, y, w, lam, truncation, bc=None: fit_bezier(
-        M, t, y, w, lam, truncation, "bezier-midpoint", bc),
-}
+FITTERS = {m: functools.partial(fit_bezier, method=m) for m in ("bezier", "bezier-midpoint")}
 
 
 class CompositeBezierCurve(ManifoldCurve):
@@ -63,8 +60,7 @@ class CompositeBezierCurve(ManifoldCurve):
     Parameters
     ----------
     manifold, t, lam
-        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
-        functions from checked data, not by hand).
+        As for :class:`~manifit.ManifoldCurve`.
     y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``.
     tv : ndarray, shape (n, 2, *batch_shape, *point_shape)
@@ -75,13 +71,14 @@ class CompositeBezierCurve(ManifoldCurve):
 
     Examples
     --------
+    Each segment is a cubic Bézier curve between two junction points:
+
     >>> import numpy as np
-    >>> import manifit
+    >>> from manifit import make_smoothing_spline
     >>> from manifit.manifolds import Sphere
-    >>> t = np.linspace(0.0, 1.0, 6)
-    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
-    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
-    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="bezier")
+    >>> t = np.arange(5.0)
+    >>> y = Sphere(2).projection(np.stack([np.ones(5), 0.3 * t, 0.1 * t ** 2], axis=-1))
+    >>> curve = make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="bezier")
     >>> type(curve).__name__, curve.method
     ('CompositeBezierCurve', 'bezier')
     >>> b = curve.control_points(0)                     # (p_0, b_0^+, b_1^-, p_1)

@@ -196,8 +196,7 @@ class GeodesicCurve(ManifoldCurve):
     Parameters
     ----------
     manifold, t
-        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
-        functions from checked data, not by hand); ``lam`` is ``inf``.
+        As for :class:`~manifit.ManifoldCurve`; ``lam`` is ``inf``.
     p : ndarray, shape (*batch_shape, *point_shape)
         The base point ``gamma(t_ref)``.
     v : ndarray, shape (*batch_shape, *point_shape)
@@ -220,12 +219,13 @@ class GeodesicCurve(ManifoldCurve):
 
     Examples
     --------
+    Data on a great circle are fitted exactly:
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Sphere
     >>> t = np.linspace(0.0, 1.0, 6)
-    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
-    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> y = Sphere(2).geodesic(np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.6, 0.8]), t)
     >>> curve = manifit.geodesic_regression(Sphere(2), t, y)
     >>> type(curve).__name__, curve.lam, curve.t_ref
     ('GeodesicCurve', inf, 0.5)

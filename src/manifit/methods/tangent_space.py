@@ -61,8 +61,7 @@ class TangentSpaceSpline(ManifoldCurve):
     Parameters
     ----------
     manifold, t, lam
-        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
-        functions from checked data, not by hand).
+        As for :class:`~manifit.ManifoldCurve`.
     ref : ndarray, shape (*batch_shape, *point_shape)
         The reference point ``d_mid``.
     x : ndarray, shape (2n+2, *batch_shape, *point_shape)
@@ -71,12 +70,13 @@ class TangentSpaceSpline(ManifoldCurve):
 
     Examples
     --------
+    No reference point but the middle datum, whose tangent space holds every control:
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Sphere
     >>> t = np.linspace(0.0, 1.0, 6)
-    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
-    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> y = Sphere(2).projection(np.stack([np.ones_like(t), t, t * t], axis=-1))
     >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="tangent")
     >>> type(curve).__name__, curve.reference_index[:3]
     ('TangentSpaceSpline', array([-1, -1, -1]))

@@ -104,8 +104,7 @@ class VariationalSpline(CompositeBezierCurve):
     Parameters
     ----------
     manifold, t, lam
-        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
-        functions from checked data, not by hand).
+        As for :class:`~manifit.ManifoldCurve`.
     batch_shape : tuple of int
         Shape of the batch of curves.
     ctrl : ndarray, shape (n, 4, *batch_shape, *point_shape)
@@ -136,12 +135,13 @@ class VariationalSpline(CompositeBezierCurve):
 
     Examples
     --------
+    The minimiser of the objective (1):
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Sphere
-    >>> t = np.linspace(0.0, 1.0, 6)
-    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
-    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
+    >>> t = np.linspace(0.0, 2.0, 5)
+    >>> y = Sphere(2).exp(np.array([1.0, 0.0, 0.0]), np.stack([0 * t, t, 0.2 * np.sin(4 * t)], -1))
     >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="variational")
     >>> type(curve).__name__, bool(curve.converged)
     ('VariationalSpline', True)
@@ -392,16 +392,8 @@ def objective_value(curve: ManifoldCurve, t: ArrayLike, y: ArrayLike, w: ArrayLi
 
     Parameters
     ----------
-    curve : ManifoldCurve
-        A fitted curve.
-    t : array_like, shape (n,)
-        Data times.
-    y : array_like, shape (n, *batch, *point_shape)
-        Data points.
-    w : array_like, shape (n,), optional
-        Weights (default ones).
-    lam : float, optional
-        Weight of the roughness term; defaults to ``curve.lam``.
+    curve, t, y, w, lam
+        As for :func:`manifit.objective`.
 
     Returns
     -------

@@ -85,8 +85,7 @@ class BlendedCubicSpline(ManifoldCurve):
     Parameters
     ----------
     manifold, t, lam
-        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
-        functions from checked data, not by hand).
+        As for :class:`~manifit.ManifoldCurve`.
     y : ndarray, shape (n, *batch_shape, *point_shape)
         The data points ``d_i``, the reference points of the tangent spaces.
     rows : ndarray of int, shape (n, 6)
@@ -117,6 +116,8 @@ class BlendedCubicSpline(ManifoldCurve):
 
     Examples
     --------
+    A blended spline of data on S^2 stays on the sphere:
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Sphere

@@ -186,8 +186,7 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
     Parameters
     ----------
     manifold, t, lam
-        As for :class:`~manifit.ManifoldCurve` (curves are built by the fitting
-        functions from checked data, not by hand).
+        As for :class:`~manifit.ManifoldCurve`.
     q : ndarray, shape (n, *batch_shape, *point_shape)
         The reference points ``q_i`` (points on the curve after the sweeps).
     rows, tv, valid : ndarray
@@ -201,13 +200,14 @@ class UnrolledBlendedSpline(BlendedCubicSpline):
 
     Examples
     --------
+    Its reference points move onto the curve, sweep after sweep:
+
     >>> import numpy as np
     >>> import manifit
     >>> from manifit.manifolds import Sphere
-    >>> t = np.linspace(0.0, 1.0, 6)
-    >>> y = np.stack([np.cos(t), np.sin(t), 0.3 * t], axis=-1)
-    >>> y /= np.linalg.norm(y, axis=-1, keepdims=True)          # data on S^2
-    >>> curve = manifit.make_smoothing_spline(Sphere(2), t, y, lam=1e-3, method="unrolled")
+    >>> t = np.arange(6.0)
+    >>> y = Sphere(2).projection(np.stack([np.cos(t), np.sin(t), np.full(6, 0.3)], axis=-1))
+    >>> curve = manifit.fit_unrolled(Sphere(2), t, y, lam=1e-3)
     >>> type(curve).__name__, curve.reference_points.shape
     ('UnrolledBlendedSpline', (6, 3))
     >>> bool(curve.reference_steps[-1] < 1e-6)          # the sweeps have converged
