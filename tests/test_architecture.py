@@ -215,11 +215,21 @@ KERNEL_METHOD_LITERALS = {"manifit.kernels._families": 5}
 MAX_METHOD_LITERALS = 5
 
 
+def _docstrings(tree):
+    """The docstring nodes of `tree` (module, classes, functions)."""
+    holders = (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)
+    return {id(node.body[0].value) for node in ast.walk(tree)
+            if isinstance(node, holders) and node.body and isinstance(node.body[0], ast.Expr)
+            and isinstance(node.body[0].value, ast.Constant)}
+
+
 def method_literals(tree):
-    """String constants of `tree` that are a registered method name (docstrings
-    are not: they never equal a name)."""
+    """Lines of the string constants of `tree` that are a registered method name,
+    its docstrings left out (comments are not in the tree)."""
+    docs = _docstrings(tree)
     return [node.lineno for node in ast.walk(tree)
-            if isinstance(node, ast.Constant) and node.value in manifit.METHODS]
+            if isinstance(node, ast.Constant) and isinstance(node.value, str)
+            and node.value in manifit.METHODS and id(node) not in docs]
 
 
 def test_a_method_is_named_in_its_family():
@@ -234,6 +244,8 @@ def test_a_method_is_named_in_its_family():
 
 def test_method_literal_detection_can_fail():
     assert method_literals(ast.parse('x = "blend"\ny = "blender"\nz = ("bl1", "bl2")')) == [1, 3, 3]
+    src = 'def f():\n    """tangent"""\n    return "tangent"  # "bezier"\n'
+    assert method_literals(ast.parse(src)) == [3]
 
 
 def test_every_method_has_its_curve_class():
@@ -248,13 +260,9 @@ def test_every_method_has_its_curve_class():
 
 # ------------------------------------------------------------------ short functions
 MAX_FUNCTION_LINES = 80
-#: Functions longer than that today, which their owners split: the compiled
-#: kernels'.  The core and the applications have none.  An entry that is no
-#: longer too long must leave the list.
-LONG_FUNCTIONS = {
-    "manifit.kernels._engine": {"score_parts"},
-    "manifit.kernels._weights": {"rows_range"},
-}
+#: Functions allowed beyond that, with the reason (none today).  An entry that
+#: is no longer too long must leave the list.
+LONG_FUNCTIONS: dict[str, set[str]] = {}
 
 
 def function_lines(tree, lines):

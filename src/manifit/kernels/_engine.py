@@ -315,20 +315,16 @@ def score_parts(h, w, alpha, y, refine, rr, comp):
     inv = np.empty(n)
     for i in range(n):
         inv[i] = 1.0 / h[i]
-    k01 = np.zeros(n1)
-    k11 = np.full(n1, -1.0)
+    k01, k11 = np.zeros(n1), np.full(n1, -1.0)
     for i in range(1, n):
         k01[i] = -(inv[i - 1] + inv[i])
         k11[i] = -alpha * (h[i - 1] + h[i]) / 3.0
-    b = inv.copy()
-    c = inv.copy()
+    b, c = inv.copy(), inv.copy()
     q = np.empty(n)
     for i in range(n):
         q[i] = -alpha * h[i] / 6.0
-    c[0] = 0.0
-    q[0] = 0.0
-    b[n - 1] = 0.0
-    q[n - 1] = 0.0
+    c[0] = q[0] = 0.0                                    # the end rows
+    b[n - 1] = q[n - 1] = 0.0
     E = np.empty((n1, 3))
     block_factor(w, k01, k11, b, c, q, E)
     for i in range(n1):

@@ -77,8 +77,7 @@ def rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, wid
     n = h.shape[0]
     Bmax = band.shape[1]
     f = np.zeros(6)
-    uu = np.zeros(4 * width0 + 16)
-    z = np.zeros(4 * width0 + 16)
+    uu, z = np.zeros(4 * width0 + 16), np.zeros(4 * width0 + 16)
     for t in range(i0, i1):
         r = rows[t]
         c0, c1, cc0, cc1, e0, e1, ec0, ec1 = _row_terms1(h, n, r)
@@ -108,8 +107,7 @@ def rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, wid
             L = 2 * width + 6
             base = s - width
             if uu.shape[0] < L + 2:
-                uu = np.zeros(2 * L + 2)
-                z = np.zeros(2 * L + 2)
+                uu, z = np.zeros(2 * L + 2), np.zeros(2 * L + 2)
             o = pad + base - 1           # padded position of window entry 0
             for k in range(width):
                 uu[k] = 0.0
@@ -119,8 +117,7 @@ def rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, wid
                 uu[k] = 0.0
             for k in range(width, L):
                 uu[k] = (uu[k] - (l1[o + k] * uu[k - 1] + l2[o + k] * uu[k - 2])) * l0[o + k]
-            z[L] = 0.0
-            z[L + 1] = 0.0
+            z[L] = z[L + 1] = 0.0
             for k in range(L - 1, -1, -1):
                 z[k] = (uu[k] - l1[o + k + 1] * z[k + 1] - l2[o + k + 2] * z[k + 2]) * l0[o + k]
             zmax = 0.0
