@@ -181,6 +181,14 @@ def bench_so3(keys, m_eval, repeat):
             plain = plain_time(lambda: c(s), repeat)
             row(f"SO(3) {method} eval, {n} keys, {m_eval:.0e} times", ours, peer,
                 "RotationSpline", memory=mem, plain=plain)
+        for method in (manifit.DEFAULT_METHOD, "blend"):
+            # body angular velocity: one compiled pass, as RotationSpline(t, r)(s, 1)
+            c = manifit.make_interp_spline(SO(3), t, r, method=method)
+            peer, _ = timeit(lambda: rs(s, 1), repeat)
+            ours, mem = timeit(lambda: c.angular_velocity(s), repeat, memory=True)
+            plain = plain_time(lambda: c.angular_velocity(s), repeat)
+            row(f"SO(3) {method} angular velocity, {n} keys, {m_eval:.0e}", ours, peer,
+                "RotationSpline(s, 1)", memory=mem, plain=plain)
 
 
 def bench_sphere_fit(sizes, repeat):

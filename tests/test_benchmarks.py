@@ -29,6 +29,7 @@ def test_benchmark_functions_run(bench, capsys):
         bench.bench_batch(50, 1)
     out = capsys.readouterr().out
     assert "make_smoothing_spline" in out and "RotationSpline" in out
+    assert "angular velocity" in out and "RotationSpline(s, 1)" in out
     assert "CubicSpline(periodic)" in out
     assert "fitted exponent" in out and "x exp/log floor" in out
 

@@ -5,7 +5,9 @@ of ``Sphere(n)``, ``SO(3)``, ``Quaternions()`` and ``SE3()``, the fused per-time
 evaluation of the curve classes on the sphere, SO(3) and the quaternions (with the
 location of the times and the checks of ``curve(s)`` in the same pass), the exact
 velocities of the blend, unrolled, tangent, bl1, bl2, bezier and
-bezier-midpoint curves on S^2 and SO(3), and the
+bezier-midpoint curves on S^2 and SO(3), their angular velocities on SO(3) and
+the quaternions (:mod:`manifit.kernels._rates`: the times located and the rates
+computed in one pass), and the
 developed lift of the unrolled spline on the sphere and SO(3).  They are chosen
 by the kind the manifold's class declares for itself (``Manifold.kernel_kind``,
 not inherited), so that subclasses, wrappers such as
@@ -341,7 +343,7 @@ def _first(col):
     return int(col[hit[0]]) if hit.size else -1
 
 
-def curve_locate_eval(curve, s, extrapolate):
+def curve_locate_eval(curve, s, extrapolate, rates=None):
     """Locate the flat float64 times `s` and evaluate `curve` there in one
     compiled pass, or None when there is no kernel for it.
 
@@ -349,15 +351,30 @@ def curve_locate_eval(curve, s, extrapolate):
     *batch_shape, *point_shape)``), the segments and local times of
     :meth:`ManifoldCurve._locate`, the first index of a non-finite time and of a
     time outside the domain (checked without `extrapolate` only; -1: none) and
-    the number of times with a non-finite value.
+    the number of times with a non-finite value.  `rates` ("body" or "space",
+    curves on SO(3) and the quaternions): the values are the angular velocities
+    ``(m, *batch_shape, 3)`` instead, from the exact velocity jets of the
+    family (None where there are none).
     """
+    if rates is not None and kind(curve._manifold) not in ("so3", "quat"):
+        return None
     prep = _prepared(curve)
-    if prep is None:
+    if prep is None or rates is not None and prep.family == "circle":
         return None
     s = _f64(s)
     k = np.empty(s.size, dtype=np.int64)
     tau = np.empty(s.size)
-    out, err = _run(curve, prep, k, tau, s, 2 if extrapolate else 1)
+    mode = 2 if extrapolate else 1
+    if rates is None:
+        out, err = _run(curve, prep, k, tau, s, mode)
+    else:
+        out = np.empty((s.size,) + curve._batch_shape + (3,))
+        nthreads = _parallel(out.size)
+        try:
+            err = prep.run(k, tau, out, nthreads, s, mode, rates=rates)
+        finally:
+            if nthreads:
+                _PARALLEL.release()
     return out, k, tau, _first(err[:, 0]), _first(err[:, 1]), int(err[:, 2].sum())
 
 

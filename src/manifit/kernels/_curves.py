@@ -48,11 +48,12 @@ class Prepared:
         self.step = max(16, _BLOCK // max(self.W, 1))
         self._kernels = {}
 
-    def kernels(self, order):
-        """``(rows, parallel)`` of this curve's family at `order`."""
-        kern = self._kernels.get(order)
+    def kernels(self, order, rates=None):
+        """``(rows, parallel)`` of this curve's family at `order` (`rates`: the
+        angular velocities, order 1)."""
+        kern = self._kernels.get((order, rates))
         if kern is None:
-            kern = self._kernels[order] = kernel(self.family, self.layout, order)
+            kern = self._kernels[order, rates] = kernel(self.family, self.layout, order, rates)
         return kern
 
     @property
@@ -60,17 +61,22 @@ class Prepared:
         """The rows function of the values."""
         return self.kernels(0)[0]
 
-    def run(self, k, tau, out, nthreads, s=None, mode=0, order=0):
+    def run(self, k, tau, out, nthreads, s=None, mode=0, order=0, rates=None):
         """Evaluate into the flat `out` (``order + 1`` blocks: values, velocities,
-        accelerations) at `k`, `tau` (mode 0), or locate the times `s` into `k`,
-        `tau` first (mode 1: clipped to the domain, 2: extrapolated) and check the
-        values; returns the (blocks, 3) error table of the drivers."""
-        rows, par = self.kernels(order)
+        accelerations; `rates` "body" or "space": one block of angular velocities,
+        3 entries a value) at `k`, `tau` (mode 0), or locate the times `s` into
+        `k`, `tau` first (mode 1: clipped to the domain, 2: extrapolated) and
+        check the values; returns the (blocks, 3) error table of the drivers."""
+        rows, par = self.kernels(1 if rates else order, rates)
+        W, step = self.W, self.step
+        if rates:
+            W = 3 * self.layout.B
+            step = max(16, _BLOCK // max(W, 1))
         out = out.reshape(-1)
         if nthreads:
-            err = np.empty((-(-k.size // self.step), 3), dtype=np.int64)
+            err = np.empty((-(-k.size // step), 3), dtype=np.int64)
             par(self.args, self.loc + (mode,), _NO_TIMES if s is None else s, k, tau, out,
-                err, self.step, self.W)
+                err, step, W)
             return err
         # serial: one block, the rows function called directly (no driver to compile)
         err = np.array([[-1, -1, 0]], dtype=np.int64)
@@ -79,8 +85,8 @@ class Prepared:
             _locate(self.loc + (mode,), s, k, tau, max(m, 1), err, 0)
         rows(self.args, self.loc[1], k, tau, out, 0, m)
         # the finiteness check in NumPy (one compiled function less to build)
-        if mode and m and not np.isfinite(out[:m * self.W]).all():
-            vals = out[:m * self.W].reshape(m, -1)
+        if mode and m and not np.isfinite(out[:m * W]).all():
+            vals = out[:m * W].reshape(m, -1)
             err[0, 2] = m - int(np.isfinite(vals).all(axis=1).sum())
         return err
 

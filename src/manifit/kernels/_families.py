@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 
+from . import _rates
 from ._drive import parallel
 from ._jit import specialise
 
@@ -158,17 +159,24 @@ FAMILIES = {"blend": (blend, dict(NC=4, HOLD=True, POLY="POLY4")),
             "circle": (circle, {})}
 
 
-def kernel(family, layout, order):
+def kernel(family, layout, order, rates=None):
     """``(rows, parallel)``: the rows function of `family` for the
     :class:`~manifit.kernels._layouts.Layout` `layout` at `order` and its
     parallel driver (:func:`manifit.kernels._drive.parallel`), each compiled on
-    its first call (or loaded from the cache)."""
+    its first call (or loaded from the cache); `rates` ("body", "space"): the
+    angular velocities only, 3 entries a value (see ``Layout.ops``)."""
     template, own = FAMILIES[family]
+    own_rates = _rates.template(family, layout) if rates else None
+    if own_rates is not None:
+        # the family's own pass on the group (:mod:`manifit.kernels._rates`)
+        name = f"{family}_{layout.key}_{rates}"
+        rows = specialise(own_rates, name, **_rates.constants(rates))
+        return rows, parallel(rows, name)
     if family == "circle":
         name, consts = "circle", {}
     else:
-        ops = layout.ops(order)
-        name = f"{family}_{layout.key}_o{order}"
+        ops = layout.ops(order, rates)
+        name = f"{family}_{layout.key}_o{order}" + (f"_{rates}" if rates else "")
         # a family's own constants; "POLY" names one of the layout's polynomials
         consts = dict(ops, **{key: ops[val] if key == "POLY" else val
                               for key, val in own.items()})

@@ -206,6 +206,17 @@ def qmul(ax, ay, az, aw, bx, by, bz, bw):
 
 
 @njit(**_HELPER)
+def qrel(px, py, pz, pw, qx, qy, qz, qw):
+    """``conj(p) q`` (the rotation from `p` to `q`), the terms paired so that
+    ``qrel(p, p)`` has a vector part of exactly zero (each pair cancels to the
+    last bit; :func:`qmul` of ``conj(p)``, ``p`` leaves rounding there)."""
+    return ((pw * qx - px * qw) + (pz * qy - py * qz),
+            (pw * qy - py * qw) + (px * qz - pz * qx),
+            (pw * qz - pz * qw) + (py * qx - px * qy),
+            pw * qw + px * qx + py * qy + pz * qz)
+
+
+@njit(**_HELPER)
 def qlog(x, y, z, w):
     """Principal rotation vector (angle in [0, pi]) of a unit quaternion, with the
     canonical sign of :func:`manifit.manifolds.quaternion_from_matrix`."""

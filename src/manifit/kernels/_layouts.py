@@ -100,11 +100,12 @@ class Layout:
         """The name of the compiled specialisations of this layout."""
         return "so3" if self.so3 else f"{self.name}{self.P}"
 
-    def ops(self, order):
+    def ops(self, order, rates=None):
         """The operations of a family formula at `order` (0, 1 or 2): the constants
         of :func:`manifit.kernels._jit.specialise` (see
-        :mod:`manifit.kernels._families`)."""
-        return _ops(self.name, self.P, self.T, self.Q, order)
+        :mod:`manifit.kernels._families`); `rates` ("body" or "space", rotations
+        only: "so3", "quat"): order 1 with the angular velocities as the output."""
+        return _ops(self.name, self.P, self.T, self.Q, order, rates)
 
 
 # --------------------------------------------------- the operations, compiled
@@ -232,13 +233,37 @@ def _put_so3(out, m, o, x, rh):
                       _so3.hat_rows(r, _sphere.scale(rh * rh, _so3.rates(q, x[2]))))
 
 
+def _put_rates(out, m, o, x, rh):
+    """The angular velocity (3 entries) of the unit quaternion jet `x` per unit
+    of ``s``: body ``2 vec(q^-1 q')`` (``FRAME`` 0) or space ``2 vec(q' q^-1)``
+    (``FRAME`` 1), the rotation and its matrix not written; ``+ 0.0`` makes a
+    rate of zero ``+0.0``."""
+    q, dq = x[0], x[1]
+    if FRAME == 0:
+        wx, wy, wz, _ = g.qrel(q[0], q[1], q[2], q[3], dq[0], dq[1], dq[2], dq[3])
+    else:
+        wx, wy, wz, _ = g.qmul(dq[0], dq[1], dq[2], dq[3], -q[0], -q[1], -q[2], q[3])
+    f = 2.0 * rh
+    out[o] = f * wx + 0.0
+    out[o + 1] = f * wy + 0.0
+    out[o + 2] = f * wz + 0.0
+
+
 _OPS: dict[tuple, dict] = {}
+_FRAMES = {"body": 0, "space": 1}
 
 
-def _ops(name, P, T, Q, order):
-    key = (name, P, T, order)
+def _ops(name, P, T, Q, order, rates=None):
+    key = (name, P, T, order, rates)
     ops = _OPS.get(key)
     if ops is not None:
+        return ops
+    if rates is not None:
+        # the velocity jets of order 1, output as angular velocities (Q = 3)
+        tag = f"{'so3' if name == 'so3' else name + str(P)}_{rates}"
+        ops = dict(_ops(name, P, T, Q, 1), Q=3,
+                   PUT=specialise(_put_rates, tag, HELPER, FRAME=_FRAMES[rates]))
+        _OPS[key] = ops
         return ops
     so3 = name == "so3"
     tag = f"{'so3' if so3 else name + str(P)}_o{order}"

@@ -237,7 +237,7 @@ def so3q_lift(B, refs, y, qr, qy, lo, wts, cut, hat, out, rmax, i0, i1):
             if j > n1 - 1:
                 j = n1 - 1
             jb = j * B + b
-            x, yy, z, w = g.qmul(-px, -py, -pz, pw, qy[jb, 0], qy[jb, 1], qy[jb, 2], qy[jb, 3])
+            x, yy, z, w = g.qrel(px, py, pz, pw, qy[jb, 0], qy[jb, 1], qy[jb, 2], qy[jb, 3])
             if abs(w) < _NEAR_PI:
                 w0, w1, w2 = _body_log(rf, ro, yf, jb * 9)
             else:
@@ -333,7 +333,7 @@ def so3_sym_lift(B, y, wts, use, out, rmax, b0, b1, wb, qb, worst):
                 for j in range(a + 1, n1):
                     if use[a, j] == 0 and use[j, a] == 0:
                         continue
-                    x, yy, z, w = g.qmul(-px, -py, -pz, pw,
+                    x, yy, z, w = g.qrel(px, py, pz, pw,
                                          qb[j, 0], qb[j, 1], qb[j, 2], qb[j, 3])
                     if abs(w) < _NEAR_PI:
                         ao, jo = (a * B + b) * 9, (j * B + b) * 9

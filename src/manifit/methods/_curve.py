@@ -244,15 +244,15 @@ class ManifoldCurve(RigidMotionMixin):
             "overshoots between nearly coincident or noisy data); evaluate closer to "
             "the data, use extrapolate='geodesic', or smooth more (larger `lam`).")
 
-    def _fused(self, s, extrapolate):
-        """Points at the times `s` from one compiled pass (location, evaluation and
-        the checks of :meth:`_locate` and :meth:`__call__`, the same errors), or
-        None when the curve has no kernel (or is a class defined outside manifit,
-        whose ``_eval`` may differ)."""
+    def _fused(self, s, extrapolate, rates=None):
+        """Points (`rates` "body", "space": angular velocities) at the times `s` from one
+        compiled pass (location, evaluation, the checks of :meth:`_locate` and
+        :meth:`__call__`, the same errors), or None when the curve has no kernel (or
+        is a class defined outside manifit, whose ``_eval`` may differ)."""
         if not type(self).__module__.startswith("manifit."):
             return None
         s = self._times(s)
-        res = curve_locate_eval(self, s.ravel(), extrapolate)
+        res = curve_locate_eval(self, s.ravel(), extrapolate, rates)
         if res is None:
             return None
         out, k, tau, nonfinite, outside, bad = res

@@ -101,9 +101,27 @@ def _to_space(kind, p, x):
     return np.einsum("...ij,...j->...i", r, x)
 
 
+def _compiled_rates(curve, s, frame, extrapolate):
+    """The angular velocities from one compiled pass (the times located, the
+    exact velocity jets of the curve's family turned into rates, nothing else
+    stored), or None where there is no such kernel (then ``curve(s, 1)``)."""
+    if extrapolate is None and curve.bc_type[0] == "periodic":
+        extrapolate = "periodic"
+    if isinstance(extrapolate, str) and extrapolate == "periodic":
+        s, extrapolate = curve._wrap(s), False
+    if not (extrapolate is None or isinstance(extrapolate, (bool, np.bool_))) \
+            or 0 in curve.batch_shape:
+        return None       # "geodesic", a bad value (raised below), an empty batch
+    return curve._fused(s, bool(extrapolate), frame)
+
+
 def _rate(curve, s, nu, frame, extrapolate, what):
     kind = _require_kind(curve, what)
     frame = _check_frame(frame)
+    if nu == 1 and kind != "se3":
+        out = _compiled_rates(curve, s, frame, extrapolate)
+        if out is not None:
+            return out
     p = curve(s, 0, extrapolate)
     x = _body_vector(kind, p, curve(s, nu, extrapolate))
     return x if frame == "body" else _to_space(kind, p, x)
@@ -141,10 +159,15 @@ def angular_velocity(curve: Any, s: ArrayLike, frame: str = "body",
     -----
     On ``Quaternions()`` (scalar-last unit quaternions, SciPy's Hamilton
     convention) :math:`\omega_b = 2\,\mathrm{vec}(q^* \otimes \dot q)`, which
-    holds for both signs of ``q``.  The velocity comes from ``curve(s, nu=1)``,
-    whose relative error is about 1e-11 (central differences in normal
-    coordinates, see :class:`ManifoldCurve`), with an absolute floor from
-    rounding of about 1e-13 rad per unit of the segment length.
+    holds for both signs of ``q``.  On ``SO(3)`` and ``Quaternions()`` with the
+    compiled kernels on, the rates of every method with a kernel come from one
+    compiled pass over the times (:mod:`manifit.kernels._rates`: no 3 x 3
+    velocity matrix is formed; the same values as the NumPy path to about
+    1e-15 relative); otherwise from ``curve(s, nu=1)`` (exact up to rounding
+    where the manifold has closed-form differentials, else central differences
+    in normal coordinates with a relative error of about 1e-11, see
+    :class:`ManifoldCurve`).  Data that are all one rotation give rates of
+    exactly zero.
 
     Examples
     --------
