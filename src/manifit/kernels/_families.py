@@ -4,7 +4,9 @@ A family's rows function ``rows(a, h, k, tau, out, i0, i1)`` evaluates the
 times ``i0 <= i < i1`` (segment ``k[i]``, local time ``tau[i]``, knot spacings
 ``h``) of one curve into the flat ``out``: ``ORDER + 1`` blocks of ``m B Q``
 entries (``m`` times, ``B`` curves, ``Q`` entries a value), the values, then the
-velocities and the covariant accelerations per unit of ``s``.
+velocities and the covariant accelerations per unit of ``s`` (or, with the
+`rates` of :func:`kernel` on rotations, one block of angular velocities,
+``Q = 3``).
 It is a template (:func:`manifit.kernels._jit.specialise`) over
 
 * the point layout (:mod:`manifit.kernels._layouts`): the entries ``P`` of a

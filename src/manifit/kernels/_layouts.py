@@ -13,7 +13,8 @@ layout     manifolds              point            tangent vector      value
 
 "quat" is the sphere S^3 with the nearest of ``+-q`` in its geodesics; "so3"
 carries rotations as unit quaternions (:mod:`manifit.kernels._so3`) and
-returns rotation matrices.
+returns rotation matrices.  On both, ``ops(1, rates)`` ("body", "space")
+writes the angular velocity of the velocity jet instead (3 entries a value).
 """
 
 from __future__ import annotations

@@ -1,7 +1,10 @@
 r"""Angular velocities of the composite Bezier curves on rotations (``SO(3)``,
-``Quaternions()``) in one pass on the group: De Casteljau by geodesics, each
+``Quaternions()``) and of the blended spline on ``SO(3)`` in one pass on the
+group: De Casteljau (the blend: ``L Exp(w Log(L^-1 R))``) by geodesics, each
 point carried with its body angular velocity, so that no jet of the sphere S^3
-(and no 3 x 3 matrix) is formed.
+(and no 3 x 3 matrix) is formed.  The other families' rates are the velocity
+jets of :mod:`manifit.kernels._families` written as rates (``Layout.ops`` with
+`rates`).
 
 A point is a pair ``(q, w)``: a unit quaternion ``(x, y, z, w)`` and the body
 angular velocity ``omega = 2 vec(q^-1 q')`` per unit of the local time.  The
@@ -75,7 +78,8 @@ def _jr(phi, psi, sh, ch, x):
 
 def _geo_rate(qa, wa, qb, wb, t, dt):
     """``(g(t), omega_g(t))`` of the geodesic from ``(qa, wa)`` to ``(qb, wb)``
-    (see the module) at the parameter `t` moving at `dt`."""
+    (see the module) at the parameter `t` moving at `dt` (the exponential ``L
+    Exp(x)`` of the blend: ``omega = J_r(x) x'``, :func:`_exp_rate`)."""
     dx, dy, dz, dw = g.qrel(qa[0], qa[1], qa[2], qa[3], qb[0], qb[1], qb[2], qb[3])
     if dw < 0.0:
         dx, dy, dz, dw = -dx, -dy, -dz, -dw
