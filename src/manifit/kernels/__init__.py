@@ -67,6 +67,7 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 import weakref
@@ -146,9 +147,29 @@ def set_kernels(enabled: bool | None = None, *, threads: int | None = None) -> b
     return old
 
 
+_LOCAL = threading.local()
+
+
+def _on():
+    """The switch, unless this thread is inside :func:`numpy_path`."""
+    return _STATE["enabled"] and not getattr(_LOCAL, "off", False)
+
+
+@contextlib.contextmanager
+def numpy_path():
+    """Within this block this thread takes the NumPy path (the switch of the other
+    threads is left as it is)."""
+    old = getattr(_LOCAL, "off", False)
+    _LOCAL.off = True
+    try:
+        yield
+    finally:
+        _LOCAL.off = old
+
+
 def kernels_enabled():
     """True when the compiled kernels are switched on and numba can be imported."""
-    return _STATE["enabled"] and _impl() is not None
+    return _on() and _impl() is not None
 
 
 def _impl():
@@ -170,7 +191,7 @@ def _impl():
 def engine_kernels():
     """The compiled engine recurrences (:mod:`manifit.kernels._engine`), or None
     when the kernels are switched off or numba is missing."""
-    if not _STATE["enabled"] or _impl() is None:
+    if not _on() or _impl() is None:
         return None
     from . import _engine
 
@@ -181,7 +202,7 @@ def develop_kernels():
     """The compiled developed lift of the unrolled spline
     (:mod:`manifit.kernels._develop`), or None when the kernels are switched off
     or numba is missing."""
-    if not _STATE["enabled"] or _impl() is None:
+    if not _on() or _impl() is None:
         return None
     from . import _develop
 
@@ -192,7 +213,7 @@ def kind(M):
     """The kernel kind that manifold `M` declares (``M.kernel_kind``: "sphere",
     "quat", "so3", "se3", "euclidean"; a class declares it for itself, not its
     subclasses), or None (also when the kernels are switched off)."""
-    if not _STATE["enabled"]:
+    if not _on():
         return None
     k = getattr(M, "kernel_kind", None)
     if k is None or _impl() is None:
@@ -203,7 +224,7 @@ def kind(M):
 def blocktri_kernels():
     """The compiled block-tridiagonal solver and selected inversion
     (:mod:`manifit.kernels._blocktri`), or None."""
-    if not _STATE["enabled"] or _impl() is None:
+    if not _on() or _impl() is None:
         return None
     from . import _blocktri
 
@@ -221,6 +242,24 @@ def variational_kernels(M):
 
     P = int(M.point_shape[-1])
     return _variational.kernels_for(P, k == "quat")
+
+
+def variational_ready(M):
+    """Whether the compiled variational linearisation of `M` (a sphere or the unit
+    quaternions) is compiled in this process or in numba's disk cache; False when
+    it does not exist.  Compiling it costs tens of seconds, more than the NumPy
+    path of any small fit."""
+    if kind(M) not in ("sphere", "quat"):
+        return False
+    from . import _variational
+
+    seg = _variational.kernels_for(int(M.point_shape[-1]), kind(M) == "quat")[0]
+    if seg.signatures:
+        return True
+    try:                      # numba's cache index of this specialisation
+        return os.path.exists(seg._cache._cache_file._index_path)
+    except AttributeError:    # pragma: no cover - another numba layout: assume cached
+        return True
 
 
 def _parallel(size):
@@ -382,7 +421,7 @@ def curve_locate_eval(curve, s, extrapolate, rates=None):
 def weight_kernels():
     """The compiled windowed weight rows (:mod:`manifit.kernels._weights`), or
     None when the kernels are switched off or numba is missing."""
-    if not _STATE["enabled"] or _impl() is None:
+    if not _on() or _impl() is None:
         return None
     from . import _weights
 

@@ -34,6 +34,11 @@ __all__ = ["solve", "START_UNROLLED_MAX"]
 #: Largest number of data for which the iteration starts from the unrolled spline
 #: (a linear-time fit; beyond, the data start keeps the memory bounded).
 START_UNROLLED_MAX = 1_000_000
+#: Fits of at most this many data (times x batch) take the NumPy path while the
+#: compiled linearisation of their manifold is neither compiled in this process
+#: nor in numba's disk cache: compiling it costs tens of seconds on a first use,
+#: the NumPy path of such a fit well under a few seconds.
+NUMPY_MAX = 256
 
 
 def _ex(a, nd):
@@ -304,6 +309,32 @@ def product_parts(M):
     if factors and callable(getattr(M, "split", None)) and callable(getattr(M, "join", None)):
         return _Parts(tuple(factors), M.split, M.join), M.join
     return None
+
+
+def kernels_ready(M):
+    """Whether the compiled variational linearisation that a fit on `M` would use is
+    compiled or cached (True where there is none to compile)."""
+    from ..kernels import kind, variational_ready
+
+    pp = product_parts(M)
+    if pp is not None:
+        return all(kernels_ready(F) for F in pp[0].factors)
+    if M.rotation_kind == "so3" and kind(M) == "so3":
+        from ..manifolds import Quaternions
+
+        return variational_ready(Quaternions())
+    return kind(M) not in ("sphere", "quat") or variational_ready(M)
+
+
+def fit_small_aware(M, t, yf, w, lam, start=None, max_iter=100, scores=False):
+    """:func:`fit_parts`, on the NumPy path for a small problem (at most
+    :data:`NUMPY_MAX` data) while its kernels are not compiled or cached."""
+    if yf.shape[0] * yf.shape[1] <= NUMPY_MAX and not kernels_ready(M):
+        from ..kernels import numpy_path
+
+        with numpy_path():
+            return fit_parts(M, t, yf, w, lam, start, max_iter, scores)
+    return fit_parts(M, t, yf, w, lam, start, max_iter, scores)
 
 
 def fit_parts(M, t, yf, w, lam, start=None, max_iter=100, scores=False):

@@ -39,7 +39,7 @@ from .._validation import check_problem
 from .._warnings import ManifitWarning
 from ..manifolds._base import ManifoldLike
 from ._curve import ManifoldCurve, _readonly
-from ._variational_fit import START_UNROLLED_MAX, fit_parts
+from ._variational_fit import START_UNROLLED_MAX, fit_small_aware
 from ._variational_fit import hermite_points as _hermite_points  # noqa: F401 (tests)
 from ._variational_fit import start_data as _start_data  # noqa: F401 (tests)
 from .composite_bezier import CompositeBezierCurve
@@ -299,7 +299,7 @@ def variational_spline(M, t, y, w, lam, *, max_iter=100, start=None, scores=Fals
         return _fit_geodesic(M, t, y, w, batch, lam)
     if start is not None and not isinstance(start, str):
         start = tuple(np.asarray(a, dtype=float).reshape(yf.shape) for a in start)
-    ctrl, knots, vel, info = fit_parts(M, t, yf, w, lam, start, max_iter, scores)
+    ctrl, knots, vel, info = fit_small_aware(M, t, yf, w, lam, start, max_iter, scores)
     finite = all(np.all(np.isfinite(a)) for a in (ctrl, knots, vel, info["gradient"]))
     if not np.all(info["converged"]) and finite:
         # (a fit out of floating-point range is refused by the caller instead)
