@@ -14,7 +14,7 @@ DECLARED = [  # manifold, kernel_kind, rotation_kind, is_flat, ambient_metric, h
     (Euclidean(3), "euclidean", None, True, True, False),
     (Sphere(2), "sphere", None, False, True, True),
     (SO(3), "so3", "so3", False, True, True),
-    (SO(4), None, None, False, True, False),
+    (SO(4), None, None, False, True, True),
     (Quaternions(), "quat", "quat", False, False, True),
     (SE3(), "se3", "se3", False, False, True),
     (SPD(2), None, None, False, False, True),

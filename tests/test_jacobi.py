@@ -10,7 +10,7 @@ from manifit.manifolds import SE3, SO, SPD, Hyperbolic, Quaternions, Sphere
 def jacobi(M):
     return M.jacobi()
 
-MANIFOLDS = [Sphere(2), Sphere(3), Quaternions(), Hyperbolic(2), SO(3), SE3(), SPD(3)]
+MANIFOLDS = [Sphere(2), Sphere(3), Quaternions(), Hyperbolic(2), SO(3), SO(4), SO(5), SE3(), SPD(3)]
 IDS = [repr(M) for M in MANIFOLDS]
 EPS = 1e-6
 
@@ -68,7 +68,7 @@ def test_exp_log_geodesic_differentials(M, size):
     assert np.abs(an[0] - fa).max() <= 10 * tol and np.abs(an[1] - fb).max() <= 10 * tol
 
 def test_fallback_is_none():
-    assert jacobi(SO(4)) is None and jacobi(SPD(2, metric="log-euclidean")) is None
+    assert jacobi(SO(2)) is None and jacobi(SPD(2, metric="log-euclidean")) is None
 
 def test_spd_covariant_derivative_is_metric():
     """d/de <s, s>_c = 2 <Ds, s>_c with the affine-invariant metric."""

@@ -203,8 +203,8 @@ def test_spread_sphere_data_converge(seed):
     assert objective_value(c, t, y) <= objective_value(u, t, y) * (1 + 1e-7)
 
 
-@pytest.mark.parametrize("M", [Sphere(2), SO(3), Hyperbolic(2), SPD(2)],
-                         ids=["S2", "SO3", "H2", "SPD"])
+@pytest.mark.parametrize("M", [Sphere(2), SO(3), SO(4), Hyperbolic(2), SPD(2)],
+                         ids=["S2", "SO3", "SO4", "H2", "SPD"])
 def test_closed_form_linearisation_matches_differences(M):
     """The closed-form gradient equals the finite-difference one; on the ambient-metric
     manifolds the Gauss-Newton blocks agree too."""

@@ -153,3 +153,57 @@ def gram_basis(M, p, d=None):
     coef = U / np.sqrt(lam)[..., None, :]                               # (..., K, d)
     cf = c.reshape(c.shape[:c.ndim - M.point_ndim] + (math.prod(M.point_shape),))
     return np.einsum("k...a,...kj->j...a", cf, coef).reshape((d,) + p.shape)
+
+
+def _expm_skew(om):
+    r"""``expm`` of skew-symmetric matrices, batched.
+
+    With :math:`\Omega^T \Omega = Q \,\mathrm{diag}(\theta^2)\, Q^T` (the squared
+    angles of the planes of rotation, each twice, and zeros),
+    :math:`e^\Omega = \cos\Theta + \mathrm{sinc}\,\Theta\; \Omega` where
+    :math:`\cos\Theta = Q \,\mathrm{diag}(\cos\theta)\, Q^T` and likewise
+    ``sinc``; both are smooth functions of :math:`\theta^2`, so a cluster of
+    nearly equal angles (the identity included) costs no accuracy.  The
+    product with ``Omega`` is symmetrised (the two factors commute exactly).
+    """
+    om = np.asarray(om, dtype=float)
+    x, q = np.linalg.eigh(_mT(om) @ om)
+    th = np.sqrt(np.maximum(x, 0.0))
+    qt = _mT(q)
+    cos = (q * np.cos(th)[..., None, :]) @ qt
+    sinc = (q * np.sinc(th / np.pi)[..., None, :]) @ qt
+    return cos + 0.5 * (sinc @ om + om @ sinc)
+
+
+def _logm_rotation(r):
+    r"""The principal ``logm`` of rotation matrices, batched (angles in [0, pi]).
+
+    The symmetric part :math:`C = (R + R^T)/2` has eigenvalues
+    :math:`\cos\theta` (``eigh``: :math:`C = Q \,\mathrm{diag}(c)\, Q^T`), the
+    skew part :math:`S = (R - R^T)/2` commutes with it and maps each
+    eigenvector ``q`` to a vector of length :math:`\sin\theta`, so that
+    :math:`\theta = \mathrm{atan2}(|S q|, c)` (accurate for small and large
+    angles alike) and :math:`\log R = G S` with
+    :math:`G = Q \,\mathrm{diag}(\theta / \sin\theta)\, Q^T` (its skew part).
+    At the cut locus (an angle of exactly pi, where ``S`` vanishes on its
+    plane) the deterministic choice: the eigenvectors of ``C`` for the
+    eigenvalue -1, in ``eigh``'s order, paired as ``(q_0, q_1), (q_2, q_3), ...``,
+    each pair a plane rotated by +pi from its first vector towards its second.
+    """
+    r = np.asarray(r, dtype=float)
+    c, s = _sym(r), _skew(r)
+    cv, q = np.linalg.eigh(c)
+    sv = np.linalg.norm(s @ q, axis=-2)
+    th = np.arctan2(sv, cv)
+    cut = (sv <= 8.0 * np.finfo(float).eps) & (cv < 0.0)
+    g = np.where(cut, 0.0, 1.0 / np.sinc(np.where(cut, 0.0, th) / np.pi))
+    gm = (q * g[..., None, :]) @ _mT(q)
+    out = _skew(gm @ s)            # = (G S + S G) / 2, exactly skew
+    if cut.any():
+        # eigh sorts ascending: the eigenvalues -1 come first, an even number of them
+        m = -(-np.sum(cut, axis=-1) // 2)
+        for j in range(int(m.max())):
+            a, b = q[..., :, 2 * j], q[..., :, 2 * j + 1]
+            plane = b[..., :, None] * a[..., None, :] - a[..., :, None] * b[..., None, :]
+            out = out + np.where((j < m)[..., None, None], np.pi * plane, 0.0)
+    return out

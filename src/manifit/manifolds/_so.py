@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-import scipy.linalg
-
 from .. import kernels as _kernels
 from ._base import Manifold, _check_int, _size_tuple
+from ._jacobi import Jacobi
+from ._linalg import _expm_skew, _logm_rotation
 from ._so3 import (SO3Jacobi, SO3Model, _check_so3, _expm_so3, _logm_so3, _rodrigues,
                    _rotation_matrices, _rotvec_from_matrix)
 
@@ -16,6 +16,71 @@ __all__ = ["SO"]
 
 def _skew(a):
     return 0.5 * (a - np.swapaxes(a, -1, -2))
+
+
+def _eigen(omega):
+    """A unitary eigenbasis ``U`` and the angles ``theta`` of skew `omega`
+    (``omega = U diag(i theta) U^H``), from the Hermitian ``i omega``."""
+    mu, u = np.linalg.eigh(1j * omega)
+    return u, -mu
+
+
+def _divided_exp(th):
+    r"""The divided differences of ``exp`` at ``i theta``:
+    :math:`(e^{i\theta_a} - e^{i\theta_b}) / (i\theta_a - i\theta_b)
+    = e^{i(\theta_a + \theta_b)/2}\,\mathrm{sinc}((\theta_a - \theta_b)/2)`,
+    a form without cancellation for close angles."""
+    a, b = th[..., :, None], th[..., None, :]
+    return np.exp(0.5j * (a + b)) * np.sinc(0.5 * (a - b) / np.pi)
+
+
+def _in_basis(u, f, x):
+    """``U (f o (U^H x U)) U^H`` (real part): the differential of a matrix function
+    of a normal matrix (Daleckii-Krein) with divided differences `f`."""
+    uh = np.conj(np.swapaxes(u, -1, -2))
+    return np.real(u @ (f * (uh @ x @ u)) @ uh)
+
+
+class SOJacobi(Jacobi):
+    r"""Differentials of exp and log on SO(n), n >= 4: in the unitary eigenbasis
+    of the Lie algebra element, the divided differences of ``exp`` (and their
+    reciprocals for ``log``), as :class:`SO3Jacobi` gives them in closed form."""
+
+    def acceleration(self, p, v, a):
+        """The tangent part ``p skew(p^T a)`` (the bi-invariant metric is the ambient one)."""
+        return p @ _skew(np.swapaxes(p, -1, -2) @ a)
+
+    def exp_jvp(self, p, v, dp, dv):
+        pt = np.swapaxes(p, -1, -2)
+        om = _skew(pt @ v)
+        u, th = _eigen(om)
+        e = self.M._expm(om)
+        q = p @ e
+        m = 0.0
+        if dp is not None:
+            m = m + np.swapaxes(dp, -1, -2) @ v
+        if dv is not None:
+            m = m + pt @ dv
+        dq = p @ _in_basis(u, _divided_exp(th), _skew(m + np.zeros_like(om)))
+        if dp is not None:
+            dq = dq + p @ _skew(pt @ dp) @ e
+        return q, dq
+
+    def log_jvp(self, p, q, dp, dq):
+        pt = np.swapaxes(p, -1, -2)
+        r = pt @ q
+        z = self.M._logm(r)
+        u, th = _eigen(z)
+        dr = np.zeros_like(r)
+        a = None if dp is None else _skew(pt @ dp)
+        if dq is not None:
+            dr = dr + r @ _skew(np.swapaxes(q, -1, -2) @ dq)
+        if a is not None:
+            dr = dr - a @ r
+        dv = p @ _in_basis(u, 1.0 / _divided_exp(th), dr)
+        if a is not None:
+            dv = dv + p @ (a @ z)
+        return p @ z, dv
 
 
 class SO(Manifold):
@@ -41,8 +106,10 @@ class SO(Manifold):
       logarithm through the unit quaternion (Shepperd's method), accurate up to
       and including the angle pi.  At exactly pi (the cut locus) the axis sign is
       chosen so that the first nonzero axis component is positive.
-    * n >= 4: ``scipy.linalg.expm`` (batched) and ``scipy.linalg.logm`` (one
-      matrix at a time; this is the slow path).
+    * n >= 4: batched closed forms through the symmetric eigenproblems of
+      ``Omega^T Omega`` (exp) and of ``(R + R^T) / 2`` (log; angles from
+      ``atan2``, accurate near 0 and pi).  At exactly pi the plane's
+      orientation is a deterministic choice (see ``_linalg._logm_rotation``).
 
     Examples
     --------
@@ -80,7 +147,7 @@ class SO(Manifold):
         return "so3" if self.n == 3 else None
 
     def jacobi(self):
-        return SO3Jacobi(self) if self.n == 3 else None
+        return SO3Jacobi(self) if self.n == 3 else SOJacobi(self) if self.n > 3 else None
 
     def regression_model(self):
         return SO3Model(self) if self.n == 3 else None
@@ -104,7 +171,7 @@ class SO(Manifold):
             a = omega[..., 1, 0]
             c, s = np.cos(a), np.sin(a)
             return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
-        return scipy.linalg.expm(omega)
+        return _expm_skew(omega)
 
     def _logm(self, r):
         if self.n == 3:
@@ -114,11 +181,7 @@ class SO(Manifold):
             a = np.where(a == -np.pi, np.pi, a)
             z = np.zeros_like(a)
             return np.stack([np.stack([z, -a], -1), np.stack([a, z], -1)], -2)
-        flat = r.reshape((-1,) + self.point_shape)
-        out = np.empty_like(flat)
-        for i, m in enumerate(flat):
-            out[i] = np.real(scipy.linalg.logm(m))
-        return _skew(out).reshape(r.shape)
+        return _logm_rotation(r)
 
     # Manifold interface ---------------------------------------------------------
     def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:

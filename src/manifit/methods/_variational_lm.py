@@ -377,8 +377,40 @@ class Problem:
         D, U, g = _normal_blocks(JL, JR, rs, Jd, rd, N, lead, k * d)
         return D, U, g, E_p, E_r
 
+    def _fd_directions(self, p, r, E, kind, mask, c0, Ec):
+        """Central differences along all `d` directions ``E`` (shape ``(d, N, *lead,
+        *ps)``) of the points of one kind at the knots of `mask`, in one batched pass
+        (the directions and their signs on an axis after the knots): the residual
+        derivatives ``(n, *lead, nr, d)``, d(roughness / 2) ``(n, d, *lead)`` and, for
+        the knots (``kind == 0``), the data's ``(N, *lead, d, d)`` and ``(N, d, *lead)``."""
+        M, nd, eps = self.M, self.nd, self.eps
+        d, n = len(E), len(self.h)
+        lead = p.shape[1:p.ndim - nd]
+        dv = np.moveaxis(np.concatenate([eps * E, -eps * E]), 0, 1) * mask[:, None]
+        pp, rr = p[:, None], r[:, None]
+        if kind == 0:
+            pp = M.exp(pp, dv)
+        else:
+            rr = M.exp(rr, dv)
+        pp, rr = np.broadcast_arrays(pp, rr)
+        c, s = self.second_differences(pp, rr)
+        res = self.coords(c0[:, :, None], Ec[:, :, :, None], s)      # (nq, n, 2d, *lead, d)
+        dres = (res[:, :, :d] - res[:, :, d:]) / (2 * eps)
+        dres = np.moveaxis(np.moveaxis(dres, 2, -1), 0, -3)
+        dres = dres.reshape((n,) + lead + (self._nq * d, d))          # lead may hold a 0
+        rough = np.sum(M.norm(c, s) ** 2, axis=0)                      # (n, 2d, *lead)
+        drough = (rough[:, :d] - rough[:, d:]) / (4 * eps)
+        if kind != 0:
+            return dres, drough, None, None
+        y = self.y[:, None]
+        lg = M.log(y, pp)
+        cd = self.coords(y, self._Ey[:, :, None], lg)                  # (N, 2d, *lead, d)
+        dd = np.moveaxis((cd[:, :d] - cd[:, d:]) / (2 * eps), 1, -1)
+        en = _ex(self.w, pp.ndim - nd - 1) * M.norm(y, lg) ** 2
+        return dres, drough, dd, (en[:, :d] - en[:, d:]) / (4 * eps)
+
     def _linearise_fd(self, p, r):
-        M, nd = self.M, self.nd
+        nd = self.nd
         N, n = len(p), len(self.h)
         lead = p.shape[1:p.ndim - nd]
         E_p, E_r = self.basis(p), self.basis(r)
@@ -394,41 +426,23 @@ class Problem:
         g = np.zeros((N,) + lead + (k * d,))
         parity = np.arange(N) % 2
         seg_par = np.arange(n) % 2
-        eps = self.eps
         for par in (0, 1):
             mask = _ex(parity == par, p.ndim - 1)
             own = seg_par == par                       # segment's left knot has this parity
             for ki, kind in enumerate(kinds):
-                E = E_p if kind == 0 else E_r
-                for j in range(d):
-                    col = ki * d + j
-                    res, en = [], []
-                    for sgn in (1.0, -1.0):
-                        dv = np.where(mask, sgn * eps * E[j], 0.0)
-                        pp, rr = (M.exp(p, dv), r) if kind == 0 else (p, M.exp(r, dv))
-                        c, s = self.second_differences(pp, rr)
-                        res.append(self.coords(c0, Ec, s))                  # (nq, n, B, d)
-                        rough = np.sum(M.norm(c, s) ** 2, axis=0)
-                        data = None
-                        if kind == 0:
-                            lg = M.log(self.y, pp)
-                            data = (self.coords(self.y, self._Ey, lg),
-                                    _ex(self.w, pp.ndim - nd - 1) * M.norm(self.y, lg) ** 2)
-                        en.append((rough, data))
-                    dres = (res[0] - res[1]) / (2 * eps)
-                    dres = np.moveaxis(dres, 0, -2).reshape((n,) + lead + (nr,))
-                    drough = (en[0][0] - en[1][0]) / (4 * eps)                 # d(E/2)
-                    JL[own, ..., col] = dres[own]
-                    JR[~own, ..., col] = dres[~own]
-                    gi = np.zeros((N,) + lead)
-                    gi[:-1][own] += drough[own]
-                    gi[1:][~own] += drough[~own]
-                    if kind == 0:
-                        sel = parity == par
-                        dd = (en[0][1][0] - en[1][1][0]) / (2 * eps)
-                        Jd[sel, ..., col] = (_ex(np.sqrt(self.w), dd.ndim - 1) * dd)[sel]
-                        gi[sel] += ((en[0][1][1] - en[1][1][1]) / (4 * eps))[sel]
-                    g[..., col] += gi
+                cols = slice(ki * d, (ki + 1) * d)
+                dres, drough, dd, dn = self._fd_directions(
+                    p, r, E_p if kind == 0 else E_r, kind, mask, c0, Ec)
+                JL[own, ..., cols] = dres[own]
+                JR[~own, ..., cols] = dres[~own]
+                gi = np.zeros((N, d) + lead)
+                gi[:-1][own] += drough[own]
+                gi[1:][~own] += drough[~own]
+                if kind == 0:
+                    sel = parity == par
+                    Jd[sel, ..., cols] = (_ex(np.sqrt(self.w), dd.ndim - 1) * dd)[sel]
+                    gi[sel] += dn[sel]
+                g[..., cols] += np.moveaxis(gi, 1, -1)
         D = np.zeros((N,) + lead + (k * d, k * d))
         D[:-1] += _tJ(JL) @ JL
         D[1:] += _tJ(JR) @ JR

@@ -258,7 +258,7 @@ def fit_variational(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayLike | 
     the tangent spaces (orthonormal bases, exponential map retraction) solve a
     block-tridiagonal system by cyclic reduction: O(n) per iteration.  The
     Jacobians are closed-form (Jacobi fields, ``M.jacobi()``) on Sphere,
-    Quaternions, Hyperbolic, SO(3), SE3 and affine SPD, central finite
+    Quaternions, Hyperbolic, SO(n) (n >= 3), SE3 and affine SPD, central finite
     differences (step 1e-5) along the bases elsewhere.  Where Gauss–Newton
     converges slowly (large residuals on a curved space) the iteration switches
     to damped Newton steps (:mod:`._variational_solver`).

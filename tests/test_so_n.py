@@ -1,0 +1,96 @@
+"""SO(n), n >= 4: the batched exp and log (symmetric eigenproblems) equal SciPy's
+``expm`` and ``logm``; fits equal the fits through SciPy's matrix functions and
+stay on the group; the default method converges with the closed-form
+differentials (``SO(n).jacobi()``; tests/test_jacobi.py and
+tests/test_variational.py compare them with finite differences)."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import manifit
+from manifit.manifolds import SO
+from manifit.manifolds._linalg import _expm_skew, _logm_rotation
+
+
+class _ScipySO(SO):
+    """SO(n) through ``scipy.linalg.expm`` / ``logm`` one matrix at a time (the
+    reference), finite-difference differentials."""
+
+    def _expm(self, omega):
+        return scipy.linalg.expm(omega)
+
+    def _logm(self, r):
+        flat = r.reshape((-1,) + self.point_shape)
+        out = np.array([np.real(scipy.linalg.logm(m)) for m in flat])
+        return (0.5 * (out - np.swapaxes(out, -1, -2))).reshape(r.shape)
+
+    def jacobi(self):
+        return None
+
+
+def _skew(rng, n, angle):
+    a = rng.standard_normal((n, n))
+    a = a - a.T
+    return a * (angle / np.linalg.norm(a, 2))
+
+
+@pytest.mark.parametrize("n", [4, 5, 6])
+@pytest.mark.parametrize("angle", [1e-9, 1e-3, 0.7, 2.5, 3.1])
+def test_exp_log_equal_scipy(n, angle):
+    """Largest angle `angle`: exp to 32 eps; log to 32 eps times its conditioning
+    ``1 / sin`` of the largest angle (the log is exact for matrices from exp)."""
+    rng = np.random.default_rng(n)
+    om = np.array([_skew(rng, n, angle) for _ in range(8)])
+    e = _expm_skew(om)
+    ref = np.array([scipy.linalg.expm(x) for x in om])
+    eps = np.finfo(float).eps
+    assert np.abs(e - ref).max() <= 32 * eps * max(1.0, angle)
+    assert np.abs(np.swapaxes(e, -1, -2) @ e - np.eye(n)).max() <= 32 * eps
+    lg = _logm_rotation(ref)
+    assert np.abs(lg + np.swapaxes(lg, -1, -2)).max() == 0.0
+    assert np.abs(lg - om).max() <= 32 * eps * max(1.0, angle) / np.sin(min(angle, 3.1))
+
+
+@pytest.mark.parametrize("n", [4, 5])
+def test_log_at_the_cut_locus(n):
+    """Angles exactly pi: a log whose exp is the rotation (deterministic choice)."""
+    rng = np.random.default_rng(0)
+    q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    for d in ([-1.0] * 2 + [1.0] * (n - 2), [-1.0] * (n - n % 2) + [1.0] * (n % 2)):
+        r = q @ np.diag(d) @ q.T
+        lg = _logm_rotation(r)
+        assert np.abs(_expm_skew(lg) - r).max() <= 1e-14
+        assert np.isclose(np.linalg.norm(lg), np.pi * np.sqrt(np.sum(np.array(d) < 0)))
+
+
+def _data(M, rng, k=10, spread=0.5):
+    p = M.random_point(rng)
+    return np.arange(float(k)), np.array([M.exp(p, M.random_tangent(p, rng, spread))
+                                          for _ in range(k)])
+
+
+@pytest.mark.parametrize("n", [4, 5])
+@pytest.mark.parametrize("method", ["blend", "tangent"])
+def test_fits_equal_the_scipy_reference(n, method):
+    rng = np.random.default_rng(n)
+    M, R = SO(n), _ScipySO(n)
+    t, y = _data(M, rng, k=5)
+    s = np.linspace(-0.5, 4.5, 21)
+    got = manifit.make_smoothing_spline(M, t, y, lam=0.1, method=method)
+    ref = manifit.make_smoothing_spline(R, t, y, lam=0.1, method=method)
+    v = got(s, extrapolate=True)
+    assert np.abs(v - ref(s, extrapolate=True)).max() <= 1e-10
+    assert M.check_point(v, atol=1e-12).all()
+
+
+@pytest.mark.parametrize("n", [4, 5])
+def test_default_method_converges_on_the_group(n):
+    """The default (variational) with the closed-form differentials converges and
+    stays on the group."""
+    rng = np.random.default_rng(n)
+    M = SO(n)
+    t, y = _data(M, rng)
+    got = manifit.make_smoothing_spline(M, t, y, lam=0.1)
+    assert got.method == manifit.DEFAULT_METHOD and bool(np.all(got.converged))
+    assert M.check_point(got(np.linspace(0.0, 9.0, 37)), atol=1e-12).all()
