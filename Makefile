@@ -28,8 +28,12 @@ $(VENV)/.docs-test: $(VENV)/.docs
 demo: $(VENV)/.base
 	$(BIN)/manifit demo
 
+# Two pytest-xdist workers, each test file on one of them (its module fixtures built
+# once); `make test TEST_WORKERS=auto` takes one per core, `TEST_WORKERS=0` none.
+TEST_WORKERS ?= 2
+
 test: $(VENV)/.test
-	$(BIN)/python -m pytest src tests
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile src tests
 
 test-slow: $(VENV)/.test
 	$(BIN)/python -m pytest src tests -m slow
