@@ -20,6 +20,15 @@ from manifit.manifolds import SO, Euclidean, Sphere  # noqa: E402
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.fixture(autouse=True)
+def _numpy_path():
+    """The pictures are under test, not the kernels (tested on their own): the NumPy
+    path spares the compilation of the default method's kernels on four manifolds."""
+    old = manifit.set_kernels(False)
+    yield
+    manifit.set_kernels(old)
+
+
 def _png(fig, path, min_bytes=8000):
     fig.savefig(path, dpi=60)
     with open(path, "rb") as f:
