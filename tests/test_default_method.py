@@ -111,14 +111,28 @@ def _lowest(lams, scores, zero=0.0):
     return lams[np.flatnonzero(s == s.min())[-1]]
 
 
-@settings(max_examples=12, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), n=st.integers(6, 24),
-       spread=st.sampled_from([0.05, 0.4, 1.2, 2.6]),
-       which=st.sampled_from(["S2", "SO3", "R2"]),
-       criterion=st.sampled_from(["gcv", "loo"]))
+_LOWEST = dict(seed=st.integers(0, 2**32 - 1), n=st.integers(6, 24),
+               spread=st.sampled_from([0.05, 0.4, 1.2, 2.6]),
+               which=st.sampled_from(["S2", "SO3", "R2"]),
+               criterion=st.sampled_from(["gcv", "loo"]))
+
+
+@settings(max_examples=4, deadline=None)
+@given(**_LOWEST)
 def test_lam_none_returns_the_lowest_score_it_records(seed, n, spread, which, criterion):
-    """The property of the issue: the lam returned is the argmin of the scores in
-    ``curve.lam_search`` (random and wrapping data, both criteria)."""
+    """The lam returned is the argmin of the scores in ``curve.lam_search`` (random
+    and wrapping data, both criteria); a few examples, more under ``slow``."""
+    _check_lowest(seed, n, spread, which, criterion)
+
+
+@pytest.mark.slow
+@settings(max_examples=12, deadline=None)
+@given(**_LOWEST)
+def test_lam_none_returns_the_lowest_score_it_records_long(seed, n, spread, which, criterion):
+    _check_lowest(seed, n, spread, which, criterion)
+
+
+def _check_lowest(seed, n, spread, which, criterion):
     rng = np.random.default_rng(seed)
     M = {"S2": Sphere(2), "SO3": SO(3), "R2": Euclidean(2)}[which]
     t, y = _walk(M, rng, n, spread)
