@@ -122,9 +122,18 @@ def test_progress_counter(capsys):
 
 
 def test_section_8_unrolled_quick():
+    _check_section_8(10)
+
+
+@pytest.mark.slow
+def test_section_8_unrolled_30_sets():
+    _check_section_8(30)
+
+
+def _check_section_8(n_sets):
     from manifit.apps.reproduce import section_unrolled
 
-    sec = section_unrolled(None, n_sets=30)
+    sec = section_unrolled(None, n_sets=n_sets)
     circle = sec.numbers["circle"]
     assert abs(circle[("circle S^1", "unrolled")] - 17.74) < 0.01
     assert abs(circle[("equator of S^2", "unrolled")] - 17.74) < 0.01
