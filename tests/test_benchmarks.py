@@ -17,6 +17,16 @@ def bench():
 
 
 def test_benchmark_functions_run(bench, capsys):
+    """The batch fit (default method) with 10 curves; `slow` runs 50."""
+    _check_benchmarks(bench, capsys, batch=10)
+
+
+@pytest.mark.slow
+def test_benchmark_functions_run_batch_50(bench, capsys):
+    _check_benchmarks(bench, capsys, batch=50)
+
+
+def _check_benchmarks(bench, capsys, batch):
     import warnings
 
     with warnings.catch_warnings():
@@ -26,7 +36,7 @@ def test_benchmark_functions_run(bench, capsys):
         bench.bench_so3([30], 1000, 1)
         bench.bench_sphere_fit([200, 400], 1)
         bench.bench_eval_floor(2000, 1)
-        bench.bench_batch(50, 1)
+        bench.bench_batch(batch, 1)
     out = capsys.readouterr().out
     assert "make_smoothing_spline" in out and "RotationSpline" in out
     assert "CubicSpline(periodic)" in out
