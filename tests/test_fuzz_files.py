@@ -121,12 +121,26 @@ def test_cli_fit_on_random_tables_long(tmp_path, rows, manifold, lam, sep):
     _check_cli(tmp_path, rows, manifold, lam, sep)
 
 
-@FAST
-@given(ts=st.lists(st.floats(-1e6, 1e6, allow_nan=False), min_size=2, max_size=8, unique=True),
-       noise=st.floats(0, 1))
+_TIMES = dict(ts=st.lists(st.floats(-1e6, 1e6, allow_nan=False), min_size=2, max_size=8,
+                          unique=True), noise=st.floats(0, 1))
+
+
+@settings(FAST, max_examples=10)
+@given(**_TIMES)
 def test_cli_fit_on_valid_sphere_data_with_random_times(tmp_path, ts, noise):
     """Valid data at arbitrary increasing times (gaps down to rounding): exit 0 with
     a finite curve, or exit 2 with one line (e.g. times too close to fit)."""
+    _check_random_times(tmp_path, ts, noise)
+
+
+@pytest.mark.slow
+@FAST
+@given(**_TIMES)
+def test_cli_fit_on_valid_sphere_data_with_random_times_25(tmp_path, ts, noise):
+    _check_random_times(tmp_path, ts, noise)
+
+
+def _check_random_times(tmp_path, ts, noise):
     ts = sorted(ts)
     rng = np.random.default_rng(len(ts))
     y = Sphere(2).projection(np.array([0, 0, 1.0]) + noise * rng.standard_normal((len(ts), 3)))
