@@ -47,14 +47,19 @@ def actions():
             (f"{name} exp + log + dist", maps),
             (f"{name} transport", lambda b=box: b["M"].transport(b["p"], b["p"], b["v"])),
             (f"{name} interpolating fit (blend)", lambda b=box: b.setdefault(
-                "c", manifit.make_interp_spline(b["M"], t, b["y"]))),
+                "c", manifit.make_interp_spline(b["M"], t, b["y"], method="blend"))),
             (f"{name} blend evaluation", lambda b=box: b["c"](s)),
             (f"{name} blend derivative", lambda b=box: b["c"](s, 1)),
             (f"{name} lam=None fit (blend)", lambda b=box: manifit.make_smoothing_spline(
-                b["M"], t, b["y"], progress=False)),
+                b["M"], t, b["y"], progress=False, method="blend")),
             (f"{name} unrolled fit", lambda b=box: b.setdefault(
                 "u", manifit.make_smoothing_spline(b["M"], t, b["y"], lam=0.1,
                                                    method="unrolled"))),
+        ]
+        out += [
+            (f"{name} default fit ({manifit.DEFAULT_METHOD})", lambda b=box: b.setdefault(
+                "d", manifit.make_smoothing_spline(b["M"], t, b["y"], lam=0.1))),
+            (f"{name} default evaluation", lambda b=box: b["d"](s)),
         ]
         for meth in ("bezier", "bl1", "bl2", "tangent"):
             out.append((f"{name} {meth} fit + evaluation",

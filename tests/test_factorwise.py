@@ -80,8 +80,10 @@ def test_factor_curve_equals_the_factors_fitted_apart():
         np.testing.assert_array_equal(g[:, :3, :3], rot(s, nu=nu))
         np.testing.assert_array_equal(g[:, :3, 3], tr(s, nu=nu))
         np.testing.assert_array_equal(g[:, 3], np.broadcast_to([0, 0, 0, float(nu == 0)], (97, 4)))
+    # (the SO(3) curve's rates come from the compiled pass, the pose's from its
+    # velocity matrices: the same to rounding)
     np.testing.assert_allclose(curve.angular_velocity(s), rot.angular_velocity(s), rtol=0,
-                               atol=1e-15)
+                               atol=1e-14)
     # curve files: the same curve back, checked factor by factor
     buf = io.BytesIO()
     manifit.save(curve, buf)

@@ -36,6 +36,7 @@ identical points give a rate of exactly zero.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from . import _geometry as g
 from ._jit import HELPER, specialise
@@ -212,7 +213,7 @@ def _put(out, o, q, w, rh):
     out[o + 2] = rh * w[2] + 0.0
 
 
-_H = {}
+_H: dict[Any, Any] = {}
 
 
 def _helpers():

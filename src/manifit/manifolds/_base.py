@@ -441,8 +441,8 @@ class Manifold(abc.ABC):
 
         Examples
         --------
-        >>> from manifit.manifolds import SO, Sphere
-        >>> Sphere(2).jacobi() is not None, SO(4).jacobi()
+        >>> from manifit.manifolds import Grassmann, Sphere
+        >>> Sphere(2).jacobi() is not None, Grassmann(4, 2).jacobi()
         (True, None)
         """
         return None

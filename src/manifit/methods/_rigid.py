@@ -161,9 +161,8 @@ def angular_velocity(curve: Any, s: ArrayLike, frame: str = "body",
     convention) :math:`\omega_b = 2\,\mathrm{vec}(q^* \otimes \dot q)`, which
     holds for both signs of ``q``.  On ``SO(3)`` and ``Quaternions()`` with the
     compiled kernels on, the rates of every method with a kernel come from one
-    compiled pass over the times (:mod:`manifit.kernels._rates`: no 3 x 3
-    velocity matrix is formed; the same values as the NumPy path to about
-    1e-15 relative); otherwise from ``curve(s, nu=1)`` (exact up to rounding
+    compiled pass over the times (no 3 x 3 velocity matrix is formed; the same
+    values as the NumPy path to about 1e-15 relative); otherwise from ``curve(s, nu=1)`` (exact up to rounding
     where the manifold has closed-form differentials, else central differences
     in normal coordinates with a relative error of about 1e-11, see
     :class:`ManifoldCurve`).  Data that are all one rotation give rates of

@@ -72,7 +72,7 @@ _FD_EPS = 1e-5
 _GSTOP = 1e-12
 #: Residuals below this fraction of the data's steps count as rounding (see
 #: ``Problem.efloor``): the gradient's noise is then of its order.
-NOISE = 1e-6
+NOISE = 1e-5
 
 
 def _ex(a, nd):
