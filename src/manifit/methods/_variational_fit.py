@@ -319,10 +319,10 @@ def kernels_ready(M):
     pp = product_parts(M)
     if pp is not None:
         return all(kernels_ready(F) for F in pp[0].factors)
-    if M.rotation_kind == "so3" and kind(M) == "so3":
-        from ..manifolds import Quaternions
-
-        return variational_ready(Quaternions())
+    if M.rotation_kind == "so3":
+        # SO(3) is solved on the quaternions by the kernels only: its NumPy path
+        # carries data rounded off the group (6-decimal matrices) into the controls
+        return True
     return kind(M) not in ("sphere", "quat") or variational_ready(M)
 
 
