@@ -4,6 +4,9 @@ stay on the group; the default method converges with the closed-form
 differentials (``SO(n).jacobi()``; tests/test_jacobi.py and
 tests/test_variational.py compare them with finite differences)."""
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -13,20 +16,17 @@ from manifit.manifolds import SO
 from manifit.manifolds._linalg import _expm_skew, _logm_rotation
 
 
-class _ScipySO(SO):
-    """SO(n) through ``scipy.linalg.expm`` / ``logm`` one matrix at a time (the
-    reference), finite-difference differentials."""
+def _reference_class():
+    """The benchmark's SO(n) through ``scipy.linalg.expm`` / ``logm`` one matrix at a
+    time (the reference), finite-difference differentials."""
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "so_n.py"
+    spec = importlib.util.spec_from_file_location("manifit_bench_so_n", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.ScipySO
 
-    def _expm(self, omega):
-        return scipy.linalg.expm(omega)
 
-    def _logm(self, r):
-        flat = r.reshape((-1,) + self.point_shape)
-        out = np.array([np.real(scipy.linalg.logm(m)) for m in flat])
-        return (0.5 * (out - np.swapaxes(out, -1, -2))).reshape(r.shape)
-
-    def jacobi(self):
-        return None
+_ScipySO = _reference_class()
 
 
 def _skew(rng, n, angle):
