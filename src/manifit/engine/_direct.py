@@ -19,7 +19,7 @@ import warnings
 import numpy as np
 
 from .._warnings import AccuracyWarning
-from ..kernels import engine_kernels, parallel_launch, parallel_release
+from ..kernels import engine_kernels, parallel_launch, parallel_release, writable
 from ._factor import SplineFactor, check_spacings, effective_lam
 
 __all__ = []
@@ -151,9 +151,10 @@ def blend_call_flat(t, h, d, s, clip, left=None, right=None, X=None):
         return None
     out = np.empty((len(s), d.shape[1]))
     empty = np.empty((0, 4, d.shape[1]))
-    args = (t, h, np.empty((0, d.shape[1])) if X is None else X, d,
-            empty if left is None else left, empty if right is None else right,
-            np.ascontiguousarray(s, dtype=np.float64), bool(clip), out)
+    args = tuple(writable(a) for a in (
+        t, h, np.empty((0, d.shape[1])) if X is None else X, d,
+        empty if left is None else left, empty if right is None else right,
+        np.asarray(s, dtype=np.float64))) + (bool(clip), out)
     nthreads = parallel_launch(out.size)
     try:
         if nthreads:

@@ -75,6 +75,8 @@ from typing import Any
 
 import numpy as np
 
+from ._arrays import writable  # noqa: F401  (the callers outside the kernels)
+
 from ._kinds import KIND_CODES
 
 __all__ = ["set_kernels", "kernels_enabled"]

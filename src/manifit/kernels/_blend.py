@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ._arrays import writable
 from ._jit import OPT as _OPT
 
 __all__ = []
@@ -281,6 +282,7 @@ def _blend_call(t, h, X, d, left, right, s, clip, out, lo, hi, cc):
 def blend_call(t, h, X, d, left, right, s, clip, out):
     """:func:`_blend_call` at every time (a Python call: a compiled wrapper would
     compile the kernel's code a second time)."""
+    t, h, X, d, left, right, s = (writable(a) for a in (t, h, X, d, left, right, s))
     _blend_call(t, h, X, d, left, right, s, clip, out, 0, s.shape[0], np.empty((8, d.shape[1])))
 
 

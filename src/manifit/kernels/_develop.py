@@ -32,6 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ._arrays import writable
 from ._geometry import _HELPER, _OPT, qexp, s2_log, so3_body_log, sphere_log1
 
 __all__ = []
@@ -55,7 +56,8 @@ def so3_develop(q, y, h, P, D, U, cont, ratio, dratio):
     reads them through flat views (made here, not in the kernel, where each
     reshape costs compile time).
     """
-    _so3_develop(q.reshape(-1), y.reshape(-1), h, P, D, U.reshape(-1), cont, ratio, dratio)
+    _so3_develop(writable(q).reshape(-1), writable(y).reshape(-1), writable(h), P, D,
+                 U.reshape(-1), cont, ratio, dratio)
 
 
 @njit(**_OPT)
@@ -160,7 +162,7 @@ def sphere_develop(q, y, h, F0, P, D, F, cont, ratio, dratio):
     logarithm of every n.
     """
     fn = _s2_develop if q.shape[2] == 3 else _sphere_develop
-    fn(q, y, h, F0, P, D, F, cont, ratio, dratio)
+    fn(writable(q), writable(y), writable(h), writable(F0), P, D, F, cont, ratio, dratio)
 
 
 @njit(**_OPT)

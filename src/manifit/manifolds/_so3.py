@@ -126,7 +126,9 @@ def _check_so3(p, atol):
     temporaries of the size of the data)."""
     from ..kernels import _points
 
-    flat = np.ascontiguousarray(p).reshape(-1, 9)
+    from ..kernels import writable
+
+    flat = writable(p).reshape(-1, 9)
     out = np.empty(len(flat), dtype=bool)
     _points.so3_check(flat, float(atol), out)
     return out.reshape(p.shape[:-2])[()]
