@@ -52,9 +52,11 @@ the coordinates of the perturbed residuals in the unperturbed bases.
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
-from ..kernels import variational_kernels
+from ..kernels import variational_kernels, writable
 from .geodesic_regression import _model
 
 __all__ = ["Problem", "GAUSS_DELTA", "NOISE"]
@@ -156,6 +158,19 @@ class Problem:
         self._nbr = np.ascontiguousarray(np.delete(rows, mid, axis=1))
         self._kcoef = np.asarray(self._coef, dtype=float)
 
+    def tiled(self, k):
+        """This problem for the batch repeated `k` times (``k B`` curves, copy ``j``
+        of curve ``b`` at ``j B + b``): one pass linearises `k` perturbed copies."""
+        if k == 1:
+            return self
+        out = copy.copy(self)
+        out.y = np.concatenate([self.y] * k, axis=1)
+        if self._Ey is not None:
+            out._Ey = np.concatenate([self._Ey] * k, axis=2)
+        out.escale = np.concatenate([np.atleast_1d(self.escale)] * k)
+        out.efloor = np.concatenate([np.atleast_1d(self.efloor)] * k)
+        return out
+
     # geometry --------------------------------------------------------------------
     def basis(self, x):
         """Orthonormal bases of the tangent spaces at `x` (shape ``(*lead, *ps)``):
@@ -234,8 +249,8 @@ class Problem:
         B = int(np.prod(lead, dtype=np.int64))
         d = P - 1
         s = d if self.fixed else 2 * d
-        pf = np.ascontiguousarray(p, dtype=float).reshape(N * B, P)
-        rf = np.ascontiguousarray(r, dtype=float).reshape(N * B, P)
+        pf = writable(p, float).reshape(N * B, P)
+        rf = writable(r, float).reshape(N * B, P)
         if jac:
             Ep = np.empty((N * B, d, P))
             Er = np.empty((N * B, d, P))
@@ -252,13 +267,13 @@ class Problem:
                  self._kcoef, self._scale, self.fixed, jac, DL, U, DR, gL, gR, rough)
         E = rough.reshape(n, B).sum(axis=0)
         if not self.fixed:
-            yf = np.ascontiguousarray(self.y, dtype=float).reshape(N * B, P)
+            yf = writable(self.y, float).reshape(N * B, P)
             en = np.empty(N * B)
             if jac:
                 Dd, gd = np.empty((N * B, d, d)), np.empty((N * B, d))
             else:
                 Dd, gd = np.zeros((1, 1, 1)), np.zeros((1, 1))
-            data(yf, pf, Ep, self.w, B, jac, Dd, gd, en)
+            data(yf, pf, Ep, writable(self.w, float), B, jac, Dd, gd, en)
             E = E + en.reshape(N, B).sum(axis=0)
         E = E.reshape(lead)
         if not jac:

@@ -68,24 +68,44 @@ def _transported(prob, p, r, E_p, E_r, g1, E_p1, E_r1):
     return np.concatenate(out, axis=-1)
 
 
+#: Most points (knots x curves x perturbations) linearised in one pass of the
+#: Newton Hessian: the perturbations of a small problem go through one pass
+#: (no Python overhead per direction), those of a large one a few at a time.
+_NEWTON_POINTS = 1 << 15
+
+
 def newton_blocks(prob, p, r, E_p, E_r, g, eps=_H_EPS):
     """Blocks ``(D, U)`` of the Hessian of ``E/2`` by forward differences of the exact
-    gradient; knots ``i = c mod 3`` are perturbed together (colour ``c``)."""
+    gradient; knots ``i = c mod 3`` are perturbed together (colour ``c``), and as
+    many perturbations as :data:`_NEWTON_POINTS` allows are linearised in one pass
+    (the batch repeated, :meth:`~._variational_lm.Problem.tiled`)."""
     M = prob.M
     N, s, d = len(p), g.shape[-1], len(E_r)
+    B = p.shape[1]
     HD = np.zeros(g.shape + (s,))
     HU = np.zeros((N - 1,) + g.shape[1:] + (s,))
     HL = np.zeros_like(HU)                          # HL[m] = A_{m+1, m}
     colour = np.arange(N) % 3
-    for c in range(3):
-        mask = _ex(colour == c, p.ndim - 1)
-        for col in range(s):
+    jobs = [(c, col) for c in range(3) for col in range(s)]
+    per = max(1, min(len(jobs), _NEWTON_POINTS // max(1, N * B)))
+    for lo in range(0, len(jobs), per):
+        chunk = jobs[lo:lo + per]
+        pps, rrs = [], []
+        for c, col in chunk:
+            mask = _ex(colour == c, p.ndim - 1)
             kind = 1 if prob.fixed else col // d
             E = E_p if kind == 0 else E_r
             dv = np.where(mask, eps * E[col % d], 0.0)
             pp, rr = (M.exp(p, dv), r) if kind == 0 else (p, M.exp(r, dv))
-            _, _, g1, E_p1, E_r1 = prob.linearise(pp, rr)
-            dg = (_transported(prob, p, r, E_p, E_r, g1, E_p1, E_r1) - g) / eps
+            pps.append(pp)
+            rrs.append(rr)
+        k = len(chunk)
+        _, _, g1, E_p1, E_r1 = prob.tiled(k).linearise(np.concatenate(pps, axis=1),
+                                                      np.concatenate(rrs, axis=1))
+        for j, (c, col) in enumerate(chunk):
+            sl = slice(j * B, (j + 1) * B)
+            dg = (_transported(prob, p, r, E_p, E_r, g1[:, sl], E_p1[:, :, sl],
+                               E_r1[:, :, sl]) - g) / eps
             own = colour == c
             HD[own, ..., col] = dg[own]
             right = colour[1:] == c                 # row i, perturbed knot i + 1
