@@ -219,13 +219,13 @@ class _QuaternionView:
 
 
 def quaternion_view(M):
-    """The quaternion view of `M` (SO(3) with the compiled kernels on), or None."""
-    from ..kernels import kind, variational_kernels
-
-    if M.rotation_kind != "so3" or kind(M) != "so3":
+    """The quaternion view of `M` (SO(3), the class itself), or None.  On the
+    compiled path and on the NumPy path alike: the controls come back as
+    matrices of unit quaternions, on the group to rounding whatever the
+    rounding of the data."""
+    if M.rotation_kind != "so3" or M.kernel_kind != "so3":
         return None
-    view = _QuaternionView()
-    return view if variational_kernels(view.Q) is not None else None
+    return _QuaternionView()
 
 
 def _with_scores(prob, p, r, info, scores, factor=1.0):
@@ -315,14 +315,13 @@ def kernels_ready(M):
     """Whether the compiled variational linearisation that a fit on `M` would use is
     compiled or cached (True where there is none to compile)."""
     from ..kernels import kind, variational_ready
+    from ..manifolds import Quaternions
 
     pp = product_parts(M)
     if pp is not None:
         return all(kernels_ready(F) for F in pp[0].factors)
-    if M.rotation_kind == "so3":
-        # SO(3) is solved on the quaternions by the kernels only: its NumPy path
-        # carries data rounded off the group (6-decimal matrices) into the controls
-        return True
+    if quaternion_view(M) is not None:
+        return kernels_ready(Quaternions())
     return kind(M) not in ("sphere", "quat") or variational_ready(M)
 
 
