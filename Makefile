@@ -25,7 +25,12 @@ $(VENV)/.docs-test: $(VENV)/.docs
 	$(PIP) -e '.[docs-test]'
 	touch $@
 
+# The kernels of the common fits compiled into numba's cache first (`manifit warmup`,
+# WARMUP_JOBS processes at a time): every later process loads them.
+WARMUP_JOBS ?= 2
+
 demo: $(VENV)/.base
+	$(BIN)/manifit warmup --jobs $(WARMUP_JOBS)
 	$(BIN)/manifit demo
 
 # Two pytest-xdist workers, each test file on one of them (its module fixtures built
@@ -33,6 +38,7 @@ demo: $(VENV)/.base
 TEST_WORKERS ?= 2
 
 test: $(VENV)/.test
+	$(BIN)/manifit warmup --jobs $(WARMUP_JOBS)
 	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile src tests
 
 test-slow: $(VENV)/.test

@@ -30,6 +30,12 @@ def _cmd_demo(args):
     return 0
 
 
+def _cmd_warmup(args):
+    from .warmup import SPACES, run_warmup
+
+    return run_warmup(args.jobs, tuple(args.space or SPACES), quiet=args.quiet)
+
+
 def _cmd_reproduce(args):
     from .reproduce import run_reproduce
 
@@ -287,6 +293,7 @@ def _parser():
                     "(Gousenbourger, Massart & Absil 2018).",
         epilog="examples:\n"
                "  manifit demo\n"
+               "  manifit warmup\n"
                "  manifit reproduce --quick\n"
                "  manifit fit data.csv --manifold so3 --lam 1e-3 --method blend -o curve.npz\n"
                "  manifit eval curve.npz --at 0:10:0.01 -o resampled.csv\n"
@@ -308,6 +315,18 @@ def _add_demo_reproduce(sub):
     d.add_argument("--out", default="manifit-demo", help="output folder (default manifit-demo)")
     d.add_argument("--no-figures", action="store_true", help="tables only")
     d.set_defaults(func=_cmd_demo)
+
+    from .warmup import SPACES
+
+    w = sub.add_parser("warmup", help="compile the kernels of the common fits into numba's "
+                                      "cache (once after installing: later first calls "
+                                      "load them)")
+    w.add_argument("--jobs", "-j", type=int, default=None,
+                   help="processes at a time (default: one per CPU)")
+    w.add_argument("--space", action="append", choices=list(SPACES),
+                   help="only this space (repeatable; default: all)")
+    w.add_argument("--quiet", "-q", action="store_true", help="no report")
+    w.set_defaults(func=_cmd_warmup)
 
     r = sub.add_parser("reproduce", help="the paper's Section 7 and Tables 1-3 beside ours")
     r.add_argument("--section", default="all",
