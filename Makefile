@@ -38,7 +38,6 @@ demo: $(VENV)/.base
 TEST_WORKERS ?= 2
 
 test: $(VENV)/.test
-	$(BIN)/manifit warmup --jobs $(WARMUP_JOBS)
 	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile src tests
 
 test-slow: $(VENV)/.test

@@ -51,7 +51,7 @@ the two ends, like the natural weights away from the diagonal.  At ``lam = 0``,
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded
+from ._lapack import cho_solve_banded, cholesky_banded
 
 from ._bands import _apply_q, _system_bands
 from ._bezier import controls_from_knots

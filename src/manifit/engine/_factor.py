@@ -10,8 +10,8 @@ scores.  The derivation is in :mod:`manifit.engine`.
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded
-from scipy.linalg.lapack import dgbtrf, dgbtrs
+from ._lapack import cho_solve_banded, cholesky_banded
+from ._lapack import dgbtrf, dgbtrs
 
 from ._bands import (_apply_q, _apply_qt, _band_matvec, _kkt_bands, _line_fit, _system_bands,
                      line_leverages)

@@ -53,7 +53,7 @@ Numer. Math. 47 (1985) 99-106.
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg.lapack import dtbtrs
+from ._lapack import dtbtrs
 
 from ._bands import _q_bands
 

@@ -284,10 +284,38 @@ def _parallel(size):
 
 
 def _f64(x):
-    """C-contiguous, writeable float64 (a read-only array would compile another
-    specialisation of every kernel)."""
-    x = np.ascontiguousarray(x, dtype=np.float64)
-    return x if x.flags.writeable else x.copy()
+    """C-contiguous, writeable float64 (:func:`writable`)."""
+    return writable(x, np.float64)
+
+
+#: Rows (segments, data, points) below which :func:`in_ranges` runs one range.
+RANGES_MIN = 4096
+_POOL: dict[str, Any] = {}
+_POOL_LOCK = threading.Lock()
+
+
+def in_ranges(fn, total, *args):
+    """``fn(*args, lo, hi)`` over the rows ``0 <= j < total``: one call, or for at
+    least :data:`RANGES_MIN` rows one range a thread (the compiled kernels release
+    the GIL; ``set_kernels(threads=...)`` bounds the threads).  The ranges write
+    disjoint rows, so the result does not depend on the threads."""
+    threads = _STATE["threads"]
+    n = (os.cpu_count() or 1) if threads is None else int(threads)
+    n = min(n, total // RANGES_MIN)
+    if n <= 1:
+        fn(*args, 0, total)
+        return
+    with _POOL_LOCK:
+        pool = _POOL.get("pool")
+        if pool is None or pool._max_workers < n:
+            from concurrent.futures import ThreadPoolExecutor
+
+            pool = _POOL["pool"] = ThreadPoolExecutor(max_workers=n,
+                                                      thread_name_prefix="manifit")
+    step = -(-total // n)
+    jobs = [pool.submit(fn, *args, lo, min(total, lo + step)) for lo in range(0, total, step)]
+    for job in jobs:
+        job.result()
 
 
 # ------------------------------------------------------------------ manifolds

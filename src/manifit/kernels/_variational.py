@@ -42,7 +42,7 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ._jit import HELPER, OPT, specialise
 
@@ -52,8 +52,6 @@ _INL: dict[str, Any] = dict(OPT, inline="always")
 # Below this angle the coefficient functions use their Taylor polynomials
 # (truncation error below theta^6 relative).
 _SMALL = 1e-3
-# Segments per block of the parallel loop (scratch is allocated once per block).
-_STEP = 256
 
 
 @njit(**_INL)
@@ -335,83 +333,79 @@ def _roughness(X, JX, cen, nbr, coef, scale, i, j, nc, s, S, JS, Mloc, gloc, tmp
 
 
 def _segments(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac,
-             DL, U, DR, gL, gR, rough):
-    total = n * B
+              DL, U, DR, gL, gR, rough, lo, hi):
     nc = max(1, (2 * d if fixed else 4 * d) if jac else 0)
     K = taus.size + 2
     # the column ranges: rows 0-2 the controls c0, c1, c2, rows 3-5 the first
     # De Casteljau level (c0-c1, c1-c2, c2-c3), rows 6-7 the second
     rng = np.zeros((8, 2), dtype=np.int64)
     if fixed:
-        lo = (0, 0, d, 0, 0, d, 0, 0)
-        hi = (0, d, 2 * d, d, 2 * d, 2 * d, 2 * d, 2 * d)
+        lo_c = (0, 0, d, 0, 0, d, 0, 0)
+        hi_c = (0, d, 2 * d, d, 2 * d, 2 * d, 2 * d, 2 * d)
     else:
-        lo = (0, d, 2 * d, 0, d, 2 * d, 0, d)
-        hi = (d, 2 * d, 4 * d, 2 * d, 4 * d, 4 * d, 4 * d, 4 * d)
+        lo_c = (0, d, 2 * d, 0, d, 2 * d, 0, d)
+        hi_c = (d, 2 * d, 4 * d, 2 * d, 4 * d, 4 * d, 4 * d, 4 * d)
     for q in range(8):
-        rng[q, 0] = lo[q]
-        rng[q, 1] = hi[q]
-    for blk in prange(-(-total // _STEP)):
-        C = np.zeros((6, P))
-        JC = np.zeros((6, P, nc))
-        L1 = np.zeros((3, P))
-        JL1 = np.zeros((3, P, nc))
-        L2 = np.zeros((2, P))
-        JL2 = np.zeros((2, P, nc))
-        X = np.zeros((K, P))
-        JX = np.zeros((K, P, nc))
-        S = np.zeros(P)
-        JS = np.zeros((P, nc))
-        Mloc = np.zeros((nc, nc))
-        gloc = np.zeros(nc)
-        st = np.zeros((5, 4))
-        dth = np.zeros((5, nc))
-        tmp = np.zeros(2 * P)
-        for j in range(blk * _STEP, min(total, (blk + 1) * _STEP)):
-            SEGMENT(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac, j,
-                    DL, U, DR, gL, gR, rough, C, JC, L1, JL1, L2, JL2, X, JX, S, JS, Mloc,
-                    gloc, st, dth, tmp, rng)
+        rng[q, 0] = lo_c[q]
+        rng[q, 1] = hi_c[q]
+    C = np.zeros((6, P))
+    JC = np.zeros((6, P, nc))
+    L1 = np.zeros((3, P))
+    JL1 = np.zeros((3, P, nc))
+    L2 = np.zeros((2, P))
+    JL2 = np.zeros((2, P, nc))
+    X = np.zeros((K, P))
+    JX = np.zeros((K, P, nc))
+    S = np.zeros(P)
+    JS = np.zeros((P, nc))
+    Mloc = np.zeros((nc, nc))
+    gloc = np.zeros(nc)
+    st = np.zeros((5, 4))
+    dth = np.zeros((5, nc))
+    tmp = np.zeros(2 * P)
+    for j in range(lo, hi):
+        SEGMENT(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac, j,
+                DL, U, DR, gL, gR, rough, C, JC, L1, JL1, L2, JL2, X, JX, S, JS, Mloc,
+                gloc, st, dth, tmp, rng)
 
-def _data(y, p, Ep, w, B, jac, D, g, en):
-    """Data residuals ``sqrt(w_i) log_{y_i}(p_i)``: energies `en` (N B) and, with
-    `jac`, the blocks `D` (N B, d, d) and gradients `g` (N B, d) of the p
-    directions."""
-    total = y.shape[0]
+def _data(y, p, Ep, w, B, jac, D, g, en, lo, hi):
+    """Data residuals ``sqrt(w_i) log_{y_i}(p_i)`` of the pairs ``lo <= j < hi``:
+    energies `en` (N B) and, with `jac`, the blocks `D` (N B, d, d) and gradients
+    `g` (N B, d) of the p directions."""
     nc = d if jac else 0
-    for blk in prange(-(-total // _STEP)):
-        Jc = np.zeros((P, max(nc, 1)))
-        Jx = np.empty((P, max(nc, 1)))
-        v = np.empty(P)
-        Jv = np.empty((P, max(nc, 1)))
-        tmp = np.empty(2 * P)
-        for j in range(blk * _STEP, min(total, (blk + 1) * _STEP)):
-            wi = w[j // B]
-            v[:] = 0.0
-            Jv[:] = 0.0
-            for a in range(nc):
-                for e in range(P):
-                    Jx[e, a] = Ep[j, a, e]
-            _logj(y[j], p[j], Jc, Jx, 1.0, v, Jv, nc, tmp, P, fl)
+    Jc = np.zeros((P, max(nc, 1)))
+    Jx = np.empty((P, max(nc, 1)))
+    v = np.empty(P)
+    Jv = np.empty((P, max(nc, 1)))
+    tmp = np.empty(2 * P)
+    for j in range(lo, hi):
+        wi = w[j // B]
+        v[:] = 0.0
+        Jv[:] = 0.0
+        for a in range(nc):
+            for e in range(P):
+                Jx[e, a] = Ep[j, a, e]
+        _logj(y[j], p[j], Jc, Jx, 1.0, v, Jv, nc, tmp, P, fl)
+        acc = 0.0
+        for e in range(P):
+            acc += v[e] * v[e]
+        en[j] = wi * acc
+        for k in range(nc):
             acc = 0.0
             for e in range(P):
-                acc += v[e] * v[e]
-            en[j] = wi * acc
-            for k in range(nc):
+                acc += Jv[e, k] * v[e]
+            g[j, k] = wi * acc
+            for l in range(nc):
                 acc = 0.0
                 for e in range(P):
-                    acc += Jv[e, k] * v[e]
-                g[j, k] = wi * acc
-                for l in range(nc):
-                    acc = 0.0
-                    for e in range(P):
-                        acc += Jv[e, k] * Jv[e, l]
-                    D[j, k, l] = wi * acc
+                    acc += Jv[e, k] * Jv[e, l]
+                D[j, k, l] = wi * acc
 
-def _bases(x, E):
+def _bases(x, E, lo, hi):
     """Orthonormal bases E (N, d, P) of the tangent spaces at the unit vectors x
-    (N, P): the columns but one of the Householder reflection taking x to
-    -+e_k, k the largest entry of x."""
-    for j in prange(x.shape[0]):
+    (N, P), rows ``lo <= j < hi``: the columns but one of the Householder
+    reflection taking x to -+e_k, k the largest entry of x."""
+    for j in range(lo, hi):
         k = 0
         big = abs(x[j, 0])
         for e in range(1, P):
@@ -441,21 +435,26 @@ def kernels_for(P, flip):
     unit quaternions (`flip` True, ``P = 4``).
 
     ``segments(p, r, Ep, Er, B, n, ratio, taus, cen, nbr, coef, scale, fixed, jac,
-    DL, U, DR, gL, gR, rough)`` fills, for every segment-batch pair ``j = i B + b``,
+    DL, U, DR, gL, gR, rough, lo, hi)`` fills, for the segment-batch pairs
+    ``j = i B + b`` with ``lo <= j < hi``,
     the roughness energy ``rough[j]`` and (with `jac`) the Gauss–Newton blocks of
     the segment: ``DL[j]`` (knot i with itself), ``U[j]`` (knot i with i + 1),
     ``DR[j]`` (knot i + 1) and the gradient parts ``gL[j]``, ``gR[j]``; directions
     ``[p_i, r_i]`` then ``[p_i+1, r_i+1]`` along the bases `Ep`, `Er` (``fixed``:
-    ``r`` only).  ``data(y, p, Ep, w, B, D, g, e)`` does the same for the data
-    residuals (the ``p`` directions).  ``bases(x, E)``: orthonormal bases of the
-    tangent spaces (Householder).
+    ``r`` only).  ``data(y, p, Ep, w, B, jac, D, g, e, lo, hi)`` does the
+    same for the data residuals (the ``p`` directions).  ``bases(x, E, lo, hi)``:
+    orthonormal bases of the tangent spaces (Householder).  Each covers the rows
+    ``lo <= j < hi``: :func:`manifit.kernels.in_ranges` runs a large pass in
+    ranges on threads (the kernels release the GIL).
     """
     P, fl = int(P), bool(flip)
     name = f"quat{P}" if fl else f"sphere{P}"
     consts = dict(P=P, fl=fl, d=P - 1)
     rough = specialise(_roughness, name, HELPER, **consts)
     seg = specialise(_segment, name, HELPER, ROUGH=rough, **consts)
-    par = dict(OPT, parallel=True)
-    return (specialise(_segments, name, par, SEGMENT=seg, **consts),
-            specialise(_data, name, par, **consts),
-            specialise(_bases, name, par, **consts))
+    # serial loops over a range of rows, run on threads by the caller
+    # (:func:`manifit.kernels.in_ranges`): numba's parallel loops would compile
+    # each kernel's body a second time, for a third of its compile time
+    return (specialise(_segments, name, OPT, SEGMENT=seg, **consts),
+            specialise(_data, name, OPT, **consts),
+            specialise(_bases, name, OPT, **consts))

@@ -56,7 +56,7 @@ import copy
 
 import numpy as np
 
-from ..kernels import variational_kernels, writable
+from ..kernels import in_ranges, variational_kernels, writable
 from .geodesic_regression import _model
 
 __all__ = ["Problem", "GAUSS_DELTA", "NOISE"]
@@ -177,9 +177,9 @@ class Problem:
         shape ``(d, *lead, *ps)``."""
         if self.kern is not None:
             P = x.shape[-1]
-            xf = np.ascontiguousarray(x, dtype=float).reshape(-1, P)
+            xf = writable(x, float).reshape(-1, P)
             E = np.empty((len(xf), P - 1, P))
-            self.kern[2](xf, E)
+            in_ranges(self.kern[2], len(xf), xf, E)
             return np.moveaxis(E, 1, 0).reshape((P - 1,) + x.shape)
         lead = x.shape[:x.ndim - self.nd]
         flat = x.reshape((-1,) + x.shape[x.ndim - self.nd:])
@@ -254,8 +254,8 @@ class Problem:
         if jac:
             Ep = np.empty((N * B, d, P))
             Er = np.empty((N * B, d, P))
-            bases(pf, Ep)
-            bases(rf, Er)
+            in_ranges(bases, N * B, pf, Ep)
+            in_ranges(bases, N * B, rf, Er)
             DL, U, DR = (np.empty((n * B, s, s)) for _ in range(3))
             gL, gR = np.empty((n * B, s)), np.empty((n * B, s))
         else:
@@ -263,8 +263,9 @@ class Problem:
             DL = U = DR = np.zeros((1, 1, 1))
             gL = gR = np.zeros((1, 1))
         rough = np.empty(n * B)
-        segments(pf, rf, Ep, Er, B, n, self._ratio, self._ktaus, self._cen, self._nbr,
-                 self._kcoef, self._scale, self.fixed, jac, DL, U, DR, gL, gR, rough)
+        in_ranges(segments, n * B, pf, rf, Ep, Er, B, n, self._ratio, self._ktaus, self._cen,
+                  self._nbr, self._kcoef, self._scale, self.fixed, jac, DL, U, DR, gL, gR,
+                  rough)
         E = rough.reshape(n, B).sum(axis=0)
         if not self.fixed:
             yf = writable(self.y, float).reshape(N * B, P)
@@ -273,7 +274,7 @@ class Problem:
                 Dd, gd = np.empty((N * B, d, d)), np.empty((N * B, d))
             else:
                 Dd, gd = np.zeros((1, 1, 1)), np.zeros((1, 1))
-            data(yf, pf, Ep, writable(self.w, float), B, jac, Dd, gd, en)
+            in_ranges(data, N * B, yf, pf, Ep, writable(self.w, float), B, jac, Dd, gd, en)
             E = E + en.reshape(N, B).sum(axis=0)
         E = E.reshape(lead)
         if not jac:
