@@ -290,8 +290,6 @@ def _f64(x):
 
 #: Rows (segments, data, points) below which :func:`in_ranges` runs one range.
 RANGES_MIN = 4096
-_POOL: dict[str, Any] = {}
-_POOL_LOCK = threading.Lock()
 
 
 def in_ranges(fn, total, *args):
@@ -299,23 +297,16 @@ def in_ranges(fn, total, *args):
     least :data:`RANGES_MIN` rows one range a thread (the compiled kernels release
     the GIL; ``set_kernels(threads=...)`` bounds the threads).  The ranges write
     disjoint rows, so the result does not depend on the threads."""
+    from ._pool import run_parts
+
     threads = _STATE["threads"]
     n = (os.cpu_count() or 1) if threads is None else int(threads)
     n = min(n, total // RANGES_MIN)
     if n <= 1:
         fn(*args, 0, total)
         return
-    with _POOL_LOCK:
-        pool = _POOL.get("pool")
-        if pool is None or pool._max_workers < n:
-            from concurrent.futures import ThreadPoolExecutor
-
-            pool = _POOL["pool"] = ThreadPoolExecutor(max_workers=n,
-                                                      thread_name_prefix="manifit")
     step = -(-total // n)
-    jobs = [pool.submit(fn, *args, lo, min(total, lo + step)) for lo in range(0, total, step)]
-    for job in jobs:
-        job.result()
+    run_parts(lambda j: fn(*args, j * step, min(total, (j + 1) * step)), -(-total // step), n)
 
 
 # ------------------------------------------------------------------ manifolds

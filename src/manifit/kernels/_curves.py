@@ -76,7 +76,7 @@ class Prepared:
         if nthreads:
             err = np.empty((-(-k.size // step), 3), dtype=np.int64)
             par(self.args, self.loc + (mode,), _NO_TIMES if s is None else s, k, tau, out,
-                err, step, W)
+                err, step, W, nthreads)
             return err
         # serial: one block, the rows function called directly (no driver to compile)
         err = np.array([[-1, -1, 0]], dtype=np.int64)

@@ -1,17 +1,18 @@
 """The location of the evaluation times, the check of the values and the one
-parallel driver of the fused curve evaluation, compiled once for every curve
-family: the serial evaluation (:meth:`manifit.kernels._curves.Prepared.run`)
-calls the location before the rows function of its family (and checks the
-values in NumPy), the parallel driver (:func:`parallel`, one template
-specialised per rows function) calls both once per block.
+parallel driver of the fused curve evaluation: the serial evaluation
+(:meth:`manifit.kernels._curves.Prepared.run`) calls the location before the
+rows function of its family (and checks the values in NumPy), the parallel
+driver (:func:`parallel`, plain Python over the compiled pieces) calls both once
+per block, the blocks shared out over threads.
 
 The evaluation times are walked in blocks of `step` (block ``b`` covers ``b
 step <= i < (b + 1) step``; the serial evaluation is one block) and, per block:
 the location of the times (``mode`` 1 or 2: finite check, domain check and
 clip (mode 1), the segment by binary search, the local time; ``mode`` 0: `k`
 and `tau` are given), the rows function of the curve family, and (modes 1 and
-2) the finiteness check of the values.  The parallel driver runs the blocks in
-a ``prange``; every value is computed by the same rows function whatever the
+2) the finiteness check of the values.  The parallel driver runs the blocks on
+threads (:func:`manifit.kernels._pool.run_parts`: the compiled pieces release the
+GIL, and nothing is compiled for the parallel case); every value is computed by the same rows function whatever the
 blocks, so that the parallel values equal the serial ones bit for bit.  Each
 block writes only its own rows and its own line of `err`: ``[first non-finite
 time, first time outside the domain (-1: none), rows with a non-finite value]``.
@@ -19,17 +20,20 @@ time, first time outside the domain (-1: none), rows with a non-finite value]``.
 ``loc = (t, h, lo, hi, mode)``: the knots, their spacings and the domain bounds
 with their tolerance (``t[0] - fuzz``, ``t[-1] + fuzz``); ``a`` the family's
 arrays (see :mod:`manifit.kernels._families`); ``W`` the values per time.
-The parallel driver of a rows function is ``parallel(rows)(a, loc, s, k, tau,
-out, err, step, W)``.
+The parallel driver of a rows function is ``parallel(rows, name)(a, loc, s, k,
+tau, out, err, step, W, threads)``.
 """
 
 from __future__ import annotations
 
 import math
+import os
 
-from numba import njit, prange
+import numpy as np
+from numba import njit
 
-from ._jit import HELPER, OPT, specialise
+from ._jit import OPT
+from ._pool import run_parts
 
 __all__: list[str] = []
 
@@ -83,35 +87,25 @@ def _locate(loc, s, k, tau, step, err, b):
     return i0, i1
 
 
-@njit(**HELPER)
-def _check(loc, out, W, i0, i1, err, b):
-    """Count the times of the block with a non-finite value (the parallel
-    drivers; the serial evaluation checks in NumPy)."""
-    if loc[4] == 0:
-        return
-    bad = 0
-    acc = 0.0
-    left = W
-    for c in range(i0 * W, i1 * W):
-        acc += out[c] * 0.0           # +-0, or NaN from a non-finite value on
-        left -= 1
-        if left == 0:
-            if acc != 0.0:
-                bad += 1
-            acc = 0.0
-            left = W
-    err[b, 2] = bad
-
-
-def _parallel(a, loc, s, k, tau, out, err, step, W):
-    """``ROWS`` in blocks of `step` times, in a ``prange``."""
-    for b in prange(err.shape[0]):
-        i0, i1 = _locate(loc, s, k, tau, step, err, b)
-        ROWS(a, loc[1], k, tau, out, i0, i1)
-        _check(loc, out, W, i0, i1, err, b)
-
-
 def parallel(rows, name):
-    """The parallel driver of the rows function `rows` (specialisation `name`),
-    compiled on its first call."""
-    return specialise(_parallel, name, dict(OPT, parallel=True), ROWS=rows)
+    """The parallel driver of the rows function `rows`: ``drive(a, loc, s, k, tau,
+    out, err, step, W, threads=None)`` runs the blocks of `step` times on
+    `threads` threads (default: one per core; the compiled location and rows
+    release the GIL), then checks the values in NumPy.  Nothing more to compile
+    than the serial evaluation (`name` kept for the callers' symmetry)."""
+    del name
+
+    def drive(a, loc, s, k, tau, out, err, step, W, threads=None):
+        nb = err.shape[0]
+
+        def block(b):
+            i0, i1 = _locate(loc, s, k, tau, step, err, b)
+            rows(a, loc[1], k, tau, out, i0, i1)
+
+        run_parts(block, nb, (os.cpu_count() or 1) if threads is None else threads)
+        m = k.size
+        if loc[4] != 0 and m:
+            vals = out[:m * W].reshape(m, W)
+            bad = ~np.isfinite(vals).all(axis=1)
+            err[:, 2] = np.add.reduceat(bad.astype(np.int64), np.arange(0, m, step))[:nb]
+    return drive
