@@ -7,10 +7,10 @@ on first use, as :mod:`manifit.kernels._engine`)."""
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ._arrays import writable
-from ._jit import OPT as _OPT
+from ._jit import OPT as _OPT, chunks_on_threads
 
 __all__ = []
 
@@ -160,16 +160,10 @@ def blend_eval(d, left, right, k, tau, n, out):
     _blend_eval(d, left, right, k, tau, n, out, 0, k.shape[0])
 
 
-@njit(parallel=True, **_OPT)
 def blend_eval_parallel(d, left, right, k, tau, n, out, chunks):
-    """:func:`blend_eval` in `chunks` parallel ranges of times (the same values)."""
-    m = k.shape[0]
-    step = (m + chunks - 1) // chunks
-    for c in prange(chunks):
-        lo = c * step
-        hi = min(m, lo + step)
-        if lo < hi:
-            _blend_eval(d, left, right, k, tau, n, out, lo, hi)
+    """:func:`_blend_eval` in `chunks` ranges of times on threads."""
+    chunks_on_threads(lambda lo, hi: _blend_eval(d, left, right, k, tau, n, out, lo, hi),
+                      k.shape[0], chunks)
 
 
 def blend_eval_controls(h, X, d, k, tau, out):
@@ -177,17 +171,10 @@ def blend_eval_controls(h, X, d, k, tau, out):
     _blend_eval_controls(h, X, d, k, tau, out, 0, k.shape[0])
 
 
-@njit(parallel=True, **_OPT)
 def blend_eval_controls_parallel(h, X, d, k, tau, out, chunks):
-    """:func:`blend_eval_controls` in `chunks` parallel ranges of times (the same
-    values)."""
-    m = k.shape[0]
-    step = (m + chunks - 1) // chunks
-    for c in prange(chunks):
-        lo = c * step
-        hi = min(m, lo + step)
-        if lo < hi:
-            _blend_eval_controls(h, X, d, k, tau, out, lo, hi)
+    """:func:`_blend_eval_controls` in `chunks` ranges of times on threads."""
+    chunks_on_threads(lambda lo, hi: _blend_eval_controls(h, X, d, k, tau, out, lo, hi),
+                      k.shape[0], chunks)
 
 
 @njit(**_OPT)
@@ -286,13 +273,9 @@ def blend_call(t, h, X, d, left, right, s, clip, out):
     _blend_call(t, h, X, d, left, right, s, clip, out, 0, s.shape[0], np.empty((8, d.shape[1])))
 
 
-@njit(parallel=True, **_OPT)
 def blend_call_parallel(t, h, X, d, left, right, s, clip, out, chunks):
-    """:func:`blend_call` in `chunks` parallel ranges of times (the same values)."""
-    m = s.shape[0]
-    step = (m + chunks - 1) // chunks
-    for c in prange(chunks):
-        lo = c * step
-        hi = min(m, lo + step)
-        if lo < hi:
-            _blend_call(t, h, X, d, left, right, s, clip, out, lo, hi, np.empty((8, d.shape[1])))
+    """:func:`blend_call` in `chunks` ranges of times on threads (the same values)."""
+    t, h, X, d, left, right, s = (writable(a) for a in (t, h, X, d, left, right, s))
+    chunks_on_threads(lambda lo, hi: _blend_call(t, h, X, d, left, right, s, clip, out, lo, hi,
+                                                 np.empty((8, d.shape[1]))),
+                      s.shape[0], chunks)

@@ -51,3 +51,23 @@ def specialise(template, name, options=None, **consts):
     py.__doc__ = template.__doc__
     fn = _BUILT[key] = njit(**(OPT if options is None else options))(py)
     return fn
+
+
+def chunks_on_threads(fn, total, chunks):
+    """``fn(lo, hi)`` over `chunks` contiguous ranges of ``0 <= j < total`` (empty
+    ones skipped), on the threads that numba is set to in this thread: the
+    parallel form of a serial kernel over a range, with nothing more to compile
+    (numba's ``parallel=True`` would compile the loop's body a second time)."""
+    import numba
+
+    from ._pool import run_parts
+
+    step = -(-total // max(int(chunks), 1))
+
+    def part(c):
+        lo = c * step
+        hi = min(total, lo + step)
+        if lo < hi:
+            fn(lo, hi)
+
+    run_parts(part, int(chunks), numba.get_num_threads())

@@ -31,10 +31,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from . import _geometry as g
-from ._jit import HELPER as _HELPER, OPT as _OPT
+from ._jit import HELPER as _HELPER, OPT as _OPT, chunks_on_threads
 from ._kinds import KIND_CODES
 
 __all__ = []
@@ -87,15 +87,11 @@ def s2_lift(B, refs, y, lo, wts, cut, out, rmax, acc, i0, i1):
                 acc[k, 0], acc[k, 1], acc[k, 2]
 
 
-@njit(parallel=True, **_OPT)
 def s2_lift_parallel(B, refs, y, lo, wts, cut, out, rmax, chunks):
-    N = refs.shape[0] * B
-    step = (N + chunks - 1) // chunks
-    for c in prange(chunks):
-        i0 = c * step
-        i1 = min(N, i0 + step)
-        if i0 < i1:
-            s2_lift(B, refs, y, lo, wts, cut, out, rmax, np.empty((wts.shape[1], 3)), i0, i1)
+    """:func:`s2_lift` in `chunks` ranges on threads."""
+    chunks_on_threads(lambda i0, i1: s2_lift(B, refs, y, lo, wts, cut, out, rmax,
+                                             np.empty((wts.shape[1], 3)), i0, i1),
+                      refs.shape[0] * B, chunks)
 
 
 @njit(**_OPT)
@@ -144,16 +140,12 @@ def sphere_lift(B, P, flip, radius, refs, y, lo, wts, cut, out, rmax, acc, buf, 
                 out[a, k, b * P + c] = acc[k, c]
 
 
-@njit(parallel=True, **_OPT)
 def sphere_lift_parallel(B, P, flip, radius, refs, y, lo, wts, cut, out, rmax, chunks):
-    N = refs.shape[0] * B
-    step = (N + chunks - 1) // chunks
-    for c in prange(chunks):
-        i0 = c * step
-        i1 = min(N, i0 + step)
-        if i0 < i1:
-            sphere_lift(B, P, flip, radius, refs, y, lo, wts, cut, out, rmax,
-                        np.empty((wts.shape[1], P)), np.empty(P), i0, i1)
+    """:func:`sphere_lift` in `chunks` ranges on threads."""
+    chunks_on_threads(lambda i0, i1: sphere_lift(B, P, flip, radius, refs, y, lo, wts, cut,
+                                                 out, rmax, np.empty((wts.shape[1], P)),
+                                                 np.empty(P), i0, i1),
+                      refs.shape[0] * B, chunks)
 
 
 # ------------------------------------------------------------------- SO(3)
@@ -195,16 +187,9 @@ def quats(m, out, i0, i1):
             f[o], f[o + 1], f[o + 2], f[o + 3], f[o + 4], f[o + 5], f[o + 6], f[o + 7], f[o + 8])
 
 
-@njit(parallel=True, **_OPT)
 def quats_parallel(m, out, chunks):
-    """:func:`quats` in `chunks` parallel ranges."""
-    N = m.shape[0]
-    step = (N + chunks - 1) // chunks
-    for c in prange(chunks):
-        i0 = c * step
-        i1 = min(N, i0 + step)
-        if i0 < i1:
-            quats(m, out, i0, i1)
+    """:func:`quats` in `chunks` ranges on threads."""
+    chunks_on_threads(lambda i0, i1: quats(m, out, i0, i1), m.shape[0], chunks)
 
 
 @njit(**_OPT)
@@ -265,15 +250,11 @@ def so3q_lift(B, refs, y, qr, qy, lo, wts, cut, hat, out, rmax, i0, i1):
                 out[a, k, o + 2] = pa * w1 - pb * w0
 
 
-@njit(parallel=True, **_OPT)
 def so3q_lift_parallel(B, refs, y, qr, qy, lo, wts, cut, hat, out, rmax, chunks):
-    N = refs.shape[0] * B
-    step = (N + chunks - 1) // chunks
-    for c in prange(chunks):
-        i0 = c * step
-        i1 = min(N, i0 + step)
-        if i0 < i1:
-            so3q_lift(B, refs, y, qr, qy, lo, wts, cut, hat, out, rmax, i0, i1)
+    """:func:`so3q_lift` in `chunks` ranges on threads."""
+    chunks_on_threads(lambda i0, i1: so3q_lift(B, refs, y, qr, qy, lo, wts, cut, hat, out,
+                                               rmax, i0, i1),
+                      refs.shape[0] * B, chunks)
 
 
 # ------------------------------------------- SO(3), references = the data
@@ -376,17 +357,16 @@ def so3_sym_lift(B, y, wts, use, out, rmax, b0, b1, wb, qb, worst):
                         acc[bb], acc[NB + bb], acc[2 * NB + bb]
 
 
-@njit(parallel=True, **_OPT)
 def so3_sym_lift_parallel(B, y, wts, use, out, rmax, chunks):
+    """:func:`so3_sym_lift` in `chunks` ranges of the batch on threads."""
     n1 = y.shape[0]
-    step = (B + chunks - 1) // chunks
-    for c in prange(chunks):
-        b0 = c * step
-        b1 = min(B, b0 + step)
-        if b0 < b1:
-            L = 3 * min(_NB, b1 - b0)
-            so3_sym_lift(B, y, wts, use, out, rmax, b0, b1, np.zeros((n1, n1, L)),
-                         np.empty((n1, 4)), np.empty(L // 3))
+
+    def part(b0, b1):
+        L = 3 * min(_NB, b1 - b0)
+        so3_sym_lift(B, y, wts, use, out, rmax, b0, b1, np.zeros((n1, n1, L)),
+                     np.empty((n1, 4)), np.empty(L // 3))
+
+    chunks_on_threads(part, B, chunks)
 
 
 # ------------------------------------------------------------------ driver

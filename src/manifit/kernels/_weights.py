@@ -13,9 +13,9 @@ windows and puts the truncated mass back on the row's own knot, as
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from ._jit import HELPER as _HELPER, OPT as _OPT
+from ._jit import HELPER as _HELPER, OPT as _OPT, chunks_on_threads
 
 __all__ = []
 
@@ -58,18 +58,12 @@ def reinsch_rows(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, w
                0, rows.shape[0])
 
 
-@njit(parallel=True, **_OPT)
 def reinsch_rows_parallel(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths,
                           chunks):
-    """:func:`reinsch_rows` over `chunks` parts of the rows in parallel."""
-    N = rows.shape[0]
-    step = (N + chunks - 1) // chunks
-    for c in prange(chunks):
-        i0 = c * step
-        i1 = min(N, i0 + step)
-        if i0 < i1:
-            rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0, rows, lo, band, widths,
-                       i0, i1)
+    """:func:`rows_range` in `chunks` ranges of rows on threads."""
+    chunks_on_threads(lambda i0, i1: rows_range(l0, l1, l2, pad, h, d, kg, kgam, tol, width0,
+                                                rows, lo, band, widths, i0, i1),
+                      rows.shape[0], chunks)
 
 
 @njit(**_OPT)
