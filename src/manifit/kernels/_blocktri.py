@@ -9,8 +9,8 @@ small dense blocks (``s = 2 dim M``).  :func:`solve` factors
     L_0 L_0^T = D_0, \qquad W_i = L_{i-1}^{-1} U_{i-1}, \qquad
     L_i L_i^T = D_i - W_i^T W_i ,
 
-and substitutes forward and back: :math:`O(N s^3)` for every curve of a batch, in a
-``prange`` over the batch.  :func:`inverse_diagonal` returns the diagonal blocks of
+and substitutes forward and back: :math:`O(N s^3)` for every curve of a batch, ranges
+of curves on threads.  :func:`inverse_diagonal` returns the diagonal blocks of
 :math:`A^{-1}` by the recurrence of the selected inversion,
 :math:`\Sigma_{N-1} = S_{N-1}^{-1}`,
 :math:`\Sigma_i = S_i^{-1} + S_i^{-1} U_i \Sigma_{i+1} U_i^T S_i^{-1}` with the
@@ -26,9 +26,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from ._jit import HELPER, OPT
+from ._jit import HELPER, OPT, chunks_on_threads
 
 __all__ = ["solve", "inverse_diagonal"]
 
@@ -102,12 +102,34 @@ def _factor(D, U, b, L, W, s, N):
     return True
 
 
-@njit(parallel=True, **OPT)
+def _by_curve(kernel, B, *args):
+    """`kernel` over the curves ``0 <= b < B``: one call, or ranges of curves on threads."""
+    import numba
+
+    chunks = min(B, numba.get_num_threads())
+    if chunks <= 1:
+        kernel(*args, 0, B)
+    else:
+        chunks_on_threads(lambda b0, b1: kernel(*args, b0, b1), B, chunks)
+
+
 def solve(D, U, rhs, x, ok):
     """``x[:, b] = A_b^{-1} rhs[:, b]`` for every curve b (D (N, B, s, s), U (N-1, B, s, s),
     rhs and x (N, B, s)); ``ok[b] = 0`` where the factorisation failed (x left zero)."""
-    N, B, s = D.shape[0], D.shape[1], D.shape[2]
-    for b in prange(B):
+    _by_curve(_solve, D.shape[1], D, U, rhs, x, ok)
+
+
+def inverse_diagonal(D, U, out, ok):
+    """The diagonal blocks ``out[i, b]`` (N, B, s, s) of ``A_b^{-1}``; ``ok[b] = 0`` where
+    the factorisation failed."""
+    _by_curve(_inverse_diagonal, D.shape[1], D, U, out, ok)
+
+
+@njit(**OPT)
+def _solve(D, U, rhs, x, ok, b0, b1):
+    """:func:`solve` for the curves ``b0 <= b < b1``."""
+    N, s = D.shape[0], D.shape[2]
+    for b in range(b0, b1):
         L = np.zeros((N, s, s))
         W = np.zeros((N, s, s))
         if not _factor(D, U, b, L, W, s, N):
@@ -142,12 +164,11 @@ def solve(D, U, rhs, x, ok):
                 x[i, b, r] = z[i, r]
 
 
-@njit(parallel=True, **OPT)
-def inverse_diagonal(D, U, out, ok):
-    """The diagonal blocks ``out[i, b]`` (N, B, s, s) of ``A_b^{-1}``; ``ok[b] = 0`` where
-    the factorisation failed."""
-    N, B, s = D.shape[0], D.shape[1], D.shape[2]
-    for b in prange(B):
+@njit(**OPT)
+def _inverse_diagonal(D, U, out, ok, b0, b1):
+    """:func:`inverse_diagonal` for the curves ``b0 <= b < b1``."""
+    N, s = D.shape[0], D.shape[2]
+    for b in range(b0, b1):
         L = np.zeros((N, s, s))
         W = np.zeros((N, s, s))
         if not _factor(D, U, b, L, W, s, N):
