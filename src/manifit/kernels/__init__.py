@@ -55,8 +55,11 @@ Switches
 * the environment variable ``MANIFIT_KERNELS=0`` (read at import) or
   :func:`set_kernels` ``(False)`` forces the NumPy path;
 * ``MANIFIT_THREADS=n`` or ``set_kernels(threads=n)`` sets the number of
-  threads of the parallel loops (default: numba's, i.e. the number of cores;
-  1 disables them).
+  threads of the parallel loops (default: numba's ``NUMBA_NUM_THREADS``, i.e.
+  the number of cores; 1 disables them).  The parallel loops are the serial
+  kernels over ranges of rows on a pool of Python threads (the kernels release
+  the GIL): nothing is compiled twice for them, and the values are the serial
+  ones bit for bit.
 
 Examples
 --------
@@ -102,9 +105,10 @@ def _env_threads():
 _STATE = {"enabled": _env_flag("MANIFIT_KERNELS", True), "threads": _env_threads(),
           "impl": None, "failed": False}
 _LOCK = threading.Lock()
-# Parallel (prange) kernels are launched by one thread at a time (numba's default
-# "workqueue" threading layer is not re-entrant); a thread that finds the lock
-# taken runs the serial kernel, which computes the same values bit for bit.
+# Parallel launches (serial kernels over ranges on the threads of kernels._pool)
+# are made by one thread at a time, so that threads of the caller do not multiply
+# the kernels' threads; a thread that finds the lock taken runs the serial kernel,
+# which computes the same values bit for bit.
 _PARALLEL = threading.Lock()
 # Below this many scalar results a parallel launch costs more than it saves.
 _PARALLEL_MIN = 1 << 16
@@ -279,7 +283,9 @@ def _parallel(size):
     if n <= 1:
         _PARALLEL.release()
         return 0
-    numba.set_num_threads(n)
+    from ._pool import use_threads
+
+    use_threads(n)
     return n
 
 

@@ -104,9 +104,9 @@ def _factor(D, U, b, L, W, s, N):
 
 def _by_curve(kernel, B, *args):
     """`kernel` over the curves ``0 <= b < B``: one call, or ranges of curves on threads."""
-    import numba
+    from ._pool import threads
 
-    chunks = min(B, numba.get_num_threads())
+    chunks = min(B, threads())
     if chunks <= 1:
         kernel(*args, 0, B)
     else:

@@ -55,12 +55,10 @@ def specialise(template, name, options=None, **consts):
 
 def chunks_on_threads(fn, total, chunks):
     """``fn(lo, hi)`` over `chunks` contiguous ranges of ``0 <= j < total`` (empty
-    ones skipped), on the threads that numba is set to in this thread: the
+    ones skipped), on the threads of this thread's launches (:func:`manifit.kernels._pool.threads`): the
     parallel form of a serial kernel over a range, with nothing more to compile
     (numba's ``parallel=True`` would compile the loop's body a second time)."""
-    import numba
-
-    from ._pool import run_parts
+    from ._pool import run_parts, threads
 
     step = -(-total // max(int(chunks), 1))
 
@@ -70,4 +68,4 @@ def chunks_on_threads(fn, total, chunks):
         if lo < hi:
             fn(lo, hi)
 
-    run_parts(part, int(chunks), numba.get_num_threads())
+    run_parts(part, int(chunks), threads())

@@ -8,14 +8,28 @@ the loop's body, seconds each).  One pool for the package, grown on demand.
 
 from __future__ import annotations
 
+import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-__all__ = ["run_parts"]
+__all__ = ["run_parts", "threads", "use_threads"]
 
 _POOL: dict[str, Any] = {}
 _LOCK = threading.Lock()
+_LOCAL = threading.local()
+
+
+def use_threads(n):
+    """Set the threads of this thread's next parallel launches (see :func:`threads`)."""
+    _LOCAL.n = int(n)
+
+
+def threads():
+    """The threads of this thread's parallel launches: set by :func:`use_threads`
+    (``manifit.kernels`` does, within ``set_kernels(threads=...)`` and numba's
+    ``NUMBA_NUM_THREADS``), else one per core."""
+    return getattr(_LOCAL, "n", None) or os.cpu_count() or 1
 
 
 def run_parts(fn, parts, threads):
