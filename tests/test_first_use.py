@@ -95,3 +95,43 @@ def test_cli_warmup_of_one_space(capsys):
 
 def test_cli_warmup_usage_error():
     assert main(["warmup", "--space", "nowhere"]) == 2
+
+
+_SMALL_SCRIPT = """
+import sys
+import numpy as np
+import manifit
+from manifit.manifolds import SO, Sphere
+rng = np.random.default_rng(0)
+M = SO(3)
+y = M.random_point(rng, size=5)
+c = manifit.make_interp_spline(M, np.arange(5.0), y)
+c(np.linspace(0, 4, 50)); c(np.linspace(0, 4, 50), 1)
+manifit.angular_velocity(c, np.linspace(0, 4, 50))
+S = Sphere(2)
+c2 = manifit.make_smoothing_spline(S, np.arange(8.0), S.random_point(rng, size=8), lam=1.0)
+c2(np.linspace(0, 7, 20), 2)
+print("numba" in sys.modules, np.abs(c(np.arange(5.0)) - y).max())
+big = c(np.linspace(0, 4, 100000))            # large work loads the kernels
+print("numba" in sys.modules, big.shape)
+"""
+
+
+def test_small_work_in_a_fresh_process_never_loads_numba():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _SMALL_SCRIPT], capture_output=True,
+                         text=True, check=True).stdout.split("\n")
+    loaded, err = out[0].split()
+    assert loaded == "False" and float(err) <= 1e-14
+    assert out[1].split()[0] == ("True" if kernels_enabled() else "False")
+
+
+def test_small_on_numpy_gate():
+    from manifit import kernels
+
+    assert kernels.work_size(np.zeros((5, 3))) == 15
+    assert kernels.work_size((np.zeros((4, 3, 3)), np.zeros((4, 3)))) == 48
+    assert kernels.work_size([1, 2, 3]) == 48
+    assert kernels.work_size(object()) > kernels.LAZY_MAX

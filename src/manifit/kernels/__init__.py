@@ -78,7 +78,8 @@ from typing import Any
 
 import numpy as np
 
-from ._arrays import writable  # noqa: F401  (the callers outside the kernels)
+from ._arrays import work_size, writable  # noqa: F401  (for the callers outside)
+from ._pool import bind_state, in_ranges  # noqa: F401
 
 from ._kinds import KIND_CODES
 
@@ -105,10 +106,10 @@ def _env_threads():
 _STATE = {"enabled": _env_flag("MANIFIT_KERNELS", True), "threads": _env_threads(),
           "impl": None, "failed": False}
 _LOCK = threading.Lock()
-# Parallel launches (serial kernels over ranges on the threads of kernels._pool)
-# are made by one thread at a time, so that threads of the caller do not multiply
-# the kernels' threads; a thread that finds the lock taken runs the serial kernel,
-# which computes the same values bit for bit.
+bind_state(_STATE)
+# Parallel launches (serial kernels over ranges on kernels._pool's threads) are made
+# by one thread at a time, so that the caller's threads do not multiply them; a thread
+# that finds the lock taken runs the serial kernel (the same values bit for bit).
 _PARALLEL = threading.Lock()
 # Below this many scalar results a parallel launch costs more than it saves.
 _PARALLEL_MIN = 1 << 16
@@ -171,6 +172,30 @@ def numpy_path():
         yield
     finally:
         _LOCAL.off = old
+
+
+#: Values up to which a call made before the kernels are loaded takes the NumPy
+#: path (:func:`small_on_numpy`): loading numba and the kernels costs a second.
+LAZY_MAX = 4096
+
+
+@contextlib.contextmanager
+def small_on_numpy(size):
+    """Within this block, the NumPy path if the kernels are not loaded in this
+    process yet and the work is small (`size` values, at most :data:`LAZY_MAX`):
+    a short script or command-line call never waits for numba.  Once loaded (by
+    larger work, or ``manifit.kernels.load()``), the kernels serve every call."""
+    if _STATE["impl"] is None and size <= LAZY_MAX:
+        with numpy_path():
+            yield
+    else:
+        yield
+
+
+def load():
+    """Import numba and the compiled kernels now (True if they are available): every
+    later call takes them, however small."""
+    return _impl() is not None
 
 
 def kernels_enabled():
@@ -292,27 +317,6 @@ def _parallel(size):
 def _f64(x):
     """C-contiguous, writeable float64 (:func:`writable`)."""
     return writable(x, np.float64)
-
-
-#: Rows (segments, data, points) below which :func:`in_ranges` runs one range.
-RANGES_MIN = 4096
-
-
-def in_ranges(fn, total, *args):
-    """``fn(*args, lo, hi)`` over the rows ``0 <= j < total``: one call, or for at
-    least :data:`RANGES_MIN` rows one range a thread (the compiled kernels release
-    the GIL; ``set_kernels(threads=...)`` bounds the threads).  The ranges write
-    disjoint rows, so the result does not depend on the threads."""
-    from ._pool import run_parts
-
-    threads = _STATE["threads"]
-    n = (os.cpu_count() or 1) if threads is None else int(threads)
-    n = min(n, total // RANGES_MIN)
-    if n <= 1:
-        fn(*args, 0, total)
-        return
-    step = -(-total // n)
-    run_parts(lambda j: fn(*args, j * step, min(total, (j + 1) * step)), -(-total // step), n)
 
 
 # ------------------------------------------------------------------ manifolds

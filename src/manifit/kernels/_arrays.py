@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["writable"]
+__all__ = ["work_size", "writable"]
+
+#: The size that :func:`work_size` gives an object it cannot measure.
+UNKNOWN = 1 << 62
 
 
 def writable(a, dtype=None):
@@ -15,3 +18,17 @@ def writable(a, dtype=None):
     would compile the kernel a second time."""
     a = np.ascontiguousarray(a, dtype=dtype)
     return a if a.flags.writeable else a.copy()
+
+
+def work_size(y):
+    """The number of values in the data `y` (an array, a nested list, a scipy
+    ``Rotation``, a tuple of such) without copying them; a bound for a list."""
+    if isinstance(y, tuple):
+        return sum(work_size(a) for a in y)
+    size = getattr(y, "size", None)
+    if isinstance(size, (int, np.integer)):
+        return int(size)
+    try:
+        return 16 * len(y)
+    except TypeError:
+        return UNKNOWN

@@ -13,11 +13,35 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-__all__ = ["run_parts", "threads", "use_threads"]
+__all__ = ["bind_state", "in_ranges", "run_parts", "threads", "use_threads"]
 
 _POOL: dict[str, Any] = {}
 _LOCK = threading.Lock()
 _LOCAL = threading.local()
+#: Rows (segments, data, points) below which :func:`in_ranges` runs one range.
+RANGES_MIN = 4096
+_STATE: dict[str, Any] = {"threads": None}
+
+
+def bind_state(state):
+    """Share ``manifit.kernels``' switches (``state["threads"]``: the threads that
+    ``set_kernels(threads=...)`` set, None for one per core)."""
+    global _STATE
+    _STATE = state
+
+
+def in_ranges(fn, total, *args):
+    """``fn(*args, lo, hi)`` over the rows ``0 <= j < total``: one call, or for at
+    least :data:`RANGES_MIN` rows one range a thread (the compiled kernels release
+    the GIL).  The ranges write disjoint rows: the result does not depend on the
+    threads."""
+    n = _STATE["threads"] or os.cpu_count() or 1
+    n = min(n, total // RANGES_MIN)
+    if n <= 1:
+        fn(*args, 0, total)
+        return
+    step = -(-total // n)
+    run_parts(lambda j: fn(*args, j * step, min(total, (j + 1) * step)), -(-total // step), n)
 
 
 def use_threads(n):

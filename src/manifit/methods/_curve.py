@@ -19,17 +19,15 @@ from numpy.typing import ArrayLike, NDArray
 from .._times import eval_times_to_seconds, time_origin
 from .._types import LamSearch
 from .._validation import _as_float_array
-from ..kernels import curve_locate_eval
+from ..kernels import curve_locate_eval, small_on_numpy, work_size
 from . import _cubic
 from ._derivatives import derivative
 from ._rigid import RigidMotionMixin
 
 __all__ = ["ManifoldCurve"]
 
-# Finite-difference steps in local time (see ManifoldCurve.__call__).
-_FD_STEP = {1: 1e-3, 2: 5e-3}
-# Evaluation is done in blocks of this many scalar entries to bound memory.
-_BLOCK = 1 << 21
+_FD_STEP = {1: 1e-3, 2: 5e-3}     # finite-difference steps in local time (see __call__)
+_BLOCK = 1 << 21                  # evaluation in blocks of this many scalars (memory)
 def _smoothstep(tau):
     """Blending weight w(tau) = 3 tau^2 - 2 tau^3 (the paper's Remark 5.2)."""
     return tau * tau * (3.0 - 2.0 * tau)
@@ -348,15 +346,18 @@ class ManifoldCurve(RigidMotionMixin):
         if isinstance(extrapolate, str) and extrapolate == "periodic":
             s, extrapolate = self._wrap(s), False
         geodesic = isinstance(extrapolate, str) and extrapolate == "geodesic"
-        if not geodesic and extrapolate is not None and not isinstance(extrapolate,
-                                                                       (bool, np.bool_)):
+        if not (geodesic or extrapolate is None or isinstance(extrapolate, (bool, np.bool_))):
             raise TypeError("`extrapolate` must be a bool or None (or 'geodesic', "
                             f"'periodic'); got {extrapolate!r}.")
         tail = self._batch_shape + tuple(self._manifold.point_shape)
         if 0 in self._batch_shape:                  # an empty batch: the times checked only
             return np.empty(self._locate(s, bool(extrapolate))[0] + tail)
-        # The fast paths, in order, where they apply (None where not): the family's
-        # own, one compiled pass of the values, the piecewise cubic of flat data.
+        with small_on_numpy(work_size(s) * max(1, int(np.prod(tail))) * (1 + nu)):
+            return self._evaluate(s, nu, extrapolate, geodesic)   # small: NumPy first
+
+    def _evaluate(self, s, nu, extrapolate, geodesic):
+        """The fast paths in order where they apply (None where not): the family's own,
+        one compiled pass of the values, the piecewise cubic of flat data."""
         out = None if geodesic else self._direct(s, nu, bool(extrapolate))
         if out is None and not geodesic:
             out = (self._fused(s, bool(extrapolate)) if nu == 0
