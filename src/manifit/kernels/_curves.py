@@ -74,6 +74,7 @@ class Prepared:
             step = max(16, _BLOCK // max(W, 1))
         out = out.reshape(-1)
         if nthreads:
+            step = max(step, -(-k.size // nthreads))     # one block a thread
             err = np.empty((-(-k.size // step), 3), dtype=np.int64)
             par(self.args, self.loc + (mode,), _NO_TIMES if s is None else s, k, tau, out,
                 err, step, W, nthreads)

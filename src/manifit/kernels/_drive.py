@@ -29,7 +29,6 @@ from __future__ import annotations
 import math
 import os
 
-import numpy as np
 from numba import njit
 
 from ._jit import OPT
@@ -87,6 +86,20 @@ def _locate(loc, s, k, tau, step, err, b):
     return i0, i1
 
 
+@njit(**OPT)
+def _nonfinite(out, W, i0, i1):
+    """The times ``i0 <= i < i1`` with a non-finite value among their `W` entries of
+    the flat `out` (one kernel for every family: the parallel driver's check)."""
+    bad = 0
+    for i in range(i0, i1):
+        acc = 0.0
+        for c in range(i * W, (i + 1) * W):
+            acc += out[c] * 0.0           # +-0, or NaN from a non-finite value on
+        if acc != 0.0:
+            bad += 1
+    return bad
+
+
 def parallel(rows, name):
     """The parallel driver of the rows function `rows`: ``drive(a, loc, s, k, tau,
     out, err, step, W, threads=None)`` runs the blocks of `step` times on
@@ -96,16 +109,11 @@ def parallel(rows, name):
     del name
 
     def drive(a, loc, s, k, tau, out, err, step, W, threads=None):
-        nb = err.shape[0]
-
         def block(b):
             i0, i1 = _locate(loc, s, k, tau, step, err, b)
             rows(a, loc[1], k, tau, out, i0, i1)
+            if loc[4] != 0:
+                err[b, 2] = _nonfinite(out, W, i0, i1)
 
-        run_parts(block, nb, (os.cpu_count() or 1) if threads is None else threads)
-        m = k.size
-        if loc[4] != 0 and m:
-            vals = out[:m * W].reshape(m, W)
-            bad = ~np.isfinite(vals).all(axis=1)
-            err[:, 2] = np.add.reduceat(bad.astype(np.int64), np.arange(0, m, step))[:nb]
+        run_parts(block, err.shape[0], (os.cpu_count() or 1) if threads is None else threads)
     return drive
