@@ -31,9 +31,9 @@ def _cmd_demo(args):
 
 
 def _cmd_warmup(args):
-    from .warmup import SPACES, run_warmup
+    from .warmup import DEFAULT_SPACES, run_warmup
 
-    return run_warmup(args.jobs, tuple(args.space or SPACES), quiet=args.quiet)
+    return run_warmup(args.jobs, tuple(args.space or DEFAULT_SPACES), quiet=args.quiet)
 
 
 def _cmd_reproduce(args):
@@ -324,7 +324,7 @@ def _add_demo_reproduce(sub):
     w.add_argument("--jobs", "-j", type=int, default=None,
                    help="processes at a time (default: one per CPU)")
     w.add_argument("--space", action="append", choices=list(SPACES),
-                   help="only this space (repeatable; default: all)")
+                   help="this space (repeatable; default: S^2, SO(3), SE(3), R^3)")
     w.add_argument("--quiet", "-q", action="store_true", help="no report")
     w.set_defaults(func=_cmd_warmup)
 

@@ -22,11 +22,14 @@ import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-__all__ = ["SPACES", "warm_space", "run_warmup"]
+__all__ = ["SPACES", "DEFAULT_SPACES", "warm_space", "run_warmup"]
 
-#: The spaces warmed, heaviest first (the compiled variational linearisation of
-#: each sphere dimension and of the quaternions is its own specialisation).
+#: The spaces that can be warmed, heaviest first (the compiled variational
+#: linearisation of each sphere dimension and of the quaternions is its own
+#: specialisation: about 20 s of compilation each).
 SPACES = ("S^2", "SO(3)", "S^1", "S^3", "SE(3)", "R^3")
+#: The spaces warmed by default: directions, rotations, poses, Euclidean data.
+DEFAULT_SPACES = ("S^2", "SO(3)", "SE(3)", "R^3")
 
 _N = 300          # data per fit: above the NumPy path's limit for small fits
 
@@ -84,9 +87,9 @@ def _one(name, quiet):
     return name, dt, err
 
 
-def run_warmup(jobs=None, spaces=SPACES, quiet=False):
-    """Warm every space of `spaces` (names of :data:`SPACES`), `jobs` processes at a
-    time (default: the number of CPUs); returns 0, or 1 if a space failed.  With
+def run_warmup(jobs=None, spaces=DEFAULT_SPACES, quiet=False):
+    """Warm every space of `spaces` (names of :data:`SPACES`; default
+    :data:`DEFAULT_SPACES`), `jobs` processes at a time (default: the number of CPUs); returns 0, or 1 if a space failed.  With
     the kernels switched off (``MANIFIT_KERNELS=0``) or numba missing there is
     nothing to compile."""
     from ..kernels import kernels_enabled
