@@ -67,6 +67,8 @@ def run_parts(fn, parts, threads):
     with _LOCK:
         pool = _POOL.get("pool")
         if pool is None or _POOL["size"] < threads - 1:
+            if pool is not None:
+                pool.shutdown(wait=False)         # its running parts finish
             pool = _POOL["pool"] = ThreadPoolExecutor(max_workers=threads - 1,
                                                       thread_name_prefix="manifit")
             _POOL["size"] = threads - 1
