@@ -128,6 +128,12 @@ def test_small_work_in_a_fresh_process_never_loads_numba():
     assert out[1].split()[0] == ("True" if kernels_enabled() else "False")
 
 
+def test_load_reports_whether_the_kernels_are_available():
+    from manifit import kernels
+
+    assert kernels.load() is kernels_enabled()
+
+
 def test_small_on_numpy_gate():
     from manifit import kernels
 

@@ -73,22 +73,11 @@ class Prepared:
             W = 3 * self.layout.B
             step = max(16, _BLOCK // max(W, 1))
         out = out.reshape(-1)
-        if nthreads:
-            step = max(step, -(-k.size // nthreads))     # one block a thread
-            err = np.empty((-(-k.size // step), 3), dtype=np.int64)
-            par(self.args, self.loc + (mode,), _NO_TIMES if s is None else s, k, tau, out,
-                err, step, W, nthreads)
-            return err
-        # serial: one block, the rows function called directly (no driver to compile)
-        err = np.array([[-1, -1, 0]], dtype=np.int64)
-        m = k.size
-        if mode:
-            _locate(self.loc + (mode,), s, k, tau, max(m, 1), err, 0)
-        rows(self.args, self.loc[1], k, tau, out, 0, m)
-        # the finiteness check in NumPy (one compiled function less to build)
-        if mode and m and not np.isfinite(out[:m * W]).all():
-            vals = out[:m * W].reshape(m, -1)
-            err[0, 2] = m - int(np.isfinite(vals).all(axis=1).sum())
+        # one block a thread (serial: one block, on this thread), the same driver
+        step = max(step, -(-k.size // nthreads)) if nthreads else max(k.size, 1)
+        err = np.empty((max(1, -(-k.size // step)), 3), dtype=np.int64)
+        par(self.args, self.loc + (mode,), _NO_TIMES if s is None else s, k, tau, out,
+            err, step, W, nthreads or 1)
         return err
 
 

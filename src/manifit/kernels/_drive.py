@@ -1,9 +1,8 @@
 """The location of the evaluation times, the check of the values and the one
-parallel driver of the fused curve evaluation: the serial evaluation
-(:meth:`manifit.kernels._curves.Prepared.run`) calls the location before the
-rows function of its family (and checks the values in NumPy), the parallel
-driver (:func:`parallel`, plain Python over the compiled pieces) calls both once
-per block, the blocks shared out over threads.
+driver of the fused curve evaluation (:meth:`manifit.kernels._curves.Prepared.run`):
+:func:`parallel`, plain Python over the compiled pieces, calls the location, the
+rows function of the family and the check once per block, the blocks shared out
+over threads (one block on the calling thread for a serial evaluation).
 
 The evaluation times are walked in blocks of `step` (block ``b`` covers ``b
 step <= i < (b + 1) step``; the serial evaluation is one block) and, per block:
@@ -20,8 +19,8 @@ time, first time outside the domain (-1: none), rows with a non-finite value]``.
 ``loc = (t, h, lo, hi, mode)``: the knots, their spacings and the domain bounds
 with their tolerance (``t[0] - fuzz``, ``t[-1] + fuzz``); ``a`` the family's
 arrays (see :mod:`manifit.kernels._families`); ``W`` the values per time.
-The parallel driver of a rows function is ``parallel(rows, name)(a, loc, s, k,
-tau, out, err, step, W, threads)``.
+The driver of a rows function is ``parallel(rows)(a, loc, s, k, tau, out, err,
+step, W, threads)``; the serial evaluation is the same driver with one block.
 """
 
 from __future__ import annotations
@@ -100,13 +99,11 @@ def _nonfinite(out, W, i0, i1):
     return bad
 
 
-def parallel(rows, name):
-    """The parallel driver of the rows function `rows`: ``drive(a, loc, s, k, tau,
-    out, err, step, W, threads=None)`` runs the blocks of `step` times on
-    `threads` threads (default: one per core; the compiled location and rows
-    release the GIL), then checks the values in NumPy.  Nothing more to compile
-    than the serial evaluation (`name` kept for the callers' symmetry)."""
-    del name
+def parallel(rows):
+    """The driver of the rows function `rows`: ``drive(a, loc, s, k, tau, out, err,
+    step, W, threads=None)`` runs the blocks of `step` times on `threads` threads
+    (default: one per core; the compiled location, rows and check release the
+    GIL; one thread: the blocks in turn, on the calling thread)."""
 
     def drive(a, loc, s, k, tau, out, err, step, W, threads=None):
         def block(b):

@@ -173,7 +173,7 @@ def kernel(family, layout, order, rates=None):
         # the family's own pass on the group (:mod:`manifit.kernels._rates`)
         name = f"{family}_{layout.key}_{rates}"
         rows = specialise(own_rates, name, **_rates.constants(rates))
-        return rows, parallel(rows, name)
+        return rows, parallel(rows)
     if family == "circle":
         name, consts = "circle", {}
     else:
@@ -183,4 +183,4 @@ def kernel(family, layout, order, rates=None):
         consts = dict(ops, **{key: ops[val] if key == "POLY" else val
                               for key, val in own.items()})
     rows = specialise(template, name, **consts)
-    return rows, parallel(rows, name)
+    return rows, parallel(rows)
