@@ -1,6 +1,6 @@
 """First use: `manifit warmup`, one compilation per kernel whatever the arrays'
-flags, small fits on the NumPy path (SO(3) through its quaternion view), and the
-Newton Hessian in one pass."""
+flags, small fits on the NumPy path (SO(3) through its quaternion view) without
+numba, scipy.linalg or scipy.optimize, and the Newton Hessian in one pass."""
 
 import numpy as np
 import pytest
@@ -111,7 +111,12 @@ manifit.angular_velocity(c, np.linspace(0, 4, 50))
 S = Sphere(2)
 c2 = manifit.make_smoothing_spline(S, np.arange(8.0), S.random_point(rng, size=8), lam=1.0)
 c2(np.linspace(0, 7, 20), 2)
-print("numba" in sys.modules, np.abs(c(np.arange(5.0)) - y).max())
+S.log(S.exp(y2 := S.random_point(rng, size=10), 0 * y2), y2)      # the user's own maps
+t = np.arange(20.0)
+c3 = manifit.make_smoothing_spline(S, t, S.exp(np.array([0, 0, 1.0]), 0.1 * np.stack(
+    [np.cos(t), np.sin(t), 0 * t], -1)), progress=False)          # a small lam search
+heavy = [m for m in ("numba", "scipy.linalg", "scipy.optimize") if m in sys.modules]
+print(not heavy, np.abs(c(np.arange(5.0)) - y).max(), ",".join(heavy) or "-")
 big = c(np.linspace(0, 4, 100000))            # large work loads the kernels
 print("numba" in sys.modules, big.shape)
 """
@@ -123,8 +128,9 @@ def test_small_work_in_a_fresh_process_never_loads_numba():
 
     out = subprocess.run([sys.executable, "-c", _SMALL_SCRIPT], capture_output=True,
                          text=True, check=True).stdout.split("\n")
-    loaded, err = out[0].split()
-    assert loaded == "False" and float(err) <= 1e-14
+    light, err, heavy = out[0].split()
+    assert light == "True", heavy          # neither numba nor scipy.linalg / optimize
+    assert float(err) <= 1e-14
     assert out[1].split()[0] == ("True" if kernels_enabled() else "False")
 
 
@@ -141,3 +147,92 @@ def test_small_on_numpy_gate():
     assert kernels.work_size((np.zeros((4, 3, 3)), np.zeros((4, 3)))) == 48
     assert kernels.work_size([1, 2, 3]) == 48
     assert kernels.work_size(object()) > kernels.LAZY_MAX
+
+
+def test_bounded_brent_visits_scipys_values():
+    """The search of lam minimises by the algorithm of SciPy's bounded Brent: the
+    same points visited, the same result, for smooth, kinked, monotone and partly
+    infinite functions and the tolerances the search uses."""
+    from scipy.optimize import minimize_scalar
+
+    from manifit.selection._brent import bounded_min
+
+    fns = [lambda x: (x - 0.3) ** 2, lambda x: np.cos(3 * x) + 0.1 * x,
+           lambda x: abs(x - 0.1), np.exp, lambda x: -x,
+           lambda x: np.inf if x > 1 else (x - 2) ** 2, lambda x: np.floor(5 * x) ** 2]
+    for f in fns:
+        for lo, hi, xatol, most in [(-1, 2, 1e-5, 500), (-3, 3, 0.03, 8), (0, 20, 1e-4, 500)]:
+            ours, theirs = [], []
+            res = minimize_scalar(lambda x: (theirs.append(x), f(x))[1], bounds=(lo, hi),
+                                  method="bounded", options={"xatol": xatol, "maxiter": most})
+            x, fx, nfev = bounded_min(lambda x: (ours.append(x), f(x))[1], lo, hi, xatol, most)
+            assert ours == theirs and x == res.x and nfev == len(ours)
+            assert fx == res.fun or (np.isinf(fx) and np.isinf(res.fun))
+
+
+def test_small_banded_systems_dense_equal_lapack(monkeypatch):
+    """Before the kernels are loaded, the engine's small systems (at most ``SMALL``
+    unknowns) are solved densely in NumPy: equal to LAPACK's banded solvers to
+    rounding."""
+    import scipy.linalg as sl
+    from scipy.linalg import lapack
+
+    from manifit.engine import _lapack as L
+
+    monkeypatch.setattr(L, "_dense", lambda n: n <= L.SMALL)
+
+    rng = np.random.default_rng(1)
+    for n in (1, 2, 5, 20, L.SMALL):
+        for u in (1, 2):
+            A = rng.normal(size=(n, n))
+            A = A @ A.T + n * np.eye(n)
+            ab = np.zeros((u + 1, n))
+            for k in range(u + 1):
+                ab[u - k, k:] = A[np.arange(n - k), np.arange(k, n)]
+            c1, c2 = sl.cholesky_banded(ab), L.cholesky_banded(ab)
+            np.testing.assert_allclose(c2, c1, rtol=1e-13, atol=1e-13 * np.abs(c1).max())
+            b = rng.normal(size=(n, 3))
+            np.testing.assert_allclose(L.cho_solve_banded((c2, False), b),
+                                       sl.cho_solve_banded((c1, False), b), rtol=1e-12)
+        ab = np.zeros((10, n))
+        for i in range(n):
+            for j in range(max(0, i - 3), min(n, i + 4)):
+                ab[6 + i - j, j] = rng.normal()
+        b = rng.normal(size=n)
+        lu1, piv1, _ = lapack.dgbtrf(ab, 3, 3)
+        x1 = lapack.dgbtrs(lu1, 3, 3, b, piv1)[0]
+        lu, piv, info = L.dgbtrf(ab, 3, 3)
+        assert info == 0
+        np.testing.assert_allclose(L.dgbtrs(lu, 3, 3, b, piv)[0], x1, rtol=1e-10)
+        tb = rng.normal(size=(5, n))
+        tb[4] = 1.0
+        np.testing.assert_allclose(L.dtbtrs(tb, b[:, None], "U", "N", "U")[0],
+                                   lapack.dtbtrs(tb, b[:, None], uplo="U", trans="N",
+                                                 diag="U")[0], rtol=1e-10, atol=1e-10)
+    assert L.dgbtrf(np.zeros((10, 5)), 3, 3)[2] != 0            # singular, as LAPACK says
+    with pytest.raises(np.linalg.LinAlgError):
+        L.cholesky_banded(np.array([[0.0, 1.0], [1.0, -1.0]]))   # not positive definite
+
+
+def test_small_fits_with_dense_systems_equal_the_lapack_ones(monkeypatch):
+    """A whole small fit (the default method, a blend, a lam search) with the dense
+    systems of a process that has not loaded the kernels equals the LAPACK one."""
+    from manifit.engine import _lapack as L
+
+    S = Sphere(2)
+    t = np.arange(20.0)
+    a = 0.3 * t
+    y = S.exp(np.array([0, 0, 1.0]), 0.4 * np.stack([np.cos(a), np.sin(a), 0 * a], -1))
+    s = np.linspace(0, 19, 77)
+    fits = [lambda: manifit.make_smoothing_spline(S, t, y, lam=1.0),
+            lambda: manifit.make_smoothing_spline(S, t, y, lam=1.0, method="blend"),
+            lambda: manifit.make_smoothing_spline(S, t, y, progress=False)]
+    with numpy_path():
+        ref = [f() for f in fits]
+        monkeypatch.setattr(L, "_dense", lambda n: n <= L.SMALL)
+        new = [f() for f in fits]
+    # the default method's minimiser stops within its tolerance of the minimum (a
+    # relative gradient of about 1e-10 here): rounding moves it that much
+    for c0, c1, tol in zip(ref, new, (1e-9, 1e-14, 1e-9)):
+        assert abs(c1.lam - c0.lam) <= 1e-6 * c0.lam
+        np.testing.assert_allclose(c1(s), c0(s), rtol=0, atol=tol)

@@ -1,6 +1,8 @@
 """Closed-form differentials of exp and log (``M.jacobi()``, manifolds/_jacobi.py and the
 manifolds' modules) against finite differences."""
 
+import zlib
+
 import numpy as np
 import pytest
 
@@ -38,7 +40,7 @@ def _fd(f):
 @pytest.mark.parametrize("M", MANIFOLDS, ids=IDS)
 @pytest.mark.parametrize("size", ["tiny", "small", "ordinary", "near-cut"])
 def test_exp_log_geodesic_differentials(M, size):
-    rng = np.random.default_rng(abs(hash((repr(M), size))) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(f"{M!r} {size}".encode()))   # not hash(): salted
     length = {"tiny": 1e-9, "small": 1e-4, "ordinary": 0.7, "near-cut": _cut(M)}[size]
     J = jacobi(M)
     p, v = _samples(M, rng, length)

@@ -12,6 +12,7 @@ by ``eps / h``).
 """
 
 import warnings
+import zlib
 
 import numpy as np
 import pytest
@@ -273,7 +274,7 @@ def test_derivatives_equal_the_truth(M, method):
     report's Sphere(2) "tangent" case was 3.4e-7 off when extrapolated), inside
     and outside the domain, both paths against the 50-digit truth (SE(3) and
     the hyperboloid have no kernels: the NumPy path)."""
-    rng = np.random.default_rng(abs(hash((repr(M), method))) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(f"{M!r} {method}".encode()))  # not hash(): salted
     y = _walk(M, rng, 4, 0.6)
     t = np.cumsum(rng.uniform(0.5, 1.5, 5))
     curve = _fit(M, t, y, 0.05, method)

@@ -4,7 +4,8 @@ Each public function that fits, selects or scores is run on data made to trigger
 each of manifit's warnings: antipodal data (``CutLocusWarning``), directions going
 twice round a great circle and the circle of the paper's Section 7.1
 (``BranchWarning``), nearly coincident times (``AccuracyWarning``), and iterations
-cut short (``UnrollingConvergenceWarning``, ``VariationalConvergenceWarning``).
+cut short (``UnrollingConvergenceWarning``; ``VariationalConvergenceWarning``, at
+``lam = 0`` across a 1e-7 gap).
 The manifit warnings each function raises must be exactly those its Warns section
 names: none missing, none listed that it cannot raise here.
 """
@@ -37,6 +38,8 @@ def _scenarios():
         "antipodal-neighbours": (Sphere(2), t, near),
         "twice-round": (Sphere(2), t2, np.stack([np.cos(a), np.sin(a), 0 * a], -1)),
         "coincident": (Sphere(2), np.array([0.0, 1e-10, 1.0, 2.0, 3.0, 4.0]), y),
+        # interpolation across a 1e-7 gap: the default's iteration stops short
+        "close": (Sphere(2), np.array([0.0, 1e-7, 1.0, 2.0, 3.0, 4.0]), y),
         "circle": (Sphere(1), np.arange(5.0), np.stack([np.cos(a1), np.sin(a1)], -1)),
     }
 

@@ -20,7 +20,7 @@ from ._progress import close as close_progress
 from ._progress import fit_rounds, lam_relative, make_progress, reporting, search_rounds
 from ._types import DEFAULT_METHOD, BCType, Criterion, LamSearchMode, Method
 from ._validation import check_problem, fit_checked
-from .kernels import LAZY_MAX, small_on_numpy, work_size
+from .kernels import LAZY_MAX, LAZY_SEARCH_MAX, small_on_numpy, work_size
 from .methods import METHODS, check_method, get_fitter
 from .manifolds._base import ManifoldLike
 from .methods._curve import ManifoldCurve
@@ -257,9 +257,9 @@ def make_smoothing_spline(M: ManifoldLike, t: ArrayLike, y: ArrayLike, w: ArrayL
     """
     method = check_method(method)
     per_factor = isinstance(lam, (tuple, list))        # one lam per factor (SE3, Product)
-    # a small fit with a given lam before the kernels are loaded: the NumPy path
-    size = work_size(y) if lam is not None and not per_factor else LAZY_MAX + 1
-    with small_on_numpy(size):
+    # a small fit before the kernels are loaded: the NumPy path
+    size = LAZY_MAX + 1 if per_factor else work_size(y)
+    with small_on_numpy(size, LAZY_MAX if lam is not None else LAZY_SEARCH_MAX):
         return _fit_problem(M, t, y, w, lam, method, per_factor, tol, criterion, k,
                             lam_search, progress, bc_type)
 

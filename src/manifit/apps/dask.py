@@ -12,6 +12,7 @@ from .._times import eval_times_to_seconds as _eval_times_to_seconds
 from .._times import stamp_time_origin as _stamp_time_origin
 from .._times import times_to_seconds as _times_to_seconds
 from .._types import DEFAULT_METHOD, Method
+from .. import kernels
 from ..manifolds import Euclidean, as_manifold
 from ..manifolds._base import ManifoldLike
 from ..methods._curve import ManifoldCurve
@@ -204,12 +205,18 @@ def _offsets(y):
     return [int(o) for o in np.cumsum((0,) + tuple(y.chunks[1]))[:-1]]
 
 
-def _check_block(M, yb, off):
+def _check_block(M, yb, off, loaded=False):
     """Check one chunk's data as in memory; a bad datum is named by its index in
-    the whole ``y`` (``y[i, b]`` with ``b`` counted over every chunk)."""
+    the whole ``y`` (``y[i, b]`` with ``b`` counted over every chunk).  With
+    `loaded` (the caller's :func:`manifit.kernels.loaded`), the worker loads the
+    kernels first: a chunk takes the caller's path, so the values equal the
+    in-memory ones, where small work would take the NumPy path on a fresh worker."""
     import re
 
     from .._validation import check_data
+
+    if loaded:
+        kernels.load()
 
     try:
         check_data(M, yb, len(yb))
@@ -220,8 +227,8 @@ def _check_block(M, yb, off):
     return yb
 
 
-def _criterion_of(M, t, yb, off, w, method, criterion, k):
-    return _Criterion(M, t, _check_block(M, yb, off), w, method, criterion, k)
+def _criterion_of(M, t, yb, off, w, method, criterion, k, loaded=False):
+    return _Criterion(M, t, _check_block(M, yb, off, loaded), w, method, criterion, k)
 
 
 def _choose_lam(dask, M, t, y, w, method, kwargs):
@@ -240,8 +247,8 @@ def _choose_lam(dask, M, t, y, w, method, kwargs):
         if developed is not None and not (criterion in REFINED and 0.0 < developed < np.inf
                                           and not isinstance(M, Euclidean)):
             return developed
-    crits = dask.persist(*[dask.delayed(_criterion_of)(M, t, b, off, ww, method, criterion, k)
-                           for b, off in blocks])
+    crits = dask.persist(*[dask.delayed(_criterion_of)(M, t, b, off, ww, method, criterion, k,
+                                                       kernels.loaded()) for b, off in blocks])
     if developed is not None:
         # The check of the developed choice, as in memory: the batch's own score
         # (the sum of the chunks' refit scores) at lam and lam * REFINE_STEPS.
@@ -259,9 +266,9 @@ def _choose_lam(dask, M, t, y, w, method, kwargs):
     return _search(score, _default_grid(t, ww))[0]
 
 
-def _developed_criterion(M, t, yb, off, w, criterion, k, q=None):
+def _developed_criterion(M, t, yb, off, w, criterion, k, q=None, loaded=False):
     """The Euclidean criterion of one chunk's developed data, and its rows' squares."""
-    D = developed_data(M, t, _check_block(M, yb, off), q)
+    D = developed_data(M, t, _check_block(M, yb, off, loaded), q)
     if D is None:
         return None, None
     return _Criterion(Euclidean(D.shape[1]), t, D, w, "blend", criterion, k), (D * D).sum(axis=1)
@@ -286,15 +293,19 @@ def _choose_developed(dask, M, t, blocks, w, method, criterion, k, kwargs):
         return _search(score, grid)[0]
 
     make = dask.delayed(_developed_criterion, nout=2)
-    lam = choose(dask.compute(*[make(M, t, b, off, w, criterion, k) for b, off in blocks]))
+    loaded = kernels.loaded()
+    lam = choose(dask.compute(*[make(M, t, b, off, w, criterion, k, loaded=loaded)
+                                for b, off in blocks]))
     if lam is None or method != "unrolled":
         return lam
     for _ in range(OUTER_MAX - 1):
         def refs(yb, lam=lam):
+            if loaded:
+                kernels.load()
             return make_smoothing_spline(M, t, yb, w, lam, method=method, **fit_kw).reference_points
 
-        parts = dask.compute(*[make(M, t, b, off, w, criterion, k, dask.delayed(refs)(b))
-                               for b, off in blocks])
+        parts = dask.compute(*[make(M, t, b, off, w, criterion, k, dask.delayed(refs)(b),
+                                    loaded=loaded) for b, off in blocks])
         new = choose(parts, lam)
         settled = new == lam or (lam > 0 and np.isfinite(lam) and abs(new / lam - 1) < _SETTLE)
         if settled:
@@ -363,15 +374,16 @@ def fit(M: ManifoldLike, t: ArrayLike, y: Any, w: ArrayLike | None = None,
     fit_kw = {key: v for key, v in kwargs.items() if key not in ("criterion", "k", "lam_search")}
     blocks = y.to_delayed().reshape(-1)
     fit_one = dask.delayed(_fit_stamped, pure=True)
-    curves = [fit_one(origin, off, M, t, b, w, lam, method=method, **fit_kw)
+    curves = [fit_one(origin, (off, kernels.loaded()), M, t, b, w, lam, method=method, **fit_kw)
               for b, off in zip(blocks, _offsets(y))]
     return DaskCurves(M, t, float(lam), method, curves, y.chunks[1], M.point_shape,
                       len(probe.tangent_vectors), origin)
 
 
-def _fit_stamped(origin, off, M, t, yb, *args, **kwargs):
-    """One chunk's curve, carrying the ``datetime64`` origin of the times."""
-    yb = _check_block(M, yb, off)
+def _fit_stamped(origin, where, M, t, yb, *args, **kwargs):
+    """One chunk's curve, carrying the ``datetime64`` origin of the times (`where`:
+    the chunk's offset and the caller's kernel state, see :func:`_check_block`)."""
+    yb = _check_block(M, yb, *where)
     return _stamp_time_origin(make_smoothing_spline(M, t, yb, *args, **kwargs), origin)
 
 
@@ -422,10 +434,11 @@ def resample(M: ManifoldLike, t: ArrayLike, y: Any, s: ArrayLike, w: ArrayLike |
         lam = _choose_lam(dask, M, t, y, w, method, kwargs)
     kwargs = {key: v for key, v in kwargs.items() if key not in ("criterion", "k", "lam_search")}
     flat = s.ravel()
+    loaded = kernels.loaded()
 
     def block(yb, block_info=None):
         off = block_info[0]["array-location"][1][0] if block_info else 0
-        yb = _check_block(M, yb, off)
+        yb = _check_block(M, yb, off, loaded)
         return make_smoothing_spline(M, t, yb, w, lam, method=method, **kwargs)(flat, nu=nu)
 
     out = da.map_blocks(block, y, dtype=float,

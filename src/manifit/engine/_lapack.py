@@ -1,41 +1,127 @@
-"""SciPy's banded solvers, imported on their first call: ``import manifit`` does not
-load ``scipy.linalg`` (a quarter of a second), which only a fit needs."""
+"""The banded solvers of the engine: SciPy's (LAPACK), imported on their first call,
+and for small systems (at most ``SMALL`` unknowns) dense NumPy equivalents.
+
+``import manifit`` does not load ``scipy.linalg`` (a quarter to half a second).
+Small work before the compiled kernels are loaded takes the NumPy path
+(:func:`manifit.kernels.small_on_numpy`), and so do its small systems: dense in
+NumPy, microseconds for ``SMALL`` unknowns, so a short script or command-line call
+does not wait for the import either.  Once the kernels are loaded every system takes
+LAPACK, as before (the two agree to rounding, a test checks it).  The dense forms
+take and return the same arguments (banded storage in, banded factors out), with
+one difference that no caller sees: the "LU factor" of :func:`dgbtrf` on the dense
+path is the dense matrix itself, and :func:`dgbtrs` solves it.
+"""
 
 from __future__ import annotations
 
-__all__ = ["cho_solve_banded", "cholesky_banded", "dgbtrf", "dgbtrs", "dtbtrs"]
+import numpy as np
+
+from .. import kernels as _kernels
+
+__all__ = ["SMALL", "cho_solve_banded", "cholesky_banded", "dgbtrf", "dgbtrs", "dtbtrs"]
+
+#: Systems of at most this many unknowns are solved densely in NumPy.
+SMALL = 64
 
 
-def cholesky_banded(*args, **kwargs):
-    """:func:`scipy.linalg.cholesky_banded`."""
-    from scipy.linalg import cholesky_banded as f
-
-    return f(*args, **kwargs)
+def _dense(n):
+    """Whether a system of `n` unknowns takes the dense NumPy path."""
+    return n <= SMALL and not _kernels.loaded()
 
 
-def cho_solve_banded(*args, **kwargs):
-    """:func:`scipy.linalg.cho_solve_banded`."""
-    from scipy.linalg import cho_solve_banded as f
-
-    return f(*args, **kwargs)
-
-
-def dgbtrf(*args, **kwargs):
-    """LAPACK ``dgbtrf`` (banded LU) of :mod:`scipy.linalg.lapack`."""
-    from scipy.linalg.lapack import dgbtrf as f
-
-    return f(*args, **kwargs)
+def _dense_upper(ab):
+    """The dense symmetric matrix of upper banded storage ``ab[u + i - j, j] = a[i, j]``."""
+    u, n = ab.shape[0] - 1, ab.shape[1]
+    a = np.zeros((n, n), dtype=np.result_type(ab, np.float64))
+    for k in range(u + 1):                      # diagonal k above the main one
+        i = np.arange(n - k)
+        a[i, i + k] = ab[u - k, k:]
+        a[i + k, i] = ab[u - k, k:]
+    return a
 
 
-def dgbtrs(*args, **kwargs):
-    """LAPACK ``dgbtrs`` (banded LU solve) of :mod:`scipy.linalg.lapack`."""
+def _band_of_upper(U, u):
+    """Upper banded storage (u + 1 rows) of the upper triangular ``U``."""
+    n = U.shape[0]
+    ab = np.zeros((u + 1, n), dtype=U.dtype)
+    for k in range(u + 1):
+        i = np.arange(n - k)
+        ab[u - k, k:] = U[i, i + k]
+    return ab
+
+
+def cholesky_banded(ab, overwrite_ab=False, lower=False, check_finite=True):
+    """:func:`scipy.linalg.cholesky_banded`; the upper form only on the dense path."""
+    ab = np.asarray(ab)
+    if lower or ab.ndim != 2 or not _dense(ab.shape[1]):
+        from scipy.linalg import cholesky_banded as f
+
+        return f(ab, overwrite_ab=overwrite_ab, lower=lower, check_finite=check_finite)
+    if check_finite and not np.all(np.isfinite(ab)):
+        raise ValueError("array must not contain infs or NaNs")
+    L = np.linalg.cholesky(_dense_upper(ab))    # LinAlgError where not positive definite
+    return _band_of_upper(L.T, ab.shape[0] - 1)
+
+
+def cho_solve_banded(cb_and_lower, b, overwrite_b=False, check_finite=True):
+    """:func:`scipy.linalg.cho_solve_banded`; the upper form only on the dense path."""
+    cb, lower = cb_and_lower
+    cb = np.asarray(cb)
+    if lower or not _dense(cb.shape[1]):
+        from scipy.linalg import cho_solve_banded as f
+
+        return f((cb, lower), b, overwrite_b=overwrite_b, check_finite=check_finite)
+    n, u = cb.shape[1], cb.shape[0] - 1
+    U = np.zeros((n, n), dtype=cb.dtype)
+    for k in range(u + 1):
+        i = np.arange(n - k)
+        U[i, i + k] = cb[u - k, k:]
+    return np.linalg.solve(U, np.linalg.solve(U.T, b))
+
+
+def dgbtrf(ab, kl, ku, *args, **kwargs):
+    """LAPACK ``dgbtrf`` (banded LU) of :mod:`scipy.linalg.lapack`: ``(lu, piv, info)``.
+
+    On the dense path ``lu`` is the dense matrix and ``piv`` is None; ``info`` is 1
+    where the matrix is singular or its factorisation overflows, as LAPACK's is.
+    """
+    ab = np.asarray(ab)
+    n = ab.shape[1]
+    if not _dense(n) or args or kwargs:
+        from scipy.linalg.lapack import dgbtrf as f
+
+        return f(ab, kl, ku, *args, **kwargs)
+    a = np.zeros((n, n))
+    for k in range(-kl, ku + 1):                # a[i, i + k] = ab[kl + ku - k, i + k]
+        i = np.arange(max(0, -k), min(n, n - k))
+        a[i, i + k] = ab[kl + ku - k, i + k]
+    with np.errstate(all="ignore"):
+        sign, logdet = np.linalg.slogdet(a)
+    info = 0 if sign != 0 and np.isfinite(logdet) else 1
+    return a, None, info
+
+
+def dgbtrs(lu, kl, ku, b, ipiv, *args, **kwargs):
+    """LAPACK ``dgbtrs`` (banded LU solve) of :mod:`scipy.linalg.lapack`: ``(x, info)``."""
+    if ipiv is None:                            # the dense path of dgbtrf
+        return np.linalg.solve(lu, b), 0
     from scipy.linalg.lapack import dgbtrs as f
 
-    return f(*args, **kwargs)
+    return f(lu, kl, ku, b, ipiv, *args, **kwargs)
 
 
-def dtbtrs(*args, **kwargs):
-    """LAPACK ``dtbtrs`` (banded triangular solve) of :mod:`scipy.linalg.lapack`."""
-    from scipy.linalg.lapack import dtbtrs as f
+def dtbtrs(ab, b, uplo="U", trans="N", diag="N", *args, **kwargs):
+    """LAPACK ``dtbtrs`` (banded triangular solve) of :mod:`scipy.linalg.lapack`:
+    ``(x, info)``; upper, unit-diagonal, untransposed only on the dense path."""
+    ab = np.asarray(ab)
+    n = ab.shape[1]
+    if not _dense(n) or (uplo, trans, diag) != ("U", "N", "U") or args or kwargs:
+        from scipy.linalg.lapack import dtbtrs as f
 
-    return f(*args, **kwargs)
+        return f(ab, b, uplo=uplo, trans=trans, diag=diag, *args, **kwargs)
+    kd = ab.shape[0] - 1
+    T = np.eye(n)
+    for k in range(1, kd + 1):                  # T[i, i + k] = ab[kd - k, i + k]
+        i = np.arange(n - k)
+        T[i, i + k] = ab[kd - k, k:]
+    return np.linalg.solve(T, b), 0

@@ -80,6 +80,8 @@ import numpy as np
 
 from ._arrays import work_size, writable  # noqa: F401  (for the callers outside)
 from ._pool import bind_state, in_ranges  # noqa: F401
+from . import _ops
+from ._ops import transport as manifold_transport  # noqa: F401
 
 from ._kinds import KIND_CODES
 
@@ -177,19 +179,27 @@ def numpy_path():
 #: Values up to which a call made before the kernels are loaded takes the NumPy
 #: path (:func:`small_on_numpy`): loading numba and the kernels costs a second.
 LAZY_MAX = 4096
+#: The same for a search of ``lam`` (``lam=None``: tens of fits), in data values.
+LAZY_SEARCH_MAX = 192
 
 
 @contextlib.contextmanager
-def small_on_numpy(size):
+def small_on_numpy(size, limit=LAZY_MAX):
     """Within this block, the NumPy path if the kernels are not loaded in this
-    process yet and the work is small (`size` values, at most :data:`LAZY_MAX`):
-    a short script or command-line call never waits for numba.  Once loaded (by
-    larger work, or ``manifit.kernels.load()``), the kernels serve every call."""
-    if _STATE["impl"] is None and size <= LAZY_MAX:
+    process yet and the work is small (`size` values, at most `limit`): a short
+    script or command-line call never waits for numba.  Once loaded (by larger
+    work, or ``manifit.kernels.load()``), the kernels serve every call."""
+    if _STATE["impl"] is None and size <= limit:
         with numpy_path():
             yield
     else:
         yield
+
+
+def loaded():
+    """Whether the kernels are loaded in this process (by a call that needed them, or
+    :func:`load`); before that, small work takes the NumPy path."""
+    return _STATE["impl"] is not None
 
 
 def load():
@@ -320,54 +330,19 @@ def _f64(x):
 
 
 # ------------------------------------------------------------------ manifolds
-def _pair(p, v, ndim):
-    """Broadcast `p` and `v` to one shape and flatten the batch: (N, point size)."""
-    p = np.asarray(p, dtype=np.float64)
-    v = np.asarray(v, dtype=np.float64)
-    shape = np.broadcast_shapes(p.shape, v.shape)
-    if p.shape != shape:
-        p = np.broadcast_to(p, shape)
-    if v.shape != shape:
-        v = np.broadcast_to(v, shape)
-    size = int(np.prod(shape[len(shape) - ndim:]))
-    return shape, _f64(p).reshape(-1, size), _f64(v).reshape(-1, size)
-
-
-_POINT_NDIM = {"sphere": 1, "quat": 1, "so3": 2, "se3": 2}
+def kind_for(M, *arrays):
+    """:func:`kind` for an operation of `M` on `arrays`, except that small work (at
+    most :data:`LAZY_MAX` values in each array) takes the NumPy path (None) while
+    the kernels are not loaded in this process (see :func:`small_on_numpy`)."""
+    if _STATE["impl"] is None and max((np.size(a) for a in arrays), default=0) <= LAZY_MAX:
+        return None
+    return kind(M)
 
 
 def manifold_op(k, op, p, q):
     """``op`` in ("exp", "log", "dist") of kernel kind `k` on arrays (NumPy semantics:
     broadcasting, float64 output)."""
-    geo = _impl()[0]
-    ndim = _POINT_NDIM[k]
-    shape, a, b = _pair(p, q, ndim)
-    fn = geo.OPS[(k, op)]
-    if op == "dist":
-        out = np.empty(a.shape[0])
-        fn(a, b, out)
-        return out.reshape(shape[:len(shape) - ndim])[()]
-    out = np.empty(a.shape)
-    fn(a, b, out)
-    return out.reshape(shape)
-
-
-def manifold_transport(k, p, q, v):
-    """Parallel transport of `v` from `p` to `q` by the kernel of kind `k` (NumPy
-    semantics: `p`, `q`, `v` broadcast, float64 output of the broadcast shape)."""
-    from . import _transport
-
-    ndim = _POINT_NDIM[k]
-    p = np.asarray(p, dtype=np.float64)
-    q = np.asarray(q, dtype=np.float64)
-    v = np.asarray(v, dtype=np.float64)
-    shape = np.broadcast_shapes(p.shape, q.shape, v.shape)
-    size = int(np.prod(shape[len(shape) - ndim:]))
-    a, b, c = (_f64(x if x.shape == shape else np.broadcast_to(x, shape)).reshape(-1, size)
-               for x in (p, q, v))
-    out = np.empty(c.shape)
-    _transport.TRANSPORT[k](a, b, c, out)
-    return out.reshape(shape)
+    return _ops.apply(_impl()[0], k, op, p, q)
 
 
 # --------------------------------------------------------------------- curves

@@ -237,12 +237,12 @@ class Quaternions(Manifold):
         return QuaternionJacobi(self)
 
     def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "quat":
+        if _kernels.kind_for(self, p, v) == "quat":
             return _kernels.manifold_op("quat", "exp", p, v)
         return self._sphere.exp(p, v)
 
     def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "quat":
+        if _kernels.kind_for(self, p, q) == "quat":
             return _kernels.manifold_op("quat", "log", p, q)
         p = np.asarray(p, dtype=float)
         q = _nearest(p, np.asarray(q, dtype=float))
@@ -253,7 +253,7 @@ class Quaternions(Manifold):
         minimizing geodesic: the sphere's transport towards the representative
         :math:`\pm q` nearest to `p`, negated where that is :math:`-q` (the
         antipodal map, an isometry, has differential :math:`-1`)."""
-        if _kernels.kind(self) == "quat":
+        if _kernels.kind_for(self, p, q, v) == "quat":
             return _kernels.manifold_transport("quat", p, q, v)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
@@ -263,8 +263,12 @@ class Quaternions(Manifold):
     def inner(self, p: ArrayLike, u: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
         return self._sphere.inner(p, u, v)
 
+    def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
+        """The sphere's closed form (Householder frames of :math:`p^\perp`)."""
+        return self._sphere.tangent_basis(p)
+
     def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "quat":
+        if _kernels.kind_for(self, p, q) == "quat":
             return _kernels.manifold_op("quat", "dist", p, q)
         p = np.asarray(p, dtype=float)
         return self._sphere.dist(p, _nearest(p, np.asarray(q, dtype=float)))

@@ -158,7 +158,7 @@ class SE3(Manifold):
         return _tangent(r, p) if tangent else _assemble(r, p)
 
     def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "se3":
+        if _kernels.kind_for(self, p, v) == "se3":
             return _kernels.manifold_op("se3", "exp", p, v)
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
@@ -166,7 +166,7 @@ class SE3(Manifold):
         return _assemble(r, p[..., :3, 3] + v[..., :3, 3])
 
     def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "se3":
+        if _kernels.kind_for(self, p, q) == "se3":
             return _kernels.manifold_op("se3", "log", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
@@ -178,7 +178,7 @@ class SE3(Manifold):
         r"""Parallel transport of `v` from :math:`T_p` to :math:`T_q` along the
         minimizing geodesic: ``SO(3).transport`` of the rotation block, the
         translation block kept (the metric is the product one)."""
-        if _kernels.kind(self) == "se3":
+        if _kernels.kind_for(self, p, q, v) == "se3":
             return _kernels.manifold_transport("se3", p, q, v)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
@@ -192,7 +192,7 @@ class SE3(Manifold):
         return np.sum(u * v, axis=(-2, -1))
 
     def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "se3":
+        if _kernels.kind_for(self, p, q) == "se3":
             return _kernels.manifold_op("se3", "dist", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)

@@ -185,7 +185,7 @@ class SO(Manifold):
 
     # Manifold interface ---------------------------------------------------------
     def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "so3":
+        if _kernels.kind_for(self, p, v) == "so3":
             return _kernels.manifold_op("so3", "exp", p, v)
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
@@ -205,7 +205,7 @@ class SO(Manifold):
         :math:`e^{X/2}`: :math:`\mathrm{PT}(v) = p\,e^{X/2} (p^T v)\, e^{X/2}
         = m\, p^T v\, p^T m` with :math:`m = p\,e^{X/2}` the geodesic midpoint
         (one exp and one log; exact, an isometry of the tangent spaces)."""
-        if _kernels.kind(self) == "so3":
+        if _kernels.kind_for(self, p, q, v) == "so3":
             return _kernels.manifold_transport("so3", p, q, v)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
@@ -215,7 +215,7 @@ class SO(Manifold):
         return m @ (pt @ v) @ (pt @ m)
 
     def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "so3":
+        if _kernels.kind_for(self, p, q) == "so3":
             return _kernels.manifold_op("so3", "log", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
@@ -230,7 +230,7 @@ class SO(Manifold):
     def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
         if self.n > 3:
             return super().dist(p, q)
-        if _kernels.kind(self) == "so3":
+        if _kernels.kind_for(self, p, q) == "so3":
             return _kernels.manifold_op("so3", "dist", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
@@ -239,7 +239,7 @@ class SO(Manifold):
 
     def check_point(self, p: ArrayLike, atol: float = 1e-8) -> NDArray[np.bool_]:
         p = np.asarray(p, dtype=float)
-        if _kernels.kind(self) == "so3" and p.shape[-2:] == (3, 3) and np.ndim(atol) == 0:
+        if _kernels.kind_for(self, p) == "so3" and p.shape[-2:] == (3, 3) and np.ndim(atol) == 0:
             return _check_so3(p, atol)
         finite = np.all(np.isfinite(p), axis=(-2, -1))
         ps = np.where(finite[..., None, None], p, 0.0)

@@ -70,7 +70,7 @@ class Sphere(Manifold):
         return self.n
 
     def exp(self, p: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "sphere":
+        if _kernels.kind_for(self, p, v) == "sphere":
             return _kernels.manifold_op("sphere", "exp", p, v)
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
@@ -79,7 +79,7 @@ class Sphere(Manifold):
         return q / _norm(q)
 
     def log(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "sphere":
+        if _kernels.kind_for(self, p, q) == "sphere":
             return _kernels.manifold_op("sphere", "log", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)
@@ -134,7 +134,7 @@ class Sphere(Manifold):
         array([-1.,  0.,  0.])
         >>> M.transport(p, q, np.array([0., 0., 1.])).round(12)   # normal to it: kept
         array([0., 0., 1.])"""
-        if _kernels.kind(self) == "sphere":
+        if _kernels.kind_for(self, p, q, v) == "sphere":
             return _kernels.manifold_transport("sphere", p, q, v)
         p = np.asarray(p, dtype=float)
         v = np.asarray(v, dtype=float)
@@ -151,7 +151,7 @@ class Sphere(Manifold):
         return np.einsum("...i,...i->...", u, v)
 
     def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
-        if _kernels.kind(self) == "sphere":
+        if _kernels.kind_for(self, p, q) == "sphere":
             return _kernels.manifold_op("sphere", "dist", p, q)
         p = np.asarray(p, dtype=float)
         q = np.asarray(q, dtype=float)

@@ -39,6 +39,10 @@ _SLOW = 0.25
 _H_EPS = 1e-7
 # Steps accepted on the model's word once the objective no longer resolves them.
 _ROUND = 3
+# An objective below (_EXACT eps)^2 times the data's own scale (``prob.escale``) is
+# rounding: residuals of 1e-13 of the data's steps, an exact fit (data on a
+# geodesic, constant data).  Its gradient is rounding too and measures nothing.
+_EXACT = 1e3
 
 
 def _ex(a, nd):
@@ -122,10 +126,12 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
     own damping, its own switch to Newton steps, and stops on its own.
 
     A curve stops when its relative gradient reaches the rounding floor
-    (``prob.gstop``), when an accepted step is at most ``xtol`` (times the
-    largest ambient coordinate of the knots, at least 1) in the orthonormal
-    coordinates, when no step decreases the objective and the predicted decrease
-    is below the rounding floor, or after `max_iter` iterations.
+    (``prob.gstop``), when its objective is rounding (at most ``(1e3 eps)^2``
+    times the data's scale ``prob.escale``: an exact fit), when an accepted step
+    is at most ``xtol`` (times the largest ambient coordinate of the knots, at
+    least 1) in the orthonormal coordinates, when no step decreases the objective
+    and the predicted decrease is below the rounding floor, or after `max_iter`
+    iterations.
 
     Returns ``(p, r, info)`` with ``info`` a dict of per-curve arrays: ``objective``,
     ``gradient`` (the relative gradient :math:`\|g\| / (\|J\|_F \|r\|)` at the
@@ -148,9 +154,10 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
     prev = np.full(lead, np.inf)
     nround = np.zeros(lead, dtype=int)
     can_newton = prob.jac is not None and prob.floor > 0
+    exact = (_EXACT * np.finfo(float).eps) ** 2 * np.asarray(prob.escale)
     for it in range(max_iter + 1):
         grel, gabs = _relative_gradient(D, g, E, prob.efloor)
-        active &= ~(grel <= prob.gstop)
+        active &= ~((grel <= prob.gstop) | (E <= exact))
         if not active.any() or it == max_iter:
             break
         report(it + 1, max_iter, f"iteration {it + 1}, {int(active.sum())} curves active, "

@@ -100,7 +100,8 @@ of :math:`10^{12}` cut the range short of the minimum for :math:`N \gtrsim 10^4`
 equivariant: times scaled by :math:`c` give ``lam`` scaled by :math:`c^3`.  The
 grid value of lowest score is refined by bounded Brent minimisation in
 :math:`\log \mathrm{lam}` between its two neighbours
-(:func:`scipy.optimize.minimize_scalar`, ``xatol`` 1e-4, far below the
+(the algorithm of :func:`scipy.optimize.minimize_scalar`'s ``"bounded"``
+method, visiting the same values; ``xatol`` 1e-4, far below the
 statistical uncertainty of ``lam``), and the refined value joins the values
 returned: the ``lam`` returned is always the one of lowest score among the
 values recorded (ties go to the larger ``lam``); at an end of the grid that end

@@ -157,11 +157,10 @@ def _refine(ex, lo, hi):
     b = g[i + 1] if i < len(g) - 1 else min(g[i] * 10 ** 0.5, hi)
     if not (0 < a < g[i] < b < np.inf):
         return
-    from scipy.optimize import minimize_scalar
+    from ._brent import bounded_min
 
     def f(x):
         v = ex(g[i] * np.exp(x))
         return v if np.isfinite(v) else np.inf
 
-    minimize_scalar(f, bounds=(np.log(a / g[i]), np.log(b / g[i])), method="bounded",
-                    options={"xatol": XATOL, "maxiter": REFINE_MAX})
+    bounded_min(f, np.log(a / g[i]), np.log(b / g[i]), xatol=XATOL, maxfev=REFINE_MAX)

@@ -14,6 +14,7 @@ from .._validation import _as_float_array, check_lam, check_problem, fit_checked
 from ..manifolds._base import ManifoldLike
 from ..methods import check_method, curve_class
 from ._developed import choose_and_fit
+from ._brent import bounded_min
 from ._criteria import _LAM_HI_CAP, _LAM_LO, _PER_DECADE, _XATOL, CRITERIA, MIN_POINTS, _Criterion
 
 __all__ = ["cross_validate", "select_lam"]
@@ -64,15 +65,13 @@ def _search(score, grid):
             v = score(lam * np.exp(x))
             return v if np.isfinite(v) else np.inf
 
-        from scipy.optimize import minimize_scalar   # not at import manifit
-
-        res = minimize_scalar(f, bounds=(np.log(grid[i - 1] / lam), np.log(grid[i + 1] / lam)),
-                              method="bounded", options={"xatol": _XATOL})
-        if np.isfinite(res.fun) and res.fun <= scores[i]:
+        x, fx, _ = bounded_min(f, np.log(grid[i - 1] / lam), np.log(grid[i + 1] / lam),
+                               xatol=_XATOL)
+        if np.isfinite(fx) and fx <= scores[i]:
             # the refined value joins the record: the lam returned is its argmin
-            lam = float(lam * np.exp(res.x))
+            lam = float(lam * np.exp(x))
             j = int(np.searchsorted(grid, lam))
-            grid, scores = np.insert(grid, j, lam), np.insert(scores, j, float(res.fun))
+            grid, scores = np.insert(grid, j, lam), np.insert(scores, j, float(fx))
     return lam, grid, scores
 
 
