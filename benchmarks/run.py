@@ -172,7 +172,8 @@ def bench_so3(keys, m_eval, repeat):
         ours, _ = timeit(lambda: manifit.make_interp_spline(SO(3), t, r), repeat)
         peer, _ = timeit(lambda: RotationSpline(t, r), repeat)
         plain = plain_time(lambda: manifit.make_interp_spline(SO(3), t, r), repeat)
-        row(f"SO(3) interpolation fit, {n} keys", ours, peer, "RotationSpline", plain=plain)
+        row(f"SO(3) interpolation fit ({manifit.DEFAULT_METHOD}), {n} keys", ours, peer,
+            "RotationSpline", plain=plain)
         rs = RotationSpline(t, r)
         peer, _ = timeit(lambda: rs(s), repeat)
         for method in ("blend", "unrolled"):
@@ -199,10 +200,12 @@ def bench_sphere_fit(sizes, repeat):
         for n in sizes:
             y = _walk(M, n, rng)
             t = np.arange(float(n))
-            ours, mem = timeit(lambda: manifit.make_smoothing_spline(M, t, y, lam=lam), repeat,
-                               memory=n == sizes[-1])
+            def fit(y=y, t=t):
+                return manifit.make_smoothing_spline(M, t, y, lam=lam, method="blend")
+
+            ours, mem = timeit(fit, repeat, memory=n == sizes[-1])
             times.append(ours)
-            plain = plain_time(lambda: manifit.make_smoothing_spline(M, t, y, lam=lam), repeat)
+            plain = plain_time(fit, repeat)
             row(f"S^2 blend fit, n={n:.0e}, lam={lam:g}", ours, memory=mem, plain=plain)
         if len(sizes) > 1:
             slope = np.polyfit(np.log(sizes), np.log(times), 1)[0]
@@ -251,7 +254,8 @@ def bench_batch(B, repeat):
     ours, mem = timeit(lambda: manifit.make_smoothing_spline(M, t, y, lam=0.1), repeat,
                        memory=True)
     plain = plain_time(lambda: manifit.make_smoothing_spline(M, t, y, lam=0.1), repeat)
-    row(f"SO(3) batch fit, {B:.0e} curves of {n} points", ours, memory=mem, plain=plain,
+    row(f"SO(3) batch fit ({manifit.DEFAULT_METHOD}), {B:.0e} curves of {n} points", ours,
+        memory=mem, plain=plain,
         extra=f"{B / ours:.0f} curves/s")
 
 

@@ -37,6 +37,10 @@ _MU0, _MU_MAX = 1e-8, 1e12
 _SLOW = 0.25
 # Forward-difference step of the Newton Hessian (the gradient is exact to rounding).
 _H_EPS = 1e-7
+# A Newton Hessian costs 3 s linearisations (s unknowns a knot, three colours).  On
+# the NumPy path, above this many, Gauss-Newton steps come cheaper than one Hessian
+# (SO(5): 60 linearisations, 17 of the 18 s of a 10-point fit); compiled, always.
+_NEWTON_NUMPY_MAX = 24
 # Steps accepted on the model's word once the objective no longer resolves them.
 _ROUND = 3
 # An objective below (_EXACT eps)^2 times the data's own scale (``prob.escale``) is
@@ -153,7 +157,8 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
     newton = np.zeros(lead, dtype=bool)
     prev = np.full(lead, np.inf)
     nround = np.zeros(lead, dtype=int)
-    can_newton = prob.jac is not None and prob.floor > 0
+    can_newton = (prob.jac is not None and prob.floor > 0
+                  and (prob.kern is not None or 3 * D.shape[-1] <= _NEWTON_NUMPY_MAX))
     exact = (_EXACT * np.finfo(float).eps) ** 2 * np.asarray(prob.escale)
     for it in range(max_iter + 1):
         grel, gabs = _relative_gradient(D, g, E, prob.efloor)
