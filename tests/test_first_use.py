@@ -117,8 +117,28 @@ c3 = manifit.make_smoothing_spline(S, t, S.exp(np.array([0, 0, 1.0]), 0.1 * np.s
     [np.cos(t), np.sin(t), 0 * t], -1)), progress=False)          # a small lam search
 heavy = [m for m in ("numba", "scipy.linalg", "scipy.optimize") if m in sys.modules]
 print(not heavy, np.abs(c(np.arange(5.0)) - y).max(), ",".join(heavy) or "-")
-big = c(np.linspace(0, 4, 100000))            # large work loads the kernels
+mid = c(np.linspace(0, 4, 100000))            # 9e5 values: the NumPy path still
+print("numba" in sys.modules, mid.shape)
+big = c(np.linspace(0, 4, 300000))            # large work loads the kernels
 print("numba" in sys.modules, big.shape)
+"""
+
+_BUDGET_SCRIPT = """
+import sys
+import numpy as np
+import manifit
+from manifit import kernels
+from manifit.manifolds import Sphere
+S = Sphere(2)
+rng = np.random.default_rng(0)
+c = manifit.make_smoothing_spline(S, np.arange(8.0), S.random_point(rng, size=8), lam=1.0,
+                                  method="blend")
+s = np.linspace(0, 7, 1000)
+calls = 0
+while "numba" not in sys.modules and calls < 10000:
+    c(s)
+    calls += 1
+print(calls, kernels.LAZY_BUDGET // (3 * len(s)))
 """
 
 
@@ -131,7 +151,22 @@ def test_small_work_in_a_fresh_process_never_loads_numba():
     light, err, heavy = out[0].split()
     assert light == "True", heavy          # neither numba nor scipy.linalg / optimize
     assert float(err) <= 1e-14
-    assert out[1].split()[0] == ("True" if kernels_enabled() else "False")
+    assert out[1].split()[0] == "False"
+    assert out[2].split()[0] == ("True" if kernels_enabled() else "False")
+
+
+def test_many_small_calls_end_on_the_kernels():
+    """Small work before the kernels are loaded is counted: a loop of small
+    evaluations loads them once :data:`~manifit.kernels.LAZY_BUDGET` values are
+    spent (a long session is not left on the NumPy path)."""
+    import subprocess
+    import sys
+
+    if not kernels_enabled():
+        pytest.skip("no kernels")
+    out = subprocess.run([sys.executable, "-c", _BUDGET_SCRIPT], capture_output=True,
+                         text=True, check=True).stdout.split()
+    assert int(out[1]) <= int(out[0]) <= int(out[1]) + 1
 
 
 def test_load_reports_whether_the_kernels_are_available():

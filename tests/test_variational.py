@@ -265,3 +265,23 @@ def test_compiled_linearisation_equals_the_numpy_path(which, fixed):
     for a, b in pairs:
         assert a.shape == b.shape
         assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, float(np.max(np.abs(b))))
+
+
+@pytest.mark.parametrize("lam", [0.0, 0.3, 1e4])
+def test_flat_objective_in_closed_form_equals_the_discrete_one(lam):
+    """In R^m the default method reports the smoothing spline with its objective in
+    closed form (no linearisation): equal to the discrete objective of the
+    variational problem, which is exact on cubics."""
+    from manifit.methods._variational_fit import hermite_points
+
+    rng = np.random.default_rng(7)
+    t = np.cumsum(rng.uniform(0.3, 2.0, 12))
+    y = rng.normal(size=(12, 2, 3))
+    w = rng.uniform(0.5, 2.0, 12)
+    M = Euclidean(3)
+    c = manifit.make_smoothing_spline(M, t, y, w, lam=lam)
+    p = c(t)
+    r = hermite_points(M, t, p, c(t, nu=1))
+    ref = Problem(M, t, y, w, lam if lam > 0 else 1.0, lam == 0).total(p, r)
+    np.testing.assert_allclose(c.objective, ref, rtol=1e-10)
+    assert np.all(c.converged) and np.all(c.gradient == 0)

@@ -106,7 +106,7 @@ def _env_threads():
 
 
 _STATE = {"enabled": _env_flag("MANIFIT_KERNELS", True), "threads": _env_threads(),
-          "impl": None, "failed": False}
+          "impl": None, "failed": False, "lazy": 0}
 _LOCK = threading.Lock()
 bind_state(_STATE)
 # Parallel launches (serial kernels over ranges on kernels._pool's threads) are made
@@ -181,15 +181,32 @@ def numpy_path():
 LAZY_MAX = 4096
 #: The same for a search of ``lam`` (``lam=None``: tens of fits), in data values.
 LAZY_SEARCH_MAX = 192
+#: The same for an evaluation (times x batch x point size): 2.3e5 times on SO(3),
+#: 7e5 on S^2, about 0.6 s on the NumPy path, less than loading the kernels.
+LAZY_EVAL_MAX = 1 << 21
+#: The values of work, over the whole process, that take the NumPy path before the
+#: kernels are loaded: past it, the kernels load (a loop of small calls ends on the
+#: compiled path, as a rental ends in a purchase).
+LAZY_BUDGET = 1 << 23
+
+
+def _lazy(size, limit):
+    """Whether work of `size` values (at most `limit`) takes the NumPy path because
+    the kernels are not loaded yet; counted against :data:`LAZY_BUDGET`."""
+    if _STATE["impl"] is not None or size > limit or _STATE["lazy"] + size > LAZY_BUDGET:
+        return False
+    _STATE["lazy"] += size
+    return True
 
 
 @contextlib.contextmanager
 def small_on_numpy(size, limit=LAZY_MAX):
     """Within this block, the NumPy path if the kernels are not loaded in this
-    process yet and the work is small (`size` values, at most `limit`): a short
-    script or command-line call never waits for numba.  Once loaded (by larger
-    work, or ``manifit.kernels.load()``), the kernels serve every call."""
-    if _STATE["impl"] is None and size <= limit:
+    process yet and the work is small (`size` values, at most `limit`; in all at
+    most :data:`LAZY_BUDGET`): a short script or command-line call never waits for
+    numba.  Once loaded (by larger work, the budget spent, or
+    ``manifit.kernels.load()``), the kernels serve every call."""
+    if _on() and _lazy(size, limit):
         with numpy_path():
             yield
     else:
@@ -334,7 +351,9 @@ def kind_for(M, *arrays):
     """:func:`kind` for an operation of `M` on `arrays`, except that small work (at
     most :data:`LAZY_MAX` values in each array) takes the NumPy path (None) while
     the kernels are not loaded in this process (see :func:`small_on_numpy`)."""
-    if _STATE["impl"] is None and max((np.size(a) for a in arrays), default=0) <= LAZY_MAX:
+    if not _on():
+        return None
+    if _STATE["impl"] is None and _lazy(max((np.size(a) for a in arrays), default=0), LAZY_MAX):
         return None
     return kind(M)
 

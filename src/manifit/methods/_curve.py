@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._times import eval_times_to_seconds, time_origin
 from .._types import LamSearch
 from .._validation import _as_float_array
-from ..kernels import curve_locate_eval, small_on_numpy, work_size
+from ..kernels import LAZY_EVAL_MAX, curve_locate_eval, small_on_numpy, work_size
 from . import _cubic
 from ._derivatives import derivative
 from ._rigid import RigidMotionMixin
@@ -331,11 +331,9 @@ class ManifoldCurve(RigidMotionMixin):
         >>> t = np.linspace(0.0, 1.0, 5)
         >>> y = np.stack([np.cos(t), np.sin(t)], axis=-1)      # on the unit circle
         >>> curve = make_interp_spline(Sphere(1), t, y)
-        >>> np.allclose(curve(t), y)
-        True
         >>> p, v = curve(0.5), curve(0.5, nu=1)                # a tangent vector at p
-        >>> abs(float(p @ v)) < 1e-8
-        True
+        >>> bool(np.allclose(curve(t), y)), abs(float(p @ v)) < 1e-8
+        (True, True)
         >>> curve([[1.5]], extrapolate="geodesic").shape       # s.shape + point_shape
         (1, 1, 2)
         """
@@ -352,7 +350,8 @@ class ManifoldCurve(RigidMotionMixin):
         tail = self._batch_shape + tuple(self._manifold.point_shape)
         if 0 in self._batch_shape:                  # an empty batch: the times checked only
             return np.empty(self._locate(s, bool(extrapolate))[0] + tail)
-        with small_on_numpy(work_size(s) * max(1, int(np.prod(tail))) * (1 + nu)):
+        size = work_size(s) * max(1, int(np.prod(tail))) * (1 + nu)
+        with small_on_numpy(size, LAZY_EVAL_MAX):
             return self._evaluate(s, nu, extrapolate, geodesic)   # small: NumPy first
 
     def _evaluate(self, s, nu, extrapolate, geodesic):

@@ -118,11 +118,11 @@ def _compiled_rates(curve, s, frame, extrapolate):
 def _rate(curve, s, nu, frame, extrapolate, what):
     kind = _require_kind(curve, what)
     frame = _check_frame(frame)
-    from ..kernels import small_on_numpy, work_size
+    from ..kernels import LAZY_EVAL_MAX, small_on_numpy, work_size
 
     # a small evaluation before the kernels are loaded: the NumPy path
     size = work_size(s) * max(1, int(np.prod(curve.batch_shape))) * 9 * (1 + nu)
-    with small_on_numpy(size):
+    with small_on_numpy(size, LAZY_EVAL_MAX):
         return _rate_values(curve, s, nu, frame, extrapolate, kind)
 
 

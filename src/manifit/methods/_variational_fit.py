@@ -94,6 +94,37 @@ def _iterate(M, t, yf, w, lam, p0, v0, max_iter):
     return prob, p, r, info
 
 
+def _flat_minimiser(M, t, yf, w, lam, g, dg):
+    """``(prob, p, r, info)`` of the smoothing spline with knot values `g` and slopes
+    `dg` (rows of ``yf.reshape(n+1, -1)``): the exact minimiser in R^m, reported
+    without a step or a linearisation.  Its objective is in closed form: the
+    discrete one is exact on cubics (Gauss rule, central second differences), and
+    the second derivative of each Hermite segment is linear, ``a`` to ``b``, with
+    ``int |c''|^2 = h (|a|^2 + a.b + |b|^2) / 3``; its gradient is zero (a computed
+    one would be rounding, and overflow with the objective for data near 1e300)."""
+    fixed = lam == 0
+    N = len(t)
+    h = np.diff(t)[:, None, None]
+    y = yf.reshape(N, yf.shape[1], -1)
+    gv, dv = g.reshape(y.shape), dg.reshape(y.shape)
+    if fixed:
+        gv = y
+    with np.errstate(over="ignore", invalid="ignore"):
+        d = (gv[1:] - gv[:-1]) / h
+        a = (6 * d - 4 * dv[:-1] - 2 * dv[1:]) / h
+        b = (-6 * d + 2 * dv[:-1] + 4 * dv[1:]) / h
+        rough = np.sum(h * (a * a + a * b + b * b), axis=(0, 2)) / 3
+        E = rough if fixed else lam * rough + np.sum(
+            np.asarray(w, dtype=float)[:, None, None] * (y - gv) ** 2, axis=(0, 2))
+    p, v = gv.reshape(yf.shape).copy(), dv.reshape(yf.shape)
+    prob = Problem(M, t, yf, w, 1.0 if fixed else lam, fixed)
+    zero = np.zeros(E.shape)
+    info = {"objective": E, "gradient": zero, "gradient_norm": zero,
+            "iterations": np.zeros(E.shape, dtype=int), "newton": np.zeros(E.shape, dtype=int),
+            "converged": np.ones(E.shape, dtype=bool)}
+    return prob, p, hermite_points(M, t, p, v), info
+
+
 def _keep_lower(first, second, sel):
     """Per curve of the batch (the curves `sel` of `first` were refitted as `second`),
     the solution of lower objective."""
@@ -123,17 +154,7 @@ def solve(M, t, yf, w, lam, start=None, max_iter=100):
         from ..engine import SplineFactor
 
         g, dg = SplineFactor(t, w, lam).slopes(yf.reshape(N, -1))
-        # the discrete objective is exact on cubics (Gauss rule, central second
-        # differences): the spline is its minimiser, reported without a step
-        # (a Gauss-Newton step on the squared system would only add rounding)
-        with np.errstate(over="ignore", invalid="ignore"):
-            prob, p, r, info = _iterate(M, t, yf, w, lam, g.reshape(yf.shape),
-                                        dg.reshape(yf.shape), 0)
-        # the spline is the exact minimiser: its gradient is zero (the one computed
-        # is rounding, and overflows with the objective for data near 1e300)
-        info = dict(info, gradient=np.zeros_like(info["gradient"]),
-                    converged=np.ones_like(info["converged"]))
-        return prob, p, r, info
+        return _flat_minimiser(M, t, yf, w, lam, g, dg)
     if start is None:
         start = "unrolled" if N <= START_UNROLLED_MAX else "data"
     cont = None
