@@ -264,7 +264,7 @@ class Quaternions(Manifold):
         return self._sphere.inner(p, u, v)
 
     def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
-        """The sphere's closed form (Householder frames of :math:`p^\perp`)."""
+        r"""The sphere's closed form (Householder frames of :math:`p^\perp`)."""
         return self._sphere.tangent_basis(p)
 
     def dist(self, p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:

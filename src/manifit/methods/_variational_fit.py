@@ -105,7 +105,7 @@ def _flat_minimiser(M, t, yf, w, lam, g, dg):
     fixed = lam == 0
     N = len(t)
     h = np.diff(t)[:, None, None]
-    y = yf.reshape(N, yf.shape[1], -1)
+    y = yf.reshape(N, yf.shape[1], int(np.prod(yf.shape[2:], dtype=np.int64)))
     gv, dv = g.reshape(y.shape), dg.reshape(y.shape)
     if fixed:
         gv = y

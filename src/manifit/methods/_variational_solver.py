@@ -125,6 +125,15 @@ def newton_blocks(prob, p, r, E_p, E_r, g, eps=_H_EPS):
     return D, U
 
 
+def _limits(prob, s):
+    """``(exact, can_newton)`` for `prob` with `s` unknowns a knot: the objective per
+    curve below which it is rounding (``_EXACT``), and whether Newton steps may be
+    taken (exact differentials, a curved space, a Hessian worth its cost)."""
+    exact = (_EXACT * np.finfo(float).eps) ** 2 * np.asarray(prob.escale)
+    return exact, (prob.jac is not None and prob.floor > 0
+                   and (prob.kern is not None or 3 * s <= _NEWTON_NUMPY_MAX))
+
+
 def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
     r"""Minimise the objective of `prob` from ``(p, r)``; every curve of the batch has its
     own damping, its own switch to Newton steps, and stops on its own.
@@ -157,9 +166,7 @@ def levenberg_marquardt(prob, p, r, max_iter=100, xtol=1e-12):
     newton = np.zeros(lead, dtype=bool)
     prev = np.full(lead, np.inf)
     nround = np.zeros(lead, dtype=int)
-    can_newton = (prob.jac is not None and prob.floor > 0
-                  and (prob.kern is not None or 3 * D.shape[-1] <= _NEWTON_NUMPY_MAX))
-    exact = (_EXACT * np.finfo(float).eps) ** 2 * np.asarray(prob.escale)
+    exact, can_newton = _limits(prob, D.shape[-1])
     for it in range(max_iter + 1):
         grel, gabs = _relative_gradient(D, g, E, prob.efloor)
         active &= ~((grel <= prob.gstop) | (E <= exact))
