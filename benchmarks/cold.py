@@ -7,7 +7,9 @@ the unrolled fit and of ``lam=None``) and prints one line per action: its wall
 time in seconds.  Run it with an empty ``NUMBA_CACHE_DIR`` to time the
 compilation, and again with the same directory to time the loading from the
 cache (``benchmarks/run.py`` does both).  The first line is numba's own start
-(its first compilation of a trivial function), which any first kernel pays once.
+(its first compilation of a trivial function, and the import of the kernel
+modules: ``manifit.kernels.load()``, so that every action takes the kernels however
+small), which any first kernel pays once.
 ``python benchmarks/cold.py S^2 R^3`` runs only the actions of those spaces (the
 families share helpers: a space timed alone pays for its own).
 """
@@ -87,6 +89,9 @@ def main(argv=None):
     from numba import njit
 
     njit(lambda x: x + 1)(1.0)
+    import manifit
+
+    manifit.kernels.load()      # every action on the kernels, however small
     print(f"{time.perf_counter() - t0:.4f}\tnumba start (first compilation of anything)")
     for label, fn in actions():
         if spaces and not any(label.startswith(x + " ") for x in spaces):

@@ -334,6 +334,9 @@ def bench_unrolled(sizes, repeat):
 
 
 def main(argv=None):
+    # throughput on the compiled path: the kernels loaded before the first row (a
+    # process that has not loaded them takes the NumPy path for small work)
+    manifit.kernels.load()
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
     args = ap.parse_args(argv)
