@@ -103,11 +103,17 @@ class _Bar:
             self.bar.close()
 
 
+_NO_TQDM = []       # set once tqdm failed to import (a failed import is not cached)
+
+
 def _tqdm(label):
     """A tqdm bar, or None where tqdm is not installed."""
+    if _NO_TQDM:
+        return None
     try:
         from tqdm.auto import tqdm
     except ImportError:
+        _NO_TQDM.append(True)
         return None
     return tqdm(desc=label, leave=False)
 

@@ -80,6 +80,16 @@ def check_spacings(t, h):
               "accuracy.", AccuracyWarning)
 
 
+def knot_slopes(h, g, gam):
+    """First derivatives at the knots of the cubic spline with knot values `g` and
+    second derivatives `gam` (shape (n+1, k) each) on spacings `h`."""
+    slope = np.diff(g, axis=0) / h[:, None]
+    dg = np.empty_like(g)
+    dg[:-1] = slope - h[:, None] * (2.0 * gam[:-1] + gam[1:]) / 6.0
+    dg[-1] = slope[-1] + h[-1] * (gam[-2] + 2.0 * gam[-1]) / 6.0
+    return dg
+
+
 class SplineFactor:
     r"""The cubic smoothing spline for fixed times, weights and ``lam``.
 
@@ -233,13 +243,8 @@ class SplineFactor:
 
     def slopes(self, y):
         """Knot values ``g`` and first derivatives ``dg`` at the knots, (n+1, k) each."""
-        h = self.h
         g, gam = self.knots(y)
-        slope = np.diff(g, axis=0) / h[:, None]
-        dg = np.empty_like(g)
-        dg[:-1] = slope - h[:, None] * (2.0 * gam[:-1] + gam[1:]) / 6.0
-        dg[-1] = slope[-1] + h[-1] * (gam[-2] + 2.0 * gam[-1]) / 6.0
-        return g, dg
+        return g, knot_slopes(self.h, g, gam)
 
     def controls(self, y):
         """Bézier control points ``X`` (shape (2n+2, k)) of the spline of `y` (n+1, k)."""

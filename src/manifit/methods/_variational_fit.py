@@ -151,10 +151,11 @@ def solve(M, t, yf, w, lam, start=None, max_iter=100):
     if M.is_flat and start is None:
         # the minimiser in R^m is the cubic smoothing spline: solved by the engine,
         # better conditioned than Gauss-Newton on the squared system
-        from ..engine import SplineFactor
+        from ..engine import smoothing_knots
+        from ..engine._factor import knot_slopes
 
-        g, dg = SplineFactor(t, w, lam).slopes(yf.reshape(N, -1))
-        return _flat_minimiser(M, t, yf, w, lam, g, dg)
+        g, gam = smoothing_knots(t, w, lam, yf.reshape(N, -1))
+        return _flat_minimiser(M, t, yf, w, lam, g, knot_slopes(np.diff(t), g, gam))
     if start is None:
         start = "unrolled" if N <= START_UNROLLED_MAX else "data"
     cont = None

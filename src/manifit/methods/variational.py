@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import check_problem
 from .._warnings import ManifitWarning
 from ..manifolds._base import ManifoldLike
+from . import _cubic
 from ._curve import ManifoldCurve, _readonly
 from ._variational_fit import START_UNROLLED_MAX, fit_small_aware
 from ._variational_fit import hermite_points as _hermite_points  # noqa: F401 (tests)
@@ -152,8 +153,10 @@ class VariationalSpline(CompositeBezierCurve):
     method = "variational"
     fit_cost = 110.0
     # Evaluated as the composite Bézier family (its compiled De Casteljau kernel,
-    # exact derivatives by jets); fitted by its own iteration.
-    windowed_lift = cubic_on_flat = False
+    # exact derivatives by jets); fitted by its own iteration.  In R^m the curve is
+    # the natural cubic smoothing spline: evaluated as a piecewise cubic (PPoly).
+    windowed_lift = False
+    cubic_on_flat = True
     #: ``lam=None`` scores the exact criteria of the minimiser (its own hat matrix).
     exact_criteria = True
     # the objective of data near the float range overflows to +inf, honestly
@@ -186,6 +189,9 @@ class VariationalSpline(CompositeBezierCurve):
         self._gradient = _readonly(np.reshape(info["gradient"], shape))
         self._iterations = np.array(np.reshape(info["iterations"], shape), dtype=float)
         self._converged = np.array(np.reshape(info["converged"], shape), dtype=float)
+
+    def _direct(self, s, nu, extrapolate):
+        return _cubic.call(self, s, nu, extrapolate)      # flat: the piecewise cubic
 
     knots = property(lambda self: self._knots, doc="Knot points ``B(t_i)``.")
     velocities = property(lambda self: self._velocities, doc="Knot velocities ``B'(t_i)``.")
