@@ -251,12 +251,15 @@ def bench_batch(B, repeat):
         y[i] = cur.as_matrix()
     del steps
     t = np.arange(float(n))
-    ours, mem = timeit(lambda: manifit.make_smoothing_spline(M, t, y, lam=0.1), repeat,
-                       memory=True)
-    plain = plain_time(lambda: manifit.make_smoothing_spline(M, t, y, lam=0.1), repeat)
-    row(f"SO(3) batch fit ({manifit.DEFAULT_METHOD}), {B:.0e} curves of {n} points", ours,
-        memory=mem, plain=plain,
-        extra=f"{B / ours:.0f} curves/s")
+    for method in ("blend", manifit.DEFAULT_METHOD):
+        def fit(method=method):
+            return manifit.make_smoothing_spline(M, t, y, lam=0.1, method=method)
+
+        ours, mem = timeit(fit, repeat, memory=True)
+        # (the default's NumPy path on 1e5 curves takes many minutes: not timed)
+        plain = plain_time(fit, repeat) if method == "blend" else None
+        row(f"SO(3) batch fit ({method}), {B:.0e} curves of {n} points", ours, memory=mem,
+            plain=plain, extra=f"{B / ours:.0f} curves/s")
 
 
 def bench_variational(n, repeat):

@@ -133,7 +133,7 @@ S = Sphere(2)
 rng = np.random.default_rng(0)
 c = manifit.make_smoothing_spline(S, np.arange(8.0), S.random_point(rng, size=8), lam=1.0,
                                   method="blend")
-s = np.linspace(0, 7, 1000)
+s = np.linspace(0, 7, 100000)
 calls = 0
 while "numba" not in sys.modules and calls < 10000:
     c(s)

@@ -103,7 +103,7 @@ class _Bar:
             self.bar.close()
 
 
-_NO_TQDM = []       # set once tqdm failed to import (a failed import is not cached)
+_NO_TQDM: list[bool] = []     # set once tqdm failed to import (a failed import is not cached)
 
 
 def _tqdm(label):
