@@ -33,6 +33,9 @@ def coefficients(curve, seg):
     curve's ``_cubic_values`` (its values, or a polynomial that differs from them
     by a constant: ``"tangent"``'s in its tangent space, without the offset of the
     reference point)."""
+    own = getattr(curve, "_cubic_coefficients", None)
+    if own is not None:                         # from the curve's own controls
+        return own(seg)
     m = len(seg)
     kk = np.repeat(seg, 4)
     vals = curve._cubic_values(kk, np.tile(NODES, m))

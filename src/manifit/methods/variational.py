@@ -193,6 +193,13 @@ class VariationalSpline(CompositeBezierCurve):
     def _direct(self, s, nu, extrapolate):
         return _cubic.call(self, s, nu, extrapolate)      # flat: the piecewise cubic
 
+    def _cubic_coefficients(self, seg):
+        """Power coefficients ``(4, len(seg), ...)`` in local time of the Bézier
+        segments `seg` on a flat manifold, from their controls."""
+        c0, c1, c2, c3 = (self._ctrl[seg][:, j] for j in range(4))
+        return np.stack([c0, 3.0 * (c1 - c0), 3.0 * (c2 - 2.0 * c1 + c0),
+                         c3 - 3.0 * (c2 - c1) - c0])
+
     knots = property(lambda self: self._knots, doc="Knot points ``B(t_i)``.")
     velocities = property(lambda self: self._velocities, doc="Knot velocities ``B'(t_i)``.")
     objective = property(lambda self: self._objective, doc="The minimised discrete objective.")
