@@ -93,6 +93,28 @@ def test_cli_warmup_of_one_space(capsys):
     assert "R^3" in out and "1 of 1 spaces" in out
 
 
+def test_warmup_of_a_space_runs_on_the_kernels():
+    """A warmup process loads the kernels before its (small) fits: else they would
+    take the NumPy path and compile nothing."""
+    import subprocess
+    import sys
+
+    if not kernels_enabled():
+        pytest.skip("no kernels")
+    code = ("import manifit\n"
+            "from manifit.apps.warmup import warm_space\n"
+            "seen, fit = [], manifit.make_smoothing_spline\n"
+            "def spy(*a, **k):\n"
+            "    seen.append(manifit.kernels.loaded())\n"
+            "    return fit(*a, **k)\n"
+            "manifit.make_smoothing_spline = spy\n"
+            "warm_space('R^3')\n"
+            "print(all(seen), len(seen))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out[0] == "True" and int(out[1]) >= 4          # loaded before the first fit
+
+
 def test_cli_warmup_usage_error():
     assert main(["warmup", "--space", "nowhere"]) == 2
 

@@ -49,6 +49,7 @@ def warm_space(name):
 
     import manifit
 
+    manifit.kernels.load()      # small work would take the NumPy path, compiling nothing
     M = _manifold(name)
     rng = np.random.default_rng(0)
     t = np.arange(float(_N))
