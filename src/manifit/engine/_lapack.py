@@ -29,14 +29,14 @@ def _dense(n):
     return n <= SMALL and not _kernels.loaded()
 
 
-def _dense_upper(ab):
-    """The dense symmetric matrix of upper banded storage ``ab[u + i - j, j] = a[i, j]``."""
-    u, n = ab.shape[0] - 1, ab.shape[1]
+def _from_band(ab, kl, ku, top):
+    """The dense matrix of LAPACK band storage ``ab[top - k, j] = a[j - k, j]``
+    (diagonals ``-kl <= k <= ku`` above the main one)."""
+    n = ab.shape[1]
     a = np.zeros((n, n), dtype=np.result_type(ab, np.float64))
-    for k in range(u + 1):                      # diagonal k above the main one
-        i = np.arange(n - k)
-        a[i, i + k] = ab[u - k, k:]
-        a[i + k, i] = ab[u - k, k:]
+    for k in range(-kl, ku + 1):
+        i = np.arange(max(0, -k), min(n, n - k))
+        a[i, i + k] = ab[top - k, i + k]
     return a
 
 
@@ -59,8 +59,11 @@ def cholesky_banded(ab, overwrite_ab=False, lower=False, check_finite=True):
         return f(ab, overwrite_ab=overwrite_ab, lower=lower, check_finite=check_finite)
     if check_finite and not np.all(np.isfinite(ab)):
         raise ValueError("array must not contain infs or NaNs")
-    L = np.linalg.cholesky(_dense_upper(ab))    # LinAlgError where not positive definite
-    return _band_of_upper(L.T, ab.shape[0] - 1)
+    u = ab.shape[0] - 1
+    upper = _from_band(ab, 0, u, u)
+    full = upper + np.triu(upper, 1).T
+    L = np.linalg.cholesky(full)                # LinAlgError where not positive definite
+    return _band_of_upper(L.T, u)
 
 
 def cho_solve_banded(cb_and_lower, b, overwrite_b=False, check_finite=True):
@@ -71,11 +74,7 @@ def cho_solve_banded(cb_and_lower, b, overwrite_b=False, check_finite=True):
         from scipy.linalg import cho_solve_banded as f
 
         return f((cb, lower), b, overwrite_b=overwrite_b, check_finite=check_finite)
-    n, u = cb.shape[1], cb.shape[0] - 1
-    U = np.zeros((n, n), dtype=cb.dtype)
-    for k in range(u + 1):
-        i = np.arange(n - k)
-        U[i, i + k] = cb[u - k, k:]
+    U = _from_band(cb, 0, cb.shape[0] - 1, cb.shape[0] - 1)
     return np.linalg.solve(U, np.linalg.solve(U.T, b))
 
 
@@ -91,10 +90,7 @@ def dgbtrf(ab, kl, ku, *args, **kwargs):
         from scipy.linalg.lapack import dgbtrf as f
 
         return f(ab, kl, ku, *args, **kwargs)
-    a = np.zeros((n, n))
-    for k in range(-kl, ku + 1):                # a[i, i + k] = ab[kl + ku - k, i + k]
-        i = np.arange(max(0, -k), min(n, n - k))
-        a[i, i + k] = ab[kl + ku - k, i + k]
+    a = _from_band(ab, kl, ku, kl + ku)         # (the kl rows above are fill-in space)
     with np.errstate(all="ignore"):
         sign, logdet = np.linalg.slogdet(a)
     info = 0 if sign != 0 and np.isfinite(logdet) else 1
@@ -120,8 +116,6 @@ def dtbtrs(ab, b, uplo="U", trans="N", diag="N", *args, **kwargs):
 
         return f(ab, b, uplo=uplo, trans=trans, diag=diag, *args, **kwargs)
     kd = ab.shape[0] - 1
-    T = np.eye(n)
-    for k in range(1, kd + 1):                  # T[i, i + k] = ab[kd - k, i + k]
-        i = np.arange(n - k)
-        T[i, i + k] = ab[kd - k, k:]
+    T = _from_band(ab, 0, kd, kd)
+    np.fill_diagonal(T, 1.0)                    # unit diagonal: its entries are not read
     return np.linalg.solve(T, b), 0
