@@ -275,6 +275,7 @@ def bench_variational(n, repeat):
     fit = lambda method: manifit.make_smoothing_spline(M, t, y, lam=1.0, method=method)  # noqa: E731
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", manifit.ManifitWarning)
+        fit("variational")                    # the kernels loaded: not the first call
         ours, mem = timeit(lambda: fit("variational"), repeat, memory=True)
         peer, _ = timeit(lambda: fit("unrolled"), repeat)
         c, u = fit("variational"), fit("unrolled")
