@@ -94,3 +94,59 @@ def test_default_method_converges_on_the_group(n):
     got = manifit.make_smoothing_spline(M, t, y, lam=0.1)
     assert got.method == manifit.DEFAULT_METHOD and bool(np.all(got.converged))
     assert M.check_point(got(np.linspace(0.0, 9.0, 37)), atol=1e-12).all()
+
+
+def test_isoclinic_cover_of_so4():
+    """SO(4) as pairs of unit quaternions: the matrices are rotations, the pairs come
+    back up to the joint sign, tangents and back, the metric is 4 times the pair's
+    and geodesics of the pair are geodesics of SO(4)."""
+    from manifit.manifolds import Sphere
+
+    C = SO(4).isoclinic()
+    assert SO(3).isoclinic() is None and SO(5).isoclinic() is None
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(6, 2, 4))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    X = C.matrices(q)
+    np.testing.assert_allclose(X @ np.swapaxes(X, -1, -2), np.broadcast_to(np.eye(4), X.shape),
+                               atol=1e-15)
+    np.testing.assert_allclose(np.linalg.det(X), 1.0, atol=1e-14)
+    np.testing.assert_allclose(C.near(C.pairs(X), q), q, atol=1e-15)
+    np.testing.assert_allclose(C.near(C.pairs(X), -q), -q, atol=1e-15)
+    u = rng.normal(size=q.shape)
+    u -= np.sum(u * q, axis=-1, keepdims=True) * q
+    V = C.matrix_tangents(q, u)
+    np.testing.assert_allclose(C.tangents(V, q), u, atol=1e-15)
+    np.testing.assert_allclose(SO(4).norm(X, V) ** 2, 4 * np.sum(u * u, axis=(-2, -1)),
+                               rtol=1e-14)
+    S = Sphere(3)
+    ends = np.stack([S.exp(q[:, 0], u[:, 0]), S.exp(q[:, 1], u[:, 1])], axis=1)
+    np.testing.assert_allclose(C.matrices(ends), SO(4).exp(X, V), atol=1e-14)
+    flips = C.continuous(q * np.array([1, -1, 1, -1, 1, -1.0])[:, None, None])
+    assert np.all(np.sum(flips[1:] * flips[:-1], axis=(-2, -1)) >= 0)
+
+
+@pytest.mark.parametrize("lam", [0.1, 0.0])
+def test_so4_default_fit_on_the_cover_equals_the_direct_one(lam, monkeypatch):
+    """The default method on SO(4) solves the two sphere problems of the double cover:
+    the minimiser of the direct iteration on SO(4) (its objective to 1e-12, the
+    curve to 1e-9), on the group."""
+    import manifit.methods._variational_fit as VF
+
+    rng = np.random.default_rng(0)
+    M = SO(4)
+    p = M.random_point(rng)
+    y = np.array([M.exp(p, M.random_tangent(p, rng, 0.5)) for _ in range(10)])
+    t = np.arange(10.0)
+    s = np.linspace(-0.5, 9.5, 41)
+    c = manifit.make_smoothing_spline(M, t, y, lam=lam)
+    monkeypatch.setattr(VF, "pair_view", lambda M: None)
+    g = manifit.make_smoothing_spline(M, t, y, lam=lam)
+    assert c.converged and g.converged
+    np.testing.assert_allclose(c.objective, g.objective, rtol=1e-12)
+    for nu in (0, 1):
+        np.testing.assert_allclose(c(s, nu, extrapolate=True), g(s, nu, extrapolate=True),
+                                   atol=1e-9)
+    R = c(s, extrapolate=True)
+    np.testing.assert_allclose(R @ np.swapaxes(R, -1, -2), np.broadcast_to(np.eye(4), R.shape),
+                               atol=1e-14)

@@ -8,6 +8,7 @@ from .. import kernels as _kernels
 from ._base import Manifold, _check_int, _size_tuple
 from ._jacobi import Jacobi
 from ._linalg import _expm_skew, _logm_rotation
+from ._so4 import IsoclinicCover
 from ._so3 import (SO3Jacobi, SO3Model, _check_so3, _expm_so3, _logm_so3, _rodrigues,
                    _rotation_matrices, _rotvec_from_matrix)
 
@@ -151,6 +152,13 @@ class SO(Manifold):
 
     def regression_model(self):
         return SO3Model(self) if self.n == 3 else None
+
+    def isoclinic(self):
+        """For n = 4, the double cover of SO(4) by pairs of unit quaternions
+        ``(a, b)``, ``x -> a x conj(b)`` (an object that converts rotations and their
+        tangent vectors to pairs and back); None for other n.  The default method
+        fits SO(4) data on the pairs: two problems on the 3-sphere."""
+        return IsoclinicCover() if self.n == 4 else None
 
     def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
         # p (E_ba - E_ab) / sqrt(2) for a < b

@@ -250,6 +250,65 @@ def quaternion_view(M):
     return _QuaternionView()
 
 
+class _PairView:
+    """SO(4) solved on :math:`S^3 \\times S^3`, its double cover
+    (:mod:`manifit.manifolds._so4`): the pairs ``(a, b)`` of a batch of B rotations
+    as 2B points of ``Sphere(3)`` (the a's, then the b's), two problems that the
+    product metric keeps apart; the fit starts on the spheres themselves."""
+
+    own_start = True
+
+    def __init__(self, cover):
+        from ..manifolds import Sphere
+
+        self.C, self.Q, self.factor = cover, Sphere(3), cover.factor
+
+    @staticmethod
+    def _stack(q):                  # (..., B, 2, 4) -> (..., 2B, 4)
+        return np.concatenate([q[..., 0, :], q[..., 1, :]], axis=-2)
+
+    @staticmethod
+    def _unstack(x):                # (..., 2B, 4) -> (..., B, 2, 4)
+        B = x.shape[-2] // 2
+        return np.stack([x[..., :B, :], x[..., B:, :]], axis=-2)
+
+    def points(self, R):
+        """The pairs of data `R` (``(n+1, B, 4, 4)``), their signs continuous in time."""
+        return self._stack(self.C.continuous(self.C.pairs(R), axis=0))
+
+    def near(self, q, ref):
+        return self._stack(self.C.near(self._unstack(q), self._unstack(ref)))
+
+    def tangents(self, R, V, q):
+        return self._stack(self.C.tangents(V, self._unstack(q)))
+
+    def matrices(self, q):
+        return self.C.matrices(self._unstack(q))
+
+    def matrix_tangents(self, q, u):
+        return self.C.matrix_tangents(self._unstack(q), self._unstack(u))
+
+    @staticmethod
+    def merge(info):
+        """Per-curve `info` of the 2B sphere curves for the B rotations."""
+        B = len(np.atleast_1d(info["objective"])) // 2
+        pair = {k: np.asarray(v).reshape(2, B) for k, v in info.items()}
+        return {"objective": pair["objective"].sum(axis=0),
+                "gradient": pair["gradient"].max(axis=0),
+                "gradient_norm": np.hypot(*pair["gradient_norm"]),
+                "iterations": pair["iterations"].max(axis=0),
+                "newton": pair["newton"].max(axis=0),
+                "converged": pair["converged"].all(axis=0)}
+
+
+def pair_view(M):
+    """The view of `M` on pairs of unit quaternions (SO(4), whose ``isoclinic()``
+    gives its double cover), or None."""
+    cover = getattr(M, "isoclinic", None)
+    cover = cover() if callable(cover) else None
+    return None if cover is None else _PairView(cover)
+
+
 def _with_scores(prob, p, r, info, scores, factor=1.0):
     """`info` with ``"score_parts"`` (:func:`~._variational_cv.score_parts`, squared
     residuals scaled by the metric `factor`) where `scores` asks for them."""
@@ -271,12 +330,16 @@ def solve_so3(M, view, t, y, w, lam, start, max_iter, scores=False):
         p0 = view.near(view.points(np.asarray(start[0], dtype=float)), yq)
         start = (p0, view.tangents(np.asarray(start[0], dtype=float),
                                    np.asarray(start[1], dtype=float), p0))
+    elif getattr(view, "own_start", False):
+        pass                        # the spheres' own start (the unrolled chain there)
     elif start in (None, "unrolled") and len(t) <= START_UNROLLED_MAX:
         # the unrolled start on SO(3) itself (its compiled chain), read as quaternions
         P0, V0, cont = start_unrolled(M, t, y, w, lam)
         p0 = view.near(view.points(P0), yq)
         start = _StartWithChoice(p0, view.tangents(P0, V0, p0), cont)
     prob, p, r, info = solve(view.Q, t, yq, w, lam, start, max_iter)
+    if hasattr(view, "merge"):
+        info = view.merge(info)
     info = _with_scores(prob, p, r, dict(info), scores, view.factor)
     info["objective"] = view.factor * info["objective"]
     ctrl = prob.controls(p, r)
@@ -344,6 +407,8 @@ def kernels_ready(M):
         return all(kernels_ready(F) for F in pp[0].factors)
     if quaternion_view(M) is not None:
         return kernels_ready(Quaternions())
+    if pair_view(M) is not None:
+        return kernels_ready(pair_view(M).Q)
     return kind(M) not in ("sphere", "quat") or variational_ready(M)
 
 
@@ -383,7 +448,7 @@ def fit_parts(M, t, yf, w, lam, start=None, max_iter=100, scores=False):
             info["score_parts"] = np.sum([o[3]["score_parts"] for o in outs], axis=0)
         return (parts.join([o[0] for o in outs]), parts.join([o[1] for o in outs]),
                 join_tangent([o[2] for o in outs]), info)
-    view = quaternion_view(M)
+    view = quaternion_view(M) or (None if scores else pair_view(M))
     if view is not None:
         return solve_so3(M, view, t, yf, w, lam, start, max_iter, scores)
     prob, p, r, info = solve(M, t, yf, w, lam, start, max_iter)
