@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from .. import kernels as _kernels
@@ -153,11 +155,33 @@ class SO(Manifold):
     def regression_model(self):
         return SO3Model(self) if self.n == 3 else None
 
-    def isoclinic(self):
-        """For n = 4, the double cover of SO(4) by pairs of unit quaternions
-        ``(a, b)``, ``x -> a x conj(b)`` (an object that converts rotations and their
-        tangent vectors to pairs and back); None for other n.  The default method
-        fits SO(4) data on the pairs: two problems on the 3-sphere."""
+    def isoclinic(self) -> Any:
+        """The double cover of SO(4) by pairs of unit quaternions, or None.
+
+        Every rotation of R^4 is ``x -> a x conj(b)`` for unit quaternions ``(a, b)``
+        (scalar first), unique up to the joint sign; the Frobenius metric is 4 times
+        the product metric of the pair.  The default method fits SO(4) data on the
+        pairs: two problems on the 3-sphere.
+
+        Returns
+        -------
+        object or None
+            For n = 4, an object with ``pairs(X)`` (shape ``(..., 2, 4)``),
+            ``matrices(q)``, ``tangents(V, q)``, ``matrix_tangents(q, u)``,
+            ``near(q, ref)`` and ``factor`` (4); None for other n.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from manifit.manifolds import SO
+        >>> C = SO(4).isoclinic()
+        >>> q = np.array([[0.6, 0.8, 0.0, 0.0], [0.0, 0.0, 0.6, 0.8]])   # (a, b)
+        >>> X = C.matrices(q)
+        >>> bool(np.allclose(X @ X.T, np.eye(4))), bool(np.allclose(C.near(C.pairs(X), q), q))
+        (True, True)
+        >>> SO(3).isoclinic() is None
+        True
+        """
         return IsoclinicCover() if self.n == 4 else None
 
     def tangent_basis(self, p: ArrayLike, d: int | None = None) -> NDArray[np.float64]:
