@@ -200,6 +200,7 @@ class _QuaternionView:
     the same geodesics (see the module notes)."""
 
     factor = 8.0
+    own_start = False          # starts from the unrolled spline on SO(3) itself
 
     def __init__(self):
         from ..manifolds import Quaternions
@@ -228,6 +229,11 @@ class _QuaternionView:
         from ..manifolds._quaternion import matrix_from_quaternion
 
         return matrix_from_quaternion(q)
+
+    @staticmethod
+    def merge(info):
+        """Per-curve `info`: one quaternion curve a rotation curve."""
+        return info
 
     def matrix_tangents(self, q, u):
         """Quaternion tangents `u` at `q` to ``R hat(omega)``, ``omega = 2 vec(q^-1 u)``."""
@@ -322,15 +328,16 @@ def _with_scores(prob, p, r, info, scores, factor=1.0):
     return info
 
 
-def solve_so3(M, view, t, y, w, lam, start, max_iter, scores=False):
-    """:func:`solve` of SO(3) data `y` (``(n+1, B, 3, 3)``) on the quaternions:
+def solve_on_view(M, view, t, y, w, lam, start, max_iter, scores=False):
+    """:func:`solve` of rotation data `y` (``(n+1, B, n, n)``) on the points of a
+    `view` (SO(3) on the unit quaternions, SO(4) on pairs of them):
     ``(controls, knots, velocities, info)`` back in matrices."""
     yq = view.points(y)
     if isinstance(start, tuple):
         p0 = view.near(view.points(np.asarray(start[0], dtype=float)), yq)
         start = (p0, view.tangents(np.asarray(start[0], dtype=float),
                                    np.asarray(start[1], dtype=float), p0))
-    elif getattr(view, "own_start", False):
+    elif view.own_start:
         pass                        # the spheres' own start (the unrolled chain there)
     elif start in (None, "unrolled") and len(t) <= START_UNROLLED_MAX:
         # the unrolled start on SO(3) itself (its compiled chain), read as quaternions
@@ -338,8 +345,7 @@ def solve_so3(M, view, t, y, w, lam, start, max_iter, scores=False):
         p0 = view.near(view.points(P0), yq)
         start = _StartWithChoice(p0, view.tangents(P0, V0, p0), cont)
     prob, p, r, info = solve(view.Q, t, yq, w, lam, start, max_iter)
-    if hasattr(view, "merge"):
-        info = view.merge(info)
+    info = view.merge(info)
     info = _with_scores(prob, p, r, dict(info), scores, view.factor)
     info["objective"] = view.factor * info["objective"]
     ctrl = prob.controls(p, r)
@@ -407,8 +413,9 @@ def kernels_ready(M):
         return all(kernels_ready(F) for F in pp[0].factors)
     if quaternion_view(M) is not None:
         return kernels_ready(Quaternions())
-    if pair_view(M) is not None:
-        return kernels_ready(pair_view(M).Q)
+    pv = pair_view(M)
+    if pv is not None:
+        return kernels_ready(pv.Q)
     return kind(M) not in ("sphere", "quat") or variational_ready(M)
 
 
@@ -450,7 +457,7 @@ def fit_parts(M, t, yf, w, lam, start=None, max_iter=100, scores=False):
                 join_tangent([o[2] for o in outs]), info)
     view = quaternion_view(M) or (None if scores else pair_view(M))
     if view is not None:
-        return solve_so3(M, view, t, yf, w, lam, start, max_iter, scores)
+        return solve_on_view(M, view, t, yf, w, lam, start, max_iter, scores)
     prob, p, r, info = solve(M, t, yf, w, lam, start, max_iter)
     info = _with_scores(prob, p, r, info, scores)
     return prob.controls(p, r), p, velocities(M, t, p, r), info
